@@ -1,0 +1,149 @@
+"""Frame codec: one app's DBC, with AUTOSAR E2E profile 2 protection on every frame.
+
+The DBC is the only place a frame id, signal, scale or range is written. Both processes load
+the same file with cantools and exchange raw integer signal values (``scaling=False``), as a
+real sensor or ECU would put them on the bus; scaling to physical units is the receiver's
+business, done with the factors the DBC declares (see :meth:`E2ECodec.scale`).
+
+Integrity: byte 0 is the profile-2 CRC-8 (polynomial 0x2F, computed by
+``cantools.autosar.end_to_end``) over bytes 1..7 and the message's data id (DBC attribute
+``E2EDataID``; all 16 entries of the profile's DataIDList are that one value); bits 8-11 are
+the alive counter, incremented modulo 16 per transmission of that frame. On receipt a frame
+with a bad CRC, a wrong length or an unknown id is counted and dropped; a counter jump is
+counted as lost frames, a repeated counter as a duplicate (dropped). :meth:`E2ECodec.decode`
+never raises for anything that arrives on the wire.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import can
+import cantools
+from cantools.autosar.end_to_end import apply_profile2_crc, check_profile2_crc
+
+DBC_DIR = Path(__file__).resolve().parent
+
+
+def dbc_path(app: str) -> Path:
+    """Path of the frame catalog of ``app`` (e.g. ``"rv_roll"``)."""
+    return DBC_DIR / f"{app}.dbc"
+
+
+@dataclass
+class RxCounters:
+    """Receive counters of one frame id (or of all ids, summed)."""
+
+    ok: int = 0
+    crc_errors: int = 0
+    lost: int = 0
+    duplicates: int = 0
+    malformed: int = 0
+
+    def add(self, other: "RxCounters") -> None:
+        self.ok += other.ok
+        self.crc_errors += other.crc_errors
+        self.lost += other.lost
+        self.duplicates += other.duplicates
+        self.malformed += other.malformed
+
+    @property
+    def integrity_errors(self) -> int:
+        """Frames dropped for a failed check: CRC, length or unknown id."""
+        return self.crc_errors + self.malformed
+
+
+@dataclass
+class _FrameState:
+    message: cantools.database.can.Message
+    data_id: int
+    tx_alive: int = 0
+    rx_alive: int = -1
+    rx: RxCounters = field(default_factory=RxCounters)
+
+
+class E2ECodec:
+    """Encoder and checking decoder for the frames of one DBC.
+
+    ``rx_names`` restricts which frames this side expects to receive: frames of the catalog
+    it does not listen to (its own transmissions echoed back by some transports) are ignored
+    without being counted. Frames with ids outside the catalog count as malformed.
+    """
+
+    def __init__(self, path: Path | str, rx_names: tuple[str, ...] | None = None) -> None:
+        self.db = cantools.database.load_file(str(path))
+        self._by_name: dict[str, _FrameState] = {}
+        self._by_id: dict[int, _FrameState] = {}
+        for message in self.db.messages:
+            attr = message.dbc.attributes.get("E2EDataID") if message.dbc else None
+            if attr is None:
+                raise ValueError(f"{path}: message {message.name} has no E2EDataID attribute")
+            state = _FrameState(message, int(attr.value))
+            self._by_name[message.name] = state
+            self._by_id[message.frame_id] = state
+        names = tuple(self._by_name) if rx_names is None else rx_names
+        unknown = set(names) - set(self._by_name)
+        if unknown:
+            raise ValueError(f"{path}: no such frames {sorted(unknown)}")
+        self._rx_ids = frozenset(self._by_name[n].message.frame_id for n in names)
+        self.unknown_ids = 0
+
+    def frame_id(self, name: str) -> int:
+        return self._by_name[name].message.frame_id
+
+    def scale(self, frame: str, signal: str) -> float:
+        """The DBC factor of ``signal``: physical value = raw * scale (all offsets are 0)."""
+        return float(self._by_name[frame].message.get_signal_by_name(signal).scale)
+
+    def encode(self, name: str, signals: dict[str, int], timestamp: float = 0.0) -> can.Message:
+        """Frame ``name`` with raw ``signals``; the alive counter and CRC are filled in here."""
+        state = self._by_name[name]
+        state.tx_alive = (state.tx_alive + 1) & 0xF
+        signals["CRC"] = 0
+        signals["ALIVE"] = state.tx_alive
+        payload = state.message.encode(signals, scaling=False, strict=False)
+        data = apply_profile2_crc(payload, state.data_id)
+        return can.Message(arbitration_id=state.message.frame_id, data=data,
+                           is_extended_id=False, timestamp=timestamp)
+
+    def decode(self, msg: can.Message) -> tuple[str, dict[str, int]] | None:
+        """Checked raw signals of ``msg``, or ``None`` when it is dropped (and counted)."""
+        state = self._by_id.get(msg.arbitration_id)
+        if state is None or msg.is_extended_id:
+            self.unknown_ids += 1
+            return None
+        if msg.arbitration_id not in self._rx_ids:
+            return None
+        rx = state.rx
+        data = msg.data
+        if msg.is_remote_frame or msg.is_error_frame or len(data) != state.message.length:
+            rx.malformed += 1
+            return None
+        if not check_profile2_crc(data, state.data_id):
+            rx.crc_errors += 1
+            return None
+        alive = data[1] & 0xF
+        if state.rx_alive >= 0:
+            step = (alive - state.rx_alive) & 0xF
+            if step == 0:
+                rx.duplicates += 1
+                return None
+            rx.lost += step - 1
+        state.rx_alive = alive
+        rx.ok += 1
+        try:
+            signals = state.message.decode(bytes(data), scaling=False, decode_choices=False)
+        except Exception:  # cantools raises several types for undecodable payloads
+            rx.malformed += 1
+            return None
+        return state.message.name, signals
+
+    def counters(self, name: str | None = None) -> RxCounters:
+        """Receive counters of one frame, or summed over all frames (unknown ids as malformed)."""
+        if name is not None:
+            return self._by_name[name].rx
+        total = RxCounters(malformed=self.unknown_ids)
+        for state in self._by_name.values():
+            total.add(state.rx)
+        return total

@@ -1,0 +1,132 @@
+"""``localbus``: a python-can interface plugin that emulates one CAN bus between processes of
+this machine over Unix datagram sockets. No privileges, no kernel CAN, no network at all.
+
+Why it exists (measured by ``bench/bench_bench.py``, figures in the README): the machines
+here have no ``AF_CAN``, so no ``vcan0``; python-can-remote relays every frame through a
+websocket server process (lossless and ordered, but a round trip costs about 0.3 ms), and
+``udp_multicast`` must be confined to a private network namespace, echoes a sender its own
+frames and drops frames in bursts under load. A lockstep tick is a round trip, so the bench's
+speed is the transport's round-trip rate; this transport is lossless, ordered and several times
+faster than the websocket relay.
+
+How it works: a bus is a directory (``channel``: a name under ``$HIL_LOCALBUS_DIR`` or the
+temp dir, or an absolute path). Each bus object binds one ``SOCK_DGRAM`` socket file in it and
+sends every frame to every other socket file there (a broadcast medium, like CAN; it does not
+receive its own frames unless ``receive_own_messages``). The peer list is re-read when the
+directory changes. A datagram to a live peer is never dropped: when the peer's queue is full
+the sender blocks (flow control) for at most ``send_timeout`` seconds, then raises
+:class:`can.CanOperationError`. Frames to a peer that has gone away are discarded and the peer
+forgotten. Ordering is FIFO per sender, as on a CAN bus.
+
+Registered under the entry point group ``can.interface`` as ``localbus``:
+``can.Bus(interface="localbus", channel="myrun")``.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import select
+import socket
+import struct
+import tempfile
+from pathlib import Path
+
+import can
+
+_HEADER = struct.Struct("<dIBB")  # timestamp s, arbitration id, flags, dlc
+_FLAG_EXT, _FLAG_RTR, _FLAG_ERR, _FLAG_FD = 1, 2, 4, 8
+_NAME_RE = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
+
+
+def bus_directory(channel: str) -> Path:
+    """Directory that holds the sockets of bus ``channel``."""
+    if os.path.isabs(channel):
+        return Path(channel)
+    if not _NAME_RE.match(channel):
+        raise ValueError(f"localbus channel {channel!r}: use letters, digits, '_', '.', '-' "
+                         "(at most 64) or an absolute directory path")
+    base = os.environ.get("HIL_LOCALBUS_DIR") or os.path.join(
+        tempfile.gettempdir(), f"hil-localbus-{os.getuid()}")
+    return Path(base) / channel
+
+
+class LocalBus(can.BusABC):
+    """One node on a local datagram bus. See the module docstring."""
+
+    def __init__(self, channel: str = "default", receive_own_messages: bool = False,
+                 send_timeout: float = 5.0, **kwargs) -> None:
+        self._dir = bus_directory(str(channel))
+        self._dir.mkdir(parents=True, exist_ok=True)
+        self._path = self._dir / f"{os.getpid()}-{id(self):x}.sock"
+        self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
+        self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+        self._sock.bind(str(self._path))
+        self._sock.settimeout(send_timeout)
+        self._poll = select.poll()
+        self._poll.register(self._sock.fileno(), select.POLLIN)
+        self._own = receive_own_messages
+        self._channel_name = str(channel)
+        self._peers: list[str] = []
+        self._dir_mtime = -1
+        self.channel_info = f"localbus {self._dir}"
+        super().__init__(channel=channel, **kwargs)
+
+    def _refresh_peers(self) -> None:
+        mtime = os.stat(self._dir).st_mtime_ns
+        if mtime == self._dir_mtime:
+            return
+        self._dir_mtime = mtime
+        own = self._path.name
+        self._peers = [str(self._dir / n) for n in os.listdir(self._dir)
+                       if n.endswith(".sock") and n != own]
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        flags = ((_FLAG_EXT if msg.is_extended_id else 0) | (_FLAG_RTR if msg.is_remote_frame else 0)
+                 | (_FLAG_ERR if msg.is_error_frame else 0) | (_FLAG_FD if msg.is_fd else 0))
+        datagram = _HEADER.pack(msg.timestamp, msg.arbitration_id, flags, msg.dlc) + bytes(msg.data)
+        self._refresh_peers()
+        gone = None
+        for peer in self._peers:
+            try:
+                self._sock.sendto(datagram, peer)
+            except (FileNotFoundError, ConnectionRefusedError):
+                gone = peer  # the peer process has ended: forget it
+            except (socket.timeout, BlockingIOError) as exc:
+                raise can.CanOperationError(f"localbus: peer {peer} not reading (queue full)") from exc
+        if gone is not None:
+            self._peers.remove(gone)
+            try:
+                os.unlink(gone)
+            except OSError:
+                pass
+        if self._own:
+            self._sock.sendto(datagram, str(self._path))
+
+    def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
+        ready = self._poll.poll(None if timeout is None else max(0, int(timeout * 1000 + 0.999)))
+        if not ready:
+            return None, False
+        datagram = self._sock.recv(128)
+        if len(datagram) < _HEADER.size:
+            return None, False
+        stamp, arb_id, flags, dlc = _HEADER.unpack_from(datagram)
+        msg = can.Message(timestamp=stamp, arbitration_id=arb_id, is_extended_id=bool(flags & _FLAG_EXT),
+                          is_remote_frame=bool(flags & _FLAG_RTR), is_error_frame=bool(flags & _FLAG_ERR),
+                          is_fd=bool(flags & _FLAG_FD), dlc=dlc, data=datagram[_HEADER.size:],
+                          channel=self._channel_name)
+        return msg, False
+
+    def fileno(self) -> int:
+        return self._sock.fileno()
+
+    def shutdown(self) -> None:
+        try:
+            self._sock.close()
+        finally:
+            try:
+                os.unlink(self._path)
+            except OSError:
+                pass
+            super().shutdown()
