@@ -1,0 +1,569 @@
+"""The flight software's MAVLink 2 telemetry link.
+
+:class:`TelemetryLink` sends the telemetry stream of DESIGN.md (HEARTBEAT, ATTITUDE,
+SYS_STATUS, NAMED_VALUE_FLOAT, STATUSTEXT, SERVO_OUTPUT_RAW / ACTUATOR_OUTPUT_STATUS) over UDP,
+serves the parameter protocol (:mod:`interfaces.mavlink.param_server`), answers COMMAND_LONG
+through a callback, and records everything sent and received to a .tlog
+(:mod:`interfaces.mavlink.tlog`).
+
+Why not ``mavutil.mavlink_connection``: mavutil chooses MAVLink 1 or 2 from the process-wide
+``MAVLINK20`` environment variable *when it is first imported* and switches dialect modules
+globally when it meets a v2 packet. The flight side must not depend on import order, so the
+link encodes with the generated MAVLink 2 dialect module ``pymavlink.dialects.v20.common``
+directly (every packet starts with 0xFD) and owns its UDP socket: a few lines that also make
+:meth:`TelemetryLink.from_socket_fd` trivial. Ground-side code that wants mavutil's
+conveniences calls :func:`mavutil_v2` first.
+
+Transports (URLs as in mavutil):
+
+- ``udpout:HOST:PORT`` (default ``udpout:127.0.0.1:14550``): send to HOST:PORT from an
+  ephemeral port; replies come back to that port.
+- ``udpin:HOST:PORT``: bind HOST:PORT and send to every peer heard from (up to 8).
+- :meth:`TelemetryLink.from_socket_fd`: an already-open datagram socket (UDP, or a Unix
+  datagram socketpair), e.g. created outside a private network namespace and inherited.
+
+Hot-path cost: every send method builds and packs one pymavlink message and does one
+non-blocking ``sendto`` (tens of microseconds); none blocks, and none raises on a network
+error (no listener, ICMP port unreachable, buffer full): errors are counted in ``tx_errors``.
+
+Mode encoding in HEARTBEAT (documented contract for ground tools):
+
+- ``base_mode`` = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, plus MAV_MODE_FLAG_SAFETY_ARMED when armed.
+- ``custom_mode`` = index of the app's mode name in the ``modes`` sequence given at
+  construction; a name not in it is appended on first use (so the number is stable for a run).
+- ``system_status`` = MAV_STATE_CRITICAL in failsafe, else MAV_STATE_ACTIVE when armed, else
+  MAV_STATE_STANDBY (the PX4 convention).
+- On every mode change the link sends STATUSTEXT (INFO) ``mode NAME (custom_mode N)`` so a
+  ground station can name the number; a ground station that came up later sends COMMAND_LONG
+  MAV_CMD_REQUEST_MESSAGE(param1=0, HEARTBEAT) and gets the HEARTBEAT and that STATUSTEXT
+  again (``hil monitor`` does); entering and leaving failsafe sends STATUSTEXT
+  ``failsafe`` (CRITICAL) / ``failsafe cleared`` (NOTICE).
+"""
+
+from __future__ import annotations
+
+import errno
+import math
+import os
+import socket
+import time
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any
+
+from pymavlink.dialects.v20 import common as mavlink2
+
+from interfaces.mavlink.param_server import ParamServer, ParamTable
+from interfaces.mavlink.tlog import ClockUs, TlogWriter
+
+DEFAULT_URL = "udpout:127.0.0.1:14550"
+NAMED_VALUE_MAX_LEN = 10
+"""NAMED_VALUE_FLOAT.name is char[10]."""
+STATUSTEXT_CHUNK = 50
+"""STATUSTEXT.text is char[50]: longer texts are split into chunks of 50 bytes."""
+STATUSTEXT_MAX_CHUNKS = 8
+"""Texts longer than 8 chunks (400 bytes) are truncated."""
+MAX_UDP_PEERS = 8
+MAX_DATAGRAMS_PER_POLL = 64
+TLOG_FLUSH_PERIOD_S = 1.0
+
+DEFAULT_SENSORS_PRESENT = (
+    mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO
+    | mavlink2.MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
+    | mavlink2.MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+    | mavlink2.MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
+)
+"""SYS_STATUS bits by default: the rate gyro, the rate and attitude loops, the actuators."""
+DEFAULT_SENSORS_MONITORED = mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO
+"""SYS_STATUS bits cleared from ``health`` when ``sensors_health_ok`` is False."""
+
+CommandResult = int | tuple[int, str] | None
+CommandHandler = Callable[[int, tuple[float, ...]], CommandResult]
+"""``on_command(command, (param1..param7)) -> MAV_RESULT`` (or ``(MAV_RESULT, reason)``, or
+None for "not mine": answered MAV_RESULT_UNSUPPORTED)."""
+
+_ACCEPTING = (mavlink2.MAV_RESULT_ACCEPTED, mavlink2.MAV_RESULT_IN_PROGRESS)
+
+
+def mavutil_v2() -> Any:
+    """Return ``pymavlink.mavutil`` set to MAVLink 2 for new connections (ground-side helper).
+
+    Sets ``MAVLINK20=1`` in this process's environment and, if mavutil was already imported in
+    MAVLink 1 mode, reloads its current dialect as MAVLink 2. Connections opened afterwards
+    send 0xFD packets from their first message (a mavutil udpin link otherwise sends v1 until
+    it hears a v2 packet).
+    """
+    os.environ["MAVLINK20"] = "1"
+    from pymavlink import mavutil
+
+    if mavutil.mavlink.WIRE_PROTOCOL_VERSION != "2.0":
+        mavutil.set_dialect(mavutil.current_dialect)
+    return mavutil
+
+
+def _clamp(value: int, lo: int, hi: int) -> int:
+    value = int(value)
+    return lo if value < lo else hi if value > hi else value
+
+
+def _ascii(text: str) -> bytes:
+    return str(text).encode("ascii", errors="replace")
+
+
+def check_named_value_name(name: str) -> bytes:
+    """Return ``name`` as NAMED_VALUE_FLOAT name bytes; ValueError if > 10 chars, empty or not
+    ASCII (names are refused, never truncated: two truncated names could collide)."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"NAMED_VALUE_FLOAT name must be a non-empty string, got {name!r}")
+    try:
+        raw = name.encode("ascii")
+    except UnicodeEncodeError:
+        raise ValueError(f"NAMED_VALUE_FLOAT name {name!r} is not ASCII") from None
+    if len(raw) > NAMED_VALUE_MAX_LEN or b"\x00" in raw:
+        raise ValueError(
+            f"NAMED_VALUE_FLOAT name {name!r} is longer than {NAMED_VALUE_MAX_LEN} characters")
+    return raw
+
+
+def statustext_chunks(text: str) -> list[bytes]:
+    """Split ``text`` (ASCII, others replaced by '?') into the STATUSTEXT text fields to send.
+
+    One field when it fits in 50 bytes; otherwise 50-byte chunks, plus an empty chunk when the
+    length is an exact multiple of 50, because the MAVLink spec marks the last chunk by a NUL
+    in its text. At most :data:`STATUSTEXT_MAX_CHUNKS` chunks (longer text is truncated).
+    """
+    raw = _ascii(text)[: STATUSTEXT_CHUNK * STATUSTEXT_MAX_CHUNKS]
+    if len(raw) <= STATUSTEXT_CHUNK:
+        return [raw]
+    chunks = [raw[i:i + STATUSTEXT_CHUNK] for i in range(0, len(raw), STATUSTEXT_CHUNK)]
+    if len(chunks[-1]) == STATUSTEXT_CHUNK and len(chunks) < STATUSTEXT_MAX_CHUNKS:
+        chunks.append(b"")
+    return chunks
+
+
+def _parse_udp_url(url: str) -> tuple[str, str, int]:
+    kind, sep, rest = str(url).partition(":")
+    host, sep2, port_s = rest.rpartition(":")
+    if not sep or not sep2 or kind not in ("udpout", "udpin", "udp") or not host:
+        raise ValueError(f"telemetry URL {url!r}: expected udpout:HOST:PORT or udpin:HOST:PORT")
+    try:
+        port = int(port_s)
+    except ValueError:
+        raise ValueError(f"telemetry URL {url!r}: port {port_s!r} is not a number") from None
+    if not 0 <= port <= 65535:
+        raise ValueError(f"telemetry URL {url!r}: port {port} out of range")
+    return ("udpin" if kind == "udp" else kind), host, port
+
+
+class TelemetryLink:
+    """One MAVLink 2 endpoint of the flight software (see the module docstring).
+
+    Parameters:
+
+    - ``url``: ``udpout:HOST:PORT`` or ``udpin:HOST:PORT`` (ignored when ``sock`` is given).
+    - ``tlog_path``: when set, every packet sent and received is appended to this .tlog.
+    - ``system_id``, ``component_id``: this vehicle's MAVLink ids.
+    - ``mav_type``: HEARTBEAT.type (MAV_TYPE_GENERIC by default).
+    - ``modes``: the app's mode names, in custom_mode order.
+    - ``params``: a :class:`ParamTable` to serve, or None (PARAM_* requests are then ignored).
+    - ``on_command``: a :data:`CommandHandler` for COMMAND_LONG, or None (all unsupported).
+    - ``tlog_clock_us``: stamp clock for the tlog (integer us since the epoch; default wall
+      clock); change it later with :meth:`set_tlog_clock`.
+    - ``sensors_present``, ``sensors_monitored``: SYS_STATUS bitmasks (MAV_SYS_STATUS_SENSOR_*).
+    - ``sock``, ``remote``: an open datagram socket to use instead of ``url`` (the link owns
+      and closes it) and, if that socket is not connected, the ``(host, port)`` to send to.
+
+    Counters (ints, e.g. for SYS_STATUS.errors_comm): ``tx_packets``, ``tx_errors``,
+    ``rx_packets``, ``rx_bad`` (undecodable input), ``rx_errors`` (socket errors).
+    """
+
+    def __init__(self, url: str | None = DEFAULT_URL, tlog_path: str | None = None,
+                 system_id: int = 1, component_id: int = 1, *,
+                 mav_type: int = mavlink2.MAV_TYPE_GENERIC,
+                 modes: Sequence[str] = (),
+                 params: ParamTable | None = None,
+                 on_command: CommandHandler | None = None,
+                 tlog_clock_us: ClockUs | None = None,
+                 sensors_present: int = DEFAULT_SENSORS_PRESENT,
+                 sensors_monitored: int = DEFAULT_SENSORS_MONITORED,
+                 sock: socket.socket | None = None,
+                 remote: tuple[str, int] | None = None) -> None:
+        if not (1 <= system_id <= 255 and 0 <= component_id <= 255):
+            raise ValueError(f"bad MAVLink ids system={system_id} component={component_id}")
+        self.system_id = int(system_id)
+        self.component_id = int(component_id)
+        self.mav_type = int(mav_type)
+        self._dest: tuple[str, int] | None = None
+        self._connected = False
+        self._server = False
+        self._peers: list[Any] = []
+        if sock is None:
+            kind, host, port = _parse_udp_url(url or DEFAULT_URL)
+            sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            try:
+                if kind == "udpin":
+                    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+                    sock.bind((host, port))
+                    self._server = True
+                else:
+                    self._dest = (socket.gethostbyname(host), port)
+            except OSError:
+                sock.close()
+                raise
+            self.url = url or DEFAULT_URL
+        else:
+            if sock.type != socket.SOCK_DGRAM:
+                sock.close()
+                raise ValueError("TelemetryLink needs a datagram (SOCK_DGRAM) socket")
+            self.url = f"fd:{sock.fileno()}"
+            if remote is not None:
+                self._dest = (str(remote[0]), int(remote[1]))
+            else:
+                try:
+                    peer = sock.getpeername()
+                    self._connected = peer not in (None, "", b"")
+                    if not self._connected and sock.family == socket.AF_UNIX:
+                        self._connected = True  # socketpair ends have an unnamed peer
+                except OSError:
+                    self._server = True  # unconnected, no remote: answer whoever writes
+        sock.setblocking(False)
+        self._sock = sock
+
+        self.tx_packets = 0
+        self.tx_errors = 0
+        self.rx_packets = 0
+        self.rx_bad = 0
+        self.rx_errors = 0
+        self.last_tx_error = 0
+        self.last_rx_monotonic: float | None = None
+
+        self.tlog: TlogWriter | None = (
+            TlogWriter(tlog_path, tlog_clock_us) if tlog_path is not None else None)
+        self._tlog_flushed = time.monotonic()
+
+        # The encoder/decoder: the generated MAVLink 2 dialect, writing through self.write.
+        self.mav = mavlink2.MAVLink(self, srcSystem=self.system_id, srcComponent=self.component_id)
+        self.mav.robust_parsing = True
+
+        self._modes: dict[str, int] = {}
+        for name in modes:
+            self._mode_number(name)
+        self._last_mode: str | None = None
+        self._last_mode_sent: str | None = None
+        self._last_failsafe = False
+        self._last_armed = False
+        self._named: dict[str, bytes] = {}
+        self._statustext_id = 0
+        self._sensors_present = int(sensors_present)
+        self._sensors_monitored = int(sensors_monitored)
+        self._servo = [0] * 16
+        self.on_command = on_command
+        self.params: ParamServer | None = ParamServer(params, self) if params is not None else None
+
+    # -- construction ---------------------------------------------------------------------
+
+    @classmethod
+    def from_socket_fd(cls, fd: int, remote: tuple[str, int] | None = None,
+                       **kwargs: Any) -> TelemetryLink:
+        """A link over an already-open datagram socket given by its file descriptor.
+
+        The link takes ownership of ``fd`` (it is closed by :meth:`close`). If the socket is
+        connected (``connect()`` called, or one end of a ``socketpair``), packets go to its peer;
+        otherwise to ``remote`` if given, else back to every peer heard from. Other keyword
+        arguments are those of :class:`TelemetryLink`.
+        """
+        return cls(url=None, sock=socket.socket(fileno=fd), remote=remote, **kwargs)
+
+    def fileno(self) -> int:
+        """The socket's file descriptor (for ``select``)."""
+        return self._sock.fileno()
+
+    @property
+    def local_address(self) -> Any:
+        """The socket's own address (e.g. ``('127.0.0.1', port)``)."""
+        return self._sock.getsockname()
+
+    def set_tlog_clock(self, clock_us: ClockUs | None) -> None:
+        """Stamp tlog records with ``clock_us()`` (integer us since the epoch); None = wall."""
+        if self.tlog is not None:
+            self.tlog.set_clock(clock_us)
+
+    def close(self) -> None:
+        """Close the socket and the tlog."""
+        try:
+            self._sock.close()
+        finally:
+            if self.tlog is not None:
+                self.tlog.close()
+
+    def __enter__(self) -> TelemetryLink:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- the wire -------------------------------------------------------------------------
+
+    def write(self, buf: bytes) -> None:
+        """Send one packed MAVLink packet (called by pymavlink's ``MAVLink.send``); log it.
+
+        Never raises on a network error: counts it in ``tx_errors`` (``last_tx_error`` holds
+        the errno), e.g. ECONNREFUSED when nobody listens on a connected socket.
+        """
+        if self.tlog is not None:
+            self.tlog.write(buf)
+        self.tx_packets += 1
+        sock = self._sock
+        try:
+            if self._dest is not None:
+                sock.sendto(buf, self._dest)
+            elif self._connected:
+                sock.send(buf)
+            else:
+                for peer in self._peers:
+                    sock.sendto(buf, peer)
+        except OSError as exc:
+            self.tx_errors += 1
+            self.last_tx_error = exc.errno or 0
+
+    def poll(self, max_datagrams: int = MAX_DATAGRAMS_PER_POLL) -> int:
+        """Read what has arrived, without blocking, and answer it; return messages handled.
+
+        PARAM_* go to the parameter server, COMMAND_LONG to ``on_command`` (answered with
+        COMMAND_ACK); other messages are only logged and counted. Also streams pending
+        PARAM_VALUE of a list request and flushes the tlog about once a second. Malformed
+        input and socket errors are counted, never raised.
+        """
+        handled = 0
+        sock = self._sock
+        for _ in range(max_datagrams):
+            try:
+                data, addr = sock.recvfrom(65535)
+            except (BlockingIOError, InterruptedError):
+                break
+            except OSError as exc:
+                if exc.errno in (errno.EAGAIN, errno.EWOULDBLOCK):
+                    break
+                self.rx_errors += 1  # e.g. ECONNREFUSED reported by ICMP
+                continue
+            if self._server and addr and addr not in self._peers:
+                if len(self._peers) >= MAX_UDP_PEERS:
+                    self._peers.pop(0)
+                self._peers.append(addr)
+            try:
+                msgs = self.mav.parse_buffer(data) or ()
+            except Exception:  # pymavlink raising on garbage must not reach the rate group
+                self.rx_bad += 1
+                continue
+            for msg in msgs:
+                if msg.get_type() == "BAD_DATA":
+                    self.rx_bad += 1
+                    continue
+                self.rx_packets += 1
+                self.last_rx_monotonic = time.monotonic()
+                if self.tlog is not None:
+                    self.tlog.write(msg.get_msgbuf())
+                try:
+                    self._dispatch(msg)
+                except Exception:
+                    self.rx_bad += 1
+                handled += 1
+        if self.params is not None and self.params.pending:
+            self.params.service()
+        if self.tlog is not None:
+            now = time.monotonic()
+            if now - self._tlog_flushed >= TLOG_FLUSH_PERIOD_S:
+                self._tlog_flushed = now
+                self.tlog.flush()
+        return handled
+
+    def _for_me(self, target_system: int, target_component: int) -> bool:
+        return (target_system in (0, self.system_id)
+                and target_component in (0, self.component_id))
+
+    def _dispatch(self, msg: Any) -> None:
+        kind = msg.get_type()
+        if kind.startswith("PARAM_"):
+            if self.params is not None and kind != "PARAM_VALUE" and \
+                    self._for_me(msg.target_system, msg.target_component):
+                self.params.handle(msg)
+        elif kind == "COMMAND_LONG":
+            if self._for_me(msg.target_system, msg.target_component):
+                self._handle_command(msg)
+
+    def _handle_command(self, msg: Any) -> None:
+        cmd = int(msg.command)
+        args = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6,
+                msg.param7)
+        reason = ""
+        if cmd == mavlink2.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES or (
+                cmd == mavlink2.MAV_CMD_REQUEST_MESSAGE
+                and int(msg.param1) == mavlink2.MAVLINK_MSG_ID_AUTOPILOT_VERSION):
+            self._ack(msg, cmd, mavlink2.MAV_RESULT_ACCEPTED)
+            self.autopilot_version()
+            return
+        if cmd == mavlink2.MAV_CMD_REQUEST_MESSAGE and int(msg.param1) == \
+                mavlink2.MAVLINK_MSG_ID_HEARTBEAT and self._last_mode is not None:
+            # A ground station that came up late asks for the mode name of the custom_mode.
+            self._ack(msg, cmd, mavlink2.MAV_RESULT_ACCEPTED)
+            self._last_mode_sent = None
+            self.heartbeat(self._last_mode, self._last_armed, self._last_failsafe)
+            return
+        result: CommandResult = None
+        if self.on_command is not None:
+            try:
+                result = self.on_command(cmd, args)
+            except Exception as exc:
+                result, reason = mavlink2.MAV_RESULT_FAILED, str(exc) or type(exc).__name__
+        if isinstance(result, tuple):
+            result, reason = int(result[0]), str(result[1])
+        if result is None:
+            result = mavlink2.MAV_RESULT_UNSUPPORTED
+        self._ack(msg, cmd, int(result))
+        if result not in _ACCEPTING:
+            entry = mavlink2.enums["MAV_CMD"].get(cmd)
+            name = entry.name.removeprefix("MAV_CMD_") if entry is not None else str(cmd)
+            res = mavlink2.enums["MAV_RESULT"].get(int(result))
+            why = reason or (res.name.removeprefix("MAV_RESULT_").lower() if res else str(result))
+            self.statustext(mavlink2.MAV_SEVERITY_WARNING, f"refused {name}: {why}")
+
+    def _ack(self, msg: Any, cmd: int, result: int) -> None:
+        self.mav.command_ack_send(cmd, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent())
+
+    # -- telemetry ------------------------------------------------------------------------
+
+    def _mode_number(self, name: str) -> int:
+        number = self._modes.get(name)
+        if number is None:
+            number = len(self._modes)
+            self._modes[name] = number
+        return number
+
+    @property
+    def modes(self) -> dict[str, int]:
+        """Mode name -> custom_mode number, as sent so far (a copy)."""
+        return dict(self._modes)
+
+    def heartbeat(self, mode_name: str, armed: bool, failsafe: bool) -> None:
+        """Send HEARTBEAT (call at 1 Hz); see the module docstring for the mode encoding.
+
+        A change of mode or of failsafe also sends a STATUSTEXT.
+        """
+        custom = self._modes.get(mode_name)
+        if custom is None:
+            custom = self._mode_number(mode_name)
+        base = mavlink2.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+        if armed:
+            base |= mavlink2.MAV_MODE_FLAG_SAFETY_ARMED
+        if failsafe:
+            status = mavlink2.MAV_STATE_CRITICAL
+        elif armed:
+            status = mavlink2.MAV_STATE_ACTIVE
+        else:
+            status = mavlink2.MAV_STATE_STANDBY
+        self.mav.heartbeat_send(self.mav_type, mavlink2.MAV_AUTOPILOT_GENERIC, base, custom,
+                                status)
+        self._last_mode = mode_name
+        self._last_armed = bool(armed)
+        if mode_name != self._last_mode_sent:
+            self._last_mode_sent = mode_name
+            self._send_mode_text(mode_name)
+        if bool(failsafe) != self._last_failsafe:
+            self._last_failsafe = bool(failsafe)
+            if failsafe:
+                self.statustext(mavlink2.MAV_SEVERITY_CRITICAL, "failsafe")
+            else:
+                self.statustext(mavlink2.MAV_SEVERITY_NOTICE, "failsafe cleared")
+
+    def _send_mode_text(self, mode_name: str) -> None:
+        self.statustext(mavlink2.MAV_SEVERITY_INFO,
+                        f"mode {mode_name} (custom_mode {self._modes[mode_name]})")
+
+    def attitude(self, time_boot_ms: int, roll: float, pitch: float, yaw: float,
+                 rollspeed: float, pitchspeed: float, yawspeed: float) -> None:
+        """Send ATTITUDE: angles in rad, rates in rad/s, ``time_boot_ms`` in ms since boot."""
+        self.mav.attitude_send(int(time_boot_ms) & 0xFFFFFFFF, roll, pitch, yaw,
+                               rollspeed, pitchspeed, yawspeed)
+
+    def sys_status(self, sensors_health_ok: bool, load_permille: int, errors_comm: int,
+                   drop_rate_comm_permille: int) -> None:
+        """Send SYS_STATUS.
+
+        ``sensors_present`` bits are reported present and enabled; ``health`` clears the
+        ``sensors_monitored`` bits (the rate gyro by default) when ``sensors_health_ok`` is
+        False. ``load_permille``: main-loop load in 0.1 % (SYS_STATUS.load is in d%, 0..1000).
+        ``errors_comm``: a count (saturated to 65535). ``drop_rate_comm_permille`` in 0.1 %,
+        sent as SYS_STATUS.drop_rate_comm in c% (x10, saturated to 10000). No battery: voltage
+        UINT16_MAX, current -1, remaining -1 ("unknown" per the spec).
+        """
+        present = self._sensors_present
+        health = present if sensors_health_ok else present & ~self._sensors_monitored
+        self.mav.sys_status_send(
+            present, present, health, _clamp(load_permille, 0, 65535), 0xFFFF, -1, -1,
+            _clamp(int(drop_rate_comm_permille) * 10, 0, 10000), _clamp(errors_comm, 0, 65535),
+            0, 0, 0, 0)
+
+    def register_named_value(self, name: str) -> None:
+        """Check a NAMED_VALUE_FLOAT name once at init: ValueError if it is longer than 10
+        characters, empty or not ASCII. Unregistered names are checked on first use."""
+        if name not in self._named:
+            self._named[name] = check_named_value_name(name)
+
+    def named_value_float(self, time_boot_ms: int, name: str, value: float) -> None:
+        """Send NAMED_VALUE_FLOAT ``name`` = ``value`` (a law internal, in its own unit).
+
+        Raises ValueError for a name that is not a valid MAVLink name (see
+        :meth:`register_named_value`); register names at init so this can only happen there.
+        """
+        raw = self._named.get(name)
+        if raw is None:
+            self.register_named_value(name)
+            raw = self._named[name]
+        self.mav.named_value_float_send(int(time_boot_ms) & 0xFFFFFFFF, raw, float(value))
+
+    def statustext(self, severity: int, text: str) -> None:
+        """Send STATUSTEXT (MAV_SEVERITY_*). Text over 50 bytes goes as chunks sharing a
+        non-zero ``id`` with ``chunk_seq`` 0, 1, ... (see :func:`statustext_chunks`)."""
+        chunks = statustext_chunks(text)
+        severity = _clamp(severity, 0, 7)
+        if len(chunks) == 1:
+            self.mav.statustext_send(severity, chunks[0], 0, 0)
+            return
+        self._statustext_id = self._statustext_id % 0xFFFF + 1
+        for seq, chunk in enumerate(chunks):
+            self.mav.statustext_send(severity, chunk, self._statustext_id, seq)
+
+    def servo_output_raw(self, time_usec: int, outputs_us: Iterable[int], port: int = 0) -> None:
+        """Send SERVO_OUTPUT_RAW: up to 16 actuator commands in us of PWM-equivalent pulse
+        width (0 = unused), ``time_usec`` in us since boot (wraps at 2**32)."""
+        servo = self._servo
+        i = 0
+        for value in outputs_us:
+            if i >= 16:
+                break
+            servo[i] = _clamp(value, 0, 65535)
+            i += 1
+        while i < 16:
+            servo[i] = 0
+            i += 1
+        self.mav.servo_output_raw_send(int(time_usec) & 0xFFFFFFFF, _clamp(port, 0, 255), *servo)
+
+    def actuator_output_status(self, time_usec: int, actuators: Sequence[float]) -> None:
+        """Send ACTUATOR_OUTPUT_STATUS: up to 32 actuator outputs in their own units
+        (e.g. -1..1), ``time_usec`` in us since boot; the ``active`` bitmask marks those given.
+        Non-finite values are sent as 0 and left out of ``active``."""
+        values = [0.0] * 32
+        active = 0
+        for i, value in enumerate(actuators[:32]):
+            value = float(value)
+            if math.isfinite(value):
+                values[i] = value
+                active |= 1 << i
+        self.mav.actuator_output_status_send(int(time_usec) & 0xFFFFFFFFFFFFFFFF, active, values)
+
+    def autopilot_version(self) -> None:
+        """Send AUTOPILOT_VERSION with the capabilities this link implements (MAVLink 2,
+        C-cast parameter encoding); sent on MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES or
+        MAV_CMD_REQUEST_MESSAGE(148)."""
+        caps = (mavlink2.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+                | mavlink2.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST)
+        self.mav.autopilot_version_send(caps, 0, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, 0)

@@ -1,0 +1,560 @@
+"""``hil monitor``: watch a vehicle's MAVLink 2 telemetry, list and set its parameters.
+
+The live view refreshes about 4 times a second with: the last HEARTBEAT (age, mode, armed,
+system status), roll and roll rate, every NAMED_VALUE_FLOAT's latest value, SYS_STATUS,
+recent STATUSTEXT lines (long ones reassembled from their chunks) and the receive rate of
+each message type. On a terminal it redraws in place (ANSI); otherwise it prints one line per
+refresh and each STATUSTEXT as it arrives, so it can be piped and tested.
+
+Everything here works on any pymavlink connection and a caller-supplied clock, so the
+functions (:class:`MonitorState`, :func:`wait_snapshot`, :func:`run_live`,
+:func:`list_params`, :func:`set_param`) are testable without a terminal.
+
+Mode names: the vehicle's HEARTBEAT carries a number (custom_mode); the flight software's
+link announces ``mode NAME (custom_mode N)`` in a STATUSTEXT on every mode change, and again
+when asked with MAV_CMD_REQUEST_MESSAGE(HEARTBEAT), which this monitor sends on the first
+vehicle HEARTBEAT it hears. It also sends a GCS HEARTBEAT once a second (a vehicle listening
+with ``udpin`` learns our address from it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import struct
+import sys
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, TextIO
+
+from pymavlink.dialects.v20 import common as mavlink2
+
+from interfaces.mavlink.param_server import INTEGER_PARAM_TYPES, check_param_id
+from interfaces.mavlink.telemetry import STATUSTEXT_CHUNK, mavutil_v2
+from tools.errors import UsageError
+
+DEFAULT_URL = "udpin:127.0.0.1:14550"
+REFRESH_S = 0.25
+RATE_WINDOW_S = 2.0
+GCS_HEARTBEAT_PERIOD_S = 1.0
+MODE_TEXT = re.compile(r"^mode (\S+) \(custom_mode (\d+)\)$")
+URL_SCHEMES = ("udpin:", "udpout:", "udp:", "tcp:", "tcpin:")
+
+Clock = Callable[[], float]
+
+
+def _enum_name(enum: str, value: int, prefix: str) -> str:
+    entry = mavlink2.enums[enum].get(int(value))
+    return entry.name.removeprefix(prefix) if entry is not None else str(value)
+
+
+def _float32(value: float) -> float:
+    return struct.unpack("<f", struct.pack("<f", value))[0]
+
+
+def format_param_value(value: float, param_type: int) -> str:
+    """A parameter value as the user reads and types it: integers without a point."""
+    if param_type in INTEGER_PARAM_TYPES and math.isfinite(value):
+        return str(int(value))
+    return f"{value:.7g}"
+
+
+class StatusTextAssembler:
+    """Reassembles chunked STATUSTEXT (MAVLink 2 ``id``/``chunk_seq``) into whole texts."""
+
+    def __init__(self, max_pending: int = 16) -> None:
+        self._pending: dict[tuple[int, int, int], dict[int, str]] = {}
+        self._max = max_pending
+
+    def feed(self, msg: Any) -> str | None:
+        """Return the complete text once its last chunk is in, else None."""
+        text = msg.text
+        msg_id = getattr(msg, "id", 0)
+        if not msg_id:
+            return text
+        key = (msg.get_srcSystem(), msg.get_srcComponent(), msg_id)
+        parts = self._pending.get(key)
+        if parts is None:
+            if len(self._pending) >= self._max:
+                self._pending.pop(next(iter(self._pending)))
+            parts = self._pending[key] = {}
+        parts[msg.chunk_seq] = text
+        if len(text.encode("ascii", "replace")) < STATUSTEXT_CHUNK:  # NUL-terminated: last
+            del self._pending[key]
+            return "".join(parts.get(i, "?") for i in range(max(parts) + 1))
+        return None
+
+
+def is_vehicle(msg: Any) -> bool:
+    """True for a HEARTBEAT from a vehicle (not a ground station or another monitor)."""
+    return msg.get_type() == "HEARTBEAT" and msg.type != mavlink2.MAV_TYPE_GCS \
+        and msg.autopilot != mavlink2.MAV_AUTOPILOT_INVALID
+
+
+@dataclass
+class MonitorState:
+    """What the monitor knows: the latest of each message and the receive rates.
+
+    Times are seconds on the caller's clock (``now`` arguments); rates are in Hz over the last
+    ``rate_window_s`` seconds.
+    """
+
+    rate_window_s: float = RATE_WINDOW_S
+    max_texts: int = 8
+    start: float | None = None
+    heartbeat: Any = None
+    heartbeat_time: float = 0.0
+    attitude: Any = None
+    sys_status: Any = None
+    named: dict[str, float] = field(default_factory=dict)
+    texts: deque = field(default_factory=deque)
+    new_texts: list = field(default_factory=list)
+    modes: dict[int, str] = field(default_factory=dict)
+    arrivals: dict[str, deque] = field(default_factory=dict)
+    vehicle: tuple[int, int] | None = None
+    _assembler: StatusTextAssembler = field(default_factory=StatusTextAssembler)
+
+    def ingest(self, msg: Any, now: float) -> None:
+        """Take one received message into account."""
+        kind = msg.get_type()
+        if kind == "BAD_DATA":
+            return
+        if self.start is None:
+            self.start = now
+        times = self.arrivals.get(kind)
+        if times is None:
+            times = self.arrivals[kind] = deque()
+        times.append(now)
+        if kind == "HEARTBEAT":
+            if not is_vehicle(msg):
+                return
+            self.heartbeat, self.heartbeat_time = msg, now
+            if self.vehicle is None:
+                self.vehicle = (msg.get_srcSystem(), msg.get_srcComponent())
+        elif kind == "ATTITUDE":
+            self.attitude = msg
+        elif kind == "SYS_STATUS":
+            self.sys_status = msg
+        elif kind == "NAMED_VALUE_FLOAT":
+            self.named[msg.name] = msg.value
+        elif kind == "STATUSTEXT":
+            text = self._assembler.feed(msg)
+            if text is None:
+                return
+            found = MODE_TEXT.match(text)
+            if found:
+                self.modes[int(found.group(2))] = found.group(1)
+            severity = _enum_name("MAV_SEVERITY", msg.severity, "MAV_SEVERITY_")
+            self.texts.append((now, severity, text))
+            self.new_texts.append((now, severity, text))
+            while len(self.texts) > self.max_texts:
+                self.texts.popleft()
+
+    def mode_name(self) -> str | None:
+        """The vehicle's current mode name, or ``custom_mode N`` if not yet announced."""
+        hb = self.heartbeat
+        if hb is None:
+            return None
+        return self.modes.get(hb.custom_mode, f"custom_mode {hb.custom_mode}")
+
+    def rates(self, now: float) -> dict[str, float]:
+        """Messages per second of each type seen, over the last ``rate_window_s``."""
+        full = self.start is not None and now - self.start >= self.rate_window_s
+        out = {}
+        for kind, times in sorted(self.arrivals.items()):
+            while times and times[0] < now - self.rate_window_s:
+                times.popleft()
+            if full:
+                out[kind] = len(times) / self.rate_window_s
+            elif len(times) >= 2 and times[-1] > times[0]:  # window not yet full: interval
+                out[kind] = (len(times) - 1) / (times[-1] - times[0])
+            else:
+                out[kind] = 0.0
+        return out
+
+    def snapshot(self, now: float) -> dict[str, Any]:
+        """A plain-data picture of the vehicle at ``now`` (angles in deg, rates in deg/s)."""
+        snap: dict[str, Any] = {"heartbeat": None, "attitude": None, "sys_status": None}
+        hb = self.heartbeat
+        if hb is not None:
+            snap["heartbeat"] = {
+                "age_s": now - self.heartbeat_time,
+                "mode": self.mode_name(),
+                "custom_mode": hb.custom_mode,
+                "armed": bool(hb.base_mode & mavlink2.MAV_MODE_FLAG_SAFETY_ARMED),
+                "system_status": _enum_name("MAV_STATE", hb.system_status, "MAV_STATE_"),
+                "type": _enum_name("MAV_TYPE", hb.type, "MAV_TYPE_"),
+                "system_id": hb.get_srcSystem(),
+            }
+        att = self.attitude
+        if att is not None:
+            snap["attitude"] = {
+                "time_boot_ms": att.time_boot_ms,
+                "roll_deg": math.degrees(att.roll), "pitch_deg": math.degrees(att.pitch),
+                "yaw_deg": math.degrees(att.yaw), "rollspeed_dps": math.degrees(att.rollspeed),
+            }
+        sys_ = self.sys_status
+        if sys_ is not None:
+            present = sys_.onboard_control_sensors_present
+            snap["sys_status"] = {
+                "health_ok": (sys_.onboard_control_sensors_health & present) == present,
+                "load_pct": sys_.load / 10.0,
+                "errors_comm": sys_.errors_comm,
+                "drop_rate_pct": sys_.drop_rate_comm / 100.0,
+            }
+        snap["named"] = dict(sorted(self.named.items()))
+        snap["texts"] = [(now - t, sev, text) for t, sev, text in self.texts]
+        snap["rates"] = self.rates(now)
+        return snap
+
+
+def _hb_text(hb: dict | None) -> str:
+    if hb is None:
+        return "no heartbeat"
+    return (f"{hb['mode']} {hb['system_status']} {'armed' if hb['armed'] else 'disarmed'} "
+            f"hb {hb['age_s']:.1f}s ago")
+
+
+def _sys_text(s: dict | None) -> str:
+    if s is None:
+        return "sys -"
+    return (f"sensors {'ok' if s['health_ok'] else 'UNHEALTHY'} load {s['load_pct']:.1f}% "
+            f"err {s['errors_comm']} drop {s['drop_rate_pct']:.2f}%")
+
+
+def format_line(snap: dict[str, Any]) -> str:
+    """One line per refresh (for pipes and logs)."""
+    att = snap["attitude"]
+    parts = [_hb_text(snap["heartbeat"])]
+    if att is not None:
+        parts.append(f"roll {att['roll_deg']:+.2f}deg p {att['rollspeed_dps']:+.2f}deg/s")
+    parts.append(_sys_text(snap["sys_status"]))
+    if snap["named"]:
+        parts.append(" ".join(f"{k}={v:.6g}" for k, v in snap["named"].items()))
+    if snap["rates"]:
+        parts.append("Hz " + " ".join(f"{k}={v:.1f}" for k, v in snap["rates"].items()))
+    return " | ".join(parts)
+
+
+def format_screen(snap: dict[str, Any]) -> str:
+    """A multi-line view (the terminal screen, and ``--once`` output)."""
+    hb = snap["heartbeat"]
+    lines = []
+    if hb is None:
+        lines.append("HEARTBEAT   none yet")
+    else:
+        lines.append(f"HEARTBEAT   {hb['age_s']:.1f} s ago  sys {hb['system_id']} {hb['type']}  "
+                     f"mode {hb['mode']}  {'ARMED' if hb['armed'] else 'disarmed'}  "
+                     f"status {hb['system_status']}")
+    att = snap["attitude"]
+    if att is None:
+        lines.append("ATTITUDE    none yet")
+    else:
+        lines.append(f"ATTITUDE    roll {att['roll_deg']:+8.3f} deg   rollspeed "
+                     f"{att['rollspeed_dps']:+8.3f} deg/s   (t_boot {att['time_boot_ms']} ms)")
+    lines.append(f"SYS_STATUS  {_sys_text(snap['sys_status'])}")
+    for name, value in snap["named"].items():
+        lines.append(f"  {name:<10} {value:.6g}")
+    if snap["texts"]:
+        lines.append("STATUSTEXT")
+        for age, sev, text in snap["texts"]:
+            lines.append(f"  {age:6.1f}s ago {sev:<9} {text}")
+    if snap["rates"]:
+        lines.append("RATES       " + "  ".join(f"{k} {v:.1f}/s" for k, v in snap["rates"].items()))
+    return "\n".join(lines)
+
+
+class _Link:
+    """A pymavlink connection plus the GCS heartbeat that makes us known to the vehicle."""
+
+    def __init__(self, conn: Any, clock: Clock) -> None:
+        self.conn = conn
+        self.clock = clock
+        self._next_hb = 0.0
+
+    def gcs_heartbeat(self, force: bool = False) -> None:
+        now = self.clock()
+        if force or now >= self._next_hb:
+            self._next_hb = now + GCS_HEARTBEAT_PERIOD_S
+            self.conn.mav.heartbeat_send(mavlink2.MAV_TYPE_GCS, mavlink2.MAV_AUTOPILOT_INVALID,
+                                         0, 0, mavlink2.MAV_STATE_ACTIVE)
+
+    def pump(self, state: MonitorState | None, until: float,
+             stop: Callable[[Any], bool] | None = None) -> Any:
+        """Read messages until the clock reaches ``until`` or ``stop(msg)`` is true (then
+        return that message); feeds ``state``; returns None on timeout."""
+        conn = self.conn
+        while True:
+            msg = conn.recv_msg()
+            if msg is None:
+                remaining = until - self.clock()
+                if remaining <= 0:
+                    return None
+                conn.select(min(remaining, 0.05))
+                continue
+            if msg.get_type() == "BAD_DATA":
+                continue
+            first = state is not None and state.heartbeat is None and is_vehicle(msg)
+            if state is not None:
+                state.ingest(msg, self.clock())
+            if first:
+                self.gcs_heartbeat(force=True)
+                self.conn.mav.command_long_send(
+                    msg.get_srcSystem(), msg.get_srcComponent(),
+                    mavlink2.MAV_CMD_REQUEST_MESSAGE, 0,
+                    mavlink2.MAVLINK_MSG_ID_HEARTBEAT, 0, 0, 0, 0, 0, 0)
+            else:
+                self.gcs_heartbeat()
+            if stop is not None and stop(msg):
+                return msg
+            if self.clock() >= until:
+                return None
+
+
+def open_connection(url: str) -> Any:
+    """Open a pymavlink MAVLink 2 connection as a ground station (system 255, component 190)."""
+    if not url.startswith(URL_SCHEMES):
+        raise UsageError(f"--url {url!r}: expected one of {', '.join(URL_SCHEMES)} "
+                         "followed by HOST:PORT")
+    mavutil = mavutil_v2()
+    try:
+        return mavutil.mavlink_connection(url, source_system=255,
+                                          source_component=mavlink2.MAV_COMP_ID_MISSIONPLANNER)
+    except (OSError, ValueError) as exc:
+        raise UsageError(f"cannot open {url}: {exc}") from None
+
+
+def wait_snapshot(conn: Any, timeout: float, clock: Clock = time.monotonic,
+                  mode_grace_s: float = 0.5) -> MonitorState | None:
+    """Read until a vehicle HEARTBEAT and an ATTITUDE have arrived; None after ``timeout`` s.
+
+    Then waits up to ``mode_grace_s`` more for the mode-name STATUSTEXT the vehicle sends to a
+    new ground station, so the snapshot can name the mode.
+    """
+    link = _Link(conn, clock)
+    state = MonitorState()
+    deadline = clock() + timeout
+    got = link.pump(state, deadline,
+                    stop=lambda m: state.heartbeat is not None and state.attitude is not None)
+    if got is None:
+        return None
+    if state.heartbeat.custom_mode not in state.modes:
+        link.pump(state, min(deadline, clock() + mode_grace_s),
+                  stop=lambda m: state.heartbeat.custom_mode in state.modes)
+    return state
+
+
+def run_live(conn: Any, out: TextIO, tty: bool, duration: float = 0.0,
+             refresh_s: float = REFRESH_S, clock: Clock = time.monotonic) -> int:
+    """The live view: redraw (``tty``) or print a line every ``refresh_s`` until ``duration``
+    seconds have passed (0 = until Ctrl-C). Returns the exit status (0)."""
+    link = _Link(conn, clock)
+    state = MonitorState()
+    start = clock()
+    end = start + duration if duration > 0 else math.inf
+    if tty:
+        out.write("\x1b[2J")
+    try:
+        while True:
+            now = clock()
+            link.pump(state, min(now + refresh_s, end))
+            now = clock()
+            snap = state.snapshot(now)
+            if tty:
+                screen = format_screen(snap).replace("\n", "\x1b[K\n")
+                out.write(f"\x1b[H{screen}\x1b[K\n\x1b[J")
+            else:
+                for _, sev, text in state.new_texts:
+                    out.write(f"STATUSTEXT {sev} {text}\n")
+                out.write(f"[{now - start:7.2f}s] {format_line(snap)}\n")
+            state.new_texts.clear()
+            out.flush()
+            if now >= end:
+                return 0
+    except KeyboardInterrupt:
+        return 0
+
+
+def _wait_vehicle(link: _Link, timeout: float) -> Any:
+    state = MonitorState()
+    hb = link.pump(state, link.clock() + timeout, stop=is_vehicle)
+    if hb is None:
+        raise TimeoutError(f"no vehicle HEARTBEAT within {timeout:g} s")
+    return hb
+
+
+def list_params(conn: Any, timeout: float,
+                clock: Clock = time.monotonic) -> list[tuple[str, float, int]]:
+    """Fetch the vehicle's whole parameter list: ``[(id, value, MAV_PARAM_TYPE), ...]`` in
+    index order. Re-requests missing indices when the stream pauses; TimeoutError after
+    ``timeout`` s without the complete list (or without a vehicle)."""
+    link = _Link(conn, clock)
+    deadline = clock() + timeout
+    hb = _wait_vehicle(link, timeout)
+    ts, tc = hb.get_srcSystem(), hb.get_srcComponent()
+    conn.mav.param_request_list_send(ts, tc)
+    values: dict[int, tuple[str, float, int]] = {}
+    count: int | None = None
+
+    def is_value(m: Any) -> bool:
+        return m.get_type() == "PARAM_VALUE" and m.get_srcSystem() == ts \
+            and m.get_srcComponent() == tc
+
+    while count is None or len(values) < count:
+        if clock() >= deadline:
+            raise TimeoutError(f"got {len(values)} of {count if count is not None else '?'} "
+                               f"parameters within {timeout:g} s")
+        msg = link.pump(None, min(deadline, clock() + 0.3), stop=is_value)
+        if msg is None:  # the stream paused: ask again for what is missing
+            if count is None:
+                conn.mav.param_request_list_send(ts, tc)
+            else:
+                for index in [i for i in range(count) if i not in values][:16]:
+                    conn.mav.param_request_read_send(ts, tc, b"", index)
+            continue
+        count = msg.param_count
+        if 0 <= msg.param_index < count:
+            values[msg.param_index] = (msg.param_id, msg.param_value, msg.param_type)
+    return [values[i] for i in range(count)]
+
+
+@dataclass
+class SetResult:
+    """Outcome of :func:`set_param`: ``value`` is what the vehicle holds afterwards (None if
+    unknown), ``message`` the vehicle's refusal text or our own diagnostic."""
+
+    accepted: bool
+    name: str
+    value: float | None
+    param_type: int
+    message: str
+
+
+def set_param(conn: Any, name: str, value: float, timeout: float,
+              clock: Clock = time.monotonic) -> SetResult:
+    """Send PARAM_SET and wait for the vehicle's PARAM_VALUE.
+
+    The parameter is first read (to learn its type and old value). Refused when the vehicle
+    sent a STATUSTEXT ``refused NAME...`` or answered with the old value instead of the new.
+    """
+    link = _Link(conn, clock)
+    deadline = clock() + timeout
+    hb = _wait_vehicle(link, timeout)
+    ts, tc = hb.get_srcSystem(), hb.get_srcComponent()
+    raw = check_param_id(name)
+    state = MonitorState()
+
+    def is_mine(m: Any) -> bool:
+        return m.get_type() == "PARAM_VALUE" and m.param_id == name \
+            and m.get_srcSystem() == ts
+
+    old = None
+    while old is None and clock() < deadline:
+        conn.mav.param_request_read_send(ts, tc, raw, -1)
+        old = link.pump(state, min(deadline, clock() + 0.5), stop=is_mine)
+    if old is None:
+        return SetResult(False, name, None, 0,
+                         f"no parameter {name} on the vehicle (no PARAM_VALUE within {timeout:g} s)")
+    prefixes = (f"refused {name}=", f"refused {name}:")
+    state.new_texts.clear()
+    answer = None
+    while answer is None and clock() < deadline:
+        conn.mav.param_set_send(ts, tc, raw, float(value), old.param_type)
+        answer = link.pump(state, min(deadline, clock() + 1.0), stop=is_mine)
+    refusal = next((t for _, _, t in state.new_texts if t.startswith(prefixes)), None)
+    if answer is None:
+        return SetResult(False, name, None, old.param_type,
+                         refusal or f"no answer to PARAM_SET {name} within {timeout:g} s")
+    held = answer.param_value
+    if refusal is not None:
+        return SetResult(False, name, held, answer.param_type, refusal)
+    wanted = _float32(float(value))
+    if held != wanted and held == old.param_value:
+        return SetResult(False, name, held, answer.param_type,
+                         f"vehicle kept {name}={format_param_value(held, answer.param_type)}")
+    return SetResult(True, name, held, answer.param_type, "")
+
+
+def parse_assignment(text: str) -> tuple[str, float]:
+    """``ID=VALUE`` -> (id, value); UsageError for a malformed one."""
+    name, sep, value_s = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise UsageError(f"--set-param {text!r}: expected ID=VALUE")
+    try:
+        check_param_id(name)
+    except ValueError as exc:
+        raise UsageError(f"--set-param: {exc}") from None
+    try:
+        value = float(value_s)
+    except ValueError:
+        raise UsageError(f"--set-param {text!r}: {value_s!r} is not a number") from None
+    if not math.isfinite(value):
+        raise UsageError(f"--set-param {text!r}: value must be finite")
+    return name, value
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.timeout <= 0:
+        raise UsageError("--timeout must be > 0")
+    if args.duration < 0:
+        raise UsageError("--duration must be >= 0")
+    assignment = parse_assignment(args.set_param) if args.set_param else None
+    conn = open_connection(args.url)
+    try:
+        if args.list_params:
+            try:
+                params = list_params(conn, args.timeout)
+            except TimeoutError as exc:
+                print(f"hil monitor: {exc} on {args.url}", file=sys.stderr)
+                return 1
+            for name, value, ptype in params:
+                print(f"{name}={format_param_value(value, ptype)}")
+            return 0
+        if assignment is not None:
+            try:
+                result = set_param(conn, assignment[0], assignment[1], args.timeout)
+            except TimeoutError as exc:
+                print(f"hil monitor: {exc} on {args.url}", file=sys.stderr)
+                return 1
+            if not result.accepted:
+                print(f"hil monitor: {result.message}", file=sys.stderr)
+                return 1
+            print(f"{result.name}={format_param_value(result.value, result.param_type)}")
+            return 0
+        if args.once:
+            state = wait_snapshot(conn, args.timeout)
+            if state is None:
+                print(f"hil monitor: no HEARTBEAT and ATTITUDE on {args.url} within "
+                      f"{args.timeout:g} s", file=sys.stderr)
+                return 1
+            print(format_screen(state.snapshot(time.monotonic())))
+            return 0
+        return run_live(conn, sys.stdout, sys.stdout.isatty(), args.duration)
+    finally:
+        conn.close()
+
+
+def register(subparsers: Any) -> None:
+    """Add ``hil monitor`` to the ``hil`` command line."""
+    p = subparsers.add_parser(
+        "monitor", help="watch MAVLink telemetry live; list or set parameters",
+        description=("Watch a vehicle's MAVLink 2 telemetry (HEARTBEAT, ATTITUDE, SYS_STATUS, "
+                     "NAMED_VALUE_FLOAT, STATUSTEXT, rates), or list / set its parameters."))
+    p.add_argument("--url", default=DEFAULT_URL,
+                   help=f"pymavlink connection string (default {DEFAULT_URL})")
+    p.add_argument("--duration", type=float, default=0.0, metavar="S",
+                   help="stop the live view after S seconds (0 = until Ctrl-C)")
+    p.add_argument("--timeout", type=float, default=10.0, metavar="S",
+                   help="give up after S seconds without an answer (--once, params); default 10")
+    what = p.add_mutually_exclusive_group()
+    what.add_argument("--once", action="store_true",
+                      help="print one snapshot after the first HEARTBEAT and ATTITUDE, then exit")
+    what.add_argument("--list-params", action="store_true",
+                      help="request the parameter list and print id=value lines")
+    what.add_argument("--set-param", metavar="ID=VALUE",
+                      help="set one parameter; print the value the vehicle holds, exit 1 if refused")
+    p.set_defaults(func=_run)
