@@ -42,8 +42,9 @@ beta is solved (Brent) so that the peak of q' is 76.5e3 lb/ft^2:
   puts the peak on 33 s).
 * ground at t = 47.41 s, V = 2,640 ft/s.
 * integral of q' from 300 kft to the ground: 8.97e5 lb s/ft^2, 10 % above the eq 20-22
-  Gaussian's 8.14e5 (8.13e5 over the same 0-47.41 s window): the ballistic pulse is as wide at half height (9.86 s against the
-  Gaussian's 9.99 s) but q' stays at several 1e3 lb/ft^2 down to the ground.
+  Gaussian's 8.14e5 (8.13e5 over the same 0-47.41 s window): the ballistic pulse is as wide
+  at half height (9.86 s against the Gaussian's 9.99 s) but q' stays at several 1e3 lb/ft^2
+  down to the ground.
 
 Residuals (model - document) / document:
 
@@ -183,7 +184,8 @@ class EntryProfile:
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
         n = len(self.t_s)
-        if n < 2 or any(len(getattr(self, a)) != n for a in ("h_ft", "V_fps", "q_psf", "gamma_rad")):
+        others = ("h_ft", "V_fps", "q_psf", "gamma_rad")
+        if n < 2 or any(len(getattr(self, a)) != n for a in others):
             raise ValueError("profile arrays must share one length of at least 2")
         if not np.allclose(np.diff(self.t_s), self.table_dt_s, rtol=0.0, atol=1e-9):
             raise ValueError("t_s must be uniformly spaced by table_dt_s")
@@ -277,7 +279,7 @@ def _parabolic_peak(t: np.ndarray, q: np.ndarray, i: int) -> tuple[float, float]
 
 
 def dynamic_pressure_psf(h_ft: float, V_fps: float) -> float:
-    """q' = rho V^2 / 2 in lb/ft^2 at altitude h_ft (ft, clamped at sea level) and speed V_fps (ft/s).
+    """q' = rho V^2 / 2 in lb/ft^2 at altitude h_ft (ft, clamped at sea level), speed V_fps (ft/s).
 
     The clamp only matters for Runge-Kutta trial stages past the ground: the terminal event
     at h = 0 ends every run, so no output sample lies below sea level.
@@ -286,7 +288,7 @@ def dynamic_pressure_psf(h_ft: float, V_fps: float) -> float:
 
 
 def _rhs(t: float, y: np.ndarray, drag_per_q: float) -> list[float]:
-    """Time derivatives of (h ft, V ft/s, gamma rad); drag_per_q = g0 / beta in ft/s^2 per lb/ft^2."""
+    """Derivatives of (h ft, V ft/s, gamma rad); drag_per_q = g0 / beta, ft/s^2 per lb/ft^2."""
     h, v, gam = y
     r = EARTH_RADIUS_FT + h
     g = G0_FPS2 * (EARTH_RADIUS_FT / r) ** 2
@@ -350,8 +352,10 @@ def _peak_of_run(beta_lb_ft2: float) -> tuple[float, float]:
     return q_pk, t_pk
 
 
-def allen_eggers_q_peak_psf(beta_lb_ft2: float, V_fps: float, gamma_rad: float, H_ft: float) -> float:
-    """Allen-Eggers peak dynamic pressure (lb/ft^2) of a ballistic entry in an exponential atmosphere.
+def allen_eggers_q_peak_psf(
+    beta_lb_ft2: float, V_fps: float, gamma_rad: float, H_ft: float
+) -> float:
+    """Allen-Eggers peak dynamic pressure (lb/ft^2) of a ballistic entry, exponential atmosphere.
 
     q_max = beta V^2 |sin gamma| / (2 e g0 H), beta = W / (C_D A) in lb/ft^2, V the entry
     speed (ft/s), gamma the entry path angle (rad), H the density scale height (ft).
@@ -371,7 +375,11 @@ def calibrated_beta_lb_ft2(q_peak_psf: float = DOC_Q_PEAK_PSF) -> float:
         ENTRY_SPEED_FPS**2 * abs(math.sin(math.radians(ENTRY_GAMMA_DEG)))
     )
     return brentq(
-        lambda b: _peak_of_run(b)[0] / q_peak_psf - 1.0, 0.7 * guess, 1.5 * guess, rtol=1e-10, xtol=1e-9
+        lambda b: _peak_of_run(b)[0] / q_peak_psf - 1.0,
+        0.7 * guess,
+        1.5 * guess,
+        rtol=1e-10,
+        xtol=1e-9,
     )
 
 
