@@ -359,7 +359,7 @@ def resolve_inputs(raw: Mapping[str, float]) -> dict[str, float | None]:
     band = [vals[k] for k in ("pa", "pb", "pc", "pd")]
     if not band[0] < band[1] < band[2] < band[3]:
         raise RollInputError("hysteresis band must satisfy pa < pb < pc < pd, got "
-                             + ", ".join(f"{k}={v:g}" for k, v in zip("abcd", band)))
+                             + ", ".join(f"{k}={v:g}" for k, v in zip(("pa", "pb", "pc", "pd"), band)))
     f0, rm = vals["F0_lbf"], vals["rm_ft"]
     if vals["Lu_lbft"] is None and f0 is not None:
         vals["Lu_lbft"] = 2.0 * rm * f0
