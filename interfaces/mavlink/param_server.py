@@ -11,9 +11,9 @@ Behaviour:
 - **Value encoding** is *C-cast*: ``param_value`` carries ``float(value)`` for every type, so
   integers are exact up to 2**24 (MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST, which the link
   advertises in AUTOPILOT_VERSION).
-- **PARAM_REQUEST_LIST** queues every index; :meth:`ParamServer.service` (called from the
-  link's ``poll``) sends at most ``burst`` PARAM_VALUE per call, so a list request never
-  stalls a rate group.
+- **PARAM_REQUEST_LIST** queues every index; :meth:`ParamServer.service` (called at the end
+  of each of the link's ``poll``) sends at most ``burst`` PARAM_VALUE per call, so a list
+  request never stalls a rate group.
 - **PARAM_SET** converts the value to the parameter's type (integer types refuse non-integral
   values), hands it to ``table.set`` and answers with PARAM_VALUE. On refusal it first sends a
   STATUSTEXT (severity WARNING) ``refused NAME=VALUE: reason`` and then the unchanged
@@ -136,7 +136,6 @@ class ParamServer:
         if kind == "PARAM_REQUEST_LIST":
             self._pending.clear()
             self._pending.extend(range(len(self._names)))
-            self.service()
             return True
         if kind == "PARAM_REQUEST_READ":
             index = int(msg.param_index)

@@ -349,11 +349,19 @@ class TelemetryLink:
                 if len(self._peers) >= MAX_UDP_PEERS:
                     self._peers.pop(0)
                 self._peers.append(addr)
+            mav = self.mav
             try:
-                msgs = self.mav.parse_buffer(data) or ()
+                msgs = mav.parse_buffer(data) or ()
             except Exception:  # pymavlink raising on garbage must not reach the rate group
+                msgs = ()
                 self.rx_bad += 1
-                continue
+            if mav.buf_len():
+                # Datagrams carry whole packets: a truncated one must not swallow the next
+                # datagram, so the parser starts afresh on every datagram.
+                self.rx_bad += 1
+                mav.buf = bytearray()
+                mav.buf_index = 0
+                mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
             for msg in msgs:
                 if msg.get_type() == "BAD_DATA":
                     self.rx_bad += 1

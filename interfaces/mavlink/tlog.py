@@ -82,8 +82,11 @@ class TlogWriter:
         if f is None:
             return
         try:
-            stamp = int(self._clock()) & _LINK_BITS_MASK
-            f.write(_STAMP.pack(stamp))
+            stamp = int(self._clock())
+            if stamp < 0:
+                self.errors += 1
+                return
+            f.write(_STAMP.pack(stamp & _LINK_BITS_MASK))
             f.write(packet)
             self.records += 1
         except (OSError, ValueError, TypeError, OverflowError, struct.error):
