@@ -88,6 +88,9 @@ class E2ECodec:
             raise ValueError(f"{path}: no such frames {sorted(unknown)}")
         self._rx_ids = frozenset(self._by_name[n].message.frame_id for n in names)
         self.unknown_ids = 0
+        #: why the last :meth:`decode` returned None: "unknown", "ignored", "malformed", "crc",
+        #: "duplicate"; None after a good frame
+        self.last_error: str | None = None
 
     def frame_id(self, name: str) -> int:
         return self._by_name[name].message.frame_id
@@ -112,32 +115,48 @@ class E2ECodec:
         state = self._by_id.get(msg.arbitration_id)
         if state is None or msg.is_extended_id:
             self.unknown_ids += 1
+            self.last_error = "unknown"
             return None
         if msg.arbitration_id not in self._rx_ids:
+            self.last_error = "ignored"
             return None
         rx = state.rx
         data = msg.data
         if msg.is_remote_frame or msg.is_error_frame or len(data) != state.message.length:
             rx.malformed += 1
+            self.last_error = "malformed"
             return None
         if not check_profile2_crc(data, state.data_id):
             rx.crc_errors += 1
+            self.last_error = "crc"
             return None
         alive = data[1] & 0xF
         if state.rx_alive >= 0:
             step = (alive - state.rx_alive) & 0xF
             if step == 0:
                 rx.duplicates += 1
+                self.last_error = "duplicate"
                 return None
             rx.lost += step - 1
         state.rx_alive = alive
-        rx.ok += 1
         try:
             signals = state.message.decode(bytes(data), scaling=False, decode_choices=False)
         except Exception:  # cantools raises several types for undecodable payloads
             rx.malformed += 1
+            self.last_error = "malformed"
             return None
+        rx.ok += 1
+        self.last_error = None
         return state.message.name, signals
+
+    def name_of(self, frame_id: int) -> str | None:
+        """Catalog name of ``frame_id``, or None."""
+        state = self._by_id.get(frame_id)
+        return None if state is None else state.message.name
+
+    def cycle_time_s(self, name: str) -> float:
+        """Nominal period of frame ``name`` from the DBC attribute GenMsgCycleTime (ms)."""
+        return float(self._by_name[name].message.dbc.attributes["GenMsgCycleTime"].value) / 1000.0
 
     def counters(self, name: str | None = None) -> RxCounters:
         """Receive counters of one frame, or summed over all frames (unknown ids as malformed)."""

@@ -64,8 +64,8 @@ class LocalBus(can.BusABC):
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
         self._sock.bind(str(self._path))
         self._sock.settimeout(send_timeout)
-        self._poll = select.poll()
-        self._poll.register(self._sock.fileno(), select.POLLIN)
+        self._poll = select.epoll()
+        self._poll.register(self._sock.fileno(), select.EPOLLIN)
         self._own = receive_own_messages
         self._channel_name = str(channel)
         self._peers: list[str] = []
@@ -105,7 +105,7 @@ class LocalBus(can.BusABC):
             self._sock.sendto(datagram, str(self._path))
 
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
-        ready = self._poll.poll(None if timeout is None else max(0, int(timeout * 1000 + 0.999)))
+        ready = self._poll.poll(-1 if timeout is None else max(0.0, timeout), 1)
         if not ready:
             return None, False
         datagram = self._sock.recv(128)
@@ -123,6 +123,7 @@ class LocalBus(can.BusABC):
 
     def shutdown(self) -> None:
         try:
+            self._poll.close()
             self._sock.close()
         finally:
             try:

@@ -1,0 +1,54 @@
+"""Input health: freshness of each input frame, integrity failures, and the failsafe decision.
+
+Every input the app depends on has an :class:`InputMonitor` with a deadline in base ticks.
+The app calls :meth:`InputMonitor.arrived` when a good frame of that input has arrived since
+the previous tick and :meth:`InputMonitor.corrupt` when one failed its E2E check; once per tick
+:meth:`InputMonitor.update` says whether the input may be used at that tick: it may not when
+its newest good frame is older than the deadline, or when a frame of it failed its check at
+this tick (a corrupt frame is never used and also puts the app in its safe state for that tick).
+Counters of stale ticks, stale episodes and corrupt frames are kept for telemetry.
+"""
+
+from __future__ import annotations
+
+
+class InputMonitor:
+    """Freshness and integrity of one input. Integer tick arithmetic only."""
+
+    __slots__ = ("name", "deadline_ticks", "last_tick", "_new", "_bad", "healthy",
+                 "stale_ticks", "stale_episodes", "corrupt_frames")
+
+    def __init__(self, name: str, deadline_ticks: int) -> None:
+        if deadline_ticks < 1:
+            raise ValueError(f"{name}: deadline must be at least one tick")
+        self.name = name
+        self.deadline_ticks = deadline_ticks
+        self.last_tick = -1
+        self._new = False
+        self._bad = False
+        self.healthy = False
+        self.stale_ticks = 0
+        self.stale_episodes = 0
+        self.corrupt_frames = 0
+
+    def arrived(self) -> None:
+        self._new = True
+
+    def corrupt(self) -> None:
+        self._bad = True
+        self.corrupt_frames += 1
+
+    def update(self, tick: int) -> bool:
+        """Health of the input at ``tick``; call once per tick before the laws run."""
+        if self._new:
+            self.last_tick = tick
+            self._new = False
+        fresh = self.last_tick >= 0 and tick - self.last_tick <= self.deadline_ticks
+        ok = fresh and not self._bad
+        self._bad = False
+        if not ok:
+            self.stale_ticks += 1
+            if self.healthy:
+                self.stale_episodes += 1
+        self.healthy = ok
+        return ok

@@ -1,0 +1,128 @@
+"""Flight-software process: ``python -m fsw.main --app rv_roll --can SPEC [...]``.
+
+Runs one app against whatever plant (simulated or real) speaks its DBC on the bus. Exit
+status: 0 after the plant's STOP, 2 for bad arguments or parameters, 3 when the plant falls
+silent (liveness watchdog), 4 on a protocol mismatch. On exit it writes ``--stats`` (JSON).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+from interfaces.can.bus import BusSpecError, open_bus, parse_spec
+from interfaces.can.codec import E2ECodec, dbc_path
+from interfaces.lifecycle import die_with_parent
+
+from fsw.apps import rv_roll
+from fsw.node import FswNode, PeerLost, ProtocolError
+
+APPS = {"rv_roll": rv_roll}
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m fsw.main", description=__doc__.splitlines()[0])
+    ap.add_argument("--app", choices=sorted(APPS), default="rv_roll")
+    ap.add_argument("--can", default=None, help="bus spec (default: CAN_* environment, else localbus:hil)")
+    ap.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
+    ap.add_argument("--param", action="append", default=[], metavar="ID=VALUE",
+                    help="parameter override, e.g. CTRL_PA=8 (repeatable)")
+    ap.add_argument("--mavlink", default="udpout:127.0.0.1:14550",
+                    help="MAVLink 2 telemetry URL, or 'none'")
+    ap.add_argument("--mavlink-fd", type=int, default=None,
+                    help="use this inherited, connected UDP socket for MAVLink instead of --mavlink")
+    ap.add_argument("--tlog", default=None, help="write every MAVLink packet to this .tlog")
+    ap.add_argument("--stats", default=None, help="write counters and timing to this JSON file")
+    ap.add_argument("--max-ticks", type=int, default=10**9, help="realtime: stop after this many cycles")
+    ap.add_argument("--tick-timeout", type=float, default=5.0, help="liveness watchdog, s")
+    return ap
+
+
+def _telemetry(args, module, params, app_tick):
+    if args.mavlink == "none" and args.mavlink_fd is None:
+        return None
+    from interfaces.mavlink.telemetry import TelemetryLink
+    start_us = int(time.time() * 1e6)
+    clock = (lambda: start_us + app_tick() * 1000) if args.mode == "lockstep" else None
+    kwargs = dict(tlog_path=args.tlog, modes=module.MODES, params=params, tlog_clock_us=clock)
+    if args.mavlink_fd is not None:
+        return TelemetryLink.from_socket_fd(args.mavlink_fd, **kwargs)
+    return TelemetryLink(args.mavlink, **kwargs)
+
+
+def main(argv: list[str] | None = None) -> int:
+    die_with_parent()
+    args = _parser().parse_args(argv)
+    module = APPS[args.app]
+    params = module.new_param_table()
+    changes = {}
+    for item in args.param:
+        name, sep, value = item.partition("=")
+        if not sep:
+            print(f"fsw: --param {item!r}: expected ID=VALUE", file=sys.stderr)
+            return 2
+        changes[name.strip()] = value
+    reason = params.update(changes) if changes else None
+    if reason:
+        print(f"fsw: parameter refused: {reason}", file=sys.stderr)
+        return 2
+    try:
+        bus = open_bus(parse_spec(args.can))
+    except BusSpecError as exc:
+        print(f"fsw: {exc}", file=sys.stderr)
+        return 2
+    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RvRollApp.rx_names)
+    holder = {}
+    tlm = _telemetry(args, module, params, lambda: max(0, holder["app"].tick))
+    app = module.RvRollApp(params, tlm, rate_scale=codec.scale("RATE_SENSOR", "ROLL_RATE"),
+                           thrust_scale=codec.scale("THRUST_AIR", "THRUST"),
+                           qbar_scale=codec.scale("THRUST_AIR", "QBAR"),
+                           aux_period_s=codec.cycle_time_s("THRUST_AIR"))
+    holder["app"] = app
+    node = FswNode(app, codec, bus, tick_timeout_s=args.tick_timeout)
+    status, error = 0, None
+    t0 = time.monotonic()
+    try:
+        if args.mode == "lockstep":
+            node.run_lockstep()
+        else:
+            node.run_realtime(args.max_ticks)
+    except PeerLost as exc:
+        status, error = 3, str(exc)
+    except ProtocolError as exc:
+        status, error = 4, str(exc)
+    finally:
+        wall = time.monotonic() - t0
+        bus.shutdown()
+        if tlm is not None:
+            tlm.close()
+    if error:
+        print(f"fsw: {error}", file=sys.stderr)
+    if args.stats:
+        _write_stats(args.stats, node, app, codec, wall, error)
+    return status
+
+
+def _write_stats(path, node, app, codec, wall, error) -> None:
+    import resource
+    rx = codec.counters()
+    lat = sorted(node.realtime_lateness_us)
+    stats = {
+        "ticks": node.ticks, "tick_gaps": node.tick_gaps, "error": error, "wall_time_s": round(wall, 3),
+        "rx_ok": rx.ok, "crc_errors": rx.crc_errors, "malformed": rx.malformed,
+        "frames_lost": rx.lost, "duplicates": rx.duplicates,
+        "deadline_misses": app.executive.deadline_misses, "rate_groups": app.executive.stats(),
+        "realtime_overruns": node.realtime_overruns,
+        "jitter_us": ({"p50": lat[len(lat) // 2], "p99": lat[min(len(lat) - 1, len(lat) * 99 // 100)],
+                       "max": lat[-1], "cycles": len(lat)} if lat else None),
+        "peak_rss_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+        "app": app.stats(),
+    }
+    with open(path, "w") as fh:
+        json.dump(stats, fh, indent=1)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

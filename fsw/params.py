@@ -1,0 +1,96 @@
+"""The typed parameter table of a flight app: names, units, ranges, defaults, applied between ticks.
+
+Each parameter has a stable id (at most 16 characters, usable as a MAVLink param id), a type,
+a default, an inclusive range and a unit. :meth:`ParamTable.set` range-checks a value and runs
+the app's cross-checks (e.g. pa < pb < pc < pd) before anything changes; a refused value leaves
+the table untouched and returns the reason. Accepted changes are applied by the app between
+ticks (PX4 ``parameters_updated()`` style): laws never read the table themselves.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+#: MAVLink MAV_PARAM_TYPE values (common.xml), so the table can serve the parameter protocol.
+MAV_PARAM_TYPE_INT32 = 6
+MAV_PARAM_TYPE_REAL32 = 9
+
+
+@dataclass(frozen=True)
+class ParamDef:
+    """One parameter: id, default, inclusive range, unit, one-line description, integer or not."""
+
+    name: str
+    default: float
+    lo: float
+    hi: float
+    unit: str
+    doc: str
+    integer: bool = False
+
+    def __post_init__(self) -> None:
+        if not 1 <= len(self.name) <= 16:
+            raise ValueError(f"parameter id {self.name!r} must have 1..16 characters")
+        if not self.lo <= self.default <= self.hi:
+            raise ValueError(f"default of {self.name} outside its range")
+
+
+class ParamTable:
+    """Values of a list of :class:`ParamDef`, with range checks and app cross-checks.
+
+    ``check(values) -> str | None`` is called with the would-be values on every change and
+    returns the reason to refuse, or None.
+    """
+
+    def __init__(self, defs: list[ParamDef], check: Callable[[dict[str, float]], str | None] | None = None) -> None:
+        self._defs = {d.name: d for d in defs}
+        self._values = {d.name: float(d.default) for d in defs}
+        self._check = check
+        self.generation = 0  # bumped on every accepted change; the app re-derives on a change
+
+    def names(self) -> list[str]:
+        return list(self._defs)
+
+    def definition(self, name: str) -> ParamDef:
+        return self._defs[name]
+
+    def get(self, name: str) -> float:
+        return self._values[name]
+
+    def param_type(self, name: str) -> int:
+        return MAV_PARAM_TYPE_INT32 if self._defs[name].integer else MAV_PARAM_TYPE_REAL32
+
+    def values(self) -> dict[str, float]:
+        return dict(self._values)
+
+    def set(self, name: str, value: float) -> str | None:
+        """Set one parameter; returns None when accepted, else why it was refused."""
+        return self.update({name: value})
+
+    def update(self, changes: dict[str, float]) -> str | None:
+        """Set several parameters at once (all or none); None when accepted, else the reason."""
+        new = dict(self._values)
+        for name, value in changes.items():
+            d = self._defs.get(name)
+            if d is None:
+                return f"unknown parameter {name}"
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                return f"{name}: {value!r} is not a number"
+            if not math.isfinite(v):
+                return f"{name}: {value!r} is not finite"
+            if d.integer and v != int(v):
+                return f"{name}: {value!r} is not an integer"
+            if not d.lo <= v <= d.hi:
+                return f"{name}={v:g} out of range [{d.lo:g}, {d.hi:g}] {d.unit}".rstrip()
+            new[name] = v
+        if self._check is not None:
+            reason = self._check(new)
+            if reason:
+                return reason
+        self._values = new
+        self.generation += 1
+        return None

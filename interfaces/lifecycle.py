@@ -1,0 +1,29 @@
+"""Process lifecycle shared by the bench's processes: never outlive the supervisor.
+
+:func:`die_with_parent` asks the Linux kernel (``prctl(PR_SET_PDEATHSIG)``) to send SIGTERM to
+this process when its parent dies, and turns SIGTERM into a normal ``SystemExit`` so logs are
+closed. Elsewhere it only installs the SIGTERM handler; the processes' liveness watchdogs still
+end them when their peer falls silent.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import signal
+import sys
+
+PR_SET_PDEATHSIG = 1
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise SystemExit(128 + signum)
+
+
+def die_with_parent() -> None:
+    signal.signal(signal.SIGTERM, _on_sigterm)
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass

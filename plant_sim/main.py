@@ -1,0 +1,107 @@
+"""Plant-simulator process: ``python -m plant_sim.main --model rv_roll --can SPEC [...]``.
+
+Owns simulated time: runs the model for ``run.duration_s`` against whatever flight software
+(this project's, or a board) answers on the bus, and writes the truth log. Exit status: 0 when
+the run completed, 2 for bad arguments or settings, 3 when the flight software stops answering.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import sys
+import time
+from pathlib import Path
+
+import can
+
+from interfaces.can.bus import BusSpecError, open_bus, parse_spec
+from interfaces.can.codec import E2ECodec, dbc_path
+from interfaces.lifecycle import die_with_parent
+
+from plant_sim import rv_roll_io
+from plant_sim.node import PeerLost, PlantNode
+from plant_sim.settings import SettingError, resolve
+
+MODELS = {"rv_roll": rv_roll_io}
+BASE_PERIOD_S = 1e-3
+
+
+def build(model_name: str, values: dict, csv_file):
+    """The model IO object and its codec for ``values`` (already resolved)."""
+    module = MODELS[model_name]
+    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RvRollIO.rx_names)
+    scales = {"THRUST": codec.scale("THRUST_AIR", "THRUST"), "QBAR": codec.scale("THRUST_AIR", "QBAR")}
+    aux_every = round(codec.cycle_time_s("THRUST_AIR") / BASE_PERIOD_S)
+    return module.RvRollIO(values, BASE_PERIOD_S, scales, aux_every, csv_file), codec
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m plant_sim.main", description=__doc__.splitlines()[0])
+    ap.add_argument("--model", choices=sorted(MODELS), default="rv_roll")
+    ap.add_argument("--can", default=None)
+    ap.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
+    ap.add_argument("--config", type=Path, help="JSON object of settings (key: value)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--out", type=Path, required=True, help="directory for timeseries.csv and can.log")
+    ap.add_argument("--stats", type=Path, default=None)
+    ap.add_argument("--ack-timeout", type=float, default=5.0)
+    ap.add_argument("--progress", action="store_true", help="print 'tick N' lines on stdout")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    die_with_parent()
+    args = _parser().parse_args(argv)
+    module = MODELS[args.model]
+    overrides = json.loads(args.config.read_text()) if args.config else {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep:
+            print(f"plant: --set {item!r}: expected KEY=VALUE", file=sys.stderr)
+            return 2
+        overrides[key.strip()] = value
+    try:
+        values = resolve(module.SETTINGS, overrides)
+        bus = open_bus(parse_spec(args.can))
+    except (SettingError, BusSpecError) as exc:
+        print(f"plant: {exc}", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    status, error = 0, None
+    t0 = time.monotonic()
+    with open(args.out / "timeseries.csv", "w", buffering=1 << 20) as csv_file:
+        model, codec = build(args.model, values, csv_file)
+        can_log = can.Logger(str(args.out / "can.log"))
+        node = PlantNode(model, codec, bus, BASE_PERIOD_S, values, can_log, args.ack_timeout)
+        progress = (lambda k: print(f"tick {k} {model.n_ticks}", flush=True)) if args.progress else None
+        try:
+            if args.mode == "lockstep":
+                node.run_lockstep(progress)
+            else:
+                node.run_realtime(progress)
+        except PeerLost as exc:
+            status, error = 3, str(exc)
+        finally:
+            wall = time.monotonic() - t0
+            can_log.stop()
+            bus.shutdown()
+    if error:
+        print(f"plant: {error}", file=sys.stderr)
+    if args.stats:
+        rx = codec.counters()
+        args.stats.write_text(json.dumps({
+            "ticks": node.ticks, "n_ticks": model.n_ticks, "completed": node.ticks == model.n_ticks,
+            "error": error, "wall_time_s": round(wall, 3), "rx_ok": rx.ok, "crc_errors": rx.crc_errors,
+            "malformed": rx.malformed, "frames_lost": rx.lost, "duplicates": rx.duplicates,
+            "stale_acks": node.stale_acks, "ack_misses": node.ack_misses,
+            "fsw_exec_us_max": node.fsw_exec_us_max, "fsw_health_ticks": node.fsw_health_ticks,
+            "faults_injected": node.faults_injected,
+            "peak_rss_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+            "settings": values}, indent=1))
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,170 @@
+"""The plant side of the bench protocol, for any plant model: the plant owns time.
+
+Lockstep, per tick k: send the model's sensor frames, then TICK(k) (STOP on the last tick);
+wait for FSW_ACK(k), handling the actuator frames that precede it; integrate the model over
+the tick with the newest command. Before tick 0 it waits for the flight software's ready
+announcement (FSW_ACK 0xFFFFFFFF). An ACK that is not awaited is counted as a stale ack;
+an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
+
+Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
+ACK; a tick whose ACK has not arrived by the next tick counts as an ack miss.
+
+Frame faults (for tests of the flight software's health monitoring) are applied here to the
+model's ``fault_frame``: silence over a time window, a corrupted CRC every Nth frame, a lost
+frame every Nth (its alive counter still advances, so the receiver sees the gap).
+"""
+
+from __future__ import annotations
+
+import time
+
+import can
+
+from interfaces.can.codec import E2ECodec
+
+READY_TICK = 0xFFFFFFFF
+FLAG_STOP, FLAG_REALTIME = 1, 2
+
+
+class PeerLost(RuntimeError):
+    """The flight software stopped answering."""
+
+
+class PlantNode:
+    """Connects a plant model (``sensor_frames``, ``on_input``, ``advance``, ``n_ticks``) to a bus."""
+
+    def __init__(self, model, codec: E2ECodec, bus: can.BusABC, period_s: float, faults: dict,
+                 can_log: can.Listener | None = None, ack_timeout_s: float = 5.0,
+                 start_timeout_s: float = 30.0) -> None:
+        self.model = model
+        self.codec = codec
+        self.bus = bus
+        self.period_s = period_s
+        self.base_us = round(period_s * 1e6)
+        self.can_log = can_log
+        self.ack_timeout_s = ack_timeout_s
+        self.start_timeout_s = start_timeout_s
+        self.acked = -1
+        self.ready = False
+        self.stale_acks = 0
+        self.ack_misses = 0
+        self.fsw_exec_us_max = 0
+        self.fsw_health_ticks = 0
+        self.ticks = 0
+        self.faults_injected = {"silenced": 0, "corrupted": 0, "dropped": 0}
+        self._flags = 0
+        n = model.n_ticks
+        start = faults.get("fault.rate_silence_from_s", -1.0)
+        self._silence = ((round(start / period_s), round((start + faults.get("fault.rate_silence_for_s", 0.0)) / period_s))
+                         if start >= 0 else (n + 1, n + 1))
+        self._corrupt_every = faults.get("fault.rate_corrupt_every", 0)
+        self._drop_every = faults.get("fault.rate_drop_every", 0)
+        self._fault_count = 0
+
+    # -- frames -------------------------------------------------------------------------
+
+    def _emit(self, msg: can.Message) -> None:
+        self.bus.send(msg)
+        if self.can_log is not None:
+            self.can_log.on_message_received(msg)
+
+    def _send_sensor(self, name: str, signals: dict, k: int, stamp: float) -> None:
+        msg = self.codec.encode(name, signals, stamp)
+        if name == self.model.fault_frame:
+            if self._silence[0] <= k < self._silence[1]:
+                self.faults_injected["silenced"] += 1
+                return
+            self._fault_count += 1
+            if self._drop_every and self._fault_count % self._drop_every == 0:
+                self.faults_injected["dropped"] += 1
+                return
+            if self._corrupt_every and self._fault_count % self._corrupt_every == 0:
+                msg.data[0] ^= 0x5A
+                self.faults_injected["corrupted"] += 1
+        self._emit(msg)
+
+    def begin_tick(self, k: int) -> None:
+        """Sensor frames of tick ``k``, then TICK(k)."""
+        stamp = k * self.period_s
+        for name, signals in self.model.sensor_frames(k):
+            self._send_sensor(name, signals, k, stamp)
+        last = k == self.model.n_ticks - 1
+        self._emit(self.codec.encode("TICK", {"FLAGS": self._flags | (FLAG_STOP if last else 0),
+                                              "TICK": k, "BASE_US": self.base_us}, stamp))
+
+    def handle(self, msg: can.Message) -> None:
+        if self.can_log is not None:
+            self.can_log.on_message_received(msg)
+        decoded = self.codec.decode(msg)
+        if decoded is None:
+            return
+        name, signals = decoded
+        if name != "FSW_ACK":
+            self.model.on_input(name, signals)
+            return
+        tick = signals["TICK"]
+        if tick == READY_TICK:
+            self.ready = True
+            return
+        if tick <= self.acked:
+            self.stale_acks += 1
+            return
+        self.acked = tick
+        if signals["HEALTH"]:
+            self.fsw_health_ticks += 1
+        self.fsw_exec_us_max = max(self.fsw_exec_us_max, signals["EXEC_US"])
+
+    def finish_tick(self, k: int) -> None:
+        self.model.advance(k)
+        self.ticks += 1
+
+    # -- loops --------------------------------------------------------------------------
+
+    def wait_ready(self) -> None:
+        deadline = time.monotonic() + self.start_timeout_s
+        while not self.ready:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise PeerLost(f"flight software not ready within {self.start_timeout_s:g} s")
+            msg = self.bus.recv(min(left, 0.5))
+            if msg is not None:
+                self.handle(msg)
+
+    def run_lockstep(self, progress=None) -> None:
+        self.wait_ready()
+        recv, handle, timeout = self.bus.recv, self.handle, self.ack_timeout_s
+        for k in range(self.model.n_ticks):
+            self.begin_tick(k)
+            while self.acked < k:
+                msg = recv(timeout)
+                if msg is None:
+                    raise PeerLost(f"flight software did not acknowledge tick {k} within {timeout:g} s")
+                handle(msg)
+            self.finish_tick(k)
+            if progress is not None and k % 1000 == 0:
+                progress(k)
+
+    def run_realtime(self, progress=None) -> None:
+        self._flags = FLAG_REALTIME
+        self.wait_ready()
+        period = self.period_s
+        t0 = time.perf_counter()
+        last_heard = time.monotonic()
+        for k in range(self.model.n_ticks):
+            target = t0 + k * period
+            while True:
+                left = target - time.perf_counter()
+                msg = self.bus.recv(left if left > 0.0002 else 0.0)
+                if msg is not None:
+                    last_heard = time.monotonic()
+                    self.handle(msg)
+                elif left <= 0:
+                    break
+            if k and self.acked < k - 1:
+                self.ack_misses += 1
+            self.begin_tick(k)
+            self.finish_tick(k)
+            if time.monotonic() - last_heard > self.ack_timeout_s:
+                raise PeerLost(f"flight software silent for {self.ack_timeout_s:g} s at tick {k}")
+            if progress is not None and k % 1000 == 0:
+                progress(k)
