@@ -457,7 +457,8 @@ def set_param(conn: Any, name: str, value: float, timeout: float,
         old = link.pump(state, min(deadline, clock() + 0.5), stop=is_mine)
     if old is None:
         return SetResult(False, name, None, 0,
-                         f"no parameter {name} on the vehicle (no PARAM_VALUE within {timeout:g} s)")
+                         f"no parameter {name} on the vehicle "
+                         f"(no PARAM_VALUE within {timeout:g} s)")
     prefixes = (f"refused {name}=", f"refused {name}:")
     state.new_texts.clear()
     answer = None
@@ -556,5 +557,6 @@ def register(subparsers: Any) -> None:
     what.add_argument("--list-params", action="store_true",
                       help="request the parameter list and print id=value lines")
     what.add_argument("--set-param", metavar="ID=VALUE",
-                      help="set one parameter; print the value the vehicle holds, exit 1 if refused")
+                      help="set one parameter; print the value the vehicle holds, "
+                           "exit 1 if refused")
     p.set_defaults(func=_run)

@@ -70,17 +70,26 @@ class ParamLink(Protocol):
     def statustext(self, severity: int, text: str) -> None: ...
 
 
-def check_param_id(name: str) -> bytes:
-    """Return ``name`` as the bytes of a MAVLink param id; ValueError if it cannot be one."""
+def mavlink_name(name: str, max_len: int, what: str) -> bytes:
+    """Return ``name`` as the bytes of a MAVLink char[max_len] name field.
+
+    ValueError (naming ``what``, e.g. "parameter id") for an empty, non-ASCII or too long
+    name: names are refused, never truncated, since two truncated names could collide.
+    """
     if not isinstance(name, str) or not name:
-        raise ValueError(f"parameter id must be a non-empty string, got {name!r}")
+        raise ValueError(f"{what} must be a non-empty string, got {name!r}")
     try:
         raw = name.encode("ascii")
     except UnicodeEncodeError:
-        raise ValueError(f"parameter id {name!r} is not ASCII") from None
-    if len(raw) > PARAM_ID_MAX_LEN or b"\x00" in raw:
-        raise ValueError(f"parameter id {name!r} is longer than {PARAM_ID_MAX_LEN} characters")
+        raise ValueError(f"{what} {name!r} is not ASCII") from None
+    if len(raw) > max_len or b"\x00" in raw:
+        raise ValueError(f"{what} {name!r} is longer than {max_len} characters")
     return raw
+
+
+def check_param_id(name: str) -> bytes:
+    """Return ``name`` as the bytes of a MAVLink param id; ValueError if it cannot be one."""
+    return mavlink_name(name, PARAM_ID_MAX_LEN, "parameter id")
 
 
 def _fmt(value: float) -> str:

@@ -52,7 +52,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink2
 
-from interfaces.mavlink.param_server import ParamServer, ParamTable
+from interfaces.mavlink.param_server import ParamServer, ParamTable, mavlink_name
 from interfaces.mavlink.tlog import ClockUs, TlogWriter
 
 DEFAULT_URL = "udpout:127.0.0.1:14550"
@@ -112,16 +112,7 @@ def _ascii(text: str) -> bytes:
 def check_named_value_name(name: str) -> bytes:
     """Return ``name`` as NAMED_VALUE_FLOAT name bytes; ValueError if > 10 chars, empty or not
     ASCII (names are refused, never truncated: two truncated names could collide)."""
-    if not isinstance(name, str) or not name:
-        raise ValueError(f"NAMED_VALUE_FLOAT name must be a non-empty string, got {name!r}")
-    try:
-        raw = name.encode("ascii")
-    except UnicodeEncodeError:
-        raise ValueError(f"NAMED_VALUE_FLOAT name {name!r} is not ASCII") from None
-    if len(raw) > NAMED_VALUE_MAX_LEN or b"\x00" in raw:
-        raise ValueError(
-            f"NAMED_VALUE_FLOAT name {name!r} is longer than {NAMED_VALUE_MAX_LEN} characters")
-    return raw
+    return mavlink_name(name, NAMED_VALUE_MAX_LEN, "NAMED_VALUE_FLOAT name")
 
 
 def statustext_chunks(text: str) -> list[bytes]:
