@@ -244,6 +244,22 @@ def continuous_from_coefficients(num: list[float], den: list[float]) -> Continuo
 # the map
 
 
+def with_rolloff(c: ContinuousZpk, fs: float, rolloff_hz: float | None,
+                 order: int | None = None) -> ContinuousZpk:
+    """``c * (wr / (s + wr))**order``, ``wr = 2 pi rolloff_hz`` (unit DC gain).
+
+    ``order`` defaults to the excess of zeros over poles (at least one); no-op for None.
+    """
+    if rolloff_hz is None:
+        return c
+    if not (math.isfinite(rolloff_hz) and 0 < rolloff_hz < fs / 2):
+        raise ValueError(f"roll-off frequency must be in (0, fs/2), got {rolloff_hz}")
+    wr = 2 * math.pi * rolloff_hz
+    if order is None:
+        order = max(len(c.zeros) - len(c.poles), 1)
+    return ContinuousZpk(c.zeros, c.poles + (complex(-wr),) * order, c.k * wr ** order)
+
+
 def tustin(c: ContinuousZpk, fs: float, prewarp_hz: float | None = None,
            rolloff_hz: float | None = None, rolloff_order: int | None = None) -> DiscreteZpk:
     """Tustin of ``c`` at ``fs`` Hz, root by root (see the module docstring).
@@ -262,18 +278,11 @@ def tustin(c: ContinuousZpk, fs: float, prewarp_hz: float | None = None,
             raise ValueError(f"prewarp frequency must be in (0, fs/2), got {prewarp_hz}")
         w0 = 2 * math.pi * prewarp_hz
         cc = w0 / math.tan(w0 * T / 2)
+    c = with_rolloff(c, fs, rolloff_hz, rolloff_order)
     zeros = list(c.zeros)
     poles = list(c.poles)
-    k = c.k
     warnings: list[str] = []
-    if rolloff_hz is not None:
-        if not (math.isfinite(rolloff_hz) and 0 < rolloff_hz < fs / 2):
-            raise ValueError(f"roll-off frequency must be in (0, fs/2), got {rolloff_hz}")
-        wr = 2 * math.pi * rolloff_hz
-        order = rolloff_order if rolloff_order is not None else max(len(zeros) - len(poles), 1)
-        poles += [complex(-wr)] * order
-        k *= wr ** order
-    kd = complex(k)
+    kd = complex(c.k)
     zd, pd = [], []
     for q in zeros:
         if abs(cc - q) < 1e-12 * cc:
