@@ -51,7 +51,7 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 def _build(args):
     from fsw.design.quantize import quantize_cascade
-    from fsw.design.tustin import continuous_from_text, tustin
+    from fsw.design.tustin import continuous_from_text, tustin, with_rolloff
     for name in ("fs", "prewarp_hz", "rolloff_hz", "in_range"):
         v = getattr(args, name)
         if v is not None and not math.isfinite(v):
@@ -63,6 +63,7 @@ def _build(args):
     try:
         c = continuous_from_text(args.num, args.den)
         d = tustin(c, args.fs, prewarp_hz=args.prewarp_hz, rolloff_hz=args.rolloff_hz)
+        c = with_rolloff(c, args.fs, args.rolloff_hz)
         t = quantize_cascade(d, in_frac=args.in_frac, in_range=args.in_range,
                              marginal_headroom_bits=args.headroom_bits)
     except (ValueError, ZeroDivisionError, OverflowError) as exc:
