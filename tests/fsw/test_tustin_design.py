@@ -168,9 +168,10 @@ def _proper(draw):
 def test_agrees_with_scipy_and_control_on_proper_filters(data):
     # Oracle 1, the definition: H_d(e^jwT) = H_c(c (z-1)/(z+1)), evaluated directly: ours to
     # 1e-10. Oracle 2, scipy's bilinear_zpk (also root by root): same roots and gain to 1e-12.
-    # Oracle 3, python-control's c2d(tustin) (state space, then expanded polynomials): within
-    # 1e-3 below 1000 rad/s; its own error reaches ~1e-6 at low frequency for clustered poles
-    # (we measured 1.3e-6 for poles -1, -2, -4), which the exact substitution shows is not ours.
+    # Oracle 3, python-control's c2d(tustin) (state space, then expanded polynomials): for up
+    # to two poles within 1e-5 below 1000 rad/s. With more, clustered poles its own error grows
+    # (we measured 1.3e-6 for poles -1, -2, -4 and 1e-3 with a fourth at -377), which the exact
+    # substitution above shows is python-control's, not ours; so it is not asked for there.
     zeros, poles, k = _proper(data.draw)
     prewarp = data.draw(st.one_of(st.none(), st.floats(0.5, 400.0)))
     num = list(k * np.poly(zeros)) if zeros else [k]
@@ -187,7 +188,8 @@ def test_agrees_with_scipy_and_control_on_proper_filters(data):
     sd = control.c2d(sys, 1 / FS, "tustin", **kw)
     low = w <= 1000.0
     h_ctrl = np.array([complex(sd(z)) for z in zz[low]])
-    assert np.allclose(d.response(w[low]), h_ctrl, rtol=1e-3, atol=1e-9 * np.max(np.abs(exact)))
+    if len(poles) <= 2:
+        assert np.allclose(d.response(w[low]), h_ctrl, rtol=1e-5, atol=1e-9 * np.max(np.abs(exact)))
     if prewarp is None:
         zd, pd, kd = signal.bilinear_zpk(zeros, poles, k, FS)
         assert d.k == pytest.approx(kd, rel=1e-12)
