@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import resource
 import time
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec
@@ -20,6 +21,17 @@ from fsw.apps import rv_roll
 from fsw.node import FswNode, PeerLost, ProtocolError
 
 APPS = {"rv_roll": rv_roll}
+
+
+def build(app_name: str, params, telemetry):
+    """The app object and its codec, with the DBC's scales checked against the app's."""
+    module = APPS[app_name]
+    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RvRollApp.rx_names)
+    app = module.RvRollApp(params, telemetry, rate_scale=codec.scale("RATE_SENSOR", "ROLL_RATE"),
+                           thrust_scale=codec.scale("THRUST_AIR", "THRUST"),
+                           qbar_scale=codec.scale("THRUST_AIR", "QBAR"),
+                           aux_period_s=codec.cycle_time_s("THRUST_AIR"))
+    return app, codec
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -73,13 +85,9 @@ def main(argv: list[str] | None = None) -> int:
     except BusSpecError as exc:
         print(f"fsw: {exc}", file=sys.stderr)
         return 2
-    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RvRollApp.rx_names)
     holder = {}
     tlm = _telemetry(args, module, params, lambda: max(0, holder["app"].tick))
-    app = module.RvRollApp(params, tlm, rate_scale=codec.scale("RATE_SENSOR", "ROLL_RATE"),
-                           thrust_scale=codec.scale("THRUST_AIR", "THRUST"),
-                           qbar_scale=codec.scale("THRUST_AIR", "QBAR"),
-                           aux_period_s=codec.cycle_time_s("THRUST_AIR"))
+    app, codec = build(args.app, params, tlm)
     holder["app"] = app
     node = FswNode(app, codec, bus, tick_timeout_s=args.tick_timeout)
     status, error = 0, None
@@ -101,15 +109,16 @@ def main(argv: list[str] | None = None) -> int:
     if error:
         print(f"fsw: {error}", file=sys.stderr)
     if args.stats:
-        _write_stats(args.stats, node, app, codec, wall, error)
+        with open(args.stats, "w") as fh:
+            json.dump(stats(node, app, codec, wall, error), fh, indent=1)
     return status
 
 
-def _write_stats(path, node, app, codec, wall, error) -> None:
-    import resource
+def stats(node, app, codec, wall, error) -> dict:
+    """Counters and timing of a finished run (written as ``fsw_stats.json``)."""
     rx = codec.counters()
     lat = sorted(node.realtime_lateness_us)
-    stats = {
+    return {
         "ticks": node.ticks, "tick_gaps": node.tick_gaps, "error": error, "wall_time_s": round(wall, 3),
         "rx_ok": rx.ok, "crc_errors": rx.crc_errors, "malformed": rx.malformed,
         "frames_lost": rx.lost, "duplicates": rx.duplicates,
@@ -120,8 +129,6 @@ def _write_stats(path, node, app, codec, wall, error) -> None:
         "peak_rss_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
         "app": app.stats(),
     }
-    with open(path, "w") as fh:
-        json.dump(stats, fh, indent=1)
 
 
 if __name__ == "__main__":

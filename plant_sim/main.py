@@ -90,8 +90,14 @@ def main(argv: list[str] | None = None) -> int:
     if error:
         print(f"plant: {error}", file=sys.stderr)
     if args.stats:
-        rx = codec.counters()
-        args.stats.write_text(json.dumps({
+        args.stats.write_text(json.dumps(stats(node, model, codec, wall, error, values), indent=1))
+    return status
+
+
+def stats(node, model, codec, wall, error, values) -> dict:
+    """Counters of a finished run (written as ``plant_stats.json``)."""
+    rx = codec.counters()
+    return {
             "ticks": node.ticks, "n_ticks": model.n_ticks, "completed": node.ticks == model.n_ticks,
             "error": error, "wall_time_s": round(wall, 3), "rx_ok": rx.ok, "crc_errors": rx.crc_errors,
             "malformed": rx.malformed, "frames_lost": rx.lost, "duplicates": rx.duplicates,
@@ -99,8 +105,7 @@ def main(argv: list[str] | None = None) -> int:
             "fsw_exec_us_max": node.fsw_exec_us_max, "fsw_health_ticks": node.fsw_health_ticks,
             "faults_injected": node.faults_injected,
             "peak_rss_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
-            "settings": values}, indent=1))
-    return status
+            "settings": values}
 
 
 if __name__ == "__main__":

@@ -41,7 +41,7 @@ SETTINGS = [
             doc="q'(t): ballistic entry, eq 20 Gaussian fit, or constant env.q_psf"),
     Setting("env.q_psf", 60e3, 0.0, 2e5, "lbf/ft^2", "dynamic pressure of the constant profile"),
     Setting("env.V_fps", 20e3, 100.0, 4e4, "ft/s", "speed of the constant profile"),
-    Setting("run.duration_s", 50.0, 0.001, 600.0, "s", "simulated time"),
+    Setting("run.duration_s", 0.0, 0.0, 600.0, "s", "simulated time (0: to the end of the q' profile, ground impact)"),
     Setting("fault.rate_silence_from_s", -1.0, -1.0, 600.0, "s", "RATE_SENSOR stops at this time (-1: never)"),
     Setting("fault.rate_silence_for_s", 600.0, 0.0, 600.0, "s", "for this long"),
     Setting("fault.rate_corrupt_every", 0, 0, 10**6, "", "every Nth RATE_SENSOR frame has a bad CRC (0: none)", integer=True),
@@ -56,7 +56,7 @@ def make_profile(values: dict, dt_s: float):
     """The q'(t), V(t) source the settings ask for."""
     kind = values["env.profile"]
     if kind == "constant":
-        return ConstantProfile(values["env.q_psf"], values["env.V_fps"], values["run.duration_s"], dt_s)
+        return ConstantProfile(values["env.q_psf"], values["env.V_fps"], values["run.duration_s"] or 10.0, dt_s)
     return default_profile() if kind == "ballistic" else gaussian_fit_profile()
 
 
@@ -86,7 +86,8 @@ class RvRollIO:
         self.dt = dt_s
         self.profile = make_profile(values, dt_s)
         self.plant = RvRollPlant(plant_params(values, dt_s), dt_s)
-        self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
+        duration = values["run.duration_s"] or self.profile.duration_s
+        self.n_ticks = max(1, round(duration / dt_s))
         self._thrust_lsb = scales["THRUST"]
         self._qbar_lsb = scales["QBAR"]
         self._aux_every = aux_every

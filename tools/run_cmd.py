@@ -1,0 +1,381 @@
+"""``hil run SCENARIO``: start the plant and the flight software, supervise them, report.
+
+Two processes on any multi-process transport (the default ``localbus``, ``socketcan:vcan0``,
+``remote:...``); with ``--can virtual`` both run in this one process over python-can's
+in-process bus, by the same code, so the two give the same bytes. The supervisor shows
+progress, ends both processes if either fails (no orphans: each also dies with its parent),
+and writes into the output directory: ``summary.json``, ``timeseries.csv``, PNG plots,
+``can.log`` (python-can canutils format, every frame the plant sent or received),
+``telemetry.tlog``, the settings and both processes' counters and stderr.
+Exit status: 0 when the run completed and its criteria hold, 1 when a criterion failed,
+2 for a usage error, 3 when a process failed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+from interfaces.can.bus import BusSpecError, open_bus, parse_spec
+from tools import scenario as scenarios
+from tools.errors import UsageError
+from tools.summary import check_criteria, load_timeseries, roll_metrics
+
+EXIT_CRITERIA, EXIT_PROCESS = 1, 3
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="run a scenario closed-loop: plant and fsw over CAN",
+                       description=__doc__, formatter_class=_raw())
+    p.add_argument("scenario", help="scenario name (see `hil scenarios`)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a setting in document units, e.g. vehicle.y0_ft=0.002 (repeatable)")
+    p.add_argument("--can", default=None, metavar="SPEC",
+                   help="bus: localbus[:NAME] (default), virtual (one process), socketcan:vcan0, "
+                        "remote (a python-can-remote server on 127.0.0.1 started for the run) or "
+                        "remote:ws://HOST:PORT/; without it CAN_INTERFACE/CAN_CHANNEL/CAN_CONFIG apply")
+    p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
+                   help="lockstep: the plant owns time, bit-exact (default); realtime: wall clock")
+    p.add_argument("--duration", type=float, default=None, metavar="S", help="simulated seconds (run.duration_s)")
+    p.add_argument("--out", type=Path, default=None, metavar="DIR",
+                   help="output directory (default runs/SCENARIO-YYYYmmdd-HHMMSS)")
+    p.add_argument("--mavlink", default="udpout:127.0.0.1:14550", metavar="URL",
+                   help="MAVLink 2 telemetry destination, or 'none' (default udpout:127.0.0.1:14550)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--timeout", type=float, default=5.0, metavar="S",
+                   help="liveness watchdog of both processes (default 5 s)")
+    p.set_defaults(func=run)
+
+
+def _raw():
+    import argparse
+    return argparse.RawDescriptionHelpFormatter
+
+
+def run(args) -> int:
+    overrides = scenarios.parse_sets(args.set)
+    if args.duration is not None:
+        if not args.duration > 0:
+            raise UsageError(f"--duration {args.duration:g}: must be positive")
+        overrides["run.duration_s"] = str(args.duration)
+    sc = scenarios.load(args.scenario, overrides)
+    spec_text = args.can
+    managed_remote = spec_text is not None and spec_text.strip().lower() in ("remote", "remote:")
+    if spec_text is None and not os.environ.get("CAN_INTERFACE"):
+        spec_text = f"localbus:run-{os.getpid()}-{int(time.time() * 1000) % 10**8}"
+    try:
+        spec = parse_spec(None if managed_remote else spec_text, default_channel=f"run-{os.getpid()}") \
+            if not managed_remote else None
+    except BusSpecError as exc:
+        raise UsageError(str(exc)) from None
+    out = args.out or Path("runs") / f"{sc.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "plant_config.json").write_text(json.dumps(sc.plant, indent=1))
+    if spec is not None and spec.interface == "socketcan":
+        try:
+            open_bus(spec).shutdown()
+        except BusSpecError as exc:
+            raise UsageError(str(exc)) from None
+    _say(f"hil run {sc.name}: {sc.description}")
+    t0 = time.monotonic()
+    server = None
+    try:
+        if managed_remote:
+            server, url = _start_remote_server(out)
+            spec_text = f"remote:{url}"
+        if spec is not None and not spec.multiprocess:
+            transport = f"{spec} (single process)"
+            failure = _run_single_process(sc, spec, args, out)
+        else:
+            transport = f"{spec_text or 'CAN_INTERFACE=' + os.environ.get('CAN_INTERFACE', '')} (two processes)"
+            failure = _run_two_processes(sc, spec_text, args, out)
+    finally:
+        if server is not None:
+            server.terminate()
+            server.wait(5)
+    wall = time.monotonic() - t0
+    return _report(sc, out, transport, args.mode, wall, failure, plots=not args.no_plots)
+
+
+# -- two processes -----------------------------------------------------------------------
+
+def _child_env() -> dict:
+    env = dict(os.environ)
+    root = str(Path(__file__).resolve().parent.parent)
+    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
+    can_args = ["--can", spec_text] if spec_text else []
+    params = [f"--param={k}={v:g}" for k, v in sc.fsw_params.items()]
+    fsw_cmd = [sys.executable, "-m", "fsw.main", "--app", sc.app, "--mode", args.mode, *can_args,
+               "--mavlink", args.mavlink, "--tlog", str(out / "telemetry.tlog"),
+               "--stats", str(out / "fsw_stats.json"), "--tick-timeout", str(args.timeout), *params]
+    plant_cmd = [sys.executable, "-m", "plant_sim.main", "--model", sc.app, "--mode", args.mode,
+                 *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
+                 "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress"]
+    env = _child_env()
+    for stale in ("fsw_stats.json", "plant_stats.json"):
+        (out / stale).unlink(missing_ok=True)
+    with open(out / "fsw.stderr", "w") as fsw_err, open(out / "plant.stderr", "w") as plant_err:
+        fsw = subprocess.Popen(fsw_cmd, stdout=subprocess.DEVNULL, stderr=fsw_err, env=env)
+        plant = subprocess.Popen(plant_cmd, stdout=subprocess.PIPE, stderr=plant_err, env=env, text=True)
+        progress = _Progress()
+        reader = threading.Thread(target=progress.follow, args=(plant.stdout,), daemon=True)
+        reader.start()
+        failure = None
+        try:
+            while True:
+                p_rc, f_rc = plant.poll(), fsw.poll()
+                if p_rc is not None:
+                    if p_rc != 0:
+                        failure = _died("plant", p_rc, out / "plant.stderr", progress.tick)
+                    else:
+                        try:
+                            f_rc = fsw.wait(args.timeout + 2)
+                        except subprocess.TimeoutExpired:
+                            failure = "flight software did not stop after the plant's last tick"
+                        else:
+                            if f_rc != 0:
+                                failure = _died("flight software", f_rc, out / "fsw.stderr", progress.tick)
+                    break
+                if f_rc is not None and (f_rc != 0 or _waited_out(plant, args.timeout + 2)):
+                    failure = _died("flight software", f_rc, out / "fsw.stderr", progress.tick)
+                    break
+                time.sleep(0.05)
+        except KeyboardInterrupt:
+            failure = "interrupted"
+        finally:
+            for proc in (plant, fsw):
+                _stop(proc)
+            reader.join(1)
+            progress.done()
+    return failure
+
+
+def _waited_out(proc: subprocess.Popen, timeout: float) -> bool:
+    """True when ``proc`` is still running after ``timeout`` s (an fsw that ended cleanly
+    after STOP leaves the plant a moment to write its logs)."""
+    try:
+        proc.wait(timeout)
+        return False
+    except subprocess.TimeoutExpired:
+        return True
+
+
+def _died(who: str, rc: int, stderr_path: Path, tick: int) -> str:
+    how = f"was killed by signal {-rc}" if rc < 0 else f"exited with status {rc}"
+    tail = [line for line in stderr_path.read_text(errors="replace").splitlines() if line.strip()][-1:]
+    return f"{who} {how} near tick {tick}" + (f": {tail[0]}" if tail else "")
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(3)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+class _Progress:
+    """Follows the plant's ``tick K N`` lines; a bar on a terminal, a line per quarter otherwise."""
+
+    def __init__(self) -> None:
+        self.tick = 0
+        self._tty = sys.stderr.isatty()
+        self._quarter = 0
+        self._t0 = time.monotonic()
+
+    def follow(self, stream) -> None:
+        for line in stream:
+            parts = line.split()
+            if len(parts) == 3 and parts[0] == "tick":
+                self.update(int(parts[1]), int(parts[2]))
+
+    def update(self, k: int, n: int) -> None:
+        self.tick = k
+        frac = k / max(1, n)
+        wall = time.monotonic() - self._t0
+        if self._tty:
+            bar = "#" * int(30 * frac)
+            print(f"\r  [{bar:<30}] {k / 1000:6.1f}/{n / 1000:.1f} s sim, {wall:5.1f} s wall",
+                  end="", file=sys.stderr, flush=True)
+        elif int(frac * 4) > self._quarter:
+            self._quarter = int(frac * 4)
+            print(f"  {self._quarter * 25}%: {k / 1000:.1f} s sim, {wall:.1f} s wall", file=sys.stderr, flush=True)
+
+    def done(self) -> None:
+        if self._tty:
+            print(file=sys.stderr)
+
+
+def _start_remote_server(out: Path):
+    """A python-can-remote server on 127.0.0.1 over a virtual bus, for this run only."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    log = open(out / "can_remote.stderr", "w")
+    server = subprocess.Popen([sys.executable, "-m", "can_remote", "-i", "virtual", "-c", f"hil{port}",
+                               "-H", "127.0.0.1", "-p", str(port)], stdout=log, stderr=log, env=_child_env())
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline:
+        try:
+            socket.create_connection(("127.0.0.1", port), 0.2).close()
+            return server, f"ws://127.0.0.1:{port}/"
+        except OSError:
+            if server.poll() is not None:
+                break
+            time.sleep(0.1)
+    _stop(server)
+    raise UsageError("could not start the python-can-remote server on 127.0.0.1 (see can_remote.stderr)")
+
+
+# -- one process ---------------------------------------------------------------------------
+
+def _run_single_process(sc, spec, args, out: Path) -> str | None:
+    import can
+
+    from fsw import main as fsw_main
+    from fsw.node import FswNode
+    from plant_sim import main as plant_main
+    from plant_sim.node import PlantNode
+
+    fsw_module = scenarios.APPS[sc.app][0]
+    table = fsw_module.new_param_table()
+    table.update(sc.fsw_params)
+    tlm_args = type("A", (), {"mavlink": args.mavlink, "mavlink_fd": None, "tlog": str(out / "telemetry.tlog"),
+                              "mode": "lockstep"})
+    holder = {}
+    tlm = fsw_main._telemetry(tlm_args, fsw_module, table, lambda: max(0, holder["app"].tick))
+    app, fsw_codec = fsw_main.build(sc.app, table, tlm)
+    holder["app"] = app
+    fsw_bus, plant_bus = open_bus(spec), open_bus(spec)
+    t0 = time.monotonic()
+    with open(out / "timeseries.csv", "w", buffering=1 << 20) as csv_file:
+        model, plant_codec = plant_main.build(sc.app, sc.plant, csv_file)
+        can_log = can.Logger(str(out / "can.log"))
+        plant = PlantNode(model, plant_codec, plant_bus, plant_main.BASE_PERIOD_S, sc.plant, can_log)
+        fsw = FswNode(app, fsw_codec, fsw_bus)
+        progress = _Progress()
+        failure = None
+        try:
+            fsw.announce()
+            _drain(plant_bus, plant.handle)
+            for k in range(model.n_ticks):
+                plant.begin_tick(k)
+                _drain(fsw_bus, fsw.handle)
+                _drain(plant_bus, plant.handle)
+                if plant.acked != k:
+                    failure = f"flight software did not acknowledge tick {k}"
+                    break
+                plant.finish_tick(k)
+                if k % 1000 == 0:
+                    progress.update(k, model.n_ticks)
+        finally:
+            progress.done()
+            can_log.stop()
+            fsw_bus.shutdown()
+            plant_bus.shutdown()
+            if tlm is not None:
+                tlm.close()
+    wall = time.monotonic() - t0
+    (out / "plant_stats.json").write_text(json.dumps(
+        plant_main.stats(plant, model, plant_codec, wall, failure, sc.plant), indent=1))
+    (out / "fsw_stats.json").write_text(json.dumps(fsw_main.stats(fsw, app, fsw_codec, wall, failure), indent=1))
+    return failure
+
+
+def _drain(bus, handle) -> None:
+    while (msg := bus.recv(0.0)) is not None:
+        handle(msg)
+
+
+# -- results -------------------------------------------------------------------------------
+
+def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str | None, plots: bool) -> int:
+    plant_stats = _read_json(out / "plant_stats.json")
+    fsw_stats = _read_json(out / "fsw_stats.json")
+    summary = {"scenario": sc.name, "description": sc.description, "transport": transport, "mode": mode,
+               "completed": bool(plant_stats.get("completed")) and failure is None,
+               "failure": failure, "wall_time_s": round(wall, 3)}
+    settings = sc.all_settings()
+    ts = None
+    csv_path = out / "timeseries.csv"
+    if csv_path.exists() and csv_path.stat().st_size > 0:
+        try:
+            ts = load_timeseries(csv_path)
+        except ValueError:
+            ts = None
+    if ts is not None and len(ts["t_s"]) > 1:
+        summary.update(roll_metrics(ts, settings))
+    summary.update({
+        "ticks": plant_stats.get("ticks", 0),
+        "frames_lost": plant_stats.get("frames_lost", 0) + fsw_stats.get("frames_lost", 0),
+        "integrity_errors": (plant_stats.get("crc_errors", 0) + plant_stats.get("malformed", 0)
+                             + fsw_stats.get("crc_errors", 0) + fsw_stats.get("malformed", 0)),
+        "tick_gaps": fsw_stats.get("tick_gaps", 0),
+        "deadline_misses": fsw_stats.get("deadline_misses", 0) + fsw_stats.get("realtime_overruns", 0),
+        "ack_misses": plant_stats.get("ack_misses", 0),
+        "faults_injected": plant_stats.get("faults_injected", {}),
+        "fsw_mode_changes": fsw_stats.get("app", {}).get("mode_changes"),
+        "fsw_events": fsw_stats.get("app", {}).get("events", [])[:20],
+        "fsw_jitter_us": fsw_stats.get("jitter_us"),
+        "fsw_control_step_us": fsw_stats.get("rate_groups", {}).get("control"),
+        "peak_rss_kib": {"plant": plant_stats.get("peak_rss_kib"), "fsw": fsw_stats.get("peak_rss_kib")},
+    })
+    if summary.get("sim_time_s") and wall > 0:
+        summary["realtime_factor"] = round(summary["sim_time_s"] / wall, 2)
+    summary["document"] = sc.document
+    summary["settings"] = settings
+    criteria = check_criteria(summary, sc.criteria)
+    summary["criteria"] = criteria
+    summary["criteria_passed"] = summary["completed"] and all(c["ok"] for c in criteria.values())
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    if plots and ts is not None and len(ts["t_s"]) > 1:
+        from tools.plots import roll_run_plots
+        roll_run_plots(ts, settings, out, sc.name)
+    _print_summary(summary, out)
+    if failure or not summary["completed"]:
+        return EXIT_PROCESS
+    return 0 if summary["criteria_passed"] else EXIT_CRITERIA
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def _print_summary(s: dict, out: Path) -> None:
+    if s.get("failure"):
+        _say(f"  RUN FAILED: {s['failure']}")
+    if "total_impulse_lbf_s" in s:
+        doc = s["document"]
+        doc_i = f" (document {doc['impulse_lbf_s']:g})" if "impulse_lbf_s" in doc else ""
+        doc_m = f" (document {doc['impulse_min_lbf_s']:g})" if "impulse_min_lbf_s" in doc else ""
+        _say(f"  {s['sim_time_s']:.2f} s simulated in {s['wall_time_s']:.2f} s wall "
+             f"({s.get('realtime_factor', 0):g}x real time) over {s['transport']}")
+        _say(f"  roll rate {s['roll_rate_min_rad_s']:.2f} .. {s['roll_rate_max_rad_s']:.2f} rad/s, "
+             f"{s['valve_switches']} valve switches, spun up: {s['spun_up']}, roll reversal: {s['roll_reversal']}")
+        _say(f"  total impulse {s['total_impulse_lbf_s']:.1f} lbf s{doc_i}; eq 23 minimum over this q' "
+             f"{s['impulse_min_lbf_s']:.1f} lbf s{doc_m}")
+    _say(f"  frames lost {s['frames_lost']}, integrity errors {s['integrity_errors']}, "
+         f"deadline misses {s['deadline_misses']}")
+    for key, c in s["criteria"].items():
+        _say(f"  criterion {key} = {c['required']}: {'ok' if c['ok'] else 'FAILED'} (actual {c['actual']})")
+    _say(f"  {'PASSED' if s['criteria_passed'] else 'NOT PASSED'}; results in {out}/")
+
+
+def _say(text: str) -> None:
+    print(text, flush=True)

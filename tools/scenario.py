@@ -1,0 +1,116 @@
+"""Scenarios: named TOML files in ``plant_sim/scenarios``, plus ``--set`` overrides, checked.
+
+A scenario file has ``description``, ``app``, tables of settings (``[vehicle]``, ``[thruster]``,
+``[env]``, ``[sensor]``, ``[run]``, ``[fault]``, ``[control]``, ``[telemetry]``) whose keys become
+dotted keys (``vehicle.y0_ft``), ``[criteria]`` (summary key = required bool, or ``[lo, hi]``)
+and ``[document]`` (what the document reports, shown beside the results). Keys of the app's
+flight parameters (``control.*``, ``telemetry.*``) go to the flight software; all others to the
+plant. Every problem is a one-line :class:`tools.errors.UsageError`.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from fsw.apps import rv_roll as fsw_rv_roll
+from plant_sim import rv_roll_io
+from plant_sim.settings import SettingError, resolve
+from tools.errors import UsageError
+
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "plant_sim" / "scenarios"
+APPS = {"rv_roll": (fsw_rv_roll, rv_roll_io)}
+_META = ("description", "app", "criteria", "document")
+
+
+@dataclass
+class Scenario:
+    """A resolved scenario: settings for each side, criteria, document figures."""
+
+    name: str
+    description: str
+    app: str
+    plant: dict
+    fsw_params: dict
+    criteria: dict = field(default_factory=dict)
+    document: dict = field(default_factory=dict)
+    overrides: dict = field(default_factory=dict)
+
+    def all_settings(self) -> dict:
+        keys = APPS[self.app][0].SCENARIO_KEYS
+        out = dict(self.plant)
+        out.update({k: self.fsw_params[v] for k, v in keys.items()})
+        return out
+
+
+def available() -> dict[str, str]:
+    """Scenario name -> one-line description."""
+    out = {}
+    for path in sorted(SCENARIO_DIR.glob("*.toml")):
+        with open(path, "rb") as fh:
+            out[path.stem] = tomllib.load(fh).get("description", "")
+    return out
+
+
+def _flatten(data: dict) -> dict:
+    flat = {}
+    for section, table in data.items():
+        if section in _META:
+            continue
+        if not isinstance(table, dict):
+            raise UsageError(f"scenario entry {section!r} must be a table like [{section}]")
+        for key, value in table.items():
+            flat[f"{section}.{key}"] = value
+    return flat
+
+
+def parse_sets(items: list[str]) -> dict[str, str]:
+    """``["a.b=1", ...]`` -> ``{"a.b": "1"}``; malformed items are usage errors."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise UsageError(f"--set {item!r}: expected KEY=VALUE, e.g. --set vehicle.y0_ft=0.002")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def load(name: str, overrides: dict | None = None) -> Scenario:
+    path = SCENARIO_DIR / f"{name}.toml"
+    if "/" in name or not path.is_file():
+        names = ", ".join(available())
+        raise UsageError(f"unknown scenario {name!r}; available: {names}")
+    with open(path, "rb") as fh:
+        try:
+            data = tomllib.load(fh)
+        except tomllib.TOMLDecodeError as exc:
+            raise UsageError(f"scenario file {path.name}: {exc}") from None
+    app = data.get("app", "rv_roll")
+    if app not in APPS:
+        raise UsageError(f"scenario {name}: unknown app {app!r}")
+    fsw_module, plant_module = APPS[app]
+    flat = _flatten(data)
+    flat.update(overrides or {})
+    fsw_changes = {}
+    plant_changes = {}
+    for key, value in flat.items():
+        if key in fsw_module.SCENARIO_KEYS:
+            fsw_changes[fsw_module.SCENARIO_KEYS[key]] = value
+        else:
+            plant_changes[key] = value
+    try:
+        plant = resolve(plant_module.SETTINGS, plant_changes)
+    except SettingError as exc:
+        known = sorted([s.key for s in plant_module.SETTINGS] + list(fsw_module.SCENARIO_KEYS))
+        hint = f" (known keys: {', '.join(known)})" if str(exc).startswith("unknown key") else ""
+        raise UsageError(f"{exc}{hint}") from None
+    table = fsw_module.new_param_table()
+    reason = table.update(fsw_changes) if fsw_changes else None
+    if reason:
+        inverse = {v: k for k, v in fsw_module.SCENARIO_KEYS.items()}
+        for pid, key in inverse.items():
+            reason = reason.replace(pid, key)
+        raise UsageError(reason)
+    return Scenario(name, data.get("description", ""), app, plant, table.values(),
+                    dict(data.get("criteria", {})), dict(data.get("document", {})), dict(overrides or {}))
