@@ -13,7 +13,7 @@ How it works: a bus is a directory (``channel``: a name under ``$HIL_LOCALBUS_DI
 temp dir, or an absolute path). Each bus object binds one ``SOCK_DGRAM`` socket file in it and
 sends every frame to every other socket file there (a broadcast medium, like CAN; it does not
 receive its own frames unless ``receive_own_messages``). The peer list is re-read when the
-directory changes. A datagram to a live peer is never dropped: when the peer's queue is full
+directory changes (checked at most every 20 ms, so a new peer is heard within 20 ms). A datagram to a live peer is never dropped: when the peer's queue is full
 the sender blocks (flow control) for at most ``send_timeout`` seconds, then raises
 :class:`can.CanOperationError`. Frames to a peer that has gone away are discarded and the peer
 forgotten. Ordering is FIFO per sender, as on a CAN bus.
@@ -30,12 +30,14 @@ import select
 import socket
 import struct
 import tempfile
+import time
 from pathlib import Path
 
 import can
 
 _HEADER = struct.Struct("<dIBB")  # timestamp s, arbitration id, flags, dlc
 _FLAG_EXT, _FLAG_RTR, _FLAG_ERR, _FLAG_FD = 1, 2, 4, 8
+_RESCAN_S = 0.02  # a joining peer is seen by senders within this time
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 
 
@@ -70,10 +72,15 @@ class LocalBus(can.BusABC):
         self._channel_name = str(channel)
         self._peers: list[str] = []
         self._dir_mtime = -1
+        self._next_scan = 0.0
         self.channel_info = f"localbus {self._dir}"
         super().__init__(channel=channel, **kwargs)
 
     def _refresh_peers(self) -> None:
+        now = time.monotonic()
+        if now < self._next_scan:
+            return
+        self._next_scan = now + _RESCAN_S
         mtime = os.stat(self._dir).st_mtime_ns
         if mtime == self._dir_mtime:
             return
