@@ -13,7 +13,7 @@ import sys
 import resource
 import time
 
-from interfaces.can.bus import BusSpecError, open_bus, parse_spec
+from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
 from interfaces.can.codec import E2ECodec, dbc_path
 from interfaces.lifecycle import die_with_parent
 
@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"fsw: parameter refused: {reason}", file=sys.stderr)
         return 2
     try:
-        bus = open_bus(parse_spec(args.can))
+        bus = open_bus(parse_spec(args.can), **realtime_bus_options(parse_spec(args.can), args.mode))
     except BusSpecError as exc:
         print(f"fsw: {exc}", file=sys.stderr)
         return 2

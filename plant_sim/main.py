@@ -16,7 +16,7 @@ from pathlib import Path
 
 import can
 
-from interfaces.can.bus import BusSpecError, open_bus, parse_spec
+from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
 from interfaces.can.codec import E2ECodec, dbc_path
 from interfaces.lifecycle import die_with_parent
 
@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
         overrides[key.strip()] = value
     try:
         values = resolve(module.SETTINGS, overrides)
-        bus = open_bus(parse_spec(args.can))
+        bus = open_bus(parse_spec(args.can), **realtime_bus_options(parse_spec(args.can), args.mode))
     except (SettingError, BusSpecError) as exc:
         print(f"plant: {exc}", file=sys.stderr)
         return 2
@@ -99,7 +99,8 @@ def stats(node, model, codec, wall, error, values) -> dict:
     rx = codec.counters()
     return {
             "ticks": node.ticks, "n_ticks": model.n_ticks, "completed": node.ticks == model.n_ticks,
-            "error": error, "wall_time_s": round(wall, 3), "rx_ok": rx.ok, "crc_errors": rx.crc_errors,
+            "error": error, "wall_time_s": round(wall, 3), "loop_wall_s": round(node.loop_s, 4),
+            "ticks_per_s": round(node.ticks / node.loop_s, 1) if node.loop_s > 0 else None, "rx_ok": rx.ok, "crc_errors": rx.crc_errors,
             "malformed": rx.malformed, "frames_lost": rx.lost, "duplicates": rx.duplicates,
             "stale_acks": node.stale_acks, "ack_misses": node.ack_misses,
             "fsw_exec_us_max": node.fsw_exec_us_max, "fsw_health_ticks": node.fsw_health_ticks,

@@ -51,6 +51,7 @@ class PlantNode:
         self.fsw_exec_us_max = 0
         self.fsw_health_ticks = 0
         self.ticks = 0
+        self.loop_s = 0.0  # wall time from tick 0 to the last tick (excludes start-up)
         self.faults_injected = {"silenced": 0, "corrupted": 0, "dropped": 0}
         self._flags = 0
         n = model.n_ticks
@@ -133,6 +134,7 @@ class PlantNode:
     def run_lockstep(self, progress=None) -> None:
         self.wait_ready()
         recv, handle, timeout = self.bus.recv, self.handle, self.ack_timeout_s
+        t0 = time.perf_counter()
         for k in range(self.model.n_ticks):
             self.begin_tick(k)
             while self.acked < k:
@@ -141,6 +143,7 @@ class PlantNode:
                     raise PeerLost(f"flight software did not acknowledge tick {k} within {timeout:g} s")
                 handle(msg)
             self.finish_tick(k)
+            self.loop_s = time.perf_counter() - t0
             if progress is not None and k % 1000 == 0:
                 progress(k)
 
@@ -164,6 +167,7 @@ class PlantNode:
                 self.ack_misses += 1
             self.begin_tick(k)
             self.finish_tick(k)
+            self.loop_s = time.perf_counter() - t0
             if time.monotonic() - last_heard > self.ack_timeout_s:
                 raise PeerLost(f"flight software silent for {self.ack_timeout_s:g} s at tick {k}")
             if progress is not None and k % 1000 == 0:

@@ -271,6 +271,7 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
         try:
             fsw.announce()
             _drain(plant_bus, plant.handle)
+            loop_t0 = time.perf_counter()
             for k in range(model.n_ticks):
                 plant.begin_tick(k)
                 _drain(fsw_bus, fsw.handle)
@@ -279,6 +280,7 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
                     failure = f"flight software did not acknowledge tick {k}"
                     break
                 plant.finish_tick(k)
+                plant.loop_s = time.perf_counter() - loop_t0
                 if k % 1000 == 0:
                     progress.update(k, model.n_ticks)
         finally:
@@ -326,6 +328,7 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         "tick_gaps": fsw_stats.get("tick_gaps", 0),
         "deadline_misses": fsw_stats.get("deadline_misses", 0) + fsw_stats.get("realtime_overruns", 0),
         "ack_misses": plant_stats.get("ack_misses", 0),
+        "ticks_per_s": plant_stats.get("ticks_per_s"),
         "faults_injected": plant_stats.get("faults_injected", {}),
         "fsw_mode_changes": fsw_stats.get("app", {}).get("mode_changes"),
         "fsw_events": fsw_stats.get("app", {}).get("events", [])[:20],

@@ -103,6 +103,12 @@ def _check_multicast_group(group: str) -> None:
         raise BusSpecError(f"udp_multicast group {group!r} is not a multicast address")
 
 
+def realtime_bus_options(spec: BusSpec, mode: str) -> dict:
+    """Extra bus options for ``mode``: in realtime no node may block on a slow peer, so the
+    localbus drops (and counts) frames to a full receive queue instead of waiting."""
+    return {"send_timeout": 0.0} if mode == "realtime" and spec.interface == "localbus" else {}
+
+
 def open_bus(spec: BusSpec, **extra) -> can.BusABC:
     """Open ``spec``; failures become one-line :class:`BusSpecError` messages."""
     kwargs = dict(spec.options)

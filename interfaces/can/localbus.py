@@ -15,7 +15,9 @@ sends every frame to every other socket file there (a broadcast medium, like CAN
 receive its own frames unless ``receive_own_messages``). The peer list is re-read when the
 directory changes (checked at most every 20 ms, so a new peer is heard within 20 ms). A datagram to a live peer is never dropped: when the peer's queue is full
 the sender blocks (flow control) for at most ``send_timeout`` seconds, then raises
-:class:`can.CanOperationError`. Frames to a peer that has gone away are discarded and the peer
+:class:`can.CanOperationError`; with ``send_timeout=0`` the frame to that peer is dropped and
+counted in ``tx_overruns`` instead (a receive FIFO overrun, as on a real bus: used in realtime
+runs, where no node may wait for another). Frames to a peer that has gone away are discarded and the peer
 forgotten. Ordering is FIFO per sender, as on a CAN bus.
 
 Registered under the entry point group ``can.interface`` as ``localbus``:
@@ -65,9 +67,12 @@ class LocalBus(can.BusABC):
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
         self._sock.bind(str(self._path))
-        self._sock.settimeout(send_timeout)
-        self._poll = select.epoll()
-        self._poll.register(self._sock.fileno(), select.EPOLLIN)
+        self._lossy = send_timeout <= 0
+        self._sock.settimeout(None if self._lossy else send_timeout)
+        if self._lossy:
+            self._sock.setblocking(False)
+        self.tx_overruns = 0
+        self._rlist = (self._sock,)
         self._own = receive_own_messages
         self._channel_name = str(channel)
         self._peers: list[str] = []
@@ -101,6 +106,9 @@ class LocalBus(can.BusABC):
             except (FileNotFoundError, ConnectionRefusedError):
                 gone = peer  # the peer process has ended: forget it
             except (socket.timeout, BlockingIOError) as exc:
+                if self._lossy:
+                    self.tx_overruns += 1
+                    continue
                 raise can.CanOperationError(f"localbus: peer {peer} not reading (queue full)") from exc
         if gone is not None:
             self._peers.remove(gone)
@@ -112,7 +120,8 @@ class LocalBus(can.BusABC):
             self._sock.sendto(datagram, str(self._path))
 
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
-        ready = self._poll.poll(-1 if timeout is None else max(0.0, timeout), 1)
+        # select(): microsecond timeouts (epoll and poll round up to whole milliseconds)
+        ready, _, _ = select.select(self._rlist, (), (), None if timeout is None else max(0.0, timeout))
         if not ready:
             return None, False
         datagram = self._sock.recv(128)
@@ -130,7 +139,6 @@ class LocalBus(can.BusABC):
 
     def shutdown(self) -> None:
         try:
-            self._poll.close()
             self._sock.close()
         finally:
             try:
