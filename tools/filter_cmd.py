@@ -174,7 +174,7 @@ def write_bode(path: str, c, d, t) -> None:
 
 
 def _check_cmd(args) -> int:
-    from fsw.design.quantize import _impulse_len
+    from fsw.design.quantize import impulse_len
     from fsw.design.reference import run_check
     if args.samples < 1 or args.samples > 200_000:
         raise UsageError(f"--samples must be in 1..200000, got {args.samples}")
@@ -185,7 +185,7 @@ def _check_cmd(args) -> int:
     amp = int(t.in_max * args.amplitude)
     xs = [rng.randint(-amp, amp) for _ in range(args.samples)]
     marginal = bool(d.marginal_poles)
-    settle = 0 if marginal else _impulse_len(d.poles)
+    settle = 0 if marginal else impulse_len(d.poles)
     r = run_check(t, xs, residual_steps=settle)
     out = summary(d, t)
     out.update({

@@ -135,7 +135,7 @@ def s_roots(a0: Fraction, a1: Fraction, a2: Fraction, fs: float) -> list[complex
         return [complex(-2 * fs * float(c0 / c1))] if c1 else []
     disc = c1 * c1 - 4 * c2 * c0
     if disc >= 0:
-        sq = math.sqrt(float(disc / (c2 * c2))) * (1 if c2 > 0 else 1)
+        sq = math.sqrt(float(disc / (c2 * c2)))
         bb = float(c1 / c2)
         q = -0.5 * (bb + math.copysign(sq, bb))
         r1 = q
@@ -197,7 +197,8 @@ def zero_shift(design_z: tuple[complex, ...], b: tuple[int, int, int]) -> float:
 # the cascade
 
 
-def _impulse_len(poles) -> int:
+def impulse_len(poles) -> int:
+    """Samples until the slowest stable pole has decayed by e^-37 (1e-16), plus 64."""
     r = max([abs(p) for p in poles if abs(abs(p) - 1) > 1e-12] + [0.0])
     if r <= 0:
         return 64
@@ -207,7 +208,8 @@ def _impulse_len(poles) -> int:
     return n
 
 
-def _l1(sos_rows: list[list[float]], n: int) -> float:
+def l1_norm(sos_rows: list[list[float]], n: int) -> float:
+    """Sum of |h| over ``n`` samples of the cascade's impulse response (the worst-case gain)."""
     h = np.zeros(n)
     h[0] = 1.0
     if sos_rows:
@@ -252,7 +254,7 @@ def quantize_cascade(design: DiscreteZpk, in_frac: int = 31, in_range: float = 1
     secs = pair_sections(design)
     in_max = min(math.floor(in_range * 2.0 ** in_frac), (1 << (WORD_BITS - 1)) - 1)
     warnings = list(design.warnings)
-    n_imp = _impulse_len(design.poles)
+    n_imp = impulse_len(design.poles)
     word_max = (1 << (WORD_BITS - 1)) - 1
     out: list[SectionTable] = []
     gain_left = design.k
@@ -296,8 +298,8 @@ def quantize_cascade(design: DiscreteZpk, in_frac: int = 31, in_range: float = 1
         a_rows = [1.0, math.ldexp(aq[0], -fa), math.ldexp(aq[1], -fa)]
         # output format from the worst-case gain
         chain_i = chain + [bf + a_rows]
-        l1_cum = _l1(chain_i, n_imp)
-        l1_alone = _l1([bf + a_rows], n_imp)
+        l1_cum = l1_norm(chain_i, n_imp)
+        l1_alone = l1_norm([bf + a_rows], n_imp)
         peak = src_max * l1_cum * (1 + 1e-6) + err_real * l1_alone
         fy = math.floor(math.log2((word_max - 2) / peak))
         while peak * 2.0 ** fy + 1.0 > word_max - 1:
@@ -307,7 +309,7 @@ def quantize_cascade(design: DiscreteZpk, in_frac: int = 31, in_range: float = 1
             cands = EF_CANDIDATES
         else:
             cands = ((0, 0),)
-        l1s = [(_l1([[1.0, -k1, -k2] + a_rows], n_imp), (k1, k2)) for (k1, k2) in cands]
+        l1s = [(l1_norm([[1.0, -k1, -k2] + a_rows], n_imp), (k1, k2)) for (k1, k2) in cands]
         l1_ntf, kk = min(l1s)
         g = guard
         # numerator exponent
@@ -336,8 +338,6 @@ def quantize_cascade(design: DiscreteZpk, in_frac: int = 31, in_range: float = 1
                                 l1_ntf, bound, ps, zs))
         chain = chain_i
         err_real = err_real * l1_alone + bound * 2.0 ** -fy
-        src_max_next = src_max  # the source stays the cascade input (or marginal output)
-        src_max = src_max_next
         fu = fy
     return CascadeTable(tuple(out), in_frac, in_max, design, tuple(warnings))
 
@@ -350,8 +350,3 @@ def _quantize_num(bf: list[float], dc_target: float, fb: int, n_zeros: int) -> t
         return (b0, 0, 0)
     b1 = _q(dc_target, fb) - b0 - b2
     return (b0, b1, b2)
-
-
-def design_cascade(design: DiscreteZpk, **kw) -> CascadeTable:
-    """Alias of :func:`quantize_cascade` (the name the CLI and the laws use)."""
-    return quantize_cascade(design, **kw)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
-from fsw.design.quantize import CascadeTable, SectionTable
+from fsw.design.quantize import CascadeTable, SectionTable, impulse_len, l1_norm
 from fsw.design.sos import sections_to_sos
 
 
@@ -80,8 +80,7 @@ class CheckReport:
 
 def end_to_end_bound(table: CascadeTable) -> float:
     """Bound (output LSB) on the end-to-end error: each section's bound through the rest."""
-    from fsw.design.quantize import _impulse_len, _l1
-    n = _impulse_len(table.design.poles)
+    n = impulse_len(table.design.poles)
     total = 0.0
     secs = table.sections
     for i, s in enumerate(secs):
@@ -90,7 +89,7 @@ def end_to_end_bound(table: CascadeTable) -> float:
         rest = [t.sos_row() for t in secs[i + 1:]]
         if any(t.marginal for t in secs[i + 1:]):
             return math.inf
-        total += s.error_bound_lsb * _l1(rest, n) * 2.0 ** (secs[-1].out_frac - s.out_frac)
+        total += s.error_bound_lsb * l1_norm(rest, n) * 2.0 ** (secs[-1].out_frac - s.out_frac)
     return total
 
 

@@ -58,13 +58,7 @@ class DiscreteZpk:
 
     def response(self, w: np.ndarray) -> np.ndarray:
         """Frequency response at ``w`` rad/s (float evaluation of the factored form)."""
-        zz = np.exp(1j * np.asarray(w, dtype=float) / self.fs)
-        h = np.full(zz.shape, self.k, dtype=complex)
-        for q in self.zeros:
-            h = h * (zz - q)
-        for p in self.poles:
-            h = h / (zz - p)
-        return h
+        return zpk_eval(np.exp(1j * np.asarray(w, dtype=float) / self.fs), self.zeros, self.poles, self.k)
 
     @property
     def dc_gain(self) -> float | None:
@@ -336,10 +330,14 @@ def _clean(x: complex) -> complex:
 
 def continuous_response(c: ContinuousZpk, w: np.ndarray) -> np.ndarray:
     """Frequency response of the continuous zpk at ``w`` rad/s."""
-    s = 1j * np.asarray(w, dtype=float)
-    h = np.full(s.shape, c.k, dtype=complex)
-    for q in c.zeros:
-        h = h * (s - q)
-    for p in c.poles:
-        h = h / (s - p)
+    return zpk_eval(1j * np.asarray(w, dtype=float), c.zeros, c.poles, c.k)
+
+
+def zpk_eval(x: np.ndarray, zeros, poles, k: float) -> np.ndarray:
+    """``k * prod(x - zeros) / prod(x - poles)`` evaluated factor by factor."""
+    h = np.full(np.shape(x), k, dtype=complex)
+    for q in zeros:
+        h = h * (x - q)
+    for p in poles:
+        h = h / (x - p)
     return h
