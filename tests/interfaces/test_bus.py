@@ -276,3 +276,28 @@ def test_two_processes_in_order(busdir):
             child.kill()
             child.wait(5)
         bus.shutdown()
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "localbus bug: LocalBus._refresh_peers re-reads the peer list only when the bus directory's "
+    "st_mtime_ns changes, but directory mtimes have coarse (kernel tick) granularity; a peer that "
+    "joins within the same timestamp interval as the sender's last refresh is never added, so it "
+    "receives none of that sender's frames until some other peer joins or leaves (measured: 200 of "
+    "200 immediate joins missed)"))
+def test_peer_joining_right_after_a_send_receives_frames(busdir):
+    a, b = LocalBus(busdir), LocalBus(busdir)
+    c = None
+    try:
+        a.send(_msg(1))  # a reads the peer list: [b]
+        before = os.stat(busdir).st_mtime_ns
+        c = LocalBus(busdir)  # a new node joins the bus
+        # make the join land in the same mtime interval deterministically (this is what the
+        # coarse timestamp does on its own almost every time, see the reason above)
+        os.utime(busdir, ns=(before, before))
+        for i in range(3):
+            a.send(_msg(10 + i))
+        assert c.recv(0.5) is not None, "a node that joined the bus never hears the other node"
+    finally:
+        for x in (a, b, c):
+            if x is not None:
+                x.shutdown()
