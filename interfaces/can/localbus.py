@@ -13,7 +13,8 @@ How it works: a bus is a directory (``channel``: a name under ``$HIL_LOCALBUS_DI
 temp dir, or an absolute path). Each bus object binds one ``SOCK_DGRAM`` socket file in it and
 sends every frame to every other socket file there (a broadcast medium, like CAN; it does not
 receive its own frames unless ``receive_own_messages``). The peer list is re-read when the
-directory changes (checked at most every 20 ms, so a new peer is heard within 20 ms). A datagram to a live peer is never dropped: when the peer's queue is full
+directory changes, and on every send for 0.2 s after a change (directory timestamps are coarse),
+so a peer that has joined hears the next frame. A datagram to a live peer is never dropped: when the peer's queue is full
 the sender blocks (flow control) for at most ``send_timeout`` seconds, then raises
 :class:`can.CanOperationError`; with ``send_timeout=0`` the frame to that peer is dropped and
 counted in ``tx_overruns`` instead (a receive FIFO overrun, as on a real bus: used in realtime
@@ -39,7 +40,7 @@ import can
 
 _HEADER = struct.Struct("<dIBB")  # timestamp s, arbitration id, flags, dlc
 _FLAG_EXT, _FLAG_RTR, _FLAG_ERR, _FLAG_FD = 1, 2, 4, 8
-_RESCAN_S = 0.02  # a joining peer is seen by senders within this time
+_SETTLE_NS = 200_000_000  # re-list the directory for this long after it changed
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 
 
@@ -77,17 +78,15 @@ class LocalBus(can.BusABC):
         self._channel_name = str(channel)
         self._peers: list[str] = []
         self._dir_mtime = -1
-        self._next_scan = 0.0
         self.channel_info = f"localbus {self._dir}"
         super().__init__(channel=channel, **kwargs)
 
     def _refresh_peers(self) -> None:
-        now = time.monotonic()
-        if now < self._next_scan:
-            return
-        self._next_scan = now + _RESCAN_S
+        # Directory timestamps come from the kernel's coarse clock: a peer that joins within
+        # the same tick as the last change leaves the mtime unchanged. So the listing is read
+        # again on any change and for _SETTLE_NS after it; otherwise one stat per send.
         mtime = os.stat(self._dir).st_mtime_ns
-        if mtime == self._dir_mtime:
+        if mtime == self._dir_mtime and time.time_ns() - mtime > _SETTLE_NS:
             return
         self._dir_mtime = mtime
         own = self._path.name
