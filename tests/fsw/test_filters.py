@@ -88,7 +88,8 @@ def test_error_against_exact_reference(d, seed):
 @given(stable_filters(), st.floats(0.5, 1.0), st.floats(0.0, 2 * math.pi))
 def test_snr_against_exact_reference(d, amp, phase):
     # SNR >= 140 dB (signal: the exact output; noise: kernel - exact) for a bounded input: a
-    # tone of amplitude amp * in_max at the filter's peak-gain frequency, random phase, over
+    # tone of amplitude amp * in_max at the filter's peak-gain frequency, random phase (a
+    # constant when the peak is at DC), over
     # 4 time constants of the slowest pole. A tone, not white noise: with poles near z = 1 the
     # output of white noise over a few thousand samples has only a few degrees of freedom, so
     # its power (and any SNR) varies by 10 dB from seed to seed (we saw 137.8 and 150.4 dB
@@ -100,7 +101,9 @@ def test_snr_against_exact_reference(d, amp, phase):
     w_pk = float(w[int(np.argmax(np.abs(d.response(w))))])
     rmax = max(abs(p) for p in d.poles)
     n = min(int(4 / (1 - rmax)) + 200, 20_000)
-    xs = [int(round(amp * t.in_max * math.sin(w_pk / FS * i + phase))) for i in range(n)]
+    if w_pk == 0.0:  # peak gain at DC: the tone is a constant (a sine of phase ~0 would be ~0)
+        phase = 0.0
+    xs = [int(round(amp * t.in_max * math.cos(w_pk / FS * i + phase))) for i in range(n)]
     r = run_check(t, xs, precision=256)
     assert r.snr_db >= 140.0
     assert max(r.section_error_lsb) < 1.0 and r.overflow_count == 0
