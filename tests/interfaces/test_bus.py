@@ -278,12 +278,7 @@ def test_two_processes_in_order(busdir):
         bus.shutdown()
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "localbus bug: LocalBus._refresh_peers re-reads the peer list only when the bus directory's "
-    "st_mtime_ns changes, but directory mtimes have coarse (kernel tick) granularity; a peer that "
-    "joins within the same timestamp interval as the sender's last refresh is never added, so it "
-    "receives none of that sender's frames until some other peer joins or leaves (measured: 200 of "
-    "200 immediate joins missed)"))
+# regression: a peer joining within the same coarse mtime tick was never heard (fixed in localbus)
 def test_peer_joining_right_after_a_send_receives_frames(busdir):
     a, b = LocalBus(busdir), LocalBus(busdir)
     c = None
