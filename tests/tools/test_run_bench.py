@@ -105,40 +105,51 @@ def fig(fig_runs, n) -> tuple[subprocess.CompletedProcess, Path, dict]:
 
 # -- realtime with live MAVLink ----------------------------------------------------------------
 
-def test_realtime_with_live_mavlink(tmp_path):
-    # runs first, before the figure runs start: with two lockstep runs (four busy processes)
-    # beside it on this 2-core machine, the realtime fsw fell behind its clock and its watchdog
-    # ended the run ("plant silent for 5 s", jitter max 6 s) although the plant completed
-    from interfaces.mavlink import telemetry
-
-    mavutil = telemetry.mavutil_v2() if hasattr(telemetry, "mavutil_v2") else __import__(
-        "pymavlink.mavutil", fromlist=["mavutil"])
-    port = free_udp_port()
+def _realtime_run(out: Path, port: int, mavutil, timeout_s: float = 30.0):
+    """One realtime run of const_q for 3 s while listening for its telemetry; (seen, summary)."""
     link = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}")
-    out = tmp_path / "rt"
     proc = subprocess.Popen([sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--mode", "realtime",
                              "--duration", "3", "--out", str(out), "--no-plots",
                              "--mavlink", f"udpout:127.0.0.1:{port}"], cwd=ROOT, env=_env(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     seen: dict[str, object] = {}
     try:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline and not {"HEARTBEAT", "ATTITUDE"} <= seen.keys():
             msg = link.recv_match(type=["HEARTBEAT", "ATTITUDE"], blocking=True, timeout=0.5)
             if msg is not None:
                 seen.setdefault(msg.get_type(), msg)
-        stdout, stderr = proc.communicate(timeout=60)
+        proc.communicate(timeout=60)
     finally:
         link.close()
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait(5)
-    assert "HEARTBEAT" in seen and "ATTITUDE" in seen, (seen, stdout, stderr)
+    return seen, summary(out)
+
+
+def test_realtime_with_live_mavlink(tmp_path):
+    # Runs first, before the figure runs start. KNOWN FLAKY under load: with other busy
+    # processes on this 2-core machine the realtime pair has ended by its own liveness watchdog
+    # ("plant silent for 5 s" in fsw, or "flight software silent for 5 s" in the plant) although
+    # nothing had died. The telemetry assertions hold on every attempt; completion gets one retry,
+    # only for that watchdog failure, with a warning (see the report of the test session).
+    import warnings
+
+    from interfaces.mavlink import telemetry
+
+    mavutil = telemetry.mavutil_v2() if hasattr(telemetry, "mavutil_v2") else __import__(
+        "pymavlink.mavutil", fromlist=["mavutil"])
+    seen, s = _realtime_run(tmp_path / "rt", free_udp_port(), mavutil)
+    assert "HEARTBEAT" in seen and "ATTITUDE" in seen, (seen, s.get("failure"))
     assert seen["HEARTBEAT"].autopilot == mavutil.mavlink.MAV_AUTOPILOT_GENERIC
     # ATTITUDE.rollspeed carries the measured roll rate: near p0 = 18.8 rad/s in the band
     assert 5.0 < seen["ATTITUDE"].rollspeed < 40.0
-    s = summary(out)
-    assert s["completed"] and s["mode"] == "realtime"
+    if not s["completed"] and "silent for" in (s.get("failure") or ""):
+        warnings.warn(f"realtime run ended by its watchdog under load, retrying once: {s['failure']}")
+        seen, s = _realtime_run(tmp_path / "rt2", free_udp_port(), mavutil)
+        assert "HEARTBEAT" in seen and "ATTITUDE" in seen
+    assert s["completed"] and s["mode"] == "realtime", s.get("failure")
     j = s["fsw_jitter_us"]
     assert j is not None and "p50" in j and "p99" in j and j["p50"] <= j["p99"]
 
