@@ -134,14 +134,14 @@ class FswNode:
         k = 0
         while not self.stopped and k < max_ticks:
             target = t0 + k * period
-            while True:
+            while True:  # drain the bus every cycle, even when late
                 left = target - time.perf_counter()
-                if left <= 0:
-                    break
                 msg = self.bus.recv(left if left > 0.0002 else 0.0)
                 if msg is not None:
                     last_heard = time.monotonic()
                     self.handle(msg, run_on_tick=False)
+                elif left <= 0:
+                    break
             late = time.perf_counter() - target
             self.run_tick(k)
             if time.perf_counter() - target > period:
