@@ -8,6 +8,7 @@ silent (liveness watchdog), 4 on a protocol mismatch. On exit it writes ``--stat
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 import resource
@@ -17,26 +18,27 @@ from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_
 from interfaces.can.codec import E2ECodec, dbc_path
 from interfaces.lifecycle import die_with_parent
 
-from fsw.apps import rv_roll
 from fsw.node import FswNode, PeerLost, ProtocolError
 
-APPS = {"rv_roll": rv_roll}
+#: the apps this process can run; each is the module ``fsw.apps.<name>`` (APP, MODES, RX_NAMES,
+#: new_param_table(), build(params, telemetry, codec))
+APPS = ("rollout", "rv_roll")
+
+
+def app_module(app_name: str):
+    return importlib.import_module(f"fsw.apps.{app_name}")
 
 
 def build(app_name: str, params, telemetry):
     """The app object and its codec, with the DBC's scales checked against the app's."""
-    module = APPS[app_name]
-    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RvRollApp.rx_names)
-    app = module.RvRollApp(params, telemetry, rate_scale=codec.scale("RATE_SENSOR", "ROLL_RATE"),
-                           thrust_scale=codec.scale("THRUST_AIR", "THRUST"),
-                           qbar_scale=codec.scale("THRUST_AIR", "QBAR"),
-                           aux_period_s=codec.cycle_time_s("THRUST_AIR"))
-    return app, codec
+    module = app_module(app_name)
+    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RX_NAMES)
+    return module.build(params, telemetry, codec), codec
 
 
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m fsw.main", description=__doc__.splitlines()[0])
-    ap.add_argument("--app", choices=sorted(APPS), default="rv_roll")
+    ap.add_argument("--app", choices=APPS, default="rv_roll")
     ap.add_argument("--can", default=None, help="bus spec (default: CAN_* environment, else localbus:hil)")
     ap.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
     ap.add_argument("--param", action="append", default=[], metavar="ID=VALUE",
@@ -67,7 +69,7 @@ def _telemetry(args, module, params, app_tick):
 def main(argv: list[str] | None = None) -> int:
     die_with_parent()
     args = _parser().parse_args(argv)
-    module = APPS[args.app]
+    module = app_module(args.app)
     params = module.new_param_table()
     changes = {}
     for item in args.param:

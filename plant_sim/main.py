@@ -8,6 +8,7 @@ the run completed, 2 for bad arguments or settings, 3 when the flight software s
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import resource
 import sys
@@ -20,26 +21,29 @@ from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_
 from interfaces.can.codec import E2ECodec, dbc_path
 from interfaces.lifecycle import die_with_parent
 
-from plant_sim import rv_roll_io
 from plant_sim.node import PeerLost, PlantNode
 from plant_sim.settings import SettingError, resolve
 
-MODELS = {"rv_roll": rv_roll_io}
+#: the models this process can run; each is the module ``plant_sim.<name>_io`` (APP, SETTINGS,
+#: RX_NAMES, build(values, period_s, csv_file, codec))
+MODELS = ("rollout", "rv_roll")
 BASE_PERIOD_S = 1e-3
+
+
+def model_module(model_name: str):
+    return importlib.import_module(f"plant_sim.{model_name}_io")
 
 
 def build(model_name: str, values: dict, csv_file):
     """The model IO object and its codec for ``values`` (already resolved)."""
-    module = MODELS[model_name]
-    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RvRollIO.rx_names)
-    scales = {"THRUST": codec.scale("THRUST_AIR", "THRUST"), "QBAR": codec.scale("THRUST_AIR", "QBAR")}
-    aux_every = round(codec.cycle_time_s("THRUST_AIR") / BASE_PERIOD_S)
-    return module.RvRollIO(values, BASE_PERIOD_S, scales, aux_every, csv_file), codec
+    module = model_module(model_name)
+    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RX_NAMES)
+    return module.build(values, BASE_PERIOD_S, csv_file, codec), codec
 
 
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m plant_sim.main", description=__doc__.splitlines()[0])
-    ap.add_argument("--model", choices=sorted(MODELS), default="rv_roll")
+    ap.add_argument("--model", choices=MODELS, default="rv_roll")
     ap.add_argument("--can", default=None)
     ap.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
     ap.add_argument("--config", type=Path, help="JSON object of settings (key: value)")
@@ -54,7 +58,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     die_with_parent()
     args = _parser().parse_args(argv)
-    module = MODELS[args.model]
+    module = model_module(args.model)
     overrides = json.loads(args.config.read_text()) if args.config else {}
     for item in args.set:
         key, sep, value = item.partition("=")

@@ -74,10 +74,20 @@ def plant_params(values: dict, dt_s: float) -> RvRollParams:
         sensor_seed=v["sensor.seed"])
 
 
+RX_NAMES = ("VALVE_CMD", "FSW_ACK")
+
+
+def build(values: dict, period_s: float, csv_file, codec) -> "RvRollIO":
+    """The model IO for resolved ``values``, with the frame scales read from ``codec``."""
+    scales = {"THRUST": codec.scale("THRUST_AIR", "THRUST"), "QBAR": codec.scale("THRUST_AIR", "QBAR")}
+    aux_every = round(codec.cycle_time_s("THRUST_AIR") / period_s)
+    return RvRollIO(values, period_s, scales, aux_every, csv_file)
+
+
 class RvRollIO:
     """Plant model plus its frame mapping; driven by :class:`plant_sim.node.PlantNode`."""
 
-    rx_names = ("VALVE_CMD", "FSW_ACK")
+    rx_names = RX_NAMES
     fault_frame = "RATE_SENSOR"
 
     def __init__(self, values: dict, dt_s: float, scales: dict[str, float], aux_every: int,

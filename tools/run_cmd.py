@@ -25,7 +25,8 @@ from pathlib import Path
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec
 from tools import scenario as scenarios
 from tools.errors import UsageError
-from tools.summary import check_criteria, load_timeseries, roll_metrics
+from tools import apps
+from tools.summary import check_criteria, load_timeseries
 
 EXIT_CRITERIA, EXIT_PROCESS = 1, 3
 
@@ -250,7 +251,7 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
     from plant_sim import main as plant_main
     from plant_sim.node import PlantNode
 
-    fsw_module = scenarios.APPS[sc.app][0]
+    fsw_module = apps.get(sc.app).fsw
     table = fsw_module.new_param_table()
     table.update(sc.fsw_params)
     tlm_args = type("A", (), {"mavlink": args.mavlink, "mavlink_fd": None, "tlog": str(out / "telemetry.tlog"),
@@ -311,6 +312,7 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
                "completed": bool(plant_stats.get("completed")) and failure is None,
                "failure": failure, "wall_time_s": round(wall, 3)}
     settings = sc.all_settings()
+    row = apps.get(sc.app)
     ts = None
     csv_path = out / "timeseries.csv"
     if csv_path.exists() and csv_path.stat().st_size > 0:
@@ -319,7 +321,7 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         except ValueError:
             ts = None
     if ts is not None and len(ts["t_s"]) > 1:
-        summary.update(roll_metrics(ts, settings))
+        summary.update(row.metrics(ts, settings))
     summary.update({
         "ticks": plant_stats.get("ticks", 0),
         "frames_lost": plant_stats.get("frames_lost", 0) + fsw_stats.get("frames_lost", 0),
@@ -333,7 +335,7 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         "fsw_mode_changes": fsw_stats.get("app", {}).get("mode_changes"),
         "fsw_events": fsw_stats.get("app", {}).get("events", [])[:20],
         "fsw_jitter_us": fsw_stats.get("jitter_us"),
-        "fsw_control_step_us": fsw_stats.get("rate_groups", {}).get("control"),
+        "fsw_rate_groups": fsw_stats.get("rate_groups"),
         "peak_rss_kib": {"plant": plant_stats.get("peak_rss_kib"), "fsw": fsw_stats.get("peak_rss_kib")},
     })
     if summary.get("sim_time_s") and wall > 0:
@@ -345,9 +347,8 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
     summary["criteria_passed"] = summary["completed"] and all(c["ok"] for c in criteria.values())
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     if plots and ts is not None and len(ts["t_s"]) > 1:
-        from tools.plots import roll_run_plots
-        roll_run_plots(ts, settings, out, sc.name)
-    _print_summary(summary, out)
+        row.plots(ts, settings, out, sc.name)
+    _print_summary(summary, out, row.headline)
     if failure or not summary["completed"]:
         return EXIT_PROCESS
     return 0 if summary["criteria_passed"] else EXIT_CRITERIA
@@ -360,19 +361,14 @@ def _read_json(path: Path) -> dict:
         return {}
 
 
-def _print_summary(s: dict, out: Path) -> None:
+def _print_summary(s: dict, out: Path, headline) -> None:
     if s.get("failure"):
         _say(f"  RUN FAILED: {s['failure']}")
-    if "total_impulse_lbf_s" in s:
-        doc = s["document"]
-        doc_i = f" (document {doc['impulse_lbf_s']:g})" if "impulse_lbf_s" in doc else ""
-        doc_m = f" (document {doc['impulse_min_lbf_s']:g})" if "impulse_min_lbf_s" in doc else ""
+    if "sim_time_s" in s:
         _say(f"  {s['sim_time_s']:.2f} s simulated in {s['wall_time_s']:.2f} s wall "
              f"({s.get('realtime_factor', 0):g}x real time) over {s['transport']}")
-        _say(f"  roll rate {s['roll_rate_min_rad_s']:.2f} .. {s['roll_rate_max_rad_s']:.2f} rad/s, "
-             f"{s['valve_switches']} valve switches, spun up: {s['spun_up']}, roll reversal: {s['roll_reversal']}")
-        _say(f"  total impulse {s['total_impulse_lbf_s']:.1f} lbf s{doc_i}; eq 23 minimum over this q' "
-             f"{s['impulse_min_lbf_s']:.1f} lbf s{doc_m}")
+        for line in headline(s):
+            _say(f"  {line}")
     _say(f"  frames lost {s['frames_lost']}, integrity errors {s['integrity_errors']}, "
          f"deadline misses {s['deadline_misses']}")
     for key, c in s["criteria"].items():

@@ -14,13 +14,11 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fsw.apps import rv_roll as fsw_rv_roll
-from plant_sim import rv_roll_io
 from plant_sim.settings import SettingError, resolve
+from tools import apps
 from tools.errors import UsageError
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "plant_sim" / "scenarios"
-APPS = {"rv_roll": (fsw_rv_roll, rv_roll_io)}
 _META = ("description", "app", "criteria", "document")
 
 
@@ -38,7 +36,7 @@ class Scenario:
     overrides: dict = field(default_factory=dict)
 
     def all_settings(self) -> dict:
-        keys = APPS[self.app][0].SCENARIO_KEYS
+        keys = apps.get(self.app).fsw.SCENARIO_KEYS
         out = dict(self.plant)
         out.update({k: self.fsw_params[v] for k, v in keys.items()})
         return out
@@ -87,9 +85,10 @@ def load(name: str, overrides: dict | None = None) -> Scenario:
         except tomllib.TOMLDecodeError as exc:
             raise UsageError(f"scenario file {path.name}: {exc}") from None
     app = data.get("app", "rv_roll")
-    if app not in APPS:
+    if app not in apps.names():
         raise UsageError(f"scenario {name}: unknown app {app!r}")
-    fsw_module, plant_module = APPS[app]
+    tools_row = apps.get(app)
+    fsw_module, plant_module = tools_row.fsw, tools_row.plant
     flat = _flatten(data)
     flat.update(overrides or {})
     fsw_changes = {}

@@ -1,4 +1,4 @@
-"""Figures of merit of a roll-control run, from its truth log and the two processes' counters.
+"""Figures of merit of a roll-control run (and the criteria check shared by all apps), from its truth log and the two processes' counters.
 
 Definitions (document units):
 
@@ -64,6 +64,17 @@ def roll_metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
         "in_band": bool(p.min() >= pa - BAND_MARGIN_RAD_S and p.max() <= pd + BAND_MARGIN_RAD_S),
         "failsafe_ticks": int(np.count_nonzero(ts["mode"] == 2)),
     }
+
+
+def roll_headline(s: dict) -> list[str]:
+    """The lines ``hil run`` prints for a roll-control run."""
+    doc = s["document"]
+    doc_i = f" (document {doc['impulse_lbf_s']:g})" if "impulse_lbf_s" in doc else ""
+    doc_m = f" (document {doc['impulse_min_lbf_s']:g})" if "impulse_min_lbf_s" in doc else ""
+    return [f"roll rate {s['roll_rate_min_rad_s']:.2f} .. {s['roll_rate_max_rad_s']:.2f} rad/s, "
+            f"{s['valve_switches']} valve switches, spun up: {s['spun_up']}, roll reversal: {s['roll_reversal']}",
+            f"total impulse {s['total_impulse_lbf_s']:.1f} lbf s{doc_i}; eq 23 minimum over this q' "
+            f"{s['impulse_min_lbf_s']:.1f} lbf s{doc_m}"]
 
 
 def check_criteria(summary: dict, criteria: dict) -> dict[str, dict]:

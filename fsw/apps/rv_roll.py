@@ -73,10 +73,21 @@ def new_param_table() -> ParamTable:
     return ParamTable(PARAMS, check_params)
 
 
+RX_NAMES = ("TICK", "RATE_SENSOR", "THRUST_AIR")
+
+
+def build(params: ParamTable, telemetry, codec) -> "RvRollApp":
+    """The app for ``params``, with the DBC's scales (read from ``codec``) checked against the law's."""
+    return RvRollApp(params, telemetry, rate_scale=codec.scale("RATE_SENSOR", "ROLL_RATE"),
+                     thrust_scale=codec.scale("THRUST_AIR", "THRUST"),
+                     qbar_scale=codec.scale("THRUST_AIR", "QBAR"),
+                     aux_period_s=codec.cycle_time_s("THRUST_AIR"))
+
+
 class RvRollApp:
     """The app's state, tasks and frame mapping; driven by :class:`fsw.node.FswNode`."""
 
-    rx_names = ("TICK", "RATE_SENSOR", "THRUST_AIR")
+    rx_names = RX_NAMES
 
     def __init__(self, params: ParamTable, telemetry=None, rate_scale: float = RATE_Q.lsb,
                  thrust_scale: float = 0.01, qbar_scale: float = 2.0, aux_period_s: float = 0.01) -> None:
