@@ -78,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     with open(args.out / "timeseries.csv", "w", buffering=1 << 20) as csv_file:
         model, codec = build(args.model, values, csv_file)
         can_log = can.Logger(str(args.out / "can.log"))
-        node = PlantNode(model, codec, bus, BASE_PERIOD_S, values, can_log, args.ack_timeout)
+        node = PlantNode(model, codec, bus, BASE_PERIOD_S, can_log, args.ack_timeout)
         progress = (lambda k: print(f"tick {k} {model.n_ticks}", flush=True)) if args.progress else None
         try:
             if args.mode == "lockstep":
@@ -102,7 +102,7 @@ def stats(node, model, codec, wall, error, values) -> dict:
     """Counters of a finished run (written as ``plant_stats.json``)."""
     rx = codec.counters()
     return {
-            "ticks": node.ticks, "n_ticks": model.n_ticks, "completed": node.ticks == model.n_ticks,
+            "ticks": node.ticks, "n_ticks": model.n_ticks, "completed": node.completed,
             "error": error, "wall_time_s": round(wall, 3), "loop_wall_s": round(node.loop_s, 4),
             "ticks_per_s": round(node.ticks / node.loop_s, 1) if node.loop_s > 0 else None, "rx_ok": rx.ok, "crc_errors": rx.crc_errors,
             "malformed": rx.malformed, "frames_lost": rx.lost, "duplicates": rx.duplicates,

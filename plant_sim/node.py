@@ -9,9 +9,14 @@ an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
 ACK; a tick whose ACK has not arrived by the next tick counts as an ack miss.
 
+A run ends after ``model.n_ticks`` ticks, or earlier at the first tick after which the model
+says ``finished`` (e.g. the aircraft has stopped): that tick carries STOP.
+
 Frame faults (for tests of the flight software's health monitoring) are applied here to the
-model's ``fault_frame``: silence over a time window, a corrupted CRC every Nth frame, a lost
-frame every Nth (its alive counter still advances, so the receiver sees the gap).
+model's ``fault_frame``, as its ``frame_faults`` dict asks (keys ``silence_from_s`` (-1 none),
+``silence_for_s``, ``corrupt_every``, ``drop_every``; 0 = none): silence over a time window, a
+corrupted CRC every Nth frame, a lost frame every Nth (its alive counter still advances, so
+the receiver sees the gap).
 """
 
 from __future__ import annotations
@@ -31,9 +36,10 @@ class PeerLost(RuntimeError):
 
 
 class PlantNode:
-    """Connects a plant model (``sensor_frames``, ``on_input``, ``advance``, ``n_ticks``) to a bus."""
+    """Connects a plant model (``sensor_frames``, ``on_input``, ``advance``, ``n_ticks``,
+    ``finished``, ``fault_frame``, ``frame_faults``) to a bus."""
 
-    def __init__(self, model, codec: E2ECodec, bus: can.BusABC, period_s: float, faults: dict,
+    def __init__(self, model, codec: E2ECodec, bus: can.BusABC, period_s: float,
                  can_log: can.Listener | None = None, ack_timeout_s: float = 5.0,
                  start_timeout_s: float = 30.0) -> None:
         self.model = model
@@ -51,15 +57,17 @@ class PlantNode:
         self.fsw_exec_us_max = 0
         self.fsw_health_ticks = 0
         self.ticks = 0
+        self.completed = False  # the last tick (STOP) has been run
+        self._last = False
         self.loop_s = 0.0  # wall time from tick 0 to the last tick (excludes start-up)
         self.faults_injected = {"silenced": 0, "corrupted": 0, "dropped": 0}
         self._flags = 0
-        n = model.n_ticks
-        start = faults.get("fault.rate_silence_from_s", -1.0)
-        self._silence = ((round(start / period_s), round((start + faults.get("fault.rate_silence_for_s", 0.0)) / period_s))
-                         if start >= 0 else (n + 1, n + 1))
-        self._corrupt_every = faults.get("fault.rate_corrupt_every", 0)
-        self._drop_every = faults.get("fault.rate_drop_every", 0)
+        faults = model.frame_faults
+        start = faults.get("silence_from_s", -1.0)
+        self._silence = ((round(start / period_s), round((start + faults.get("silence_for_s", 0.0)) / period_s))
+                         if start >= 0 else (-1, -1))
+        self._corrupt_every = faults.get("corrupt_every", 0)
+        self._drop_every = faults.get("drop_every", 0)
         self._fault_count = 0
 
     # -- frames -------------------------------------------------------------------------
@@ -89,7 +97,7 @@ class PlantNode:
         stamp = k * self.period_s
         for name, signals in self.model.sensor_frames(k):
             self._send_sensor(name, signals, k, stamp)
-        last = k == self.model.n_ticks - 1
+        last = self._last = k == self.model.n_ticks - 1 or self.model.finished
         self._emit(self.codec.encode("TICK", {"FLAGS": self._flags | (FLAG_STOP if last else 0),
                                               "TICK": k, "BASE_US": self.base_us}, stamp))
 
@@ -115,9 +123,12 @@ class PlantNode:
             self.fsw_health_ticks += 1
         self.fsw_exec_us_max = max(self.fsw_exec_us_max, signals["EXEC_US"])
 
-    def finish_tick(self, k: int) -> None:
+    def finish_tick(self, k: int) -> bool:
+        """Integrate over tick ``k``; True when it was the run's last tick."""
         self.model.advance(k)
         self.ticks += 1
+        self.completed = self._last
+        return self._last
 
     # -- loops --------------------------------------------------------------------------
 
@@ -142,10 +153,12 @@ class PlantNode:
                 if msg is None:
                     raise PeerLost(f"flight software did not acknowledge tick {k} within {timeout:g} s")
                 handle(msg)
-            self.finish_tick(k)
+            last = self.finish_tick(k)
             self.loop_s = time.perf_counter() - t0
             if progress is not None and k % 1000 == 0:
                 progress(k)
+            if last:
+                break
 
     def run_realtime(self, progress=None) -> None:
         self._flags = FLAG_REALTIME
@@ -166,9 +179,11 @@ class PlantNode:
             if k and self.acked < k - 1:
                 self.ack_misses += 1
             self.begin_tick(k)
-            self.finish_tick(k)
+            last = self.finish_tick(k)
             self.loop_s = time.perf_counter() - t0
             if time.monotonic() - last_heard > self.ack_timeout_s:
                 raise PeerLost(f"flight software silent for {self.ack_timeout_s:g} s at tick {k}")
             if progress is not None and k % 1000 == 0:
                 progress(k)
+            if last:
+                break

@@ -101,6 +101,11 @@ class RvRollIO:
         self._thrust_lsb = scales["THRUST"]
         self._qbar_lsb = scales["QBAR"]
         self._aux_every = aux_every
+        self.finished = False
+        self.frame_faults = {"silence_from_s": values["fault.rate_silence_from_s"],
+                             "silence_for_s": values["fault.rate_silence_for_s"],
+                             "corrupt_every": values["fault.rate_corrupt_every"],
+                             "drop_every": values["fault.rate_drop_every"]}
         self.u_cmd = 0
         self.fsw_mode = 0
         self._p_meas = 0

@@ -265,7 +265,7 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
     with open(out / "timeseries.csv", "w", buffering=1 << 20) as csv_file:
         model, plant_codec = plant_main.build(sc.app, sc.plant, csv_file)
         can_log = can.Logger(str(out / "can.log"))
-        plant = PlantNode(model, plant_codec, plant_bus, plant_main.BASE_PERIOD_S, sc.plant, can_log)
+        plant = PlantNode(model, plant_codec, plant_bus, plant_main.BASE_PERIOD_S, can_log)
         fsw = FswNode(app, fsw_codec, fsw_bus)
         progress = _Progress()
         failure = None
@@ -280,10 +280,12 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
                 if plant.acked != k:
                     failure = f"flight software did not acknowledge tick {k}"
                     break
-                plant.finish_tick(k)
+                last = plant.finish_tick(k)
                 plant.loop_s = time.perf_counter() - loop_t0
                 if k % 1000 == 0:
                     progress.update(k, model.n_ticks)
+                if last:
+                    break
         finally:
             progress.done()
             can_log.stop()
