@@ -1,0 +1,394 @@
+"""The composed landing roll-out plant of seed 001 (chapter 4), stepped by the bench every tick.
+
+One :class:`RolloutPlant` holds the rigid aircraft (6 DOF, :mod:`.aircraft`), the tricycle gear
+(shock absorbers and wheel spin, :mod:`.gear`), Dugoff tyres (:mod:`.tyre`), the steering and
+rudder actuators (:mod:`.actuators`), the runway, gust and thrust (:mod:`.environment`) and the
+two hydraulic brakes (:mod:`.brake`, another module's). :meth:`RolloutPlant.step` advances it by
+one tick ``dt_s`` (s) with the four commands of the flight software, held over the tick.
+
+Integration: classical RK4 on the 15 continuous states (body velocities u, v, w and rates
+p, q, r; Euler angles phi, theta, psi; inertial position x, y, z; the three wheel speeds), with
+``substeps`` RK4 steps per tick (1 by default). Held over a tick (zero-order hold, as a sampled
+bench delivers them): the actuator angles, the brake torque capacities, thrust, gust and the
+friction under each wheel. The actuators and brakes are advanced once per tick before the RK4
+step; the wheel lock logic (:class:`.gear.WheelLock`) is decided between ticks.
+
+The tyre contact points are taken fixed in the body at ``cg_height_m`` below the CG (the strut
+stroke, <= ~0.1 m, is neglected in the moment arms). Truth outputs such as vertical loads and
+slips are those of RK4's last stage of the tick (the end of the step to first order in dt).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from plant_sim.rollout.actuators import RateSatActuator, rudder_actuator, steering_actuator
+from plant_sim.rollout.aircraft import AeroModel
+from plant_sim.rollout.environment import LateralGust, Runway, ThrustSchedule
+from plant_sim.rollout.gear import WheelLock, strut_force
+from plant_sim.rollout.params import DEFAULT, G0, VehicleParams
+from plant_sim.rollout.tyre import dugoff, slip_ratio
+
+
+@dataclass(frozen=True)
+class RolloutConfig:
+    """Scenario of one roll-out (SI units; -1 for a time means never)."""
+
+    v0_mps: float = 50.0  # chapter 5: V_xland = 50 m/s
+    y0_m: float = 0.0  # initial CG offset from the centre line
+    psi0_rad: float = 0.0  # initial heading (velocity along the heading at touchdown)
+    sink_rate_mps: float = 0.0  # vertical speed at touchdown (struts fully extended, 5.1)
+    wheel_spinup: str = "zero"  # "zero": omega_w0 = 0 (5.1); "rolling": V0 / R_r (4.2)
+    runway: str = "dry"  # "dry" | "wet" | "puddle"
+    mu_dry: float = 0.8  # chapter 5: dry runway
+    mu_wet: float = 0.4  # wet concrete, ~half the dry value (ESDU 71026 range 0.3-0.5)
+    puddle_x0_m: float = 150.0
+    puddle_x1_m: float = 200.0
+    puddle_y0_m: float = -4.0  # under the left main wheel only (asymmetric braking case)
+    puddle_y1_m: float = -1.0
+    mu_puddle: float = 0.1  # standing water, near aquaplaning
+    gust_t0_s: float = 3.0  # chapter 5: t_gust = 3 s
+    gust_ude_mps: float = DEFAULT.gust_ude_mps  # chapter 5: 50 ft/s
+    gust_count: int = 1
+    gust_spacing_m: float = 2.0 * DEFAULT.gust_length_chords * DEFAULT.chord_m
+    thrust_cut_t_s: float = 2.0  # Figure 5.1
+    thrust0_n: float = -1.0  # -1: balance the aerodynamic drag at v0 (Figure 5.1)
+    steer_fail_t_s: float = -1.0
+    steer_fail_mode: str = "castor"  # "castor" (free, no side force) | "stuck"
+    rudder_fail_t_s: float = -1.0
+    v_stop_mps: float = 1.0  # chapter 5: V_xstop
+    substeps: int = 1  # RK4 steps per tick
+
+
+N_STATE = 15
+IU, IV, IW, IP, IQ, IR, IPHI, ITHETA, IPSI, IX, IY, IZ, IWL, IWR, IWN = range(N_STATE)
+
+
+class RolloutPlant:
+    """Landing roll-out vehicle, advanced one tick at a time by :meth:`step` (SI units).
+
+    ``brakes`` = (left, right) objects with the :class:`plant_sim.rollout.brake.HydraulicBrake`
+    API (``step(dt_s, xv_cmd_m, wheel_speed_rad_s)``, ``pressure_pa``, ``torque_capacity_nm``,
+    ``temperature_c``); by default two real ones with their default parameters.
+    """
+
+    def __init__(self, cfg: RolloutConfig | None = None, dt_s: float = 1e-3,
+                 params: VehicleParams = DEFAULT, brakes: tuple | None = None) -> None:
+        cfg = cfg if cfg is not None else RolloutConfig()
+        prm = params
+        self.cfg = cfg
+        self.prm = prm
+        self.dt = dt_s
+        if brakes is None:
+            from plant_sim.rollout.brake import BrakeParams, HydraulicBrake
+            brakes = (HydraulicBrake(BrakeParams()), HydraulicBrake(BrakeParams()))
+        self.brake_left, self.brake_right = brakes
+        if cfg.steer_fail_mode not in ("castor", "stuck"):
+            raise ValueError(f"steer_fail_mode must be castor or stuck, not {cfg.steer_fail_mode!r}")
+        if cfg.wheel_spinup not in ("zero", "rolling"):
+            raise ValueError(f"wheel_spinup must be zero or rolling, not {cfg.wheel_spinup!r}")
+        self.steer: RateSatActuator = steering_actuator(prm.steer_rate_rad_s, prm.steer_max_rad,
+                                                        dt_s, cfg.steer_fail_t_s)
+        self.rudder: RateSatActuator = rudder_actuator(prm.rudder_bw_rad_s, prm.rudder_rate_rad_s,
+                                                       prm.rudder_max_rad, dt_s,
+                                                       cfg.rudder_fail_t_s)
+        self.aero = AeroModel(prm)
+        self.runway = Runway(cfg.runway, cfg.mu_dry, cfg.mu_wet, cfg.mu_puddle, cfg.puddle_x0_m,
+                             cfg.puddle_x1_m, cfg.puddle_y0_m, cfg.puddle_y1_m)
+        self.gust = LateralGust(cfg.gust_t0_s, cfg.gust_ude_mps,
+                                prm.gust_length_chords * prm.chord_m, cfg.gust_count,
+                                cfg.gust_spacing_m)
+        t0 = cfg.thrust0_n if cfg.thrust0_n >= 0.0 else self.aero.drag(cfg.v0_mps)
+        self.thrust_schedule = ThrustSchedule(t0, cfg.thrust_cut_t_s)
+        self.lock_left = WheelLock()
+        self.lock_right = WheelLock()
+        half = 0.5 * prm.track_m
+        h = prm.cg_height_m
+        # legs: body contact point (x, y, z), strut k, c, tyre kz, cx, cy
+        self._legs = ((prm.main_x_m, -half, h, prm.k_main_n_m, prm.c_main_ns_m,
+                       prm.tyre_kz_main_n_m, prm.cx_main_n, prm.cy_main_n_rad),
+                      (prm.main_x_m, half, h, prm.k_main_n_m, prm.c_main_ns_m,
+                       prm.tyre_kz_main_n_m, prm.cx_main_n, prm.cy_main_n_rad),
+                      (prm.nose_x_m, 0.0, h, prm.k_nose_n_m, prm.c_nose_ns_m,
+                       prm.tyre_kz_nose_n_m, prm.cx_nose_n, prm.cy_nose_n_rad))
+        w0 = cfg.v0_mps / prm.wheel_radius_m if cfg.wheel_spinup == "rolling" else 0.0
+        self.state = [0.0] * N_STATE
+        st = self.state
+        st[IU] = cfg.v0_mps
+        st[IW] = cfg.sink_rate_mps
+        st[IPSI] = cfg.psi0_rad
+        st[IY] = cfg.y0_m
+        st[IZ] = -h
+        st[IWL] = st[IWR] = st[IWN] = w0
+        # held inputs of the tick (zero-order hold)
+        self._ds = 0.0
+        self._dr = 0.0
+        self._castor = False
+        self._thrust = t0
+        self._vg = 0.0
+        self._mu = [cfg.mu_dry, cfg.mu_dry, cfg.mu_dry]
+        self._tcap_l = 0.0
+        self._tcap_r = 0.0
+        # extra inputs for linearization (N m added to each main wheel's brake torque; it is
+        # signed and bypasses the friction logic, see linearize.py); zero in normal use
+        self.lin_torque_left_nm = 0.0
+        self.lin_torque_right_nm = 0.0
+        self.lin_free_wheels = False
+        # truth outputs
+        self.t_s = 0.0
+        self.fz_left_n = self.fz_right_n = self.fz_nose_n = 0.0
+        self.slip_left = self.slip_right = 0.0
+        self.fx_left_n = self.fx_right_n = 0.0
+        self.castor_rad = 0.0
+        self.torque_left_nm = self.torque_right_nm = 0.0
+        self.p_brake_left_pa = self.brake_left.pressure_pa
+        self.p_brake_right_pa = self.brake_right.pressure_pa
+        self.brake_temp_left_c = self.brake_left.temperature_c
+        self.brake_temp_right_c = self.brake_right.temperature_c
+        self.delta_s_rad = 0.0
+        self.delta_r_rad = 0.0
+        self.gust_mps = 0.0
+        self.thrust_n = t0
+        self.mu_left = self.mu_right = self._mu[0]
+        self._deriv(self.state)
+        self._update_truth()
+
+    # ------------------------------------------------------------------ dynamics
+    def _deriv(self, y: list[float]) -> list[float]:
+        """Time derivative of the 15 states at ``y`` with the inputs held over the tick."""
+        prm = self.prm
+        u, v, w, p, q, r, phi, th, psi, _x, _y, z, om_l, om_r, om_n = y
+        sin, cos = math.sin, math.cos
+        sphi, cphi, sth, cth = sin(phi), cos(phi), sin(th), cos(th)
+        spsi, cpsi = sin(psi), cos(psi)
+        # heading frame from body: v_H = Hb v_B (rows h0., h1., h2.)
+        h00, h01, h02 = cth, sphi * sth, cphi * sth
+        h11, h12 = cphi, -sphi
+        h20, h21, h22 = -sth, sphi * cth, cphi * cth
+        fxb = fyb = fzb = mlb = mmb = mnb = 0.0
+        rr = prm.wheel_radius_m
+        veps = prm.v_eps_mps
+        frr = prm.rolling_resistance
+        iw = prm.wheel_inertia_kgm2
+        ds = self._ds
+        sds, cds = sin(ds), cos(ds)
+        om_dot = [0.0, 0.0, 0.0]
+        oms = (om_l, om_r)
+        tcaps = (self._tcap_l, self._tcap_r)
+        locks = (self.lock_left.locked, self.lock_right.locked)
+        lin_t = (self.lin_torque_left_nm, self.lin_torque_right_nm)
+        mu = self._mu
+        fzs = self._fz_stage
+        for i in range(3):
+            xi, yi, zi, k, c, kz, cx, cy = self._legs[i]
+            pu = u + q * zi - r * yi
+            pv = v + r * xi - p * zi
+            pw = w + p * yi - q * xi
+            vxh = h00 * pu + h01 * pv + h02 * pw
+            vyh = h11 * pv + h12 * pw
+            vzh = h20 * pu + h21 * pv + h22 * pw
+            d = z + h20 * xi + h21 * yi + h22 * zi
+            fz = strut_force(k, c, d, vzh)
+            fzs[i] = fz
+            if fz <= 0.0:
+                continue
+            re = rr - fz / kz
+            if i < 2:
+                vxw, vyw = vxh, vyh
+            else:
+                vxw = cds * vxh + sds * vyh
+                vyw = -sds * vxh + cds * vyh
+            tan_a = vyw / (vxw if vxw > veps else veps)
+            if i < 2:
+                s = slip_ratio(vxw, oms[i] * re, veps)
+                self._slip_stage[i] = s
+                fxt, fyt = dugoff(fz, mu[i], cx, cy, s, tan_a)
+                if self.lin_free_wheels:
+                    om_dot[i] = 0.0
+                elif locks[i]:
+                    om_dot[i] = 0.0
+                else:
+                    om_dot[i] = (-fxt * re - tcaps[i] - lin_t[i]) / iw
+                self._fx_stage[i] = fxt
+                self._re_stage[i] = re
+            else:
+                fxt, fyt = dugoff(fz, mu[i], cx, cy, 0.0, tan_a)
+                if self._castor:
+                    fyt = 0.0
+                om_dot[2] = prm.nose_c_wn_kgm2_s * (vxw / re - om_n) / iw
+            if vxw > 0.0:
+                fxt -= frr * fz
+            if i < 2 and self.lin_free_wheels:
+                # linearization: the wheel torque goes straight to the ground (quasi-static)
+                fxt -= (tcaps[i] + lin_t[i]) / re
+            if i == 2:
+                fxh = cds * fxt - sds * fyt
+                fyh = sds * fxt + cds * fyt
+            else:
+                fxh, fyh = fxt, fyt
+            # body force = Hb^T (fxh, fyh, -fz)
+            bx = h00 * fxh - h20 * fz
+            by = h01 * fxh + h11 * fyh - h21 * fz
+            bz = h02 * fxh + h12 * fyh - h22 * fz
+            fxb += bx
+            fyb += by
+            fzb += bz
+            mlb += yi * bz - zi * by
+            mmb += zi * bx - xi * bz
+            mnb += xi * by - yi * bx
+        # aerodynamics at the air-relative velocity (gust along inertial +y)
+        vg = self._vg
+        ua = u - vg * cth * spsi
+        va = v - vg * (sphi * sth * spsi + cphi * cpsi)
+        wa = w - vg * (cphi * sth * spsi - sphi * cpsi)
+        ax, ay, az, al, am, an = self.aero.forces(ua, va, wa, p, q, r, self.delta_r_rad)
+        m = prm.mass_kg
+        mg = m * G0
+        fxb += ax + self._thrust - mg * sth
+        fyb += ay + mg * h21
+        fzb += az + mg * h22
+        mlb += al
+        mmb += am
+        mnb += an
+        ixx, iyy, izz = prm.ixx_kgm2, prm.iyy_kgm2, prm.izz_kgm2
+        inv_m = 1.0 / m
+        a = q * sphi + r * cphi
+        inv_cth = 1.0 / cth
+        return [fxb * inv_m + r * v - q * w,
+                fyb * inv_m + p * w - r * u,
+                fzb * inv_m + q * u - p * v,
+                (mlb - (izz - iyy) * q * r) / ixx,
+                (mmb - (ixx - izz) * p * r) / iyy,
+                (mnb - (iyy - ixx) * p * q) / izz,
+                p + a * sth * inv_cth,
+                q * cphi - r * sphi,
+                a * inv_cth,
+                cth * cpsi * u + (h01 * cpsi - cphi * spsi) * v + (h02 * cpsi + sphi * spsi) * w,
+                cth * spsi * u + (h01 * spsi + cphi * cpsi) * v + (h02 * spsi - sphi * cpsi) * w,
+                h20 * u + h21 * v + h22 * w,
+                om_dot[0], om_dot[1], om_dot[2]]
+
+    _fz_stage: list
+    _slip_stage: list
+    _fx_stage: list
+    _re_stage: list
+
+    def __new__(cls, *args, **kwargs):  # per-instance stage buffers, made once
+        obj = super().__new__(cls)
+        obj._fz_stage = [0.0, 0.0, 0.0]
+        obj._slip_stage = [0.0, 0.0]
+        obj._fx_stage = [0.0, 0.0]
+        obj._re_stage = [DEFAULT.wheel_radius_m, DEFAULT.wheel_radius_m]
+        return obj
+
+    def _rk4(self, h: float) -> None:
+        y = self.state
+        n = N_STATE
+        k1 = self._deriv(y)
+        hh = 0.5 * h
+        k2 = self._deriv([y[j] + hh * k1[j] for j in range(n)])
+        k3 = self._deriv([y[j] + hh * k2[j] for j in range(n)])
+        k4 = self._deriv([y[j] + h * k3[j] for j in range(n)])
+        h6 = h / 6.0
+        self.state = [y[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]) for j in range(n)]
+
+    # ------------------------------------------------------------------ tick
+    def step(self, xv_left_m: float, xv_right_m: float, delta_s_cmd_rad: float,
+             delta_r_cmd_rad: float) -> None:
+        """Advance one tick: spool commands (m), steering and rudder angle commands (rad)."""
+        cfg = self.cfg
+        dt = self.dt
+        t = self.t_s
+        st = self.state
+        bl, br = self.brake_left, self.brake_right
+        bl.step(dt, xv_left_m, st[IWL])
+        br.step(dt, xv_right_m, st[IWR])
+        self._tcap_l = bl.torque_capacity_nm
+        self._tcap_r = br.torque_capacity_nm
+        ds = self.steer.step(t, delta_s_cmd_rad)
+        if self.steer.failed and cfg.steer_fail_mode == "castor":
+            self._castor = True
+        self._ds = self.castor_rad if self._castor else ds
+        self.delta_r_rad = self.rudder.step(t, delta_r_cmd_rad)
+        self._thrust = self.thrust_schedule.thrust(t)
+        self._vg = self.gust.velocity(t, st[IX])
+        self._update_mu()
+        # stick/slip: release a locked wheel the tyre can turn against the brake
+        self.lock_left.before_step(-self._fx_stage[0] * self._re_stage[0], self._tcap_l)
+        self.lock_right.before_step(-self._fx_stage[1] * self._re_stage[1], self._tcap_r)
+        n = cfg.substeps
+        h = dt / n
+        for _ in range(n):
+            self._rk4(h)
+        st = self.state
+        st[IWL] = self.lock_left.after_step(st[IWL], self._tcap_l)
+        st[IWR] = self.lock_right.after_step(st[IWR], self._tcap_r)
+        if st[IWN] < 0.0:
+            st[IWN] = 0.0
+        self.t_s = t + dt
+        self._update_truth()
+
+    def _update_mu(self) -> None:
+        st = self.state
+        x, y, psi = st[IX], st[IY], st[IPSI]
+        c, s = math.cos(psi), math.sin(psi)
+        rw = self.runway
+        for i in range(3):
+            xi, yi = self._legs[i][0], self._legs[i][1]
+            self._mu[i] = rw.mu_at(x + c * xi - s * yi, y + s * xi + c * yi)
+
+    def _update_truth(self) -> None:
+        st = self.state
+        u, v, w = st[IU], st[IV], st[IW]
+        phi, th, psi = st[IPHI], st[ITHETA], st[IPSI]
+        sphi, cphi, sth, cth = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
+        spsi, cpsi = math.sin(psi), math.cos(psi)
+        xd = cth * cpsi * u + (sphi * sth * cpsi - cphi * spsi) * v + (cphi * sth * cpsi + sphi * spsi) * w
+        yd = cth * spsi * u + (sphi * sth * spsi + cphi * cpsi) * v + (cphi * sth * spsi - sphi * cpsi) * w
+        self.x_m, self.y_m = st[IX], st[IY]
+        self.psi_rad, self.phi_rad, self.theta_rad = psi, phi, th
+        self.r_rad_s = st[IR]
+        self.v_mps = math.hypot(xd, yd)
+        self.vx_mps = xd * cpsi + yd * spsi
+        self.omega_left, self.omega_right, self.omega_nose = st[IWL], st[IWR], st[IWN]
+        self.fz_left_n, self.fz_right_n, self.fz_nose_n = self._fz_stage
+        self.slip_left, self.slip_right = self._slip_stage
+        self.fx_left_n, self.fx_right_n = self._fx_stage
+        bl, br = self.brake_left, self.brake_right
+        self.p_brake_left_pa, self.p_brake_right_pa = bl.pressure_pa, br.pressure_pa
+        self.brake_temp_left_c, self.brake_temp_right_c = bl.temperature_c, br.temperature_c
+        # brake torque actually transmitted: the holding torque of a locked wheel, else capacity
+        self.torque_left_nm = self._brake_torque(self.lock_left.locked, 0)
+        self.torque_right_nm = self._brake_torque(self.lock_right.locked, 1)
+        # castor angle of the nose wheel: direction of its ground velocity relative to heading
+        xn = self.prm.nose_x_m
+        vyn = v + st[IR] * xn
+        self.castor_rad = math.atan2(vyn, u) if u > 0.0 else 0.0
+        self.delta_s_rad = self._ds
+        self.gust_mps = self._vg
+        self.thrust_n = self._thrust
+        self.mu_left, self.mu_right = self._mu[0], self._mu[1]
+        h = self.prm.cg_height_m
+        self.nose_y_m = (st[IY] + xn * cth * spsi + h * (cphi * sth * spsi - sphi * cpsi))
+        self.stopped = self.v_mps < self.cfg.v_stop_mps
+
+    def _brake_torque(self, locked: bool, i: int) -> float:
+        cap = self._tcap_l if i == 0 else self._tcap_r
+        if locked:
+            hold = -self._fx_stage[i] * self._re_stage[i]
+            return hold if hold < cap else cap
+        return cap if self.state[IWL + i] > 0.0 else 0.0
+
+    @property
+    def wheel_lock_events(self) -> int:
+        """Number of times a braked main wheel locked since touchdown."""
+        return self.lock_left.events + self.lock_right.events
+
+    def sensors(self) -> dict[str, float]:
+        """True sensor values (SI): wheel speeds, brake pressures, actuator angles, INS."""
+        return {"w_left": self.omega_left, "w_right": self.omega_right,
+                "w_nose": self.omega_nose, "p_left": self.p_brake_left_pa,
+                "p_right": self.p_brake_right_pa, "delta_s": self.delta_s_rad,
+                "delta_r": self.delta_r_rad, "psi": self.psi_rad, "y": self.y_m,
+                "r": self.r_rad_s, "vx": self.vx_mps, "x": self.x_m}
