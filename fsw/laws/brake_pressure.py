@@ -1,0 +1,86 @@
+"""Brake pressure loops of seed 001 (section 2.3.3) and the brake's static torque map.
+
+Signals and scales (declared once, here):
+
+* measured chamber pressure: :data:`PRESS_LSB_BAR` per count (the 12-bit transducer of
+  Table 2.2 / ``BRAKE_PRESS.P_LEFT``), unsigned 0..4095;
+* pressure demand and error: the same counts with :data:`PRESS_FRAC` fractional bits;
+* spool command: :data:`SPOOL_LSB_M` per count (``VALVE_CMD.XV_LEFT``) with
+  :data:`SPOOL_FRAC` fractional bits out of the law; the app rounds it to the wire;
+* torque demand: :data:`fsw.laws.antiskid.TORQUE_Q` (N m, 4 fractional bits).
+
+The controller is ``C = 3e-15 (s+250)(s+100)/s`` m/Pa with its 200 Hz roll-off, Tustin at
+1 kHz, as :class:`fsw.laws.integral_cascade.IntegralCascade` (integrator held while the spool
+sits at its +-0.5 mm travel, Table 4.3). Safe state: spool at the full return travel, which
+vents the chamber to the return pressure (5 bar, below the 15 bar zero-torque pressure), so a
+released brake cannot lock a wheel.
+
+The static map ``P = P_ztp + T / k`` (section 2.3.1; ``k`` from
+:func:`fsw.design.rollout_controllers.torque_per_pa`) is a multiply by a precomputed
+reciprocal and a rounding shift; the demand is clamped to the transducer range.
+"""
+
+from __future__ import annotations
+
+from fsw.design.rollout_controllers import pressure_table, torque_per_pa
+from fsw.laws.antiskid import TORQUE_Q
+from fsw.laws.integral_cascade import IntegralCascade
+
+PRESS_LSB_BAR = 0.05          #: bar per transducer count (12 bit, (210 - 5) bar / 4096)
+PRESS_COUNTS = 4096           #: 12-bit transducer
+PRESS_FRAC = 8                #: fractional bits of pressure demands and errors (of a count)
+SPOOL_LSB_M = 2e-8            #: m per VALVE_CMD.XV_* count (0.02 um)
+SPOOL_FRAC = 8                #: fractional bits of the spool command out of the law
+VALVE_TRAVEL_M = 0.5e-3       #: Table 4.3 x_v max
+PZTP_BAR = 15.0               #: Table 4.3 zero-torque pressure
+_MAP_SHIFT = 30
+
+
+class TorqueToPressure:
+    """``step(t_q4) -> p_q8``: torque demand (TORQUE_Q) to pressure demand (counts, PRESS_FRAC)."""
+
+    __slots__ = ("m", "ztp", "pmax", "k_nm_per_pa")
+
+    def __init__(self, n_faces: int = 2, pztp_bar: float = PZTP_BAR) -> None:
+        self.k_nm_per_pa = torque_per_pa(n_faces=n_faces)
+        counts_per_nm = 1.0 / (self.k_nm_per_pa * PRESS_LSB_BAR * 1e5)
+        self.m = round(counts_per_nm * 2.0 ** (PRESS_FRAC - TORQUE_Q.frac_bits + _MAP_SHIFT))
+        self.ztp = round(pztp_bar / PRESS_LSB_BAR * (1 << PRESS_FRAC))
+        self.pmax = (PRESS_COUNTS - 1) << PRESS_FRAC
+
+    def step(self, t_q4: int) -> int:
+        p = self.ztp + ((t_q4 * self.m + (1 << (_MAP_SHIFT - 1))) >> _MAP_SHIFT)
+        if p > self.pmax:
+            return self.pmax
+        if p < 0:
+            return 0
+        return p
+
+
+class PressureLoop:
+    """One brake's pressure controller: ``step(p_dem_q8, p_meas) -> spool`` (SPOOL_FRAC bits)."""
+
+    __slots__ = ("ctl", "release_cmd", "xv")
+
+    def __init__(self, travel_m: float = VALVE_TRAVEL_M) -> None:
+        table = pressure_table(PRESS_LSB_BAR * 1e5, PRESS_FRAC, SPOOL_LSB_M, SPOOL_FRAC, travel_m)
+        self.ctl = IntegralCascade(table)
+        self.release_cmd = -table.out_max
+        self.xv = 0
+
+    def step(self, p_dem_q8: int, p_meas: int) -> int:
+        self.xv = self.ctl.step(p_dem_q8 - (p_meas << PRESS_FRAC))
+        return self.xv
+
+    def release(self) -> int:
+        """Safe state: controller reset, spool at the full return travel."""
+        self.ctl.reset()
+        self.xv = self.release_cmd
+        return self.xv
+
+
+def spool_to_wire(xv: int) -> int:
+    """Law spool command (SPOOL_FRAC bits) to VALVE_CMD counts, rounded to nearest."""
+    return (xv + (1 << (SPOOL_FRAC - 1))) >> SPOOL_FRAC
+
+

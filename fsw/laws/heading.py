@@ -1,0 +1,77 @@
+"""Heading control through nose-wheel steering, differential brakes and rudder (chapter 3).
+
+Three model-inversion controllers (:mod:`fsw.design.rollout_controllers`), each as an
+:class:`fsw.laws.integral_cascade.IntegralCascade` on the same heading error
+``psi_cmd - psi``, run at 1 kHz (Table 4.1) on the INS heading that changes at 100 Hz.
+Each axis can be off (``axes`` bit clear): its output is then 0 and its state reset, so a
+re-enabled axis starts from rest; the other axes carry on unchanged (fail-operative).
+
+Signals and scales:
+
+* heading, heading command and error: :data:`HEADING_LSB_RAD` per count (``INS_NAV.PSI``);
+  the error saturates at +-pi;
+* nose-wheel and rudder angle commands: :data:`ANGLE_LSB_RAD` per count (``STEER_CMD``),
+  clamped to the axis limits (parameters);
+* differential torque ``delta_c = T_right - T_left``: :data:`fsw.laws.antiskid.TORQUE_Q`.
+
+Signs: psi positive nose right; positive delta_s turns the nose right (plant gain +1.23),
+positive delta_c yaws the nose right (+3.76e-5 per N m), positive delta_r yaws the nose left
+(-0.28): the rudder controller's gain is negative (-12.74), so all three axes push the nose
+the same way for the same error.
+"""
+
+from __future__ import annotations
+
+from fsw.design.rollout_controllers import HEADING_ROLLOFF_HZ, heading_table
+from fsw.laws.antiskid import TORQUE_Q
+from fsw.laws.integral_cascade import IntegralCascade
+
+HEADING_LSB_RAD = 1e-4        #: INS_NAV.PSI, and every heading signal in flight code
+ANGLE_LSB_RAD = 1e-4          #: STEER_CMD.DELTA_S / DELTA_R and STEER_POS
+AXIS_STEER, AXIS_RUDDER, AXIS_DIFF = 1, 2, 4   #: bits of STEER_CMD.AXES
+_PI_COUNTS = 31416
+
+
+class HeadingControl:
+    """``step(psi_cmd, psi, axes)``: sets ``delta_s``, ``delta_r`` (angle counts), ``dc`` (TORQUE_Q)."""
+
+    __slots__ = ("steer", "brake", "rudder", "delta_s", "delta_r", "dc", "err")
+
+    def __init__(self, steer_limit_rad: float = 0.1745, rudder_limit_rad: float = 0.4363,
+                 diff_limit_nm: float = 4000.0, rolloff_hz: float | None = HEADING_ROLLOFF_HZ) -> None:
+        self.steer = IntegralCascade(heading_table("steering", HEADING_LSB_RAD, ANGLE_LSB_RAD, 0,
+                                                   steer_limit_rad, rolloff_hz))
+        self.brake = IntegralCascade(heading_table("brake", HEADING_LSB_RAD, TORQUE_Q.lsb, 0,
+                                                   diff_limit_nm, rolloff_hz))
+        self.rudder = IntegralCascade(heading_table("rudder", HEADING_LSB_RAD, ANGLE_LSB_RAD, 0,
+                                                    rudder_limit_rad, rolloff_hz))
+        self.delta_s = self.delta_r = self.dc = self.err = 0
+
+    def reset(self) -> None:
+        self.steer.reset()
+        self.brake.reset()
+        self.rudder.reset()
+        self.delta_s = self.delta_r = self.dc = self.err = 0
+
+    def step(self, psi_cmd: int, psi: int, axes: int) -> None:
+        e = psi_cmd - psi
+        if e > _PI_COUNTS:
+            e = _PI_COUNTS
+        elif e < -_PI_COUNTS:
+            e = -_PI_COUNTS
+        self.err = e
+        if axes & AXIS_STEER:
+            self.delta_s = self.steer.step(e)
+        elif self.delta_s or self.steer.w:
+            self.steer.reset()
+            self.delta_s = 0
+        if axes & AXIS_DIFF:
+            self.dc = self.brake.step(e)
+        elif self.dc or self.brake.w:
+            self.brake.reset()
+            self.dc = 0
+        if axes & AXIS_RUDDER:
+            self.delta_r = self.rudder.step(e)
+        elif self.delta_r or self.rudder.w:
+            self.rudder.reset()
+            self.delta_r = 0

@@ -1,0 +1,112 @@
+"""The whole roll-out control chain of seed 001 in fixed point, as the app runs it.
+
+One object, two entry points (so a test can swap in the float reference of
+``tests/fsw/rollout_float_reference.py``, which has the same constructor, methods and
+attributes):
+
+* :meth:`RolloutChain.step_guidance` (100 Hz): ground path, offset ``y`` -> ``psi_cmd``;
+* :meth:`RolloutChain.step_control` (1 kHz): heading (three axes), antiskid and torque split,
+  torque -> pressure map, the two pressure loops.
+
+All inputs are the raw wire integers (DBC counts); outputs ``xv_left``, ``xv_right``
+(VALVE_CMD counts), ``delta_s``, ``delta_r`` (STEER_CMD counts) are wire integers too.
+Internals kept for telemetry, in their declared scales: ``psi_cmd`` (heading counts),
+``dc``, ``t_left``, ``t_right`` (TORQUE_Q), ``p_dem_left``, ``p_dem_right`` (pressure counts
+with PRESS_FRAC bits).
+
+Safe behaviour, decided here from the health flags the app passes: wheel speeds unusable
+(``wheels_ok`` 0) -> antiskid blind -> both brakes released (spool to return) and the
+regulators reset; pressures unusable (``press_ok`` 0) -> both pressure loops blind -> spool to
+return; an axis bit clear in ``axes`` -> that axis at 0 (the app clears every bit when the INS
+is lost; symmetric antiskid braking then continues).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from fsw.design.rollout_controllers import HEADING_ROLLOFF_HZ
+from fsw.laws.antiskid import AntiskidBrakes
+from fsw.laws.brake_pressure import PressureLoop, TorqueToPressure, spool_to_wire
+from fsw.laws.ground_path import GroundPath
+from fsw.laws.heading import HeadingControl
+
+
+@dataclass(frozen=True)
+class ChainConfig:
+    """Everything the chain is built from (SI units); the app fills it from its parameters."""
+
+    slip_target: float = 0.1
+    as_kp: float = 60.0             # N m per rad/s of wheel-speed error
+    as_ki: float = 1500.0           # N m per rad of integrated wheel-speed error
+    t_max_nm: float = 4000.0
+    n_faces: int = 2
+    pztp_bar: float = 15.0
+    travel_m: float = 0.5e-3
+    steer_limit_rad: float = 0.1745
+    rudder_limit_rad: float = 0.4363
+    diff_limit_nm: float = 4000.0
+    rolloff_hz: float | None = HEADING_ROLLOFF_HZ
+    psi_limit_rad: float = math.radians(1.0)
+
+
+class RolloutChain:
+    """Fixed-point chain; see the module docstring for the contract."""
+
+    __slots__ = ("config", "guidance", "heading", "antiskid", "map", "press_l", "press_r",
+                 "psi_cmd", "dc", "t_left", "t_right", "p_dem_left", "p_dem_right",
+                 "xv_left", "xv_right", "delta_s", "delta_r")
+
+    def __init__(self, config: ChainConfig = ChainConfig()) -> None:
+        c = config
+        self.config = c
+        self.guidance = GroundPath(c.psi_limit_rad)
+        self.heading = HeadingControl(c.steer_limit_rad, c.rudder_limit_rad, c.diff_limit_nm, c.rolloff_hz)
+        self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm)
+        self.map = TorqueToPressure(c.n_faces, c.pztp_bar)
+        self.press_l = PressureLoop(c.travel_m)
+        self.press_r = PressureLoop(c.travel_m)
+        self.psi_cmd = self.dc = self.t_left = self.t_right = 0
+        self.p_dem_left = self.p_dem_right = 0
+        self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0
+
+    def saturations(self) -> dict:
+        """Counts of ticks at each limit (telemetry, not for step code)."""
+        hd = self.heading
+        return {"steering": hd.steer.sat_count, "rudder": hd.rudder.sat_count,
+                "diff_brakes": hd.brake.sat_count, "psi_cmd": self.guidance.limit_count,
+                "spool_left": self.press_l.ctl.sat_count, "spool_right": self.press_r.ctl.sat_count}
+
+    def reset_guidance(self) -> None:
+        """INS lost: heading command back to the centre-line heading, filter at rest."""
+        self.guidance.reset()
+        self.psi_cmd = 0
+
+    def step_guidance(self, y: int) -> None:
+        """100 Hz: INS_NAV.Y counts in, ``psi_cmd`` (heading counts) out."""
+        self.psi_cmd = self.guidance.step(y)
+
+    def step_control(self, psi: int, w_left: int, w_right: int, w_nose: int, p_left: int,
+                     p_right: int, armed: int, axes: int, wheels_ok: int, press_ok: int) -> None:
+        """1 kHz: raw INS_NAV.PSI, WHEEL_SPEED.W_*, BRAKE_PRESS.P_* in; wire commands out."""
+        hd = self.heading
+        hd.step(self.psi_cmd, psi, axes)
+        self.delta_s = hd.delta_s
+        self.delta_r = hd.delta_r
+        self.dc = hd.dc
+        ask = self.antiskid
+        if wheels_ok:
+            ask.step(w_left, w_right, w_nose, hd.dc, armed)
+        else:
+            ask.reset()
+        self.t_left = ask.t_left
+        self.t_right = ask.t_right
+        self.p_dem_left = self.map.step(ask.t_left)
+        self.p_dem_right = self.map.step(ask.t_right)
+        if wheels_ok and press_ok:
+            self.xv_left = spool_to_wire(self.press_l.step(self.p_dem_left, p_left))
+            self.xv_right = spool_to_wire(self.press_r.step(self.p_dem_right, p_right))
+        else:
+            self.xv_left = spool_to_wire(self.press_l.release())
+            self.xv_right = spool_to_wire(self.press_r.release())
