@@ -562,8 +562,8 @@ def _req(value: float, op: str, limit: float) -> bool:
     return bool(value > limit) if op == ">" else bool(value >= limit)
 
 
-def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport]:
-    """Every check of the ``hil analyze rollout`` table."""
+def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport, StepResult | None]:
+    """Every check of the ``hil analyze rollout`` table (and the Fig 2.13 run when asked)."""
     rep = pressure_loop()
     pl = rep.plant
     rows: list[Check] = [
@@ -577,8 +577,11 @@ def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport]:
               abs(rep.gain_model / rep.gain_printed - 1) < 0.03),
     ]
     for kind, printed, model, rel in rep.root_table:
-        rows.append(Check(f"GvGp_{kind}_{abs(printed):.4g}", abs(model), "rad/s", abs(printed),
-                          "within 3 %", rel < 0.03, f"model {model:.5g}, printed {printed:.5g}"))
+        if printed.imag < 0:      # one row per conjugate pair
+            continue
+        key = f"GvGp_{kind}_{abs(printed):.0f}" + ("_pair" if printed.imag > 0 else "")
+        rows.append(Check(key, abs(model), "rad/s", abs(printed), "within 3 %", bool(rel < 0.03),
+                          f"model {model:.5g}, printed {printed:.5g} (|root|, rel err {rel:.2%})"))
     rows.append(Check("jacobian_vs_analytic", rep.jacobian_err, "rel", None, "< 1e-3",
                       rep.jacobian_err < 1e-3, "numerical Jacobian of rhs vs eq 2.13 TFs"))
     m0, m1, md = rep.margins_no_rolloff, rep.margins_rolloff, rep.margins_digital
@@ -633,6 +636,7 @@ def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport]:
         Check("ground_pm_gain172_deg", gl.pm_deg, "deg", None, "", None,
               f"literal 172: crossover {gl.wc_rad_s:.3g} rad/s, so the gain must be 2/17"),
     ]
+    res = None
     if with_step:
         res = step_responses()
         rows += [
@@ -641,4 +645,4 @@ def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport]:
             Check("fig213_err_disc_bar", res.err_disc_pa / 1e5, "bar", 0.4, "< 0.8", res.err_disc_pa < 0.8e5,
                   "nonlinear fixed-point 1 kHz vs linear"),
         ]
-    return rows, rep
+    return rows, rep, res
