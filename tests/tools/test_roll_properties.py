@@ -1,0 +1,314 @@
+"""Seed 000 limit-cycle and stability bounds, proved with hypothesis on the flying code.
+
+Every run is the fixed-point flight law (``fsw.laws.roll_switching``, gyro word in RATE_Q,
+1/128 rad/s) against the bench plant (``plant_sim.rv_roll``, RK4 at the 1 ms tick), stepped as
+the bench steps them (``tools.roll_sim.run_closed_loop``), at constant q' except property 5.
+
+Each property is a *check function* ``check_...(case, law_factory) -> list[str]`` returning
+the violations it finds, so the same check runs on the flight law (must return []) and on a
+deliberately broken law (must not): see the mutation tests at the end.
+
+Tolerances, derived once here and used below (``lsb`` = 1/128 rad/s, ``dt`` = 1 ms):
+
+* Switching levels. The gyro rounds to nearest, so ``p_meas >= pd`` fires once the truth
+  p >= pd - lsb/2 and ``p_meas <= pc`` once p < pc + lsb/2: the band the loop sees is
+  ``pd - pc - lsb``. The law samples once a tick, so p is past a level by up to one tick's
+  travel ``|p'| dt`` when it acts. Hence a measured band of ``pd - pc - lsb + [0, s dt)``
+  with s the sum of the rates at both ends.
+* Pitch coupling 1 (the plant's ``theta sin(phi)`` lock-in term, ``RvRollParams
+  .pitch_coupling``). With the pitch response settled (``roll_sim.pitch_settle_s``, 4 time
+  constants, cycles before it are not measured), the term is a ripple on p of amplitude at
+  most ``r = roll_sim.lockin_ripple_bound`` (0.56-0.63 rad/s over the q' range used, against
+  bands of 2-6 rad/s). The ripple moves each switching instant, so a band measured between
+  two instants is off by up to 2r; its mean over a window of length T is at most 2 r Ix / T,
+  which is how much it shifts the duty cycle (about 1 % measured). Coupling-1 strategies
+  keep q' >= 40e3 lb/ft^2 so the band stays clear of the roll resonances p = psi'/2, psi'
+  (at q' = 20e3 p = psi'/2 = 27 rad/s and the duty cycle moves by 13 %: excluded by domain,
+  as the analysis itself excludes p near psi').
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pytest
+from hypothesis import assume, example, given
+from hypothesis import strategies as st
+
+from fsw.laws.roll_switching import RATE_Q, RollSwitchingConfig, RollSwitchingLaw
+from plant_sim.entry_trajectory import default_profile
+from plant_sim.rv_roll import RvRollParams
+from tools import roll_analysis as ra
+from tools import roll_sim as rs
+
+LSB = RATE_Q.lsb          # gyro and law quantum, rad/s
+DT = 1e-3                 # bench tick, s
+IX, RM = 0.225, 0.5       # Table I roll inertia (slug ft^2), nozzle arm (ft)
+V_FPS = 20e3              # speed of the constant-q' runs (only the pitch damping uses it)
+EPS = 1e-9                # float slack on exact identities
+
+
+@dataclass(frozen=True)
+class Case:
+    """One constant-q' configuration: q' lb/ft^2, y0 ft, alpha_t rad, F0 lbf, tau s, the band
+    (rad/s), the law's switching dead time (ticks), the plant's valve dead time (ticks) and
+    the pitch coupling. Runs start at the opposing pair's switch-off level (pc for spin-up,
+    alpha_t < 0; pb for roll reversal), thrusters off: the start of an off phase."""
+
+    q: float
+    y0: float
+    alpha: float
+    f0: float
+    tau: float = 0.0
+    pa: float = 8.0
+    pb: float = 13.0
+    pc: float = 20.0
+    pd: float = 25.0
+    dead_ticks: int = 0
+    valve_dead_ticks: int = 0
+    coupling: float = 0.0
+
+    @property
+    def a(self) -> float:
+        """Eq 12 magnitude A = |N_th y0 alpha_t| [lb ft]."""
+        return ra.aero_roll_torque(ra.normal_force_slope(1.433, 0.852, self.q), self.y0,
+                                   self.alpha)
+
+    @property
+    def l0(self) -> float:
+        """Control torque 2 rm F0 [lb ft]."""
+        return 2.0 * RM * self.f0
+
+    @property
+    def band(self) -> float:
+        """Width of the opposing pair's hysteresis [rad/s] (pd - pc, mirrored pb - pa)."""
+        return self.pd - self.pc if self.alpha < 0 else self.pb - self.pa
+
+    @property
+    def margin_band(self) -> float:
+        """Room from the switch-off level to the wrong-way switch [rad/s] (pc - pa, or
+        mirrored pd - pb): the left-hand sides of eqs 32 and 54."""
+        return self.pc - self.pa if self.alpha < 0 else self.pd - self.pb
+
+    def params(self) -> RvRollParams:
+        return RvRollParams(y0_ft=self.y0, alpha_t_rad=self.alpha, F0_lbf=self.f0,
+                            tau_s=self.tau, pitch_coupling=self.coupling,
+                            p0_rad_s=self.pc if self.alpha < 0 else self.pb,
+                            thruster_dead_ticks=self.valve_dead_ticks)
+
+    def config(self) -> RollSwitchingConfig:
+        return RollSwitchingConfig(self.pa, self.pb, self.pc, self.pd, self.dead_ticks)
+
+    def t_settle(self) -> float:
+        """Start of the measured window [s]: the pitch transient (coupling 1 only)."""
+        return rs.pitch_settle_s(self.params(), self.q, V_FPS) if self.coupling else 0.0
+
+    def ripple(self) -> float:
+        """Lock-in ripple bound r [rad/s] over the band and its excursions (0 uncoupled)."""
+        if not self.coupling:
+            return 0.0
+        return rs.lockin_ripple_bound(self.params(), self.q, self.pa - 5.0, self.pd + 5.0)
+
+    def lock_torque(self) -> float:
+        """Lock-in torque bound [lb ft] over the band and its excursions (0 uncoupled)."""
+        if not self.coupling:
+            return 0.0
+        return rs.lockin_torque_bound(self.params(), self.q, self.pd + 5.0)
+
+    def run(self, seconds: float, law_factory=RollSwitchingLaw) -> rs.ClosedLoopRun:
+        return rs.run_closed_loop(self.params(), self.config(), max(1, round(seconds / DT)),
+                                  q_psf=self.q, V_fps=V_FPS, law_factory=law_factory)
+
+
+def cycle_seconds(c: Case) -> float:
+    """One limit cycle [s]: eqs 27-28 over the band widened by the excursions past both
+    levels (eqs 29-30 for the dead time, ``roll_sim.lag_rise`` and eq 53 for the lag), plus
+    the dead time and the lag at each switching."""
+    td = (c.dead_ticks + c.valve_dead_ticks) * DT
+    wide = (c.band + (c.a + c.l0) * td / IX + rs.lag_rise(c.l0, c.a, c.tau, IX)
+            + ra.overshoot_momentum(c.l0, c.a, c.tau) / IX)
+    return (ra.time_off_hysteresis(IX, 0.0, wide, c.a)
+            + ra.time_on_hysteresis(IX, 0.0, wide, c.l0, c.a) + 2.0 * (c.tau + td))
+
+
+def run_length(c: Case, n_cycles: int) -> float:
+    """Settling plus ``n_cycles`` cycles plus one for the start-up [s]."""
+    return c.t_settle() + (n_cycles + 1.5) * cycle_seconds(c)
+
+
+# ------------------------------------------------------------------------------------------
+# Strategies: the document's assumptions (|alpha_t| small, A < 2 rm F0, p well below psi').
+# ------------------------------------------------------------------------------------------
+
+def eighths(lo: float, hi: float):
+    """Band edges on a 1/8 rad/s grid: exactly representable in RATE_Q."""
+    return st.integers(round(lo * 8), round(hi * 8)).map(lambda n: n / 8.0)
+
+
+@st.composite
+def cases(draw, coupling: float = 0.0, tau=st.just(0.0), ratio=st.floats(0.2, 0.8),
+          dead=st.just(0), band=eighths(2.0, 6.0), gap=eighths(2.0, 12.0)):
+    """A Case with A / (2 rm F0) = ``ratio`` (F0 follows), spin-up or roll reversal."""
+    q = draw(st.floats(40e3 if coupling else 20e3, 76.5e3))
+    y0 = draw(st.floats(0.003, 0.01))
+    alpha = math.radians(draw(st.floats(0.5, 1.5))) * draw(st.sampled_from((-1, 1)))
+    w_hi, w_mid, w_lo = draw(band), draw(gap), draw(band)
+    pa = 8.0
+    c = Case(q=q, y0=y0, alpha=alpha, f0=1.0, tau=draw(tau), pa=pa, pb=pa + w_lo,
+             pc=pa + w_lo + w_mid, pd=pa + w_lo + w_mid + w_hi, dead_ticks=draw(dead),
+             coupling=coupling)
+    assume(c.a >= 2.0)                 # keeps a run to a few seconds (T1 <= 0.7 s)
+    c = replace(c, f0=c.a / (draw(ratio) * 2.0 * RM))
+    # With coupling 1 the lock-in ripple must stay well inside the band: with 2r near the
+    # band a crossing can bounce back over the level and the document's cycle does not exist.
+    assume(c.band >= 4.0 * c.ripple())
+    return c
+
+
+# ------------------------------------------------------------------------------------------
+# Property 1: tau = 0, no dead time: eqs 27-28 and the torque balance
+# ------------------------------------------------------------------------------------------
+
+def check_times_and_duty(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
+    """Eqs 27-28 per cycle and duty cycle A / L_u (torque balance) over whole cycles.
+
+    Between two switchings p moves at the constant rate A/Ix (off) or (L_u - A)/Ix (on), so a
+    measured time is exactly the measured band over that rate: with the band of the module
+    docstring, ``T_off - T1`` lies in ``Ix/A [-lsb - 2r, -lsb + s dt + 2r]`` (s dt the tick's
+    travel at both ends, L_u dt / Ix) and likewise T_on with L_u - A. Over whole cycles
+    ``Ix dp = L_u T_on_total - A T`` with dp the spread of the switch-on samples (one tick's
+    travel), so ``|duty - A/L_u| <= (s dt Ix + 4 r Ix) / (L_u T)``.
+    """
+    bad = []
+    run = c.run(run_length(c, 4), law_factory)
+    on, off = rs.on_off_times(run, 1, c.t_settle())
+    if len(on) < 3:
+        return [f"only {len(on)} regular cycles"]
+    r = c.ripple()
+    s_dt = (c.l0 + 2.0 * c.lock_torque()) * DT / IX
+    lo, hi = -LSB - 2 * r - EPS, -LSB + s_dt + 2 * r + EPS
+    t1 = ra.time_off_hysteresis(IX, 0.0, c.band, c.a)             # eq 27
+    t2 = ra.time_on_hysteresis(IX, 0.0, c.band, c.l0, c.a)        # eq 28
+    for name, meas, t_eq, rate in (("T_off", off, t1, c.a), ("T_on", on, t2, c.l0 - c.a)):
+        err = (meas - t_eq) * rate / IX          # in rad/s of band
+        if err.min() < lo or err.max() > hi:
+            bad.append(f"{name} {meas.min():.4f}..{meas.max():.4f} s vs eq {t_eq:.4f} s "
+                       f"(band error {err.min():+.4f}..{err.max():+.4f} not in "
+                       f"[{lo:+.4f}, {hi:+.4f}] rad/s)")
+    cs = rs.cycles(run, 1, c.t_settle())
+    span = (cs[-1].k_next - cs[0].k_on) * DT
+    duty = rs.duty_cycle(run, 1, c.t_settle())
+    tol = (s_dt * IX + 4.0 * r * IX) / (c.l0 * span) + EPS
+    if abs(duty - c.a / c.l0) > tol:
+        bad.append(f"duty {duty:.5f} vs A/L_u {c.a / c.l0:.5f} (tolerance {tol:.5f})")
+    return bad
+
+
+FIG_RUN = Case(q=60e3, y0=0.005, alpha=-math.radians(1.0), f0=10.0)   # Figure 18's point
+
+
+@given(cases())
+@example(FIG_RUN)
+@example(replace(FIG_RUN, alpha=math.radians(1.0)))            # roll reversal, mirrored
+def test_p1_eqs_27_28_and_torque_balance_uncoupled(c):
+    assert check_times_and_duty(c) == []
+
+
+@given(cases(coupling=1.0))
+@example(replace(FIG_RUN, coupling=1.0))
+def test_p1_eqs_27_28_and_torque_balance_coupled(c):
+    assert check_times_and_duty(c) == []
+
+
+# ------------------------------------------------------------------------------------------
+# Property 2: switching dead time: eqs 29-30 and the eq 32 boundary
+# ------------------------------------------------------------------------------------------
+
+def check_dead_time_excursions(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
+    """Eq 29 overshoot past pd ``A T_sd / Ix`` and eq 30 undershoot below pc
+    ``(L_u - A) T_sd / Ix`` per cycle (only for runs eq 32 calls stable).
+
+    The law decides at the first sample past the (lsb/2-shifted) level and the valve follows
+    T_sd = n ticks later, during which p moves at a constant rate: so measured minus
+    predicted is in ``[-lsb/2, -lsb/2 + |p'| dt]``; with coupling 1 the rate carries the
+    lock-in torque too (its bound in |p'|) and its integral over T_sd adds up to +-2r.
+    """
+    run = c.run(run_length(c, 3), law_factory)
+    tsd = c.dead_ticks * DT
+    r = c.ripple()
+    bad = []
+    for name, meas, pred, rate in (
+            ("overshoot", rs.overshoots(run, 1, c.t_settle()),
+             ra.dead_time_rise(c.a, tsd, IX), c.a),                       # eq 29
+            ("undershoot", rs.undershoots(run, 1, c.t_settle()),
+             ra.dead_time_drop(c.l0, c.a, tsd, IX), c.l0 - c.a)):           # eq 30
+        if len(meas) < 2:
+            return [f"only {len(meas)} regular cycles"]
+        err = meas - pred
+        lo = -LSB / 2 - 2 * r - EPS
+        hi = -LSB / 2 + (rate + c.lock_torque()) * DT / IX + 2 * r + EPS
+        if err.min() < lo or err.max() > hi:
+            bad.append(f"{name} {meas.min():.4f}..{meas.max():.4f} vs eq {pred:.4f} rad/s "
+                       f"(error {err.min():+.4f}..{err.max():+.4f} not in [{lo:+.4f}, {hi:+.4f}])")
+    return bad
+
+
+def eq32_margin(c: Case) -> float:
+    """Signed distance to the eq 32 boundary [rad/s]: ``(L_u - A) T_sd / Ix - (pc - pa)``."""
+    return ra.dead_time_drop(c.l0, c.a, c.dead_ticks * DT, IX) - c.margin_band
+
+
+def eq32_resolution(c: Case) -> float:
+    """How close to the eq 32 boundary a run can be decided [rad/s]: the switch-off sample is
+    up to one tick's travel ``(L_u - A) dt / Ix`` past pc, plus lsb, plus 2r (coupling 1)."""
+    return (c.l0 - c.a) * DT / IX + LSB + 2 * c.ripple()
+
+
+def check_eq32_boundary(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
+    """Eq 32: wrong-way firings happen iff ``(L_u - A) T_sd / Ix >= pc - pa``."""
+    run = c.run(run_length(c, 3), law_factory)
+    unstable = eq32_margin(c) >= 0
+    n = rs.wrong_way_firings(run)
+    if unstable != (n > 0):
+        return [f"eq 32 says {'unstable' if unstable else 'stable'} (margin "
+                f"{eq32_margin(c):+.3f} rad/s) but {n} wrong-way firings"]
+    return []
+
+
+DEAD_RUN = replace(FIG_RUN, dead_ticks=30)        # Example 6's T_sd = 0.03 s
+
+
+@given(cases(dead=st.integers(5, 60)))
+@example(DEAD_RUN)
+def test_p2_eqs_29_30_dead_time_excursions_uncoupled(c):
+    assume(eq32_margin(c) < -eq32_resolution(c))
+    assert check_dead_time_excursions(c) == []
+
+
+@given(cases(coupling=1.0, dead=st.integers(5, 60)))
+@example(replace(DEAD_RUN, coupling=1.0))
+def test_p2_eqs_29_30_dead_time_excursions_coupled(c):
+    assume(eq32_margin(c) < -eq32_resolution(c))
+    assert check_dead_time_excursions(c) == []
+
+
+# Bigger torques and dead times reach the boundary: ratio A / L_u down to 0.05.
+BOUNDARY_CASES = dict(ratio=st.floats(0.05, 0.5), dead=st.integers(10, 120),
+                      gap=eighths(1.0, 6.0))
+
+
+@given(cases(**BOUNDARY_CASES))
+@example(replace(FIG_RUN, f0=120.0, dead_ticks=30))     # past Example 7's L_u >= 97.5
+@example(replace(FIG_RUN, f0=50.0, dead_ticks=30))
+def test_p2_eq32_boundary_separates_wrong_way_firings_uncoupled(c):
+    # margin: 2x the resolution of eq32_resolution (the tick and lsb), see its docstring
+    assume(abs(eq32_margin(c)) > 2 * eq32_resolution(c))
+    assert check_eq32_boundary(c) == []
+
+
+@given(cases(coupling=1.0, **BOUNDARY_CASES))
+def test_p2_eq32_boundary_separates_wrong_way_firings_coupled(c):
+    assume(abs(eq32_margin(c)) > 2 * eq32_resolution(c))
+    assert check_eq32_boundary(c) == []
