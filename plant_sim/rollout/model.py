@@ -201,7 +201,7 @@ class RolloutPlant:
                 vyw = -sds * vxh + cds * vyh
             tan_a = vyw / (vxw if vxw > veps else veps)
             if i < 2:
-                s = slip_ratio(vxw, oms[i] * re, veps)
+                s = 0.0 if self.lin_free_wheels else slip_ratio(vxw, oms[i] * re, veps)
                 self._slip_stage[i] = s
                 fxt, fyt = dugoff(fz, mu[i], cx, cy, s, tan_a)
                 if self.lin_free_wheels:

@@ -39,7 +39,7 @@ class VehicleParams:
     # Rz = 0.44 gives about 3.0e4 kg m^2 for comparison.
     ixx_kgm2: float = 11000.0  # Roskam Part V, R_x = 0.30
     iyy_kgm2: float = 17000.0  # Roskam Part V, R_y = 0.30 (fuselage length ~13 m)
-    izz_kgm2: float = 30000.0  # section 3.1 calibration (see linearize.py)
+    izz_kgm2: float = 79700.0  # section 3.1 calibration (linearize.py); Roskam R_z=0.44: 3.0e4
 
     # --- Shock absorbers (oleo struts), linear spring-damper; not in the thesis -------------
     # Static loads: the mains take 85 % of the weight (section 2.3.1, also 4.19/4.93 from the
@@ -63,9 +63,9 @@ class VehicleParams:
     # Tire and Vehicle Dynamics, ch. 1: C_Fk / F_z ~ 10-20 for car tyres; aircraft tyres are
     # at the low end, Smiley & Horne NASA TR R-64). Cornering stiffnesses: section 3.1 calib.
     cx_main_n: float = 2.0e5  # ~10.5 F_z,static (each main tyre)
-    cy_main_n_rad: float = 7.5e4  # section 3.1 calibration (each main tyre), ~4 F_z / rad
+    cy_main_n_rad: float = 6.31e4  # section 3.1 calibration (each main tyre): 5.3 F_z / rad
     cx_nose_n: float = 7.0e4  # ~10.5 F_z,static
-    cy_nose_n_rad: float = 1.6e4  # section 3.1 calibration
+    cy_nose_n_rad: float = 2.35e4  # section 3.1 calibration: 5.4 F_z / rad at 50 m/s
     rolling_resistance: float = 0.02  # Raymer, Aircraft Design, table 17.1: concrete 0.02
     v_eps_mps: float = 0.5  # speed floor in the slip definitions (run stops at 1 m/s)
 
@@ -74,13 +74,13 @@ class VehicleParams:
     cd: float = 0.05  # gives ~1.6 kN at 50 m/s = 2 x ~800 N per engine of Figure 5.1
     cm0: float = 0.0  # pitch trim taken at zero (ground loads set the attitude)
     cm_q: float = -15.0  # pitch damping, per rad (q c / 2V); Roskam Learjet 24 value ~ -13
-    cy_beta: float = -0.6  # per rad; Roskam Part VI business-jet range -0.5 .. -0.8
-    cn_beta: float = 0.08  # per rad; calibrated to Psi/vg of section 3.1
+    cy_beta: float = -0.377  # per rad; section 3.1 calibration (Roskam Part VI: -0.3 .. -0.8)
+    cn_beta: float = 0.142  # per rad; section 3.1 calibration (Learjet 24, Roskam: 0.127)
     cl_beta: float = -0.10  # per rad; Roskam business jets
     cl_p: float = -0.45  # per rad (p b / 2V)
-    cn_r: float = -0.15  # per rad (r b / 2V)
-    cy_dr: float = 0.10  # per rad rudder, side force; positive delta_r (TE left) pushes +y
-    cn_dr: float = -0.025  # per rad rudder (< 0: delta_r > 0 yaws the nose left, section 3.1)
+    cn_r: float = -0.121  # per rad (r b / 2V); section 3.1 calibration (Roskam: -0.1 .. -0.2)
+    cy_dr: float = 0.0968  # per rad rudder, side force to +y for delta_r > 0 (TE left); 3.1 calib.
+    cn_dr: float = -0.0646  # per rad (< 0: delta_r > 0 yaws the nose left); 3.1 calibration
 
     # --- Actuators --------------------------------------------------------------------------
     # Nose-wheel steering: H_steer = 2700/((s+20)(s+135)) (section 3.1), rate limit and
