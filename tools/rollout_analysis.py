@@ -444,7 +444,10 @@ def digital_pressure_controller():
     p = BrakeParams()
     scale = SENSOR_LSB_PA * SENSOR_COUNTS / p.xv_max_m
     dn = DiscreteZpk(d.zeros, d.poles, d.k * scale, d.fs, d.marginal_poles, d.warnings)
-    table = quantize_cascade(dn, in_frac=31, in_range=1.0)
+    # the integrator reaches the full spool travel after ~330 full-scale samples (K_i T = 3.1e-3
+    # of xv_max per full-scale sample): 10 headroom bits (3x margin) instead of the default 16
+    # keep 6 more bits of output resolution (7.6e-9 m -> 1.2e-10 m of spool, 1e-3 bar)
+    table = quantize_cascade(dn, in_frac=31, in_range=1.0, marginal_headroom_bits=10)
     return SosCascade(table), table.out_frac
 
 
