@@ -254,10 +254,11 @@ def test_rk4_converges_when_the_step_is_halved():
         ds = math.radians(2.0) * math.sin(2.0 * k * DT)
         a.step(0.0, 0.0, ds, 0.0)
         b.step(0.0, 0.0, ds, 0.0)
-    assert abs(a.y_m - b.y_m) < 1e-4
-    assert abs(a.psi_rad - b.psi_rad) < 1e-6
-    assert abs(a.x_m - b.x_m) < 1e-4
-    assert abs(a.omega_left - b.omega_left) < 1e-3
+    # measured: 1e-7 m, 3e-10 rad, 4e-7 m, 7e-7 rad/s; bounds 10-100x above that
+    assert abs(a.y_m - b.y_m) < 1e-6
+    assert abs(a.psi_rad - b.psi_rad) < 1e-8
+    assert abs(a.x_m - b.x_m) < 1e-5
+    assert abs(a.omega_left - b.omega_left) < 1e-5
 
 
 def test_steering_failure_castor_gives_no_nose_side_force_and_stuck_rudder():
