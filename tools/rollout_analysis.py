@@ -162,11 +162,15 @@ def linearize(torque_nm: float | None = None, params: BrakeParams | None = None)
     return PressurePlant(b, t, eq.xv_m, eq.pa_pa, eq.xa_m, kv, kc, v, gp, gx, gv)
 
 
-def jacobian_gvgp(plant: PressurePlant, rel: float = 1e-6) -> control.StateSpace:
-    """x_cmd -> P_a of the model's ``rhs`` linearized by central differences (cross-check)."""
+def jacobian_gvgp(plant: PressurePlant) -> control.StateSpace:
+    """x_cmd -> P_a of the model's ``rhs`` linearized by central differences (cross-check).
+
+    Perturbations: 1e-3 of a typical excursion of each state (1 um, 1 mm/s, 1 bar, 10 um, 1 mm/s);
+    the contact kink is 18 um away from x_a,eq, so the differences never straddle it.
+    """
     b = plant.brake
     x0 = np.array([plant.xv_eq_m, 0.0, plant.pa_eq_pa, plant.xa_eq_m, 0.0])
-    scale = np.array([1e-6, 1e-3, 1e5, 1e-5, 1e-3])
+    scale = np.array([1e-6, 1e-3, 1e5, 1e-5, 1e-3]) * 1e-3
     u0 = plant.xv_eq_m
 
     def f(x, u):
@@ -175,7 +179,7 @@ def jacobian_gvgp(plant: PressurePlant, rel: float = 1e-6) -> control.StateSpace
     a = np.zeros((5, 5))
     for j in range(5):
         d = np.zeros(5)
-        d[j] = scale[j] * rel * 1e3
+        d[j] = scale[j]
         a[:, j] = (f(x0 + d, u0) - f(x0 - d, u0)) / (2 * d[j])
     du = 1e-9
     bb = ((f(x0, u0 + du) - f(x0, u0 - du)) / (2 * du)).reshape(5, 1)
@@ -241,16 +245,12 @@ def margins_from_response(resp, w_lo: float = 1e-2, w_hi: float = 3000.0) -> Mar
         pm = math.degrees(phc) + 180.0
         pm = (pm + 180.0) % 360.0 - 180.0
     gm_db, wg = math.inf, math.nan
-    k = np.round((ph + np.pi) / (2 * np.pi))       # nearest odd multiple of pi
-    rel = ph + np.pi - 2 * np.pi * k
-    idx = np.nonzero(np.sign(rel[:-1]) * np.sign(rel[1:]) < 0)[0]
-    idx = [i for i in idx if abs(rel[i]) < 1 and abs(rel[i + 1]) < 1]
-    if idx:
+    rel = np.angle(-h)                 # 0 where the loop phase is an odd multiple of -180 deg
+    idx = np.nonzero((np.sign(rel[:-1]) != np.sign(rel[1:])) & (np.abs(rel[:-1]) < 1.0)
+                     & (np.abs(rel[1:]) < 1.0))[0]
+    if idx.size:
         i = idx[0]
-        wg = float(np.exp(np.interp(0.0, [rel[i], rel[i + 1]] if rel[i] < rel[i + 1]
-                                    else [rel[i + 1], rel[i]],
-                                    np.log([w[i], w[i + 1]]) if rel[i] < rel[i + 1]
-                                    else np.log([w[i + 1], w[i]]))))
+        wg = brentq(lambda x: float(np.angle(-resp(np.array([x]))[0])), w[i], w[i + 1])
         gm_db = -20 * math.log10(abs(resp(np.array([wg]))[0]))
     return Margins(pm, wc, gm_db, wg)
 
@@ -283,10 +283,6 @@ def pressure_controller_zpk(rolloff: bool = True) -> ContinuousZpk:
 def pressure_controller_digital() -> DiscreteZpk:
     """Tustin at 1 kHz of C with the 200 Hz roll-off (sec 2.3.3), via ``fsw.design.tustin``."""
     return tustin(continuous_from_text(*PRINTED_PRESSURE_C), FS_HZ, rolloff_hz=ROLLOFF_HZ)
-
-
-def _zpk_response_z(d: DiscreteZpk, w: np.ndarray) -> np.ndarray:
-    return d.response(w)
 
 
 def _ss_response(sys: control.LTI, w: np.ndarray) -> np.ndarray:
@@ -426,7 +422,11 @@ class StepResult:
 
 
 def _controller_ss_discrete(c: ContinuousZpk, h: float) -> tuple[np.ndarray, ...]:
-    """Exact (ZOH-input, h << 1/bandwidth) discretization of a proper continuous controller."""
+    """First-order-hold discretization of a proper continuous controller at step ``h``.
+
+    (A, B, C, D) with x+ = A x + B e, u = C x + D e; at h = 1e-5 s, 80 times faster than the
+    roll-off pole, it is the continuous controller for the purpose of Figure 2.13.
+    """
     d = control.c2d(control.ss(tf_from_zpk(c)), h, "foh")
     return np.asarray(d.A), np.asarray(d.B)[:, 0], np.asarray(d.C)[0], float(d.D[0, 0])
 
@@ -503,7 +503,7 @@ def step_responses(step_pa: float = 21e5, t_end_s: float = 0.15,
         u = round(y_int * out_scale / XV_LSB_M) * XV_LSB_M
         b2.step(1.0 / FS_HZ, eq.xv_m + u)
         disc.append(b2.pressure_pa)
-    demand = np.where(t >= 0, ref, eq.pa_pa)
+    demand = np.full_like(t, ref)     # the demand steps at t = 0
     return StepResult(t, demand, linear, np.array(cont), np.array(disc), eq.pa_pa, step_pa, b)
 
 

@@ -161,6 +161,21 @@ class BrakeParams:
         return 2.0 * self.mean_radius_m * self.n_disks * self.friction
 
     @property
+    def pressure_per_torque_pa_per_nm(self) -> float:
+        """Slope of the static torque -> pressure map (1 + Ksa Np/K_d)/(L_dT Np A_p), Pa/(N m).
+
+        With ``zero_torque_pressure_pa`` this is the constant pair the flight software's
+        torque-demand -> pressure-demand map needs (fsw cannot import this module).
+        """
+        return (1.0 + self.k_spring_n_m * self.n_pistons / self.kd_n_m) / (
+            self.ldt_m * self.n_pistons * self.a_piston_m2)
+
+    @property
+    def zero_torque_pressure_pa(self) -> float:
+        """Intercept of the static map: pressure at which the pistons reach the disks, Pa."""
+        return self.k_spring_n_m * self.x_ztp_m / self.a_piston_m2
+
+    @property
     def heat_capacity_j_k(self) -> float:
         """Heat sink: Nd steel disks of the annulus area and Bd_max thickness, J/K."""
         return (self.rho_steel_kg_m3 * self.a_disk_m2 * self.bd_max_m * self.n_disks
@@ -186,7 +201,7 @@ class HydraulicBrake:
     """
 
     __slots__ = ("p", "xv", "vv", "pa", "xa", "va", "temp_c", "_dt", "_n", "_h",
-                 "_phi", "_cs", "_cr", "_ap", "_npap", "_kd_np", "_ksa", "_xztp", "_kd",
+                 "_phi", "_cs", "_ap", "_npap", "_kd_np", "_ksa", "_xztp", "_kd",
                  "_tlam2", "_ps", "_pr", "_beta", "_c", "_mp", "_xamax", "_xvmax", "_w",
                  "_r", "_ldt", "_tmax", "_heat", "_xdead")
 
@@ -199,8 +214,7 @@ class HydraulicBrake:
             raise ValueError("spring, bulk modulus, dead volume and h_max must be positive")
         self.p = p
         k = math.sqrt(2.0 / p.rho_oil_kg_m3) * p.cd
-        self._cs = k * p.w_m          # flow per (m of opening * sqrt(Pa))
-        self._cr = k * p.w_m
+        self._cs = k * p.w_m          # Cd sqrt(2/rho) w: flow per (m of opening * sqrt(Pa))
         self._ap = p.a_piston_m2
         self._npap = p.n_pistons * p.a_piston_m2
         self._kd = p.kd_n_m
@@ -279,7 +293,7 @@ class HydraulicBrake:
         a_r = max(self._w * (self._r - xv_m), 0.0)
         ds, dr = self._ps - pa_pa, pa_pa - self._pr
         kv = (self._cs * self._g(ds) if xv_m + self._r > 0 else 0.0) + \
-             (self._cr * self._g(dr) if self._r - xv_m > 0 else 0.0)
+             (self._cs * self._g(dr) if self._r - xv_m > 0 else 0.0)
         kc = k * (a_s * self._dg(ds) + a_r * self._dg(dr))
         return kv, kc
 
@@ -329,7 +343,7 @@ class HydraulicBrake:
         p00, p01, p10, p11, g0, g1 = self._phi
         h = self._h
         xv, vv, pa, xa, va = self.xv, self.vv, self.pa, self.xa, self.va
-        r, cs, cr, tl2 = self._r, self._cs, self._cr, self._tlam2
+        r, cs, tl2 = self._r, self._cs, self._tlam2
         ps, pr, beta, npap, ap = self._ps, self._pr, self._beta, self._npap, self._ap
         ksa, kdn, xztp, xamax, xdead = self._ksa, self._kd_np, self._xztp, self._xamax, self._xdead
         a = h / self._mp
@@ -357,7 +371,7 @@ class HydraulicBrake:
                 qa = c * ds * rs
                 kc = c * rs * (1.0 - 0.5 * ds * ds / us)
             if or_ > 0.0:
-                c = cr * or_
+                c = cs * or_
                 qa -= c * dr * rr
                 kc += c * rr * (1.0 - 0.5 * dr * dr / ur)
             # piston force and its slope on the current contact segment
@@ -432,13 +446,13 @@ class HydraulicBrake:
     # --- static maps ---------------------------------------------------------------------
     @property
     def pressure_per_torque_pa_per_nm(self) -> float:
-        """Slope of the static torque -> pressure map, Pa per N m (for the fsw inverse map)."""
-        return (1.0 + self._ksa * self.p.n_pistons / self._kd) / (self._ldt * self._npap)
+        """Slope of the static torque -> pressure map, Pa per N m (see BrakeParams)."""
+        return self.p.pressure_per_torque_pa_per_nm
 
     @property
     def zero_torque_pressure_pa(self) -> float:
-        """Intercept of the static map: the pressure at which the pistons reach the disks, Pa."""
-        return self._ksa * self._xztp / self._ap
+        """Intercept of the static torque -> pressure map, Pa (see BrakeParams)."""
+        return self.p.zero_torque_pressure_pa
 
     def torque_to_pressure(self, torque_nm: float) -> float:
         """Static chamber pressure that holds ``torque_nm`` (clipped to [0, T_max]), Pa."""
