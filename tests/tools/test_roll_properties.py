@@ -312,3 +312,231 @@ def test_p2_eq32_boundary_separates_wrong_way_firings_uncoupled(c):
 def test_p2_eq32_boundary_separates_wrong_way_firings_coupled(c):
     assume(abs(eq32_margin(c)) > 2 * eq32_resolution(c))
     assert check_eq32_boundary(c) == []
+
+
+# ------------------------------------------------------------------------------------------
+# Property 3: thruster lag: eq 41 on its domain, the eq 54 and eq 61 boundaries
+# ------------------------------------------------------------------------------------------
+
+def eq41_epsilon(c: Case) -> float:
+    """Relative error bound of eq 41 [-]: eq 40 exactly is ``T = T41 + tau l0 (1 -
+    exp(-T/tau)) / (l0 - A)``, so ``0 <= T / T41 - 1 <= tau l0 / (Ix (pd - pc))``."""
+    return c.tau * c.l0 / (IX * c.band)
+
+
+def switch_time_slack(c: Case) -> float:
+    """Timing slack of a measured on time against eq 40 [s]. The on phase starts at the
+    first sample past pd - lsb/2, up to one tick's travel ``A dt / Ix`` beyond it, and ends at
+    the first sample after p falls past pc + lsb/2 (up to one tick late): with ``net = 2 rm
+    |F_c| - A`` the rate at pc, ``T - T40`` lies in ``[-lsb Ix/net, dt (1 + A/net)]``. The
+    residual thrust of the previous decay, ``|f_res| = |F_c| exp(-T_off/tau)``, shortens the
+    on phase by up to ``2 rm |f_res| tau / net``."""
+    t_on = ra.on_time_lag_exact(IX, 0.0, c.band, c.l0, c.a, c.tau)
+    fc = abs(ra.thrust_at_switch_off_exact(c.f0, t_on, c.tau))
+    net = 2 * RM * fc - c.a
+    t_off = ra.off_time_lag_exact(IX, 0.0, c.band, 2 * RM * fc, c.a, c.tau)
+    f_res = fc * math.exp(-t_off / c.tau)
+    return DT * (1 + c.a / net) + LSB * IX / net + 2 * RM * f_res * c.tau / net
+
+
+def check_on_time_eq41(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
+    """Eq 41 on its domain: measured ``T_on / T41 - 1`` in ``[-slack, eps41 + slack]``."""
+    run = c.run(run_length(c, 3), law_factory)
+    on, _ = rs.on_off_times(run, 1, c.t_settle())
+    if len(on) < 2:
+        return [f"only {len(on)} regular cycles"]
+    t41 = ra.on_time_lag(IX, 0.0, c.band, c.l0, c.a)                  # eq 41
+    slack = switch_time_slack(c) + 2 * c.ripple() * IX / (c.l0 - c.a)
+    rel = on / t41 - 1
+    lo, hi = -slack / t41, eq41_epsilon(c) + slack / t41
+    if rel.min() < lo or rel.max() > hi:
+        return [f"T_on {on.min():.4f}..{on.max():.4f} s vs eq 41 {t41:.4f} s: relative "
+                f"{rel.min():+.4f}..{rel.max():+.4f} not in [{lo:+.4f}, {hi:+.4f}]"]
+    return []
+
+
+LAG_RUN = replace(FIG_RUN, tau=0.05)          # Figure 18: eq 41 gives 0.31 s
+
+
+@st.composite
+def lag_cases(draw, coupling: float = 0.0):
+    """Cases inside eq 41's domain by construction: tau = eps41 Ix (pd - pc) / l0, and
+    tau >= 5 ticks (the plant's RK4 needs dt / tau well inside its stability limit 2.8)."""
+    c = draw(cases(coupling=coupling, ratio=st.floats(0.4, 0.8), band=eighths(3.0, 6.0)))
+    c = replace(c, tau=draw(st.floats(0.03, 0.15)) * IX * c.band / c.l0)
+    assume(c.tau >= 5 * DT)
+    return c
+
+
+def in_eq41_domain(c: Case) -> bool:
+    """Eq 41's domain, stated: eps41 = tau l0 / (Ix (pd - pc)) <= 0.15 (eq 41 within 15 %),
+    and the off phase long enough for the thrust to decay (T_off >= 3 tau)."""
+    t_off = ra.off_time_lag(IX, 0.0, c.band, c.l0, c.a, c.tau)
+    return eq41_epsilon(c) <= 0.15 and t_off >= 3 * c.tau
+
+
+@given(lag_cases())
+@example(replace(LAG_RUN, tau=0.01, f0=20.0, pd=26.0))   # eps41 = 0.107
+# found by hypothesis: net torque at pc only A/3, so the pd-end tick costs 3 ticks at pc
+@example(Case(q=75721.0, y0=0.0078125, alpha=-0.017453292519943295, f0=16.80769894500024,
+              tau=0.005020020900903803, pa=8.0, pb=11.0, pc=13.0, pd=16.0))
+def test_p3_eq41_on_time_uncoupled(c):
+    assume(in_eq41_domain(c))
+    assert check_on_time_eq41(c) == []
+
+
+@given(lag_cases(coupling=1.0))
+def test_p3_eq41_on_time_coupled(c):
+    assume(in_eq41_domain(c))
+    assert check_on_time_eq41(c) == []
+
+
+def eq54_margin(c: Case) -> float:
+    """Signed distance to the eq 53-55 boundary [lb ft s], ``rhs - Ix (pc - pa)`` with the
+    rhs of eq 53 at the exact switch-off thrust (eqs 45-46, ``limit_cycle_rhs_exact`` of the
+    calculator; eq 54's linearised form is the same for Tc << tau): > 0 predicts wrong-way
+    firings. Dead time T_D > 0: eq 61, ``overshoot_momentum(l0) - (Ix (pc - pa) - l0 T_D)``."""
+    td = (c.dead_ticks + c.valve_dead_ticks) * DT
+    if td:
+        return (ra.dead_time_limit_cycle_rhs(c.l0, c.a, c.tau)
+                - ra.dead_time_limit_cycle_lhs(IX, 0.0, c.margin_band, c.l0, td))
+    t_on = ra.on_time_lag_exact(IX, 0.0, c.band, c.l0, c.a, c.tau)
+    fc = ra.thrust_at_switch_off_exact(c.f0, t_on, c.tau)
+    return ra.overshoot_momentum(2 * RM * abs(fc), c.a, c.tau) - ra.limit_cycle_lhs(
+        IX, 0.0, c.margin_band)
+
+
+def eq54_resolution(c: Case) -> float:
+    """How close to the boundary a run decides [lb ft s]: 10 % of Ix (pc - pa) for the
+    residual thrust and the one-tick late switch-off (which raises |F_c| by F0 dt / tau);
+    Ix lsb; with a dead time eq 60's neglected aerodynamic torque A T_D and the thrust not
+    yet at F0 (eq 57 assumes it is); 2r Ix with coupling 1."""
+    td = (c.dead_ticks + c.valve_dead_ticks) * DT
+    t_on = ra.on_time_lag_exact(IX, 0.0, c.band, c.l0, c.a, c.tau)
+    short = c.l0 * td * math.exp(-max(t_on - td, 0.0) / c.tau) + c.l0 * c.tau * math.exp(
+        -max(t_on - td, 0.0) / c.tau) if td else 0.0
+    return (0.1 * IX * c.margin_band + IX * LSB + c.a * td + short + c.l0 * DT
+            + 2 * c.ripple() * IX)
+
+
+def check_eq54_boundary(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
+    """Eqs 53-55 (61 with dead time): wrong-way firings iff the margin is positive."""
+    run = c.run(run_length(c, 3), law_factory)
+    predicted = eq54_margin(c) > 0
+    n = rs.wrong_way_firings(run)
+    if predicted != (n > 0):
+        return [f"eq 54/61 margin {eq54_margin(c):+.3f} lb ft s predicts "
+                f"{'wrong-way firings' if predicted else 'none'}, run has {n}"]
+    return []
+
+
+LC = dict(tau=st.floats(0.01, 0.1), ratio=st.floats(0.02, 0.4), gap=eighths(1.0, 8.0))
+EX8_RUN = Case(q=60e3, y0=0.005, alpha=-math.radians(0.5), f0=100.0, tau=0.05)
+
+
+@given(cases(**LC))
+@example(replace(EX8_RUN, pa=15.0, pb=17.0))     # Example 8 / Fig 21, 5 rad/s: undesirable
+@example(EX8_RUN)                                # analog band 12: exact F_c says no
+def test_p3_eq54_boundary_uncoupled(c):
+    assume(abs(eq54_margin(c)) > eq54_resolution(c))
+    assert check_eq54_boundary(c) == []
+
+
+@given(cases(coupling=1.0, **LC))
+def test_p3_eq54_boundary_coupled(c):
+    assume(abs(eq54_margin(c)) > eq54_resolution(c))
+    assert check_eq54_boundary(c) == []
+
+
+@st.composite
+def dead_lag_cases(draw):
+    """Eq 61's domain by construction (eq 57: F_c ~= -F0 at the switch-off): tau at most a
+    third of the on time eq 28 gives."""
+    c = draw(cases(dead=st.integers(5, 40), ratio=st.floats(0.02, 0.4), gap=eighths(1.0, 8.0)))
+    t2 = ra.time_on_hysteresis(IX, 0.0, c.band, c.l0, c.a)
+    return replace(c, tau=draw(st.floats(0.05, 0.33)) * t2)
+
+
+@given(dead_lag_cases())
+@example(replace(EX8_RUN, tau=0.005, dead_ticks=20))     # T_D = 0.02 s
+def test_p3_eq61_boundary_with_dead_time_uncoupled(c):
+    t_on = ra.on_time_lag_exact(IX, 0.0, c.band, c.l0, c.a, c.tau)
+    assume(t_on >= 3 * c.tau)                     # eq 57: F_c ~= -F0 at the switch-off
+    assume(abs(eq54_margin(c)) > eq54_resolution(c))
+    assert check_eq54_boundary(c) == []
+
+
+# ------------------------------------------------------------------------------------------
+# Property 4: L_u < A spins up; L_u > A stays bounded
+# ------------------------------------------------------------------------------------------
+
+def check_spin_up(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
+    """L_u < A: with coupling 0, ``Ix p' = A_s + 2 rm f >= A - L_u`` (spin-up sign), so over
+    T the roll rate gains at least ``(A - L_u) T / Ix`` (exact but for float rounding).
+    Coupling 1: the lock-in torque's integral moves p by at most 2r more (p kept below
+    psi' / 2 by the run length)."""
+    t = (c.band + 10.0) * IX / (c.a - c.l0)          # long enough for 10 rad/s past pd
+    run = c.run(t, law_factory)
+    s = run.aero_sign
+    gain = s * (run.p_end - run.p[0])
+    need = (c.a - c.l0) * len(run.t) * DT / IX - 2 * c.ripple() - 1e-6
+    return [] if gain >= need else [f"gained {gain:.3f} rad/s, eq 12 torque balance needs "
+                                    f">= {need:.3f}"]
+
+
+def check_bounded(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
+    """L_u > A, away from the eq 54 boundary: p stays within [pc - fall, pd + rise] (spin-up;
+    mirrored for roll reversal), ``rise = lag_rise + A dt / Ix + lsb/2`` past the switch-on
+    level and ``fall = overshoot_momentum(l0, A, tau) / Ix + l0 dt / Ix + lsb/2`` (eq 53 with
+    |F_c| <= F0) past the switch-off level; +2r with coupling 1."""
+    run = c.run(run_length(c, 3), law_factory)
+    on_level, off_level = rs.switch_levels(run)
+    s = run.aero_sign
+    x = s * (run.p - on_level)                    # > 0: past the switch-on level
+    y = -s * (run.p - off_level)                  # > 0: past the switch-off level
+    rise = rs.lag_rise(c.l0, c.a, c.tau, IX) + c.a * DT / IX + LSB / 2 + 2 * c.ripple()
+    fall = (ra.overshoot_momentum(c.l0, c.a, c.tau) + c.l0 * DT) / IX + LSB / 2 + 2 * c.ripple()
+    bad = []
+    if x.max() > rise:
+        bad.append(f"p went {x.max():.3f} rad/s past the switch-on level (bound {rise:.3f})")
+    if y.max() > fall:
+        bad.append(f"p went {y.max():.3f} rad/s past the switch-off level (bound {fall:.3f})")
+    return bad
+
+
+#: tau = 0 (thrust follows u) or at least 5 ticks (RK4 on f needs dt / tau << 2.8)
+TAUS = st.one_of(st.just(0.0), st.floats(5 * DT, 0.1))
+SPIN = dict(ratio=st.floats(1.2, 3.0), tau=TAUS)
+
+
+@given(cases(**SPIN))
+@example(replace(FIG_RUN, q=76.5e3, y0=0.01, f0=10.0, tau=0.05))   # Figure 24: A = 16.3 > 10
+def test_p4_control_below_aero_torque_spins_up_uncoupled(c):
+    assert check_spin_up(c) == []
+
+
+@given(cases(coupling=1.0, **SPIN))
+def test_p4_control_below_aero_torque_spins_up_coupled(c):
+    # keep the spin-up below the half-coning-rate resonance, where lock-in can hold p
+    assume(c.pd + 10.0 + 5.0 < 0.5 * rs.coning_rate(c.params(), c.q))
+    assert check_spin_up(c) == []
+
+
+BOUNDED = dict(ratio=st.floats(0.2, 0.8), tau=TAUS)
+
+
+def away_from_eq54(c: Case) -> bool:
+    return c.tau == 0 or eq54_margin(c) < -eq54_resolution(c)
+
+
+@given(cases(**BOUNDED))
+@example(LAG_RUN)
+def test_p4_control_above_aero_torque_bounded_uncoupled(c):
+    assume(away_from_eq54(c))
+    assert check_bounded(c) == []
+
+
+@given(cases(coupling=1.0, **BOUNDED))
+def test_p4_control_above_aero_torque_bounded_coupled(c):
+    assume(away_from_eq54(c))
+    assert check_bounded(c) == []
