@@ -3,14 +3,15 @@
 Every controller of the document is written here once, in the document's continuous form
 and SI units, then digitized with :func:`fsw.design.tustin.tustin` (root by root) and cut
 into the structure the flight code runs (:mod:`fsw.laws.integral_cascade`): an exact integer
-integrator with conditional integration (anti-windup) in series with a fixed-point section
-cascade holding every other pole and zero. That split is exact algebra::
+integrator, clamped (anti-windup), in series with a fixed-point section
+cascade holding every other pole and zero. That split is exact algebra (anti-windup by clamping the integrator)::
 
     k prod(z - z_i) / ((z - 1) prod(z - p_j))  =  1 / (1 - z^-1)  *  R(z),
     R(z) = k prod(z - z_i) / (z prod(z - p_j))          (the z = 1 pole moved to z = 0)
 
-so ``R`` is a causal, stable section cascade, and the integrator in front of it can be held
-when the output saturates (the kernel's own marginal section cannot be held).
+so ``R`` is a causal, stable section cascade, and the integrator in front of it is clamped
+where it alone holds the output at its limit (the kernel's marginal section saturates at a
+fixed headroom instead) and can be held by the caller.
 
 Controllers (section numbers of seed 001):
 
@@ -42,7 +43,7 @@ Controllers (section numbers of seed 001):
   rad/s" (with 172 the crossover would be 76 rad/s and the margin 2 deg); and Tustin of it at
   1 kHz gives the printed discrete gain ``0.11751 (z-0.9993)/...`` (4/34 * 2000.68/2003 =
   0.117511). So the printed Cdy was digitized at 1 kHz; we run it at 100 Hz, where the same
-  controller is ``0.11631 (z-0.99322)/(z-0.97044)``.
+  controller is ``0.11630 (z-0.99322)/(z-0.97044)``.
 """
 
 from __future__ import annotations
@@ -150,12 +151,13 @@ class SeriesTable:
 
 
 def series_table(d: DiscreteZpk, in_frac: int, out_frac: int, out_limit: float,
-                 windup_margin: float = 1.25) -> SeriesTable:
+                 windup_margin: float = 1.0) -> SeriesTable:
     """Split ``d`` (one pole at z = 1) into integrator + cascade and quantize the cascade.
 
     ``d`` maps input units to output units (see :func:`scaled`); ``out_limit`` (output units)
     is the saturation of the output. The integrator is clamped where the cascade's DC output
-    is ``windup_margin * out_limit``: it can hold the output at its limit and no further.
+    is ``windup_margin * out_limit`` (default 1): it can hold the output at its limit and no
+    further.
     """
     ones = [p for p in d.poles if abs(p - 1) < 1e-12]
     if len(ones) != 1:

@@ -7,10 +7,15 @@ heading axes): ``C(z) = 1/(1 - z^-1) * R(z)`` (the split is derived in
     w[n] = sat(w[n-1] + e[n], -w_max, w_max)   unless held
     y[n] = sat(round(R(w)[n] * 2**-out_shift), -out_max, out_max)
 
-Anti-windup is conditional integration: the integrator holds while the output sits at a
-limit and the input pushes further into it (``direction`` is the sign of R's DC gain), and
-while the caller holds it. ``w_max`` lets the integrator alone drive the output to 1.25 times
-its limit, no further.
+Anti-windup is a clamp on the integrator at ``w_max``, where its DC contribution alone is the
+output limit (``g * w_max = limit``, ``g`` the DC gain of R), plus a hold the caller may set.
+The obvious alternative, holding the integrator while the *output* sits at a limit, is wrong
+for these controllers: their large high-frequency gain (the derivative action of the
+improper heading laws, kept by the roll-off) saturates the output on every step of the 100 Hz
+heading, the held integrator lets the derivative lobe swing the output to the other limit,
+and the loop chatters between the limits at 500 Hz (we tried it: the float twin did the
+same). The clamp cannot be fooled by the transient: the integrator can hold the output at
+its limit and no further.
 
 Scaling and overflow behaviour: ``e`` is an integer at ``table.in_frac`` bits of the input
 unit; ``w`` is exact (an integer sum, no rounding); R is a :class:`fsw.filters.SosCascade`
@@ -55,14 +60,12 @@ class IntegralCascade:
     def step(self, e: int, hold: int = 0) -> int:
         """One sample: error ``e`` (in_frac bits) in, output (out_frac bits) out."""
         if not hold:
-            push = e if self.dirn > 0 else -e
-            if not ((self.sat > 0 and push > 0) or (self.sat < 0 and push < 0)):
-                w = self.w + e
-                if w > self.w_max:
-                    w = self.w_max
-                elif w < -self.w_max:
-                    w = -self.w_max
-                self.w = w
+            w = self.w + e
+            if w > self.w_max:
+                w = self.w_max
+            elif w < -self.w_max:
+                w = -self.w_max
+            self.w = w
         y = self.cascade.step(self.w)
         if self.rsh:
             y = (y + self.half) >> self.rsh
