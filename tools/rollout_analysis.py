@@ -452,7 +452,7 @@ def digital_pressure_controller():
 
 
 def step_responses(step_pa: float = 21e5, t_end_s: float = 0.15,
-                   params: BrakeParams | None = None) -> StepResult:
+                   params: BrakeParams | None = None, torque_nm: float | None = None) -> StepResult:
     """Figure 2.13: linear closed loop, nonlinear + continuous C, nonlinear + fixed-point C.
 
     (a) python-control step of C G_v G_p / (1 + C G_v G_p) (C with its roll-off).
@@ -462,9 +462,11 @@ def step_responses(step_pa: float = 21e5, t_end_s: float = 0.15,
         sampled each tick, the error in counts through the fixed-point kernel, the output rounded
         to the DBC's 0.02 um and held (ZOH) over the tick.
     All in perturbation form: spool command = x_v,eq + controller output, controller state 0.
+    ``torque_nm`` is the equilibrium (default: sec 2.3.1's 1871 N m; Figure 2.13's axis suggests
+    the thesis stepped from about 2200 N m, which changes K_v, K_c by < 1 %).
     """
     p = params or BrakeParams()
-    plant = linearize(params=p)
+    plant = linearize(torque_nm, params=p)
     n = int(round(t_end_s * FS_HZ))
     t = np.arange(n + 1) / FS_HZ
     c1 = pressure_controller_zpk(True)

@@ -202,3 +202,13 @@ def test_cli_bad_plot_path(capsys, tmp_path):
 def test_cli_unknown_option(capsys):
     assert main(["analyze", "rollout", "--bogus"]) == 2
     assert "Traceback" not in capsys.readouterr().err
+
+
+def test_figure_2_13_from_the_figure_s_torque():
+    # Figure 2.13's axis starts near 2200 N m (P_eq = 120.6 bar): same tolerances as above; the
+    # continuous error grows (0.17 bar) as the step takes P_a nearer the supply (K_v, K_c move)
+    res = ra.step_responses(torque_nm=2200.0)
+    assert res.pa_eq_pa == pytest.approx(BrakeParams().zero_torque_pressure_pa
+                                         + 2200.0 * BrakeParams().pressure_per_torque_pa_per_nm)
+    assert res.err_cont_pa < 0.3e5
+    assert res.err_disc_pa < 0.6e5
