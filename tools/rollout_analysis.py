@@ -645,9 +645,10 @@ def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport, St
     if with_step:
         res = step_responses()
         rows += [
-            Check("fig213_err_cont_bar", res.err_cont_pa / 1e5, "bar", None, "< 0.4", res.err_cont_pa < 0.4e5,
+            # tolerances as in tests/tools/test_rollout_analysis.py (reasoning there)
+            Check("fig213_err_cont_bar", res.err_cont_pa / 1e5, "bar", None, "< 0.1", res.err_cont_pa < 0.1e5,
                   "nonlinear continuous vs linear, 21 bar step"),
-            Check("fig213_err_disc_bar", res.err_disc_pa / 1e5, "bar", 0.4, "< 0.8", res.err_disc_pa < 0.8e5,
-                  "nonlinear fixed-point 1 kHz vs linear"),
+            Check("fig213_err_disc_bar", res.err_disc_pa / 1e5, "bar", 0.4, "< 0.6", res.err_disc_pa < 0.6e5,
+                  "nonlinear fixed-point 1 kHz, 12-bit sensor vs linear"),
         ]
     return rows, rep, res
