@@ -30,11 +30,12 @@ Tolerances, derived once here and used below (``lsb`` = 1/128 rad/s, ``dt`` = 1 
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
-from hypothesis import assume, example, given
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from fsw.laws.roll_switching import RATE_Q, RollSwitchingConfig, RollSwitchingLaw
@@ -540,3 +541,145 @@ def test_p4_control_above_aero_torque_bounded_uncoupled(c):
 def test_p4_control_above_aero_torque_bounded_coupled(c):
     assume(away_from_eq54(c))
     assert check_bounded(c) == []
+
+
+# ------------------------------------------------------------------------------------------
+# Property 5: full reentry: total impulse >= eq 23 less what the band absorbs
+# ------------------------------------------------------------------------------------------
+
+def entry_run(y0: float, alpha: float, f0: float, coupling: float, law_factory=RollSwitchingLaw):
+    """The default ballistic q'(t) from 300 kft to the ground (47.4 s, the whole profile:
+    0.4 s of CPU at 8 us a tick), analog band, tau = 0.05 s, p0 = 18.8 rad/s."""
+    prof = default_profile()
+    prm = RvRollParams(y0_ft=y0, alpha_t_rad=alpha, F0_lbf=f0, pitch_coupling=coupling)
+    return rs.run_closed_loop(prm, RollSwitchingConfig(), round(prof.duration_s / DT),
+                              profile=prof, law_factory=law_factory)
+
+
+def check_impulse_bound(run: rs.ClosedLoopRun, impulse_scale: float = 1.0) -> list[str]:
+    """Eq 23 over the run's own q' (sum of q_k dt, exactly what the plant holds per step):
+    ``I >= CN S y0 |alpha_t| / rm * int q' - Ix |p_end - p_0| / rm``. With coupling 0 this
+    is exact (``Ix dp = int (A_s + 2 rm f)`` and ``int 2 |f| >= |int 2 f|``, RK4's weights
+    being positive). Coupling 1 adds the lock-in torque: the bound drops by ``|int lockin| /
+    rm``, taken from the run (sampled per tick, +2 % for that sampling) and itself required
+    below 5 % of eq 23 (measured 1.6 %, 0.1 %, 1.9 % for Figures 22, 23, 25). ``impulse_scale`` lets the
+    mutation test break the impulse account."""
+    prm = run.params
+    i_min = ra.impulse_min(prm.CN_theta_per_rad, prm.S_ft2, abs(prm.y0_ft), prm.alpha_t_rad,
+                           prm.rm_ft, run.q_integral)                        # eq 23
+    slack = IX * abs(run.p_end - run.p[0]) / prm.rm_ft
+    lock = 1.02 * abs(float(np.sum(run.lockin)) * run.dt_s) / prm.rm_ft
+    total = run.impulse_end * impulse_scale
+    bad = []
+    if lock > 0.05 * i_min:
+        bad.append(f"lock-in impulse {lock:.1f} lbf s > 5 % of eq 23's {i_min:.1f}")
+    if total < (i_min - slack - lock) * (1 - 1e-9):
+        bad.append(f"impulse {total:.2f} lbf s < eq 23 {i_min:.2f} - band {slack:.2f} "
+                   f"- lock-in {lock:.2f}")
+    return bad
+
+
+FIG22 = (0.002, -0.0087, 10.0)
+FIG23 = (0.005, 0.0174, 10.0)
+
+
+#: full reentries are 47 s of sim time: 2 drawn ones per coupling in the default profile
+#: (plus the two figure examples), 30 in the campaign profile
+N_ENTRY = 2 if os.environ.get("HIL_HYPOTHESIS_PROFILE", "default") == "default" else 30
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+@settings(max_examples=N_ENTRY)
+@given(st.tuples(st.floats(0.002, 0.01), st.floats(0.005, 0.02).flatmap(
+    lambda a: st.sampled_from((-a, a))), st.floats(5.0, 20.0)))
+@example(FIG22)
+@example(FIG23)
+def test_p5_entry_impulse_at_least_eq23_less_band(coupling, case):
+    run = entry_run(*case, coupling)
+    assert check_impulse_bound(run) == []
+
+
+# ------------------------------------------------------------------------------------------
+# Mutation proof: the same checks on deliberately broken laws must find violations
+# ------------------------------------------------------------------------------------------
+
+class SwappedOffOnLaw(RollSwitchingLaw):
+    """Mutant: the two switch-off levels pb and pc swapped in the threshold table (the CW
+    pair now stays on down to pb)."""
+
+    __slots__ = ()
+
+    def __init__(self, config: RollSwitchingConfig) -> None:
+        super().__init__(config)
+        self.pb, self.pc = self.pc, self.pb
+
+
+def doubled_dead_time(config: RollSwitchingConfig) -> RollSwitchingLaw:
+    """Mutant: the delay line twice as long as configured."""
+    return RollSwitchingLaw(replace(config, dead_ticks=2 * config.dead_ticks))
+
+
+class NoHysteresisLaw(RollSwitchingLaw):
+    """Mutant: no hysteresis on the wrong-way side, the CCW pair fires just below pc (pa
+    raised to pc - 2 lsb), so the thrust overshoot of the lag reaches it."""
+
+    __slots__ = ()
+
+    def __init__(self, config: RollSwitchingConfig) -> None:
+        super().__init__(config)
+        self.pa = self.pc - 2
+        self.pb = self.pc - 1
+
+
+class InvertedValveLaw(RollSwitchingLaw):
+    """Mutant: valve polarity wired backwards (u -> -u)."""
+
+    __slots__ = ()
+
+    def step(self, p_q7: int) -> int:
+        return -super().step(p_q7)
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+def test_mutant_thresholds_violate_property_1(coupling):
+    c = replace(FIG_RUN, coupling=coupling)
+    assert check_times_and_duty(c) == []
+    assert check_times_and_duty(c, SwappedOffOnLaw)
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+def test_mutant_doubled_dead_time_violates_property_2(coupling):
+    c = replace(DEAD_RUN, coupling=coupling)
+    assert check_dead_time_excursions(c) == []
+    assert check_dead_time_excursions(c, doubled_dead_time)
+    # and eq 32: a case 3.7 rad/s inside the stable side is unstable with the doubled line
+    d = replace(FIG_RUN, f0=60.0, dead_ticks=35, coupling=coupling)
+    assert eq32_margin(d) < -2 * eq32_resolution(d)
+    assert check_eq32_boundary(d) == []
+    assert check_eq32_boundary(d, doubled_dead_time)
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+def test_mutants_violate_property_3(coupling):
+    c = replace(LAG_RUN, tau=0.01, f0=20.0, pd=26.0, coupling=coupling)
+    assert check_on_time_eq41(c) == []
+    assert check_on_time_eq41(c, SwappedOffOnLaw)
+    assert check_eq54_boundary(EX8_RUN) == []
+    assert check_eq54_boundary(EX8_RUN, NoHysteresisLaw)
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+def test_mutant_inverted_valve_violates_property_4(coupling):
+    c = replace(LAG_RUN, coupling=coupling)
+    assert check_bounded(c) == []
+    assert check_bounded(c, InvertedValveLaw)
+
+
+def test_broken_impulse_account_violates_property_5():
+    # Eq 23's bound holds for ANY command sequence (it is momentum conservation), so no
+    # mutated law can break it; what can break is the impulse account. Counting one nozzle
+    # of the pair instead of two (impulse halved) must be caught.
+    run = entry_run(*FIG22, 0.0)
+    assert check_impulse_bound(run) == []
+    assert check_impulse_bound(run, impulse_scale=0.5)
+    assert check_impulse_bound(entry_run(*FIG22, 0.0, law_factory=InvertedValveLaw)) == []
