@@ -56,6 +56,9 @@ BASE_HZ = 1000
 GUIDANCE_DIV = BASE_HZ // int(GUIDANCE_HZ)
 MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_WHEELS, HEALTH_PRESS, HEALTH_INS, HEALTH_STEER_FAIL = 1, 2, 4, 8
+#: reasons behind the mode (bits, internal)
+WHY_WHEELS, WHY_PRESS, WHY_INS, WHY_STEER_FAILED, WHY_STEER_POS, WHY_DISABLED = 1, 2, 4, 8, 16, 32
+AXES_ALL = 7
 
 PARAMS = [
     ParamDef("AX_STEER_EN", 1, 0, 1, "", "nose-wheel steering axis enabled", integer=True),
@@ -206,11 +209,12 @@ class RolloutApp:
         self.meas_s = self.meas_r = 0
         self.psi = self.y = self.r = 0
         self.vx = self.x = 0
-        self.valid = {"WHEEL_SPEED": 0, "BRAKE_PRESS": 0, "STEER_POS": 0, "INS_NAV": 0, "INS_VEL": 0}
+        self.v_wheels = self.v_press = self.v_steer = self.v_nav = self.v_vel = 0  # STATUS bit 0
         self.wheels_ok = self.press_ok = self.ins_ok = self.steer_pos_ok = self.vel_ok = 0
         self.axes = 0
         self.seen_all = False
         self._reason = ""
+        self.why = 0
         self._generation = -1
         self._apply_params()
         tlm_div = BASE_HZ // int(params.get("TLM_HZ"))
@@ -229,11 +233,13 @@ class RolloutApp:
         self.chain = self.chain_factory(chain_config(v))
         fast = max(1, round(v["HLTH_FAST_TMO"] * BASE_HZ))
         slow = max(1, round(v["HLTH_INS_TMO"] * BASE_HZ))
-        self.monitors = {"WHEEL_SPEED": InputMonitor("wheel speeds", fast),
-                         "BRAKE_PRESS": InputMonitor("brake pressures", fast),
-                         "STEER_POS": InputMonitor("steering position", fast),
-                         "INS_NAV": InputMonitor("INS navigation", slow),
-                         "INS_VEL": InputMonitor("INS velocity", slow)}
+        self.mon_wheels = InputMonitor("wheel speeds", fast)
+        self.mon_press = InputMonitor("brake pressures", fast)
+        self.mon_steer = InputMonitor("steering position", fast)
+        self.mon_nav = InputMonitor("INS navigation", slow)
+        self.mon_vel = InputMonitor("INS velocity", slow)
+        self.monitors = {"WHEEL_SPEED": self.mon_wheels, "BRAKE_PRESS": self.mon_press,
+                         "STEER_POS": self.mon_steer, "INS_NAV": self.mon_nav, "INS_VEL": self.mon_vel}
         self.steer_mon = SteeringMonitor(v["STR_FAIL_TOL"], v["STR_FAIL_TIME"])
         self.brake_on_tick = round(v["CTRL_BRAKE_ON"] * BASE_HZ)
         self.axes_enabled = ((AXIS_STEER if v["AX_STEER_EN"] else 0)
@@ -251,19 +257,24 @@ class RolloutApp:
     # -- inputs -----------------------------------------------------------------------------
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
+        valid = signals.get("STATUS", 0) & 1
         if name == "WHEEL_SPEED":
             self.w_left, self.w_right, self.w_nose = signals["W_LEFT"], signals["W_RIGHT"], signals["W_NOSE"]
+            self.v_wheels = valid
         elif name == "BRAKE_PRESS":
             self.p_left, self.p_right = signals["P_LEFT"], signals["P_RIGHT"]
+            self.v_press = valid
         elif name == "STEER_POS":
             self.meas_s, self.meas_r = signals["DELTA_S"], signals["DELTA_R"]
+            self.v_steer = valid
         elif name == "INS_NAV":
             self.psi, self.y, self.r = signals["PSI"], signals["Y"], signals["R"]
+            self.v_nav = valid
         elif name == "INS_VEL":
             self.vx, self.x = signals["VX"], signals["X"]
+            self.v_vel = valid
         else:
             return
-        self.valid[name] = signals["STATUS"] & 1
         self.monitors[name].arrived()
 
     def on_corrupt(self, name: str) -> None:
@@ -274,69 +285,92 @@ class RolloutApp:
     # -- tasks ------------------------------------------------------------------------------
 
     def _health(self, tick: int) -> None:
-        m, ok = self.monitors, self.valid
-        self.wheels_ok = 1 if (m["WHEEL_SPEED"].update(tick) and ok["WHEEL_SPEED"]) else 0
-        self.press_ok = 1 if (m["BRAKE_PRESS"].update(tick) and ok["BRAKE_PRESS"]) else 0
-        self.steer_pos_ok = 1 if (m["STEER_POS"].update(tick) and ok["STEER_POS"]) else 0
-        self.ins_ok = 1 if (m["INS_NAV"].update(tick) and ok["INS_NAV"]) else 0
-        self.vel_ok = 1 if (m["INS_VEL"].update(tick) and ok["INS_VEL"]) else 0
+        """Freshness and valid bits of every input at ``tick`` (integer flags)."""
+        self.wheels_ok = 1 if (self.mon_wheels.update(tick) and self.v_wheels) else 0
+        self.press_ok = 1 if (self.mon_press.update(tick) and self.v_press) else 0
+        self.steer_pos_ok = 1 if (self.mon_steer.update(tick) and self.v_steer) else 0
+        self.ins_ok = 1 if (self.mon_nav.update(tick) and self.v_nav) else 0
+        self.vel_ok = 1 if (self.mon_vel.update(tick) and self.v_vel) else 0
 
     def _guidance(self, tick: int) -> None:
+        """100 Hz group: the ground path on the newest INS offset."""
         if self.ins_ok and self.mode != INIT:
             self.chain.step_guidance(self.y)
 
     def _control(self, tick: int) -> None:
+        """1 kHz group: health, axes, the law chain, the steering monitor, the mode."""
         self.tick = tick
         if self.params.generation != self._generation:
-            self._apply_params()
-            self._say(MAV_SEVERITY_INFO, "parameters applied")
+            self._reconfigure()
         self._health(tick)
         if not self.seen_all:
-            self.seen_all = bool(self.wheels_ok and self.press_ok and self.ins_ok and self.steer_pos_ok)
+            self.seen_all = self.wheels_ok and self.press_ok and self.ins_ok and self.steer_pos_ok
         ch = self.chain
         if self.mode == INIT and not self.seen_all:
             self.axes = 0
             ch.step_control(self.psi, self.w_left, self.w_right, self.w_nose, self.p_left,
                             self.p_right, 0, 0, 0, 0)
             return
-        failed = self.steer_mon.failed
+        mon = self.steer_mon
         axes = self.axes_enabled if self.ins_ok else 0
-        if failed:
+        if mon.failed:
             axes &= ~AXIS_STEER
-        if not self.ins_ok and self.mode != INIT:
+        if not self.ins_ok:
             ch.reset_guidance()
         self.axes = axes
         armed = 1 if tick >= self.brake_on_tick else 0
         ch.step_control(self.psi, self.w_left, self.w_right, self.w_nose, self.p_left,
                         self.p_right, armed, axes, self.wheels_ok, self.press_ok)
-        if self.steer_pos_ok and not failed and axes & AXIS_STEER:
-            if self.steer_mon.step(ch.delta_s, self.meas_s, 1):
-                self._event(tick, MAV_SEVERITY_WARNING,
-                            "steering axis FAILED: measured angle does not follow the command")
-        self._update_mode(tick)
-
-    def _update_mode(self, tick: int) -> None:
-        if not (self.wheels_ok and self.press_ok):
-            lost = ("wheel speeds" if not self.wheels_ok else "") + \
-                   (" and " if not (self.wheels_ok or self.press_ok) else "") + \
-                   ("brake pressures" if not self.press_ok else "")
-            self._set_mode(SAFE, tick, f"SAFE: {lost} lost, brakes released (spools to return)")
-            return
-        why = []
+        if self.steer_pos_ok and axes & AXIS_STEER:
+            mon.step(ch.delta_s, self.meas_s, 1)
+        # mode and its reason as integers; text is built only on a change
+        why = 0
+        if not self.wheels_ok:
+            why |= WHY_WHEELS
+        if not self.press_ok:
+            why |= WHY_PRESS
         if not self.ins_ok:
-            why.append("INS lost: steering, rudder neutral, no diff brakes")
-        if self.steer_mon.failed:
-            why.append("steering failed")
-        off = [n for n, b in (("steering", AXIS_STEER), ("rudder", AXIS_RUDDER), ("diff brakes", AXIS_DIFF))
-               if not self.axes_enabled & b]
-        if off:
-            why.append("disabled: " + ", ".join(off))
+            why |= WHY_INS
+        if mon.failed:
+            why |= WHY_STEER_FAILED
         if not self.steer_pos_ok:
-            why.append("steering feedback lost, monitor suspended")
-        if why:
-            self._set_mode(DEGRADED, tick, "DEGRADED: " + "; ".join(why))
+            why |= WHY_STEER_POS
+        if self.axes_enabled != AXES_ALL:
+            why |= WHY_DISABLED
+        mode = SAFE if why & (WHY_WHEELS | WHY_PRESS) else (DEGRADED if why else ACTIVE)
+        if mode != self.mode or why != self.why:
+            self._announce(mode, why, tick)
+
+    def _reconfigure(self) -> None:
+        self._apply_params()
+        self._say(MAV_SEVERITY_INFO, "parameters applied")
+
+    def _announce(self, mode: int, why: int, tick: int) -> None:
+        """A change of mode or of its reason: STATUSTEXT and an event (not step code)."""
+        if why & WHY_STEER_FAILED and not self.why & WHY_STEER_FAILED:
+            self._event(tick, MAV_SEVERITY_WARNING,
+                        "steering axis FAILED: measured angle does not follow the command")
+        self.why = why
+        if mode == SAFE:
+            lost = " and ".join(n for n, b in (("wheel speeds", WHY_WHEELS), ("brake pressures", WHY_PRESS))
+                                if why & b)
+            text = f"SAFE: {lost} lost, brakes released (spools to return)"
+        elif mode == DEGRADED:
+            parts = []
+            if why & WHY_INS:
+                parts.append("INS lost: steering, rudder neutral, no diff brakes")
+            if why & WHY_STEER_FAILED:
+                parts.append("steering failed")
+            off = [n for n, b in (("steering", AXIS_STEER), ("rudder", AXIS_RUDDER),
+                                  ("diff brakes", AXIS_DIFF)) if not self.axes_enabled & b]
+            if off:
+                parts.append("disabled: " + ", ".join(off))
+            if why & WHY_STEER_POS:
+                parts.append("steering feedback lost, monitor suspended")
+            text = "DEGRADED: " + "; ".join(parts)
         else:
-            self._set_mode(ACTIVE, tick, "ACTIVE: all inputs and axes")
+            text = "ACTIVE: all inputs and axes"
+        self._set_mode(mode, tick, text)
 
     def _set_mode(self, mode: int, tick: int, text: str) -> None:
         if mode == self.mode and text == self._reason:
@@ -403,10 +437,8 @@ class RolloutApp:
                 ("STEER_CMD", {"AXES": self.axes, "DELTA_S": ch.delta_s, "DELTA_R": ch.delta_r}))
 
     def health_bits(self) -> int:
-        m = self.monitors
-        return ((0 if m["WHEEL_SPEED"].healthy and self.valid["WHEEL_SPEED"] else HEALTH_WHEELS)
-                | (0 if m["BRAKE_PRESS"].healthy and self.valid["BRAKE_PRESS"] else HEALTH_PRESS)
-                | (0 if m["INS_NAV"].healthy and self.valid["INS_NAV"] else HEALTH_INS)
+        return ((0 if self.wheels_ok else HEALTH_WHEELS) | (0 if self.press_ok else HEALTH_PRESS)
+                | (0 if self.ins_ok else HEALTH_INS)
                 | (HEALTH_STEER_FAIL if self.steer_mon.failed else 0))
 
     def stats(self) -> dict:
