@@ -190,13 +190,15 @@ def cycle_times(traj: Trajectory, on_command: int = -1) -> tuple[float, float]:
 
 def plot_phase_plane(params: Mapping[str, float], out_png: str | Path,
                      trajectory: Sequence[np.ndarray] | None = None,
-                     title: str | None = None) -> dict[str, float | None]:
+                     title: str | None = None,
+                     note: str | None = None) -> dict[str, float | None]:
     """Write the f-versus-p phase plane of ``params`` (calculator inputs, e.g.
     ``{"q_psf": 60e3, "y0_ft": 0.005, "alpha_t_deg": -1, "F0_lbf": 10}``) to ``out_png``.
 
     Draws the eq 38 isocline field (filled arrows: thrusters off; open arrows: on), the
     switching levels pa..pd, the zero-acceleration line ``2 rm f = -A_s``, the analytic limit
-    cycle and, if given, ``trajectory = (p_rad_s, f_lbf)`` from a bench run. Returns a
+    cycle and, if given, ``trajectory = (p_rad_s, f_lbf)`` from a bench run; ``note`` is a
+    line added under the title (e.g. which part of a run the trajectory is). Returns a
     summary: the cycle's ``T_on_s``/``T_off_s`` (None if no regular cycle), eq 41/44
     predictions, and whether the cycle spans the whole band (undesirable, Figure 21).
     Raises ``ra.RollInputError`` for bad parameters.
@@ -287,7 +289,8 @@ def plot_phase_plane(params: Mapping[str, float], out_png: str | Path,
     ax.set_title(title or (f"Phase plane, eq 38: q' = {v['q_psf']:.0f} lb/ft², "
                            f"F0 = {lp.f0:g} lb, y0 = {v['y0_ft']:g} ft, "
                            f"alpha_t = {math.degrees(v['alpha_t_rad']):g}°, "
-                           f"tau = {lp.tau:g} s\n{timing}"), fontsize=9)
+                           f"tau = {lp.tau:g} s\n{timing}")
+                 + (f"\n{note}" if note else ""), fontsize=9)
     ax.legend(loc="lower left" if on_cmd == -1 else "upper left", fontsize=7)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()

@@ -123,3 +123,92 @@ def test_isocline_slope_is_eq38():
     expected = 0.225 * (u * 10.0 - f) / (0.05 * (2 * 0.5 * f + lp.a_s))
     assert pp.isocline_slope(0.0, f, u, lp) == pytest.approx(expected)
     assert lp.a_s == pytest.approx(1.433 * 0.852 * 60e3 * 0.005 * math.radians(1.0))
+
+
+# ---- the bench run's overlay (tools/plots.py roll_run_plots) ------------------------------
+
+def _bench_like(run, settings):
+    """A ``timeseries.csv``-shaped dict from an in-process run (the bench's columns)."""
+    from tools import roll_sim as rs
+    return {"t_s": run.t, "p_rad_s": run.p, "u_cmd": run.u_cmd, "u": run.u_applied,
+            "thrust_lbf": run.f, "q_psf": run.q, "impulse_lbf_s": run.impulse,
+            "theta_rad": run.theta,
+            "psi_dot_rad_s": np.array([rs.coning_rate(run.params, q) for q in run.q])}
+
+
+def _settings(**over):
+    from plant_sim.rv_roll_io import SETTINGS
+    s = {st.key: st.default for st in SETTINGS}
+    s.update({"control.pa": 8.0, "control.pb": 13.0, "control.pc": 20.0, "control.pd": 25.0,
+              "control.switch_dead_time_s": 0.0})
+    s.update(over)
+    return s
+
+
+def _overlay_run(monkeypatch, tmp_path, settings, run):
+    from tools import plots
+    calls = []
+    real = pp.plot_phase_plane
+
+    def spy(params, out_png, trajectory=None, **kw):
+        calls.append((params, trajectory))
+        return real(params, out_png, trajectory=trajectory, **kw)
+
+    monkeypatch.setattr(pp, "plot_phase_plane", spy)
+    ts = _bench_like(run, settings)
+    paths = plots.roll_run_plots(ts, settings, tmp_path, "test run")
+    return ts, paths, calls
+
+
+def test_run_plots_overlay_constant_q_trajectory_is_the_runs(monkeypatch, tmp_path):
+    from fsw.laws.roll_switching import RollSwitchingConfig
+    from plant_sim.rv_roll_io import plant_params
+    from tools import roll_sim as rs
+    settings = _settings(**{"env.profile": "constant", "env.q_psf": 60e3, "vehicle.y0_ft": 0.005,
+                            "vehicle.alpha_t_rad": -0.01745, "vehicle.p0_rad_s": 20.0})
+    run = rs.run_closed_loop(plant_params(settings, 1e-3), RollSwitchingConfig(), 3000,
+                             q_psf=60e3)
+    ts, paths, calls = _overlay_run(monkeypatch, tmp_path, settings, run)
+    png = tmp_path / "phase_plane.png"
+    assert png in paths and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(calls) == 1
+    params, (p, f) = calls[0]
+    assert params["q_psf"] == 60e3 and params["F0_lbf"] == 10.0
+    np.testing.assert_array_equal(p, ts["p_rad_s"])      # the whole run, unaltered
+    np.testing.assert_array_equal(f, ts["thrust_lbf"])
+
+
+def test_run_plots_overlay_entry_uses_peak_window(monkeypatch, tmp_path):
+    from fsw.laws.roll_switching import RollSwitchingConfig
+    from plant_sim.entry_trajectory import default_profile
+    from plant_sim.rv_roll_io import plant_params
+    from tools import plots
+    from tools import roll_sim as rs
+    settings = _settings(**{"env.profile": "ballistic", "vehicle.y0_ft": 0.002,
+                            "vehicle.alpha_t_rad": -0.0087})
+    prof = default_profile()
+    k0 = round((prof.t_peak_s - 3.0) / 1e-3)             # 6 s around the peak: fast
+    run = rs.run_closed_loop(plant_params(settings, 1e-3), RollSwitchingConfig(), 6000,
+                             profile=prof, start_tick=k0)
+    ts, _, calls = _overlay_run(monkeypatch, tmp_path, settings, run)
+    assert (tmp_path / "phase_plane.png").stat().st_size > 20_000
+    params, (p, f) = calls[0]
+    assert params["q_psf"] == pytest.approx(run.q.max())
+    sel = run.q >= plots.PEAK_WINDOW * run.q.max()
+    assert 1500 < sel.sum() < 6000                          # about +-1 s of 1 ms samples
+    np.testing.assert_array_equal(p, ts["p_rad_s"][sel])
+    np.testing.assert_array_equal(f, ts["thrust_lbf"][sel])
+
+
+def test_run_plots_without_cycle_fall_back_to_plain_path(monkeypatch, tmp_path):
+    from fsw.laws.roll_switching import RollSwitchingConfig
+    from plant_sim.rv_roll_io import plant_params
+    from tools import roll_sim as rs
+    settings = _settings(**{"env.profile": "constant", "thruster.F0_lbf": 0.0,
+                            "vehicle.y0_ft": 0.005, "vehicle.alpha_t_rad": -0.01745})
+    run = rs.run_closed_loop(plant_params(settings, 1e-3), RollSwitchingConfig(), 500,
+                             q_psf=60e3)
+    _, paths, calls = _overlay_run(monkeypatch, tmp_path, settings, run)
+    assert calls == []                                      # uncontrolled: no cycle to draw
+    assert (tmp_path / "phase_plane.png").read_bytes() == \
+        (tmp_path / "phase_plane_full.png").read_bytes()
