@@ -17,9 +17,33 @@ poles like the thesis' denominator: the heading integrator, the yaw-sideslip pai
 roll-on-struts pair.
 
 Calibration (:func:`calibrate`): the yaw inertia, the tyre cornering stiffnesses and the
-lateral aerodynamic derivatives are fitted by least squares on the log frequency response of
-the four transfer functions over 0.1-10 rad/s. The result and what cannot be matched is in
-``describe_match`` and the module's tests (``tests/plant_sim/test_rollout_calibration.py``).
+lateral aerodynamic derivatives (:data:`FIT_FIELDS`) are fitted by least squares on the log
+frequency response over 0.1-10 rad/s of the steering, rudder and gust transfer functions
+(``calibrate(exclude=("brake",))``; the values are in params.py). Achieved at 50 m/s
+(``python -m plant_sim.rollout.linearize``)::
+
+              gain (thesis)          real zero (thesis)   |G/G_thesis| 0.1-10 rad/s  phase
+    steering  +1.231  (+1.23)        -0.760 (-0.7821)     0.977-1.027               2.3 deg
+    rudder    -0.2775 (-0.28)        -0.682 (-0.6907)     0.990-1.035               1.9 deg
+    gust      -0.0122 (-0.012)       -0.658 (-0.6427)     0.957-1.070               5.1 deg
+    brake     +1.175e-4 (+3.76e-5)   -0.711 (-0.7349)     3.04-3.43                 5.3 deg
+    yaw-sideslip poles -0.4431 +- 0.7103j  (thesis -0.4469 +- 0.7135j)
+
+What cannot be matched, and why:
+
+* The brake gain. Its high-frequency value is the yaw moment per N m of differential torque
+  over Izz, ``(l_gear/2) / (R_e Izz)`` = 2.465 / (0.263 Izz): with the Izz the other three
+  need (7.97e4 kg m^2) that is 3.1x the printed 3.76e-5. Matching it needs Izz ~ 2.5e5
+  kg m^2, and fitting all four together leaves every one 30-45 % off (rms log error 0.17
+  against 0.015). The printed value is close to what a lever of b_M = 0.74 m instead of the
+  half-track would give (3.5e-5): a guess at the thesis' slip, not a fact. The brake loop of
+  section 3.3 therefore has ~3.1x its designed gain on this plant (linear crossover
+  11 rad/s, phase margin 66 deg with H_brake, instead of 4.2 rad/s and 55 deg).
+* The second pole pair (thesis wn 2.31 rad/s, zeta 0.15) is the roll-on-gear mode, which
+  nearly cancels in every Psi/input. With struts that carry the aircraft (0.1 m static
+  stroke) and the Ixx of a 4.5 t jet it sits at ~14 rad/s; 2.31 rad/s would need ~8.5 kN/m
+  struts (2.2 m static stroke) or Ixx ~ 4e5 kg m^2. Ours is the physical pair; it cancels as
+  the thesis' does, so the heading responses above are unaffected.
 """
 
 from __future__ import annotations

@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass
 
 from plant_sim.rollout.actuators import RateSatActuator, rudder_actuator, steering_actuator
-from plant_sim.rollout.aircraft import AeroModel
+from plant_sim.rollout.aircraft import AeroModel, euler_rates, rigid_body_rates
 from plant_sim.rollout.environment import LateralGust, Runway, ThrustSchedule
 from plant_sim.rollout.gear import WheelLock, strut_force
 from plant_sim.rollout.params import DEFAULT, G0, VehicleParams
@@ -121,6 +121,11 @@ class RolloutPlant:
         st[IY] = cfg.y0_m
         st[IZ] = -h
         st[IWL] = st[IWR] = st[IWN] = w0
+        # per-stage tyre quantities written by _deriv (the last RK4 stage's are reported)
+        self._fz_stage = [0.0, 0.0, 0.0]
+        self._slip_stage = [0.0, 0.0]
+        self._fx_stage = [0.0, 0.0]
+        self._re_stage = [prm.wheel_radius_m, prm.wheel_radius_m]
         # held inputs of the tick (zero-order hold)
         self._ds = 0.0
         self._dr = 0.0
@@ -251,36 +256,15 @@ class RolloutPlant:
         mlb += al
         mmb += am
         mnb += an
-        ixx, iyy, izz = prm.ixx_kgm2, prm.iyy_kgm2, prm.izz_kgm2
-        inv_m = 1.0 / m
-        a = q * sphi + r * cphi
-        inv_cth = 1.0 / cth
-        return [fxb * inv_m + r * v - q * w,
-                fyb * inv_m + p * w - r * u,
-                fzb * inv_m + q * u - p * v,
-                (mlb - (izz - iyy) * q * r) / ixx,
-                (mmb - (ixx - izz) * p * r) / iyy,
-                (mnb - (iyy - ixx) * p * q) / izz,
-                p + a * sth * inv_cth,
-                q * cphi - r * sphi,
-                a * inv_cth,
+        ud, vd, wd, pd, qd, rd = rigid_body_rates(m, prm.ixx_kgm2, prm.iyy_kgm2, prm.izz_kgm2,
+                                                  fxb, fyb, fzb, mlb, mmb, mnb, u, v, w, p, q, r)
+        phid, thd, psid = euler_rates(p, q, r, sphi, cphi, sth, cth)
+        # eq 4.1: inertial velocity = T_BE v_B
+        return [ud, vd, wd, pd, qd, rd, phid, thd, psid,
                 cth * cpsi * u + (h01 * cpsi - cphi * spsi) * v + (h02 * cpsi + sphi * spsi) * w,
                 cth * spsi * u + (h01 * spsi + cphi * cpsi) * v + (h02 * spsi - sphi * cpsi) * w,
                 h20 * u + h21 * v + h22 * w,
                 om_dot[0], om_dot[1], om_dot[2]]
-
-    _fz_stage: list
-    _slip_stage: list
-    _fx_stage: list
-    _re_stage: list
-
-    def __new__(cls, *args, **kwargs):  # per-instance stage buffers, made once
-        obj = super().__new__(cls)
-        obj._fz_stage = [0.0, 0.0, 0.0]
-        obj._slip_stage = [0.0, 0.0]
-        obj._fx_stage = [0.0, 0.0]
-        obj._re_stage = [DEFAULT.wheel_radius_m, DEFAULT.wheel_radius_m]
-        return obj
 
     def _rk4(self, h: float) -> None:
         y = self.state
