@@ -104,3 +104,12 @@ def test_roll_pair_is_the_struts_and_cancels_in_heading(tfs):
         z_roll = [z for z in s["zeros"] if abs(z.imag) > 1e-9][-1]
         assert 10.0 < abs(p_roll) < 20.0
         assert abs(z_roll - p_roll) / abs(p_roll) < 0.02, name
+
+
+def test_stored_parameters_are_the_fit(tfs):
+    # params.py holds the least-squares result of linearize.calibrate(exclude=("brake",)),
+    # rounded to 3 digits: its rms log error over 0.1-10 rad/s was 0.0150; rounding may cost
+    # a little, so the bound is 0.02 (about 2 % gain / 1.1 deg phase rms)
+    e = np.concatenate([lz.log_response_error(*tfs[n], n, W)
+                        for n in ("steering", "rudder", "gust")])
+    assert math.sqrt(np.mean(np.concatenate([e.real, e.imag]) ** 2)) < 0.02
