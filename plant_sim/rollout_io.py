@@ -1,0 +1,191 @@
+"""The landing roll-out plant on the bench (seed 001): settings, sensor frames, commands, truth log.
+
+Maps the ``rollout`` DBC onto :class:`plant_sim.rollout.model.RolloutPlant`. Each 1 ms tick it
+samples the wheel-speed, brake-pressure (12 bit) and actuator-position sensors; every
+``GenMsgCycleTime`` of ``INS_NAV`` / ``INS_VEL`` (10 ms, Table 4.1) the INS heading, centre-line
+offset, yaw rate, ground speed and distance. It applies the newest ``VALVE_CMD`` and
+``STEER_CMD`` over the following step and writes one row of ``timeseries.csv`` per tick (the
+truth before the step). The run ends when the aircraft has slowed below ``run.v_stop_mps``
+(chapter 5: 1 m/s) or after ``run.duration_s``. Sensor values are quantized by the DBC
+scales here, as the sensors would (the brake transducer's 0.05 bar count is section 2.3.3's).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from plant_sim.rollout.model import RolloutConfig, RolloutPlant
+from plant_sim.settings import Setting
+
+APP = "rollout"
+RX_NAMES = ("VALVE_CMD", "STEER_CMD", "FSW_ACK")
+SENSOR_FRAMES = ("WHEEL_SPEED", "BRAKE_PRESS", "STEER_POS", "INS_NAV", "INS_VEL")
+
+#: setting key -> RolloutConfig field (values converted to SI where the key says deg)
+_CONFIG_KEYS = {
+    "vehicle.v0_mps": "v0_mps", "vehicle.y0_m": "y0_m", "vehicle.psi0_deg": "psi0_rad",
+    "vehicle.wheel_spinup": "wheel_spinup",
+    "runway.condition": "runway", "runway.mu_dry": "mu_dry", "runway.mu_wet": "mu_wet",
+    "runway.puddle_x0_m": "puddle_x0_m", "runway.puddle_x1_m": "puddle_x1_m",
+    "runway.puddle_y0_m": "puddle_y0_m", "runway.puddle_y1_m": "puddle_y1_m",
+    "runway.mu_puddle": "mu_puddle",
+    "gust.t0_s": "gust_t0_s", "gust.ude_mps": "gust_ude_mps", "gust.count": "gust_count",
+    "thrust.cut_t_s": "thrust_cut_t_s",
+    "fault.steer_fail_s": "steer_fail_t_s", "fault.steer_fail_mode": "steer_fail_mode", "fault.rudder_fail_s": "rudder_fail_t_s",
+    "run.v_stop_mps": "v_stop_mps",
+}
+
+_D = RolloutConfig()
+
+
+def _default(key: str):
+    """The model's own default for a config-mapped key (one place for every value: the model)."""
+    value = getattr(_D, _CONFIG_KEYS[key])
+    return round(math.degrees(value), 9) if key.endswith("_deg") else value
+
+
+SETTINGS = [
+    Setting("vehicle.v0_mps", _default("vehicle.v0_mps"), 1.0, 100.0, "m/s", "touchdown speed (chapter 5: 50 m/s)"),
+    Setting("vehicle.y0_m", _default("vehicle.y0_m"), -20.0, 20.0, "m", "CG offset from the centre line at touchdown"),
+    Setting("vehicle.psi0_deg", _default("vehicle.psi0_deg"), -20.0, 20.0, "deg", "heading from the centre line at touchdown"),
+    Setting("vehicle.wheel_spinup", _default("vehicle.wheel_spinup"), choices=("zero", "rolling"),
+            doc="wheels at touchdown: not turning (chapter 5) or rolling at V/R (section 4.2)"),
+    Setting("runway.condition", _default("runway.condition"), choices=("dry", "wet", "puddle"),
+            doc="friction map: dry everywhere, wet everywhere, or dry with a low-friction patch"),
+    Setting("runway.mu_dry", _default("runway.mu_dry"), 0.05, 1.2, "", "dry runway friction (chapter 5: 0.8)"),
+    Setting("runway.mu_wet", _default("runway.mu_wet"), 0.05, 1.2, "", "wet runway friction"),
+    Setting("runway.puddle_x0_m", _default("runway.puddle_x0_m"), 0.0, 5000.0, "m", "puddle start along the runway"),
+    Setting("runway.puddle_x1_m", _default("runway.puddle_x1_m"), 0.0, 5000.0, "m", "puddle end along the runway"),
+    Setting("runway.puddle_y0_m", _default("runway.puddle_y0_m"), -50.0, 50.0, "m", "puddle edge, left (y to the right)"),
+    Setting("runway.puddle_y1_m", _default("runway.puddle_y1_m"), -50.0, 50.0, "m", "puddle edge, right"),
+    Setting("runway.mu_puddle", _default("runway.mu_puddle"), 0.01, 1.2, "", "friction in the puddle"),
+    Setting("gust.t0_s", _default("gust.t0_s"), 0.0, 600.0, "s", "time the lateral gust starts (chapter 5: 3 s)"),
+    Setting("gust.ude_mps", 0.0, -30.0, 30.0, "m/s", "CS-23 derived gust velocity along +y (0: no gust; 15.24 = 50 ft/s)"),
+    Setting("fault.steer_fail_mode", _default("fault.steer_fail_mode"), choices=("castor", "stuck"),
+            doc="failed nose-wheel steering: free castoring (no side force) or stuck at its angle"),
+    Setting("gust.count", _default("gust.count"), 1, 10, "", "number of consecutive (1 - cos) gusts", integer=True),
+    Setting("thrust.cut_t_s", _default("thrust.cut_t_s"), 0.0, 600.0, "s", "thrust cut starts (Figure 5.1: 2 s, to zero in 1 s)"),
+    Setting("fault.steer_fail_s", _default("fault.steer_fail_s"), -1.0, 600.0, "s", "nose-wheel steering actuator fails at this time (-1: never)"),
+    Setting("fault.rudder_fail_s", _default("fault.rudder_fail_s"), -1.0, 600.0, "s", "rudder actuator fails at this time (-1: never)"),
+    Setting("fault.sensor_frame", "WHEEL_SPEED", choices=SENSOR_FRAMES, doc="frame the frame faults apply to"),
+    Setting("fault.silence_from_s", -1.0, -1.0, 600.0, "s", "that frame stops at this time (-1: never)"),
+    Setting("fault.silence_for_s", 600.0, 0.0, 600.0, "s", "for this long"),
+    Setting("fault.corrupt_every", 0, 0, 10**6, "", "every Nth frame of it has a bad CRC (0: none)", integer=True),
+    Setting("fault.drop_every", 0, 0, 10**6, "", "every Nth frame of it is lost (0: none)", integer=True),
+    Setting("run.v_stop_mps", _default("run.v_stop_mps"), 0.0, 50.0, "m/s", "the run ends below this ground speed (chapter 5: 1 m/s)"),
+    Setting("run.duration_s", 60.0, 0.01, 600.0, "s", "longest simulated time"),
+]
+
+COLUMNS = ("t_s", "x_m", "y_m", "nose_y_m", "psi_deg", "v_mps", "phi_deg", "theta_deg", "r_deg_s",
+           "p_brake_left_bar", "p_brake_right_bar", "torque_left_nm", "torque_right_nm",
+           "omega_left_rad_s", "omega_right_rad_s", "omega_nose_rad_s", "slip_left", "slip_right",
+           "fz_left_kn", "fz_right_kn", "fz_nose_kn", "delta_r_deg", "delta_s_deg",
+           "delta_r_cmd_deg", "delta_s_cmd_deg", "xv_left_cmd_um", "xv_right_cmd_um",
+           "gust_mps", "thrust_n", "mu_left", "mu_right", "brake_temp_left_c", "brake_temp_right_c",
+           "fsw_mode", "fsw_axes")
+
+
+def plant_config(values: dict) -> RolloutConfig:
+    """The model's configuration for resolved settings ``values``."""
+    fields = {}
+    for key, name in _CONFIG_KEYS.items():
+        value = values[key]
+        fields[name] = math.radians(value) if key.endswith("_deg") else value
+    return dataclasses.replace(RolloutConfig(), **fields)
+
+
+def build(values: dict, period_s: float, csv_file, codec) -> "RolloutIO":
+    """The model IO for resolved ``values``, with the frame scales read from ``codec``."""
+    return RolloutIO(values, period_s, codec, csv_file)
+
+
+def _raw(value: float, lsb: float, lo: int, hi: int) -> int:
+    """A sensor reading as the DBC's raw integer: rounded to the nearest count, saturated."""
+    n = math.floor(value / lsb + 0.5)
+    return lo if n < lo else hi if n > hi else n
+
+
+class RolloutIO:
+    """Plant model plus its frame mapping; driven by :class:`plant_sim.node.PlantNode`."""
+
+    rx_names = RX_NAMES
+
+    def __init__(self, values: dict, dt_s: float, codec, csv_file=None) -> None:
+        if values["runway.puddle_x1_m"] <= values["runway.puddle_x0_m"] and values["runway.condition"] == "puddle":
+            raise ValueError("runway.puddle_x1_m must be beyond runway.puddle_x0_m")
+        self.values = values
+        self.dt = dt_s
+        self.plant = RolloutPlant(plant_config(values), dt_s)
+        self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
+        self.finished = False
+        self.fault_frame = values["fault.sensor_frame"]
+        self.frame_faults = {"silence_from_s": values["fault.silence_from_s"],
+                             "silence_for_s": values["fault.silence_for_s"],
+                             "corrupt_every": values["fault.corrupt_every"],
+                             "drop_every": values["fault.drop_every"]}
+        sc = codec.scale
+        self._w_lsb = sc("WHEEL_SPEED", "W_LEFT")
+        self._p_lsb = sc("BRAKE_PRESS", "P_LEFT") * 1e5  # Pa per count
+        self._ang_lsb = sc("STEER_POS", "DELTA_S")
+        self._psi_lsb, self._y_lsb, self._r_lsb = sc("INS_NAV", "PSI"), sc("INS_NAV", "Y"), sc("INS_NAV", "R")
+        self._vx_lsb, self._x_lsb = sc("INS_VEL", "VX"), sc("INS_VEL", "X")
+        self._xv_lsb = sc("VALVE_CMD", "XV_LEFT") * 1e-6  # m per count
+        self._cmd_lsb = sc("STEER_CMD", "DELTA_S")
+        self._ins_every = round(codec.cycle_time_s("INS_NAV") / dt_s)
+        self.xv_left = self.xv_right = 0.0
+        self.delta_s_cmd = self.delta_r_cmd = 0.0
+        self.fsw_mode = 0
+        self.fsw_axes = 0
+        self._csv = csv_file
+        if csv_file is not None:
+            csv_file.write(",".join(COLUMNS) + "\n")
+
+    def sensor_frames(self, k: int):
+        """Frames the sensors put on the bus at tick ``k`` (before the TICK frame)."""
+        m = self.plant.sensors()
+        w, p, a = self._w_lsb, self._p_lsb, self._ang_lsb
+        frames = [
+            ("WHEEL_SPEED", {"STATUS": 1, "W_LEFT": _raw(m["w_left"], w, 0, 65535),
+                             "W_RIGHT": _raw(m["w_right"], w, 0, 65535), "W_NOSE": _raw(m["w_nose"], w, 0, 65535)}),
+            ("BRAKE_PRESS", {"STATUS": 1, "P_LEFT": _raw(m["p_left"], p, 0, 4095),
+                             "P_RIGHT": _raw(m["p_right"], p, 0, 4095)}),
+            ("STEER_POS", {"STATUS": 1, "DELTA_S": _raw(m["delta_s"], a, -32768, 32767),
+                           "DELTA_R": _raw(m["delta_r"], a, -32768, 32767)}),
+        ]
+        if k % self._ins_every == 0:
+            frames.append(("INS_NAV", {"STATUS": 1, "PSI": _raw(m["psi"], self._psi_lsb, -32768, 32767),
+                                       "Y": _raw(m["y"], self._y_lsb, -32768, 32767),
+                                       "R": _raw(m["r"], self._r_lsb, -32768, 32767)}))
+            frames.append(("INS_VEL", {"STATUS": 1, "VX": _raw(m["vx"], self._vx_lsb, 0, 65535),
+                                       "X": _raw(m["x"], self._x_lsb, 0, 2**24 - 1)}))
+        return frames
+
+    def on_input(self, name: str, signals: dict[str, int]) -> None:
+        if name == "VALVE_CMD":
+            self.xv_left = signals["XV_LEFT"] * self._xv_lsb
+            self.xv_right = signals["XV_RIGHT"] * self._xv_lsb
+            self.fsw_mode = signals["MODE"]
+        elif name == "STEER_CMD":
+            self.delta_s_cmd = signals["DELTA_S"] * self._cmd_lsb
+            self.delta_r_cmd = signals["DELTA_R"] * self._cmd_lsb
+            self.fsw_axes = signals["AXES"]
+
+    def advance(self, k: int) -> None:
+        """Log tick ``k`` (state at t_k, commands of tick k) and integrate to t_k+1."""
+        pl = self.plant
+        if self._csv is not None:
+            d = math.degrees
+            self._csv.write(
+                f"{k * self.dt:.4f},{pl.x_m:.6f},{pl.y_m:.6f},{pl.nose_y_m:.6f},{d(pl.psi_rad):.6f},"
+                f"{pl.v_mps:.5f},{d(pl.phi_rad):.5f},{d(pl.theta_rad):.5f},{d(pl.r_rad_s):.5f},"
+                f"{pl.p_brake_left_pa * 1e-5:.4f},{pl.p_brake_right_pa * 1e-5:.4f},"
+                f"{pl.torque_left_nm:.2f},{pl.torque_right_nm:.2f},{pl.omega_left:.4f},{pl.omega_right:.4f},"
+                f"{pl.omega_nose:.4f},{pl.slip_left:.5f},{pl.slip_right:.5f},{pl.fz_left_n * 1e-3:.4f},"
+                f"{pl.fz_right_n * 1e-3:.4f},{pl.fz_nose_n * 1e-3:.4f},{d(pl.delta_r_rad):.5f},"
+                f"{d(pl.delta_s_rad):.5f},{d(self.delta_r_cmd):.5f},{d(self.delta_s_cmd):.5f},"
+                f"{self.xv_left * 1e6:.3f},{self.xv_right * 1e6:.3f},{pl.gust_mps:.4f},{pl.thrust_n:.2f},"
+                f"{pl.mu_left:.4f},{pl.mu_right:.4f},{pl.brake_temp_left_c:.2f},{pl.brake_temp_right_c:.2f},"
+                f"{self.fsw_mode},{self.fsw_axes}\n")
+        pl.step(self.xv_left, self.xv_right, self.delta_s_cmd, self.delta_r_cmd)
+        self.finished = bool(pl.stopped)
