@@ -272,6 +272,8 @@ def lockin_ripple_bound(params: RvRollParams, q_psf: float, p_lo: float, p_hi: f
     """
     w = coning_rate(params, q_psf)
     lo, hi = min(abs(p_lo), abs(p_hi)), max(abs(p_lo), abs(p_hi))
+    if p_lo * p_hi <= 0:
+        lo = 0.0                       # the range passes through p = 0
     if not hi < w or lo <= 0.5 * w <= hi:
         return math.inf
     beat = min(abs(2.0 * lo - w), abs(2.0 * hi - w))

@@ -135,8 +135,9 @@ def cycle_seconds(c: Case) -> float:
 
 
 def run_length(c: Case, n_cycles: int) -> float:
-    """Settling plus ``n_cycles`` cycles plus one for the start-up [s]."""
-    return c.t_settle() + (n_cycles + 1.5) * cycle_seconds(c)
+    """Settling plus ``n_cycles`` cycles plus two for the start-up and the skipped one [s];
+    with coupling 1 cycles 30 % longer (the ripple widens the band by up to 2r)."""
+    return c.t_settle() + (n_cycles + 2) * cycle_seconds(c) * (1.3 if c.coupling else 1.0)
 
 
 # ------------------------------------------------------------------------------------------
@@ -219,6 +220,9 @@ def test_p1_eqs_27_28_and_torque_balance_uncoupled(c):
 
 @given(cases(coupling=1.0))
 @example(replace(FIG_RUN, coupling=1.0))
+@example(Case(q=40000.0, y0=0.008263765980179551, alpha=-0.017453292519943295,   # hypothesis:
+              f0=18.78321312776056, pa=8.0, pb=14.0, pc=16.0, pd=21.375,         # run too
+              coupling=1.0))                                                     # short
 def test_p1_eqs_27_28_and_torque_balance_coupled(c):
     assert check_times_and_duty(c) == []
 
@@ -474,13 +478,16 @@ def test_p3_eq61_boundary_with_dead_time_uncoupled(c):
 def check_spin_up(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
     """L_u < A: with coupling 0, ``Ix p' = A_s + 2 rm f >= A - L_u`` (spin-up sign), so over
     T the roll rate gains at least ``(A - L_u) T / Ix`` (exact but for float rounding).
-    Coupling 1: the lock-in torque's integral moves p by at most 2r more (p kept below
-    psi' / 2 by the run length)."""
-    t = (c.band + 10.0) * IX / (c.a - c.l0)          # long enough for 10 rad/s past pd
+    Coupling 1: measured from the end of the pitch transient, the lock-in torque's integral
+    moves p by at most 2r more (p kept below psi' / 2 by the run length)."""
+    t0 = c.t_settle()
+    t = t0 + (c.band + 10.0) * IX / (c.a - c.l0)     # long enough for 10 rad/s past pd
     run = c.run(t, law_factory)
+    k0 = round(t0 / DT)
     s = run.aero_sign
-    gain = s * (run.p_end - run.p[0])
-    need = (c.a - c.l0) * len(run.t) * DT / IX - 2 * c.ripple() - 1e-6
+    gain = s * (run.p_end - run.p[k0])
+    r = rs.lockin_ripple_bound(c.params(), c.q, run.p.min(), run.p.max()) if c.coupling else 0
+    need = (c.a - c.l0) * (len(run.t) - k0) * DT / IX - 2 * r - 1e-6
     return [] if gain >= need else [f"gained {gain:.3f} rad/s, eq 12 torque balance needs "
                                     f">= {need:.3f}"]
 
@@ -517,6 +524,8 @@ def test_p4_control_below_aero_torque_spins_up_uncoupled(c):
 
 
 @given(cases(coupling=1.0, **SPIN))
+@example(Case(q=69524.0, y0=0.009765625, alpha=0.008726646259971648, f0=3.616912110284579,
+              pa=8.0, pb=10.0, pc=12.0, pd=14.0, coupling=1.0))   # hypothesis: pitch transient
 def test_p4_control_below_aero_torque_spins_up_coupled(c):
     # keep the spin-up below the half-coning-rate resonance, where lock-in can hold p
     assume(c.pd + 10.0 + 5.0 < 0.5 * rs.coning_rate(c.params(), c.q))
