@@ -414,14 +414,15 @@ def eq54_margin(c: Case) -> float:
 def eq54_resolution(c: Case) -> float:
     """How close to the boundary a run decides [lb ft s]: 10 % of Ix (pc - pa) for the
     residual thrust and the one-tick late switch-off (which raises |F_c| by F0 dt / tau);
-    Ix lsb; with a dead time eq 60's neglected aerodynamic torque A T_D and the thrust not
-    yet at F0 (eq 57 assumes it is); 2r Ix with coupling 1."""
+    Ix lsb; l0 dt; 2r Ix with coupling 1. With a dead time T_D: eq 60's neglected
+    aerodynamic torque A T_D, and eq 57's F_c = -F0: the valve has been open for at least
+    the eq 40 on time t_on when the switch-off is decided, so the thrust falls short of F0 by
+    at most ``F0 exp(-t_on/tau)`` over T_D and ``F0 exp(-(t_on + T_D)/tau)`` after it."""
     td = (c.dead_ticks + c.valve_dead_ticks) * DT
     t_on = ra.on_time_lag_exact(IX, 0.0, c.band, c.l0, c.a, c.tau)
-    short = c.l0 * td * math.exp(-max(t_on - td, 0.0) / c.tau) + c.l0 * c.tau * math.exp(
-        -max(t_on - td, 0.0) / c.tau) if td else 0.0
-    return (0.1 * IX * c.margin_band + IX * LSB + c.a * td + short + c.l0 * DT
-            + 2 * c.ripple() * IX)
+    short = (c.a * td + c.l0 * td * math.exp(-t_on / c.tau)
+             + c.l0 * c.tau * math.exp(-(t_on + td) / c.tau)) if td else 0.0
+    return 0.1 * IX * c.margin_band + IX * LSB + short + c.l0 * DT + 2 * c.ripple() * IX
 
 
 def check_eq54_boundary(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
@@ -456,10 +457,12 @@ def test_p3_eq54_boundary_coupled(c):
 @st.composite
 def dead_lag_cases(draw):
     """Eq 61's domain by construction (eq 57: F_c ~= -F0 at the switch-off): tau at most a
-    third of the on time eq 28 gives."""
-    c = draw(cases(dead=st.integers(5, 40), ratio=st.floats(0.02, 0.4), gap=eighths(1.0, 8.0)))
+    third of the on time eq 28 gives, and at least 5 ticks (RK4 on the thrust lag)."""
+    c = draw(cases(dead=st.integers(5, 60), ratio=st.floats(0.05, 0.3), band=eighths(4.0, 6.0),
+                   gap=eighths(0.5, 4.0)))
     t2 = ra.time_on_hysteresis(IX, 0.0, c.band, c.l0, c.a)
-    return replace(c, tau=draw(st.floats(0.05, 0.33)) * t2)
+    assume(t2 / 3 >= 5 * DT)
+    return replace(c, tau=draw(st.floats(5 * DT, t2 / 3)))
 
 
 @given(dead_lag_cases())
@@ -692,3 +695,21 @@ def test_broken_impulse_account_violates_property_5():
     assert check_impulse_bound(run) == []
     assert check_impulse_bound(run, impulse_scale=0.5)
     assert check_impulse_bound(entry_run(*FIG22, 0.0, law_factory=InvertedValveLaw)) == []
+
+
+@pytest.mark.parametrize("strategy, margin, resolution", [
+    (cases(**BOUNDARY_CASES), eq32_margin, lambda c: 2 * eq32_resolution(c)),
+    (cases(coupling=1.0, **BOUNDARY_CASES), eq32_margin, lambda c: 2 * eq32_resolution(c)),
+    (cases(**LC), eq54_margin, eq54_resolution),
+    (cases(coupling=1.0, **LC), eq54_margin, eq54_resolution),
+    (dead_lag_cases(), eq54_margin, eq54_resolution),
+], ids=["eq32", "eq32-coupled", "eq54", "eq54-coupled", "eq61"])
+def test_boundary_strategies_reach_both_sides(strategy, margin, resolution):
+    # A boundary property is only a proof if its strategy draws cases on both sides of the
+    # boundary, beyond the margin (no simulation here: the predictions alone).
+    from hypothesis import HealthCheck, find
+    from hypothesis import settings as hs
+    quick = hs(max_examples=2000, database=None, suppress_health_check=list(HealthCheck))
+    for side in (+1, -1):
+        c = find(strategy, lambda c: side * margin(c) > resolution(c), settings=quick)
+        assert side * margin(c) > 0
