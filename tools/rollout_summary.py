@@ -17,6 +17,9 @@ Definitions (SI):
   faster than ``LOCK_MIN_SPEED_MPS``; ``wheel_lock_events`` counts the episodes (per wheel) in
   which a main wheel's slip rose above ``LOCK_SLIP`` in that window.
 * ``max_brake_pressure_bar``: largest chamber pressure of either brake.
+* ``steer_axis_lost_at_s``: first time the flight software's STEER_CMD stops reporting the
+  steering axis active after having reported it (a detected or commanded steering failure,
+  or the INS-loss fallback); None when it never does.
 """
 
 from __future__ import annotations
@@ -55,6 +58,9 @@ def rollout_metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
     stopped = bool(len(below))
     i_stop = below[0] if stopped else len(t) - 1
     nose = float(np.abs(ts["nose_y_m"]).max())
+    steer_on = (ts["fsw_axes"].astype(int) & 1) == 1
+    first_on = np.flatnonzero(steer_on)
+    lost = np.flatnonzero(~steer_on[first_on[0]:]) + first_on[0] if len(first_on) else np.array([], int)
     return {
         "sim_time_s": float(t[-1] + dt),
         "max_nose_wheel_deviation_m": round(nose, 4),
@@ -75,6 +81,7 @@ def rollout_metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
         "max_delta_s_deg": round(float(np.abs(ts["delta_s_deg"]).max()), 3),
         "max_delta_r_deg": round(float(np.abs(ts["delta_r_deg"]).max()), 3),
         "max_gust_mps": round(float(np.abs(ts["gust_mps"]).max()), 3),
+        "steer_axis_lost_at_s": round(float(t[lost[0]]), 3) if len(lost) else None,
         "fsw_safe_ticks": int(np.count_nonzero(ts["fsw_mode"] == 3)),
         "fsw_degraded_ticks": int(np.count_nonzero(ts["fsw_mode"] == 2)),
     }

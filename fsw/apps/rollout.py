@@ -40,7 +40,7 @@ from fsw.design.rollout_controllers import GUIDANCE_HZ
 from fsw.design.quantize import quantize_cascade
 from fsw.design.tustin import continuous_from_text, tustin
 from fsw.executive import Executive, RateGroup
-from fsw.filters import SosCascade
+from fsw.filters import RateLimiter, SosCascade
 from fsw.health import InputMonitor
 from fsw.laws.antiskid import TORQUE_Q, WHEEL_LSB
 from fsw.laws.brake_pressure import PRESS_FRAC, PRESS_LSB_BAR, SPOOL_LSB_M
@@ -76,7 +76,9 @@ PARAMS = [
     ParamDef("RUD_LIM", 0.4363, 0.01, 1.0, "rad", "rudder command limit"),
     ParamDef("DIFF_LIM", 4000.0, 0.0, 8000.0, "N m", "differential brake torque demand limit"),
     ParamDef("GP_PSI_LIM", 0.01745, 0.001, 0.2, "rad", "ground-path heading command limit (4.2)"),
-    ParamDef("STR_FAIL_TOL", 0.035, 0.002, 0.5, "rad", "steering monitor: model-vs-measured tolerance"),
+    ParamDef("STR_FAIL_TOL", 0.0175, 0.002, 0.5, "rad", "steering monitor: model-vs-measured tolerance"),
+    ParamDef("STR_RATE", 0.2269, 0.01, 5.0, "rad/s", "steering actuator slew limit (monitor model, Fig 4.18)"),
+    ParamDef("STR_SAT", 0.1047, 0.01, 1.0, "rad", "steering actuator travel (monitor model, Fig 4.18)"),
     ParamDef("STR_FAIL_TIME", 0.3, 0.01, 5.0, "s", "steering monitor: time beyond tolerance"),
     ParamDef("HLTH_FAST_TMO", 0.003, 0.001, 0.1, "s", "wheel/pressure/steer frame deadline"),
     ParamDef("HLTH_INS_TMO", 0.03, 0.01, 1.0, "s", "INS frame deadline"),
@@ -158,15 +160,22 @@ def build(params: ParamTable, telemetry, codec) -> "RolloutApp":
 class SteeringMonitor:
     """Detects a steering actuator that does not follow its command (integer step).
 
-    ``step(cmd, meas, valid) -> failed``: the model ``H_steer`` runs on ``cmd`` (angle counts);
-    a counter of consecutive ticks with ``|model - meas| > tol`` latches ``failed`` at ``n``.
+    ``step(cmd, meas, valid) -> failed``: the actuator model runs on ``cmd`` (angle counts):
+    ``H_steer`` followed by the actuator's slew limit and travel (``STR_RATE``, ``STR_SAT``: the
+    actuator's specification, Figure 4.18), as the real one lags a large or fast command;
+    an up/down counter (up one per tick with ``|model - meas| > tol``, down one otherwise, never
+    below zero) latches ``failed`` at ``n``. Up/down rather than consecutive ticks: the heading
+    command moves in 100 Hz steps, and a castoring wheel's residual crosses the tolerance
+    now and then while it is clearly not following (a consecutive count restarts each time).
     """
 
-    __slots__ = ("model", "tol", "n", "count", "failed", "resid", "_shift")
+    __slots__ = ("model", "slew", "tol", "n", "count", "failed", "resid", "_shift")
 
-    def __init__(self, tol_rad: float, time_s: float) -> None:
+    def __init__(self, tol_rad: float, time_s: float, rate_rad_s: float, max_rad: float) -> None:
         d = tustin(continuous_from_text(*H_STEER), _DESIGN_HZ)
         self.model = SosCascade(quantize_cascade(d, in_frac=0, in_range=32768.0))
+        top = round(max_rad / ANGLE_LSB_RAD)
+        self.slew = RateLimiter(rate_rad_s / ANGLE_LSB_RAD, 1.0 / BASE_HZ, -top, top)
         self.tol = max(1, round(tol_rad / ANGLE_LSB_RAD))
         self.n = max(1, round(time_s * BASE_HZ))
         self.count = 0
@@ -176,15 +185,15 @@ class SteeringMonitor:
 
     def step(self, cmd: int, meas: int, valid: int) -> int:
         sh = self._shift
-        pred = (self.model.step(cmd) + (1 << (sh - 1))) >> sh
+        pred = self.slew.step((self.model.step(cmd) + (1 << (sh - 1))) >> sh)
         r = pred - meas
         self.resid = r
         if valid and (r > self.tol or r < -self.tol):
             self.count += 1
             if self.count >= self.n:
                 self.failed = 1
-        else:
-            self.count = 0
+        elif self.count:
+            self.count -= 1
         return self.failed
 
 
@@ -240,7 +249,7 @@ class RolloutApp:
         self.mon_vel = InputMonitor("INS velocity", slow)
         self.monitors = {"WHEEL_SPEED": self.mon_wheels, "BRAKE_PRESS": self.mon_press,
                          "STEER_POS": self.mon_steer, "INS_NAV": self.mon_nav, "INS_VEL": self.mon_vel}
-        self.steer_mon = SteeringMonitor(v["STR_FAIL_TOL"], v["STR_FAIL_TIME"])
+        self.steer_mon = SteeringMonitor(v["STR_FAIL_TOL"], v["STR_FAIL_TIME"], v["STR_RATE"], v["STR_SAT"])
         self.brake_on_tick = round(v["CTRL_BRAKE_ON"] * BASE_HZ)
         self.axes_enabled = ((AXIS_STEER if v["AX_STEER_EN"] else 0)
                              | (AXIS_RUDDER if v["AX_RUDDER_EN"] else 0)
