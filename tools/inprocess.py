@@ -1,0 +1,52 @@
+"""Closed loop of one app and its plant in this process, without a bus: for tests and benchmarks.
+
+Each tick runs the lockstep protocol's order (sensor frames of tick k, the app's rate groups
+for tick k, its actuator frames, the plant's step over tick k) with every frame encoded by the
+sender's codec and decoded by the receiver's, E2E fields included, so the app sees exactly
+the integers it would see over CAN. What is left out is only the transport (and the TICK /
+ACK frames, which carry no control data). ``app.use_chain(...)``-style swaps can be made on
+the returned app before :meth:`InProcessRun.run`.
+"""
+
+from __future__ import annotations
+
+from fsw import main as fsw_main
+from plant_sim import main as plant_main
+
+
+class InProcessRun:
+    """One scenario's app and plant, coupled frame by frame (see the module docstring)."""
+
+    def __init__(self, scenario, csv_file=None) -> None:
+        from tools import apps
+
+        module = apps.get(scenario.app).fsw
+        table = module.new_param_table()
+        table.update(scenario.fsw_params)
+        self.app, self.fsw_codec = fsw_main.build(scenario.app, table, None)
+        self.model, self.plant_codec = plant_main.build(scenario.app, scenario.plant, csv_file)
+        self.ticks = 0
+
+    def run(self, max_ticks: int | None = None) -> int:
+        """Run until the model finishes (or ``max_ticks``); returns the number of ticks run."""
+        app, model = self.app, self.model
+        enc_p, dec_f = self.plant_codec.encode, self.fsw_codec.decode
+        enc_f, dec_p = self.fsw_codec.encode, self.plant_codec.decode
+        n = model.n_ticks if max_ticks is None else min(model.n_ticks, max_ticks)
+        for k in range(n):
+            last = model.finished  # as PlantNode: the tick after the model finished carries STOP
+            stamp = k * app.period_s
+            for name, signals in model.sensor_frames(k):
+                decoded = dec_f(enc_p(name, signals, stamp))
+                if decoded is not None:
+                    app.on_input(*decoded)
+            app.executive.run_tick(k)
+            for name, signals in app.tx_frames(k):
+                decoded = dec_p(enc_f(name, signals, stamp))
+                if decoded is not None:
+                    model.on_input(*decoded)
+            model.advance(k)
+            self.ticks += 1
+            if last:
+                break
+        return self.ticks
