@@ -499,14 +499,18 @@ def check_bounded(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
     """L_u > A, away from the eq 54 boundary: p stays within [pc - fall, pd + rise] (spin-up;
     mirrored for roll reversal), ``rise = lag_rise + A dt / Ix + lsb/2`` past the switch-on
     level and ``fall = overshoot_momentum(l0, A, tau) / Ix + l0 dt / Ix + lsb/2`` (eq 53 with
-    |F_c| <= F0) past the switch-off level; +2r with coupling 1."""
+    |F_c| <= F0) past the switch-off level; with coupling 1, +2r and the lock-in torque
+    bound in the tick's travel."""
     run = c.run(run_length(c, 3), law_factory)
     on_level, off_level = rs.switch_levels(run)
     s = run.aero_sign
     x = s * (run.p - on_level)                    # > 0: past the switch-on level
     y = -s * (run.p - off_level)                  # > 0: past the switch-off level
-    rise = rs.lag_rise(c.l0, c.a, c.tau, IX) + c.a * DT / IX + LSB / 2 + 2 * c.ripple()
-    fall = (ra.overshoot_momentum(c.l0, c.a, c.tau) + c.l0 * DT) / IX + LSB / 2 + 2 * c.ripple()
+    lock = c.lock_torque()                        # the tick's travel carries it too
+    rise = (rs.lag_rise(c.l0, c.a, c.tau, IX) + (c.a + lock) * DT / IX + LSB / 2
+            + 2 * c.ripple())
+    fall = ((ra.overshoot_momentum(c.l0, c.a, c.tau) + (c.l0 + lock) * DT) / IX + LSB / 2
+            + 2 * c.ripple())
     bad = []
     if x.max() > rise:
         bad.append(f"p went {x.max():.3f} rad/s past the switch-on level (bound {rise:.3f})")
@@ -550,7 +554,9 @@ def test_p4_control_above_aero_torque_bounded_uncoupled(c):
 
 
 @given(cases(coupling=1.0, **BOUNDED))
-def test_p4_control_above_aero_torque_bounded_coupled(c):
+@example(Case(q=40000.0, y0=0.0078125, alpha=-0.015271630954950384, f0=7.7689077412475855,
+              tau=0.0625, pa=8.0, pb=12.375, pc=14.375, pd=17.5, coupling=1.0))  # campaign:
+def test_p4_control_above_aero_torque_bounded_coupled(c):                       # tick term
     assume(away_from_eq54(c))
     assert check_bounded(c) == []
 
