@@ -103,8 +103,8 @@ def phase_plane_inputs(ts: dict, settings: dict):
         t = ts["t_s"][sel]
         note = (f"trajectory: t = {t[0]:.2f}..{t[-1]:.2f} s, where q' is within "
                 f"{100 * (1 - PEAK_WINDOW):.0f} % of its peak {q_rep:.0f} lb/ft²")
-    td = (settings.get("thruster.dead_time_s", 0.0) + settings.get("control.switch_dead_time_s", 0.0)
-          + settings.get("sensor.delay_s", 0.0))
+    td = (settings.get("thruster.dead_time_s", 0.0) + settings.get("sensor.delay_s", 0.0)
+          + settings.get("control.switch_dead_time_s", 0.0))
     params = {
         "q_psf": q_rep, "y0_ft": abs(y0), "alpha_t_rad": alpha * (1 if y0 > 0 else -1),
         "F0_lbf": f0, "rm_ft": settings["thruster.rm_ft"], "tau_s": tau, "TD_s": td,

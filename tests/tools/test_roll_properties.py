@@ -500,12 +500,14 @@ def check_bounded(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
     mirrored for roll reversal), ``rise = lag_rise + A dt / Ix + lsb/2`` past the switch-on
     level and ``fall = overshoot_momentum(l0, A, tau) / Ix + l0 dt / Ix + lsb/2`` (eq 53 with
     |F_c| <= F0) past the switch-off level; with coupling 1, +2r and the lock-in torque
-    bound in the tick's travel."""
+    bound in the tick's travel, from the end of the pitch transient on (the free pitch
+    oscillation beats with phi at the slow rate p, outside the ripple bound's model)."""
     run = c.run(run_length(c, 3), law_factory)
     on_level, off_level = rs.switch_levels(run)
     s = run.aero_sign
-    x = s * (run.p - on_level)                    # > 0: past the switch-on level
-    y = -s * (run.p - off_level)                  # > 0: past the switch-off level
+    p = run.p[round(c.t_settle() / DT):]          # coupling 1: after the pitch transient
+    x = s * (p - on_level)                        # > 0: past the switch-on level
+    y = -s * (p - off_level)                      # > 0: past the switch-off level
     lock = c.lock_torque()                        # the tick's travel carries it too
     rise = (rs.lag_rise(c.l0, c.a, c.tau, IX) + (c.a + lock) * DT / IX + LSB / 2
             + 2 * c.ripple())
@@ -555,8 +557,10 @@ def test_p4_control_above_aero_torque_bounded_uncoupled(c):
 
 @given(cases(coupling=1.0, **BOUNDED))
 @example(Case(q=40000.0, y0=0.0078125, alpha=-0.015271630954950384, f0=7.7689077412475855,
-              tau=0.0625, pa=8.0, pb=12.375, pc=14.375, pd=17.5, coupling=1.0))  # campaign:
-def test_p4_control_above_aero_torque_bounded_coupled(c):                       # tick term
+              tau=0.0625, pa=8.0, pb=12.375, pc=14.375, pd=17.5, coupling=1.0))  # campaign
+@example(Case(q=40000.0, y0=0.0078125, alpha=-0.015271630954950384, f0=7.7689077412475855,
+              tau=0.0625, pa=8.0, pb=12.5, pc=14.5, pd=17.75, coupling=1.0))    # transient
+def test_p4_control_above_aero_torque_bounded_coupled(c):
     assume(away_from_eq54(c))
     assert check_bounded(c) == []
 
@@ -580,8 +584,8 @@ def check_impulse_bound(run: rs.ClosedLoopRun, impulse_scale: float = 1.0) -> li
     is exact (``Ix dp = int (A_s + 2 rm f)`` and ``int 2 |f| >= |int 2 f|``, RK4's weights
     being positive). Coupling 1 adds the lock-in torque: the bound drops by ``|int lockin| /
     rm``, taken from the run (sampled per tick, +2 % for that sampling) and itself required
-    below 5 % of eq 23 (measured 1.6 %, 0.1 %, 1.9 % for Figures 22, 23, 25). ``impulse_scale`` lets the
-    mutation test break the impulse account."""
+    below 5 % of eq 23 (measured 1.6 %, 0.1 %, 1.9 % for Figures 22, 23, 25).
+    ``impulse_scale`` lets the mutation test break the impulse account."""
     prm = run.params
     i_min = ra.impulse_min(prm.CN_theta_per_rad, prm.S_ft2, abs(prm.y0_ft), prm.alpha_t_rad,
                            prm.rm_ft, run.q_integral)                        # eq 23
