@@ -45,7 +45,9 @@ from fsw.health import InputMonitor
 from fsw.laws.antiskid import TORQUE_Q, WHEEL_LSB
 from fsw.laws.brake_pressure import PRESS_FRAC, PRESS_LSB_BAR, SPOOL_LSB_M
 from fsw.laws.ground_path import OFFSET_LSB_M
-from fsw.laws.heading import ANGLE_LSB_RAD, AXIS_DIFF, AXIS_RUDDER, AXIS_STEER, HEADING_LSB_RAD
+from fsw.laws.heading import (ANGLE_LSB_RAD, AXIS_DIFF, AXIS_RUDDER, AXIS_STEER, HEADING_LSB_RAD,
+                              PSI_FINE_LSB_RAD)
+from fsw.laws.heading_estimate import HeadingEstimator
 from fsw.laws.rollout_chain import ChainConfig, RolloutChain
 from fsw.params import ParamDef, ParamTable
 
@@ -217,6 +219,8 @@ class RolloutApp:
         self.p_left = self.p_right = 0
         self.meas_s = self.meas_r = 0
         self.psi = self.y = self.r = 0
+        self.nav_fresh = 0  # an INS_NAV arrived since the last control tick
+        self.psi_est = HeadingEstimator(self.period_s)
         self.vx = self.x = 0
         self.v_wheels = self.v_press = self.v_steer = self.v_nav = self.v_vel = 0  # STATUS bit 0
         self.wheels_ok = self.press_ok = self.ins_ok = self.steer_pos_ok = self.vel_ok = 0
@@ -279,6 +283,7 @@ class RolloutApp:
         elif name == "INS_NAV":
             self.psi, self.y, self.r = signals["PSI"], signals["Y"], signals["R"]
             self.v_nav = valid
+            self.nav_fresh = 1
         elif name == "INS_VEL":
             self.vx, self.x = signals["VX"], signals["X"]
             self.v_vel = valid
@@ -315,9 +320,15 @@ class RolloutApp:
         if not self.seen_all:
             self.seen_all = self.wheels_ok and self.press_ok and self.ins_ok and self.steer_pos_ok
         ch = self.chain
+        if self.ins_ok:
+            psi = self.psi_est.step(self.psi, self.r, self.nav_fresh)
+        else:
+            self.psi_est.reset()
+            psi = 0
+        self.nav_fresh = 0
         if self.mode == INIT and not self.seen_all:
             self.axes = 0
-            ch.step_control(self.psi, self.w_left, self.w_right, self.w_nose, self.p_left,
+            ch.step_control(psi, self.w_left, self.w_right, self.w_nose, self.p_left,
                             self.p_right, 0, 0, 0, 0)
             return
         mon = self.steer_mon
@@ -328,7 +339,7 @@ class RolloutApp:
             ch.reset_guidance()
         self.axes = axes
         armed = 1 if tick >= self.brake_on_tick else 0
-        ch.step_control(self.psi, self.w_left, self.w_right, self.w_nose, self.p_left,
+        ch.step_control(psi, self.w_left, self.w_right, self.w_nose, self.p_left,
                         self.p_right, armed, axes, self.wheels_ok, self.press_ok)
         if self.steer_pos_ok and axes & AXIS_STEER:
             mon.step(ch.delta_s, self.meas_s, 1)
@@ -411,7 +422,7 @@ class RolloutApp:
         tq = TORQUE_Q.lsb
         pq = PRESS_LSB_BAR / (1 << PRESS_FRAC)
         g = self.executive.groups
-        for name, value in (("psi", self.psi * HEADING_LSB_RAD), ("psi_cmd", ch.psi_cmd * HEADING_LSB_RAD),
+        for name, value in (("psi", self.psi * HEADING_LSB_RAD), ("psi_cmd", ch.psi_cmd * PSI_FINE_LSB_RAD),
                             ("y", self.y * OFFSET_LSB_M), ("dlt_s", ch.delta_s * ANGLE_LSB_RAD),
                             ("dlt_r", ch.delta_r * ANGLE_LSB_RAD), ("dc_nm", ch.dc * tq),
                             ("T_l", ch.t_left * tq), ("T_r", ch.t_right * tq),

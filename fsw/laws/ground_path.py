@@ -8,7 +8,10 @@ centre line). The heading command is clamped to ``+-psi_limit`` (1 deg by defaul
 limits of rudder and steering.
 
 Scales: offset in :data:`OFFSET_LSB_M` per count (``INS_NAV.Y``, |y| <= 32.767 m), heading
-command in :data:`fsw.laws.heading.HEADING_LSB_RAD` counts, rounded to nearest.
+command in :data:`fsw.laws.heading.PSI_FINE_LSB_RAD` counts (the heading controllers' input
+format, 1/256 of an INS count), rounded to nearest: in INS counts the slowly moving command
+changed one count at a time at irregular intervals, a staircase the heading controllers'
+high-frequency gain turned into a 50 Hz rudder dither.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ import math
 
 from fsw.design.rollout_controllers import ground_path_table
 from fsw.filters import SosCascade
-from fsw.laws.heading import HEADING_LSB_RAD
+from fsw.laws.heading import PSI_FINE_LSB_RAD
 
 OFFSET_LSB_M = 1e-3           #: INS_NAV.Y, m per count
 OFFSET_RANGE_M = 32.768       #: int16 range of INS_NAV.Y
@@ -31,11 +34,11 @@ class GroundPath:
     def __init__(self, psi_limit_rad: float = math.radians(1.0)) -> None:
         if not 0 < psi_limit_rad < 1.0:
             raise ValueError(f"heading-command limit {psi_limit_rad} rad is out of (0, 1)")
-        table = ground_path_table(OFFSET_LSB_M, OFFSET_RANGE_M, HEADING_LSB_RAD)
+        table = ground_path_table(OFFSET_LSB_M, OFFSET_RANGE_M, PSI_FINE_LSB_RAD)
         self.cascade = SosCascade(table)
         self.rsh = table.out_frac
         self.half = 1 << (self.rsh - 1)
-        self.lim = round(psi_limit_rad / HEADING_LSB_RAD)
+        self.lim = round(psi_limit_rad / PSI_FINE_LSB_RAD)
         self.psi_cmd = 0
         self.limit_count = 0
 

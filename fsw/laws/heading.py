@@ -8,8 +8,13 @@ re-enabled axis starts from rest; the other axes carry on unchanged (fail-operat
 
 Signals and scales:
 
-* heading, heading command and error: :data:`HEADING_LSB_RAD` per count (``INS_NAV.PSI``);
-  the error saturates at +-pi;
+* heading, heading command and error: :data:`PSI_FINE_LSB_RAD` per count, the INS count
+  (:data:`HEADING_LSB_RAD`, ``INS_NAV.PSI``) with :data:`PSI_FINE_BITS` more fraction bits:
+  the heading the controllers see is the 1 kHz estimate of
+  :class:`fsw.laws.heading_estimate.HeadingEstimator`, which moves by fractions of an INS count
+  between INS samples (these improper controllers have a gain of K times the roll-off
+  frequency at high frequency: fed the 100 Hz staircase of the raw INS heading, the rudder
+  command kicked by ~9 deg every 10 ms); the error saturates at +-pi;
 * nose-wheel and rudder angle commands: :data:`ANGLE_LSB_RAD` per count (``STEER_CMD``),
   clamped to the axis limits (parameters);
 * differential torque ``delta_c = T_right - T_left``: :data:`fsw.laws.antiskid.TORQUE_Q`.
@@ -26,24 +31,27 @@ from fsw.design.rollout_controllers import HEADING_ROLLOFF_HZ, heading_table
 from fsw.laws.antiskid import TORQUE_Q
 from fsw.laws.integral_cascade import IntegralCascade
 
-HEADING_LSB_RAD = 1e-4        #: INS_NAV.PSI, and every heading signal in flight code
+HEADING_LSB_RAD = 1e-4        #: INS_NAV.PSI, and the ground path's heading command
+PSI_FINE_BITS = 8             #: extra fraction bits of the heading the controllers run on
+PSI_FINE_LSB_RAD = HEADING_LSB_RAD / (1 << PSI_FINE_BITS)  #: heading-controller input count
 ANGLE_LSB_RAD = 1e-4          #: STEER_CMD.DELTA_S / DELTA_R and STEER_POS
 AXIS_STEER, AXIS_RUDDER, AXIS_DIFF = 1, 2, 4   #: bits of STEER_CMD.AXES
-_PI_COUNTS = 31416
+_PI_COUNTS = round(3.14159265 / PSI_FINE_LSB_RAD)
 
 
 class HeadingControl:
-    """``step(psi_cmd, psi, axes)``: sets ``delta_s``, ``delta_r`` (angle counts), ``dc`` (TORQUE_Q)."""
+    """``step(psi_cmd, psi, axes)`` (both in PSI_FINE counts): sets ``delta_s``, ``delta_r``
+    (angle counts), ``dc`` (TORQUE_Q)."""
 
     __slots__ = ("steer", "brake", "rudder", "delta_s", "delta_r", "dc", "err")
 
     def __init__(self, steer_limit_rad: float = 0.1745, rudder_limit_rad: float = 0.4363,
                  diff_limit_nm: float = 4000.0, rolloff_hz: float | None = HEADING_ROLLOFF_HZ) -> None:
-        self.steer = IntegralCascade(heading_table("steering", HEADING_LSB_RAD, ANGLE_LSB_RAD, 0,
+        self.steer = IntegralCascade(heading_table("steering", PSI_FINE_LSB_RAD, ANGLE_LSB_RAD, 0,
                                                    steer_limit_rad, rolloff_hz))
-        self.brake = IntegralCascade(heading_table("brake", HEADING_LSB_RAD, TORQUE_Q.lsb, 0,
+        self.brake = IntegralCascade(heading_table("brake", PSI_FINE_LSB_RAD, TORQUE_Q.lsb, 0,
                                                    diff_limit_nm, rolloff_hz))
-        self.rudder = IntegralCascade(heading_table("rudder", HEADING_LSB_RAD, ANGLE_LSB_RAD, 0,
+        self.rudder = IntegralCascade(heading_table("rudder", PSI_FINE_LSB_RAD, ANGLE_LSB_RAD, 0,
                                                     rudder_limit_rad, rolloff_hz))
         self.delta_s = self.delta_r = self.dc = self.err = 0
 

@@ -4,13 +4,14 @@ One object, two entry points (so a test can swap in the float reference of
 ``tests/fsw/rollout_float_reference.py``, which has the same constructor, methods and
 attributes):
 
-* :meth:`RolloutChain.step_guidance` (100 Hz): ground path, offset ``y`` -> ``psi_cmd``;
+* :meth:`RolloutChain.step_guidance` (100 Hz): ground path, offset ``y`` -> ``psi_cmd``,
+  ramped onto the 1 kHz loop (:class:`fsw.laws.heading_estimate.CommandRamp`);
 * :meth:`RolloutChain.step_control` (1 kHz): heading (three axes), antiskid and torque split,
   torque -> pressure map, the two pressure loops.
 
 All inputs are the raw wire integers (DBC counts); outputs ``xv_left``, ``xv_right``
 (VALVE_CMD counts), ``delta_s``, ``delta_r`` (STEER_CMD counts) are wire integers too.
-Internals kept for telemetry, in their declared scales: ``psi_cmd`` (heading counts),
+Internals kept for telemetry, in their declared scales: ``psi_cmd`` (PSI_FINE counts),
 ``dc``, ``t_left``, ``t_right`` (TORQUE_Q), ``p_dem_left``, ``p_dem_right`` (pressure counts
 with PRESS_FRAC bits).
 
@@ -31,6 +32,7 @@ from fsw.laws.antiskid import AntiskidBrakes
 from fsw.laws.brake_pressure import PressureLoop, TorqueToPressure, spool_to_wire
 from fsw.laws.ground_path import GroundPath
 from fsw.laws.heading import HeadingControl
+from fsw.laws.heading_estimate import CommandRamp
 
 
 @dataclass(frozen=True)
@@ -49,12 +51,13 @@ class ChainConfig:
     diff_limit_nm: float = 4000.0
     rolloff_hz: float | None = HEADING_ROLLOFF_HZ
     psi_limit_rad: float = math.radians(1.0)
+    guidance_div: int = 10          # control ticks per guidance tick (Table 4.1: 1 kHz / 100 Hz)
 
 
 class RolloutChain:
     """Fixed-point chain; see the module docstring for the contract."""
 
-    __slots__ = ("config", "guidance", "heading", "antiskid", "map", "press_l", "press_r",
+    __slots__ = ("config", "guidance", "ramp", "heading", "antiskid", "map", "press_l", "press_r",
                  "psi_cmd", "dc", "t_left", "t_right", "p_dem_left", "p_dem_right",
                  "xv_left", "xv_right", "delta_s", "delta_r")
 
@@ -62,6 +65,7 @@ class RolloutChain:
         c = config
         self.config = c
         self.guidance = GroundPath(c.psi_limit_rad)
+        self.ramp = CommandRamp(c.guidance_div)
         self.heading = HeadingControl(c.steer_limit_rad, c.rudder_limit_rad, c.diff_limit_nm, c.rolloff_hz)
         self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm)
         self.map = TorqueToPressure(c.n_faces, c.pztp_bar)
@@ -81,17 +85,20 @@ class RolloutChain:
     def reset_guidance(self) -> None:
         """INS lost: heading command back to the centre-line heading, filter at rest."""
         self.guidance.reset()
+        self.ramp.reset()
         self.psi_cmd = 0
 
     def step_guidance(self, y: int) -> None:
-        """100 Hz: INS_NAV.Y counts in, ``psi_cmd`` (heading counts) out."""
+        """100 Hz: INS_NAV.Y counts in, ``psi_cmd`` (PSI_FINE counts) out."""
         self.psi_cmd = self.guidance.step(y)
+        self.ramp.command(self.psi_cmd)
 
     def step_control(self, psi: int, w_left: int, w_right: int, w_nose: int, p_left: int,
                      p_right: int, armed: int, axes: int, wheels_ok: int, press_ok: int) -> None:
-        """1 kHz: raw INS_NAV.PSI, WHEEL_SPEED.W_*, BRAKE_PRESS.P_* in; wire commands out."""
+        """1 kHz: heading estimate (PSI_FINE counts, :mod:`fsw.laws.heading_estimate`), raw
+        WHEEL_SPEED.W_* and BRAKE_PRESS.P_* in; wire commands out."""
         hd = self.heading
-        hd.step(self.psi_cmd, psi, axes)
+        hd.step(self.ramp.step(), psi, axes)
         self.delta_s = hd.delta_s
         self.delta_r = hd.delta_r
         self.dc = hd.dc

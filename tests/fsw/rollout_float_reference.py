@@ -23,7 +23,8 @@ from fsw.design.tustin import DiscreteZpk
 from fsw.laws.antiskid import TORQUE_Q, WHEEL_LSB
 from fsw.laws.brake_pressure import PRESS_FRAC, PRESS_LSB_BAR, SPOOL_LSB_M
 from fsw.laws.ground_path import OFFSET_LSB_M
-from fsw.laws.heading import ANGLE_LSB_RAD, AXIS_DIFF, AXIS_RUDDER, AXIS_STEER, HEADING_LSB_RAD
+from fsw.laws.heading import (ANGLE_LSB_RAD, AXIS_DIFF, AXIS_RUDDER, AXIS_STEER, HEADING_LSB_RAD,
+                              PSI_FINE_LSB_RAD)
 from fsw.laws.rollout_chain import ChainConfig
 
 
@@ -92,6 +93,7 @@ class FloatRolloutChain:
         self.as_ = [0.0, 0.0]
         self.t = [0.0, 0.0]
         self.psi_cmd = self.dc = self.t_left = self.t_right = 0.0
+        self.psi_ref, self.ramp_slope, self.ramp_left = 0.0, 0.0, 0   # command ramp (rad)
         self.p_dem_left = self.p_dem_right = 0.0
         self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0
         self.n_sat = 0
@@ -102,11 +104,15 @@ class FloatRolloutChain:
     def reset_guidance(self) -> None:
         self.gp.reset()
         self.psi_cmd = 0.0
+        self.psi_ref, self.ramp_slope, self.ramp_left = 0.0, 0.0, 0
 
     def step_guidance(self, y: int) -> None:
         psi = self.gp.step(-y * OFFSET_LSB_M)
         lim = self.config.psi_limit_rad
-        self.psi_cmd = min(lim, max(-lim, psi)) / HEADING_LSB_RAD   # heading counts (float)
+        self.psi_cmd = min(lim, max(-lim, psi)) / PSI_FINE_LSB_RAD   # PSI_FINE counts (float)
+        n = self.config.guidance_div
+        self.ramp_slope = (self.psi_cmd * PSI_FINE_LSB_RAD - self.psi_ref) / n
+        self.ramp_left = n
 
     def _axis(self, ctl: FloatSeries, on: int, e: float) -> float:
         if on:
@@ -133,7 +139,11 @@ class FloatRolloutChain:
     def step_control(self, psi: int, w_left: int, w_right: int, w_nose: int, p_left: int,
                      p_right: int, armed: int, axes: int, wheels_ok: int, press_ok: int) -> None:
         c = self.config
-        e = max(-math.pi, min(math.pi, (self.psi_cmd - psi) * HEADING_LSB_RAD))
+        if self.ramp_left:
+            self.ramp_left -= 1
+            self.psi_ref = (self.psi_cmd * PSI_FINE_LSB_RAD if self.ramp_left == 0
+                            else self.psi_ref + self.ramp_slope)
+        e = max(-math.pi, min(math.pi, self.psi_ref - psi * PSI_FINE_LSB_RAD))
         d_s = self._axis(self.steer, axes & AXIS_STEER, e)
         d_c = self._axis(self.brake, axes & AXIS_DIFF, e)
         d_r = self._axis(self.rudder, axes & AXIS_RUDDER, e)

@@ -15,7 +15,8 @@ from fsw.design.tustin import continuous_from_text
 from fsw.laws.antiskid import TORQUE_Q, AntiskidBrakes
 from fsw.laws.brake_pressure import PRESS_FRAC, PRESS_LSB_BAR, SPOOL_FRAC, PressureLoop, TorqueToPressure
 from fsw.laws.ground_path import GroundPath
-from fsw.laws.heading import HeadingControl
+from fsw.laws.heading import PSI_FINE_BITS, PSI_FINE_LSB_RAD, HeadingControl
+from fsw.laws.heading_estimate import CommandRamp, HeadingEstimator
 from fsw.laws.integral_cascade import IntegralCascade
 from fsw.laws.rollout_chain import RolloutChain
 from tests.fsw.rollout_float_reference import FloatRolloutChain, FloatSeries, FloatSos
@@ -171,7 +172,7 @@ def test_heading_steering_fixed_vs_float(levels, hold):
     hc = HeadingControl()
     flt = FloatSeries(rc.heading_discrete("steering"), hc.steer.table.out_max * 1e-4)
     xs = [v for v in levels for _ in range(10 + hold % 7)]
-    assert _run_pair(hc.steer, flt, xs, 1e-4, 1e-4) <= 2.0
+    assert _run_pair(hc.steer, flt, [x << PSI_FINE_BITS for x in xs], PSI_FINE_LSB_RAD, 1e-4) <= 2.0
 
 
 def test_pressure_fixed_vs_float_and_antiwindup():
@@ -208,13 +209,13 @@ def test_ground_path_fixed_vs_float_and_limit():
     for k in range(600):
         y = int(800 * math.sin(k / 40.0))      # +-0.8 m offset
         u = gp.step(y)
-        uf = flt.step(-y * 1e-3) / 1e-4
+        uf = flt.step(-y * 1e-3) / PSI_FINE_LSB_RAD
         if abs(uf) < gp.lim:
             worst = max(worst, abs(u - uf))
     assert worst <= 1.0                         # 0.5 LSB rounding + coefficients
     for _ in range(500):
         gp.step(5000)                           # 5 m right of the centre line
-    assert gp.psi_cmd == -gp.lim and gp.lim == round(math.radians(1) / 1e-4)
+    assert gp.psi_cmd == -gp.lim and gp.lim == round(math.radians(1) / PSI_FINE_LSB_RAD)
 
 
 def test_rudder_pushes_the_nose_the_same_way_as_steering():
@@ -282,7 +283,7 @@ def _chain_steps():
 
     def ctl():
         k = state["k"] = state["k"] + 1
-        ch.step_control(k % 300 - 150, 36000, 35900, 36400, 300 + k % 40, 310, 1, 7, 1, 1)
+        ch.step_control((k % 300 - 150) << PSI_FINE_BITS, 36000, 35900, 36400, 300 + k % 40, 310, 1, 7, 1, 1)
 
     def gd():
         state["k"] += 1
@@ -294,7 +295,7 @@ def test_steps_are_pure_and_allocation_free():
     ch, ctl, gd = _chain_steps()
     for f in (IntegralCascade.step, AntiskidBrakes.step, TorqueToPressure.step, PressureLoop.step,
               PressureLoop.release, HeadingControl.step, GroundPath.step, RolloutChain.step_control,
-              RolloutChain.step_guidance):
+              RolloutChain.step_guidance, HeadingEstimator.step, CommandRamp.step, CommandRamp.command):
         assert_step_source_is_pure(f)
     assert_no_allocation(ctl, n=10_000)
     assert_no_allocation(gd, n=10_000)
@@ -312,7 +313,7 @@ def test_float_reference_has_the_chain_interface():
         for ch in (fx, fl):
             if k % 10 == 0:
                 ch.step_guidance(0)
-            ch.step_control(20, 36000, 35800, 36400, 320, 330, 1 if k > 500 else 0, 7, 1, 1)
+            ch.step_control(20 << PSI_FINE_BITS, 36000, 35800, 36400, 320, 330, 1 if k > 500 else 0, 7, 1, 1)
         assert abs(fx.delta_s - fl.delta_s) <= 2 and abs(fx.delta_r - fl.delta_r) <= 2
         # spools: the measured pressure is frozen here (open loop), so the pressure integrators
         # accumulate the sub-count differences of the demand (torque map and antiskid rounding,
