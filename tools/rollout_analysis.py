@@ -36,13 +36,14 @@ import control
 import numpy as np
 from scipy.optimize import brentq
 
+from fsw.design.rollout_controllers import HEADING_ROLLOFF_HZ as FLYING_HEADING_ROLLOFF_HZ
 from fsw.design.tustin import ContinuousZpk, DiscreteZpk, continuous_from_text, tustin
 from plant_sim.rollout.brake import BrakeParams, HydraulicBrake
 
 G0 = 9.81
 FS_HZ = 1000.0                      # Table 4.1: pressure and heading loops at 1 kHz
 ROLLOFF_HZ = 200.0                  # sec 2.3.3: roll-off 1256.6 rad/s
-HEADING_ROLLOFF_HZ = 200.0          # our choice for the improper heading controllers
+HEADING_ROLLOFF_HZ = 200.0          # a high roll-off: the digitization's own cost, for reference
 SENSOR_LSB_PA = 0.05e5              # sec 2.3.3: 12-bit, (Ps - Pr)/2^12 = 0.05 bar
 SENSOR_COUNTS = 4096
 XV_LSB_M = 0.02e-6                  # interfaces/can/rollout.dbc XV_LEFT: 0.02 um
@@ -88,7 +89,9 @@ NOTES = (
     "Cp = 0.13 kcal/(kg K) = 544 J/(kg K) (printed J/(kg K)).",
     "k = Ksa + Kd/Np (printed Ksa + Kd Np); Kc uses sqrt(Pa - Pr) (printed sqrt(Pr - Pa)).",
     "ground path gain 2/17 (printed 172), rudder actuator 25/(s+25), loop closed on -Psi/delta_r.",
-    f"heading controllers digitized with a {HEADING_ROLLOFF_HZ:g} Hz roll-off, Tustin 1 kHz, ZOH plant.",
+    f"heading controllers digitized with a roll-off pole, Tustin 1 kHz, ZOH plant: the flight software "
+    f"flies {FLYING_HEADING_ROLLOFF_HZ:g} Hz (half the command dither of 200 Hz; costs steering 2 deg of "
+    f"margin, below the 45 deg requirement), {HEADING_ROLLOFF_HZ:g} Hz shown for the digitization's own cost.",
 )
 
 
@@ -360,12 +363,22 @@ class AxisReport:
     doc_wc_rad_s: float
 
 
-def heading_axes(rolloff_hz: float = HEADING_ROLLOFF_HZ) -> list[AxisReport]:
-    """C * G * H margins per axis, continuous and digitized (Tustin 1 kHz + roll-off, ZOH plant)."""
+def _bench_plant_tf(name: str):
+    """Psi / input of the bench plant (plant_sim.rollout.linearize at 50 m/s, dry runway)."""
+    from plant_sim.rollout.linearize import heading_tfs
+    num, den = heading_tfs()[name]
+    return control.tf(num, den)
+
+
+def heading_axes(rolloff_hz: float = HEADING_ROLLOFF_HZ, plant: str = "printed") -> list[AxisReport]:
+    """C * G * H margins per axis, continuous and digitized (Tustin 1 kHz + roll-off, ZOH plant).
+
+    ``plant``: "printed" for the section 3.1 TFs the controllers invert, "bench" for the
+    linearization of our own roll-out plant (what the flight software really flies)."""
     out = []
     for name in ("steering", "brake", "rudder"):
         cz = continuous_from_text(*CONTROLLERS[name])
-        g = tf_from_text(*PLANTS[name]) * LOOP_SIGN[name]
+        g = (tf_from_text(*PLANTS[name]) if plant == "printed" else _bench_plant_tf(name)) * LOOP_SIGN[name]
         h = tf_from_text(*ACTUATORS[name])
         gh = control.minreal(g * h, verbose=False)
         loop = control.minreal(tf_from_zpk(cz) * gh, verbose=False)
@@ -622,15 +635,25 @@ def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport, St
     poles = sorted((p.real for p in dz.poles), reverse=True)
     for i, (zv, pv) in enumerate(zip(poles, pp)):
         rows.append(Check(f"tustin_pole_{i}", zv, "", pv, "4 digits", abs(zv - pv) < 6e-5))
+    flying = FLYING_HEADING_ROLLOFF_HZ
     for ax in heading_axes():
         rows.append(Check(f"{ax.name}_pm_deg", ax.continuous.pm_deg, "deg", ax.doc_pm_deg, ">= 45",
                           ax.continuous.pm_deg >= 45.0 - 0.05, "continuous C G H"))
         rows.append(Check(f"{ax.name}_wc_rad_s", ax.continuous.wc_rad_s, "rad/s", ax.doc_wc_rad_s))
         rows.append(Check(f"{ax.name}_gm_db", ax.continuous.gm_db, "dB"))
-        rows.append(Check(f"{ax.name}_pm_digital_deg", ax.digital.pm_deg, "deg", None, ">= 45",
-                          ax.digital.pm_deg >= 45.0 - 0.05,
+        rows.append(Check(f"{ax.name}_pm_digital_{HEADING_ROLLOFF_HZ:g}hz_deg", ax.digital.pm_deg, "deg", None,
+                          ">= 45", ax.digital.pm_deg >= 45.0 - 0.05,
                           f"{HEADING_ROLLOFF_HZ:g} Hz roll-off, Tustin 1 kHz, ZOH; cost "
                           f"{ax.continuous.pm_deg - ax.digital.pm_deg:.2f} deg"))
+    for ax in heading_axes(flying):
+        rows.append(Check(f"{ax.name}_pm_flying_deg", ax.digital.pm_deg, "deg", None, ">= 45",
+                          ax.digital.pm_deg >= 45.0 - 0.05,
+                          f"as flown: {flying:g} Hz roll-off (fsw HDG_ROLLOFF), printed plant"))
+    for ax in heading_axes(flying, plant="bench"):
+        rows.append(Check(f"{ax.name}_pm_bench_deg", ax.digital.pm_deg, "deg", None, ">= 45",
+                          ax.digital.pm_deg >= 45.0 - 0.05,
+                          f"as flown on the bench plant (linearized at 50 m/s), crossover "
+                          f"{ax.digital.wc_rad_s:.3g} rad/s"))
     gc, gd, gl = ground_path()
     rows += [
         Check("ground_pm_deg", gc.pm_deg, "deg", 67.7, "> 60", _req(gc.pm_deg, ">", 60),
