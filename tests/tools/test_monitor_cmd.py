@@ -38,7 +38,7 @@ class Vehicle:
             t_ms = tick * 20
             if tick % 5 == 0:
                 link.heartbeat("NOMINAL", True, False)
-            link.attitude(t_ms, 0.1, 0.0, 0.0, -0.2, 0.0, 0.0)
+            link.attitude(t_ms, 0.1, 0.0, -0.05, -0.2, 0.0, 0.01)  # yaw for the roll-out app
             link.named_value_float(t_ms, "p_err", 0.5)
             link.named_value_float(t_ms, "u_cmd", -1.25)
             link.sys_status(True, 250, 0, 0)
@@ -79,8 +79,10 @@ def test_snapshot_against_a_live_link(live):
     assert 0 <= hb["age_s"] < 1.0
     assert snap["attitude"]["roll_deg"] == pytest.approx(5.729578, rel=1e-5)
     assert snap["attitude"]["rollspeed_dps"] == pytest.approx(-11.459156, rel=1e-5)
+    assert snap["attitude"]["yaw_deg"] == pytest.approx(-2.864789, rel=1e-5)
     screen = mc.format_screen(snap)
     assert "mode NOMINAL" in screen and "roll   +5.730 deg" in screen
+    assert "yaw    -2.865 deg   yawspeed    +0.573 deg/s" in screen
 
 
 def test_live_view_prints_a_line_per_refresh_when_not_a_tty(live):
@@ -92,7 +94,7 @@ def test_live_view_prints_a_line_per_refresh_when_not_a_tty(live):
     summary = [line for line in lines if not line.startswith("STATUSTEXT")]
     assert 4 <= len(summary) <= 6
     last = summary[-1]
-    assert "NOMINAL ACTIVE armed" in last and "roll +5.73deg p -11.46deg/s" in last
+    assert "NOMINAL ACTIVE armed" in last and "roll +5.73deg p -11.46deg/s yaw -2.865deg r +0.573deg/s" in last
     assert "p_err=0.5" in last and "u_cmd=-1.25" in last
     assert "sensors ok load 25.0%" in last
     rates = dict(kv.split("=") for kv in last.split("Hz ")[1].split())
