@@ -51,12 +51,19 @@ def register(sub) -> None:
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
                    help="liveness watchdog of both processes (default 5 s)")
+    p.add_argument("--mavlink-fd", type=int, default=None, help=argparse_suppress())
     p.set_defaults(func=run)
 
 
 def _raw():
     import argparse
     return argparse.RawDescriptionHelpFormatter
+
+
+def argparse_suppress():
+    """Hidden option (the bench's own re-run inside a network namespace uses it)."""
+    import argparse
+    return argparse.SUPPRESS
 
 
 def run(args) -> int:
@@ -76,6 +83,8 @@ def run(args) -> int:
     except BusSpecError as exc:
         raise UsageError(str(exc)) from None
     out = args.out or Path("runs") / f"{sc.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if spec is not None and spec.interface == "udp_multicast" and os.environ.get("HIL_NETNS") != "1":
+        return _rerun_in_netns(args, spec_text, out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "plant_config.json").write_text(json.dumps(sc.plant, indent=1))
     if spec is not None and spec.interface == "socketcan":
@@ -104,6 +113,44 @@ def run(args) -> int:
     return _report(sc, out, transport, args.mode, wall, failure, plots=not args.no_plots)
 
 
+# -- udp_multicast: the same run inside a private network namespace ------------------------
+
+def _rerun_in_netns(args, spec_text: str, out: Path) -> int:
+    """Run this very ``hil run`` again inside ``unshare -rn`` (only ``lo`` exists there, see
+    :mod:`tools.netns`), with the MAVLink socket opened out here and inherited."""
+    from interfaces.mavlink.telemetry import connected_udpout_socket
+    from tools import netns
+
+    why = netns.available()
+    if why:
+        raise UsageError(f"--can {spec_text} runs in a private network namespace, but {why}; "
+                         "use the default localbus")
+    argv = [sys.executable, "-m", "tools.cli", "run", args.scenario, "--can", spec_text, "--mode", args.mode,
+            "--out", str(out), "--timeout", str(args.timeout)]
+    for item in args.set:
+        argv += ["--set", item]
+    if args.duration is not None:
+        argv += ["--duration", str(args.duration)]
+    if args.no_plots:
+        argv.append("--no-plots")
+    sock = None
+    if args.mavlink != "none":
+        try:
+            sock = connected_udpout_socket(args.mavlink)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
+        argv += ["--mavlink-fd", str(sock.fileno())]
+    else:
+        argv += ["--mavlink", "none"]
+    try:
+        proc = subprocess.run(netns.command(argv), env=_child_env(),
+                              pass_fds=(sock.fileno(),) if sock is not None else ())
+    finally:
+        if sock is not None:
+            sock.close()
+    return proc.returncode
+
+
 # -- two processes -----------------------------------------------------------------------
 
 def _child_env() -> dict:
@@ -117,8 +164,9 @@ def _child_env() -> dict:
 def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
     can_args = ["--can", spec_text] if spec_text else []
     params = [f"--param={k}={v:g}" for k, v in sc.fsw_params.items()]
+    mav = ["--mavlink-fd", str(args.mavlink_fd)] if args.mavlink_fd is not None else ["--mavlink", args.mavlink]
     fsw_cmd = [sys.executable, "-m", "fsw.main", "--app", sc.app, "--mode", args.mode, *can_args,
-               "--mavlink", args.mavlink, "--tlog", str(out / "telemetry.tlog"),
+               *mav, "--tlog", str(out / "telemetry.tlog"),
                "--stats", str(out / "fsw_stats.json"), "--tick-timeout", str(args.timeout), *params]
     plant_cmd = [sys.executable, "-m", "plant_sim.main", "--model", sc.app, "--mode", args.mode,
                  *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
@@ -127,7 +175,8 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
     for stale in ("fsw_stats.json", "plant_stats.json"):
         (out / stale).unlink(missing_ok=True)
     with open(out / "fsw.stderr", "w") as fsw_err, open(out / "plant.stderr", "w") as plant_err:
-        fsw = subprocess.Popen(fsw_cmd, stdout=subprocess.DEVNULL, stderr=fsw_err, env=env)
+        fsw = subprocess.Popen(fsw_cmd, stdout=subprocess.DEVNULL, stderr=fsw_err, env=env,
+                               pass_fds=(args.mavlink_fd,) if args.mavlink_fd is not None else ())
         plant = subprocess.Popen(plant_cmd, stdout=subprocess.PIPE, stderr=plant_err, env=env, text=True)
         progress = _Progress()
         reader = threading.Thread(target=progress.follow, args=(plant.stdout,), daemon=True)

@@ -8,7 +8,8 @@ Spec grammar: ``INTERFACE[:CHANNEL]``.
 ``socketcan:vcan0`` Linux kernel CAN, the real pseudo-HIL target (needs ``AF_CAN`` and a vcan)
 ``remote:URL``     python-can-remote client, e.g. ``remote:ws://127.0.0.1:54701/``
 ``udp_multicast:GROUP``  python-can's UDP multicast, e.g. ``udp_multicast:239.74.163.2``; only
-                   inside a private network namespace (``HIL_NETNS=1``), hop limit 0
+                   inside a private network namespace (``HIL_NETNS=1``, set by
+                   :mod:`tools.netns`, which ``hil run`` uses for it), hop limit 0
 ================  ==============================================================================
 
 With no spec, python-can's own environment conventions are honoured: ``CAN_INTERFACE``,
@@ -120,8 +121,8 @@ def open_bus(spec: BusSpec, **extra) -> can.BusABC:
     if spec.interface == "udp_multicast":
         if os.environ.get("HIL_NETNS") != "1":
             raise BusSpecError("udp_multicast is only used inside a private network namespace "
-                               "(it would put frames on the LAN); run it through the bench, "
-                               "which creates one, or set HIL_NETNS=1 inside your own")
+                               "(it would put frames on the LAN); 'hil run --can udp_multicast:GROUP' "
+                               "creates one, or set HIL_NETNS=1 inside your own")
         kwargs.setdefault("hop_limit", 0)
     if spec.interface == "remote" and not spec.channel:
         raise BusSpecError("remote bus needs a URL: remote:ws://127.0.0.1:PORT/")

@@ -145,6 +145,22 @@ def _parse_udp_url(url: str) -> tuple[str, str, int]:
     return ("udpin" if kind == "udp" else kind), host, port
 
 
+def connected_udpout_socket(url: str) -> socket.socket:
+    """A UDP socket connected to the ``udpout:HOST:PORT`` destination of ``url`` (for handing
+    to a process that cannot reach that address itself, e.g. inside a private network
+    namespace: see ``TelemetryLink.from_socket_fd``). ValueError for any other URL."""
+    kind, host, port = _parse_udp_url(url)
+    if kind != "udpout":
+        raise ValueError(f"telemetry URL {url!r}: only udpout:HOST:PORT can be handed over")
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        sock.connect((host, port))
+    except OSError as exc:
+        sock.close()
+        raise ValueError(f"telemetry URL {url!r}: {exc}") from None
+    return sock
+
+
 class TelemetryLink:
     """One MAVLink 2 endpoint of the flight software (see the module docstring).
 
