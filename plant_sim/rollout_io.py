@@ -68,6 +68,8 @@ SETTINGS = [
     Setting("thrust.cut_t_s", _default("thrust.cut_t_s"), 0.0, 600.0, "s", "thrust cut starts (Figure 5.1: 2 s, to zero in 1 s)"),
     Setting("fault.steer_fail_s", _default("fault.steer_fail_s"), -1.0, 600.0, "s", "nose-wheel steering actuator fails at this time (-1: never)"),
     Setting("fault.rudder_fail_s", _default("fault.rudder_fail_s"), -1.0, 600.0, "s", "rudder actuator fails at this time (-1: never)"),
+    Setting("fault.nose_speed_zero_s", -1.0, -1.0, 600.0, "s",
+            "the nose-wheel speed sensor reads 0 (still flagged valid) from this time (-1: never)"),
     Setting("fault.sensor_frame", "WHEEL_SPEED", choices=SENSOR_FRAMES, doc="frame the frame faults apply to"),
     Setting("fault.silence_from_s", -1.0, -1.0, 600.0, "s", "that frame stops at this time (-1: never)"),
     Setting("fault.silence_for_s", 600.0, 0.0, 600.0, "s", "for this long"),
@@ -83,7 +85,7 @@ COLUMNS = ("t_s", "x_m", "y_m", "nose_y_m", "psi_deg", "v_mps", "phi_deg", "thet
            "fz_left_kn", "fz_right_kn", "fz_nose_kn", "delta_r_deg", "delta_s_deg",
            "delta_r_cmd_deg", "delta_s_cmd_deg", "xv_left_cmd_um", "xv_right_cmd_um",
            "gust_mps", "thrust_n", "mu_left", "mu_right", "brake_temp_left_c", "brake_temp_right_c",
-           "fsw_mode", "fsw_axes")
+           "fsw_mode", "fsw_axes", "plant_wheel_locks")
 
 
 def plant_config(values: dict) -> RolloutConfig:
@@ -133,6 +135,8 @@ class RolloutIO:
         self._xv_lsb = sc("VALVE_CMD", "XV_LEFT") * 1e-6  # m per count
         self._cmd_lsb = sc("STEER_CMD", "DELTA_S")
         self._ins_every = round(codec.cycle_time_s("INS_NAV") / dt_s)
+        zero_s = values["fault.nose_speed_zero_s"]
+        self._nose_zero_tick = round(zero_s / dt_s) if zero_s >= 0 else self.n_ticks + 1
         self.xv_left = self.xv_right = 0.0
         self.delta_s_cmd = self.delta_r_cmd = 0.0
         self.fsw_mode = 0
@@ -147,7 +151,8 @@ class RolloutIO:
         w, p, a = self._w_lsb, self._p_lsb, self._ang_lsb
         frames = [
             ("WHEEL_SPEED", {"STATUS": 1, "W_LEFT": _raw(m["w_left"], w, 0, 65535),
-                             "W_RIGHT": _raw(m["w_right"], w, 0, 65535), "W_NOSE": _raw(m["w_nose"], w, 0, 65535)}),
+                             "W_RIGHT": _raw(m["w_right"], w, 0, 65535),
+                             "W_NOSE": 0 if k >= self._nose_zero_tick else _raw(m["w_nose"], w, 0, 65535)}),
             ("BRAKE_PRESS", {"STATUS": 1, "P_LEFT": _raw(m["p_left"], p, 0, 4095),
                              "P_RIGHT": _raw(m["p_right"], p, 0, 4095)}),
             ("STEER_POS", {"STATUS": 1, "DELTA_S": _raw(m["delta_s"], a, -32768, 32767),
@@ -186,6 +191,6 @@ class RolloutIO:
                 f"{d(pl.delta_s_rad):.5f},{d(self.delta_r_cmd):.5f},{d(self.delta_s_cmd):.5f},"
                 f"{self.xv_left * 1e6:.3f},{self.xv_right * 1e6:.3f},{pl.gust_mps:.4f},{pl.thrust_n:.2f},"
                 f"{pl.mu_left:.4f},{pl.mu_right:.4f},{pl.brake_temp_left_c:.2f},{pl.brake_temp_right_c:.2f},"
-                f"{self.fsw_mode},{self.fsw_axes}\n")
+                f"{self.fsw_mode},{self.fsw_axes},{pl.wheel_lock_events}\n")
         pl.step(self.xv_left, self.xv_right, self.delta_s_cmd, self.delta_r_cmd)
         self.finished = bool(pl.stopped)

@@ -11,9 +11,11 @@ Definitions (SI):
   ``stop_distance_m`` / ``stop_time_s``: distance along the runway and time from touchdown
   to that instant (None when the run did not stop).
 * Slip ratios of the main wheels count only once braking starts (``control.brake_on_s``,
-  chapter 5: 2 s) and the wheels have spun up: both main wheels turning at least
-  ``1 - SPUN_UP_SLIP`` of the free-rolling speed, R_r omega >= that fraction of V (at touchdown
-  the wheels are not turning: slip 1 by definition, and the spin-up is not the antiskid's work). ``max_slip_ratio`` is the largest slip after that while the aircraft is
+  chapter 5: 2 s) and the wheels have spun up: both main wheels' slip below ``SPUN_UP_SLIP``
+  (at touchdown the wheels are not turning: slip 1 by definition, and the spin-up is not the
+  antiskid's work). ``plant_wheel_lock_events`` is the plant's own count of wheels that
+  stuck (stopped while the brake held them) over the whole run, touchdown and low speed
+  included. ``max_slip_ratio`` is the largest slip after that while the aircraft is
   faster than ``LOCK_MIN_SPEED_MPS``; ``wheel_lock_events`` counts the episodes (per wheel) in
   which a main wheel's slip rose above ``LOCK_SLIP`` in that window.
 * ``max_brake_pressure_bar``: largest chamber pressure of either brake.
@@ -45,9 +47,7 @@ def rollout_metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
     t, v = ts["t_s"], ts["v_mps"]
     dt = t[1] - t[0]
     sl, sr = ts["slip_left"], ts["slip_right"]
-    rolling = (1.0 - SPUN_UP_SLIP) * v
-    spun = np.flatnonzero((ts["omega_left_rad_s"] * WHEEL_RADIUS_M >= rolling)
-                          & (ts["omega_right_rad_s"] * WHEEL_RADIUS_M >= rolling) & (v > 0))
+    spun = np.flatnonzero((sl < SPUN_UP_SLIP) & (sr < SPUN_UP_SLIP) & (t > 0))
     window = np.zeros(len(t), dtype=bool)
     if len(spun):
         window[max(spun[0], int(np.searchsorted(t, settings.get("control.brake_on_s", 0.0)))):] = True
@@ -75,6 +75,7 @@ def rollout_metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
         "final_speed_mps": round(float(v[-1]), 4),
         "max_slip_ratio": round(float(np.maximum(sl, sr)[window].max()), 4) if window.any() else None,
         "wheel_lock_events": locks,
+        "plant_wheel_lock_events": int(ts["plant_wheel_locks"][-1]),
         "max_brake_pressure_bar": round(float(np.maximum(ts["p_brake_left_bar"], ts["p_brake_right_bar"]).max()), 3),
         "max_brake_torque_nm": round(float(np.maximum(ts["torque_left_nm"], ts["torque_right_nm"]).max()), 1),
         "max_brake_temp_c": round(float(np.maximum(ts["brake_temp_left_c"], ts["brake_temp_right_c"]).max()), 1),

@@ -47,8 +47,9 @@ from fsw.laws.brake_pressure import PRESS_FRAC, PRESS_LSB_BAR, SPOOL_LSB_M
 from fsw.laws.ground_path import OFFSET_LSB_M
 from fsw.laws.heading import (ANGLE_LSB_RAD, AXIS_DIFF, AXIS_RUDDER, AXIS_STEER, HEADING_LSB_RAD,
                               PSI_FINE_LSB_RAD)
-from fsw.laws.heading_estimate import HeadingEstimator
+from fsw.laws.heading_estimate import RATE_LSB_RAD_S, HeadingEstimator
 from fsw.laws.rollout_chain import ChainConfig, RolloutChain
+from fsw.laws.wheel_reference import VX_LSB_MPS, SpeedReference
 from fsw.params import ParamDef, ParamTable
 
 APP = "rollout"
@@ -60,6 +61,7 @@ MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_WHEELS, HEALTH_PRESS, HEALTH_INS, HEALTH_STEER_FAIL = 1, 2, 4, 8
 #: reasons behind the mode (bits, internal)
 WHY_WHEELS, WHY_PRESS, WHY_INS, WHY_STEER_FAILED, WHY_STEER_POS, WHY_DISABLED = 1, 2, 4, 8, 16, 32
+WHY_NOSE_FAILED, WHY_NO_REF, WHY_VEL = 64, 128, 256
 AXES_ALL = 7
 
 PARAMS = [
@@ -69,6 +71,9 @@ PARAMS = [
     ParamDef("CTRL_BRAKE_ON", 2.0, 0.0, 600.0, "s", "brake-on time after touchdown (tick 0), ch. 5"),
     ParamDef("CTRL_SLIP", 0.1, 0.02, 0.3, "", "antiskid slip-ratio target (ch. 5)"),
     ParamDef("AS_KP", 60.0, 0.0, 2000.0, "N m s/rad", "antiskid proportional gain"),
+    ParamDef("AS_RE", 0.256, 0.15, 0.5, "m", "main-wheel loaded rolling radius (speed reference)"),
+    ParamDef("AS_RN", 0.2605, 0.15, 0.5, "m", "nose-wheel loaded rolling radius (speed reference)"),
+    ParamDef("AS_NOSE_TOL", 0.1, 0.02, 0.5, "", "nose wheel vs INS speed: relative tolerance"),
     ParamDef("AS_KI", 1500.0, 1.0, 100000.0, "N m/rad", "antiskid integral gain"),
     ParamDef("BRK_TMAX", 4000.0, 100.0, 4000.0, "N m", "brake torque demand limit (Table 4.3)"),
     ParamDef("BRK_NFACES", 2, 1, 8, "", "friction faces Nd of the brake torque map", integer=True),
@@ -110,6 +115,7 @@ LAW_SCALES = {
     ("BRAKE_PRESS", "P_LEFT"): PRESS_LSB_BAR, ("BRAKE_PRESS", "P_RIGHT"): PRESS_LSB_BAR,
     ("STEER_POS", "DELTA_S"): ANGLE_LSB_RAD, ("STEER_POS", "DELTA_R"): ANGLE_LSB_RAD,
     ("INS_NAV", "PSI"): HEADING_LSB_RAD, ("INS_NAV", "Y"): OFFSET_LSB_M,
+    ("INS_NAV", "R"): RATE_LSB_RAD_S, ("INS_VEL", "VX"): VX_LSB_MPS,
     ("VALVE_CMD", "XV_LEFT"): SPOOL_LSB_M * 1e6, ("VALVE_CMD", "XV_RIGHT"): SPOOL_LSB_M * 1e6,
     ("STEER_CMD", "DELTA_S"): ANGLE_LSB_RAD, ("STEER_CMD", "DELTA_R"): ANGLE_LSB_RAD,
 }
@@ -253,6 +259,7 @@ class RolloutApp:
         self.mon_vel = InputMonitor("INS velocity", slow)
         self.monitors = {"WHEEL_SPEED": self.mon_wheels, "BRAKE_PRESS": self.mon_press,
                          "STEER_POS": self.mon_steer, "INS_NAV": self.mon_nav, "INS_VEL": self.mon_vel}
+        self.speed_ref = SpeedReference(v["AS_RE"], v["AS_RN"], v["AS_NOSE_TOL"])
         self.steer_mon = SteeringMonitor(v["STR_FAIL_TOL"], v["STR_FAIL_TIME"], v["STR_RATE"], v["STR_SAT"])
         self.brake_on_tick = round(v["CTRL_BRAKE_ON"] * BASE_HZ)
         self.axes_enabled = ((AXIS_STEER if v["AX_STEER_EN"] else 0)
@@ -339,8 +346,10 @@ class RolloutApp:
             ch.reset_guidance()
         self.axes = axes
         armed = 1 if tick >= self.brake_on_tick else 0
-        ch.step_control(psi, self.w_left, self.w_right, self.w_nose, self.p_left,
-                        self.p_right, armed, axes, self.wheels_ok, self.press_ok)
+        ref = self.speed_ref
+        w_ref = ref.step(self.w_nose, self.vx, self.wheels_ok, self.vel_ok)
+        ch.step_control(psi, self.w_left, self.w_right, w_ref, self.p_left,
+                        self.p_right, armed, axes, self.wheels_ok & ref.valid, self.press_ok)
         if self.steer_pos_ok and axes & AXIS_STEER:
             mon.step(ch.delta_s, self.meas_s, 1)
         # mode and its reason as integers; text is built only on a change
@@ -357,7 +366,14 @@ class RolloutApp:
             why |= WHY_STEER_POS
         if self.axes_enabled != AXES_ALL:
             why |= WHY_DISABLED
-        mode = SAFE if why & (WHY_WHEELS | WHY_PRESS) else (DEGRADED if why else ACTIVE)
+        ref = self.speed_ref
+        if ref.nose_failed:
+            why |= WHY_NOSE_FAILED
+        if not self.vel_ok:
+            why |= WHY_VEL
+        if self.wheels_ok and not ref.valid:
+            why |= WHY_NO_REF
+        mode = SAFE if why & (WHY_WHEELS | WHY_PRESS | WHY_NO_REF) else (DEGRADED if why else ACTIVE)
         if mode != self.mode or why != self.why:
             self._announce(mode, why, tick)
 
@@ -370,9 +386,13 @@ class RolloutApp:
         if why & WHY_STEER_FAILED and not self.why & WHY_STEER_FAILED:
             self._event(tick, MAV_SEVERITY_WARNING,
                         "steering axis FAILED: measured angle does not follow the command")
+        if why & WHY_NOSE_FAILED and not self.why & WHY_NOSE_FAILED:
+            self._event(tick, MAV_SEVERITY_WARNING,
+                        "nose-wheel speed FAILED: disagrees with the INS ground speed")
         self.why = why
         if mode == SAFE:
-            lost = " and ".join(n for n, b in (("wheel speeds", WHY_WHEELS), ("brake pressures", WHY_PRESS))
+            lost = " and ".join(n for n, b in (("wheel speeds", WHY_WHEELS), ("brake pressures", WHY_PRESS),
+                                               ("the speed reference (INS velocity and nose wheel)", WHY_NO_REF))
                                 if why & b)
             text = f"SAFE: {lost} lost, brakes released (spools to return)"
         elif mode == DEGRADED:
@@ -387,6 +407,10 @@ class RolloutApp:
                 parts.append("disabled: " + ", ".join(off))
             if why & WHY_STEER_POS:
                 parts.append("steering feedback lost, monitor suspended")
+            if why & WHY_NOSE_FAILED:
+                parts.append("nose-wheel speed failed, antiskid on the INS ground speed")
+            if why & WHY_VEL:
+                parts.append("INS velocity lost, antiskid on the nose wheel")
             text = "DEGRADED: " + "; ".join(parts)
         else:
             text = "ACTIVE: all inputs and axes"

@@ -1,10 +1,11 @@
 """Antiskid torque regulators of the two main wheels and the brake torque split (4.1.3).
 
-The free-rolling nose wheel is the speed reference (same rolling radius, 0.275 m): the slip
-ratio of a main wheel is ``1 - w_main / w_nose``, so the slip target ``s*`` (0.1, chapter 5)
-is met when ``w_main = (1 - s*) w_nose``. No division: per wheel the regulator works on the
-error ``e = w_main - (1 - s*) w_nose`` (rad/s), positive while the wheel slips less than the
-target. A PI on ``e``, clamped to ``[0, T_max]`` (4000 N m, Table 4.3), gives the torque the
+The reference ``w_ref`` is the speed a free-rolling main wheel would turn at
+(:mod:`fsw.laws.wheel_reference`: the INS ground speed over the loaded rolling radius, or the
+nose wheel): the slip ratio of a main wheel is ``1 - w_main / w_ref``, so the slip target
+``s*`` (0.1, chapter 5) is met when ``w_main = (1 - s*) w_ref``. No division: per wheel the
+regulator works on the error ``e = w_main - (1 - s*) w_ref`` (rad/s), positive while the wheel
+slips less than the target. A PI on ``e``, clamped to ``[0, T_max]`` (4000 N m, Table 4.3), gives the torque the
 slip target allows, ``T_as``; it runs from the brake-on time (2 s after touchdown), before
 which it is reset to zero. The final demand of each wheel is the symmetric base
 ``min(T_as_left, T_as_right)`` plus or minus half the differential demand
@@ -35,7 +36,7 @@ _SLIP_SHIFT = 15
 
 
 class AntiskidBrakes:
-    """``step(w_left, w_right, w_nose, dc_q4, armed)``: sets ``t_left``, ``t_right`` (TORQUE_Q).
+    """``step(w_left, w_right, w_ref, dc_q4, armed)``: sets ``t_left``, ``t_right`` (TORQUE_Q).
 
     ``armed`` != 0 after the brake-on time; ``dc_q4`` is the differential torque demand.
     """
@@ -68,11 +69,11 @@ class AntiskidBrakes:
         self.e_l = self.e_r = 0
         self.hold_l = self.hold_r = 0
 
-    def step(self, w_left: int, w_right: int, w_nose: int, dc_q4: int, armed: int) -> None:
+    def step(self, w_left: int, w_right: int, w_ref: int, dc_q4: int, armed: int) -> None:
         if not armed:
             self.reset()
             return
-        ref = (w_nose * self.m_ref + (1 << (_SLIP_SHIFT - 1))) >> _SLIP_SHIFT
+        ref = (w_ref * self.m_ref + (1 << (_SLIP_SHIFT - 1))) >> _SLIP_SHIFT
         e_l = w_left - ref
         e_r = w_right - ref
         self.e_l = e_l

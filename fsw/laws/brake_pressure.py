@@ -10,8 +10,8 @@ Signals and scales (declared once, here):
 * torque demand: :data:`fsw.laws.antiskid.TORQUE_Q` (N m, 4 fractional bits).
 
 The controller is ``C = 3e-15 (s+250)(s+100)/s`` m/Pa with its 200 Hz roll-off, Tustin at
-1 kHz, as :class:`fsw.laws.integral_cascade.IntegralCascade` (integrator held while the spool
-sits at its +-0.5 mm travel, Table 4.3). Safe state: spool at the full return travel, which
+1 kHz, as :class:`fsw.laws.integral_cascade.IntegralCascade` (integrator clamped where it
+alone holds the spool at its +-0.5 mm travel, Table 4.3: anti-windup). Safe state: spool at the full return travel, which
 vents the chamber to the return pressure (5 bar, below the 15 bar zero-torque pressure), so a
 released brake cannot lock a wheel.
 

@@ -19,7 +19,7 @@ count and yaw rate ``RATE_LSB_RAD_S`` per count (``INS_NAV.PSI``, ``INS_NAV.R``)
 PSI_FINE counts with ``ACC_BITS`` more fraction bits; output PSI_FINE counts, rounded to
 nearest. The per-tick rate increment ``r * dt`` is the precomputed integer ``rate_k`` (the
 exact 0.256 PSI_FINE counts per rate count per ms, times 2**ACC_BITS, rounded: relative error
-1.3e-5). No wrap at +-pi: a runway heading stays far from it.
+1.3e-5). No wrap at +-pi: a runway heading stays far from it; the state saturates at +-pi.
 """
 
 from __future__ import annotations
@@ -34,13 +34,14 @@ GAIN_SHIFT = 3          #: correction gain 1/8 per INS sample (time constant 80 
 class HeadingEstimator:
     """``step(psi, r, fresh) -> psi_fine``; ``reset()`` forgets the heading (INS lost)."""
 
-    __slots__ = ("rate_k", "acc", "valid", "psi_fine", "_in_shift", "_half")
+    __slots__ = ("rate_k", "acc", "valid", "psi_fine", "_in_shift", "_half", "_lim")
 
     def __init__(self, dt_s: float) -> None:
         fine_per_rate = RATE_LSB_RAD_S * dt_s / (HEADING_LSB_RAD / (1 << PSI_FINE_BITS))
         self.rate_k = round(fine_per_rate * (1 << ACC_BITS))
         self._in_shift = PSI_FINE_BITS + ACC_BITS
         self._half = 1 << (ACC_BITS - 1)
+        self._lim = round(3.14159265 / (HEADING_LSB_RAD / (1 << PSI_FINE_BITS))) << ACC_BITS
         self.acc = 0
         self.valid = 0
         self.psi_fine = 0
@@ -63,6 +64,10 @@ class HeadingEstimator:
             else:
                 self.acc = target
                 self.valid = 1
+        if self.acc > self._lim:
+            self.acc = self._lim
+        elif self.acc < -self._lim:
+            self.acc = -self._lim
         self.psi_fine = (self.acc + self._half) >> ACC_BITS
         return self.psi_fine
 

@@ -93,10 +93,14 @@ class RolloutChain:
         self.psi_cmd = self.guidance.step(y)
         self.ramp.command(self.psi_cmd)
 
-    def step_control(self, psi: int, w_left: int, w_right: int, w_nose: int, p_left: int,
+    def step_control(self, psi: int, w_left: int, w_right: int, w_ref: int, p_left: int,
                      p_right: int, armed: int, axes: int, wheels_ok: int, press_ok: int) -> None:
         """1 kHz: heading estimate (PSI_FINE counts, :mod:`fsw.laws.heading_estimate`), raw
-        WHEEL_SPEED.W_* and BRAKE_PRESS.P_* in; wire commands out."""
+        WHEEL_SPEED.W_LEFT/RIGHT, the free-rolling reference ``w_ref`` (wheel counts,
+        :mod:`fsw.laws.wheel_reference`), raw BRAKE_PRESS.P_* in; wire commands out. Until
+        ``armed`` (brake-on) both spools stay at return: a held zero-torque pressure put the
+        pistons on the disks at touchdown and the chamber overshot (86 bar for 40 ms) while the
+        wheels were still spinning up."""
         hd = self.heading
         hd.step(self.ramp.step(), psi, axes)
         self.delta_s = hd.delta_s
@@ -104,14 +108,14 @@ class RolloutChain:
         self.dc = hd.dc
         ask = self.antiskid
         if wheels_ok:
-            ask.step(w_left, w_right, w_nose, hd.dc, armed)
+            ask.step(w_left, w_right, w_ref, hd.dc, armed)
         else:
             ask.reset()
         self.t_left = ask.t_left
         self.t_right = ask.t_right
         self.p_dem_left = self.map.step(ask.t_left)
         self.p_dem_right = self.map.step(ask.t_right)
-        if wheels_ok and press_ok:
+        if armed and wheels_ok and press_ok:
             self.xv_left = spool_to_wire(self.press_l.step(self.p_dem_left, p_left))
             self.xv_right = spool_to_wire(self.press_r.step(self.p_dem_right, p_right))
         else:

@@ -120,14 +120,14 @@ class FloatRolloutChain:
         ctl.reset()
         return 0.0
 
-    def _antiskid(self, w: list[int], w_nose: int, dc: float, armed: int) -> None:
+    def _antiskid(self, w: list[int], w_ref: int, dc: float, armed: int) -> None:
         c = self.config
         if not armed:
             self.i = [0.0, 0.0]
             self.as_ = [0.0, 0.0]
             self.t = [0.0, 0.0]
             return
-        ref = (1 - c.slip_target) * w_nose * WHEEL_LSB
+        ref = (1 - c.slip_target) * w_ref * WHEEL_LSB
         for j in (0, 1):
             e = w[j] * WHEEL_LSB - ref
             if not (e > 0 and self.t[j] < self.as_[j]):
@@ -136,7 +136,7 @@ class FloatRolloutChain:
         base = min(self.as_)
         self.t = [min(self.as_[0], max(0.0, base - dc / 2)), min(self.as_[1], max(0.0, base + dc / 2))]
 
-    def step_control(self, psi: int, w_left: int, w_right: int, w_nose: int, p_left: int,
+    def step_control(self, psi: int, w_left: int, w_right: int, w_ref: int, p_left: int,
                      p_right: int, armed: int, axes: int, wheels_ok: int, press_ok: int) -> None:
         c = self.config
         if self.ramp_left:
@@ -151,7 +151,7 @@ class FloatRolloutChain:
         self.delta_r = round(d_r / ANGLE_LSB_RAD)
         self.dc = d_c / TORQUE_Q.lsb
         if wheels_ok:
-            self._antiskid([w_left, w_right], w_nose, d_c, armed)
+            self._antiskid([w_left, w_right], w_ref, d_c, armed)
         else:
             self._antiskid([0, 0], 0, 0.0, 0)
         self.t_left, self.t_right = self.t[0] / TORQUE_Q.lsb, self.t[1] / TORQUE_Q.lsb
@@ -159,7 +159,7 @@ class FloatRolloutChain:
         p_dem = [min(pmax, c.pztp_bar * 1e5 + t / self.k) for t in self.t]     # Pa
         q = PRESS_LSB_BAR * 1e5 / (1 << PRESS_FRAC)
         self.p_dem_left, self.p_dem_right = p_dem[0] / q, p_dem[1] / q
-        if wheels_ok and press_ok:
+        if armed and wheels_ok and press_ok:
             xv = [self.press[0].step(p_dem[0] - p_left * PRESS_LSB_BAR * 1e5),
                   self.press[1].step(p_dem[1] - p_right * PRESS_LSB_BAR * 1e5)]
         else:

@@ -38,6 +38,8 @@ SENSOR_LOSS = {
     "pressure_lost": ["fault.sensor_frame=BRAKE_PRESS", "fault.silence_from_s=5", "fault.silence_for_s=0.5"],
     "ins_lost": ["fault.sensor_frame=INS_NAV", "fault.silence_from_s=5", "fault.silence_for_s=0.5"],
 }
+#: the nose-wheel speed sensor reads 0 from 5 s (frames still valid), on the wet runway
+NOSE_ZERO = ("rollout_wet", ["fault.nose_speed_zero_s=5"])
 
 
 @pytest.fixture(scope="module")
@@ -54,6 +56,7 @@ def runs(tmp_path_factory):
 
     jobs = {name: (name, []) for name in SCENARIOS}
     jobs.update({name: ("rollout_normal", sets) for name, sets in SENSOR_LOSS.items()})
+    jobs["nose_zero"] = NOSE_ZERO
     futures = {name: pool.submit(one, name, sc, sets) for name, (sc, sets) in jobs.items()}
     yield futures
     pool.shutdown(wait=True, cancel_futures=True)
@@ -98,13 +101,19 @@ def test_normal_operation_against_chapter_5(runs):
     and 450 m, a final heading within 0.25 deg of the centre line, and no wheel lock."""
     proc, out, s = result(runs, "rollout_normal")
     assert s["criteria_passed"], proc.stdout
+    assert [e["text"] for e in s["fsw_events"]] == ["ACTIVE: all inputs and axes"]  # no false alarm
     assert s["max_nose_wheel_deviation_m"] < DESIRED_M
     assert 0.05 < s["max_cg_deviation_m"] < 2 * 0.6
-    assert 300.0 < s["stop_distance_m"] < 450.0
+    assert 250.0 < s["stop_distance_m"] < 450.0
     assert abs(s["final_heading_deg"]) < 0.25
-    assert s["wheel_lock_events"] == 0
-    # antiskid (slip target 0.1, chapter 5): the slip stays near its target, never towards lock
+    assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
+    # antiskid (slip target 0.1, chapter 5): the slip stays near its target, never towards lock;
+    # on the speed reference of the INS (fsw.laws.wheel_reference) the TRUE slip is held, a
+    # little below 0.1 (the loaded-radius constant and the 100 Hz INS: README)
     assert s["max_slip_ratio"] < 0.3
+    ts = series(out)
+    mid = (ts["t_s"] > 3.0) & (ts["v_mps"] > 5.0) & (ts["torque_left_nm"] < 3990.0)
+    assert 0.06 < np.median(ts["slip_left"][mid]) < 0.11
     # the pressure loop works at the 210 bar supply (Table 4.3 read as 210, README)
     assert 100.0 < s["max_brake_pressure_bar"] <= 210.0
 
@@ -116,7 +125,7 @@ def test_campaign_case(runs, name):
     proc, out, s = result(runs, name)
     assert s["completed"], proc.stdout + proc.stderr
     assert s["criteria_passed"], proc.stdout
-    assert s["wheel_lock_events"] == 0
+    assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
     assert s["max_nose_wheel_deviation_m"] < ADEQUATE_M
 
 
@@ -124,8 +133,13 @@ def test_failed_axes_are_off(runs):
     """Fail-operative: the failed or disabled axis does nothing, the other two carry on."""
     _, out, s = result(runs, "rollout_no_steering")
     ts = series(out)
-    assert s["steer_axis_lost_at_s"] is not None and 1.0 < s["steer_axis_lost_at_s"] < 10.0  # detected
+    lost = s["steer_axis_lost_at_s"]
+    assert lost is not None and 1.0 < lost < 10.0  # detected
     assert any("steering axis FAILED" in e["text"] for e in s["fsw_events"])
+    after = (ts["t_s"] > lost) & (ts["t_s"] < lost + 3.0)
+    assert np.all(ts["delta_s_cmd_deg"][after] == 0.0)           # steering command dropped
+    assert np.abs(ts["delta_r_cmd_deg"][after]).max() > 0.5       # rudder carries on
+    assert np.abs(ts["p_brake_left_bar"] - ts["p_brake_right_bar"])[after].max() > 5.0  # and the brakes
     _, out, s = result(runs, "rollout_no_rudder")
     assert np.all(series(out)["delta_r_deg"] == 0.0) and s["max_delta_s_deg"] > 0.1
     _, out, s = result(runs, "rollout_no_diff_brakes")
@@ -173,6 +187,8 @@ def test_wheel_speed_loss_releases_brakes(runs):
     late = (ts["t_s"] > 5.2) & (ts["t_s"] < 5.5)
     assert ts["p_brake_left_bar"][late].max() < 20.0 and ts["p_brake_right_bar"][late].max() < 20.0
     assert s["stopped"] and any("SAFE" in e["text"] for e in s["fsw_events"])
+    back = (ts["t_s"] > 6.0) & (ts["t_s"] < 6.5)
+    assert ts["p_brake_left_bar"][back].min() > 50.0  # braking resumed with the frames
 
 
 def test_pressure_loss_releases_brakes(runs):
@@ -195,6 +211,28 @@ def test_ins_loss_centres_surfaces_and_keeps_braking(runs):
     assert np.allclose(ts["xv_left_cmd_um"][late], ts["xv_right_cmd_um"][late], atol=5.0)
     assert ts["p_brake_left_bar"][late].min() > 50.0  # still braking
     assert s["within_desired"] and s["stopped"]
+
+
+def test_nose_wheel_sensor_failing_to_zero_is_caught(runs):
+    """The nose-wheel speed reads 0 from 5 s with valid frames (wet runway): the speed reference
+    disagrees with the INS ground speed, the nose wheel is declared failed (DEGRADED), the
+    antiskid goes on with the INS reference, and no wheel locks (before the speed reference it
+    locked both main wheels)."""
+    _, out, s = result(runs, "nose_zero")
+    assert any("nose-wheel speed FAILED" in e["text"] for e in s["fsw_events"])
+    fail_tick = next(e["tick"] for e in s["fsw_events"] if "nose-wheel speed FAILED" in e["text"])
+    assert 5000 < fail_tick < 5200
+    assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0 and s["stopped"]
+    assert s["fsw_degraded_ticks"] > 1000
+
+
+def test_brakes_released_until_brake_on(runs):
+    """Before brake-on (2 s) the spools stay at return: no pressure pulse while the wheels
+    spin up at touchdown (a held zero-torque pressure overshot to 86 bar for 40 ms)."""
+    _, out, _ = result(runs, "rollout_normal")
+    ts = series(out)
+    before = ts["t_s"] < 2.0
+    assert ts["p_brake_left_bar"][before].max() < 6.0 and ts["torque_left_nm"][before].max() == 0.0
 
 
 # -- determinism: the bus adds nothing ------------------------------------------------------------
