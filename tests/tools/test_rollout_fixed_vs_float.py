@@ -9,10 +9,11 @@ Tolerances, and why: the sensors quantize both runs identically (the 12-bit tran
 INS's 1 mm and 1e-4 rad), so every difference comes from the controllers' rounding. The loop
 is linear only between the saturations (the actuators' rate limits, the antiskid's torque
 clamp); an LSB of difference moves the instant a limit is reached, which shows up as short
-differences of commands (measured: rudder up to ~2.4 deg, pressure up to ~20 bar for a few ms)
-but integrates to little in the motion: measured 5 mm of lateral position (of 0.25 m), 0.024 deg
-of heading (of 0.79), 0.2 m of stop distance (of 358 m). The bounds below are about twice those,
-and still 300 times tighter than the 10 ft corridor the campaign is judged by.
+differences of commands (measured: rudder up to ~1.5 deg, pressure up to ~9 bar for a few ms)
+but integrates to little in the motion: measured 0.5 mm of lateral position (of 0.30 m),
+0.002 deg of heading (of 0.88), 0.03 m of stop distance (of 320 m); before the heading estimate
+and the INS speed reference (same bounds): 5 mm, 0.024 deg, 0.2 m. The bounds below are twice
+the larger, and still 300 times tighter than the 10 ft corridor the campaign is judged by.
 """
 
 from __future__ import annotations
