@@ -377,6 +377,8 @@ def test_fig_outputs_contract(fig_runs, n):
     assert len(rows) == s["ticks"]
     pngs = sorted(p.name for p in out.glob("*.png"))
     assert pngs and all((out / p).stat().st_size > 1000 for p in pngs)
+    # issue 3: the run's own (p, f) over the eq-38 isoclines and the analytic cycle (at peak q')
+    assert {"roll_rate.png", "thrust.png", "phase_plane.png", "phase_plane_full.png", "pitch.png"} <= set(pngs)
 
 
 @pytest.mark.slow
