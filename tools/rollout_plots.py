@@ -36,18 +36,22 @@ def rollout_run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> li
     t = ts["t_s"]
     paths = []
 
-    fig, ax = plt.subplots(figsize=(6, 8))  # Figure 5.5: lateral position against the path
-    ax.plot(ts["y_m"], ts["x_m"], lw=1.0, label="CG")
-    ax.plot(ts["nose_y_m"], ts["x_m"], lw=0.8, ls="--", label="nose wheel")
+    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(10, 8), sharey=True)  # Figure 5.5
+    for a in (ax, zoom):
+        a.plot(ts["y_m"], ts["x_m"], lw=1.0, label="CG")
+        a.plot(ts["nose_y_m"], ts["x_m"], lw=0.8, ls="--", label="nose wheel")
+        a.grid(alpha=0.3)
+        a.set_xlabel("runway y (m, right of the centre line)")
     for lim, name, style in ((DESIRED_M, "desired 10 ft", ":"), (ADEQUATE_M, "adequate 25 ft", "-.")):
         for sign in (-1, 1):
             ax.axvline(sign * lim, color="gray", ls=style, lw=0.8, label=name if sign > 0 else None)
     ax.set_xlim(-1.2 * ADEQUATE_M, 1.2 * ADEQUATE_M)
-    ax.set_xlabel("runway y (m, right of the centre line)")
     ax.set_ylabel("path x (m)")
-    ax.set_title(f"{title}: trajectory")
+    ax.set_title(f"{title}: trajectory in the MIL-HDBK-1797 corridors")
     ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+    span = max(0.05, 1.2 * float(max(np.abs(ts["y_m"]).max(), np.abs(ts["nose_y_m"]).max())))
+    zoom.set_xlim(-span, span)
+    zoom.set_title("lateral offset, zoomed")
     paths.append(_save(fig, out_dir / "trajectory.png"))
 
     fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)  # Figures 5.6-5.8
@@ -69,9 +73,10 @@ def rollout_run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> li
 
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)  # Figures 5.11-5.12
     r = WHEEL_RADIUS_M
-    _panel(axes[0], t, [(ts["v_mps"], "aircraft", "-"), (ts["omega_left_rad_s"] * r, "left wheel R w", "--"),
-                        (ts["omega_right_rad_s"] * r, "right wheel R w", ":"),
-                        (ts["omega_nose_rad_s"] * r, "nose wheel R w", "-.")], "speed (m/s)")
+    _panel(axes[0], t, [(ts["v_mps"], "aircraft", "-"), (ts["omega_left_rad_s"] * r, "left wheel R_r w", "--"),
+                        (ts["omega_right_rad_s"] * r, "right wheel R_r w", ":"),
+                        (ts["omega_nose_rad_s"] * r, "nose wheel R_r w", "-.")],
+           "speed (m/s)\n(wheels at the unloaded R_r = 0.275 m)")
     _panel(axes[1], t, [(ts["slip_left"], "left", "-"), (ts["slip_right"], "right", "--")], "slip ratio")
     axes[1].set_ylim(-0.05, 1.05)
     axes[0].set_title(f"{title}: speeds and slip ratios")
