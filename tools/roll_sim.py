@@ -189,23 +189,79 @@ def switch_levels(run: ClosedLoopRun) -> tuple[float, float]:
     return (c.pd, c.pc) if run.on_command == -1 else (c.pa, c.pb)
 
 
-def overshoots(run: ClosedLoopRun, skip: int = 1, t_min_s: float = 0.0) -> np.ndarray:
+def lockin_momentum(run: ClosedLoopRun) -> np.ndarray:
+    """The part of p [rad/s] the lock-in torque put there since tick 0, per tick: ``p_k - p_0``
+    less the plant's own RK4 increments of the thrust and steady aero terms (eq 6 without
+    ``c theta sin(phi)``), so ``p - lockin_momentum(run)`` is the roll rate of the uncoupled
+    plant under the same valve sequence (exact but for float rounding: the thrust stages of
+    RK4 do not depend on the rest of the state, and p enters no derivative).
+
+    With tau > 0 the thrust integral over a step is RK4's ``h/6 (f1 + 2 f2 + 2 f3 + f4)`` of
+    eq 35 from the logged f at t_k and the applied valve state; with tau = 0 it is
+    ``h F0 u``. Zero (to rounding) with ``pitch_coupling = 0``."""
+    prm, h = run.params, run.dt_s
+    fc = prm.F0_lbf * run.u_applied
+    if prm.tau_s > 0:
+        f1 = run.f
+        f2 = f1 + 0.5 * h * (fc - f1) / prm.tau_s
+        f3 = f1 + 0.5 * h * (fc - f2) / prm.tau_s
+        f4 = f1 + h * (fc - f3) / prm.tau_s
+        f_int = h / 6.0 * (f1 + 2.0 * (f2 + f3) + f4)
+    else:
+        f_int = h * fc
+    n_y0 = prm.CN_theta_per_rad * prm.S_ft2 * run.q * prm.y0_ft
+    free = (2.0 * prm.rm_ft * f_int - n_y0 * prm.alpha_t_rad * h) / prm.Ix_slugft2
+    p_free = run.p[0] + np.concatenate(([0.0], np.cumsum(free[:-1])))
+    return run.p - p_free
+
+
+def phase_lockin(run: ClosedLoopRun, skip: int = 1,
+                 t_min_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(on, off) per regular cycle: the lock-in momentum [rad/s] gained over each phase,
+    signed positive in the direction of the aero torque, between the law's *decisions*
+    (the command ticks less ``config.dead_ticks``, where p_meas crossed the levels).
+
+    Over an on phase the thrust and aero terms moved p by ``band + on`` (the lock-in pushed
+    the other ``-on``), over an off phase by ``band - off``: the bands eqs 27-28 and 40-44
+    see once the lock-in term is taken out of the measured motion."""
+    s, n = run.aero_sign, run.config.dead_ticks
+    lm = lockin_momentum(run)
+    cs = cycles(run, skip, t_min_s)
+    on = np.array([s * (lm[c.k_off - n] - lm[c.k_on - n]) for c in cs])
+    off = np.array([s * (lm[c.k_next - n] - lm[c.k_off - n]) for c in cs])
+    return on, off
+
+
+def _excursions(run: ClosedLoopRun, skip: int, t_min_s: float, lockin_free: bool,
+                past_on: bool) -> np.ndarray:
+    s, n = run.aero_sign, run.config.dead_ticks
+    on_level, off_level = switch_levels(run)
+    lm = lockin_momentum(run) if lockin_free else None
+    out = []
+    for c in cycles(run, skip, t_min_s):
+        k0, k1 = (c.k_on, c.k_off) if past_on else (c.k_off, c.k_next)
+        p = run.p[k0:k1 + 1]
+        if lm is not None:        # re-referenced at the decision tick k0 - n
+            p = p - (lm[k0:k1 + 1] - lm[k0 - n])
+        out.append(np.max(s * (p - on_level)) if past_on else np.max(-s * (p - off_level)))
+    return np.array(out)
+
+
+def overshoots(run: ClosedLoopRun, skip: int = 1, t_min_s: float = 0.0,
+               lockin_free: bool = False) -> np.ndarray:
     """Per regular cycle, how far p goes past the switch-on level in the direction of the
     aero torque (rad/s; pd for spin-up): the peak over [k_on, k_off] (eq 29 with dead time;
-    the lag rise with tau > 0)."""
-    s = run.aero_sign
-    on_level, _ = switch_levels(run)
-    return np.array([np.max(s * (run.p[c.k_on:c.k_off + 1] - on_level))
-                     for c in cycles(run, skip, t_min_s)])
+    the lag rise with tau > 0). ``lockin_free``: of p less the lock-in momentum gained since
+    the law decided to switch on (:func:`lockin_momentum`, tick ``k_on - dead_ticks``)."""
+    return _excursions(run, skip, t_min_s, lockin_free, past_on=True)
 
 
-def undershoots(run: ClosedLoopRun, skip: int = 1, t_min_s: float = 0.0) -> np.ndarray:
+def undershoots(run: ClosedLoopRun, skip: int = 1, t_min_s: float = 0.0,
+                lockin_free: bool = False) -> np.ndarray:
     """Per regular cycle, how far p goes past the switch-off level against the aero torque
-    (rad/s; below pc for spin-up): the extreme over [k_off, k_next] (eq 30; eq 53 with lag)."""
-    s = run.aero_sign
-    _, off_level = switch_levels(run)
-    return np.array([np.max(-s * (run.p[c.k_off:c.k_next + 1] - off_level))
-                     for c in cycles(run, skip, t_min_s)])
+    (rad/s; below pc for spin-up): the extreme over [k_off, k_next] (eq 30; eq 53 with lag).
+    ``lockin_free``: as :func:`overshoots`, from the switch-off decision ``k_off - dead_ticks``."""
+    return _excursions(run, skip, t_min_s, lockin_free, past_on=False)
 
 
 def wrong_way_firings(run: ClosedLoopRun) -> int:

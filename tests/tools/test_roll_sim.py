@@ -76,3 +76,35 @@ def test_bad_arguments():
     with pytest.raises(ValueError, match="LSB"):
         rs.run_closed_loop(replace(PRM, sensor_lsb_rad_s=0.01), RollSwitchingConfig(), 10,
                            q_psf=1e3)
+
+
+@pytest.mark.parametrize("tau, valve_dead", [(0.0, 0), (0.02, 7)])
+def test_lockin_momentum_is_p_less_the_uncoupled_plant(tau, valve_dead):
+    # the uncoupled plant driven by the same commands integrates the same thrust and aero
+    # terms, so p - p_uncoupled is exactly the lock-in part (1e-9 rad/s: float rounding over
+    # 3000 RK4 steps); with coupling 0 it vanishes
+    prm = replace(PRM, pitch_coupling=1.0, tau_s=tau, thruster_dead_ticks=valve_dead)
+    run = rs.run_closed_loop(prm, RollSwitchingConfig(dead_ticks=5), 3000, q_psf=60e3)
+    shadow = RvRollPlant(replace(prm, pitch_coupling=0.0), 1e-3)
+    p_free = []
+    for u in run.u_cmd:
+        p_free.append(shadow.p)
+        shadow.step(int(u), 60e3, 20e3)
+    lm = rs.lockin_momentum(run)
+    assert np.max(np.abs(lm - (run.p - np.array(p_free)))) < 1e-9
+    assert np.max(np.abs(lm)) > 0.05                     # the term is really there
+    # and it is the integral of the logged lock-in torque over Ix (rectangle rule: 2 %)
+    rect = np.concatenate(([0.0], np.cumsum(run.lockin[:-1]))) * 1e-3 / prm.Ix_slugft2
+    assert np.max(np.abs(lm - rect)) < 0.02 * np.max(np.abs(lm))
+    off = rs.run_closed_loop(replace(prm, pitch_coupling=0.0), RollSwitchingConfig(), 1000,
+                             q_psf=60e3)
+    assert np.max(np.abs(rs.lockin_momentum(off))) < 1e-9
+
+
+def test_lockin_free_excursions_and_phases_match_the_raw_ones_uncoupled():
+    run = rs.run_closed_loop(PRM, RollSwitchingConfig(dead_ticks=10), 3000, q_psf=60e3)
+    assert rs.overshoots(run, lockin_free=True) == pytest.approx(rs.overshoots(run), abs=1e-9)
+    assert rs.undershoots(run, lockin_free=True) == pytest.approx(rs.undershoots(run),
+                                                                  abs=1e-9)
+    on, off = rs.phase_lockin(run)
+    assert len(on) >= 3 and np.max(np.abs(on)) < 1e-9 and np.max(np.abs(off)) < 1e-9
