@@ -392,6 +392,18 @@ def heading_axes(rolloff_hz: float = HEADING_ROLLOFF_HZ, plant: str = "printed")
     return out
 
 
+def ground_path_as_flown() -> Margins:
+    """The ground-path loop as the flight software flies it: C_y at 100 Hz, ZOH, then the
+    heading-command lag of ``fsw.laws.heading_estimate.CommandLag`` (its default tau)."""
+    from fsw.laws.rollout_chain import ChainConfig
+    tau = ChainConfig().psi_cmd_tau_s
+    g = tf_from_text(*GROUND_PLANT)
+    lag = control.tf([1.0], [tau, 1.0]) if tau > 0 else control.tf([1.0], [1.0])
+    cd = tustin(continuous_from_text(*GROUND_C), 100.0)
+    gd = control.c2d(control.ss(control.minreal(lag * g, verbose=False)), 0.01, "zoh")
+    return margins_from_response(lambda x: cd.response(x) * _ss_response(gd, x), 0.05, 300.0)
+
+
 def ground_path() -> tuple[Margins, Margins, Margins]:
     """(reconstructed 2/17 gain continuous, same digitized at 100 Hz ZOH, printed 172 gain)."""
     g = tf_from_text(*GROUND_PLANT)
@@ -661,6 +673,9 @@ def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport, St
         Check("ground_wc_rad_s", gc.wc_rad_s, "rad/s", 1.23, "< 3", gc.wc_rad_s < 3.0),
         Check("ground_pm_digital_deg", gd.pm_deg, "deg", None, "> 60", _req(gd.pm_deg, ">", 60),
               "Tustin 100 Hz, ZOH"),
+        Check("ground_pm_flying_deg", ground_path_as_flown().pm_deg, "deg", None, "> 60",
+              _req(ground_path_as_flown().pm_deg, ">", 60),
+              "as flown: 100 Hz, ZOH, heading-command lag (fsw GP_CMD_TAU)"),
         Check("ground_pm_gain172_deg", gl.pm_deg, "deg", None, "", None,
               f"literal 172: crossover {gl.wc_rad_s:.3g} rad/s, so the gain must be 2/17"),
     ]

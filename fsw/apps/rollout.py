@@ -82,6 +82,7 @@ PARAMS = [
     ParamDef("STR_LIM", 0.1745, 0.01, 1.0, "rad", "nose-wheel steering command limit"),
     ParamDef("RUD_LIM", 0.4363, 0.01, 1.0, "rad", "rudder command limit"),
     ParamDef("DIFF_LIM", 4000.0, 0.0, 8000.0, "N m", "differential brake torque demand limit"),
+    ParamDef("GP_CMD_TAU", 0.05, 0.0, 0.5, "s", "lag of the heading command (0: none)"),
     ParamDef("GP_PSI_LIM", 0.01745, 0.001, 0.2, "rad", "ground-path heading command limit (4.2)"),
     ParamDef("STR_FAIL_TOL", 0.0175, 0.002, 0.5, "rad", "steering monitor: model-vs-measured tolerance"),
     ParamDef("STR_RATE", 0.2269, 0.01, 5.0, "rad/s", "steering actuator slew limit (monitor model, Fig 4.18)"),
@@ -101,7 +102,7 @@ SCENARIO_KEYS = {
     "control.brake_friction_faces": "BRK_NFACES", "control.zero_torque_pressure_bar": "BRK_PZTP",
     "control.heading_rolloff_hz": "HDG_ROLLOFF", "control.steer_limit_rad": "STR_LIM",
     "control.rudder_limit_rad": "RUD_LIM", "control.diff_torque_limit_nm": "DIFF_LIM",
-    "control.psi_cmd_limit_rad": "GP_PSI_LIM", "control.steer_fail_tol_rad": "STR_FAIL_TOL",
+    "control.psi_cmd_limit_rad": "GP_PSI_LIM", "control.psi_cmd_tau_s": "GP_CMD_TAU", "control.steer_fail_tol_rad": "STR_FAIL_TOL",
     "control.steer_fail_time_s": "STR_FAIL_TIME", "control.fast_deadline_s": "HLTH_FAST_TMO",
     "control.ins_deadline_s": "HLTH_INS_TMO", "telemetry.rate_hz": "TLM_HZ",
 }
@@ -133,7 +134,8 @@ def chain_config(v: dict[str, float]) -> ChainConfig:
                        t_max_nm=v["BRK_TMAX"], n_faces=int(v["BRK_NFACES"]),
                        pztp_bar=v["BRK_PZTP"], steer_limit_rad=v["STR_LIM"],
                        rudder_limit_rad=v["RUD_LIM"], diff_limit_nm=max(1.0, v["DIFF_LIM"]),
-                       rolloff_hz=v["HDG_ROLLOFF"], psi_limit_rad=v["GP_PSI_LIM"])
+                       rolloff_hz=v["HDG_ROLLOFF"], psi_limit_rad=v["GP_PSI_LIM"],
+                       psi_cmd_tau_s=v["GP_CMD_TAU"])
 
 
 def check_params(v: dict[str, float]) -> str | None:

@@ -24,6 +24,8 @@ exact 0.256 PSI_FINE counts per rate count per ms, times 2**ACC_BITS, rounded: r
 
 from __future__ import annotations
 
+import math
+
 from fsw.laws.heading import HEADING_LSB_RAD, PSI_FINE_BITS
 
 RATE_LSB_RAD_S = 1e-4   #: INS_NAV.R count
@@ -103,4 +105,36 @@ class CommandRamp:
         if self.left:
             self.left -= 1
             self.value = self.target if self.left == 0 else self.value + self.slope
+        return self.value
+
+
+class CommandLag:
+    """First-order lag of the 1 kHz heading reference, ``tau`` (0: pass-through).
+
+    The ground-path command moves in steps of its input's resolution (the INS offset count,
+    1 mm, times C_y's high-frequency gain 0.118 rad/m: 1.2e-4 rad); ramped over 10 ms, each
+    still reached the rudder command as a 5-9 deg spike through the heading controllers'
+    derivative action. A lag of ``tau`` spreads it over ~``tau``; inside the ground-path loop it
+    costs ``atan(w_c tau)`` of phase at its 1.23 rad/s crossover (3.5 deg at 50 ms; reported
+    by ``hil analyze rollout``). Integer step: ``y += (x - y) * k >> 16`` with
+    ``k = 2**16 (1 - exp(-dt / tau))`` fixed at init, rounded to nearest; state in the input's
+    counts with 16 more fraction bits.
+    """
+
+    __slots__ = ("k", "acc", "value")
+
+    def __init__(self, tau_s: float, dt_s: float) -> None:
+        if tau_s < 0 or dt_s <= 0:
+            raise ValueError("lag time constant must be >= 0 and the tick positive")
+        self.k = (1 << 16) if tau_s == 0 else max(1, round((1 << 16) * (1.0 - math.exp(-dt_s / tau_s))))
+        self.acc = 0
+        self.value = 0
+
+    def reset(self) -> None:
+        self.acc = 0
+        self.value = 0
+
+    def step(self, x: int) -> int:
+        self.acc += ((x << 16) - self.acc) * self.k >> 16
+        self.value = (self.acc + (1 << 15)) >> 16
         return self.value

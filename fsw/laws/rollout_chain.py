@@ -32,7 +32,7 @@ from fsw.laws.antiskid import AntiskidBrakes
 from fsw.laws.brake_pressure import PressureLoop, TorqueToPressure, spool_to_wire
 from fsw.laws.ground_path import GroundPath
 from fsw.laws.heading import HeadingControl
-from fsw.laws.heading_estimate import CommandRamp
+from fsw.laws.heading_estimate import CommandLag, CommandRamp
 
 
 @dataclass(frozen=True)
@@ -52,12 +52,13 @@ class ChainConfig:
     rolloff_hz: float | None = HEADING_ROLLOFF_HZ
     psi_limit_rad: float = math.radians(1.0)
     guidance_div: int = 10          # control ticks per guidance tick (Table 4.1: 1 kHz / 100 Hz)
+    psi_cmd_tau_s: float = 0.05     # lag of the heading reference (fsw.laws.heading_estimate)
 
 
 class RolloutChain:
     """Fixed-point chain; see the module docstring for the contract."""
 
-    __slots__ = ("config", "guidance", "ramp", "heading", "antiskid", "map", "press_l", "press_r",
+    __slots__ = ("config", "guidance", "ramp", "lag", "heading", "antiskid", "map", "press_l", "press_r",
                  "psi_cmd", "dc", "t_left", "t_right", "p_dem_left", "p_dem_right",
                  "xv_left", "xv_right", "delta_s", "delta_r")
 
@@ -66,6 +67,7 @@ class RolloutChain:
         self.config = c
         self.guidance = GroundPath(c.psi_limit_rad)
         self.ramp = CommandRamp(c.guidance_div)
+        self.lag = CommandLag(c.psi_cmd_tau_s, 1e-3)
         self.heading = HeadingControl(c.steer_limit_rad, c.rudder_limit_rad, c.diff_limit_nm, c.rolloff_hz)
         self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm)
         self.map = TorqueToPressure(c.n_faces, c.pztp_bar)
@@ -86,6 +88,7 @@ class RolloutChain:
         """INS lost: heading command back to the centre-line heading, filter at rest."""
         self.guidance.reset()
         self.ramp.reset()
+        self.lag.reset()
         self.psi_cmd = 0
 
     def step_guidance(self, y: int) -> None:
@@ -102,7 +105,7 @@ class RolloutChain:
         pistons on the disks at touchdown and the chamber overshot (86 bar for 40 ms) while the
         wheels were still spinning up."""
         hd = self.heading
-        hd.step(self.ramp.step(), psi, axes)
+        hd.step(self.lag.step(self.ramp.step()), psi, axes)
         self.delta_s = hd.delta_s
         self.delta_r = hd.delta_r
         self.dc = hd.dc

@@ -94,6 +94,8 @@ class FloatRolloutChain:
         self.t = [0.0, 0.0]
         self.psi_cmd = self.dc = self.t_left = self.t_right = 0.0
         self.psi_ref, self.ramp_slope, self.ramp_left = 0.0, 0.0, 0   # command ramp (rad)
+        tau = config.psi_cmd_tau_s
+        self.lag_a, self.psi_lag = (1.0 if tau == 0 else 1.0 - math.exp(-1e-3 / tau)), 0.0
         self.p_dem_left = self.p_dem_right = 0.0
         self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0
         self.n_sat = 0
@@ -105,6 +107,7 @@ class FloatRolloutChain:
         self.gp.reset()
         self.psi_cmd = 0.0
         self.psi_ref, self.ramp_slope, self.ramp_left = 0.0, 0.0, 0
+        self.psi_lag = 0.0
 
     def step_guidance(self, y: int) -> None:
         psi = self.gp.step(-y * OFFSET_LSB_M)
@@ -143,7 +146,8 @@ class FloatRolloutChain:
             self.ramp_left -= 1
             self.psi_ref = (self.psi_cmd * PSI_FINE_LSB_RAD if self.ramp_left == 0
                             else self.psi_ref + self.ramp_slope)
-        e = max(-math.pi, min(math.pi, self.psi_ref - psi * PSI_FINE_LSB_RAD))
+        self.psi_lag += (self.psi_ref - self.psi_lag) * self.lag_a
+        e = max(-math.pi, min(math.pi, self.psi_lag - psi * PSI_FINE_LSB_RAD))
         d_s = self._axis(self.steer, axes & AXIS_STEER, e)
         d_c = self._axis(self.brake, axes & AXIS_DIFF, e)
         d_r = self._axis(self.rudder, axes & AXIS_RUDDER, e)

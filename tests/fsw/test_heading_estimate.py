@@ -7,7 +7,7 @@ import math
 from hypothesis import given, strategies as st
 
 from fsw.laws.heading import HEADING_LSB_RAD, PSI_FINE_BITS, PSI_FINE_LSB_RAD
-from fsw.laws.heading_estimate import GAIN_SHIFT, CommandRamp, HeadingEstimator
+from fsw.laws.heading_estimate import GAIN_SHIFT, CommandLag, CommandRamp, HeadingEstimator
 from tests.stepcheck import assert_no_allocation, assert_step_source_is_pure
 
 DT = 1e-3
@@ -98,3 +98,15 @@ def test_steps_are_pure_and_allocation_free():
         ramp.step()
 
     assert_no_allocation(tick, n=10_000)
+
+
+def test_command_lag_is_a_first_order_lag():
+    # step of 10000 counts: after tau (50 ticks) 1 - 1/e of it (within the per-tick rounding
+    # of k: 1 count of 65536), settles exactly; tau = 0 passes through
+    lag = CommandLag(0.05, DT)
+    out = [lag.step(10000) for _ in range(600)]
+    assert abs(out[49] - 10000 * (1 - math.exp(-1))) < 15
+    assert out[-1] == 10000
+    assert CommandLag(0.0, DT).step(1234) == 1234
+    assert_step_source_is_pure(CommandLag.step)
+    assert_no_allocation(lambda: lag.step(-321), n=10_000)

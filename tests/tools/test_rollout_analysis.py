@@ -232,3 +232,6 @@ def test_heading_margins_as_flown_and_on_the_bench_plant():
     assert rows["brake_pm_bench_deg"].value > 55.0
     for axis in ("steering", "brake", "rudder"):
         assert rows[f"{axis}_pm_flying_deg"].value < rows[f"{axis}_pm_digital_200hz_deg"].value
+    # ground path as flown: the 50 ms heading-command lag costs atan(1.23 * 0.05) = 3.5 deg
+    assert rows["ground_pm_flying_deg"].value == pytest.approx(67.3 - 3.5, abs=0.3)
+    assert rows["ground_pm_flying_deg"].passed
