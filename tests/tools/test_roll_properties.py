@@ -176,35 +176,46 @@ def cases(draw, coupling: float = 0.0, tau=st.just(0.0), ratio=st.floats(0.2, 0.
 def check_times_and_duty(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
     """Eqs 27-28 per cycle and duty cycle A / L_u (torque balance) over whole cycles.
 
-    Between two switchings p moves at the constant rate A/Ix (off) or (L_u - A)/Ix (on), so a
-    measured time is exactly the measured band over that rate: with the band of the module
-    docstring, ``T_off - T1`` lies in ``Ix/A [-lsb - 2r, -lsb + s dt + 2r]`` (s dt the tick's
-    travel at both ends, L_u dt / Ix) and likewise T_on with L_u - A. Over whole cycles
-    ``Ix dp = L_u T_on_total - A T`` with dp the spread of the switch-on samples (one tick's
-    travel), so ``|duty - A/L_u| <= (s dt Ix + 4 r Ix) / (L_u T)``.
+    Between two switchings the thrust and aero terms move p at the constant rate A/Ix (off)
+    or (L_u - A)/Ix (on), so a measured time is exactly the band they covered over that
+    rate. The band is the module docstring's; with coupling 1 the lock-in momentum gained
+    over the phase (``roll_sim.phase_lockin``, exact) is taken out of it, so ``T_off A / Ix
+    - (pd - pc - lock_off)`` lies in ``[-lsb, -lsb + s dt]`` in both couplings (s dt the
+    tick's travel at both ends, ``(L_u + 2 L_lock) dt / Ix`` with the lock-in torque bound,
+    0 uncoupled), likewise T_on with L_u - A and ``pd - pc + lock_on``. Over whole cycles
+    ``Ix (dp - dL) = A T - L_u T_on_total`` with dp the spread of the switch-on samples (one
+    tick's travel) and dL the lock-in momentum over the window, so the duty cycle is the
+    torque balance with the lock-in term's mean torque ``Ix dL / T`` added to A, to within
+    ``(A + L_lock) dt / (L_u T)``.
     """
     bad = []
     run = c.run(run_length(c, 4), law_factory)
     on, off = rs.on_off_times(run, 1, c.t_settle())
     if len(on) < 3:
         return [f"only {len(on)} regular cycles"]
-    r = c.ripple()
-    s_dt = (c.l0 + 2.0 * c.lock_torque()) * DT / IX
-    lo, hi = -LSB - 2 * r - EPS, -LSB + s_dt + 2 * r + EPS
+    lock_on, lock_off = rs.phase_lockin(run, 1, c.t_settle())
+    lock = c.lock_torque()
+    s_dt = (c.l0 + 2.0 * lock) * DT / IX
+    lo, hi = -LSB - EPS, -LSB + s_dt + EPS
     t1 = ra.time_off_hysteresis(IX, 0.0, c.band, c.a)             # eq 27
     t2 = ra.time_on_hysteresis(IX, 0.0, c.band, c.l0, c.a)        # eq 28
-    for name, meas, t_eq, rate in (("T_off", off, t1, c.a), ("T_on", on, t2, c.l0 - c.a)):
-        err = (meas - t_eq) * rate / IX          # in rad/s of band
+    for name, meas, t_eq, band, rate in (("T_off", off, t1, c.band - lock_off, c.a),
+                                         ("T_on", on, t2, c.band + lock_on, c.l0 - c.a)):
+        err = meas * rate / IX - band            # in rad/s of band
         if err.min() < lo or err.max() > hi:
             bad.append(f"{name} {meas.min():.4f}..{meas.max():.4f} s vs eq {t_eq:.4f} s "
                        f"(band error {err.min():+.4f}..{err.max():+.4f} not in "
                        f"[{lo:+.4f}, {hi:+.4f}] rad/s)")
     cs = rs.cycles(run, 1, c.t_settle())
-    span = (cs[-1].k_next - cs[0].k_on) * DT
+    k0, k1 = cs[0].k_on, cs[-1].k_next
+    span = (k1 - k0) * DT
+    lm = rs.lockin_momentum(run)
+    a_eff = c.a + run.aero_sign * IX * (lm[k1] - lm[k0]) / span    # A + mean lock-in torque
     duty = rs.duty_cycle(run, 1, c.t_settle())
-    tol = (s_dt * IX + 4.0 * r * IX) / (c.l0 * span) + EPS
-    if abs(duty - c.a / c.l0) > tol:
-        bad.append(f"duty {duty:.5f} vs A/L_u {c.a / c.l0:.5f} (tolerance {tol:.5f})")
+    tol = (c.a + lock) * DT / (c.l0 * span) + EPS
+    if abs(duty - a_eff / c.l0) > tol:
+        bad.append(f"duty {duty:.5f} vs (A + lock-in mean) / L_u {a_eff / c.l0:.5f} "
+                   f"(tolerance {tol:.5f})")
     return bad
 
 
@@ -236,24 +247,26 @@ def check_dead_time_excursions(c: Case, law_factory=RollSwitchingLaw) -> list[st
     ``(L_u - A) T_sd / Ix`` per cycle (only for runs eq 32 calls stable).
 
     The law decides at the first sample past the (lsb/2-shifted) level and the valve follows
-    T_sd = n ticks later, during which p moves at a constant rate: so measured minus
-    predicted is in ``[-lsb/2, -lsb/2 + |p'| dt]``; with coupling 1 the rate carries the
-    lock-in torque too (its bound in |p'|) and its integral over T_sd adds up to +-2r.
+    T_sd = n ticks later, during which the thrust and aero terms move p at a constant rate:
+    so measured minus predicted is in ``[-lsb/2, -lsb/2 + |p'| dt]``. With coupling 1 the
+    excursion is measured lock-in free (``roll_sim.overshoots(..., lockin_free=True)``: p
+    less the lock-in momentum gained since the decision, exact), so the only trace of the
+    term left is its torque bound in the tick's travel |p'| dt.
     """
     run = c.run(run_length(c, 3), law_factory)
     tsd = c.dead_ticks * DT
-    r = c.ripple()
+    free = bool(c.coupling)
     bad = []
     for name, meas, pred, rate in (
-            ("overshoot", rs.overshoots(run, 1, c.t_settle()),
+            ("overshoot", rs.overshoots(run, 1, c.t_settle(), free),
              ra.dead_time_rise(c.a, tsd, IX), c.a),                       # eq 29
-            ("undershoot", rs.undershoots(run, 1, c.t_settle()),
+            ("undershoot", rs.undershoots(run, 1, c.t_settle(), free),
              ra.dead_time_drop(c.l0, c.a, tsd, IX), c.l0 - c.a)):           # eq 30
         if len(meas) < 2:
             return [f"only {len(meas)} regular cycles"]
         err = meas - pred
-        lo = -LSB / 2 - 2 * r - EPS
-        hi = -LSB / 2 + (rate + c.lock_torque()) * DT / IX + 2 * r + EPS
+        lo = -LSB / 2 - EPS
+        hi = -LSB / 2 + (rate + c.lock_torque()) * DT / IX + EPS
         if err.min() < lo or err.max() > hi:
             bad.append(f"{name} {meas.min():.4f}..{meas.max():.4f} vs eq {pred:.4f} rad/s "
                        f"(error {err.min():+.4f}..{err.max():+.4f} not in [{lo:+.4f}, {hi:+.4f}])")
@@ -323,40 +336,72 @@ def test_p2_eq32_boundary_separates_wrong_way_firings_coupled(c):
 # Property 3: thruster lag: eq 41 on its domain, the eq 54 and eq 61 boundaries
 # ------------------------------------------------------------------------------------------
 
-def eq41_epsilon(c: Case) -> float:
+def eq41_epsilon(c: Case, band=None):
     """Relative error bound of eq 41 [-]: eq 40 exactly is ``T = T41 + tau l0 (1 -
-    exp(-T/tau)) / (l0 - A)``, so ``0 <= T / T41 - 1 <= tau l0 / (Ix (pd - pc))``."""
-    return c.tau * c.l0 / (IX * c.band)
+    exp(-T/tau)) / (l0 - A)``, so ``0 <= T / T41 - 1 <= tau l0 / (Ix band)``, band
+    ``pd - pc`` unless given (rad/s, a float or an array of per-cycle bands)."""
+    return c.tau * c.l0 / (IX * (c.band if band is None else band))
 
 
 def switch_time_slack(c: Case) -> float:
     """Timing slack of a measured on time against eq 40 [s]. The on phase starts at the
     first sample past pd - lsb/2, up to one tick's travel ``A dt / Ix`` beyond it, and ends at
-    the first sample after p falls past pc + lsb/2 (up to one tick late): with ``net = 2 rm
-    |F_c| - A`` the rate at pc, ``T - T40`` lies in ``[-lsb Ix/net, dt (1 + A/net)]``. The
-    residual thrust of the previous decay, ``|f_res| = |F_c| exp(-T_off/tau)``, shortens the
-    on phase by up to ``2 rm |f_res| tau / net``."""
+    the first sample after p falls past pc + lsb/2 (up to one tick late). T40 is taken over
+    the lock-in free band (the band the thrust and aero terms covered), so band errors turn
+    into time at the free rate at pc, ``net = 2 rm |F_c| - A``: the start sample's travel
+    ``(A + L_lock) dt / Ix`` and the lock-in part of the last tick's travel ``L_lock dt / Ix``
+    (``L_lock`` the lock-in torque bound, 0 uncoupled) give ``T - T40`` in ``[-lsb Ix/net,
+    dt (1 + (A + 2 L_lock)/net)]``. The residual thrust of the previous decay, ``|f_res| =
+    |F_c| exp(-T_off/tau)``, shortens the on phase by up to ``2 rm |f_res| tau / net``."""
     t_on = ra.on_time_lag_exact(IX, 0.0, c.band, c.l0, c.a, c.tau)
     fc = abs(ra.thrust_at_switch_off_exact(c.f0, t_on, c.tau))
+    lock = c.lock_torque()
     net = 2 * RM * fc - c.a
     t_off = ra.off_time_lag_exact(IX, 0.0, c.band, 2 * RM * fc, c.a, c.tau)
     f_res = fc * math.exp(-t_off / c.tau)
-    return DT * (1 + c.a / net) + LSB * IX / net + 2 * RM * f_res * c.tau / net
+    return DT * (1 + (c.a + 2 * lock) / net) + LSB * IX / net + 2 * RM * f_res * c.tau / net
+
+
+def measured_on_times(c: Case, law_factory) -> tuple[np.ndarray, np.ndarray]:
+    """(on times s, the band rad/s the thrust and aero terms covered in each) per regular
+    cycle: ``pd - pc`` plus the lock-in momentum of the phase (``roll_sim.phase_lockin``,
+    exact; 0 uncoupled), so eqs 40-41 apply to it in both couplings."""
+    run = c.run(run_length(c, 3), law_factory)
+    on, _ = rs.on_off_times(run, 1, c.t_settle())
+    lock_on, _ = rs.phase_lockin(run, 1, c.t_settle())
+    return on, c.band + lock_on
 
 
 def check_on_time_eq41(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
-    """Eq 41 on its domain: measured ``T_on / T41 - 1`` in ``[-slack, eps41 + slack]``."""
-    run = c.run(run_length(c, 3), law_factory)
-    on, _ = rs.on_off_times(run, 1, c.t_settle())
+    """Eq 41 on its domain: measured ``T_on / T41 - 1`` in ``[-slack, eps41 + slack]``, T41
+    over the lock-in free band of each cycle (:func:`measured_on_times`)."""
+    on, band = measured_on_times(c, law_factory)
     if len(on) < 2:
         return [f"only {len(on)} regular cycles"]
-    t41 = ra.on_time_lag(IX, 0.0, c.band, c.l0, c.a)                  # eq 41
-    slack = switch_time_slack(c) + 2 * c.ripple() * IX / (c.l0 - c.a)
+    t41 = np.array([ra.on_time_lag(IX, 0.0, b, c.l0, c.a) for b in band])       # eq 41
+    slack = switch_time_slack(c)
     rel = on / t41 - 1
-    lo, hi = -slack / t41, eq41_epsilon(c) + slack / t41
-    if rel.min() < lo or rel.max() > hi:
-        return [f"T_on {on.min():.4f}..{on.max():.4f} s vs eq 41 {t41:.4f} s: relative "
-                f"{rel.min():+.4f}..{rel.max():+.4f} not in [{lo:+.4f}, {hi:+.4f}]"]
+    lo, hi = -slack / t41, eq41_epsilon(c, band) + slack / t41
+    if np.any(rel < lo) or np.any(rel > hi):
+        return [f"T_on {on.min():.4f}..{on.max():.4f} s vs eq 41 {t41.min():.4f} s: relative "
+                f"{rel.min():+.4f}..{rel.max():+.4f} not in [{lo.max():+.4f}, {hi.min():+.4f}]"]
+    return []
+
+
+def check_on_time_eq40(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
+    """Eq 40 solved exactly (``roll_analysis.on_time_lag_exact``): the tight check beside
+    eq 41's domain check, ``|T_on - T40| <= switch_time_slack`` (the timing slack only),
+    T40 over the lock-in free band of each cycle."""
+    on, band = measured_on_times(c, law_factory)
+    if len(on) < 2:
+        return [f"only {len(on)} regular cycles"]
+    t40 = np.array([ra.on_time_lag_exact(IX, 0.0, b, c.l0, c.a, c.tau) for b in band])
+    slack = switch_time_slack(c) + EPS
+    err = on - t40
+    if np.any(np.abs(err) > slack):
+        return [f"T_on {on.min():.4f}..{on.max():.4f} s vs eq 40 {t40.min():.4f}.."
+                f"{t40.max():.4f} s: error {err.min():+.5f}..{err.max():+.5f} s beyond "
+                f"+-{slack:.5f} s"]
     return []
 
 
@@ -388,12 +433,14 @@ def in_eq41_domain(c: Case) -> bool:
 def test_p3_eq41_on_time_uncoupled(c):
     assume(in_eq41_domain(c))
     assert check_on_time_eq41(c) == []
+    assert check_on_time_eq40(c) == []
 
 
 @given(lag_cases(coupling=1.0))
 def test_p3_eq41_on_time_coupled(c):
     assume(in_eq41_domain(c))
     assert check_on_time_eq41(c) == []
+    assert check_on_time_eq40(c) == []
 
 
 def eq54_margin(c: Case) -> float:
@@ -455,11 +502,11 @@ def test_p3_eq54_boundary_coupled(c):
 
 
 @st.composite
-def dead_lag_cases(draw):
+def dead_lag_cases(draw, coupling: float = 0.0):
     """Eq 61's domain by construction (eq 57: F_c ~= -F0 at the switch-off): tau at most a
     third of the on time eq 28 gives, and at least 5 ticks (RK4 on the thrust lag)."""
-    c = draw(cases(dead=st.integers(5, 60), ratio=st.floats(0.05, 0.3), band=eighths(4.0, 6.0),
-                   gap=eighths(0.5, 4.0)))
+    c = draw(cases(coupling=coupling, dead=st.integers(5, 60), ratio=st.floats(0.05, 0.3),
+                   band=eighths(4.0, 6.0), gap=eighths(0.5, 4.0)))
     t2 = ra.time_on_hysteresis(IX, 0.0, c.band, c.l0, c.a)
     assume(t2 / 3 >= 5 * DT)
     return replace(c, tau=draw(st.floats(5 * DT, t2 / 3)))
@@ -472,6 +519,88 @@ def test_p3_eq61_boundary_with_dead_time_uncoupled(c):
     assume(t_on >= 3 * c.tau)                     # eq 57: F_c ~= -F0 at the switch-off
     assume(abs(eq54_margin(c)) > eq54_resolution(c))
     assert check_eq54_boundary(c) == []
+
+
+@given(dead_lag_cases(coupling=1.0))
+@example(replace(EX8_RUN, tau=0.005, dead_ticks=20, coupling=1.0))
+def test_p3_eq61_boundary_with_dead_time_coupled(c):
+    # The wrong-way firing is a crossing of pa by p itself, which carries the lock-in ripple
+    # (up to r either way of the lock-in free motion): unlike the times and excursions above
+    # it cannot be taken out, so eq54_resolution keeps 2 r Ix (as eqs 32 and 54 coupled).
+    t_on = ra.on_time_lag_exact(IX, 0.0, c.band, c.l0, c.a, c.tau)
+    assume(t_on >= 3 * c.tau)
+    assume(abs(eq54_margin(c)) > eq54_resolution(c))
+    assert check_eq54_boundary(c) == []
+
+
+def eq54_printed_margin(c: Case) -> float:
+    """Signed distance to the boundary of eq 54 as printed [lb ft s]: eq 53 with eqs 49-52
+    (``roll_analysis.limit_cycle_rhs``, F_c linearised and A neglected in T_c, 2.708 for
+    Example 8), less ``Ix (pc - pa)``; > 0 predicts the undesirable limit cycle."""
+    eps = ra.lag_epsilon(c.tau, c.l0, IX, 0.0, c.band)                  # eq 55
+    return ra.limit_cycle_rhs(eps, c.a, c.tau) - ra.limit_cycle_lhs(IX, 0.0, c.margin_band)
+
+
+def in_eq49_domain(c: Case) -> bool:
+    """Eq 49's domain: ``T_c < tau`` (eq 47's thrust still rising, eq 50's linearisation,
+    the document's "T_c << tau") and eq 48, ``(2 tau A)^2 << eps`` (A negligible in eq 47),
+    taken as ``<= 0.1 eps``: Example 8 itself sits at 0.091, where the document calls eq 48
+    "verified". There, ``limit_cycle_rhs_exact - limit_cycle_rhs`` stayed below 0.96
+    ``eq54_resolution`` over 4000 draws of ``cases(**LC)`` (beyond it, up to 3.1: eq 49
+    under-estimates the on time and so may not be conservative at all)."""
+    tc = ra.switch_time_large_thrust(IX, 0.0, c.band, c.l0, c.tau)       # eq 49
+    eps = ra.lag_epsilon(c.tau, c.l0, IX, 0.0, c.band)
+    return tc < c.tau and (2 * c.tau * c.a) ** 2 <= 0.1 * eps
+
+
+def check_eq54_printed_conservative(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
+    """Eq 54 as printed is conservative: where it predicts no undesirable limit cycle the
+    bench has no wrong-way firing (the converse does not hold: Example 8)."""
+    run = c.run(run_length(c, 3), law_factory)
+    n = rs.wrong_way_firings(run)
+    if eq54_printed_margin(c) < 0 and n:
+        return [f"printed eq 54 margin {eq54_printed_margin(c):+.3f} lb ft s predicts none, "
+                f"run has {n} wrong-way firings"]
+    return []
+
+
+@st.composite
+def printed_cases(draw, coupling: float = 0.0):
+    """Eq 49's domain by construction: the eq 48 ratio ``(2 tau A)^2 / eps`` drawn in
+    [0.03, 0.1] fixes the control torque ``l0 = 4 tau A^2 / (ratio Ix (pd - pc))``; short
+    lags and wide margins pc - pa, where the printed form can predict no undesirable cycle
+    (l0 grows as tau A^2, and with it the overshoot of eq 53)."""
+    c = draw(cases(coupling=coupling, gap=eighths(8.0, 14.0)))
+    k = draw(st.floats(0.03, 0.1))
+    # T_c < tau  <=>  tau > sqrt(k / 2) Ix (pd - pc) / A: raise a drawn tau that is below
+    tau = max(draw(st.floats(0.01, 0.04)), 1.1 * math.sqrt(k / 2) * IX * c.band / c.a)
+    l0 = 4 * tau * c.a ** 2 / (k * IX * c.band)
+    return replace(c, tau=tau, f0=l0 / (2 * RM))
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+@given(data=st.data())
+def test_p3_printed_eq54_is_conservative(coupling, data):
+    c = data.draw(printed_cases(coupling))
+    assume(in_eq49_domain(c))
+    # margin: twice eq54_resolution, the bench's resolution of the exact boundary plus up
+    # to 0.96 of it for eq 49's own error in its domain (in_eq49_domain)
+    assume(eq54_printed_margin(c) < -2 * eq54_resolution(c))
+    assert check_eq54_printed_conservative(c) == []
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+def test_example8_printed_form_undesirable_exact_form_and_bench_not(coupling):
+    # Example 8 with the analog band (pc - pa = 12): the printed form says 2.7 < 2.708
+    # (undesirable, by 0.3 %), the exact F_c of eqs 45-46 says 2.7 > 2.144, and the bench
+    # fires no wrong-way thruster: the printed form errs on the safe side here.
+    c = replace(EX8_RUN, coupling=coupling)
+    out = ra.predict({"q_psf": c.q, "y0_ft": c.y0, "alpha_t_rad": c.alpha, "F0_lbf": c.f0,
+                      "tau_s": c.tau})
+    assert out["undesirable_limit_cycle"] is True and out["undesirable_limit_cycle_exact"] is False
+    assert out["limit_cycle_rhs"] == pytest.approx(-eq54_printed_margin(c) * 0 + 2.708, abs=5e-4)
+    assert in_eq49_domain(c)
+    assert rs.wrong_way_firings(c.run(run_length(c, 3))) == 0
 
 
 # ------------------------------------------------------------------------------------------
@@ -499,25 +628,35 @@ def check_bounded(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
     """L_u > A, away from the eq 54 boundary: p stays within [pc - fall, pd + rise] (spin-up;
     mirrored for roll reversal), ``rise = lag_rise + A dt / Ix + lsb/2`` past the switch-on
     level and ``fall = overshoot_momentum(l0, A, tau) / Ix + l0 dt / Ix + lsb/2`` (eq 53 with
-    |F_c| <= F0) past the switch-off level; with coupling 1, +2r and the lock-in torque
-    bound in the tick's travel, from the end of the pitch transient on (the free pitch
-    oscillation beats with phi at the slow rate p, outside the ripple bound's model)."""
+    |F_c| <= F0) past the switch-off level, the lock-in torque bound in the tick's travel
+    (0 uncoupled). Two checks: per regular cycle (at least 2), the excursions lock-in free
+    (``roll_sim.overshoots/undershoots(..., lockin_free=True)``, exact) within exactly these
+    bounds in both couplings; and p itself, over the whole run from the end of the pitch
+    transient, within them + 2r (the lock-in ripple p really has; 0 uncoupled: the free
+    pitch oscillation beats with phi at the slow rate p, outside the ripple bound's model,
+    hence the settling)."""
     run = c.run(run_length(c, 3), law_factory)
     on_level, off_level = rs.switch_levels(run)
     s = run.aero_sign
-    p = run.p[round(c.t_settle() / DT):]          # coupling 1: after the pitch transient
-    x = s * (p - on_level)                        # > 0: past the switch-on level
-    y = -s * (p - off_level)                      # > 0: past the switch-off level
+    t0 = c.t_settle()
+    p = run.p[round(t0 / DT):]                    # coupling 1: after the pitch transient
     lock = c.lock_torque()                        # the tick's travel carries it too
-    rise = (rs.lag_rise(c.l0, c.a, c.tau, IX) + (c.a + lock) * DT / IX + LSB / 2
-            + 2 * c.ripple())
-    fall = ((ra.overshoot_momentum(c.l0, c.a, c.tau) + (c.l0 + lock) * DT) / IX + LSB / 2
-            + 2 * c.ripple())
+    rise = rs.lag_rise(c.l0, c.a, c.tau, IX) + (c.a + lock) * DT / IX + LSB / 2
+    fall = (ra.overshoot_momentum(c.l0, c.a, c.tau) + (c.l0 + lock) * DT) / IX + LSB / 2
+    r2 = 2 * c.ripple()
+    free = bool(c.coupling)
     bad = []
-    if x.max() > rise:
-        bad.append(f"p went {x.max():.3f} rad/s past the switch-on level (bound {rise:.3f})")
-    if y.max() > fall:
-        bad.append(f"p went {y.max():.3f} rad/s past the switch-off level (bound {fall:.3f})")
+    for name, meas, bound in (
+            ("p went {:.3f} rad/s past the switch-on level", s * (p - on_level), rise + r2),
+            ("p went {:.3f} rad/s past the switch-off level", -s * (p - off_level), fall + r2),
+            ("lock-in free p went {:.3f} rad/s past the switch-on level",
+             rs.overshoots(run, 1, t0, free), rise),
+            ("lock-in free p went {:.3f} rad/s past the switch-off level",
+             rs.undershoots(run, 1, t0, free), fall)):
+        if len(meas) < 2:
+            bad.append(f"only {len(meas)} regular cycles")
+        elif meas.max() > bound:
+            bad.append(name.format(meas.max()) + f" (bound {bound:.3f})")
     return bad
 
 
@@ -686,8 +825,59 @@ def test_mutants_violate_property_3(coupling):
     c = replace(LAG_RUN, tau=0.01, f0=20.0, pd=26.0, coupling=coupling)
     assert check_on_time_eq41(c) == []
     assert check_on_time_eq41(c, SwappedOffOnLaw)
-    assert check_eq54_boundary(EX8_RUN) == []
-    assert check_eq54_boundary(EX8_RUN, NoHysteresisLaw)
+    ex8 = replace(EX8_RUN, coupling=coupling)
+    assert check_eq54_boundary(ex8) == []
+    assert check_eq54_boundary(ex8, NoHysteresisLaw)
+
+
+def shifted(level: str, n_lsb: int):
+    """Mutant factory: threshold ``level`` ('pa'..'pd') of the flight law moved by ``n_lsb``
+    gyro LSBs (64 LSB = 0.5 rad/s)."""
+    def factory(config: RollSwitchingConfig) -> RollSwitchingLaw:
+        law = RollSwitchingLaw(config)
+        setattr(law, level, getattr(law, level) + n_lsb)
+        return law
+    return factory
+
+
+def longer_dead_time(n: int):
+    """Mutant factory: the delay line ``n`` ticks longer than configured."""
+    return lambda config: RollSwitchingLaw(replace(config, dead_ticks=config.dead_ticks + n))
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+@pytest.mark.parametrize("level, n_lsb", [("pd", 64), ("pd", -64), ("pc", 64), ("pc", -64)])
+def test_half_rad_s_level_shifts_violate_property_1(coupling, level, n_lsb):
+    # 0.5 rad/s on a 5 rad/s band: property 1's band tolerance is -lsb + (L_u + 2 L_lock) dt
+    # / Ix wide (0.04 rad/s uncoupled, 0.10 coupled at Figure 18's point), so 0.5 is 5x out
+    c = replace(FIG_RUN, coupling=coupling)
+    assert check_times_and_duty(c) == []
+    assert check_times_and_duty(c, shifted(level, n_lsb))
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+def test_lowered_switch_off_violates_property_4(coupling):
+    # pc 0.5 rad/s low: p falls 0.5 rad/s further past the configured pc than eq 53 allows
+    c = replace(LAG_RUN, coupling=coupling)
+    assert check_bounded(c, shifted("pc", -64))
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+def test_five_ticks_more_dead_time_violates_property_2(coupling):
+    # 5 ticks at Example 6's T_sd = 30 ticks: eq 29's rise grows by A 5 dt / Ix = 0.14 rad/s
+    # against a tolerance of (A + L_lock) dt / Ix (0.03 uncoupled, 0.06 coupled)
+    c = replace(DEAD_RUN, coupling=coupling)
+    assert check_dead_time_excursions(c) == []
+    assert check_dead_time_excursions(c, longer_dead_time(5))
+
+
+@pytest.mark.parametrize("coupling", [0.0, 1.0])
+def test_raised_switch_off_violates_eq40_on_time(coupling):
+    # pc + 64 LSB shortens the band 5 -> 4.5 rad/s (10 %) at eq 41's example: eq 41's own
+    # eps41 slack may hide it, the exact eq 40 with only the timing slack must not
+    c = replace(LAG_RUN, tau=0.01, f0=20.0, pd=26.0, coupling=coupling)
+    assert check_on_time_eq40(c) == []
+    assert check_on_time_eq40(c, shifted("pc", 64))
 
 
 @pytest.mark.parametrize("coupling", [0.0, 1.0])
