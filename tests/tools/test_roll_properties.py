@@ -18,13 +18,20 @@ Tolerances, derived once here and used below (``lsb`` = 1/128 rad/s, ``dt`` = 1 
 * Pitch coupling 1 (the plant's ``theta sin(phi)`` lock-in term, ``RvRollParams
   .pitch_coupling``). With the pitch response settled (``roll_sim.pitch_settle_s``, 4 time
   constants, cycles before it are not measured), the term is a ripple on p of amplitude at
-  most ``r = roll_sim.lockin_ripple_bound`` (0.56-0.63 rad/s over the q' range used, against
-  bands of 2-6 rad/s). The ripple moves each switching instant, so a band measured between
-  two instants is off by up to 2r; its mean over a window of length T is at most 2 r Ix / T,
-  which is how much it shifts the duty cycle (about 1 % measured). Coupling-1 strategies
-  keep q' >= 40e3 lb/ft^2 so the band stays clear of the roll resonances p = psi'/2, psi'
-  (at q' = 20e3 p = psi'/2 = 27 rad/s and the duty cycle moves by 13 %: excluded by domain,
-  as the analysis itself excludes p near psi').
+  most ``r = roll_sim.lockin_ripple_bound``: 0.13-1.49 rad/s over what the coupling-1
+  strategies draw (measured over 10500 draws; they keep bands >= 4r), from a lock-in torque
+  bounded by ``L_lock = roll_sim.lockin_torque_bound`` = 1.03-1.25 A. The ripple moves each
+  switching instant by up to 2r of band (measured: 0.9 rad/s on a 3 rad/s band), so it is
+  not tolerated but *taken out*: ``roll_sim.lockin_momentum`` is the part of p the lock-in
+  term put there (exact against the uncoupled plant under the same valve sequence, 1e-9
+  rad/s), and times, duty cycles and excursions are compared with the document over the
+  lock-in free band (``roll_sim.phase_lockin``, ``overshoots(..., lockin_free=True)``). What
+  remains of the term is its torque in one tick's travel, ``L_lock dt / Ix`` at each end
+  (0.03-0.1 rad/s). Only the wrong-way firing boundaries (eqs 32, 54, 61) keep 2r: a firing
+  is p itself reaching pa, ripple included. Coupling-1 strategies keep q' >= 40e3 lb/ft^2
+  so the band stays clear of the roll resonances p = psi'/2, psi' (at q' = 20e3 p = psi'/2
+  = 27 rad/s and the duty cycle moves by 13 %: excluded by domain, as the analysis itself
+  excludes p near psi').
 """
 
 from __future__ import annotations
@@ -555,7 +562,10 @@ def in_eq49_domain(c: Case) -> bool:
 
 def check_eq54_printed_conservative(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
     """Eq 54 as printed is conservative: where it predicts no undesirable limit cycle the
-    bench has no wrong-way firing (the converse does not hold: Example 8)."""
+    bench has no wrong-way firing (the converse does not hold: Example 8). "Printed" is eq 54
+    as eqs 49-52 give it (``limit_cycle_rhs``); the document's own number for it
+    (``limit_cycle_rhs_doc``, 3.676 for Example 8) exceeds that by ``2 A tau ln(sqrt(eps) /
+    (A tau)) > 0`` whenever eq 48 holds, so it is conservative a fortiori."""
     run = c.run(run_length(c, 3), law_factory)
     n = rs.wrong_way_firings(run)
     if eq54_printed_margin(c) < 0 and n:
@@ -598,7 +608,10 @@ def test_example8_printed_form_undesirable_exact_form_and_bench_not(coupling):
     out = ra.predict({"q_psf": c.q, "y0_ft": c.y0, "alpha_t_rad": c.alpha, "F0_lbf": c.f0,
                       "tau_s": c.tau})
     assert out["undesirable_limit_cycle"] is True and out["undesirable_limit_cycle_exact"] is False
-    assert out["limit_cycle_rhs"] == pytest.approx(-eq54_printed_margin(c) * 0 + 2.708, abs=5e-4)
+    # eq 54 as evaluated by roll_analysis (2.708, its docstring), to its printed 3 digits;
+    # the property's margin is the same number less Ix (pc - pa) = 0.225 * 12 = 2.7
+    assert out["limit_cycle_rhs"] == pytest.approx(2.708, abs=5e-4)
+    assert eq54_printed_margin(c) == pytest.approx(out["limit_cycle_rhs"] - 2.7, abs=1e-12)
     assert in_eq49_domain(c)
     assert rs.wrong_way_firings(c.run(run_length(c, 3))) == 0
 
@@ -610,6 +623,9 @@ def test_example8_printed_form_undesirable_exact_form_and_bench_not(coupling):
 def check_spin_up(c: Case, law_factory=RollSwitchingLaw) -> list[str]:
     """L_u < A: with coupling 0, ``Ix p' = A_s + 2 rm f >= A - L_u`` (spin-up sign), so over
     T the roll rate gains at least ``(A - L_u) T / Ix`` (exact but for float rounding).
+    Like property 5 this half holds for ANY command sequence (momentum conservation: no
+    valve state gives more than L_u against A), so no mutated law can violate it; it proves
+    the plant and the torque account, the bounded half (:func:`check_bounded`) the law.
     Coupling 1: measured from the end of the pitch transient, the lock-in torque's integral
     moves p by at most 2r more (p kept below psi' / 2 by the run length)."""
     t0 = c.t_settle()
@@ -903,7 +919,8 @@ def test_broken_impulse_account_violates_property_5():
     (cases(**LC), eq54_margin, eq54_resolution),
     (cases(coupling=1.0, **LC), eq54_margin, eq54_resolution),
     (dead_lag_cases(), eq54_margin, eq54_resolution),
-], ids=["eq32", "eq32-coupled", "eq54", "eq54-coupled", "eq61"])
+    (dead_lag_cases(coupling=1.0), eq54_margin, eq54_resolution),
+], ids=["eq32", "eq32-coupled", "eq54", "eq54-coupled", "eq61", "eq61-coupled"])
 def test_boundary_strategies_reach_both_sides(strategy, margin, resolution):
     # A boundary property is only a proof if its strategy draws cases on both sides of the
     # boundary, beyond the margin (no simulation here: the predictions alone).
