@@ -68,6 +68,10 @@ def main(argv: list[str] | None = None) -> int:
         overrides[key.strip()] = value
     try:
         values = resolve(module.SETTINGS, overrides)
+        check = getattr(module, "check_settings", None)
+        why = check(values) if check is not None else None
+        if why:
+            raise SettingError(why)
         bus = open_bus(parse_spec(args.can), **realtime_bus_options(parse_spec(args.can), args.mode))
     except (SettingError, BusSpecError) as exc:
         print(f"plant: {exc}", file=sys.stderr)

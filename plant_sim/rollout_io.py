@@ -88,6 +88,18 @@ COLUMNS = ("t_s", "x_m", "y_m", "nose_y_m", "psi_deg", "v_mps", "phi_deg", "thet
            "fsw_mode", "fsw_axes", "plant_wheel_locks")
 
 
+def check_settings(values: dict) -> str | None:
+    """Cross-setting checks (one line for the user), or None."""
+    if values["runway.condition"] == "puddle":
+        if values["runway.puddle_x1_m"] <= values["runway.puddle_x0_m"]:
+            return (f"runway.puddle_x1_m={values['runway.puddle_x1_m']:g} must be beyond "
+                    f"runway.puddle_x0_m={values['runway.puddle_x0_m']:g}")
+        if values["runway.puddle_y1_m"] <= values["runway.puddle_y0_m"]:
+            return (f"runway.puddle_y1_m={values['runway.puddle_y1_m']:g} must be right of "
+                    f"runway.puddle_y0_m={values['runway.puddle_y0_m']:g}")
+    return None
+
+
 def plant_config(values: dict) -> RolloutConfig:
     """The model's configuration for resolved settings ``values``."""
     fields = {}
@@ -114,8 +126,9 @@ class RolloutIO:
     rx_names = RX_NAMES
 
     def __init__(self, values: dict, dt_s: float, codec, csv_file=None) -> None:
-        if values["runway.puddle_x1_m"] <= values["runway.puddle_x0_m"] and values["runway.condition"] == "puddle":
-            raise ValueError("runway.puddle_x1_m must be beyond runway.puddle_x0_m")
+        why = check_settings(values)
+        if why:
+            raise ValueError(why)
         self.values = values
         self.dt = dt_s
         self.plant = RolloutPlant(plant_config(values), dt_s)

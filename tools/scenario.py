@@ -104,6 +104,10 @@ def load(name: str, overrides: dict | None = None) -> Scenario:
         known = sorted([s.key for s in plant_module.SETTINGS] + list(fsw_module.SCENARIO_KEYS))
         hint = f" (known keys: {', '.join(known)})" if str(exc).startswith("unknown key") else ""
         raise UsageError(f"{exc}{hint}") from None
+    check = getattr(plant_module, "check_settings", None)
+    why = check(plant) if check is not None else None
+    if why:
+        raise UsageError(why)
     table = fsw_module.new_param_table()
     reason = table.update(fsw_changes) if fsw_changes else None
     if reason:

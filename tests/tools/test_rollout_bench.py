@@ -259,3 +259,11 @@ def test_settings_recorded(runs):
     _, out, s = result(runs, "rollout_normal")
     cfg = json.loads((out / "plant_config.json").read_text())
     assert cfg["gust.ude_mps"] == pytest.approx(15.24) and s["settings"]["control.slip_target"] == 0.1
+
+
+def test_contradictory_puddle_is_a_usage_error():
+    proc = hil_subprocess(["run", "rollout_puddle", "--set", "runway.puddle_x1_m=10", "--can", "virtual",
+                           "--mavlink", "none"])
+    assert proc.returncode == 2
+    assert "runway.puddle_x1_m=10 must be beyond runway.puddle_x0_m=150" in proc.stderr
+    assert "Traceback" not in proc.stderr
