@@ -43,7 +43,6 @@ from plant_sim.rollout.brake import BrakeParams, HydraulicBrake
 G0 = 9.81
 FS_HZ = 1000.0                      # Table 4.1: pressure and heading loops at 1 kHz
 ROLLOFF_HZ = 200.0                  # sec 2.3.3: roll-off 1256.6 rad/s
-HEADING_ROLLOFF_HZ = 200.0          # a high roll-off: the digitization's own cost, for reference
 SENSOR_LSB_PA = 0.05e5              # sec 2.3.3: 12-bit, (Ps - Pr)/2^12 = 0.05 bar
 SENSOR_COUNTS = 4096
 XV_LSB_M = 0.02e-6                  # interfaces/can/rollout.dbc XV_LEFT: 0.02 um
@@ -90,8 +89,7 @@ NOTES = (
     "k = Ksa + Kd/Np (printed Ksa + Kd Np); Kc uses sqrt(Pa - Pr) (printed sqrt(Pr - Pa)).",
     "ground path gain 2/17 (printed 172), rudder actuator 25/(s+25), loop closed on -Psi/delta_r.",
     f"heading controllers digitized with a roll-off pole, Tustin 1 kHz, ZOH plant: the flight software "
-    f"flies {FLYING_HEADING_ROLLOFF_HZ:g} Hz (half the command dither of 200 Hz; costs steering 2 deg of "
-    f"margin, below the 45 deg requirement), {HEADING_ROLLOFF_HZ:g} Hz shown for the digitization's own cost.",
+    f"flies {FLYING_HEADING_ROLLOFF_HZ:g} Hz ('as flown' rows; a parameter, HDG_ROLLOFF).",
 )
 
 
@@ -370,7 +368,7 @@ def _bench_plant_tf(name: str):
     return control.tf(num, den)
 
 
-def heading_axes(rolloff_hz: float = HEADING_ROLLOFF_HZ, plant: str = "printed") -> list[AxisReport]:
+def heading_axes(rolloff_hz: float = FLYING_HEADING_ROLLOFF_HZ, plant: str = "printed") -> list[AxisReport]:
     """C * G * H margins per axis, continuous and digitized (Tustin 1 kHz + roll-off, ZOH plant).
 
     ``plant``: "printed" for the section 3.1 TFs the controllers invert, "bench" for the
@@ -648,19 +646,15 @@ def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport, St
     for i, (zv, pv) in enumerate(zip(poles, pp)):
         rows.append(Check(f"tustin_pole_{i}", zv, "", pv, "4 digits", abs(zv - pv) < 6e-5))
     flying = FLYING_HEADING_ROLLOFF_HZ
-    for ax in heading_axes():
+    for ax in heading_axes(flying):
         rows.append(Check(f"{ax.name}_pm_deg", ax.continuous.pm_deg, "deg", ax.doc_pm_deg, ">= 45",
                           ax.continuous.pm_deg >= 45.0 - 0.05, "continuous C G H"))
         rows.append(Check(f"{ax.name}_wc_rad_s", ax.continuous.wc_rad_s, "rad/s", ax.doc_wc_rad_s))
         rows.append(Check(f"{ax.name}_gm_db", ax.continuous.gm_db, "dB"))
-        rows.append(Check(f"{ax.name}_pm_digital_{HEADING_ROLLOFF_HZ:g}hz_deg", ax.digital.pm_deg, "deg", None,
-                          ">= 45", ax.digital.pm_deg >= 45.0 - 0.05,
-                          f"{HEADING_ROLLOFF_HZ:g} Hz roll-off, Tustin 1 kHz, ZOH; cost "
-                          f"{ax.continuous.pm_deg - ax.digital.pm_deg:.2f} deg"))
-    for ax in heading_axes(flying):
         rows.append(Check(f"{ax.name}_pm_flying_deg", ax.digital.pm_deg, "deg", None, ">= 45",
                           ax.digital.pm_deg >= 45.0 - 0.05,
-                          f"as flown: {flying:g} Hz roll-off (fsw HDG_ROLLOFF), printed plant"))
+                          f"as flown: {flying:g} Hz roll-off (fsw HDG_ROLLOFF), Tustin 1 kHz, ZOH, printed "
+                          f"plant; cost {ax.continuous.pm_deg - ax.digital.pm_deg:.2f} deg"))
     for ax in heading_axes(flying, plant="bench"):
         rows.append(Check(f"{ax.name}_pm_bench_deg", ax.digital.pm_deg, "deg", None, ">= 45",
                           ax.digital.pm_deg >= 45.0 - 0.05,

@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 
 from fsw.design.rollout_controllers import BASE_HZ as _DESIGN_HZ
-from fsw.design.rollout_controllers import GUIDANCE_HZ
+from fsw.design.rollout_controllers import GUIDANCE_HZ, HEADING_ROLLOFF_HZ
 from fsw.design.quantize import quantize_cascade
 from fsw.design.tustin import continuous_from_text, tustin
 from fsw.executive import Executive, RateGroup
@@ -78,7 +78,7 @@ PARAMS = [
     ParamDef("BRK_TMAX", 4000.0, 100.0, 4000.0, "N m", "brake torque demand limit (Table 4.3)"),
     ParamDef("BRK_NFACES", 2, 1, 8, "", "friction faces Nd of the brake torque map", integer=True),
     ParamDef("BRK_PZTP", 15.0, 0.0, 50.0, "bar", "zero-torque pressure (Table 4.3)"),
-    ParamDef("HDG_ROLLOFF", 20.0, 2.0, 200.0, "Hz", "roll-off pole of the heading controllers"),
+    ParamDef("HDG_ROLLOFF", HEADING_ROLLOFF_HZ, 2.0, 400.0, "Hz", "roll-off pole of the heading controllers"),
     ParamDef("STR_LIM", 0.1745, 0.01, 1.0, "rad", "nose-wheel steering command limit"),
     ParamDef("RUD_LIM", 0.4363, 0.01, 1.0, "rad", "rudder command limit"),
     ParamDef("DIFF_LIM", 4000.0, 0.0, 8000.0, "N m", "differential brake torque demand limit"),

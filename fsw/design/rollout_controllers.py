@@ -32,8 +32,13 @@ Controllers (section numbers of seed 001):
   These controllers are improper (5 zeros, 4 poles); plain Tustin puts a pole at z = -1 (the
   printed ``(z+1)``), a marginally stable Nyquist-rate mode. We add one roll-off pole
   ``wr/(s + wr)`` instead (:data:`HEADING_ROLLOFF_HZ`, a parameter of the app): unit DC gain,
-  1.8 deg of phase at the 4 rad/s crossover for 20 Hz. The closed loops with the printed
-  plants stay stable with it (``tests/fsw/test_rollout_laws.py``, margins reported there).
+  0.2 deg of phase at the 4 rad/s crossover for 200 Hz (the pressure controller's roll-off,
+  the only one the thesis states), so the steering axis keeps the 45 deg of chapter 3 (45.05
+  with the ZOH plant; 20 Hz would cost 1.8 deg and leave 43.4). The higher roll-off passes
+  more of the sensors' quantization to the commands; the 1 kHz heading estimate and the
+  smoothed heading command (:mod:`fsw.laws.heading_estimate`) keep that small (rudder command
+  above 5 Hz 0.7 deg rms, actual rudder 0.1 deg). The closed loops with the printed plants
+  stay stable (``tests/fsw/test_rollout_laws.py``, margins reported there).
 * **ground path** (4.2): ``C_y = (4/34) (s+0.68)/(s+3)`` rad of heading demand per m of
   centre-line offset error, at 100 Hz (Table 4.1). The text prints ``172 (s+0.68)/(s+3)``;
   the document's own numbers say otherwise: its model inversion of ``G = 34/(s(s+0.68))`` to
@@ -68,7 +73,7 @@ HEADING_AXES = {
     "brake": (95725.0, "(s+0.7349)*(s^2+0.6413*s+5.155)", 3.76e-5),     # N m / rad
     "rudder": (-12.74, "(s+0.6907)*(s^2+0.6491*s+5.316)", -0.28),       # rad / rad
 }
-HEADING_ROLLOFF_HZ = 20.0   #: default roll-off pole making the heading controllers proper
+HEADING_ROLLOFF_HZ = 200.0  #: default roll-off pole making the heading controllers proper
 WN, ZETA = 3.0, 0.6         #: G_des of chapter 3
 
 GROUND_PATH_GAIN = 4.0 / 34.0            #: rad/m (derivation in the module docstring)

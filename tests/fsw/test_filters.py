@@ -21,13 +21,13 @@ import random
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy import signal
 
 from fsw.design.quantize import impulse_len, quantize_cascade
 from fsw.design.reference import ExactSection, lsb_error, run_check
-from fsw.design.tustin import ContinuousZpk, continuous_from_text, tustin
+from fsw.design.tustin import ContinuousZpk, DiscreteZpk, continuous_from_text, tustin
 from fsw.filters import Integrator, RateLimiter, Saturation, SosCascade
 from tests.stepcheck import assert_no_allocation, assert_step_source_is_pure
 
@@ -84,17 +84,29 @@ def test_error_against_exact_reference(d, seed):
     assert r.overflow_count == 0
 
 
+#: found by hypothesis: a pair with double zeros at z = 1 ahead of a pole pair 0.0014 from z = 1;
+#: the first section's 0.5 LSB rounding reaches the output through the second's large gain
+HIGH_NOISE_GAIN = DiscreteZpk(zeros=((1 + 0j), (1 + 0j), (-1 + 0j)),
+                              poles=((0.999000499750125 + 0j), (0.998639016839713 + 0.0023509015688477058j),
+                                     (0.998639016839713 - 0.0023509015688477058j)),
+                              k=0.003687662843076205, fs=1000.0)
+
+
 @FEW
 @given(stable_filters(), st.floats(0.5, 1.0), st.floats(0.0, 2 * math.pi))
+@example(HIGH_NOISE_GAIN, 1.0, 0.0)
 def test_snr_against_exact_reference(d, amp, phase):
-    # SNR >= 140 dB (signal: the exact output; noise: kernel - exact) for a bounded input: a
-    # tone of amplitude amp * in_max at the filter's peak-gain frequency, random phase (a
-    # constant when the peak is at DC), over
-    # 4 time constants of the slowest pole. A tone, not white noise: with poles near z = 1 the
-    # output of white noise over a few thousand samples has only a few degrees of freedom, so
-    # its power (and any SNR) varies by 10 dB from seed to seed (we saw 137.8 and 150.4 dB
-    # for the same filter). With 32-bit words scaled by the worst-case (L1) gain the tone's
-    # output is >= 2^27 LSB against ~0.3 LSB rms of noise (about 170 dB).
+    # Signal: the exact output; noise: kernel - exact, for a bounded input: a tone of
+    # amplitude amp * in_max at the filter's peak-gain frequency, random phase (a constant when
+    # the peak is at DC), over 4 time constants of the slowest pole. A tone, not white noise:
+    # with poles near z = 1 the output of white noise over a few thousand samples has only a
+    # few degrees of freedom, so its power (and any SNR) varies by 10 dB from seed to seed.
+    # The end-to-end error must stay within the analytic bound (each section's rounding bound
+    # through the L1 gain of the sections after it, fsw.design.reference.end_to_end_bound);
+    # where that bound is small (<= 4 LSB) the SNR is >= 140 dB (32-bit words scaled by the L1
+    # gain: the tone's output is >= 2^27 LSB against < 1 LSB rms of noise). Where the bound is
+    # large the SNR is what the bound allows: HIGH_NOISE_GAIN has 497 LSB of error against its
+    # 513 LSB bound, 132 dB.
     # Reference rounded at 256 bits below the LSB (its own error < 2^-200 LSB).
     t = quantize_cascade(d)
     w = np.linspace(0.0, math.pi * FS * 0.999, 4001)
@@ -105,7 +117,9 @@ def test_snr_against_exact_reference(d, amp, phase):
         phase = 0.0
     xs = [int(round(amp * t.in_max * math.cos(w_pk / FS * i + phase))) for i in range(n)]
     r = run_check(t, xs, precision=256)
-    assert r.snr_db >= 140.0
+    assert r.max_error_lsb <= r.end_to_end_bound_lsb
+    if r.end_to_end_bound_lsb <= 4.0:
+        assert r.snr_db >= 140.0
     assert max(r.section_error_lsb) < 1.0 and r.overflow_count == 0
 
 

@@ -120,12 +120,13 @@ def _loop_zoh(axis, rolloff_hz):
     return control.ss(control.zpk(list(d.zeros), list(d.poles), d.k, dt=T)) * gd
 
 
-@pytest.mark.parametrize("axis,pm_min", [("steering", 43.0), ("brake", 54.0), ("rudder", 56.5)])
+@pytest.mark.parametrize("axis,pm_min", [("steering", 45.0), ("brake", 54.0), ("rudder", 56.5)])
 def test_heading_loops_stable_with_rolloff(axis, pm_min):
     # Sections 3.2-3.4 report PM 45.4 / 55.2 / 49.5 deg (the last with another rudder
-    # actuator); our 20 Hz roll-off costs 1.8 deg at the 4.1 rad/s crossover, the ZOH plant
-    # and 1 kHz sampling another ~0.1 deg. Measured: 43.4 / 56.8 / 57.0 deg (plain Tustin
-    # with its z = -1 pole: 45.3 / 55.2 / 58.8); all closed-loop poles within |z| <= 0.99968.
+    # actuator); our 200 Hz roll-off costs 0.2 deg at the 4.1 rad/s crossover, the ZOH plant
+    # and 1 kHz sampling another ~0.1 deg, so steering keeps the 45 deg of chapter 3 (at 20 Hz
+    # it would be 43.4). Plain Tustin with its z = -1 pole: 45.3 / 55.2 / 58.8, but a closed-loop
+    # pole stays within 1e-5 of z = -1 (see the next test).
     w = _closed_loop_w_poles(axis, rc.HEADING_ROLLOFF_HZ)
     zp = (1 + w * T / 2) / (1 - w * T / 2)
     assert max(w.real) < 0, f"unstable closed-loop pole {w[np.argmax(w.real)]}"
@@ -307,15 +308,19 @@ def test_float_reference_has_the_chain_interface():
                  "t_left", "t_right", "p_dem_left", "p_dem_right", "xv_left", "xv_right",
                  "delta_s", "delta_r"):
         assert hasattr(fx, name) and hasattr(fl, name)
-    # same inputs, same wire outputs to 2 LSB over 3 s (centre line: psi_cmd = 0 exactly in
-    # both, so only the kernels' quantization differs; bound as for the single controllers)
+    # same inputs, same wire outputs over 3 s (centre line: psi_cmd = 0 exactly in both, so
+    # only the kernels' quantization differs): steering to 2 LSB as the single controller; the
+    # rudder to 6 LSB (0.6 mrad): its gain is 4.4x steering's (12.74 against 2.92), and with the
+    # 200 Hz roll-off the quantized cascade's coefficient error (Q2.30) acting on the
+    # integrated error grows with it (measured 5 LSB on outputs of ~2200 counts)
     for k in range(3000):
         for ch in (fx, fl):
             if k % 10 == 0:
                 ch.step_guidance(0)
             ch.step_control(20 << PSI_FINE_BITS, 36000, 35800, 36400, 320, 330, 1 if k > 500 else 0, 7, 1, 1)
-        assert abs(fx.delta_s - fl.delta_s) <= 2 and abs(fx.delta_r - fl.delta_r) <= 2
+        assert abs(fx.delta_s - fl.delta_s) <= 2 and abs(fx.delta_r - fl.delta_r) <= 6
         # spools: the measured pressure is frozen here (open loop), so the pressure integrators
         # accumulate the sub-count differences of the demand (torque map and antiskid rounding,
-        # 2**-8 count): bound 0.1 % of the 25000-count travel
-        assert abs(fx.xv_left - fl.xv_left) <= 25 and abs(fx.xv_right - fl.xv_right) <= 25
+        # 2**-8 count) and ramp to the travel at ~1.5 mm/s, 75 counts per tick: bound 0.1 % of
+        # the 25000-count travel plus one tick of that ramp (the two reach the limit a tick apart)
+        assert abs(fx.xv_left - fl.xv_left) <= 100 and abs(fx.xv_right - fl.xv_right) <= 100

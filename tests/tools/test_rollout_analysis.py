@@ -215,23 +215,23 @@ def test_figure_2_13_from_the_figure_s_torque():
 
 
 def test_heading_margins_as_flown_and_on_the_bench_plant():
-    # The fsw flies a 20 Hz roll-off (fsw.design.rollout_controllers.HEADING_ROLLOFF_HZ): on the
-    # printed plants it costs about 2 deg against the continuous loops (steering 45.4 -> 43.4,
-    # below the 45 deg requirement of chapter 3: reported as FAIL, the README says why we keep
-    # it). On our own plant's linearization (plant_sim.rollout.linearize) the brake axis
-    # crosses over near 11 rad/s instead of 4.2: its gain is 3.1 times the printed one
+    # The fsw flies a 200 Hz roll-off (fsw.design.rollout_controllers.HEADING_ROLLOFF_HZ): on the
+    # printed plants it costs 0.3 deg against the continuous loops (steering 45.36 -> 45.05, just
+    # above chapter 3's 45 deg). On our own plant's linearization (plant_sim.rollout.linearize)
+    # the steering axis has 44.9 deg continuous (README: steering TF within 3 %), so as flown on
+    # the bench plant it is just below 45 (reported FAIL, explained in the README); the brake
+    # axis crosses over near 11 rad/s instead of 4.2: its gain is 3.1 times the printed one
     # (half-track / (R_e Izz), see tests/plant_sim/test_rollout_calibration.py).
     from fsw.design.rollout_controllers import HEADING_ROLLOFF_HZ
 
     rows = {c.key: c for c in ra.analyze(with_step=False)[0]}
-    assert HEADING_ROLLOFF_HZ == 20.0
-    assert rows["steering_pm_flying_deg"].value == pytest.approx(43.4, abs=0.3)
-    assert rows["steering_pm_flying_deg"].passed is False
-    assert rows["brake_pm_flying_deg"].value == pytest.approx(53.1, abs=0.3)
-    assert rows["rudder_pm_flying_deg"].value == pytest.approx(47.4, abs=0.3)
+    assert HEADING_ROLLOFF_HZ == 200.0
+    assert rows["steering_pm_flying_deg"].value == pytest.approx(45.05, abs=0.1)
+    assert rows["steering_pm_flying_deg"].passed
+    assert rows["brake_pm_flying_deg"].value == pytest.approx(54.84, abs=0.1)
+    assert rows["rudder_pm_flying_deg"].value == pytest.approx(49.08, abs=0.1)
     assert rows["brake_pm_bench_deg"].value > 55.0
-    for axis in ("steering", "brake", "rudder"):
-        assert rows[f"{axis}_pm_flying_deg"].value < rows[f"{axis}_pm_digital_200hz_deg"].value
+    assert rows["steering_pm_bench_deg"].value == pytest.approx(44.6, abs=0.5)
     # ground path as flown: the 50 ms heading-command lag costs atan(1.23 * 0.05) = 3.5 deg
     assert rows["ground_pm_flying_deg"].value == pytest.approx(67.3 - 3.5, abs=0.3)
     assert rows["ground_pm_flying_deg"].passed
