@@ -30,7 +30,7 @@ import numpy as np
 
 DESIRED_M = 10 * 0.3048
 ADEQUATE_M = 25 * 0.3048
-SPUN_UP_SLIP = 0.2
+SPUN_UP_SLIP = 0.05
 LOCK_SLIP = 0.95
 LOCK_MIN_SPEED_MPS = 2.0
 WHEEL_RADIUS_M = 0.275  # unloaded rolling radius R_r (Table 4.4)

@@ -71,6 +71,7 @@ PARAMS = [
     ParamDef("CTRL_BRAKE_ON", 2.0, 0.0, 600.0, "s", "brake-on time after touchdown (tick 0), ch. 5"),
     ParamDef("CTRL_SLIP", 0.1, 0.02, 0.3, "", "antiskid slip-ratio target (ch. 5)"),
     ParamDef("AS_KP", 60.0, 0.0, 2000.0, "N m s/rad", "antiskid proportional gain"),
+    ParamDef("AS_RISE", 10000.0, 100.0, 1e6, "N m/s", "fastest rise of the antiskid torque allowance"),
     ParamDef("AS_RE", 0.256, 0.15, 0.5, "m", "main-wheel loaded rolling radius (speed reference)"),
     ParamDef("AS_RN", 0.2605, 0.15, 0.5, "m", "nose-wheel loaded rolling radius (speed reference)"),
     ParamDef("AS_NOSE_TOL", 0.1, 0.02, 0.5, "", "nose wheel vs INS speed: relative tolerance"),
@@ -98,7 +99,7 @@ SCENARIO_KEYS = {
     "control.steer_enable": "AX_STEER_EN", "control.rudder_enable": "AX_RUDDER_EN",
     "control.diffbrake_enable": "AX_DIFF_EN", "control.brake_on_s": "CTRL_BRAKE_ON",
     "control.slip_target": "CTRL_SLIP", "control.antiskid_kp": "AS_KP",
-    "control.antiskid_ki": "AS_KI", "control.brake_torque_max_nm": "BRK_TMAX",
+    "control.antiskid_ki": "AS_KI", "control.antiskid_rise_nm_s": "AS_RISE", "control.brake_torque_max_nm": "BRK_TMAX",
     "control.brake_friction_faces": "BRK_NFACES", "control.zero_torque_pressure_bar": "BRK_PZTP",
     "control.heading_rolloff_hz": "HDG_ROLLOFF", "control.steer_limit_rad": "STR_LIM",
     "control.rudder_limit_rad": "RUD_LIM", "control.diff_torque_limit_nm": "DIFF_LIM",
@@ -131,6 +132,7 @@ H_STEER = ("2700", "(s+20)*(s+135)")   #: steering actuator of section 3.1
 def chain_config(v: dict[str, float]) -> ChainConfig:
     """The chain's configuration from parameter values."""
     return ChainConfig(slip_target=v["CTRL_SLIP"], as_kp=v["AS_KP"], as_ki=v["AS_KI"],
+                       as_rise_nm_s=v["AS_RISE"],
                        t_max_nm=v["BRK_TMAX"], n_faces=int(v["BRK_NFACES"]),
                        pztp_bar=v["BRK_PZTP"], steer_limit_rad=v["STR_LIM"],
                        rudder_limit_rad=v["RUD_LIM"], diff_limit_nm=max(1.0, v["DIFF_LIM"]),

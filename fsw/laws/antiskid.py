@@ -12,6 +12,11 @@ which it is reset to zero. The final demand of each wheel is the symmetric base
 ``delta_c = T_right - T_left`` of the heading loop, limited to ``[0, T_as]`` of that wheel:
 the heading loop can take torque off a wheel but never push it beyond its slip limit.
 
+Brake application: the allowance ``T_as`` may rise by at most ``rise_nm_s`` (N m/s: 10 kN m/s,
+4000 N m in 0.4 s) and fall at once: at brake-on the PI alone jumped to the 4000 N m limit for
+~0.15 s (the wheels turning free give the largest error), a torque spike that the wheel's spin
+inertia turns into a slip overshoot; releasing is never slowed.
+
 Anti-windup: a wheel's integrator holds while its final demand sits below its ``T_as``
 (the antiskid is not the binding limit) and ``e > 0``, so ``T_as`` stays near the torque
 actually applied and a sudden loss of friction meets a regulator that can react at once.
@@ -41,12 +46,12 @@ class AntiskidBrakes:
     ``armed`` != 0 after the brake-on time; ``dc_q4`` is the differential torque demand.
     """
 
-    __slots__ = ("m_ref", "kp", "int_l", "int_r", "t_max", "as_l", "as_r", "t_left", "t_right",
+    __slots__ = ("m_ref", "kp", "int_l", "int_r", "t_max", "rise", "as_l", "as_r", "t_left", "t_right",
                  "e_l", "e_r", "hold_l", "hold_r")
 
     def __init__(self, slip_target: float = 0.1, kp_nm_per_rad_s: float = 60.0,
                  ki_nm_per_rad: float = 1500.0, t_max_nm: float = T_MAX_NM,
-                 dt: float = 0.001) -> None:
+                 dt: float = 0.001, rise_nm_s: float = 10000.0) -> None:
         if not 0.0 < slip_target < 0.5:
             raise ValueError(f"slip target {slip_target} is out of (0, 0.5)")
         if kp_nm_per_rad_s < 0 or ki_nm_per_rad <= 0:
@@ -55,6 +60,9 @@ class AntiskidBrakes:
         lsb_per_count = WHEEL_LSB / TORQUE_Q.lsb   # TORQUE_Q LSB per (N m / rad/s) per count
         self.kp = round(kp_nm_per_rad_s * lsb_per_count * (1 << _KP_SHIFT))
         self.t_max = TORQUE_Q.from_float(t_max_nm)
+        if rise_nm_s <= 0:
+            raise ValueError("antiskid torque rise rate must be positive")
+        self.rise = max(1, TORQUE_Q.from_float(rise_nm_s * dt))
         self.int_l = Integrator(ki_nm_per_rad * lsb_per_count, dt, 0, self.t_max)
         self.int_r = Integrator(ki_nm_per_rad * lsb_per_count, dt, 0, self.t_max)
         self.as_l = self.as_r = self.t_left = self.t_right = 0
@@ -92,6 +100,10 @@ class AntiskidBrakes:
             a_r = self.t_max
         elif a_r < 0:
             a_r = 0
+        if a_l > self.as_l + self.rise:
+            a_l = self.as_l + self.rise
+        if a_r > self.as_r + self.rise:
+            a_r = self.as_r + self.rise
         self.as_l = a_l
         self.as_r = a_r
         base = a_l if a_l < a_r else a_r

@@ -43,6 +43,7 @@ class ChainConfig:
     as_kp: float = 60.0             # N m per rad/s of wheel-speed error
     as_ki: float = 1500.0           # N m per rad of integrated wheel-speed error
     t_max_nm: float = 4000.0
+    as_rise_nm_s: float = 10000.0   # fastest rise of the antiskid allowance (brake application)
     n_faces: int = 2
     pztp_bar: float = 15.0
     travel_m: float = 0.5e-3
@@ -69,7 +70,8 @@ class RolloutChain:
         self.ramp = CommandRamp(c.guidance_div)
         self.lag = CommandLag(c.psi_cmd_tau_s, 1e-3)
         self.heading = HeadingControl(c.steer_limit_rad, c.rudder_limit_rad, c.diff_limit_nm, c.rolloff_hz)
-        self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm)
+        self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm,
+                                       rise_nm_s=c.as_rise_nm_s)
         self.map = TorqueToPressure(c.n_faces, c.pztp_bar)
         self.press_l = PressureLoop(c.travel_m)
         self.press_r = PressureLoop(c.travel_m)

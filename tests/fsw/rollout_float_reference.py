@@ -135,7 +135,8 @@ class FloatRolloutChain:
             e = w[j] * WHEEL_LSB - ref
             if not (e > 0 and self.t[j] < self.as_[j]):
                 self.i[j] = min(c.t_max_nm, max(0.0, self.i[j] + c.as_ki * e * 1e-3))
-            self.as_[j] = min(c.t_max_nm, max(0.0, self.i[j] + c.as_kp * e))
+            self.as_[j] = min(c.t_max_nm, max(0.0, self.i[j] + c.as_kp * e),
+                              self.as_[j] + c.as_rise_nm_s * 1e-3)
         base = min(self.as_)
         self.t = [min(self.as_[0], max(0.0, base - dc / 2)), min(self.as_[1], max(0.0, base + dc / 2))]
 
