@@ -324,3 +324,21 @@ def test_float_reference_has_the_chain_interface():
         # 2**-8 count) and ramp to the travel at ~1.5 mm/s, 75 counts per tick: bound 0.1 % of
         # the 25000-count travel plus one tick of that ramp (the two reach the limit a tick apart)
         assert abs(fx.xv_left - fl.xv_left) <= 100 and abs(fx.xv_right - fl.xv_right) <= 100
+
+
+def test_antiskid_allowance_rises_at_most_its_rate_and_falls_at_once():
+    # brake application: the wheels turn free (error 10 % of 182 rad/s), the PI alone would ask
+    # for 4000 N m within a tick; the allowance rises 10 kN m/s (10 N m per 1 ms tick), so it
+    # takes 0.4 s to the limit; a wheel starting to slip takes it down in the same tick
+    a = AntiskidBrakes(rise_nm_s=10000.0)
+    n = 36400
+    a.step(n, n, n, 0, 1)
+    assert TORQUE_Q.to_float(a.as_l) == pytest.approx(10.0, abs=0.1)
+    for _ in range(398):
+        a.step(n, n, n, 0, 1)
+    assert TORQUE_Q.to_float(a.as_l) == pytest.approx(3990.0, abs=1.0)
+    for _ in range(5):
+        a.step(n, n, n, 0, 1)
+    assert a.as_l == a.t_max
+    a.step(int(n * 0.5), n, n, 0, 1)           # left wheel at 50 % slip
+    assert a.as_l == 0 and a.t_left == 0
