@@ -36,8 +36,15 @@ PZTP_BAR = 15.0               #: Table 4.3 zero-torque pressure
 _MAP_SHIFT = 30
 
 
+#: headroom below the transducer's top count (4095 = 204.75 bar): a demand the transducer cannot
+#: confirm leaves the loop blind (the reading saturates, the spool opens to the 210 bar supply);
+#: 100 counts = 5 bar keeps the demand measurable, at 200 bar = 3860 N m of the 4000 N m
+DEMAND_HEADROOM_COUNTS = 100
+
+
 class TorqueToPressure:
-    """``step(t_q4) -> p_q8``: torque demand (TORQUE_Q) to pressure demand (counts, PRESS_FRAC)."""
+    """``step(t_q4) -> p_q8``: torque demand (TORQUE_Q) to pressure demand (counts, PRESS_FRAC),
+    clamped to ``[0, transducer top - DEMAND_HEADROOM_COUNTS]``."""
 
     __slots__ = ("m", "ztp", "pmax", "k_nm_per_pa")
 
@@ -46,7 +53,7 @@ class TorqueToPressure:
         counts_per_nm = 1.0 / (self.k_nm_per_pa * PRESS_LSB_BAR * 1e5)
         self.m = round(counts_per_nm * 2.0 ** (PRESS_FRAC - TORQUE_Q.frac_bits + _MAP_SHIFT))
         self.ztp = round(pztp_bar / PRESS_LSB_BAR * (1 << PRESS_FRAC))
-        self.pmax = (PRESS_COUNTS - 1) << PRESS_FRAC
+        self.pmax = (PRESS_COUNTS - 1 - DEMAND_HEADROOM_COUNTS) << PRESS_FRAC
 
     def step(self, t_q4: int) -> int:
         p = self.ztp + ((t_q4 * self.m + (1 << (_MAP_SHIFT - 1))) >> _MAP_SHIFT)

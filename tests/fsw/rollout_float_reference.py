@@ -21,7 +21,7 @@ from scipy import signal
 from fsw.design import rollout_controllers as rc
 from fsw.design.tustin import DiscreteZpk
 from fsw.laws.antiskid import TORQUE_Q, WHEEL_LSB
-from fsw.laws.brake_pressure import PRESS_FRAC, PRESS_LSB_BAR, SPOOL_LSB_M
+from fsw.laws.brake_pressure import DEMAND_HEADROOM_COUNTS, PRESS_FRAC, PRESS_LSB_BAR, SPOOL_LSB_M
 from fsw.laws.ground_path import OFFSET_LSB_M
 from fsw.laws.heading import (ANGLE_LSB_RAD, AXIS_DIFF, AXIS_RUDDER, AXIS_STEER, HEADING_LSB_RAD,
                               PSI_FINE_LSB_RAD)
@@ -160,7 +160,7 @@ class FloatRolloutChain:
         else:
             self._antiskid([0, 0], 0, 0.0, 0)
         self.t_left, self.t_right = self.t[0] / TORQUE_Q.lsb, self.t[1] / TORQUE_Q.lsb
-        pmax = 4095 * PRESS_LSB_BAR * 1e5
+        pmax = (4095 - DEMAND_HEADROOM_COUNTS) * PRESS_LSB_BAR * 1e5
         p_dem = [min(pmax, c.pztp_bar * 1e5 + t / self.k) for t in self.t]     # Pa
         q = PRESS_LSB_BAR * 1e5 / (1 << PRESS_FRAC)
         self.p_dem_left, self.p_dem_right = p_dem[0] / q, p_dem[1] / q

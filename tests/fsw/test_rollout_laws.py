@@ -13,7 +13,8 @@ from hypothesis import given, settings, strategies as st
 from fsw.design import rollout_controllers as rc
 from fsw.design.tustin import continuous_from_text
 from fsw.laws.antiskid import TORQUE_Q, AntiskidBrakes
-from fsw.laws.brake_pressure import PRESS_FRAC, PRESS_LSB_BAR, SPOOL_FRAC, PressureLoop, TorqueToPressure
+from fsw.laws.brake_pressure import (DEMAND_HEADROOM_COUNTS, PRESS_FRAC, PRESS_LSB_BAR, SPOOL_FRAC, PressureLoop,
+                                     TorqueToPressure)
 from fsw.laws.ground_path import GroundPath
 from fsw.laws.heading import PSI_FINE_BITS, PSI_FINE_LSB_RAD, HeadingControl
 from fsw.laws.heading_estimate import CommandRamp, HeadingEstimator
@@ -87,7 +88,9 @@ def test_torque_to_pressure_map_in_fixed_point():
     assert m.step(0) * q == pytest.approx(15.0, abs=q)
     t = TORQUE_Q.from_float(1000.0)
     assert m.step(t) * q == pytest.approx(15 + 1000 / m.k_nm_per_pa / 1e5, abs=2 * q)
-    assert m.step(TORQUE_Q.from_float(4000.0)) == 4095 << PRESS_FRAC   # transducer top
+    # capped 100 counts (5 bar) below the transducer top, so the loop can always see its demand
+    assert m.step(TORQUE_Q.from_float(4000.0)) == (4095 - DEMAND_HEADROOM_COUNTS) << PRESS_FRAC
+    assert (4095 - DEMAND_HEADROOM_COUNTS) * PRESS_LSB_BAR == pytest.approx(199.75)
 
 
 # -- stability with the roll-off choice, and what z = -1 does --------------------------------
