@@ -64,18 +64,31 @@ class TorqueToPressure:
         return p
 
 
+#: brake fill (pistons travelling to the disks, chamber below P_ztp + FILL_BELOW_BAR): the demand
+#: is held at P_ztp + FILL_TARGET_BAR, so the pistons meet the disk stack with the spool nearly
+#: closed. Without it the loop opened the spool wide against the full demand while the chamber
+#: had no pressure gain, and the contact, which stiffens the chamber within a millisecond,
+#: overshot to the 209 bar supply for ~10 ms.
+FILL_BELOW_BAR = 2.0
+FILL_TARGET_BAR = 5.0
+
+
 class PressureLoop:
     """One brake's pressure controller: ``step(p_dem_q8, p_meas) -> spool`` (SPOOL_FRAC bits)."""
 
-    __slots__ = ("ctl", "release_cmd", "xv")
+    __slots__ = ("ctl", "release_cmd", "xv", "fill_below", "fill_dem")
 
-    def __init__(self, travel_m: float = VALVE_TRAVEL_M) -> None:
+    def __init__(self, travel_m: float = VALVE_TRAVEL_M, pztp_bar: float = PZTP_BAR) -> None:
         table = pressure_table(PRESS_LSB_BAR * 1e5, PRESS_FRAC, SPOOL_LSB_M, SPOOL_FRAC, travel_m)
         self.ctl = IntegralCascade(table)
         self.release_cmd = -table.out_max
         self.xv = 0
+        self.fill_below = round((pztp_bar + FILL_BELOW_BAR) / PRESS_LSB_BAR)
+        self.fill_dem = round((pztp_bar + FILL_TARGET_BAR) / PRESS_LSB_BAR) << PRESS_FRAC
 
     def step(self, p_dem_q8: int, p_meas: int) -> int:
+        if p_meas < self.fill_below and p_dem_q8 > self.fill_dem:
+            p_dem_q8 = self.fill_dem
         self.xv = self.ctl.step(p_dem_q8 - (p_meas << PRESS_FRAC))
         return self.xv
 

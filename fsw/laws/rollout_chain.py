@@ -73,8 +73,8 @@ class RolloutChain:
         self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm,
                                        rise_nm_s=c.as_rise_nm_s)
         self.map = TorqueToPressure(c.n_faces, c.pztp_bar)
-        self.press_l = PressureLoop(c.travel_m)
-        self.press_r = PressureLoop(c.travel_m)
+        self.press_l = PressureLoop(c.travel_m, c.pztp_bar)
+        self.press_r = PressureLoop(c.travel_m, c.pztp_bar)
         self.psi_cmd = self.dc = self.t_left = self.t_right = 0
         self.p_dem_left = self.p_dem_right = 0
         self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0

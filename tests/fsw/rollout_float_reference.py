@@ -21,7 +21,8 @@ from scipy import signal
 from fsw.design import rollout_controllers as rc
 from fsw.design.tustin import DiscreteZpk
 from fsw.laws.antiskid import TORQUE_Q, WHEEL_LSB
-from fsw.laws.brake_pressure import DEMAND_HEADROOM_COUNTS, PRESS_FRAC, PRESS_LSB_BAR, SPOOL_LSB_M
+from fsw.laws.brake_pressure import (DEMAND_HEADROOM_COUNTS, FILL_BELOW_BAR, FILL_TARGET_BAR, PRESS_FRAC,
+                                     PRESS_LSB_BAR, SPOOL_LSB_M)
 from fsw.laws.ground_path import OFFSET_LSB_M
 from fsw.laws.heading import (ANGLE_LSB_RAD, AXIS_DIFF, AXIS_RUDDER, AXIS_STEER, HEADING_LSB_RAD,
                               PSI_FINE_LSB_RAD)
@@ -165,8 +166,10 @@ class FloatRolloutChain:
         q = PRESS_LSB_BAR * 1e5 / (1 << PRESS_FRAC)
         self.p_dem_left, self.p_dem_right = p_dem[0] / q, p_dem[1] / q
         if armed and wheels_ok and press_ok:
-            xv = [self.press[0].step(p_dem[0] - p_left * PRESS_LSB_BAR * 1e5),
-                  self.press[1].step(p_dem[1] - p_right * PRESS_LSB_BAR * 1e5)]
+            meas = [p_left * PRESS_LSB_BAR * 1e5, p_right * PRESS_LSB_BAR * 1e5]
+            fill = [m < (c.pztp_bar + FILL_BELOW_BAR) * 1e5 for m in meas]
+            dem = [min(p_dem[j], (c.pztp_bar + FILL_TARGET_BAR) * 1e5) if fill[j] else p_dem[j] for j in (0, 1)]
+            xv = [self.press[0].step(dem[0] - meas[0]), self.press[1].step(dem[1] - meas[1])]
         else:
             for p in self.press:
                 p.reset()

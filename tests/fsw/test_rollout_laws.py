@@ -82,6 +82,19 @@ def test_brake_torque_map_constant():
     assert PRESS_LSB_BAR == pytest.approx((210 - 5) / 4096, rel=1e-3)
 
 
+def test_pressure_loop_fill_phase_aims_just_past_contact():
+    # below P_ztp + 2 bar (pistons still travelling) the loop aims at P_ztp + 5 bar whatever the
+    # demand, so the spool is nearly closed when the pistons reach the disks; above, the full
+    # demand applies at once
+    pl, full = PressureLoop(), PressureLoop()
+    for _ in range(50):
+        a = pl.step(3000 << PRESS_FRAC, 300)          # 15 bar measured, 150 bar demanded
+        b = full.step(400 << PRESS_FRAC, 300)         # what the fill target (20 bar) gives
+    assert a == b
+    c = PressureLoop()
+    assert c.step(3000 << PRESS_FRAC, 400) > a        # past the fill threshold: full error
+
+
 def test_torque_to_pressure_map_in_fixed_point():
     m = TorqueToPressure()
     q = PRESS_LSB_BAR / (1 << PRESS_FRAC)
@@ -191,7 +204,7 @@ def test_pressure_fixed_vs_float_and_antiwindup():
     assert _run_pair(pl.ctl, flt, xs, 5000.0 / (1 << PRESS_FRAC), lsb_out) <= 2.0
     pl.ctl.reset()
     for _ in range(3000):
-        pl.step(4000 << PRESS_FRAC, 0)
+        pl.step(4000 << PRESS_FRAC, 400)   # 20 bar measured: past the fill phase
     assert pl.ctl.y == pl.ctl.out_max and pl.ctl.sat_count > 0
     assert pl.ctl.w == pl.ctl.w_max        # clamped where it alone holds the travel
     pl.step(0, 4000)
