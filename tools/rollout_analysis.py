@@ -661,14 +661,14 @@ def analyze(with_step: bool = True) -> tuple[list[Check], PressureLoopReport, St
                           f"as flown on the bench plant (linearized at 50 m/s), crossover "
                           f"{ax.digital.wc_rad_s:.3g} rad/s"))
     gc, gd, gl = ground_path()
+    gf = ground_path_as_flown()
     rows += [
         Check("ground_pm_deg", gc.pm_deg, "deg", 67.7, "> 60", _req(gc.pm_deg, ">", 60),
               "C_y gain 2/17 (printed 172)"),
         Check("ground_wc_rad_s", gc.wc_rad_s, "rad/s", 1.23, "< 3", gc.wc_rad_s < 3.0),
         Check("ground_pm_digital_deg", gd.pm_deg, "deg", None, "> 60", _req(gd.pm_deg, ">", 60),
               "Tustin 100 Hz, ZOH"),
-        Check("ground_pm_flying_deg", ground_path_as_flown().pm_deg, "deg", None, "> 60",
-              _req(ground_path_as_flown().pm_deg, ">", 60),
+        Check("ground_pm_flying_deg", gf.pm_deg, "deg", None, "> 60", _req(gf.pm_deg, ">", 60),
               "as flown: 100 Hz, ZOH, heading-command lag (fsw GP_CMD_TAU)"),
         Check("ground_pm_gain172_deg", gl.pm_deg, "deg", None, "", None,
               f"literal 172: crossover {gl.wc_rad_s:.3g} rad/s, so the gain must be 2/17"),

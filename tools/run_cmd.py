@@ -13,6 +13,7 @@ Exit status: 0 when the run completed and its criteria hold, 1 when a criterion 
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import socket
@@ -33,7 +34,7 @@ EXIT_CRITERIA, EXIT_PROCESS = 1, 3
 
 def register(sub) -> None:
     p = sub.add_parser("run", help="run a scenario closed-loop: plant and fsw over CAN",
-                       description=__doc__, formatter_class=_raw())
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("scenario", help="scenario name (see `hil scenarios`)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a setting in document units, e.g. vehicle.y0_ft=0.002 (repeatable)")
@@ -51,19 +52,8 @@ def register(sub) -> None:
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
                    help="liveness watchdog of both processes (default 5 s)")
-    p.add_argument("--mavlink-fd", type=int, default=None, help=argparse_suppress())
+    p.add_argument("--mavlink-fd", type=int, default=None, help=argparse.SUPPRESS)  # netns re-run
     p.set_defaults(func=run)
-
-
-def _raw():
-    import argparse
-    return argparse.RawDescriptionHelpFormatter
-
-
-def argparse_suppress():
-    """Hidden option (the bench's own re-run inside a network namespace uses it)."""
-    import argparse
-    return argparse.SUPPRESS
 
 
 def run(args) -> int:

@@ -27,6 +27,8 @@ the same way for the same error.
 
 from __future__ import annotations
 
+import math
+
 from fsw.design.rollout_controllers import HEADING_ROLLOFF_HZ, heading_table
 from fsw.laws.antiskid import TORQUE_Q
 from fsw.laws.integral_cascade import IntegralCascade
@@ -36,7 +38,7 @@ PSI_FINE_BITS = 8             #: extra fraction bits of the heading the controll
 PSI_FINE_LSB_RAD = HEADING_LSB_RAD / (1 << PSI_FINE_BITS)  #: heading-controller input count
 ANGLE_LSB_RAD = 1e-4          #: STEER_CMD.DELTA_S / DELTA_R and STEER_POS
 AXIS_STEER, AXIS_RUDDER, AXIS_DIFF = 1, 2, 4   #: bits of STEER_CMD.AXES
-_PI_COUNTS = round(3.14159265 / PSI_FINE_LSB_RAD)
+_PI_COUNTS = round(math.pi / PSI_FINE_LSB_RAD)
 
 
 class HeadingControl:
