@@ -23,8 +23,8 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 from echo import echo_rate  # noqa: E402
 
-from fsw.apps.rv_roll import RvRollApp, new_param_table  # noqa: E402
-from fsw.laws.roll_switching import RATE_Q, RollSwitchingConfig, RollSwitchingLaw  # noqa: E402
+from fsw.apps.rv_roll.app import RvRollApp, new_param_table  # noqa: E402
+from fsw.apps.rv_roll.switching import RATE_Q, RollSwitchingConfig, RollSwitchingLaw  # noqa: E402
 
 
 def law_cost() -> None:

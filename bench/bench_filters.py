@@ -22,8 +22,8 @@ import numpy as np
 from fxpmath import Fxp
 from scipy import signal
 
-from fsw.design.quantize import quantize_cascade
-from fsw.design.tustin import continuous_from_text, tustin
+from tools.design.quantize import quantize_cascade
+from tools.design.tustin import continuous_from_text, tustin
 from fsw.filters import SosCascade
 
 STEERING = ("2.9238*(s+2.5)*(s^2+0.8939*s+0.7089)*(s^2+0.6772*s+5.353)",

@@ -7,7 +7,7 @@ and a ``step`` that is integer-only and allocation-free (proved in ``tests/fsw``
 
 from __future__ import annotations
 
-from fsw.design.quantize import CascadeTable
+from fsw.coefficients import Cascade
 from fsw.fixedpoint import QFormat
 
 
@@ -65,7 +65,7 @@ class SosCascade:
 
     __slots__ = ("sections", "overflow_count", "table")
 
-    def __init__(self, table: CascadeTable) -> None:
+    def __init__(self, table: Cascade) -> None:
         if not table.sections:
             raise ValueError("empty cascade")
         self.table = table

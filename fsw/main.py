@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
+import pkgutil
 import json
 import sys
 import resource
@@ -20,25 +22,46 @@ from interfaces.lifecycle import die_with_parent
 
 from fsw.node import FswNode, PeerLost, ProtocolError
 
-#: the apps this process can run; each is the module ``fsw.apps.<name>`` (APP, MODES, RX_NAMES,
-#: new_param_table(), build(params, telemetry, codec))
-APPS = ("rollout", "rv_roll")
+def app_names() -> tuple[str, ...]:
+    """The apps this process can run: every package ``fsw.apps.<name>`` with a module ``app``
+    (APP, MODES, RX_NAMES, new_param_table(), build(params, telemetry, codec))."""
+    import fsw.apps
+    return tuple(sorted(m.name for m in pkgutil.iter_modules(fsw.apps.__path__)
+                        if m.ispkg and importlib.util.find_spec(f"fsw.apps.{m.name}.app") is not None))
 
 
 def app_module(app_name: str):
-    return importlib.import_module(f"fsw.apps.{app_name}")
+    return importlib.import_module(f"fsw.apps.{app_name}.app")
 
 
-def build(app_name: str, params, telemetry):
-    """The app object and its codec, with the DBC's scales checked against the app's."""
+def load_coefficients(app_name: str, path: str | None = None):
+    """The app's coefficient tables: its generated module ``fsw.apps.<app>.coefficients``, or
+    the module at ``path`` (made for one run by ``hil design``/``hil run``); None for an app
+    without designed tables."""
+    if path is None:
+        name = f"fsw.apps.{app_name}.coefficients"
+        return importlib.import_module(name) if importlib.util.find_spec(name) is not None else None
+    spec = importlib.util.spec_from_file_location(f"fsw_coefficients_{app_name}", path)
+    if spec is None or spec.loader is None:
+        raise ValueError(f"--coefficients {path}: not a Python file")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def build(app_name: str, params, telemetry, tables=None):
+    """The app object and its codec, with the DBC's scales checked against the app's;
+    ``tables`` default to the app's generated coefficient module."""
     module = app_module(app_name)
     codec = E2ECodec(dbc_path(module.APP), rx_names=module.RX_NAMES)
-    return module.build(params, telemetry, codec), codec
+    if tables is None:
+        tables = load_coefficients(app_name)
+    return module.build(params, telemetry, codec, tables), codec
 
 
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m fsw.main", description=__doc__.splitlines()[0])
-    ap.add_argument("--app", choices=APPS, default="rv_roll")
+    ap.add_argument("--app", choices=app_names(), default="rv_roll")
     ap.add_argument("--can", default=None, help="bus spec (default: CAN_* environment, else localbus:hil)")
     ap.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
     ap.add_argument("--param", action="append", default=[], metavar="ID=VALUE",
@@ -47,6 +70,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="MAVLink 2 telemetry URL, or 'none'")
     ap.add_argument("--mavlink-fd", type=int, default=None,
                     help="use this inherited, connected UDP socket for MAVLink instead of --mavlink")
+    ap.add_argument("--coefficients", default=None, metavar="FILE",
+                    help="coefficient tables made for this run (hil design APP --out FILE); "
+                         "default: the app's generated fsw/apps/APP/coefficients.py")
     ap.add_argument("--tlog", default=None, help="write every MAVLink packet to this .tlog")
     ap.add_argument("--stats", default=None, help="write counters and timing to this JSON file")
     ap.add_argument("--max-ticks", type=int, default=10**9, help="realtime: stop after this many cycles")
@@ -83,13 +109,22 @@ def main(argv: list[str] | None = None) -> int:
         print(f"fsw: parameter refused: {reason}", file=sys.stderr)
         return 2
     try:
+        tables = load_coefficients(args.app, args.coefficients)
+    except (OSError, SyntaxError, ValueError, ImportError) as exc:
+        print(f"fsw: coefficient tables: {exc}", file=sys.stderr)
+        return 2
+    reason = params.design_mismatch(tables.DESIGN) if tables is not None else None
+    if reason:
+        print(f"fsw: parameter refused: {reason}", file=sys.stderr)
+        return 2
+    try:
         bus = open_bus(parse_spec(args.can), **realtime_bus_options(parse_spec(args.can), args.mode))
     except BusSpecError as exc:
         print(f"fsw: {exc}", file=sys.stderr)
         return 2
     holder = {}
     tlm = _telemetry(args, module, params, lambda: max(0, holder["app"].tick))
-    app, codec = build(args.app, params, tlm)
+    app, codec = build(args.app, params, tlm, tables)
     holder["app"] = app
     node = FswNode(app, codec, bus, tick_timeout_s=args.tick_timeout)
     status, error = 0, None

@@ -36,7 +36,7 @@ class ProtocolError(RuntimeError):
 
 class FswNode:
     """Connects one app to a bus. ``app`` provides rx_names, on_input, on_corrupt, executive,
-    tx_frames(tick), health_bits() and period_s (see :mod:`fsw.apps.rv_roll`)."""
+    tx_frames(tick), health_bits() and period_s (see :mod:`fsw.apps.rv_roll.app`)."""
 
     def __init__(self, app, codec: E2ECodec, bus: can.BusABC, tick_timeout_s: float = 5.0,
                  start_timeout_s: float = 30.0) -> None:

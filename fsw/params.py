@@ -18,9 +18,17 @@ MAV_PARAM_TYPE_INT32 = 6
 MAV_PARAM_TYPE_REAL32 = 9
 
 
+#: when a parameter may change (``ParamDef.apply``)
+FLIGHT = "flight"   #: any time: the app applies it between ticks, keeping every state
+BOOT = "boot"       #: read at start-up only (refused in flight)
+DESIGN = "design"   #: an input of the app's generated coefficient tables (refused in flight;
+                    #: at start-up the tables must have been made for the value)
+
+
 @dataclass(frozen=True)
 class ParamDef:
-    """One parameter: id, default, inclusive range, unit, one-line description, integer or not."""
+    """One parameter: id, default, inclusive range, unit, one-line description, integer or not,
+    and when it may change (:data:`FLIGHT`, :data:`BOOT` or :data:`DESIGN`)."""
 
     name: str
     default: float
@@ -29,8 +37,11 @@ class ParamDef:
     unit: str
     doc: str
     integer: bool = False
+    apply: str = FLIGHT
 
     def __post_init__(self) -> None:
+        if self.apply not in (FLIGHT, BOOT, DESIGN):
+            raise ValueError(f"{self.name}: apply must be flight, boot or design")
         if not 1 <= len(self.name) <= 16:
             raise ValueError(f"parameter id {self.name!r} must have 1..16 characters")
         if not self.lo <= self.default <= self.hi:
@@ -48,7 +59,8 @@ class ParamTable:
         self._defs = {d.name: d for d in defs}
         self._values = {d.name: float(d.default) for d in defs}
         self._check = check
-        self.generation = 0  # bumped on every accepted change; the app re-derives on a change
+        self.generation = 0  # bumped on every accepted change
+        self._changed: set[str] = set()
 
     def names(self) -> list[str]:
         return list(self._defs)
@@ -69,13 +81,21 @@ class ParamTable:
         """Set one parameter; returns None when accepted, else why it was refused."""
         return self.update({name: value})
 
-    def update(self, changes: dict[str, float]) -> str | None:
-        """Set several parameters at once (all or none); None when accepted, else the reason."""
+    def update(self, changes: dict[str, float], in_flight: bool = False) -> str | None:
+        """Set several parameters at once (all or none); None when accepted, else the reason.
+
+        ``in_flight`` (the parameter protocol during a run) refuses every parameter that is not
+        :data:`FLIGHT`, with the reason."""
         new = dict(self._values)
         for name, value in changes.items():
             d = self._defs.get(name)
             if d is None:
                 return f"unknown parameter {name}"
+            if in_flight and d.apply == DESIGN:
+                return (f"{name} cannot change in flight: it is an input of the designed coefficient "
+                        f"tables (set it before the run, e.g. hil run --set; hil design regenerates them)")
+            if in_flight and d.apply == BOOT:
+                return f"{name} cannot change in flight: it is read at start-up only"
             try:
                 v = float(value)
             except (TypeError, ValueError):
@@ -91,6 +111,27 @@ class ParamTable:
             reason = self._check(new)
             if reason:
                 return reason
+        self._changed.update(n for n in changes if new[n] != self._values[n])
         self._values = new
         self.generation += 1
+        return None
+
+    def take_changes(self) -> frozenset[str]:
+        """The ids whose value changed since the last call (the app applies exactly those)."""
+        out = frozenset(self._changed)
+        self._changed.clear()
+        return out
+
+    def design_mismatch(self, design: dict[str, float]) -> str | None:
+        """Why coefficient tables made for ``design`` (id -> value) do not fit these values, or None."""
+        for name, d in self._defs.items():
+            if d.apply != DESIGN:
+                continue
+            if name not in design:
+                return f"the coefficient tables do not say which {name} they were made for"
+            if design[name] != self._values[name]:
+                return (f"{name}={self._values[name]!r} needs coefficient tables designed for it "
+                        f"(these are for {design[name]!r}): hil run designs them for the run; "
+                        f"for python -m fsw.main use hil design APP --set {name}=... --out FILE "
+                        f"and --coefficients FILE")
         return None

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
+import pkgutil
 import json
 import resource
 import sys
@@ -24,14 +26,19 @@ from interfaces.lifecycle import die_with_parent
 from plant_sim.node import PeerLost, PlantNode
 from plant_sim.settings import SettingError, resolve
 
-#: the models this process can run; each is the module ``plant_sim.<name>_io`` (APP, SETTINGS,
-#: RX_NAMES, build(values, period_s, csv_file, codec))
-MODELS = ("rollout", "rv_roll")
 BASE_PERIOD_S = 1e-3
 
 
+def model_names() -> tuple[str, ...]:
+    """The models this process can run: every package ``plant_sim.<name>`` with a module ``io``
+    (APP, SETTINGS, RX_NAMES, build(values, period_s, csv_file, codec))."""
+    import plant_sim
+    return tuple(sorted(m.name for m in pkgutil.iter_modules(plant_sim.__path__)
+                        if m.ispkg and importlib.util.find_spec(f"plant_sim.{m.name}.io") is not None))
+
+
 def model_module(model_name: str):
-    return importlib.import_module(f"plant_sim.{model_name}_io")
+    return importlib.import_module(f"plant_sim.{model_name}.io")
 
 
 def build(model_name: str, values: dict, csv_file):
@@ -43,7 +50,7 @@ def build(model_name: str, values: dict, csv_file):
 
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="python -m plant_sim.main", description=__doc__.splitlines()[0])
-    ap.add_argument("--model", choices=MODELS, default="rv_roll")
+    ap.add_argument("--model", choices=model_names(), default="rv_roll")
     ap.add_argument("--can", default=None)
     ap.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
     ap.add_argument("--config", type=Path, help="JSON object of settings (key: value)")

@@ -1,13 +1,16 @@
 """Dependency direction (DESIGN.md "Layout", a contract) and the purity of the control laws.
 
 ``tools -> {fsw, plant_sim, interfaces}``, ``fsw -> interfaces``, ``plant_sim -> interfaces``;
-fsw and plant_sim meet only on the wire. Checked twice: import-linter with the contracts of
-pyproject.toml, and an independent AST walk of fsw/laws.
+fsw and plant_sim meet only on the wire; the flight image imports no design toolbox. Checked
+twice: import-linter with the contracts of pyproject.toml (required in CI), and an independent
+AST walk of the flight law modules; what a running fsw process has loaded is checked in
+``tests/tools/test_run_bench.py`` (its ``fsw_stats.json``).
 """
 
 from __future__ import annotations
 
 import ast
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -20,8 +23,11 @@ FORBIDDEN_IN_LAWS = {"interfaces", "tools", "time", "logging", "can", "pymavlink
                      "socket", "os", "random", "numpy"}
 
 
-@pytest.mark.skipif(not LINT.exists(), reason="import-linter not installed in this environment")
 def test_import_linter_contracts_kept():
+    if not LINT.exists():
+        if os.environ.get("CI"):
+            pytest.fail("import-linter (lint-imports) is missing in CI: the contracts went unchecked")
+        pytest.skip("import-linter not installed in this environment")
     proc = subprocess.run([str(LINT)], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "0 broken" in proc.stdout
@@ -42,15 +48,25 @@ def _imported_roots(path: Path) -> set[str]:
     return roots
 
 
-LAW_FILES = sorted((ROOT / "fsw" / "laws").glob("*.py"))
+#: every module of every flight app package but the generated tables, and the shared kernels
+LAW_FILES = sorted([p for p in (ROOT / "fsw" / "apps").rglob("*.py") if p.name != "coefficients.py"]
+                   + [ROOT / "fsw" / n for n in ("filters.py", "fixedpoint.py", "integral_cascade.py",
+                                                 "coefficients.py")])
+FORBIDDEN_IN_FLIGHT = {"numpy", "scipy", "matplotlib", "control", "tools"}
 
 
 def test_law_modules_found():
-    names = {p.name for p in LAW_FILES}
-    assert {"roll_switching.py", "roll_angle.py"} <= names
+    names = {str(p.relative_to(ROOT / "fsw")) for p in LAW_FILES}
+    assert {"apps/rv_roll/switching.py", "apps/rollout/chain.py", "filters.py"} <= names
 
 
-@pytest.mark.parametrize("path", LAW_FILES, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", sorted((ROOT / "fsw").rglob("*.py")), ids=lambda p: str(p.relative_to(ROOT)))
+def test_flight_image_imports_no_design_toolbox(path):
+    bad = _imported_roots(path) & FORBIDDEN_IN_FLIGHT
+    assert not bad, f"{path.relative_to(ROOT)} imports {sorted(bad)}"
+
+
+@pytest.mark.parametrize("path", LAW_FILES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_laws_import_no_io_wire_or_clock(path):
     bad = _imported_roots(path) & FORBIDDEN_IN_LAWS
     assert not bad, f"{path.relative_to(ROOT)} imports {sorted(bad)}"

@@ -1,9 +1,9 @@
 """``hil analyze``: design calculators of the seed documents, one sub-verb each.
 
 ``hil analyze roll`` is the calculator of seed 000 (Sandia RV roll control, eqs 12-61, see
-:mod:`tools.roll_analysis`), with an optional eq 38 phase plane (:mod:`tools.phase_plane`).
+:mod:`tools.rv_roll.analysis`), with an optional eq 38 phase plane (:mod:`tools.rv_roll.phase_plane`).
 ``hil analyze rollout`` checks the loops of seed 001 (hydraulic brake pressure loop, heading
-axes, ground path, Figure 2.13; see :mod:`tools.rollout_analysis`).
+axes, ground path, Figure 2.13; see :mod:`tools.rollout.analysis`).
 Each sub-verb is one ``_register_*`` function listed in ``_SUBVERBS``.
 """
 
@@ -17,7 +17,7 @@ from typing import Callable
 
 import numpy as np
 
-from tools import roll_analysis as ra
+from tools.rv_roll import analysis as ra
 from tools.errors import UsageError
 
 _ROLL_EPILOG = """\
@@ -143,7 +143,7 @@ def _run_roll(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     plot_summary = None
     if args.phase_plane:
-        from tools import phase_plane
+        from tools.rv_roll import phase_plane
         try:
             plot_summary = phase_plane.plot_phase_plane(given, args.phase_plane)
         except ra.RollInputError as exc:
@@ -226,7 +226,7 @@ def rollout_text(rows: list, notes: tuple[str, ...]) -> str:
 
 
 def _run_rollout(args: argparse.Namespace) -> int:
-    from tools import rollout_analysis as rla
+    from tools.rollout import analysis as rla
 
     rows, _, res = rla.analyze(with_step=True)
     plot = None

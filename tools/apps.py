@@ -1,13 +1,17 @@
-"""What the tools know about each app: its flight-software module, its plant IO module, and
-how a finished run of it is summarized, printed and plotted.
+"""What the tools know about each app, found by package name alone.
 
-One row per app; the modules are imported when the app is first used, so a broken or absent
-app never stops the others from running.
+An app ``NAME`` is three packages and a DBC: ``fsw.apps.NAME`` (module ``app``: PARAMS,
+SCENARIO_KEYS, new_param_table(), build()), ``plant_sim.NAME`` (module ``io``: SETTINGS, build(),
+and its ``scenarios/*.toml``), ``tools.NAME`` (module ``summary``: ``metrics``, ``headline``;
+module ``plots``: ``run_plots``) and ``interfaces/can/NAME.dbc``. Adding an app touches no
+shared file. The modules are imported when the app is first used, so a broken or absent app
+never stops the others from running.
 """
 
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Callable
@@ -20,35 +24,33 @@ class AppTools:
     """The pieces of one app, resolved."""
 
     name: str
-    fsw: ModuleType          #: ``fsw.apps.<name>``: PARAMS, SCENARIO_KEYS, new_param_table(), build()
-    plant: ModuleType        #: ``plant_sim.<name>_io``: SETTINGS, build()
+    fsw: ModuleType          #: ``fsw.apps.<name>.app``: PARAMS, SCENARIO_KEYS, new_param_table(), build()
+    plant: ModuleType        #: ``plant_sim.<name>.io``: SETTINGS, build()
     metrics: Callable        #: (timeseries, settings) -> dict of figures of merit
     headline: Callable       #: (summary) -> lines printed after a run
     plots: Callable          #: (timeseries, settings, out_dir, title) -> list of PNG paths
 
 
-#: app name -> (summary module, metrics, headline, plots module, plots function)
-_ROWS = {
-    "rv_roll": ("tools.summary", "roll_metrics", "roll_headline", "tools.plots", "roll_run_plots"),
-    "rollout": ("tools.rollout_summary", "rollout_metrics", "rollout_headline",
-                "tools.rollout_plots", "rollout_run_plots"),
-}
+def _complete(name: str) -> bool:
+    return all(importlib.util.find_spec(m) is not None
+               for m in (f"fsw.apps.{name}.app", f"plant_sim.{name}.io", f"tools.{name}.summary"))
 
 
 def names() -> tuple[str, ...]:
-    return tuple(sorted(_ROWS))
+    """Every app that has its three packages (an app under construction is left out)."""
+    from fsw.main import app_names
+    return tuple(n for n in app_names() if _complete(n))
 
 
 def get(name: str) -> AppTools:
     """The tools of app ``name``; an unknown name is a usage error."""
-    if name not in _ROWS:
+    if not name.isidentifier() or name not in names():
         raise UsageError(f"unknown app {name!r}; known: {', '.join(names())}")
-    summary_mod, metrics, headline, plots_mod, plots = _ROWS[name]
-    s = importlib.import_module(summary_mod)
+    summary = importlib.import_module(f"tools.{name}.summary")
 
     def lazy_plots(*args, **kwargs):
-        return getattr(importlib.import_module(plots_mod), plots)(*args, **kwargs)
+        return importlib.import_module(f"tools.{name}.plots").run_plots(*args, **kwargs)
 
-    return AppTools(name, importlib.import_module(f"fsw.apps.{name}"),
-                    importlib.import_module(f"plant_sim.{name}_io"),
-                    getattr(s, metrics), getattr(s, headline), lazy_plots)
+    return AppTools(name, importlib.import_module(f"fsw.apps.{name}.app"),
+                    importlib.import_module(f"plant_sim.{name}.io"),
+                    summary.metrics, summary.headline, lazy_plots)

@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "tools.monitor_cmd",
     "tools.analyze_cmd",
     "tools.filter_cmd",
+    "tools.design_cmd",
 )
 
 

@@ -50,8 +50,8 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 
 def _build(args):
-    from fsw.design.quantize import quantize_cascade
-    from fsw.design.tustin import continuous_from_text, tustin, with_rolloff
+    from tools.design.quantize import quantize_cascade
+    from tools.design.tustin import continuous_from_text, tustin, with_rolloff
     for name in ("fs", "prewarp_hz", "rolloff_hz", "in_range"):
         v = getattr(args, name)
         if v is not None and not math.isfinite(v):
@@ -149,7 +149,7 @@ def write_bode(path: str, c, d, t) -> None:
     import numpy as np
     from scipy import signal
 
-    from fsw.design.tustin import continuous_response
+    from tools.design.tustin import continuous_response
     w = np.logspace(-2, math.log10(math.pi * d.fs * 0.999), 800)
     hc = continuous_response(c, w)
     hd = d.response(w)
@@ -174,8 +174,8 @@ def write_bode(path: str, c, d, t) -> None:
 
 
 def _check_cmd(args) -> int:
-    from fsw.design.quantize import impulse_len
-    from fsw.design.reference import run_check
+    from tools.design.quantize import impulse_len
+    from tools.design.reference import run_check
     if args.samples < 1 or args.samples > 200_000:
         raise UsageError(f"--samples must be in 1..200000, got {args.samples}")
     if not (math.isfinite(args.amplitude) and 0 <= args.amplitude <= 1):

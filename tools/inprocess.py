@@ -23,7 +23,9 @@ class InProcessRun:
         module = apps.get(scenario.app).fsw
         table = module.new_param_table()
         table.update(scenario.fsw_params)
-        self.app, self.fsw_codec = fsw_main.build(scenario.app, table, None)
+        from tools import coefficients
+        tables = coefficients.module_for(scenario.app, scenario.fsw_params)
+        self.app, self.fsw_codec = fsw_main.build(scenario.app, table, None, tables)
         self.model, self.plant_codec = plant_main.build(scenario.app, scenario.plant, csv_file)
         self.ticks = 0
 

@@ -26,7 +26,7 @@ from pathlib import Path
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec
 from tools import scenario as scenarios
 from tools.errors import UsageError
-from tools import apps
+from tools import apps, coefficients
 from tools.summary import check_criteria, load_timeseries
 
 EXIT_CRITERIA, EXIT_PROCESS = 1, 3
@@ -153,7 +153,9 @@ def _child_env() -> dict:
 
 def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
     can_args = ["--can", spec_text] if spec_text else []
-    params = [f"--param={k}={v:g}" for k, v in sc.fsw_params.items()]
+    params = [f"--param={k}={v!r}" for k, v in sc.fsw_params.items()]  # repr: exact round trip
+    tables = coefficients.for_run(sc.app, sc.fsw_params, out)
+    params += ["--coefficients", str(tables)] if tables is not None else []
     mav = ["--mavlink-fd", str(args.mavlink_fd)] if args.mavlink_fd is not None else ["--mavlink", args.mavlink]
     fsw_cmd = [sys.executable, "-m", "fsw.main", "--app", sc.app, "--mode", args.mode, *can_args,
                *mav, "--tlog", str(out / "telemetry.tlog"),
@@ -297,7 +299,7 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
                               "mode": "lockstep"})
     holder = {}
     tlm = fsw_main._telemetry(tlm_args, fsw_module, table, lambda: max(0, holder["app"].tick))
-    app, fsw_codec = fsw_main.build(sc.app, table, tlm)
+    app, fsw_codec = fsw_main.build(sc.app, table, tlm, coefficients.module_for(sc.app, sc.fsw_params))
     holder["app"] = app
     fsw_bus, plant_bus = open_bus(spec), open_bus(spec)
     t0 = time.monotonic()

@@ -1,4 +1,4 @@
-"""Scenarios: named TOML files in ``plant_sim/scenarios``, plus ``--set`` overrides, checked.
+"""Scenarios: named TOML files in ``plant_sim/<app>/scenarios``, plus ``--set`` overrides, checked.
 
 A scenario file has ``description``, ``app``, tables of settings (``[vehicle]``, ``[thruster]``,
 ``[env]``, ``[sensor]``, ``[run]``, ``[fault]``, ``[control]``, ``[telemetry]``) whose keys become
@@ -18,7 +18,16 @@ from plant_sim.settings import SettingError, resolve
 from tools import apps
 from tools.errors import UsageError
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "plant_sim" / "scenarios"
+PLANT_DIR = Path(__file__).resolve().parent.parent / "plant_sim"
+
+
+def _paths() -> dict[str, Path]:
+    """Scenario name -> its file, over every app's ``plant_sim/<app>/scenarios``."""
+    out = {}
+    for app in apps.names():
+        for path in sorted((PLANT_DIR / app / "scenarios").glob("*.toml")):
+            out[path.stem] = path
+    return dict(sorted(out.items()))
 _META = ("description", "app", "criteria", "document")
 
 
@@ -45,9 +54,9 @@ class Scenario:
 def available() -> dict[str, str]:
     """Scenario name -> one-line description."""
     out = {}
-    for path in sorted(SCENARIO_DIR.glob("*.toml")):
+    for name, path in _paths().items():
         with open(path, "rb") as fh:
-            out[path.stem] = tomllib.load(fh).get("description", "")
+            out[name] = tomllib.load(fh).get("description", "")
     return out
 
 
@@ -75,8 +84,8 @@ def parse_sets(items: list[str]) -> dict[str, str]:
 
 
 def load(name: str, overrides: dict | None = None) -> Scenario:
-    path = SCENARIO_DIR / f"{name}.toml"
-    if "/" in name or not path.is_file():
+    path = _paths().get(name)
+    if path is None:
         names = ", ".join(available())
         raise UsageError(f"unknown scenario {name!r}; available: {names}")
     with open(path, "rb") as fh:
@@ -84,9 +93,9 @@ def load(name: str, overrides: dict | None = None) -> Scenario:
             data = tomllib.load(fh)
         except tomllib.TOMLDecodeError as exc:
             raise UsageError(f"scenario file {path.name}: {exc}") from None
-    app = data.get("app", "rv_roll")
-    if app not in apps.names():
-        raise UsageError(f"scenario {name}: unknown app {app!r}")
+    app = path.parent.parent.name
+    if data.get("app", app) != app:
+        raise UsageError(f"scenario {name}: says app {data['app']!r} but lives in plant_sim/{app}/scenarios")
     tools_row = apps.get(app)
     fsw_module, plant_module = tools_row.fsw, tools_row.plant
     flat = _flatten(data)

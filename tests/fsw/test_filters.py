@@ -1,7 +1,7 @@
 """The fixed-point section cascade against the exact big-integer reference (same integer
 coefficients, Python ints, no rounding), and the integrator / rate limiter / saturation blocks.
 
-Bounds checked (the module docstrings of fsw.filters and fsw.design.quantize state them):
+Bounds checked (the module docstrings of fsw.filters and tools.design.quantize state them):
 * per section |kernel - exact| <= 0.5 + 0.5 L1(NTF) 2^-guard LSB (< 1 LSB): one rounding of
   the output word, plus the feedback-state rounding shaped by the error feedback;
 * zero input: the output is exactly 0 once the exact response is below half an LSB;
@@ -25,9 +25,9 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy import signal
 
-from fsw.design.quantize import impulse_len, quantize_cascade
-from fsw.design.reference import ExactSection, lsb_error, run_check
-from fsw.design.tustin import ContinuousZpk, DiscreteZpk, continuous_from_text, tustin
+from tools.design.quantize import impulse_len, quantize_cascade
+from tools.design.reference import ExactSection, lsb_error, run_check
+from tools.design.tustin import ContinuousZpk, DiscreteZpk, continuous_from_text, tustin
 from fsw.filters import Integrator, RateLimiter, Saturation, SosCascade
 from tests.stepcheck import assert_no_allocation, assert_step_source_is_pure
 
@@ -102,7 +102,7 @@ def test_snr_against_exact_reference(d, amp, phase):
     # with poles near z = 1 the output of white noise over a few thousand samples has only a
     # few degrees of freedom, so its power (and any SNR) varies by 10 dB from seed to seed.
     # The end-to-end error must stay within the analytic bound (each section's rounding bound
-    # through the L1 gain of the sections after it, fsw.design.reference.end_to_end_bound);
+    # through the L1 gain of the sections after it, tools.design.reference.end_to_end_bound);
     # where that bound is small (<= 4 LSB) the SNR is >= 140 dB (32-bit words scaled by the L1
     # gain: the tone's output is >= 2^27 LSB against < 1 LSB rms of noise). Where the bound is
     # large the SNR is what the bound allows: HIGH_NOISE_GAIN has 497 LSB of error against its

@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from fsw.apps import rv_roll
+from fsw.apps.rv_roll import app as rv_roll
 from fsw.executive import Executive, RateGroup
 from fsw.health import InputMonitor
 from fsw.params import ParamDef, ParamTable

@@ -1,0 +1,125 @@
+"""The whole roll-out control chain of seed 001 in fixed point, as the app runs it.
+
+One object, two entry points (so a test can swap in the float reference of
+``tests/fsw/rollout_float_reference.py``, which has the same constructor, methods and
+attributes):
+
+* :meth:`RolloutChain.step_guidance` (100 Hz): ground path, offset ``y`` -> ``psi_cmd``,
+  ramped onto the 1 kHz loop (:class:`fsw.apps.rollout.heading_estimate.CommandRamp`);
+* :meth:`RolloutChain.step_control` (1 kHz): heading (three axes), antiskid and torque split,
+  torque -> pressure map, the two pressure loops.
+
+All inputs are the raw wire integers (DBC counts); outputs ``xv_left``, ``xv_right``
+(VALVE_CMD counts), ``delta_s``, ``delta_r`` (STEER_CMD counts) are wire integers too.
+Internals kept for telemetry, in their declared scales: ``psi_cmd`` (PSI_FINE counts),
+``dc``, ``t_left``, ``t_right`` (TORQUE_Q), ``p_dem_left``, ``p_dem_right`` (pressure counts
+with PRESS_FRAC bits).
+
+Safe behaviour, decided here from the health flags the app passes: wheel speeds unusable
+(``wheels_ok`` 0) -> antiskid blind -> both brakes released (spool to return) and the
+regulators reset; pressures unusable (``press_ok`` 0) -> both pressure loops blind -> spool to
+return; an axis bit clear in ``axes`` -> that axis at 0 (the app clears every bit when the INS
+is lost; symmetric antiskid braking then continues).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from fsw.apps.rollout.antiskid import AntiskidBrakes
+from fsw.apps.rollout.brake_pressure import PressureLoop, TorqueToPressure, spool_to_wire
+from fsw.apps.rollout.ground_path import GroundPath
+from fsw.apps.rollout.heading import HeadingControl
+from fsw.apps.rollout.heading_estimate import CommandLag, CommandRamp
+
+
+@dataclass(frozen=True)
+class ChainConfig:
+    """The chain's adjustable settings (SI units); the app fills it from its parameters. The
+    designed controllers come from the generated coefficient tables instead (``tables``)."""
+
+    slip_target: float = 0.1
+    as_kp: float = 60.0             # N m per rad/s of wheel-speed error
+    as_ki: float = 1500.0           # N m per rad of integrated wheel-speed error
+    t_max_nm: float = 4000.0
+    as_rise_nm_s: float = 10000.0   # fastest rise of the antiskid allowance (brake application)
+    n_faces: int = 2
+    pztp_bar: float = 15.0
+    psi_limit_rad: float = math.radians(1.0)
+    guidance_div: int = 10          # control ticks per guidance tick (Table 4.1: 1 kHz / 100 Hz)
+    psi_cmd_tau_s: float = 0.05     # lag of the heading reference (fsw.apps.rollout.heading_estimate)
+
+
+class RolloutChain:
+    """Fixed-point chain; see the module docstring for the contract."""
+
+    __slots__ = ("config", "guidance", "ramp", "lag", "heading", "antiskid", "map", "press_l", "press_r",
+                 "psi_cmd", "dc", "t_left", "t_right", "p_dem_left", "p_dem_right",
+                 "xv_left", "xv_right", "delta_s", "delta_r")
+
+    def __init__(self, config: ChainConfig, tables) -> None:
+        """``tables``: the app's generated coefficient module (``fsw.apps.rollout.coefficients``
+        or one made for the run): PRESSURE, HEADING_STEERING/BRAKE/RUDDER, GROUND_PATH."""
+        c = config
+        self.config = c
+        self.guidance = GroundPath(tables.GROUND_PATH, c.psi_limit_rad)
+        self.ramp = CommandRamp(c.guidance_div)
+        self.lag = CommandLag(c.psi_cmd_tau_s, 1e-3)
+        self.heading = HeadingControl(tables.HEADING_STEERING, tables.HEADING_BRAKE, tables.HEADING_RUDDER)
+        self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm,
+                                       rise_nm_s=c.as_rise_nm_s)
+        self.map = TorqueToPressure(c.n_faces, c.pztp_bar)
+        self.press_l = PressureLoop(tables.PRESSURE, c.pztp_bar)
+        self.press_r = PressureLoop(tables.PRESSURE, c.pztp_bar)
+        self.psi_cmd = self.dc = self.t_left = self.t_right = 0
+        self.p_dem_left = self.p_dem_right = 0
+        self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0
+
+    def saturations(self) -> dict:
+        """Counts of ticks at each limit (telemetry, not for step code)."""
+        hd = self.heading
+        return {"steering": hd.steer.sat_count, "rudder": hd.rudder.sat_count,
+                "diff_brakes": hd.brake.sat_count, "psi_cmd": self.guidance.limit_count,
+                "spool_left": self.press_l.ctl.sat_count, "spool_right": self.press_r.ctl.sat_count}
+
+    def reset_guidance(self) -> None:
+        """INS lost: heading command back to the centre-line heading, filter at rest."""
+        self.guidance.reset()
+        self.ramp.reset()
+        self.lag.reset()
+        self.psi_cmd = 0
+
+    def step_guidance(self, y: int) -> None:
+        """100 Hz: INS_NAV.Y counts in, ``psi_cmd`` (PSI_FINE counts) out."""
+        self.psi_cmd = self.guidance.step(y)
+        self.ramp.command(self.psi_cmd)
+
+    def step_control(self, psi: int, w_left: int, w_right: int, w_ref: int, p_left: int,
+                     p_right: int, armed: int, axes: int, wheels_ok: int, press_ok: int) -> None:
+        """1 kHz: heading estimate (PSI_FINE counts, :mod:`fsw.apps.rollout.heading_estimate`), raw
+        WHEEL_SPEED.W_LEFT/RIGHT, the free-rolling reference ``w_ref`` (wheel counts,
+        :mod:`fsw.apps.rollout.wheel_reference`), raw BRAKE_PRESS.P_* in; wire commands out. Until
+        ``armed`` (brake-on) both spools stay at return: a held zero-torque pressure put the
+        pistons on the disks at touchdown and the chamber overshot (86 bar for 40 ms) while the
+        wheels were still spinning up."""
+        hd = self.heading
+        hd.step(self.lag.step(self.ramp.step()), psi, axes)
+        self.delta_s = hd.delta_s
+        self.delta_r = hd.delta_r
+        self.dc = hd.dc
+        ask = self.antiskid
+        if wheels_ok:
+            ask.step(w_left, w_right, w_ref, hd.dc, armed)
+        else:
+            ask.reset()
+        self.t_left = ask.t_left
+        self.t_right = ask.t_right
+        self.p_dem_left = self.map.step(ask.t_left)
+        self.p_dem_right = self.map.step(ask.t_right)
+        if armed and wheels_ok and press_ok:
+            self.xv_left = spool_to_wire(self.press_l.step(self.p_dem_left, p_left))
+            self.xv_right = spool_to_wire(self.press_r.step(self.p_dem_right, p_right))
+        else:
+            self.xv_left = spool_to_wire(self.press_l.release())
+            self.xv_right = spool_to_wire(self.press_r.release())

@@ -1,0 +1,90 @@
+"""The antiskid's speed reference: what a free-rolling main wheel would turn at (integer step).
+
+The thesis takes the slip from the wheel speeds alone (the ``Sx`` block of Figure 3.1), the
+free-rolling nose wheel being the reference. On the bench that reference reads fast while the
+aircraft decelerates (the nose wheel follows the ground speed through its own spin-up lag,
+``I_w / C_wn`` = 0.25 s: 0.75-1.2 m/s at 3-5 m/s^2), so the antiskid held far less slip than
+its 0.1 target and the braking faded at low speed; and a nose-wheel sensor failing to zero
+would have read as "every main wheel turns too fast" and driven both brakes to lock. So:
+
+* the primary reference is the INS ground speed ``INS_VEL.VX`` over the main wheels' loaded
+  rolling radius ``r_main`` (a vehicle constant of the flight software, parameter ``AS_RE``);
+* the nose wheel, scaled by ``r_nose / r_main``, is cross-checked against it once it has
+  agreed with it (``nose_seen``: at touchdown the nose wheel is not turning yet, which is no
+  failure): beyond ``tol_rel`` of the reference plus ``tol_abs`` for ``n`` ticks (up/down
+  counter) the nose sensor is declared failed (latched: ``nose_failed``). ``tol_abs`` = 2 m/s
+  covers the nose wheel's lag at the hardest braking the tyres allow (0.8 g x 0.25 s); a
+  nose sensor reading 0 is caught above about 2.2 m/s;
+* without the INS velocity a nose wheel that has agreed and not failed is the reference
+  (``source`` 2, the thesis' scheme); otherwise ``valid`` is 0 and the app releases the brakes
+  (no reference, no braking that could lock a wheel).
+
+Scaling: in ``VX`` counts (0.01 m/s) and ``W_NOSE`` counts (:data:`fsw.apps.rollout.antiskid.WHEEL_LSB`);
+out ``ref`` in main-wheel speed counts (WHEEL_LSB). The two conversions are Q16 multipliers
+fixed at init, rounded to nearest; the tolerance factor is Q16 too. The INS velocity is 100 Hz
+and held between samples: at 7 m/s^2 it is stale by at most 0.07 m/s (0.14 % of slip at
+50 m/s, 1.4 % at 5 m/s).
+"""
+
+from __future__ import annotations
+
+from fsw.apps.rollout.antiskid import WHEEL_LSB
+
+VX_LSB_MPS = 0.01   #: INS_VEL.VX count
+_Q = 16
+
+SOURCE_NONE, SOURCE_INS, SOURCE_NOSE = 0, 1, 2
+
+
+class SpeedReference:
+    """``step(w_nose, vx, nose_ok, vel_ok) -> ref``; also ``valid``, ``source``, ``nose_failed``."""
+
+    __slots__ = ("k_vx", "k_nose", "k_tol", "tol_abs", "n", "count", "nose_failed", "nose_seen",
+                 "ref", "valid", "source", "resid")
+
+    def __init__(self, r_main_m: float = 0.256, r_nose_m: float = 0.2605, tol_rel: float = 0.1,
+                 tol_abs_mps: float = 2.0, fail_time_s: float = 0.1, dt_s: float = 1e-3) -> None:
+        if not 0.1 < r_main_m < 1.0 or not 0.1 < r_nose_m < 1.0:
+            raise ValueError("rolling radii must be in (0.1, 1) m")
+        if not 0.0 < tol_rel < 1.0 or tol_abs_mps <= 0:
+            raise ValueError("nose-wheel check tolerances must be 0 < tol_rel < 1, tol_abs > 0")
+        self.k_vx = round(VX_LSB_MPS / (r_main_m * WHEEL_LSB) * (1 << _Q))
+        self.k_nose = round(r_nose_m / r_main_m * (1 << _Q))
+        self.k_tol = round(tol_rel * (1 << _Q))
+        self.tol_abs = round(tol_abs_mps / (r_main_m * WHEEL_LSB))
+        self.n = max(1, round(fail_time_s / dt_s))
+        self.count = 0
+        self.nose_failed = 0
+        self.nose_seen = 0
+        self.ref = self.valid = self.source = self.resid = 0
+
+    def step(self, w_nose: int, vx: int, nose_ok: int, vel_ok: int) -> int:
+        half = 1 << (_Q - 1)
+        nose = (w_nose * self.k_nose + half) >> _Q
+        if vel_ok:
+            ins = (vx * self.k_vx + half) >> _Q
+            r = nose - ins
+            self.resid = r
+            tol = self.tol_abs + ((ins * self.k_tol + half) >> _Q)
+            if r > tol or r < -tol:
+                if nose_ok and self.nose_seen:
+                    self.count += 1
+                    if self.count >= self.n:
+                        self.nose_failed = 1
+            else:
+                if nose_ok:
+                    self.nose_seen = 1
+                if self.count:
+                    self.count -= 1
+            self.ref = ins
+            self.valid = 1
+            self.source = SOURCE_INS
+        elif nose_ok and self.nose_seen and not self.nose_failed:
+            self.ref = nose
+            self.valid = 1
+            self.source = SOURCE_NOSE
+        else:
+            self.ref = 0
+            self.valid = 0
+            self.source = SOURCE_NONE
+        return self.ref

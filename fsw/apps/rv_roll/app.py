@@ -1,0 +1,234 @@
+"""The reentry-vehicle roll control app (seed 000): frames to law inputs, law outputs to frames.
+
+Inputs (DBC ``rv_roll``): ``RATE_SENSOR`` every tick (roll rate, deadline ``HLTH_RATE_TMO``),
+``THRUST_AIR`` every 10th tick (thrust and q', for telemetry and the impulse estimate,
+deadline ``HLTH_AUX_TMO``). Output: ``VALVE_CMD`` every tick.
+
+Rate groups (base tick 1 kHz, the document's analog loop sampled 20 times faster than the
+thruster lag tau = 0.05 s and 30 times faster than its dead times):
+
+=========  =======  ============================================================
+group      divisor  task
+=========  =======  ============================================================
+control    1        input health, failsafe decision, switching law, roll angle
+telemetry  1000/TLM_HZ  ATTITUDE, NAMED_VALUE_FLOAT (p, u, thrust, q', impulse), SYS_STATUS
+heartbeat  1000     HEARTBEAT, parameter and command service
+=========  =======  ============================================================
+
+Modes: INIT until the first healthy roll-rate frame, ACTIVE while it stays healthy, FAILSAFE
+(valve off, law reset) whenever it is stale or corrupt; back to ACTIVE on the next good frame.
+Every transition is counted and announced by STATUSTEXT.
+"""
+
+from __future__ import annotations
+
+import math
+
+from fsw.executive import Executive, RateGroup
+from fsw.health import InputMonitor
+from fsw.apps.rv_roll.roll_angle import RollAngleIntegrator
+from fsw.apps.rv_roll.switching import RATE_Q, RollSwitchingConfig, RollSwitchingLaw
+from fsw.params import ParamDef, ParamTable
+
+APP = "rv_roll"
+MODES = ("INIT", "ACTIVE", "FAILSAFE")
+INIT, ACTIVE, FAILSAFE = 0, 1, 2
+BASE_HZ = 1000
+MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
+
+PARAMS = [
+    ParamDef("CTRL_PA", 8.0, -200.0, 200.0, "rad/s", "switch: CCW pair on when p falls to pa"),
+    ParamDef("CTRL_PB", 13.0, -200.0, 200.0, "rad/s", "switch: CCW pair off when p rises to pb"),
+    ParamDef("CTRL_PC", 20.0, -200.0, 200.0, "rad/s", "switch: CW pair off when p falls to pc"),
+    ParamDef("CTRL_PD", 25.0, -200.0, 200.0, "rad/s", "switch: CW pair on when p rises to pd"),
+    ParamDef("CTRL_TSD", 0.0, 0.0, 1.0, "s", "switching dead time T_sd (eq 29-34)"),
+    ParamDef("HLTH_RATE_TMO", 0.005, 0.001, 1.0, "s", "roll-rate frame freshness deadline"),
+    ParamDef("HLTH_AUX_TMO", 0.05, 0.01, 5.0, "s", "thrust/air-data frame freshness deadline"),
+    ParamDef("TLM_HZ", 50.0, 1.0, 100.0, "Hz", "telemetry stream rate (must divide 1000)",
+             integer=True),
+]
+
+#: scenario keys (``hil run --set``) that map onto parameters of this app
+SCENARIO_KEYS = {
+    "control.pa": "CTRL_PA", "control.pb": "CTRL_PB", "control.pc": "CTRL_PC",
+    "control.pd": "CTRL_PD", "control.switch_dead_time_s": "CTRL_TSD",
+    "control.rate_deadline_s": "HLTH_RATE_TMO", "control.aux_deadline_s": "HLTH_AUX_TMO",
+    "telemetry.rate_hz": "TLM_HZ",
+}
+
+
+def check_params(v: dict[str, float]) -> str | None:
+    """Cross-parameter checks: threshold order, representable dead time, telemetry divisor."""
+    try:
+        RollSwitchingConfig(v["CTRL_PA"], v["CTRL_PB"], v["CTRL_PC"], v["CTRL_PD"],
+                            round(v["CTRL_TSD"] * BASE_HZ))
+    except ValueError as exc:
+        return str(exc)
+    if BASE_HZ % int(v["TLM_HZ"]):
+        return f"TLM_HZ={v['TLM_HZ']:g} must divide the base rate {BASE_HZ} Hz"
+    return None
+
+
+def new_param_table() -> ParamTable:
+    return ParamTable(PARAMS, check_params)
+
+
+RX_NAMES = ("TICK", "RATE_SENSOR", "THRUST_AIR")
+
+
+def build(params: ParamTable, telemetry, codec, tables=None) -> "RvRollApp":
+    """The app for ``params``, with the DBC's scales (read from ``codec``) checked against the law's.
+    This app has no designed tables (its thresholds are parameters): ``tables`` is None."""
+    return RvRollApp(params, telemetry, rate_scale=codec.scale("RATE_SENSOR", "ROLL_RATE"),
+                     thrust_scale=codec.scale("THRUST_AIR", "THRUST"),
+                     qbar_scale=codec.scale("THRUST_AIR", "QBAR"),
+                     aux_period_s=codec.cycle_time_s("THRUST_AIR"))
+
+
+class RvRollApp:
+    """The app's state, tasks and frame mapping; driven by :class:`fsw.node.FswNode`."""
+
+    rx_names = RX_NAMES
+
+    def __init__(self, params: ParamTable, telemetry=None, rate_scale: float = RATE_Q.lsb,
+                 thrust_scale: float = 0.01, qbar_scale: float = 2.0, aux_period_s: float = 0.01) -> None:
+        if rate_scale != RATE_Q.lsb:
+            raise ValueError(f"DBC roll-rate scale {rate_scale} differs from the law's {RATE_Q.lsb}")
+        self.params = params
+        self.tlm = telemetry
+        self._thrust_scale = thrust_scale
+        self._qbar_scale = qbar_scale
+        self._impulse_lsb = thrust_scale * aux_period_s  # lbf s per unit of impulse_raw
+        self.period_s = 1.0 / BASE_HZ
+        self.angle = RollAngleIntegrator(self.period_s)
+        self.mode = INIT
+        self.mode_changes = 0
+        self.events: list[tuple[int, str]] = []
+        self.p_raw = 0
+        self.rate_valid = False
+        self.thrust_raw = 0
+        self.qbar_raw = 0
+        self.impulse_raw = 0  # sum of 2|f| over THRUST_AIR frames, units of thrust LSB * frame
+        self.u = 0
+        self.tick = -1
+        self._generation = -1
+        self._apply_params()
+        tlm_div = BASE_HZ // int(params.get("TLM_HZ"))
+        self.executive = Executive([
+            RateGroup("control", self._control, 1, 0, budget_us=200),
+            RateGroup("telemetry", self._telemetry, tlm_div, 0, budget_us=2000),
+            RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
+        ])
+
+    # -- parameters, applied between ticks ------------------------------------------------
+
+    def _apply_params(self) -> None:
+        p = self.params
+        cfg = RollSwitchingConfig(p.get("CTRL_PA"), p.get("CTRL_PB"), p.get("CTRL_PC"),
+                                  p.get("CTRL_PD"), round(p.get("CTRL_TSD") * BASE_HZ))
+        self.law = RollSwitchingLaw(cfg)
+        self.rate_in = InputMonitor("roll rate", max(1, round(p.get("HLTH_RATE_TMO") * BASE_HZ)))
+        self.aux_in = InputMonitor("thrust/air data", max(1, round(p.get("HLTH_AUX_TMO") * BASE_HZ)))
+        self._generation = p.generation
+
+    # -- inputs -----------------------------------------------------------------------------
+
+    def on_input(self, name: str, signals: dict[str, int]) -> None:
+        if name == "RATE_SENSOR":
+            self.p_raw = signals["ROLL_RATE"]
+            self.rate_valid = bool(signals["STATUS"] & 1)
+            self.rate_in.arrived()
+        elif name == "THRUST_AIR":
+            self.thrust_raw = signals["THRUST"]
+            self.qbar_raw = signals["QBAR"]
+            self.impulse_raw += 2 * abs(self.thrust_raw)
+            self.aux_in.arrived()
+
+    def on_corrupt(self, name: str) -> None:
+        if name == "RATE_SENSOR":
+            self.rate_in.corrupt()
+        elif name == "THRUST_AIR":
+            self.aux_in.corrupt()
+
+    # -- tasks ------------------------------------------------------------------------------
+
+    def _control(self, tick: int) -> None:
+        self.tick = tick
+        if self.params.generation != self._generation:
+            self._apply_params()
+            self._say(MAV_SEVERITY_INFO, "parameters applied")
+        healthy = self.rate_in.update(tick) and self.rate_valid
+        self.aux_in.update(tick)
+        if healthy:
+            self.u = self.law.step(self.p_raw)
+            self.angle.step(self.p_raw)
+            self._set_mode(ACTIVE, tick)
+        else:
+            self.u = 0
+            if self.mode == ACTIVE or (self.mode == INIT and tick >= self.rate_in.deadline_ticks):
+                self.law.reset()
+                self._set_mode(FAILSAFE, tick)
+
+    def _set_mode(self, mode: int, tick: int) -> None:
+        if mode == self.mode:
+            return
+        if mode == FAILSAFE:
+            why = "stale" if self.rate_in.last_tick < 0 or tick - self.rate_in.last_tick > self.rate_in.deadline_ticks \
+                else "corrupt or invalid"
+            text = f"FAILSAFE: roll rate {why}, thrusters off"
+            severity = MAV_SEVERITY_WARNING
+        else:
+            text = f"{MODES[mode]}: roll control on"
+            severity = MAV_SEVERITY_NOTICE
+        self.mode = mode
+        self.mode_changes += 1
+        self.events.append((tick, text))
+        self._say(severity, text)
+
+    def _say(self, severity: int, text: str) -> None:
+        if self.tlm is not None:
+            self.tlm.statustext(severity, text)
+
+    def _telemetry(self, tick: int) -> None:
+        tlm = self.tlm
+        if tlm is None:
+            return
+        ms = tick * 1000 // BASE_HZ
+        p = self.p_raw * RATE_Q.lsb
+        tlm.attitude(ms, RollAngleIntegrator.to_rad(self.angle.phi), 0.0, 0.0, p, 0.0, 0.0)
+        tlm.named_value_float(ms, "p", p)
+        tlm.named_value_float(ms, "u", float(self.u))
+        tlm.named_value_float(ms, "thrust", self.thrust_raw * self._thrust_scale)
+        tlm.named_value_float(ms, "qbar", self.qbar_raw * self._qbar_scale)
+        tlm.named_value_float(ms, "impulse", self.impulse_raw * self._impulse_lsb)
+        tlm.named_value_float(ms, "mode", float(self.mode))
+
+    def _heartbeat(self, tick: int) -> None:
+        tlm = self.tlm
+        if tlm is None:
+            return
+        tlm.heartbeat(MODES[self.mode], self.mode == ACTIVE, self.mode == FAILSAFE)
+        control = self.executive.groups[0]
+        load = control.last_ns * BASE_HZ // 1_000_000  # permille of the base period
+        tlm.sys_status(self.mode != FAILSAFE, min(1000, load), self.rate_in.corrupt_frames,
+                       min(10000, self.rate_in.stale_ticks * 1000 // max(1, tick + 1)))
+        tlm.poll()
+
+    # -- outputs ----------------------------------------------------------------------------
+
+    def tx_frames(self, tick: int):
+        """Frames this app sends after the rate groups of ``tick`` ran."""
+        return (("VALVE_CMD", {"MODE": self.mode, "VALVE": self.u}),)
+
+    def health_bits(self) -> int:
+        return ((0 if self.rate_in.healthy else 1) | (0 if self.aux_in.healthy else 4))
+
+    def stats(self) -> dict:
+        return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
+                "events": [{"tick": t, "text": s} for t, s in self.events[:200]],
+                "rate_stale_ticks": self.rate_in.stale_ticks,
+                "rate_stale_episodes": self.rate_in.stale_episodes,
+                "rate_corrupt_frames": self.rate_in.corrupt_frames,
+                "aux_stale_ticks": self.aux_in.stale_ticks,
+                "impulse_estimate_lbf_s": self.impulse_raw * self._impulse_lsb,
+                "params": self.params.values()}

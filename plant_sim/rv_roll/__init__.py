@@ -1,0 +1,1 @@
+"""Seed 000 plant: reentry-vehicle roll, pitch and yaw under a dynamic-pressure history."""

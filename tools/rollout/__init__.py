@@ -1,0 +1,1 @@
+"""Seed 001 tools: summary, plots, loop analysis, controller design and table generation."""
