@@ -4,7 +4,8 @@ A rate group is data, as in F Prime's divider sets or ArduPilot's scheduler tabl
 divisor of the base tick, an offset and a time budget. :meth:`Executive.run_tick` runs, in table
 order, every group due at that tick (``tick % divisor == offset``), measures each with the
 monotonic clock and counts budget overruns (deadline misses). Timing never changes what the
-tasks compute, so lockstep runs stay bit-exact.
+tasks compute, so lockstep runs stay bit-exact. After the groups of a tick, ``between_ticks``
+(if given) runs outside every group's budget: the app applies parameter changes there.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ class Executive:
     """Runs the rate groups of one app, checked once at configure time."""
 
     groups: list[RateGroup] = field(default_factory=list)
+    between_ticks: Callable[[], None] | None = None
 
     def __post_init__(self) -> None:
         names = set()
@@ -70,7 +72,19 @@ class Executive:
             if dt > budget:
                 g.misses += 1
             total += dt
+        if self.between_ticks is not None:
+            self.between_ticks()
         return total
+
+    def set_divisor(self, name: str, divisor: int) -> None:
+        """Change a group's rate between ticks (e.g. the telemetry rate); its statistics stay."""
+        for g in self.groups:
+            if g.name == name:
+                if divisor < 1 or not 0 <= g.offset < divisor:
+                    raise ValueError(f"rate group {name}: need divisor >= 1 and 0 <= offset < divisor")
+                g.divisor = divisor
+                return
+        raise KeyError(name)
 
     @property
     def deadline_misses(self) -> int:

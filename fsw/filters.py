@@ -145,15 +145,21 @@ class Integrator:
     __slots__ = ("m", "frac", "half", "slo", "shi", "s", "sat_count")
 
     def __init__(self, gain: float, dt: float, lo: int, hi: int, frac: int = 30) -> None:
-        if not lo < hi:
-            raise ValueError("integrator limits must satisfy lo < hi")
-        self.m = int(round(gain * dt * (1 << frac)))
         self.frac = frac
         self.half = 1 << (frac - 1)
-        self.slo = lo << frac
-        self.shi = hi << frac
         self.s = 0
         self.sat_count = 0
+        self.configure(gain, dt, lo, hi)
+
+    def configure(self, gain: float, dt: float, lo: int, hi: int) -> None:
+        """New gain and limits between steps (parameters in flight): the state is kept, and
+        clamped into the new limits."""
+        if not lo < hi:
+            raise ValueError("integrator limits must satisfy lo < hi")
+        self.m = int(round(gain * dt * (1 << self.frac)))
+        self.slo = lo << self.frac
+        self.shi = hi << self.frac
+        self.s = min(max(self.s, self.slo), self.shi)
 
     def reset(self, value: int = 0) -> None:
         self.s = value << self.frac
@@ -185,15 +191,22 @@ class RateLimiter:
     __slots__ = ("d", "frac", "half", "slo", "shi", "s", "limit_count")
 
     def __init__(self, rate: float, dt: float, lo: int, hi: int, frac: int = 16) -> None:
-        if rate <= 0 or dt <= 0:
-            raise ValueError("rate and dt must be positive")
-        self.d = max(1, int(round(rate * dt * (1 << frac))))
         self.frac = frac
         self.half = 1 << (frac - 1)
-        self.slo = lo << frac
-        self.shi = hi << frac
         self.s = 0
         self.limit_count = 0
+        self.configure(rate, dt, lo, hi)
+
+    def configure(self, rate: float, dt: float, lo: int, hi: int) -> None:
+        """New slew and travel between steps: the state is kept, clamped into the new travel."""
+        if rate <= 0 or dt <= 0:
+            raise ValueError("rate and dt must be positive")
+        if not lo < hi:
+            raise ValueError("rate limiter travel must satisfy lo < hi")
+        self.d = max(1, int(round(rate * dt * (1 << self.frac))))
+        self.slo = lo << self.frac
+        self.shi = hi << self.frac
+        self.s = min(max(self.s, self.slo), self.shi)
 
     def reset(self, value: int = 0) -> None:
         self.s = value << self.frac

@@ -61,6 +61,8 @@ class ParamTable:
         self._check = check
         self.generation = 0  # bumped on every accepted change
         self._changed: set[str] = set()
+        self.pending = False  # a change waits to be applied (see take_changes)
+        self.in_flight = False
 
     def names(self) -> list[str]:
         return list(self._defs)
@@ -81,11 +83,18 @@ class ParamTable:
         """Set one parameter; returns None when accepted, else why it was refused."""
         return self.update({name: value})
 
-    def update(self, changes: dict[str, float], in_flight: bool = False) -> str | None:
+    def start_flight(self) -> None:
+        """From now on (the run has started) only :data:`FLIGHT` parameters may change."""
+        self.in_flight = True
+        self._changed.clear()
+        self.pending = False
+
+    def update(self, changes: dict[str, float]) -> str | None:
         """Set several parameters at once (all or none); None when accepted, else the reason.
 
-        ``in_flight`` (the parameter protocol during a run) refuses every parameter that is not
-        :data:`FLIGHT`, with the reason."""
+        In flight (after :meth:`start_flight`) every parameter that is not :data:`FLIGHT` is
+        refused, with the reason."""
+        in_flight = self.in_flight
         new = dict(self._values)
         for name, value in changes.items():
             d = self._defs.get(name)
@@ -112,6 +121,7 @@ class ParamTable:
             if reason:
                 return reason
         self._changed.update(n for n in changes if new[n] != self._values[n])
+        self.pending = bool(self._changed)
         self._values = new
         self.generation += 1
         return None
@@ -120,6 +130,7 @@ class ParamTable:
         """The ids whose value changed since the last call (the app applies exactly those)."""
         out = frozenset(self._changed)
         self._changed.clear()
+        self.pending = False
         return out
 
     def design_mismatch(self, design: dict[str, float]) -> str | None:

@@ -30,12 +30,13 @@ class InProcessRun:
         self.ticks = 0
 
     def run(self, max_ticks: int | None = None) -> int:
-        """Run until the model finishes (or ``max_ticks``); returns the number of ticks run."""
+        """Run until the model finishes (or until ``max_ticks`` ticks have run in all); returns
+        the number of ticks run so far. A later call goes on where this one stopped."""
         app, model = self.app, self.model
         enc_p, dec_f = self.plant_codec.encode, self.fsw_codec.decode
         enc_f, dec_p = self.fsw_codec.encode, self.plant_codec.decode
         n = model.n_ticks if max_ticks is None else min(model.n_ticks, max_ticks)
-        for k in range(n):
+        for k in range(self.ticks, n):
             last = model.finished  # as PlantNode: the tick after the model finished carries STOP
             stamp = k * app.period_s
             for name, signals in model.sensor_frames(k):

@@ -46,28 +46,37 @@ class AntiskidBrakes:
     ``armed`` != 0 after the brake-on time; ``dc_q4`` is the differential torque demand.
     """
 
-    __slots__ = ("m_ref", "kp", "int_l", "int_r", "t_max", "rise", "as_l", "as_r", "t_left", "t_right",
+    __slots__ = ("dt", "m_ref", "kp", "int_l", "int_r", "t_max", "rise", "as_l", "as_r", "t_left", "t_right",
                  "e_l", "e_r", "hold_l", "hold_r")
 
     def __init__(self, slip_target: float = 0.1, kp_nm_per_rad_s: float = 60.0,
                  ki_nm_per_rad: float = 1500.0, t_max_nm: float = T_MAX_NM,
                  dt: float = 0.001, rise_nm_s: float = 10000.0) -> None:
+        self.dt = dt
+        self.int_l = Integrator(1.0, dt, 0, 1)
+        self.int_r = Integrator(1.0, dt, 0, 1)
+        self.as_l = self.as_r = self.t_left = self.t_right = 0
+        self.e_l = self.e_r = 0
+        self.hold_l = self.hold_r = 0
+        self.configure(slip_target, kp_nm_per_rad_s, ki_nm_per_rad, t_max_nm, rise_nm_s)
+
+    def configure(self, slip_target: float, kp_nm_per_rad_s: float, ki_nm_per_rad: float,
+                  t_max_nm: float, rise_nm_s: float) -> None:
+        """New target, gains, limit and rise rate between steps (parameters in flight): the
+        regulators' states are kept."""
         if not 0.0 < slip_target < 0.5:
             raise ValueError(f"slip target {slip_target} is out of (0, 0.5)")
         if kp_nm_per_rad_s < 0 or ki_nm_per_rad <= 0:
             raise ValueError("antiskid gains must be kp >= 0, ki > 0")
+        if rise_nm_s <= 0:
+            raise ValueError("antiskid torque rise rate must be positive")
         self.m_ref = round((1.0 - slip_target) * (1 << _SLIP_SHIFT))
         lsb_per_count = WHEEL_LSB / TORQUE_Q.lsb   # TORQUE_Q LSB per (N m / rad/s) per count
         self.kp = round(kp_nm_per_rad_s * lsb_per_count * (1 << _KP_SHIFT))
         self.t_max = TORQUE_Q.from_float(t_max_nm)
-        if rise_nm_s <= 0:
-            raise ValueError("antiskid torque rise rate must be positive")
-        self.rise = max(1, TORQUE_Q.from_float(rise_nm_s * dt))
-        self.int_l = Integrator(ki_nm_per_rad * lsb_per_count, dt, 0, self.t_max)
-        self.int_r = Integrator(ki_nm_per_rad * lsb_per_count, dt, 0, self.t_max)
-        self.as_l = self.as_r = self.t_left = self.t_right = 0
-        self.e_l = self.e_r = 0
-        self.hold_l = self.hold_r = 0
+        self.rise = max(1, TORQUE_Q.from_float(rise_nm_s * self.dt))
+        self.int_l.configure(ki_nm_per_rad * lsb_per_count, self.dt, 0, self.t_max)
+        self.int_r.configure(ki_nm_per_rad * lsb_per_count, self.dt, 0, self.t_max)
 
     def reset(self) -> None:
         """Brakes released, regulators at zero."""

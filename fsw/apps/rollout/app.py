@@ -45,6 +45,7 @@ from fsw.apps.rollout.heading import (ANGLE_LSB_RAD, AXIS_DIFF, AXIS_RUDDER, AXI
 from fsw.apps.rollout.heading_estimate import RATE_LSB_RAD_S, HeadingEstimator
 from fsw.apps.rollout.chain import ChainConfig, RolloutChain
 from fsw.apps.rollout.steering_monitor import SteeringMonitor
+from fsw.apps.rollout.touchdown import TouchdownDetector
 from fsw.apps.rollout.wheel_reference import VX_LSB_MPS, SpeedReference
 from fsw.params import DESIGN, ParamDef, ParamTable
 
@@ -65,7 +66,7 @@ PARAMS = [
     ParamDef("AX_STEER_EN", 1, 0, 1, "", "nose-wheel steering axis enabled", integer=True),
     ParamDef("AX_RUDDER_EN", 1, 0, 1, "", "rudder axis enabled", integer=True),
     ParamDef("AX_DIFF_EN", 1, 0, 1, "", "differential-brake axis enabled", integer=True),
-    ParamDef("CTRL_BRAKE_ON", 2.0, 0.0, 600.0, "s", "brake-on time after touchdown (tick 0), ch. 5"),
+    ParamDef("CTRL_BRAKE_ON", 2.0, 0.0, 600.0, "s", "brake-on time after the detected touchdown, ch. 5"),
     ParamDef("CTRL_SLIP", 0.1, 0.02, 0.3, "", "antiskid slip-ratio target (ch. 5)"),
     ParamDef("AS_KP", 60.0, 0.0, 2000.0, "N m s/rad", "antiskid proportional gain"),
     ParamDef("AS_RISE", 10000.0, 100.0, 1e6, "N m/s", "fastest rise of the antiskid torque allowance"),
@@ -138,6 +139,11 @@ def chain_config(v: dict[str, float]) -> ChainConfig:
                        psi_cmd_tau_s=v["GP_CMD_TAU"])
 
 
+#: the parameters the law chain is configured from (see :func:`chain_config`)
+CHAIN_PARAMS = frozenset({"CTRL_SLIP", "AS_KP", "AS_KI", "AS_RISE", "BRK_TMAX", "BRK_NFACES", "BRK_PZTP",
+                          "GP_PSI_LIM", "GP_CMD_TAU"})
+
+
 def check_params(v: dict[str, float]) -> str | None:
     """Cross-parameter checks: telemetry divisor, roll-off below Nyquist, representable limits."""
     if BASE_HZ % int(v["TLM_HZ"]):
@@ -176,7 +182,7 @@ class RolloutApp:
     """The app's state, tasks and frame mapping; driven by :class:`fsw.node.FswNode`."""
 
     rx_names = RX_NAMES
-    #: what ``_apply_params`` builds the law chain with; see :meth:`use_chain`
+    #: what the law chain is built with; see :meth:`use_chain`
     chain_factory = RolloutChain
 
     def __init__(self, params: ParamTable, telemetry, tables) -> None:
@@ -202,24 +208,9 @@ class RolloutApp:
         self.seen_all = False
         self._reason = ""
         self.why = 0
-        self._generation = -1
-        self._apply_params()
-        tlm_div = BASE_HZ // int(params.get("TLM_HZ"))
-        self.executive = Executive([
-            RateGroup("control", self._control, 1, 0, budget_us=500),
-            RateGroup("guidance", self._guidance, GUIDANCE_DIV, 0, budget_us=1000),
-            RateGroup("telemetry", self._telemetry, tlm_div, 0, budget_us=2000),
-            RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
-        ])
-
-    # -- parameters, applied between ticks ------------------------------------------------
-
-    def _apply_params(self) -> None:
-        p = self.params
-        v = p.values()
-        self.chain = self.chain_factory(chain_config(v), self.tables)
-        fast = max(1, round(v["HLTH_FAST_TMO"] * BASE_HZ))
-        slow = max(1, round(v["HLTH_INS_TMO"] * BASE_HZ))
+        v = params.values()
+        self.chain = self.chain_factory(chain_config(v), tables)
+        fast, slow = self._ticks(v["HLTH_FAST_TMO"]), self._ticks(v["HLTH_INS_TMO"])
         self.mon_wheels = InputMonitor("wheel speeds", fast)
         self.mon_press = InputMonitor("brake pressures", fast)
         self.mon_steer = InputMonitor("steering position", fast)
@@ -228,12 +219,56 @@ class RolloutApp:
         self.monitors = {"WHEEL_SPEED": self.mon_wheels, "BRAKE_PRESS": self.mon_press,
                          "STEER_POS": self.mon_steer, "INS_NAV": self.mon_nav, "INS_VEL": self.mon_vel}
         self.speed_ref = SpeedReference(v["AS_RE"], v["AS_RN"], v["AS_NOSE_TOL"])
-        self.steer_mon = SteeringMonitor(self.tables.STEER_MODEL, v["STR_FAIL_TOL"], v["STR_FAIL_TIME"], v["STR_RATE"], v["STR_SAT"])
-        self.brake_on_tick = round(v["CTRL_BRAKE_ON"] * BASE_HZ)
+        self.steer_mon = SteeringMonitor(tables.STEER_MODEL, v["STR_FAIL_TOL"], v["STR_FAIL_TIME"],
+                                         v["STR_RATE"], v["STR_SAT"])
+        self.touchdown = TouchdownDetector()
+        self._set_brake_on_and_axes(v)
+        self.executive = Executive([
+            RateGroup("control", self._control, 1, 0, budget_us=500),
+            RateGroup("guidance", self._guidance, GUIDANCE_DIV, 0, budget_us=1000),
+            RateGroup("telemetry", self._telemetry, BASE_HZ // int(v["TLM_HZ"]), 0, budget_us=2000),
+            RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
+        ], between_ticks=self.apply_param_changes)
+        params.start_flight()
+
+    # -- parameters, applied between ticks ------------------------------------------------
+
+    @staticmethod
+    def _ticks(seconds: float) -> int:
+        return max(1, round(seconds * BASE_HZ))
+
+    def _set_brake_on_and_axes(self, v: dict[str, float]) -> None:
+        self.brake_on_ticks = round(v["CTRL_BRAKE_ON"] * BASE_HZ)
         self.axes_enabled = ((AXIS_STEER if v["AX_STEER_EN"] else 0)
                              | (AXIS_RUDDER if v["AX_RUDDER_EN"] else 0)
                              | (AXIS_DIFF if v["AX_DIFF_EN"] else 0))
-        self._generation = p.generation
+
+    def apply_param_changes(self) -> None:
+        """Between ticks (after the rate groups, outside their budgets): apply exactly the
+        parameters that changed, by the integer quantities they amount to (gains re-scaled,
+        limits and deadlines in counts and ticks). Every filter state, health monitor, latch
+        (steering failure, nose-wheel failure, touchdown) and counter is kept; the mode does
+        not pass through a safe state."""
+        if not self.params.pending:
+            return
+        changed = self.params.take_changes()
+        v = self.params.values()
+        if changed & CHAIN_PARAMS:
+            self.chain.configure(chain_config(v))
+        if changed & {"AS_RE", "AS_RN", "AS_NOSE_TOL"}:
+            self.speed_ref.configure(v["AS_RE"], v["AS_RN"], v["AS_NOSE_TOL"])
+        if changed & {"STR_FAIL_TOL", "STR_FAIL_TIME", "STR_RATE", "STR_SAT"}:
+            self.steer_mon.configure(v["STR_FAIL_TOL"], v["STR_FAIL_TIME"], v["STR_RATE"], v["STR_SAT"])
+        if "HLTH_FAST_TMO" in changed:
+            for m in (self.mon_wheels, self.mon_press, self.mon_steer):
+                m.deadline_ticks = self._ticks(v["HLTH_FAST_TMO"])
+        if "HLTH_INS_TMO" in changed:
+            for m in (self.mon_nav, self.mon_vel):
+                m.deadline_ticks = self._ticks(v["HLTH_INS_TMO"])
+        if "TLM_HZ" in changed:
+            self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
+        self._set_brake_on_and_axes(v)
+        self._say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
 
     def use_chain(self, factory) -> None:
         """Swap the law chain (e.g. for the float reference of the tests): ``factory(ChainConfig)``
@@ -289,8 +324,6 @@ class RolloutApp:
     def _control(self, tick: int) -> None:
         """1 kHz group: health, axes, the law chain, the steering monitor, the mode."""
         self.tick = tick
-        if self.params.generation != self._generation:
-            self._reconfigure()
         self._health(tick)
         if not self.seen_all:
             self.seen_all = self.wheels_ok and self.press_ok and self.ins_ok and self.steer_pos_ok
@@ -313,7 +346,9 @@ class RolloutApp:
         if not self.ins_ok:
             ch.reset_guidance()
         self.axes = axes
-        armed = 1 if tick >= self.brake_on_tick else 0
+        td = self.touchdown
+        td.step(tick, self.w_left, self.w_right, self.wheels_ok)
+        armed = 1 if td.tick_td >= 0 and tick >= td.tick_td + self.brake_on_ticks else 0
         ref = self.speed_ref
         w_ref = ref.step(self.w_nose, self.vx, self.wheels_ok, self.vel_ok)
         ch.step_control(psi, self.w_left, self.w_right, w_ref, self.p_left,
@@ -344,10 +379,6 @@ class RolloutApp:
         mode = SAFE if why & (WHY_WHEELS | WHY_PRESS | WHY_NO_REF) else (DEGRADED if why else ACTIVE)
         if mode != self.mode or why != self.why:
             self._announce(mode, why, tick)
-
-    def _reconfigure(self) -> None:
-        self._apply_params()
-        self._say(MAV_SEVERITY_INFO, "parameters applied")
 
     def _announce(self, mode: int, why: int, tick: int) -> None:
         """A change of mode or of its reason: STATUSTEXT and an event (not step code)."""

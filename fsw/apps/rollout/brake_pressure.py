@@ -68,11 +68,15 @@ class TorqueToPressure:
     __slots__ = ("m", "ztp", "pmax", "k_nm_per_pa")
 
     def __init__(self, n_faces: int = 2, pztp_bar: float = PZTP_BAR) -> None:
+        self.pmax = (PRESS_COUNTS - 1 - DEMAND_HEADROOM_COUNTS) << PRESS_FRAC
+        self.configure(n_faces, pztp_bar)
+
+    def configure(self, n_faces: int, pztp_bar: float) -> None:
+        """New friction faces and zero-torque pressure between steps (a map, no state)."""
         self.k_nm_per_pa = torque_per_pa(n_faces=n_faces)
         counts_per_nm = 1.0 / (self.k_nm_per_pa * PRESS_LSB_BAR * 1e5)
         self.m = round(counts_per_nm * 2.0 ** (PRESS_FRAC - TORQUE_Q.frac_bits + _MAP_SHIFT))
         self.ztp = round(pztp_bar / PRESS_LSB_BAR * (1 << PRESS_FRAC))
-        self.pmax = (PRESS_COUNTS - 1 - DEMAND_HEADROOM_COUNTS) << PRESS_FRAC
 
     def step(self, t_q4: int) -> int:
         p = self.ztp + ((t_q4 * self.m + (1 << (_MAP_SHIFT - 1))) >> _MAP_SHIFT)
@@ -104,6 +108,10 @@ class PressureLoop:
         self.ctl = IntegralCascade(table)
         self.release_cmd = -table.out_max
         self.xv = 0
+        self.configure(pztp_bar)
+
+    def configure(self, pztp_bar: float) -> None:
+        """New zero-torque pressure (the fill levels) between steps; the controller state is kept."""
         self.fill_below = round((pztp_bar + FILL_BELOW_BAR) / PRESS_LSB_BAR)
         self.fill_dem = round((pztp_bar + FILL_TARGET_BAR) / PRESS_LSB_BAR) << PRESS_FRAC
 

@@ -76,6 +76,18 @@ class RolloutChain:
         self.p_dem_left = self.p_dem_right = 0
         self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0
 
+    def configure(self, config: ChainConfig) -> None:
+        """New settings between ticks (parameters in flight): every coefficient derived from
+        ``config`` is recomputed, every state, counter and latch is kept."""
+        c = config
+        self.config = c
+        self.guidance.configure(c.psi_limit_rad)
+        self.lag.configure(c.psi_cmd_tau_s, 1e-3)
+        self.antiskid.configure(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm, c.as_rise_nm_s)
+        self.map.configure(c.n_faces, c.pztp_bar)
+        self.press_l.configure(c.pztp_bar)
+        self.press_r.configure(c.pztp_bar)
+
     def saturations(self) -> dict:
         """Counts of ticks at each limit (telemetry, not for step code)."""
         hd = self.heading

@@ -34,14 +34,18 @@ class GroundPath:
     def __init__(self, table: Cascade, psi_limit_rad: float = math.radians(1.0)) -> None:
         """``table``: offset-error counts to heading counts (PSI_FINE), for ``|e| <=
         OFFSET_RANGE_M`` (generated, ``coefficients.GROUND_PATH``)."""
-        if not 0 < psi_limit_rad < 1.0:
-            raise ValueError(f"heading-command limit {psi_limit_rad} rad is out of (0, 1)")
         self.cascade = SosCascade(table)
         self.rsh = table.out_frac
         self.half = 1 << (self.rsh - 1)
-        self.lim = round(psi_limit_rad / PSI_FINE_LSB_RAD)
         self.psi_cmd = 0
         self.limit_count = 0
+        self.configure(psi_limit_rad)
+
+    def configure(self, psi_limit_rad: float) -> None:
+        """New heading-command limit between steps; the filter state is kept."""
+        if not 0 < psi_limit_rad < 1.0:
+            raise ValueError(f"heading-command limit {psi_limit_rad} rad is out of (0, 1)")
+        self.lim = round(psi_limit_rad / PSI_FINE_LSB_RAD)
 
     def reset(self) -> None:
         self.cascade.reset()

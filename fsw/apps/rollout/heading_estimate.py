@@ -124,11 +124,15 @@ class CommandLag:
     __slots__ = ("k", "acc", "value")
 
     def __init__(self, tau_s: float, dt_s: float) -> None:
+        self.acc = 0
+        self.value = 0
+        self.configure(tau_s, dt_s)
+
+    def configure(self, tau_s: float, dt_s: float) -> None:
+        """New time constant between steps; the lag's state is kept."""
         if tau_s < 0 or dt_s <= 0:
             raise ValueError("lag time constant must be >= 0 and the tick positive")
         self.k = (1 << 16) if tau_s == 0 else max(1, round((1 << 16) * (1.0 - math.exp(-dt_s / tau_s))))
-        self.acc = 0
-        self.value = 0
 
     def reset(self) -> None:
         self.acc = 0

@@ -34,14 +34,20 @@ class SteeringMonitor:
         """``model``: H_steer from command counts to angle counts (generated,
         ``coefficients.STEER_MODEL``)."""
         self.model = SosCascade(model)
-        top = round(max_rad / ANGLE_LSB_RAD)
-        self.slew = RateLimiter(rate_rad_s / ANGLE_LSB_RAD, 1.0 / BASE_HZ, -top, top)
-        self.tol = max(1, round(tol_rad / ANGLE_LSB_RAD))
-        self.n = max(1, round(time_s * BASE_HZ))
+        self.slew = RateLimiter(1.0, 1.0 / BASE_HZ, -1, 1)
         self.count = 0
         self.failed = 0
         self.resid = 0
         self._shift = self.model.table.out_frac
+        self.configure(tol_rad, time_s, rate_rad_s, max_rad)
+
+    def configure(self, tol_rad: float, time_s: float, rate_rad_s: float, max_rad: float) -> None:
+        """New tolerance, time and actuator limits between steps; the model's state, the
+        up/down counter and the latched failure are kept."""
+        top = round(max_rad / ANGLE_LSB_RAD)
+        self.slew.configure(rate_rad_s / ANGLE_LSB_RAD, 1.0 / BASE_HZ, -top, top)
+        self.tol = max(1, round(tol_rad / ANGLE_LSB_RAD))
+        self.n = max(1, round(time_s * BASE_HZ))
 
     def step(self, cmd: int, meas: int, valid: int) -> int:
         sh = self._shift

@@ -44,6 +44,15 @@ class SpeedReference:
 
     def __init__(self, r_main_m: float = 0.256, r_nose_m: float = 0.2605, tol_rel: float = 0.1,
                  tol_abs_mps: float = 2.0, fail_time_s: float = 0.1, dt_s: float = 1e-3) -> None:
+        self.count = 0
+        self.nose_failed = 0
+        self.nose_seen = 0
+        self.ref = self.valid = self.source = self.resid = 0
+        self.configure(r_main_m, r_nose_m, tol_rel, tol_abs_mps, fail_time_s, dt_s)
+
+    def configure(self, r_main_m: float, r_nose_m: float, tol_rel: float, tol_abs_mps: float = 2.0,
+                  fail_time_s: float = 0.1, dt_s: float = 1e-3) -> None:
+        """New radii and tolerances between steps; the cross-check's counter and latch are kept."""
         if not 0.1 < r_main_m < 1.0 or not 0.1 < r_nose_m < 1.0:
             raise ValueError("rolling radii must be in (0.1, 1) m")
         if not 0.0 < tol_rel < 1.0 or tol_abs_mps <= 0:
@@ -53,10 +62,6 @@ class SpeedReference:
         self.k_tol = round(tol_rel * (1 << _Q))
         self.tol_abs = round(tol_abs_mps / (r_main_m * WHEEL_LSB))
         self.n = max(1, round(fail_time_s / dt_s))
-        self.count = 0
-        self.nose_failed = 0
-        self.nose_seen = 0
-        self.ref = self.valid = self.source = self.resid = 0
 
     def step(self, w_nose: int, vx: int, nose_ok: int, vel_ok: int) -> int:
         half = 1 << (_Q - 1)

@@ -111,25 +111,45 @@ class RvRollApp:
         self.impulse_raw = 0  # sum of 2|f| over THRUST_AIR frames, units of thrust LSB * frame
         self.u = 0
         self.tick = -1
-        self._generation = -1
-        self._apply_params()
-        tlm_div = BASE_HZ // int(params.get("TLM_HZ"))
+        self.law = RollSwitchingLaw(self._switch_config())
+        self.rate_in = InputMonitor("roll rate", self._deadline("HLTH_RATE_TMO"))
+        self.aux_in = InputMonitor("thrust/air data", self._deadline("HLTH_AUX_TMO"))
         self.executive = Executive([
             RateGroup("control", self._control, 1, 0, budget_us=200),
-            RateGroup("telemetry", self._telemetry, tlm_div, 0, budget_us=2000),
+            RateGroup("telemetry", self._telemetry, self._tlm_divisor(), 0, budget_us=2000),
             RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
-        ])
+        ], between_ticks=self.apply_param_changes)
+        params.start_flight()
 
     # -- parameters, applied between ticks ------------------------------------------------
 
-    def _apply_params(self) -> None:
+    def _switch_config(self) -> RollSwitchingConfig:
         p = self.params
-        cfg = RollSwitchingConfig(p.get("CTRL_PA"), p.get("CTRL_PB"), p.get("CTRL_PC"),
-                                  p.get("CTRL_PD"), round(p.get("CTRL_TSD") * BASE_HZ))
-        self.law = RollSwitchingLaw(cfg)
-        self.rate_in = InputMonitor("roll rate", max(1, round(p.get("HLTH_RATE_TMO") * BASE_HZ)))
-        self.aux_in = InputMonitor("thrust/air data", max(1, round(p.get("HLTH_AUX_TMO") * BASE_HZ)))
-        self._generation = p.generation
+        return RollSwitchingConfig(p.get("CTRL_PA"), p.get("CTRL_PB"), p.get("CTRL_PC"),
+                                   p.get("CTRL_PD"), round(p.get("CTRL_TSD") * BASE_HZ))
+
+    def _deadline(self, name: str) -> int:
+        return max(1, round(self.params.get(name) * BASE_HZ))
+
+    def _tlm_divisor(self) -> int:
+        return BASE_HZ // int(self.params.get("TLM_HZ"))
+
+    def apply_param_changes(self) -> None:
+        """Between ticks (after the rate groups, outside their budgets): apply exactly the
+        parameters that changed, by the integer quantities they amount to; the switch state,
+        the health monitors and every counter are kept."""
+        if not self.params.pending:
+            return
+        changed = self.params.take_changes()
+        if changed & {"CTRL_PA", "CTRL_PB", "CTRL_PC", "CTRL_PD", "CTRL_TSD"}:
+            self.law.configure(self._switch_config())
+        if "HLTH_RATE_TMO" in changed:
+            self.rate_in.deadline_ticks = self._deadline("HLTH_RATE_TMO")
+        if "HLTH_AUX_TMO" in changed:
+            self.aux_in.deadline_ticks = self._deadline("HLTH_AUX_TMO")
+        if "TLM_HZ" in changed:
+            self.executive.set_divisor("telemetry", self._tlm_divisor())
+        self._say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -154,9 +174,6 @@ class RvRollApp:
 
     def _control(self, tick: int) -> None:
         self.tick = tick
-        if self.params.generation != self._generation:
-            self._apply_params()
-            self._say(MAV_SEVERITY_INFO, "parameters applied")
         healthy = self.rate_in.update(tick) and self.rate_valid
         self.aux_in.update(tick)
         if healthy:

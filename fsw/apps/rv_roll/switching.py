@@ -24,6 +24,8 @@ from fsw.fixedpoint import QFormat
 
 #: Scale of every roll-rate signal in flight code: rad/s, 16-bit word, 7 fractional bits.
 RATE_Q = QFormat(16, 7)
+#: longest switching dead time (base ticks): the delay line is allocated this long at init
+MAX_DEAD_TICKS = 1000
 
 
 @dataclass(frozen=True)
@@ -37,15 +39,21 @@ class RollSwitchingConfig:
     dead_ticks: int = 0
 
     def __post_init__(self) -> None:
-        if not (self.pa < self.pb < self.pc < self.pd):
-            raise ValueError(f"switch thresholds need pa < pb < pc < pd, got "
-                             f"{self.pa}, {self.pb}, {self.pc}, {self.pd} rad/s")
         for name in ("pa", "pb", "pc", "pd"):
             if not RATE_Q.representable(getattr(self, name)):
                 raise ValueError(f"{name} = {getattr(self, name)} rad/s is outside the rate range "
                                  f"[{RATE_Q.min_value}, {RATE_Q.max_value}]")
-        if not 0 <= self.dead_ticks <= 10_000:
-            raise ValueError(f"switching dead time of {self.dead_ticks} ticks is out of 0..10000")
+        q = self.quantized()
+        if not (q[0] < q[1] < q[2] < q[3]):
+            raise ValueError(f"switch thresholds need pa < pb < pc < pd as flown (in {RATE_Q.lsb:g} rad/s "
+                             f"steps of the rate sensor), got {self.pa}, {self.pb}, {self.pc}, {self.pd} "
+                             f"rad/s = {q[0]}, {q[1]}, {q[2]}, {q[3]} LSB")
+        if not 0 <= self.dead_ticks <= MAX_DEAD_TICKS:
+            raise ValueError(f"switching dead time of {self.dead_ticks} ticks is out of 0..{MAX_DEAD_TICKS}")
+
+    def quantized(self) -> tuple[int, int, int, int]:
+        """pa, pb, pc, pd in RATE_Q, rounded to nearest: the thresholds the law compares with."""
+        return tuple(RATE_Q.from_float(getattr(self, n)) for n in ("pa", "pb", "pc", "pd"))
 
 
 class RollSwitchingLaw:
@@ -54,15 +62,24 @@ class RollSwitchingLaw:
     __slots__ = ("pa", "pb", "pc", "pd", "state", "u", "_line", "_n", "_i")
 
     def __init__(self, config: RollSwitchingConfig) -> None:
-        self.pa = RATE_Q.from_float(config.pa)
-        self.pb = RATE_Q.from_float(config.pb)
-        self.pc = RATE_Q.from_float(config.pc)
-        self.pd = RATE_Q.from_float(config.pd)
-        self._n = config.dead_ticks
-        self._line = [0] * max(1, config.dead_ticks)
+        self._line = [0] * max(1, MAX_DEAD_TICKS)
         self._i = 0
+        self._n = 0
         self.state = 0
         self.u = 0
+        self.configure(config)
+
+    def configure(self, config: RollSwitchingConfig) -> None:
+        """New thresholds and dead time between steps (parameters in flight). The switch state
+        is kept; a new dead time refills the delay line with the valve's present command, so
+        the change itself toggles no valve."""
+        self.pa, self.pb, self.pc, self.pd = config.quantized()
+        if config.dead_ticks != self._n:
+            line = self._line
+            for k in range(len(line)):
+                line[k] = self.u
+            self._n = config.dead_ticks
+            self._i = 0
 
     def reset(self) -> None:
         """Valve off and the dead-time line emptied (the safe state)."""

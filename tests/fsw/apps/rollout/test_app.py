@@ -247,3 +247,38 @@ def test_float_chain_swap(codec):
         # 3 LSB (1e-4 rad; 2 LSB of the kernel, 1 of the actuator echo rounding)
         assert abs(a["STEER_CMD"]["DELTA_S"] - c["STEER_CMD"]["DELTA_S"]) <= 3
     assert fl_app.stats()["mode"] == "ACTIVE"
+
+
+# -- touchdown detection (weight on wheels from the main-wheel speeds) ------------------------
+
+def test_brakes_arm_at_detected_touchdown_plus_brake_on_time(codec):
+    """The brake-on time counts from the detected touchdown, not from the plant's tick 0: with
+    the main wheels standing still (in the air) for 300 ms the brakes stay at return, and they
+    arm CTRL_BRAKE_ON after the first tick the wheels turned (5 confirming ticks above 2 rad/s)."""
+    from fsw.apps.rollout.touchdown import WOW_CONFIRM_TICKS
+    app = make_app(codec, CTRL_BRAKE_ON=0.2)
+    bench = Bench(app, wheel=0)
+    bench.run(300)
+    assert app.touchdown.tick_td == -1
+    bench.wheel = 36000                 # 180 rad/s: on the runway from tick 300
+    bench.run(WOW_CONFIRM_TICKS + 10)
+    assert app.touchdown.tick_td == 300
+    bench.run(300 + 200 - bench.k - 1)  # up to tick 498: not yet armed
+    assert bench.tick()["VALVE_CMD"]["XV_LEFT"] == RETURN
+    bench.run(5)                        # armed from tick 500: the pressure loop drives the spool
+    assert bench.tick()["VALVE_CMD"]["XV_LEFT"] != RETURN
+
+
+def test_touchdown_needs_confirming_ticks_and_healthy_wheels():
+    from fsw.apps.rollout.touchdown import TouchdownDetector
+    td = TouchdownDetector(confirm_ticks=5)
+    spin = td.spin
+    for k in range(4):                  # a 4-tick blip is not a touchdown
+        assert td.step(k, spin, 0, 1) == 0
+    assert td.step(4, 0, 0, 1) == 0
+    for k in range(10, 20):             # an unhealthy wheel-speed frame is no evidence
+        assert td.step(k, spin, spin, 0) == 0
+    for k in range(30, 35):
+        td.step(k, 0, spin, 1)
+    assert td.tick_td == 30
+    assert td.step(99, 0, 0, 1) == 1    # latched

@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from fsw.apps.rv_roll.roll_angle import BAM32_RAD, RollAngleIntegrator
-from fsw.apps.rv_roll.switching import RATE_Q, RollSwitchingConfig, RollSwitchingLaw
+from fsw.apps.rv_roll.switching import MAX_DEAD_TICKS, RATE_Q, RollSwitchingConfig, RollSwitchingLaw
 from tests.stepcheck import assert_no_allocation, assert_step_source_is_pure
 
 Q = 128  # RATE_Q counts per rad/s (2**7)
@@ -156,14 +156,23 @@ def test_config_thresholds_must_fit_rate_q(kw):
         RollSwitchingConfig(**base)
 
 
-@pytest.mark.parametrize("n", [-1, 10_001])
+@pytest.mark.parametrize("n", [-1, MAX_DEAD_TICKS + 1])
 def test_config_dead_ticks_range(n):
     with pytest.raises(ValueError, match="dead time"):
         RollSwitchingConfig(dead_ticks=n)
 
 
 def test_config_extremes_accepted():
-    RollSwitchingConfig(-256.0, 0.0, 1.0, RATE_Q.max_value, 10_000)
+    RollSwitchingConfig(-256.0, 0.0, 1.0, RATE_Q.max_value, MAX_DEAD_TICKS)
+
+
+def test_thresholds_are_ordered_as_flown_after_quantizing():
+    # 8.001 and 8.003 rad/s are both 1024 LSB of 1/128 rad/s: in float pa < pb, as flown pa == pb
+    # (no hysteresis). The order is checked on the integers the law compares with.
+    assert RATE_Q.from_float(8.001) == RATE_Q.from_float(8.003) == 1024
+    with pytest.raises(ValueError, match="as flown"):
+        RollSwitchingConfig(8.001, 8.003, 20.0, 25.0)
+    RollSwitchingConfig(8.0, 8.0 + RATE_Q.lsb, 20.0, 25.0)  # one LSB apart is a real hysteresis
 
 
 # -- back to back with a float reference ---------------------------------------------------
