@@ -104,9 +104,7 @@ def test_step_is_pure_and_allocation_free():
     assert_step_source_is_pure(Vectoring.step)
     assert_step_source_is_pure(atan2_bam)
     v = Vectoring()
-    k = [0]
-
-    def call():
-        k[0] = (k[0] + 40503) & 0xFFFF
-        v.step(k[0] - 30000, 12345 - k[0])
-    assert_allocation_free(call)
+    vectors = [((k * 40503) % 65536 - 30000, 12345 - (k * 7919) % 65536) for k in range(300)]
+    vectors += [(y << 100, x << 100) for y, x in vectors[:100]] + [(0, 0), (0, 5), (7, 7), (-1, 0)] * 25
+    assert_allocation_free(v.step, vectors)
+    assert_allocation_free(atan2_bam, vectors)

@@ -70,9 +70,6 @@ def test_bound_is_tight():
 
 def test_step_is_pure_and_allocation_free():
     assert_step_source_is_pure(recip)
-    k = [12345]
-
-    def call():
-        k[0] = (k[0] * 1103515245 + 12345) & 0x7FFFFFFF
-        recip(k[0] - (1 << 30), 60)
-    assert_allocation_free(call)
+    rng = random.Random(4)
+    cases = [(rng.randint(-(1 << 62), 1 << 62) >> rng.randint(0, 60), rng.randint(0, 100)) for _ in range(990)]
+    assert_allocation_free(recip, cases + [(0, 5), (1, 40)] * 5)

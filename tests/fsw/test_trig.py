@@ -88,10 +88,6 @@ def test_checked_in_table_is_what_the_generator_writes():
 def test_step_is_pure_and_allocation_free():
     assert_step_source_is_pure(sin_q30)
     assert_step_source_is_pure(cos_q30)
-    x = [0]
-
-    def call():
-        x[0] = (x[0] + 2654435761) & 0xFFFFFFFF
-        sin_q30(x[0])
-        cos_q30(x[0])
-    assert_allocation_free(call)
+    angles = [((k * 2654435761) & 0xFFFFFFFF,) for k in range(500)]
+    assert_allocation_free(sin_q30, angles)
+    assert_allocation_free(cos_q30, angles)
