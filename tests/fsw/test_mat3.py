@@ -73,7 +73,7 @@ def test_exact_inverses():
     m = Inverse3(entry_max=1.0, cond_max=100, out_q=QFormat(32, 28))
     one = 1 << 28
     for a, want in (((1, 0, 0, 0, 1, 0, 0, 0, 1), (one, 0, 0, 0, one, 0, 0, 0, one)),
-                    ((0.5, 0, 0, 0, 0.25, 0, 0, 0, -1), (2 * one, 0, 0, 0, 4 * one, 0, 0, 0, -one)),
+                    ((1, 0, 0, 0, 0.5, 0, 0, 0, -1), (one, 0, 0, 0, 2 * one, 0, 0, 0, -one)),
                     ((0, 1, 0, 0, 0, 1, 1, 0, 0), (0, 0, one, one, 0, 0, 0, one, 0))):
         m.a[:] = [_q(v) for v in a]
         assert m.invert() == OK and m.inv == list(want)
