@@ -5,8 +5,9 @@ beta = atan2(v, u), phi = atan2(c32, c33), the aero roll phia = atan2(v, w) and 
 of attack with the speed from (u, |(v, w)|)): :func:`atan2_bam` and :class:`Vectoring`.
 
 Inputs: any Python ints ``y``, ``x`` in one common unit (any scale: only their ratio matters
-for the angle). Output angle: BAM32, **unsigned**, in [0, 2**32) (2**32 = one turn;
-atan2 in (-pi, 0) comes out in (2**31, 2**32)). ``atan2_bam(0, 0) == 0`` by definition.
+for the angle). Output angle: BAM32 (:data:`fsw.trig.BAM32_Q`), **unsigned**, in [0, 2**32)
+(2**32 = one turn; atan2 in (-pi, 0) comes out in (2**31, 2**32)). ``atan2_bam(0, 0) == 0``
+by definition.
 Magnitude (:attr:`Vectoring.mag`): ``sqrt(x**2 + y**2)`` in the unit of the inputs, rounded.
 
 Method: exact folds first (negate into the right half plane, rotate by +-90 deg into
@@ -38,6 +39,8 @@ from __future__ import annotations
 
 import math
 
+from fsw.trig import BAM32_Q
+
 NORM_BITS = 44            #: pre-scaled max(|x|, |y|) has exactly this many bits
 ITERATIONS = 32           #: micro-rotations, i = 0 .. ITERATIONS - 1
 ANGLE_GUARD_BITS = 16     #: extra fractional bits of the BAM32 angle accumulator
@@ -46,15 +49,16 @@ ERROR_BOUND_COUNTS = 0.823    #: |atan2_bam - atan2| in BAM32 counts (module doc
 
 _HALF_TURN = 1 << 31
 _QUARTER = 1 << 30
-_MASK32 = (1 << 32) - 1
+_MASK32 = BAM32_Q.max_int
 _G = ANGLE_GUARD_BITS
 _GH = 1 << (_G - 1)
 #: per iteration: (shift i, rounding half 2**(i-1) or 0, atan(2**-i) in BAM32 * 2**16)
 _STEPS = tuple((i, (1 << i) >> 1, round(math.atan(2.0**-i) * 2**(32 + _G) / (2 * math.pi)))
                for i in range(ITERATIONS))
-#: 1/gain after k iterations, Q62, k = 0 .. ITERATIONS (the loop may stop early)
-_INV_GAIN = tuple(round(2**INV_GAIN_BITS / math.prod(math.sqrt(1 + 4.0**-i) for i in range(k)))
-                  for k in range(ITERATIONS + 1))
+#: 1/gain after k iterations, Q62, k = 0 .. ITERATIONS (the loop may stop early), exact to
+#: 1 LSB: gain**2 = prod (4**i + 1) / 4**i is rational, so 1/gain = isqrt(4**sum(i) / prod)
+_INV_GAIN = tuple(math.isqrt((4**sum(range(k)) << (2 * INV_GAIN_BITS))
+                             // math.prod(4**i + 1 for i in range(k))) for k in range(ITERATIONS + 1))
 
 
 class Vectoring:

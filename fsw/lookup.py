@@ -38,8 +38,9 @@ adding at most ``2**-16 * |table difference|`` per axis).
 from __future__ import annotations
 
 from fsw.fixedpoint import QFormat
+from fsw.trig import BAM32_Q
 
-_MASK32 = (1 << 32) - 1
+_MASK32 = BAM32_Q.max_int
 
 
 class Axis:

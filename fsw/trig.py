@@ -3,8 +3,8 @@
 For rotations by an angle that arrives as a binary angle (the seed 002 roll angle on the wire,
 the roll-stabilized frame of its autopilots): ``sin_q30(bam)`` and ``cos_q30(bam)``.
 
-Angle: BAM32, **unsigned**: an int in [0, 2**32), 2**32 counts = one turn (1 count =
-2*pi/2**32 rad = 1.46e-9 rad), as :mod:`fsw.laws.roll_angle` produces. Any other int is taken
+Angle: BAM32 (:data:`BAM32_Q`), **unsigned**: an int in [0, 2**32), 2**32 counts = one turn
+(1 count = 2*pi/2**32 rad = 1.46e-9 rad), as :mod:`fsw.laws.roll_angle` produces. Any other int is taken
 modulo 2**32 (``& 0xFFFFFFFF``), so a signed 32-bit angle gives the same result.
 Result: Q2.30 (:data:`SIN_Q`), 1.0 = 2**30, in [-2**30, 2**30].
 
@@ -33,10 +33,10 @@ from __future__ import annotations
 from fsw.fixedpoint import QFormat
 from fsw.trig_table import FRAC_BITS, INDEX_BITS, SIN_Q30
 
-SIN_Q = QFormat(32, FRAC_BITS)        #: format of sin/cos results (Q2.30, 1.0 = 2**30)
-BAM_TURN = 1 << 32                    #: BAM32 counts in one turn
-QUARTER = 1 << 30                     #: BAM32 counts in a quarter turn
-_MASK32 = BAM_TURN - 1
+BAM32_Q = QFormat(32, 32, signed=False)   #: binary angle, unit: turn (2**32 counts = 1 turn)
+SIN_Q = QFormat(32, FRAC_BITS)            #: format of sin/cos results (Q2.30, 1.0 = 2**30)
+QUARTER = 1 << 30                         #: BAM32 counts in a quarter turn
+_MASK32 = BAM32_Q.max_int
 _OFF_MASK = QUARTER - 1               # offset inside a quadrant
 _W_BITS = 30 - INDEX_BITS             # interpolation weight bits (20)
 _W_MASK = (1 << _W_BITS) - 1

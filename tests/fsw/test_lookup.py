@@ -56,7 +56,8 @@ def test_bilinear_bound_against_scipy(case):
     lut, ref = Bilinear(table, ax, ay, WORD), _rgi(table, ax, ay)
     for x, y in pts:
         # points both inside the grid (offset from a breakpoint) and anywhere (clamped)
-        for px, py in ((x, y), (ax.origin + x % ((ax.n - 1) << ax.shift or 1), ay.origin + y % ((ay.n - 1) << ay.shift or 1))):
+        inside = (ax.origin + x % ((ax.n - 1) << ax.shift or 1), ay.origin + y % ((ay.n - 1) << ay.shift or 1))
+        for px, py in ((x, y), inside):
             want = ref([[_rel(ax, px), _rel(ay, py)]])[0]
             assert abs(lut.step(px, py) - want) <= BOUND_LSB + TOL
 
@@ -124,7 +125,8 @@ def test_steps_are_pure_and_allocation_free():
     for f in (Axis.locate, PeriodicAxis.locate, Linear1D.step, Linear1D.read, Bilinear.step, Bilinear.read):
         assert_step_source_is_pure(f)
     rng = np.random.default_rng(2)
-    lut2 = Bilinear([int(v) for v in rng.integers(-2**31, 2**31, 17 * 64)], Axis(0, 24, 17), PeriodicAxis(0, 26))
+    lut2 = Bilinear([int(v) for v in rng.integers(-2**31, 2**31, 17 * 64)], Axis(0, 24, 17),
+                    PeriodicAxis(0, 26))
     lut1 = Linear1D([int(v) for v in rng.integers(-2**31, 2**31, 12)], Axis(-1000, 10, 12))
     pts = [(((k * 2654435761) & 0xFFFFFFFF) >> 3) - (1 << 26) for k in range(1000)]
     assert_allocation_free(lut2.step, [(x, x * 977) for x in pts])

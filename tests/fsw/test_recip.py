@@ -71,5 +71,6 @@ def test_bound_is_tight():
 def test_step_is_pure_and_allocation_free():
     assert_step_source_is_pure(recip)
     rng = random.Random(4)
-    cases = [(rng.randint(-(1 << 62), 1 << 62) >> rng.randint(0, 60), rng.randint(0, 100)) for _ in range(990)]
+    cases = [(rng.randint(-(1 << 62), 1 << 62) >> rng.randint(0, 60), rng.randint(0, 100))
+             for _ in range(990)]
     assert_allocation_free(recip, cases + [(0, 5), (1, 40)] * 5)

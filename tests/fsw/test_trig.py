@@ -51,7 +51,8 @@ def test_error_bound_at_every_interval_midpoint():
     # the interpolation error of each interval peaks near its midpoint: check all 4096 of the
     # circle, and that the bound is tight there (a bound much above the worst case proves little)
     step = QUARTER >> trig_table.INDEX_BITS
-    worst = max(max(abs(e) for e in _err_lsb(k * step + step // 2)) for k in range(4 << trig_table.INDEX_BITS))
+    worst = max(max(abs(e) for e in _err_lsb(k * step + step // 2))
+                for k in range(4 << trig_table.INDEX_BITS))
     assert 310 < worst <= BOUND_LSB
 
 
