@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 from hypothesis import example, given, strategies as st
 
@@ -54,6 +55,17 @@ def test_error_bound_at_every_interval_midpoint():
     worst = max(max(abs(e) for e in _err_lsb(k * step + step // 2))
                 for k in range(4 << trig_table.INDEX_BITS))
     assert 310 < worst <= BOUND_LSB
+
+
+@given(st.integers(0, QUARTER - 1))
+def test_interpolation_rounds_to_nearest(bam):
+    # against the exact (rational) linear interpolation of the same table, first quadrant:
+    # one rounding, so within 1/2 LSB (a truncating shift would miss this by up to 1 LSB)
+    w_bits = 30 - trig_table.INDEX_BITS
+    i, f = bam >> w_bits, bam & ((1 << w_bits) - 1)
+    t = trig_table.SIN_Q30
+    exact = t[i] + (t[i + 1] - t[i]) * Fraction(f, 1 << w_bits)
+    assert -Fraction(1, 2) <= sin_q30(bam) - exact < Fraction(1, 2)
 
 
 @given(angles)
