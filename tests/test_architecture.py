@@ -51,7 +51,8 @@ def _imported_roots(path: Path) -> set[str]:
 #: every module of every flight app package but the generated tables, and the shared kernels
 LAW_FILES = sorted([p for p in (ROOT / "fsw" / "apps").rglob("*.py") if p.name != "coefficients.py"]
                    + [ROOT / "fsw" / n for n in ("filters.py", "fixedpoint.py", "integral_cascade.py",
-                                                 "coefficients.py")])
+                                                 "coefficients.py", "trig.py", "trig_table.py", "cordic.py",
+                                                 "recip.py", "lookup.py", "mat3.py")])
 FORBIDDEN_IN_FLIGHT = {"numpy", "scipy", "matplotlib", "control", "tools"}
 
 
