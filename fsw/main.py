@@ -13,12 +13,11 @@ import importlib.util
 import pkgutil
 import json
 import sys
-import resource
 import time
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
 from interfaces.can.codec import E2ECodec, dbc_path
-from interfaces.lifecycle import die_with_parent
+from interfaces.lifecycle import die_with_parent, peak_rss_kib
 
 from fsw.node import FswNode, PeerLost, ProtocolError
 
@@ -163,7 +162,9 @@ def stats(node, app, codec, wall, error) -> dict:
         "realtime_overruns": node.realtime_overruns,
         "jitter_us": ({"p50": lat[len(lat) // 2], "p99": lat[min(len(lat) - 1, len(lat) * 99 // 100)],
                        "max": lat[-1], "cycles": len(lat)} if lat else None),
-        "peak_rss_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+        "peak_rss_kib": peak_rss_kib(),
+        # the flight image must not carry a design toolbox (tests/test_flight_image.py)
+        "design_toolbox_loaded": sorted(m for m in ("numpy", "scipy", "matplotlib", "control") if m in sys.modules),
         "app": app.stats(),
     }
 

@@ -27,3 +27,20 @@ def die_with_parent() -> None:
             libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
         except (OSError, AttributeError):
             pass
+
+
+def peak_rss_kib() -> int | None:
+    """This process's own peak resident set (KiB): ``VmHWM`` of ``/proc/self/status``.
+
+    Not ``getrusage().ru_maxrss``: on Linux that keeps the maximum across ``execve``, so a
+    process started by a large parent (``hil`` with numpy and matplotlib loaded) reports the
+    parent's size at the fork. None where /proc is not there.
+    """
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except OSError:
+        return None
+    return None

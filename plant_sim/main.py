@@ -12,7 +12,6 @@ import importlib
 import importlib.util
 import pkgutil
 import json
-import resource
 import sys
 import time
 from pathlib import Path
@@ -21,7 +20,7 @@ import can
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
 from interfaces.can.codec import E2ECodec, dbc_path
-from interfaces.lifecycle import die_with_parent
+from interfaces.lifecycle import die_with_parent, peak_rss_kib
 
 from plant_sim.node import PeerLost, PlantNode
 from plant_sim.settings import SettingError, resolve
@@ -120,7 +119,7 @@ def stats(node, model, codec, wall, error, values) -> dict:
             "stale_acks": node.stale_acks, "ack_misses": node.ack_misses,
             "fsw_exec_us_max": node.fsw_exec_us_max, "fsw_health_ticks": node.fsw_health_ticks,
             "faults_injected": node.faults_injected,
-            "peak_rss_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+            "peak_rss_kib": peak_rss_kib(),
             "settings": values}
 
 
