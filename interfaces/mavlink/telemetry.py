@@ -52,6 +52,7 @@ from typing import Any
 
 from pymavlink.dialects.v20 import common as mavlink2
 
+from interfaces.mavlink.mavutil2 import mavutil_v2  # noqa: F401  (ground-side helper, re-exported)
 from interfaces.mavlink.param_server import ParamServer, ParamTable, mavlink_name
 from interfaces.mavlink.tlog import ClockUs, TlogWriter
 
@@ -82,22 +83,6 @@ CommandHandler = Callable[[int, tuple[float, ...]], CommandResult]
 None for "not mine": answered MAV_RESULT_UNSUPPORTED)."""
 
 _ACCEPTING = (mavlink2.MAV_RESULT_ACCEPTED, mavlink2.MAV_RESULT_IN_PROGRESS)
-
-
-def mavutil_v2() -> Any:
-    """Return ``pymavlink.mavutil`` set to MAVLink 2 for new connections (ground-side helper).
-
-    Sets ``MAVLINK20=1`` in this process's environment and, if mavutil was already imported in
-    MAVLink 1 mode, reloads its current dialect as MAVLink 2. Connections opened afterwards
-    send 0xFD packets from their first message (a mavutil udpin link otherwise sends v1 until
-    it hears a v2 packet).
-    """
-    os.environ["MAVLINK20"] = "1"
-    from pymavlink import mavutil
-
-    if mavutil.mavlink.WIRE_PROTOCOL_VERSION != "2.0":
-        mavutil.set_dialect(mavutil.current_dialect)
-    return mavutil
 
 
 def _clamp(value: int, lo: int, hi: int) -> int:

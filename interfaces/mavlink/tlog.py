@@ -123,7 +123,7 @@ def read_tlog(path: str) -> list[tuple[float, Any]]:
     ``msg._timestamp``). Corrupt stretches (``BAD_DATA``) are skipped. Used by tests, replay
     and analysis tools.
     """
-    from interfaces.mavlink.telemetry import mavutil_v2
+    from interfaces.mavlink.mavutil2 import mavutil_v2
 
     mavutil = mavutil_v2()
     log = mavutil.mavlink_connection(str(path))
