@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import errno
 import math
-import os
 import socket
 import time
 from collections.abc import Callable, Iterable, Sequence
