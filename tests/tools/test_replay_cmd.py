@@ -1,0 +1,65 @@
+"""``hil replay``: a recorded run's sensor frames fed to a fresh fsw give the recorded commands.
+
+Three oracles: a run recorded by this build replays identically; a changed law (a parameter
+override) is reported with its first differing tick, frame and signal and exit 1; and the
+reference runs stored in ``tests/data/replay/`` (recorded by ``scripts/record_replay_fixtures.sh``
+at a known-good build) replay identically on this build: the regression check CI runs.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+FIXTURES = ROOT / "tests" / "data" / "replay"
+
+
+def _hil(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "tools.cli", *args], cwd=ROOT, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rec") / "rv"
+    proc = _hil("run", "rv_roll_const_q", "--duration", "0.4", "--no-plots", "--mavlink", "none", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return out
+
+
+def test_same_build_replays_identically(recorded):
+    proc = _hil("replay", str(recorded))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "identical to the recording" in proc.stdout and "400 ticks" in proc.stdout
+
+
+def test_changed_law_gives_first_difference(recorded):
+    # pd 25 -> 24 rad/s: the CW pair comes on earlier, VALVE_CMD.VALVE differs (0 recorded, -1 replayed)
+    proc = _hil("replay", str(recorded), "--param", "CTRL_PD=24")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "DIFFERENT" in proc.stdout and "first at tick" in proc.stdout
+    assert "VALVE_CMD.VALVE: recorded 0, replayed -1" in proc.stdout
+
+
+@pytest.mark.parametrize("args, says", [
+    (["replay", "/nonexistent/run"], "no can.log"),
+    (["replay", "RUN", "--param", "NOPE=1"], "expected ID=VALUE"),
+])
+def test_usage_errors(args, says, recorded):
+    args = [str(recorded) if a == "RUN" else a for a in args]
+    proc = _hil(*args)
+    assert proc.returncode == 2 and says in proc.stderr and proc.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize("app", ["rv_roll", "rollout"])
+def test_stored_reference_runs_replay_identically(app):
+    """If this fails after a deliberate change of a law's output, re-record with
+    scripts/record_replay_fixtures.sh and say so in the commit; otherwise a law changed by accident."""
+    run = FIXTURES / app
+    assert (run / "can.log").is_file(), f"missing reference run {run}: scripts/record_replay_fixtures.sh"
+    proc = _hil("replay", str(run))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
