@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "tools.filter_cmd",
     "tools.design_cmd",
     "tools.replay_cmd",
+    "tools.export_cmd",
 )
 
 

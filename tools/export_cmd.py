@@ -1,0 +1,137 @@
+"""``hil export RUN_DIR --mcap OUT.mcap``: one run in one MCAP file, for Foxglove and friends.
+
+Three kinds of channel, all JSON messages with a JSON Schema (the encoding Foxglove Studio opens
+without plugins), stamped in simulated time from the run's start (ns):
+
+* ``/timeseries``: every row of ``timeseries.csv`` (the plant's truth log, its column names);
+* ``/can/<FRAME>``: every frame of ``can.log`` decoded with the app's DBC (raw integers and
+  physical values, the frame's id, and who sent it);
+* ``/mavlink/<MESSAGE>``: every packet of ``telemetry.tlog`` (pymavlink's fields).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+
+from tools.errors import UsageError
+
+
+def register(sub) -> None:
+    p = sub.add_parser("export", help="export a run's timeseries, CAN frames and MAVLink stream to MCAP",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("run_dir", type=Path, help="directory of a finished `hil run`")
+    p.add_argument("--mcap", type=Path, required=True, metavar="OUT.mcap", help="MCAP file to write")
+    p.set_defaults(func=run)
+
+
+def _schema(title: str, properties: dict) -> bytes:
+    return json.dumps({"title": title, "type": "object", "properties": properties}).encode()
+
+
+def _num(v):
+    """JSON has no NaN: non-finite floats become null."""
+    return v if not isinstance(v, float) or math.isfinite(v) else None
+
+
+class _Out:
+    """Channels registered on first use, one JSON schema each."""
+
+    def __init__(self, writer) -> None:
+        self.w = writer
+        self.channels: dict[str, int] = {}
+        self.count = 0
+
+    def put(self, topic: str, t_ns: int, message: dict, properties: dict) -> None:
+        ch = self.channels.get(topic)
+        if ch is None:
+            sid = self.w.register_schema(name=topic.strip("/").replace("/", "."), encoding="jsonschema",
+                                         data=_schema(topic, properties))
+            ch = self.channels[topic] = self.w.register_channel(topic=topic, message_encoding="json", schema_id=sid)
+        t_ns = max(0, int(t_ns))
+        self.w.add_message(channel_id=ch, log_time=t_ns, publish_time=t_ns,
+                           data=json.dumps(message, allow_nan=False).encode())
+        self.count += 1
+
+
+def _timeseries(out: _Out, path: Path) -> None:
+    with open(path, newline="") as fh:
+        rows = csv.reader(fh)
+        header = next(rows)
+        props = {h: {"type": ["number", "null"]} for h in header}
+        for row in rows:
+            values = {h: _num(float(v)) for h, v in zip(header, row)}
+            out.put("/timeseries", values.get("t_s", 0.0) * 1e9, values, props)
+
+
+def _can(out: _Out, path: Path, app: str) -> None:
+    import can
+    import cantools
+
+    from interfaces.can.codec import dbc_path
+
+    db = cantools.database.load_file(str(dbc_path(app)))
+    for msg in can.LogReader(str(path)):
+        try:
+            m = db.get_message_by_frame_id(msg.arbitration_id)
+            raw = m.decode(bytes(msg.data), decode_choices=False, scaling=False)
+            phys = m.decode(bytes(msg.data), decode_choices=False)
+        except (KeyError, ValueError, cantools.database.errors.DecodeError):
+            out.put("/can/undecodable", msg.timestamp * 1e9, {"id": msg.arbitration_id, "data": bytes(msg.data).hex()},
+                    {"id": {"type": "integer"}, "data": {"type": "string"}})
+            continue
+        message = {"id": msg.arbitration_id, "sender": m.senders[0] if m.senders else None,
+                   "raw": raw, "value": {k: _num(float(v)) for k, v in phys.items()}}
+        props = {"id": {"type": "integer"}, "sender": {"type": ["string", "null"]},
+                 "raw": {"type": "object"}, "value": {"type": "object"}}
+        out.put(f"/can/{m.name}", msg.timestamp * 1e9, message, props)
+
+
+def _mavlink(out: _Out, path: Path) -> None:
+    from interfaces.mavlink.tlog import read_tlog
+
+    packets = read_tlog(str(path))
+    if not packets:
+        return
+    t0 = packets[0][0]
+    for stamp, msg in packets:
+        fields = {}
+        for k, v in msg.to_dict().items():
+            if k == "mavpackettype":
+                continue
+            fields[k] = _num(v) if isinstance(v, (int, float)) else (v if isinstance(v, str) else str(v))
+        props = {k: {} for k in fields}
+        out.put(f"/mavlink/{msg.get_type()}", (stamp - t0) * 1e9, fields, props)
+
+
+def run(args) -> int:
+    from mcap.writer import Writer
+
+    from tools import scenario
+
+    run_dir = args.run_dir
+    if not (run_dir / "summary.json").is_file():
+        raise UsageError(f"{run_dir}: no summary.json: not the directory of a finished hil run")
+    summary = json.loads((run_dir / "summary.json").read_text())
+    app = scenario.load(summary["scenario"]).app
+    try:
+        fh = open(args.mcap, "wb")
+    except OSError as exc:
+        raise UsageError(f"--mcap {args.mcap}: {exc.strerror}") from None
+    with fh:
+        writer = Writer(fh)
+        writer.start(profile="", library="hilbench hil export")
+        out = _Out(writer)
+        parts = []
+        for name, fn in (("timeseries.csv", lambda p: _timeseries(out, p)), ("can.log", lambda p: _can(out, p, app)),
+                         ("telemetry.tlog", lambda p: _mavlink(out, p))):
+            if (run_dir / name).is_file():
+                before = out.count
+                fn(run_dir / name)
+                parts.append(f"{name} {out.count - before}")
+        writer.finish()
+    print(f"wrote {args.mcap}: {out.count} messages on {len(out.channels)} channels ({', '.join(parts)})")
+    return 0
