@@ -364,7 +364,7 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         except ValueError:
             ts = None
     if ts is not None and len(ts["t_s"]) > 1:
-        summary.update(row.metrics(ts, settings))
+        summary.update(row.metrics(ts, settings, fsw_stats))
     summary.update({
         "ticks": plant_stats.get("ticks", 0),
         "frames_lost": plant_stats.get("frames_lost", 0) + fsw_stats.get("frames_lost", 0),

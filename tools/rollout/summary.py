@@ -10,18 +10,23 @@ Definitions (SI):
 * ``stopped``: the ground speed fell below ``run.v_stop_mps`` (chapter 5: 1 m/s);
   ``stop_distance_m`` / ``stop_time_s``: distance along the runway and time from touchdown
   to that instant (None when the run did not stop).
-* Slip ratios of the main wheels count only once braking starts (``control.brake_on_s``,
-  chapter 5: 2 s) and the wheels have spun up: both main wheels' slip below ``SPUN_UP_SLIP``
-  (at touchdown the wheels are not turning: slip 1 by definition, and the spin-up is not the
-  antiskid's work). ``plant_wheel_lock_events`` is the plant's own count of wheels that
-  stuck (stopped while the brake held them) over the whole run, touchdown and low speed
-  included. ``max_slip_ratio`` is the largest slip after that while the aircraft is
-  faster than ``LOCK_MIN_SPEED_MPS``; ``wheel_lock_events`` counts the episodes (per wheel) in
-  which a main wheel's slip rose above ``LOCK_SLIP`` in that window.
+* Slip ratios of the main wheels count from brake-on (``control.brake_on_s``, chapter 5:
+  2 s) while the aircraft is faster than ``LOCK_MIN_SPEED_MPS``, each wheel on its own:
+  before brake-on the wheels spin up from rest (slip 1 at touchdown by definition, not the
+  antiskid's work); from brake-on a wheel still sliding (one that never spun up included)
+  is a wheel the brakes hold, and counts. ``max_slip_ratio`` is the largest slip of either
+  wheel in that window; ``wheel_lock_events`` counts the episodes (per wheel) in which a
+  main wheel's slip rose above ``LOCK_SLIP`` in it (a wheel already above it at brake-on is
+  one episode). ``plant_wheel_lock_events`` is the plant's own count of wheels that stuck
+  (stopped while the brake held them) over the whole run, touchdown and low speed included.
 * ``max_brake_pressure_bar``: largest chamber pressure of either brake.
 * ``steer_axis_lost_at_s``: first time the flight software's STEER_CMD stops reporting the
   steering axis active after having reported it (a detected or commanded steering failure,
   or the INS-loss fallback); None when it never does.
+* ``steer_failure_detected_at_s``: time of the flight software's steering-failure event (its
+  steering monitor declared the axis failed, ``STEER_FAILED_EVENT`` in ``fsw_stats.json``'s
+  events), counted only when the failure is still latched at the end of the run
+  (``app.axes.steering.failed``); None otherwise, or when the fsw stats are not given.
 """
 
 from __future__ import annotations
@@ -30,10 +35,11 @@ import numpy as np
 
 DESIRED_M = 10 * 0.3048
 ADEQUATE_M = 25 * 0.3048
-SPUN_UP_SLIP = 0.05
 LOCK_SLIP = 0.95
 LOCK_MIN_SPEED_MPS = 2.0
 WHEEL_RADIUS_M = 0.275  # unloaded rolling radius R_r (Table 4.4)
+#: the event text the rollout fsw logs when its steering monitor declares the axis failed
+STEER_FAILED_EVENT = "steering axis FAILED"
 
 
 def _episodes(flag: np.ndarray) -> int:
@@ -42,16 +48,22 @@ def _episodes(flag: np.ndarray) -> int:
     return int(np.count_nonzero(np.diff(f) == 1) + (1 if len(f) and f[0] else 0))
 
 
-def metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
-    """Figures of merit of one run (see the module docstring)."""
+def _steer_failure_s(fsw_stats: dict | None, dt: float) -> float | None:
+    """Time [s] of the fsw's steering-failure event, if the failure is latched at the end."""
+    app = (fsw_stats or {}).get("app") or {}
+    if not app.get("axes", {}).get("steering", {}).get("failed"):
+        return None
+    ticks = [e["tick"] for e in app.get("events", []) if e["text"].startswith(STEER_FAILED_EVENT)]
+    return round(ticks[0] * dt, 3) if ticks else None
+
+
+def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = None) -> dict:
+    """Figures of merit of one run (see the module docstring); ``fsw_stats`` is the content of
+    ``fsw_stats.json`` (for the steering-failure detection)."""
     t, v = ts["t_s"], ts["v_mps"]
     dt = t[1] - t[0]
     sl, sr = ts["slip_left"], ts["slip_right"]
-    spun = np.flatnonzero((sl < SPUN_UP_SLIP) & (sr < SPUN_UP_SLIP) & (t > 0))
-    window = np.zeros(len(t), dtype=bool)
-    if len(spun):
-        window[max(spun[0], int(np.searchsorted(t, settings.get("control.brake_on_s", 0.0)))):] = True
-    window &= v > LOCK_MIN_SPEED_MPS
+    window = (t >= settings.get("control.brake_on_s", 0.0) - 0.5 * dt) & (v > LOCK_MIN_SPEED_MPS)
     locks = _episodes(window & (sl > LOCK_SLIP)) + _episodes(window & (sr > LOCK_SLIP))
     v_stop = settings["run.v_stop_mps"]
     below = np.flatnonzero(v < v_stop)
@@ -83,6 +95,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
         "max_delta_r_deg": round(float(np.abs(ts["delta_r_deg"]).max()), 3),
         "max_gust_mps": round(float(np.abs(ts["gust_mps"]).max()), 3),
         "steer_axis_lost_at_s": round(float(t[lost[0]]), 3) if len(lost) else None,
+        "steer_failure_detected_at_s": _steer_failure_s(fsw_stats, dt),
         "fsw_safe_ticks": int(np.count_nonzero(ts["fsw_mode"] == 3)),
         "fsw_degraded_ticks": int(np.count_nonzero(ts["fsw_mode"] == 2)),
     }

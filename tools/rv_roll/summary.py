@@ -8,26 +8,88 @@ Definitions (document units):
   aerodynamic torque at every instant.
 * ``spun_up``: the roll rate rose more than ``SPIN_MARGIN_RAD_S`` above pd (or, uncontrolled,
   above p0 + that margin); ``roll_reversal``: it went through zero to the other sign.
-* ``in_band``: the roll rate stayed within [pa - margin, pd + margin], with the margin
-  ``BAND_MARGIN_RAD_S`` for the overshoot that the thrust lag allows.
+* ``in_band``: the roll rate stayed within [``band_low_bound_rad_s``, ``band_high_bound_rad_s``]:
+  the opposing pair's switch-on level (pd for spin-up, pa for roll reversal) plus the rise
+  past it, and its switch-off level (pc, pb) less the fall past it, the initial rate p0
+  included (a run starting outside the band may begin there). The excursions are the
+  analytic ones of :mod:`tools.rv_roll.sim` and :mod:`tools.rv_roll.analysis` for this
+  run's own parameters, with the aerodynamic torque A (eq 12) of this run's q' while a
+  thruster is commanded on:
+
+  - rise = ``lag_rise`` (thrust lag, at the largest A) + eq 29 (A T_D / Ix, T_D the switching
+    plus the valve dead time, plus the gyro delay) + one tick's travel (A + lock-in) dt / Ix;
+  - fall = eq 53 ``overshoot_momentum(L_u, A, tau) / Ix`` (at the smallest A: the fall shrinks
+    as A grows) + eq 30 (L_u - A) T_D / Ix + one tick's travel (L_u + lock-in) dt / Ix;
+  - both + lsb/2 (gyro rounding) + 2r, r the lock-in ripple bound
+    (``sim.lockin_ripple_bound``) at this run's peak q', where the lock-in torque (it scales
+    with q') is largest; the band and its excursions lie below the roll resonances there.
+    At low q' the roll rate can cross p = psi' (the resonance of Figures 7-11), where no
+    finite ripple bound exists: the bound is not a proof there, only a check of the cycles.
+  False for uncontrolled runs (F0 = 0) and where no finite bound exists (L_u <= A).
+* ``lockin_momentum_share``: the roll rate change the steady torques do not explain, as a share
+  of eq 12's: ``(Ix (p_end - p0) - integral(A_s + 2 rm f) dt) / integral(|A_s| dt)``, the
+  lock-in term ``c N_th y0 theta sin(phi)`` of eq 6 integrated (0 with
+  ``vehicle.pitch_coupling`` 0; the property tests require it below 5 %).
+* ``theta_growth``: the largest |theta| over |alpha_t|: how far the angle of attack grew from
+  the trim angle (Figures 7-11: wherever p meets the coning rate psi').
 * ``wrong_way``: a thruster pair fired in the direction of the aerodynamic torque (aiding it),
   the signature of the undesirable limit cycles of eqs 31-32 and 53-55.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from tools.rv_roll.analysis import impulse_min
+from fsw.apps.rv_roll.switching import RATE_Q
+from plant_sim.rv_roll.io import plant_params
+from tools.rv_roll.analysis import dead_time_drop, dead_time_rise, impulse_min, overshoot_momentum
+from tools.rv_roll.sim import lag_rise, lockin_ripple_bound, lockin_torque_bound
 
 SPIN_MARGIN_RAD_S = 10.0
-BAND_MARGIN_RAD_S = 5.0
+#: how far past the band the lock-in ripple bound is evaluated [rad/s] (the excursions)
+RIPPLE_SPAN_RAD_S = 5.0
 
 
-def metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
-    """Figures of merit of one run (see the module docstring)."""
+def band_bounds(ts: dict[str, np.ndarray], settings: dict) -> tuple[float, float] | None:
+    """(lowest, highest) roll rate [rad/s] the analytic excursions allow (module docstring,
+    ``in_band``); None for an uncontrolled run, one that never fires, or one whose bound is
+    infinite (L_u <= A: no bound holds p, the vehicle spins up)."""
+    dt = float(ts["t_s"][1] - ts["t_s"][0])
+    prm = plant_params(settings, dt)
+    if prm.F0_lbf <= 0:
+        return None
+    n_y0 = prm.CN_theta_per_rad * prm.S_ft2 * prm.y0_ft
+    firing = ts["u_cmd"] != 0
+    if not firing.any() or prm.alpha_t_rad * prm.y0_ft == 0:
+        return None
+    a_fire = np.abs(n_y0 * prm.alpha_t_rad) * ts["q_psf"][firing]
+    a_hi, a_lo = float(a_fire.max()), float(a_fire.min())
+    l0, ix, tau = 2.0 * prm.rm_ft * prm.F0_lbf, prm.Ix_slugft2, prm.tau_s
+    td = (settings["control.switch_dead_time_s"] + settings["thruster.dead_time_s"]
+          + settings["sensor.delay_s"])
+    pa, pb, pc, pd = (settings[f"control.{k}"] for k in ("pa", "pb", "pc", "pd"))
+    q_pk = float(ts["q_psf"].max())
+    span = (pa - RIPPLE_SPAN_RAD_S, pd + RIPPLE_SPAN_RAD_S)
+    r = lockin_ripple_bound(prm, q_pk, *span) if prm.pitch_coupling else 0.0
+    lock = lockin_torque_bound(prm, q_pk, span[1]) if prm.pitch_coupling else 0.0
+    common = RATE_Q.lsb / 2.0 + 2.0 * r
+    rise = lag_rise(l0, a_hi, tau, ix) + dead_time_rise(a_hi, td, ix) + (a_hi + lock) * dt / ix + common
+    fall = (overshoot_momentum(l0, a_lo, tau) / ix if tau > 0 else 0.0) + dead_time_drop(l0, a_lo, td, ix) \
+        + (l0 + lock) * dt / ix + common
+    if not (math.isfinite(rise) and math.isfinite(fall)):
+        return None                            # L_u <= A (spin-up) or the ripple at resonance
+    p0 = prm.p0_rad_s
+    if prm.alpha_t_rad * prm.y0_ft < 0:        # spin-up: on at pd, off at pc
+        return min(p0, pc - fall), max(p0, pd + rise)
+    return min(p0, pa - rise), max(p0, pb + fall)  # roll reversal: on at pa, off at pb
+
+
+def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = None) -> dict:
+    """Figures of merit of one run (see the module docstring); ``fsw_stats`` (the content of
+    ``fsw_stats.json``) is not used by this app."""
     t, p, u = ts["t_s"], ts["p_rad_s"], ts["u_cmd"].astype(int)
-    pa, pd = settings["control.pa"], settings["control.pd"]
     p0 = settings["vehicle.p0_rad_s"]
     q_int = float(np.trapezoid(ts["q_psf"], t)) if len(t) > 1 else 0.0
     i_min = impulse_min(settings["vehicle.CN_theta_per_rad"], settings["vehicle.S_ft2"],
@@ -38,7 +100,15 @@ def metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
     onsets = np.flatnonzero((u[1:] != 0) & (u[1:] != u[:-1])) + 1
     wrong = int(np.sum(u[onsets] == aero_sign)) if aero_sign else 0
     controlled = settings["thruster.F0_lbf"] > 0
+    pd = settings["control.pd"]
     top = (pd if controlled else max(p0, pd)) + SPIN_MARGIN_RAD_S
+    bounds = band_bounds(ts, settings) if len(t) > 1 else None
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    steady = float(np.sum(ts["aero_torque_lbft"] + 2.0 * settings["thruster.rm_ft"] * ts["thrust_lbf"]) * dt)
+    a_abs = float(np.sum(np.abs(ts["aero_torque_lbft"])) * dt)
+    p_end = float(p[-1])
+    share = (settings["vehicle.Ix_slugft2"] * (p_end - p0) - steady) / a_abs if a_abs > 0 else None
+    alpha = abs(settings["vehicle.alpha_t_rad"])
     return {
         "sim_time_s": float(t[-1] + (t[1] - t[0] if len(t) > 1 else 0.0)),
         "total_impulse_lbf_s": round(total, 4),
@@ -56,7 +126,11 @@ def metrics(ts: dict[str, np.ndarray], settings: dict) -> dict:
         "wrong_way": wrong > 0,
         "spun_up": bool(p.max() > top),
         "roll_reversal": bool(np.any(np.sign(p) != np.sign(p0))) if p0 else False,
-        "in_band": bool(p.min() >= pa - BAND_MARGIN_RAD_S and p.max() <= pd + BAND_MARGIN_RAD_S),
+        "in_band": bool(bounds is not None and bounds[0] <= p.min() and p.max() <= bounds[1]),
+        "band_low_bound_rad_s": round(bounds[0], 4) if bounds else None,
+        "band_high_bound_rad_s": round(bounds[1], 4) if bounds else None,
+        "lockin_momentum_share": round(share, 5) if share is not None else None,
+        "theta_growth": round(float(np.abs(ts["theta_rad"]).max()) / alpha, 3) if alpha > 0 else None,
         "failsafe_ticks": int(np.count_nonzero(ts["mode"] == 2)),
     }
 
