@@ -22,7 +22,8 @@ Definitions (document units):
     as A grows) + eq 30 (L_u - A) T_D / Ix + one tick's travel (L_u + lock-in) dt / Ix;
   - both + lsb/2 (gyro rounding) + 2r, r the lock-in ripple bound
     (``sim.lockin_ripple_bound``) at this run's peak q', where the lock-in torque (it scales
-    with q') is largest; the band and its excursions lie below the roll resonances there.
+    with q') is largest, over the range of p these bounds allow (the band, its excursions and
+    2r, solved by a few passes); the band and its excursions lie below the roll resonances there.
     At low q' the roll rate can cross p = psi' (the resonance of Figures 7-11), where no
     finite ripple bound exists: the bound is not a proof there, only a check of the cycles.
   False for uncontrolled runs (F0 = 0) and where no finite bound exists (L_u <= A).
@@ -48,8 +49,8 @@ from tools.rv_roll.analysis import dead_time_drop, dead_time_rise, impulse_min, 
 from tools.rv_roll.sim import lag_rise, lockin_ripple_bound, lockin_torque_bound
 
 SPIN_MARGIN_RAD_S = 10.0
-#: how far past the band the lock-in ripple bound is evaluated [rad/s] (the excursions)
-RIPPLE_SPAN_RAD_S = 5.0
+#: passes of the lock-in ripple bound over the range it widens (converged to 1e-3 rad/s)
+RIPPLE_PASSES = 4
 
 
 def band_bounds(ts: dict[str, np.ndarray], settings: dict) -> tuple[float, float] | None:
@@ -71,19 +72,29 @@ def band_bounds(ts: dict[str, np.ndarray], settings: dict) -> tuple[float, float
           + settings["sensor.delay_s"])
     pa, pb, pc, pd = (settings[f"control.{k}"] for k in ("pa", "pb", "pc", "pd"))
     q_pk = float(ts["q_psf"].max())
-    span = (pa - RIPPLE_SPAN_RAD_S, pd + RIPPLE_SPAN_RAD_S)
-    r = lockin_ripple_bound(prm, q_pk, *span) if prm.pitch_coupling else 0.0
-    lock = lockin_torque_bound(prm, q_pk, span[1]) if prm.pitch_coupling else 0.0
-    common = RATE_Q.lsb / 2.0 + 2.0 * r
-    rise = lag_rise(l0, a_hi, tau, ix) + dead_time_rise(a_hi, td, ix) + (a_hi + lock) * dt / ix + common
-    fall = (overshoot_momentum(l0, a_lo, tau) / ix if tau > 0 else 0.0) + dead_time_drop(l0, a_lo, td, ix) \
-        + (l0 + lock) * dt / ix + common
+    rise0 = lag_rise(l0, a_hi, tau, ix) + dead_time_rise(a_hi, td, ix) + RATE_Q.lsb / 2.0
+    fall0 = ((overshoot_momentum(l0, a_lo, tau) / ix if tau > 0 else 0.0)
+             + dead_time_drop(l0, a_lo, td, ix) + RATE_Q.lsb / 2.0)
+    spin_up = prm.alpha_t_rad * prm.y0_ft < 0   # on at pd, off at pc; else on at pa, off at pb
+    p0 = prm.p0_rad_s
+
+    def limits(rise: float, fall: float) -> tuple[float, float]:
+        if spin_up:
+            return min(p0, pc - fall), max(p0, pd + rise)
+        return min(p0, pa - rise), max(p0, pb + fall)
+
+    r = lock = 0.0
+    for _ in range(RIPPLE_PASSES):    # the ripple over the range p visits, ripple included
+        lo, hi = limits(rise0 + 2.0 * r, fall0 + 2.0 * r)
+        if not (prm.pitch_coupling and math.isfinite(lo) and math.isfinite(hi)):
+            break
+        lock = lockin_torque_bound(prm, q_pk, max(abs(lo), abs(hi)))
+        r = lockin_ripple_bound(prm, q_pk, lo, hi)
+    rise = rise0 + (a_hi + lock) * dt / ix + 2.0 * r
+    fall = fall0 + (l0 + lock) * dt / ix + 2.0 * r
     if not (math.isfinite(rise) and math.isfinite(fall)):
         return None                            # L_u <= A (spin-up) or the ripple at resonance
-    p0 = prm.p0_rad_s
-    if prm.alpha_t_rad * prm.y0_ft < 0:        # spin-up: on at pd, off at pc
-        return min(p0, pc - fall), max(p0, pd + rise)
-    return min(p0, pa - rise), max(p0, pb + fall)  # roll reversal: on at pa, off at pb
+    return limits(rise, fall)
 
 
 def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = None) -> dict:
