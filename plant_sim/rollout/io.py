@@ -15,7 +15,9 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from plant_sim.rollout.brake import BrakeParams, HydraulicBrake
 from plant_sim.rollout.model import RolloutConfig, RolloutPlant
+from plant_sim.rollout.params import DEFAULT, VehicleParams
 from plant_sim.settings import Setting
 
 APP = "rollout"
@@ -37,6 +39,16 @@ _CONFIG_KEYS = {
 }
 
 _D = RolloutConfig()
+
+#: robustness keys: setting -> (parameter class, fields it scales). Multiplicative factors on
+#: the plant's own values only; the flight software keeps its nominal constants (torque map,
+#: zero-torque pressure, loaded rolling radius), so a factor is a model error it must survive.
+SCALE_KEYS = {
+    "plant.brake_friction_scale": (BrakeParams, ("friction",)),
+    "plant.brake_ztp_scale": (BrakeParams, ("p_ztp_pa",)),
+    "plant.tyre_stiffness_scale": (VehicleParams, ("cx_main_n", "cy_main_n_rad", "cx_nose_n", "cy_nose_n_rad")),
+    "plant.wheel_radius_scale": (VehicleParams, ("wheel_radius_m",)),
+}
 
 
 def _default(key: str):
@@ -75,6 +87,14 @@ SETTINGS = [
     Setting("fault.silence_for_s", 600.0, 0.0, 600.0, "s", "for this long"),
     Setting("fault.corrupt_every", 0, 0, 10**6, "", "every Nth frame of it has a bad CRC (0: none)", integer=True),
     Setting("fault.drop_every", 0, 0, 10**6, "", "every Nth frame of it is lost (0: none)", integer=True),
+    Setting("plant.brake_friction_scale", 1.0, 0.5, 1.5, "",
+            "factor on the disk friction coefficient f of both brakes (torque per pressure; Table 4.3: 0.35)"),
+    Setting("plant.brake_ztp_scale", 1.0, 0.5, 1.5, "",
+            "factor on the zero-torque pressure P_ztp of both brakes (Table 4.3: 15 bar)"),
+    Setting("plant.tyre_stiffness_scale", 1.0, 0.5, 1.5, "",
+            "factor on the Dugoff longitudinal and cornering stiffnesses of all tyres"),
+    Setting("plant.wheel_radius_scale", 1.0, 0.5, 1.5, "",
+            "factor on the unloaded rolling radius of all wheels (Table 4.4: 0.275 m)"),
     Setting("run.v_stop_mps", _default("run.v_stop_mps"), 0.0, 50.0, "m/s", "the run ends below this ground speed (chapter 5: 1 m/s)"),
     Setting("run.duration_s", 60.0, 0.01, 600.0, "s", "longest simulated time"),
 ]
@@ -109,6 +129,22 @@ def plant_config(values: dict) -> RolloutConfig:
     return dataclasses.replace(RolloutConfig(), **fields)
 
 
+def _scaled(obj, values: dict, cls):
+    """``obj`` with every field that a ``SCALE_KEYS`` entry of class ``cls`` names multiplied by
+    its factor in ``values``."""
+    changes = {}
+    for key, (owner, names) in SCALE_KEYS.items():
+        if owner is cls and values[key] != 1.0:
+            changes.update({n: getattr(obj, n) * values[key] for n in names})
+    return dataclasses.replace(obj, **changes) if changes else obj
+
+
+def plant_parameters(values: dict) -> tuple[VehicleParams, BrakeParams]:
+    """The vehicle and brake parameters for resolved settings ``values`` (the defaults of
+    ``plant_sim.rollout.params`` times the ``plant.*_scale`` factors)."""
+    return _scaled(DEFAULT, values, VehicleParams), _scaled(BrakeParams(), values, BrakeParams)
+
+
 def build(values: dict, period_s: float, csv_file, codec) -> "RolloutIO":
     """The model IO for resolved ``values``, with the frame scales read from ``codec``."""
     return RolloutIO(values, period_s, codec, csv_file)
@@ -131,7 +167,9 @@ class RolloutIO:
             raise ValueError(why)
         self.values = values
         self.dt = dt_s
-        self.plant = RolloutPlant(plant_config(values), dt_s)
+        vehicle, brake = plant_parameters(values)
+        self.plant = RolloutPlant(plant_config(values), dt_s, vehicle,
+                                  (HydraulicBrake(brake), HydraulicBrake(brake)))
         self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
         self.finished = False
         self.fault_frame = values["fault.sensor_frame"]

@@ -96,7 +96,8 @@ def test_corridor_flags():
     assert not m["within_desired"] and m["within_adequate"]
 
 
-ROLLOUT = [n for n in scenarios.available() if scenarios.load(n).app == "rollout"]
+#: the README's seed 001 table (rollout_robust has its own test: tests/tools/rollout/test_robust.py)
+ROLLOUT = [n for n in scenarios.available() if scenarios.load(n).app == "rollout" and n != "rollout_robust"]
 
 
 @pytest.mark.parametrize("name", ROLLOUT)

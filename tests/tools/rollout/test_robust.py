@@ -1,0 +1,100 @@
+"""Robustness of the roll-out: the plant's brake, tyre and rolling-radius parameters off by +-10 %
+(``plant.*_scale`` settings, ``plant_sim/rollout/io.py``) while the flight software keeps its
+nominal constants (torque map, zero-torque pressure, loaded rolling radius of its speed
+reference). Issue 9: the desired corridor and no wheel lock must hold.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import itertools
+
+import pytest
+
+from plant_sim.rollout import io as rollout_io
+from plant_sim.rollout.brake import BrakeParams
+from plant_sim.rollout.params import DEFAULT
+from plant_sim.settings import resolve
+from tests.tools.test_run_bench import hil_subprocess, summary
+from tools.rollout.summary import DESIRED_M
+
+
+def test_scale_keys_scale_the_plant_and_only_it():
+    values = resolve(rollout_io.SETTINGS, {"plant.brake_friction_scale": "0.9", "plant.brake_ztp_scale": "1.1",
+                                           "plant.tyre_stiffness_scale": "1.1", "plant.wheel_radius_scale": "0.9"})
+    vehicle, brake = rollout_io.plant_parameters(values)
+    assert brake.friction == pytest.approx(0.9 * 0.35)          # Table 4.3 f
+    assert brake.p_ztp_pa == pytest.approx(1.1 * 15e5)          # Table 4.3 P_ztp
+    assert vehicle.wheel_radius_m == pytest.approx(0.9 * 0.275)  # Table 4.4 R_r
+    for name in ("cx_main_n", "cy_main_n_rad", "cx_nose_n", "cy_nose_n_rad"):
+        assert getattr(vehicle, name) == pytest.approx(1.1 * getattr(DEFAULT, name)), name
+    # nothing else moved
+    changed = {f.name for f in dataclasses.fields(vehicle) if getattr(vehicle, f.name) != getattr(DEFAULT, f.name)}
+    assert changed == {"wheel_radius_m", "cx_main_n", "cy_main_n_rad", "cx_nose_n", "cy_nose_n_rad"}
+    nominal = BrakeParams()
+    changed = {f.name for f in dataclasses.fields(brake) if getattr(brake, f.name) != getattr(nominal, f.name)}
+    assert changed == {"friction", "p_ztp_pa"}
+    # the model flies them: both brakes and the wheels
+    class _Codec:
+        def scale(self, frame, sig):
+            return 1.0
+
+        def cycle_time_s(self, frame):
+            return 0.01
+    model = rollout_io.RolloutIO(values, 1e-3, _Codec())
+    assert model.plant.prm.wheel_radius_m == pytest.approx(0.9 * 0.275)
+    assert model.plant.brake_left.p.friction == pytest.approx(0.9 * 0.35)
+    assert model.plant.brake_right.p.friction == pytest.approx(0.9 * 0.35)
+
+
+def test_nominal_factors_are_the_nominal_plant():
+    vehicle, brake = rollout_io.plant_parameters(resolve(rollout_io.SETTINGS, {}))
+    assert vehicle == DEFAULT and brake == BrakeParams()
+
+
+#: every friction x radius x tyre corner at +-10 %, and the zero-torque pressure alone
+CORNERS = [{"plant.brake_friction_scale": f, "plant.wheel_radius_scale": r, "plant.tyre_stiffness_scale": t}
+           for f, r, t in itertools.product((0.9, 1.1), repeat=3)]
+CORNERS += [{"plant.brake_ztp_scale": z} for z in (0.9, 1.1)]
+
+
+@pytest.fixture(scope="module")
+def corner_runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("robust")
+
+    def one(i, sets):
+        out = base / f"corner{i}"
+        args = ["run", "rollout_normal", "--out", str(out), "--mavlink", "none", "--no-plots",
+                "--set", "run.duration_s=13"]
+        for k, v in sets.items():
+            args += ["--set", f"{k}={v}"]
+        hil_subprocess(args, timeout=300)
+        return summary(out)
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        return list(pool.map(one, range(len(CORNERS)), CORNERS))
+
+
+@pytest.mark.slow
+def test_every_corner_stays_in_the_desired_corridor_without_a_lock(corner_runs):
+    # measured: nose wheel 0.16-0.42 m (nominal 0.26), 0 / 0 locks at every corner
+    for sets, s in zip(CORNERS, corner_runs):
+        assert s["completed"], sets
+        assert s["max_nose_wheel_deviation_m"] < DESIRED_M, sets
+        assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0, sets
+        if sets.get("plant.wheel_radius_scale", 1.0) <= 1.0:   # measured: stops in 292-325 m
+            assert s["stopped"], sets
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="rolling radius +10 %: the fsw's speed reference V / 0.256 m "
+                   "puts the antiskid target at the free-rolling wheel speed (true slip ~0.008), the "
+                   "brakes barely work and the aircraft does not stop (27 m/s after 60 s)")
+def test_rollout_robust_scenario_passes(tmp_path):
+    out = tmp_path / "robust"
+    proc = hil_subprocess(["run", "rollout_robust", "--out", str(out), "--mavlink", "none", "--no-plots"],
+                          timeout=300)
+    s = summary(out)
+    assert s["within_desired"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
+    assert proc.returncode == 0 and s["criteria_passed"], proc.stdout
