@@ -169,7 +169,7 @@ def test_plain_rounding_sticks_far_from_zero():
             k.step(0)
         results[name] = max(abs(k.step(0)) for _ in range(3000))
     assert results["ours"] == 0
-    assert results["plain"] > 10_000
+    assert results["plain"] == pytest.approx(95_000, rel=0.05)   # README: about 95,000 LSB
 
 
 @FEW
@@ -309,7 +309,8 @@ def test_rate_limiter_slew_and_counter():
     rl = RateLimiter(500.0, 1e-3, -10_000, 10_000)  # 0.5 LSB per step
     ys = [rl.step(100) for _ in range(400)]
     assert ys[1] - ys[0] <= 1 and ys[199] == 100 and rl.limit_count >= 199
-    assert rl.step(-5) == 100 - 0  # still slewing down from 100 at 0.5 LSB/step (rounded)
+    # reversed: slews down from 100 at 0.5 LSB/step, the output rounded to nearest (half up)
+    assert [rl.step(-5) for _ in range(4)] == [100, 99, 99, 98]
 
 
 def test_saturation_counts():

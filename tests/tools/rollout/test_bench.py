@@ -20,7 +20,7 @@ from tests.tools.test_run_bench import hil_subprocess, summary
 from tools import scenario as scenarios
 from tools.inprocess import InProcessRun
 
-DESIRED_M, ADEQUATE_M = 10 * 0.3048, 25 * 0.3048  # MIL-HDBK-1797 nose-wheel corridors (chapter 5)
+DESIRED_M = 10 * 0.3048  # MIL-HDBK-1797 desired nose-wheel corridor (chapter 5)
 
 SUMMARY_KEYS = ("completed", "criteria_passed", "max_nose_wheel_deviation_m", "max_cg_deviation_m",
                 "final_heading_deg", "stop_distance_m", "stop_time_s", "max_slip_ratio",
@@ -104,7 +104,7 @@ def test_normal_operation_against_chapter_5(runs):
     assert [e["text"] for e in s["fsw_events"]] == ["ACTIVE: all inputs and axes"]  # no false alarm
     assert s["max_nose_wheel_deviation_m"] < DESIRED_M
     assert 0.05 < s["max_cg_deviation_m"] < 2 * 0.6
-    assert 250.0 < s["stop_distance_m"] < 450.0
+    assert 300.0 < s["stop_distance_m"] < 450.0   # measured 324.8 m (README)
     assert abs(s["final_heading_deg"]) < 0.25
     assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
     # antiskid (slip target 0.1, chapter 5): the slip stays near its target, never towards lock;
@@ -131,13 +131,17 @@ def test_normal_operation_against_chapter_5(runs):
 
 @pytest.mark.parametrize("name", SCENARIOS[1:])
 def test_campaign_case(runs, name):
-    """Each chapter-5 case meets its scenario criteria: desired corridor for the gust sequence,
-    adequate (25 ft) for the failures and the low-friction runways, stopped, no wheel lock."""
+    """Each chapter-5 case meets its scenario criteria (README: every case inside the desired
+    10 ft corridor, the failures and the low-friction runways included), stopped, no wheel
+    lock by either count, CG excursion, heading and stop distance in the scenario's ranges."""
     proc, out, s = result(runs, name)
     assert s["completed"], proc.stdout + proc.stderr
     assert s["criteria_passed"], proc.stdout
     assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
-    assert s["max_nose_wheel_deviation_m"] < ADEQUATE_M
+    assert s["max_nose_wheel_deviation_m"] < DESIRED_M and s["within_desired"]
+    for key in ("within_desired", "plant_wheel_lock_events", "max_cg_deviation_m", "final_heading_deg",
+                "stop_distance_m"):
+        assert s["criteria"][key]["ok"], key
 
 
 def test_failed_axes_are_off(runs):
@@ -145,7 +149,11 @@ def test_failed_axes_are_off(runs):
     _, out, s = result(runs, "rollout_no_steering")
     ts = series(out)
     lost = s["steer_axis_lost_at_s"]
-    assert lost is not None and 1.0 < lost < 10.0  # detected
+    # detected by the steering monitor itself (its latched failure event), 2.87 s after the
+    # 1 s castoring failure once the gust makes the heading loop ask for more than 1 deg
+    # (README: 3.9 s), and the axis leaves STEER_CMD at that tick
+    assert s["steer_failure_detected_at_s"] == pytest.approx(3.869, abs=0.1)
+    assert lost == pytest.approx(s["steer_failure_detected_at_s"], abs=2e-3)
     assert any("steering axis FAILED" in e["text"] for e in s["fsw_events"])
     after = (ts["t_s"] > lost) & (ts["t_s"] < lost + 3.0)
     assert np.all(ts["delta_s_cmd_deg"][after] == 0.0)           # steering command dropped

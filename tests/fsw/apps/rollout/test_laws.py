@@ -327,20 +327,21 @@ def test_float_reference_has_the_chain_interface():
         assert hasattr(fx, name) and hasattr(fl, name)
     # same inputs, same wire outputs over 3 s (centre line: psi_cmd = 0 exactly in both, so
     # only the kernels' quantization differs): steering to 2 LSB as the single controller; the
-    # rudder to 6 LSB (0.6 mrad): its gain is 4.4x steering's (12.74 against 2.92), and with the
-    # 200 Hz roll-off the quantized cascade's coefficient error (Q2.30) acting on the
-    # integrated error grows with it (measured 5 LSB on outputs of ~2200 counts)
+    # rudder to 5 LSB (0.5 mrad; the README's "2 LSB" holds for steering and the spools only):
+    # its gain is 4.4x steering's (12.74 against 2.92), and with the 200 Hz roll-off the
+    # quantized cascade's coefficient error (Q2.30) acting on the integrated error grows with
+    # it (measured 5 LSB on outputs of ~2200 counts)
     for k in range(3000):
         for ch in (fx, fl):
             if k % 10 == 0:
                 ch.step_guidance(0)
             ch.step_control(20 << PSI_FINE_BITS, 36000, 35800, 36400, 320, 330, 1 if k > 500 else 0, 7, 1, 1)
-        assert abs(fx.delta_s - fl.delta_s) <= 2 and abs(fx.delta_r - fl.delta_r) <= 6
+        assert abs(fx.delta_s - fl.delta_s) <= 2 and abs(fx.delta_r - fl.delta_r) <= 5
         # spools: the measured pressure is frozen here (open loop), so the pressure integrators
         # accumulate the sub-count differences of the demand (torque map and antiskid rounding,
-        # 2**-8 count) and ramp to the travel at ~1.5 mm/s, 75 counts per tick: bound 0.1 % of
-        # the 25000-count travel plus one tick of that ramp (the two reach the limit a tick apart)
-        assert abs(fx.xv_left - fl.xv_left) <= 100 and abs(fx.xv_right - fl.xv_right) <= 100
+        # 2**-8 count) and ramp to the 25000-count travel at ~1.5 mm/s; both reach the limit
+        # on the same tick (measured: 1 count apart at most), bound 2 LSB (README)
+        assert abs(fx.xv_left - fl.xv_left) <= 2 and abs(fx.xv_right - fl.xv_right) <= 2
 
 
 def test_antiskid_allowance_rises_at_most_its_rate_and_falls_at_once():
