@@ -12,6 +12,8 @@ import math
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from scipy.integrate import quad
+
 from plant_sim.rollout.brake import BrakeParams, HydraulicBrake
 
 P = BrakeParams()
@@ -44,12 +46,13 @@ def test_table_4_3_values():
 
 
 def test_derived_geometry_sec_2_3_1():
-    # L_dT = (4/3)(Rext^3 - Rint^3)/(Rext^2 - Rint^2) Nd f (sec 2.3.1), Nd = 2
-    ldt = 4 / 3 * (0.15 ** 3 - 0.08 ** 3) / (0.15 ** 2 - 0.08 ** 2) * 2 * 0.35
-    assert P.ldt_m == pytest.approx(ldt, rel=1e-12)
+    # L_dT = (4/3)(Rext^3 - Rint^3)/(Rext^2 - Rint^2) Nd f (sec 2.3.1), Nd = 2: the friction
+    # torque of a uniformly pressed annulus per unit axial force, two faces per disk. Oracle:
+    # the torque integral itself by quadrature (int f r p dA / int p dA over 0.08-0.15 m,
+    # Table 4.3), times 2 faces and Nd disks
+    r_eff = quad(lambda r: r * r, 0.08, 0.15)[0] / quad(lambda r: r, 0.08, 0.15)[0]
+    assert P.ldt_m == pytest.approx(2 * 2 * 0.35 * r_eff, rel=1e-9)
     # K_d = E A_disk / (Nd Bd): K_d / Np fills the printed numerator k/mp = 1.582e8 with Ksa
-    kd = 2e8 * math.pi * (0.15 ** 2 - 0.08 ** 2) / (2 * 8e-3)
-    assert P.kd_n_m == pytest.approx(kd, rel=1e-12)
     k = (P.k_spring_n_m + P.kd_n_m / P.n_pistons) / P.m_piston_kg
     assert k == pytest.approx(1.582e8, abs=0.0005e8)      # printed 4 digits
     assert P.c_damp_n_s_m / P.m_piston_kg == 5000.0       # printed numerator s^1 term

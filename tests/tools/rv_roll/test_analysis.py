@@ -102,9 +102,9 @@ def test_example_5_switching_times_eqs27_28(q, t1, t2):
 def test_example_6_dead_time_rise_eq29():
     # Ex 6: "p_Tsd = 33.1 T_sd" and 0.993 rad/s for T_sd = 0.03 s. 33.1 = A/Ix with
     # A = 7.46 lb ft, i.e. q' = 35e3 (Example 5 case 1) with Table I constants:
-    # 7.46 / (1.433 * 0.852 * 0.01 * pi/180) = 35.0e3 lb/ft^2.
-    q_implied = 7.46 / (1.433 * 0.852 * 0.01 * math.radians(1.0))
-    assert q_implied == pytest.approx(35e3, rel=0.002)
+    # 7.46 / (1.433 * 0.852 * 0.01 * pi/180) = 35.0e3 lb/ft^2: the calculator's eq 12 there
+    a = ra.aero_roll_torque(ra.normal_force_slope(1.433, 0.852, 35e3), 0.01, math.radians(-1.0))
+    assert a == pytest.approx(7.46, rel=0.002)
     rep = ra.analyze({"q_psf": 35e3, "y0_ft": 0.01, "alpha_t_deg": -1.0, "Tsd_s": 0.03})
     assert rep.value("aero_roll_torque_lbft") / 0.225 == pytest.approx(33.1, rel=0.005)
     assert rep.value("dp_dead_time_rad_s") == pytest.approx(0.993, rel=0.02)
@@ -114,8 +114,12 @@ def test_example_7_dead_time_instability_eq32():
     # Ex 7 prints "(7.46 + L_u) T_sd / 0.225 >= pc - pa" and L_u >= 97.5 lb ft for
     # pc - pa = 12, T_sd = 0.03. Only the minus sign reproduces 97.5:
     # (L_u - 7.46) * 0.03 / 0.225 >= 12  ->  L_u >= 90 + 7.46 = 97.46 (the "+" gives 82.5).
-    assert 12 * 0.225 / 0.03 + 7.46 == pytest.approx(97.5, rel=0.001)
-    assert 12 * 0.225 / 0.03 - 7.46 == pytest.approx(82.5, rel=0.001)
+    # eq 32 as coded, at Example 7's own numbers (band 12 = pc - pa with pa = 8, pc = 20):
+    assert ra.dead_time_torque_limit(0.225, 8.0, 20.0, 0.03, 7.46) == pytest.approx(97.5, rel=0.001)
+    # and its boundary is eq 30's drop (L_u - A) T_sd / Ix reaching pc - pa, not (L_u + A)
+    assert ra.dead_time_drop(97.46, 7.46, 0.03, 0.225) == pytest.approx(12.0, rel=1e-9)
+    assert ra.dead_time_unstable(97.47, 7.46, 0.03, 0.225, 8.0, 20.0)
+    assert not ra.dead_time_unstable(97.45, 7.46, 0.03, 0.225, 8.0, 20.0)
     base = {"q_psf": 35e3, "y0_ft": 0.01, "alpha_t_deg": -1.0, "Tsd_s": 0.03}
     limit = ra.analyze(base).value("Lu_dead_time_limit_lbft")
     assert limit == pytest.approx(97.5, rel=0.02)
@@ -132,8 +136,8 @@ def test_example_8_switch_time_and_thrust_eqs49_50():
     rep = ra.analyze(EX8)
     assert rep.value("Tc_s") == pytest.approx(0.034, rel=0.02)
     assert rep.value("Fc_lbf") == pytest.approx(-68, rel=0.02)
-    # eq 48 check printed "11.25e-4 >> ...": 2 tau Ix (pd - pc) / (2 rm F0)
-    assert 2 * 0.05 * 0.225 * 5 / 100 == pytest.approx(11.25e-4)
+    # eq 48 check printed "11.25e-4 >> ...": 2 tau Ix (pd - pc) / (2 rm F0) = Tc^2 of eq 49
+    assert ra.switch_time_large_thrust(0.225, 20.0, 25.0, 100.0, 0.05) ** 2 == pytest.approx(11.25e-4)
     # eq 47 (quadratic, keeps the tau A / l0 term) is within 6 % of eq 49 here
     assert rep.value("Tc_quadratic_s") == pytest.approx(rep.value("Tc_s"), rel=0.06)
 
