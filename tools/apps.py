@@ -26,7 +26,7 @@ class AppTools:
     name: str
     fsw: ModuleType          #: ``fsw.apps.<name>.app``: PARAMS, SCENARIO_KEYS, new_param_table(), build()
     plant: ModuleType        #: ``plant_sim.<name>.io``: SETTINGS, build()
-    metrics: Callable        #: (timeseries, settings) -> dict of figures of merit
+    metrics: Callable        #: (timeseries, settings, fsw_stats) -> dict of figures of merit
     headline: Callable       #: (summary) -> lines printed after a run
     plots: Callable          #: (timeseries, settings, out_dir, title) -> list of PNG paths
 

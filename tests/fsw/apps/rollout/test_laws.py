@@ -45,9 +45,17 @@ def test_model_inversion_pairs_controller_with_plant(axis):
 
 
 def test_printed_labels_of_steering_and_brake_plants_are_swapped():
-    # Section 3.1 prints Psi/delta_s with gain 3.76e-5 and Psi/delta_c with 1.23: with those
-    # labels K_C K_G would be 2.9238 * 3.76e-5 = 1.1e-4 and 95725 * 1.23 = 1.2e5, not 3.6.
-    assert 2.9238 * 3.76e-5 < 1e-3 and 95725 * 1.23 > 1e5
+    # Section 3.1 prints Psi/delta_s with gain 3.76e-5 and Psi/delta_c with 1.23. The design pairs
+    # each controller with the plant whose numerator its D(s) is; with those pairings K_C K_G is
+    # 2 zeta wn = 3.6 on every axis, with the printed labels it would be 1.1e-4 and 1.2e5.
+    for axis in ("steering", "brake", "rudder"):
+        k, den, _ = rc.HEADING_AXES[axis]
+        kg = continuous_from_text(rc.PLANT_NUM[axis], rc.PLANT_DEN).k
+        assert k * kg == pytest.approx(2 * rc.ZETA * rc.WN, rel=1e-2)  # rudder: -12.74 x -0.28 = 3.567
+        assert rc.PLANT_NUM[axis].endswith(den)          # C inverts exactly that plant's zeros
+    swapped = (rc.HEADING_AXES["steering"][0] * continuous_from_text(rc.PLANT_NUM["brake"], rc.PLANT_DEN).k,
+               rc.HEADING_AXES["brake"][0] * continuous_from_text(rc.PLANT_NUM["steering"], rc.PLANT_DEN).k)
+    assert swapped[0] < 1e-3 and swapped[1] > 1e5
 
 
 def test_ground_path_gain_is_4_over_34_not_172():
@@ -71,8 +79,13 @@ def test_ground_path_gain_is_4_over_34_not_172():
 
 
 def test_brake_torque_map_constant():
-    # Section 2.3.1 with Table 4.3 and Nd = 2: k = 0.35 * 4 pi 0.01^2 * L_dT; L_dT = 0.4743 m.
-    assert friction_radius_m() == pytest.approx(4 / 3 * (0.15**3 - 0.08**3) / (0.15**2 - 0.08**2) * 2)
+    # Section 2.3.1 with Table 4.3 and Nd = 2: k = 0.35 * 4 pi 0.01^2 * L_dT. L_dT is the
+    # torque arm of a uniform pressure over the annulus 0.08..0.15 m, per face: int r dA / A * ...
+    # here by quadrature (4/3 (R^3 - r^3)/(R^2 - r^2) = 2 int r^2 dr / int r dr), times Nd = 2.
+    r = np.linspace(0.08, 0.15, 20001)
+    arm = 2.0 * np.trapezoid(r ** 2, r) / np.trapezoid(r, r)
+    assert friction_radius_m() == pytest.approx(arm * 2, rel=1e-8)
+    assert friction_radius_m() == pytest.approx(0.4743, abs=1e-4)
     k = torque_per_pa()
     assert k == pytest.approx(2.0857e-4, rel=1e-4)
     # Fig 2.13: a 21 bar step is ~440 N m (the plot's 2200 -> 2640 N m)
