@@ -350,6 +350,8 @@ class RolloutApp:
         td.step(tick, self.w_left, self.w_right, self.wheels_ok)
         armed = 1 if td.tick_td >= 0 and tick >= td.tick_td + self.brake_on_ticks else 0
         ref = self.speed_ref
+        if td.tick_td >= 0 and not armed and self.wheels_ok and self.vel_ok:
+            ref.learn(self.w_left, self.w_right, self.vx)
         w_ref = ref.step(self.w_nose, self.vx, self.wheels_ok, self.vel_ok)
         ch.step_control(psi, self.w_left, self.w_right, w_ref, self.p_left,
                         self.p_right, armed, axes, self.wheels_ok & ref.valid, self.press_ok)

@@ -19,6 +19,18 @@ would have read as "every main wheel turns too fast" and driven both brakes to l
   (``source`` 2, the thesis' scheme); otherwise ``valid`` is 0 and the app releases the brakes
   (no reference, no braking that could lock a wheel).
 
+Rolling radius learned before brake-on (:meth:`SpeedReference.learn`): ``AS_RE`` is a nominal
+radius, the tyre's true loaded radius is not (pressure, wear, load). With a radius 10 % larger
+than the constant, V / r_main puts the antiskid's ``(1 - s*) omega_ref`` target at the wheel's
+free-rolling speed: true slip 0.01, the brakes barely work, and the aircraft did not stop
+(``rollout_robust``). So between touchdown and brake-on, while the main wheels roll free, the
+conversion ``k_vx`` (wheel counts per VX count) is adapted by a least-mean-squares step on the
+error ``e = omega_main - ref``: ``k += e * vx * MU >> MU_SHIFT``, which converges to the wheels'
+own ``omega / V`` with a time constant of 50 ticks at 50 m/s (``vx^2 MU 2**-(16 + MU_SHIFT)`` =
+0.02 per tick; stable below the 100 m/s where it may run). It runs only where a free-rolling
+main wheel can be: both main wheels within ``LEARN_WINDOW`` (15 %) of the nominal reference (a
+wheel still spinning up is far below), and ``k_vx`` stays within that window of nominal.
+
 Scaling: in ``VX`` counts (0.01 m/s) and ``W_NOSE`` counts (:data:`fsw.apps.rollout.antiskid.WHEEL_LSB`);
 out ``ref`` in main-wheel speed counts (WHEEL_LSB). The two conversions are Q16 multipliers
 fixed at init, rounded to nearest; the tolerance factor is Q16 too. The INS velocity is 100 Hz
@@ -31,6 +43,9 @@ from __future__ import annotations
 from fsw.apps.rollout.antiskid import WHEEL_LSB
 
 VX_LSB_MPS = 0.01   #: INS_VEL.VX count
+LEARN_WINDOW_Q16 = round(0.15 * (1 << 16))   #: learning window and clamp, +-15 % of nominal k_vx
+MU, MU_SHIFT = 880, 24                        #: LMS step: 0.02 per tick at vx = 5000 counts (50 m/s)
+LEARN_VX_MIN, LEARN_VX_MAX = 1000, 10000      #: 10..100 m/s: enough signal, and the step stays stable
 _Q = 16
 
 SOURCE_NONE, SOURCE_INS, SOURCE_NOSE = 0, 1, 2
@@ -39,25 +54,29 @@ SOURCE_NONE, SOURCE_INS, SOURCE_NOSE = 0, 1, 2
 class SpeedReference:
     """``step(w_nose, vx, nose_ok, vel_ok) -> ref``; also ``valid``, ``source``, ``nose_failed``."""
 
-    __slots__ = ("k_vx", "k_nose", "k_tol", "tol_abs", "n", "count", "nose_failed", "nose_seen",
-                 "ref", "valid", "source", "resid")
+    __slots__ = ("k_vx", "k_vx_nom", "k_lo", "k_hi", "learn_ticks", "k_nose", "k_tol", "tol_abs", "n", "count",
+                 "nose_failed", "nose_seen", "ref", "valid", "source", "resid")
 
     def __init__(self, r_main_m: float = 0.256, r_nose_m: float = 0.2605, tol_rel: float = 0.1,
                  tol_abs_mps: float = 2.0, fail_time_s: float = 0.1, dt_s: float = 1e-3) -> None:
         self.count = 0
         self.nose_failed = 0
         self.nose_seen = 0
+        self.learn_ticks = 0
         self.ref = self.valid = self.source = self.resid = 0
         self.configure(r_main_m, r_nose_m, tol_rel, tol_abs_mps, fail_time_s, dt_s)
 
     def configure(self, r_main_m: float, r_nose_m: float, tol_rel: float, tol_abs_mps: float = 2.0,
                   fail_time_s: float = 0.1, dt_s: float = 1e-3) -> None:
-        """New radii and tolerances between steps; the cross-check's counter and latch are kept."""
+        """New radii and tolerances between steps; the cross-check's counter and latch are kept (a
+        new ``r_main_m`` restarts the learned conversion from it)."""
         if not 0.1 < r_main_m < 1.0 or not 0.1 < r_nose_m < 1.0:
             raise ValueError("rolling radii must be in (0.1, 1) m")
         if not 0.0 < tol_rel < 1.0 or tol_abs_mps <= 0:
             raise ValueError("nose-wheel check tolerances must be 0 < tol_rel < 1, tol_abs > 0")
-        self.k_vx = round(VX_LSB_MPS / (r_main_m * WHEEL_LSB) * (1 << _Q))
+        self.k_vx = self.k_vx_nom = round(VX_LSB_MPS / (r_main_m * WHEEL_LSB) * (1 << _Q))
+        self.k_lo = self.k_vx_nom - ((self.k_vx_nom * LEARN_WINDOW_Q16) >> _Q)
+        self.k_hi = self.k_vx_nom + ((self.k_vx_nom * LEARN_WINDOW_Q16) >> _Q)
         self.k_nose = round(r_nose_m / r_main_m * (1 << _Q))
         self.k_tol = round(tol_rel * (1 << _Q))
         self.tol_abs = round(tol_abs_mps / (r_main_m * WHEEL_LSB))
@@ -93,3 +112,23 @@ class SpeedReference:
             self.valid = 0
             self.source = SOURCE_NONE
         return self.ref
+
+    def learn(self, w_left: int, w_right: int, vx: int) -> None:
+        """One LMS step of ``k_vx`` toward the main wheels' own omega / V (see the module
+        docstring); the caller runs it only between touchdown and brake-on with healthy wheel
+        speeds and INS velocity. Outside the window nothing changes."""
+        if vx < LEARN_VX_MIN or vx > LEARN_VX_MAX:
+            return
+        half = 1 << (_Q - 1)
+        nom = (vx * self.k_vx_nom + half) >> _Q
+        tol = (nom * LEARN_WINDOW_Q16 + half) >> _Q
+        if w_left < nom - tol or w_left > nom + tol or w_right < nom - tol or w_right > nom + tol:
+            return
+        e = ((w_left + w_right + 1) >> 1) - ((vx * self.k_vx + half) >> _Q)
+        k = self.k_vx + ((e * vx * MU + (1 << (MU_SHIFT - 1))) >> MU_SHIFT)
+        if k < self.k_lo:
+            k = self.k_lo
+        elif k > self.k_hi:
+            k = self.k_hi
+        self.k_vx = k
+        self.learn_ticks += 1

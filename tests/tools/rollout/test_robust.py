@@ -83,14 +83,12 @@ def test_every_corner_stays_in_the_desired_corridor_without_a_lock(corner_runs):
         assert s["completed"], sets
         assert s["max_nose_wheel_deviation_m"] < DESIRED_M, sets
         assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0, sets
-        if sets.get("plant.wheel_radius_scale", 1.0) <= 1.0:   # measured: stops in 292-325 m
-            assert s["stopped"], sets
+        # with the rolling radius learned before brake-on (fsw/apps/rollout/wheel_reference.py)
+        # every corner stops; before, the +10 % radius corners never did (27 m/s after 60 s)
+        assert s["stopped"], sets
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="rolling radius +10 %: the fsw's speed reference V / 0.256 m "
-                   "puts the antiskid target at the free-rolling wheel speed (true slip ~0.008), the "
-                   "brakes barely work and the aircraft does not stop (27 m/s after 60 s)")
 def test_rollout_robust_scenario_passes(tmp_path):
     out = tmp_path / "robust"
     proc = hil_subprocess(["run", "rollout_robust", "--out", str(out), "--mavlink", "none", "--no-plots"],

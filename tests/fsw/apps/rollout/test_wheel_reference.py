@@ -3,6 +3,7 @@ wheel cross-checked against it, no reference -> no braking."""
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import given, strategies as st
 
 from fsw.apps.rollout.antiskid import WHEEL_LSB
@@ -89,3 +90,35 @@ def test_step_is_pure_and_allocation_free():
         ref.step(30000 + k % 50, 1300 + k % 7, 1, 1 if k % 3 else 0)
 
     assert_no_allocation(tick, n=10_000)
+
+
+# -- rolling radius learned before brake-on ---------------------------------------------------
+
+@pytest.mark.parametrize("scale", [0.9, 0.95, 1.0, 1.1])
+def test_learning_converges_to_the_wheels_own_radius(scale):
+    """Free-rolling main wheels of radius scale * 0.256 m at 50 m/s: the reference converges to
+    their own speed within 0.1 % in 0.3 s (50-tick time constant at 50 m/s), so the antiskid's
+    0.9 omega_ref target is a true 10 % slip whatever the tyre's radius."""
+
+    ref = SpeedReference(r_main_m=0.256)
+    vx = 5000                                        # 50 m/s in VX counts
+    w = round(50.0 / (scale * 0.256) / WHEEL_LSB)   # the wheels' own speed, counts
+    for _ in range(300):
+        ref.learn(w, w, vx)
+    assert ref.step(0, vx, 0, 1) == pytest.approx(w, rel=1e-3)
+    assert ref.learn_ticks == 300
+
+
+def test_learning_only_where_a_wheel_can_roll_free():
+
+    ref = SpeedReference(r_main_m=0.256)
+    k0 = ref.k_vx
+    w_nom = round(50.0 / 0.256 / WHEEL_LSB)
+    for w_left, w_right, vx in ((w_nom // 2, w_nom, 5000),      # one wheel still spinning up
+                                (w_nom, w_nom, 500),            # below 10 m/s
+                                (w_nom * 3, w_nom * 3, 15000)):  # above 100 m/s
+        ref.learn(w_left, w_right, vx)
+    assert ref.k_vx == k0 and ref.learn_ticks == 0
+    for _ in range(2000):                           # a radius 14 % off still inside, clamped at 15 %
+        ref.learn(round(w_nom / 1.14), round(w_nom / 1.14), 5000)
+    assert ref.k_lo <= ref.k_vx <= ref.k_hi and ref.k_vx < k0
