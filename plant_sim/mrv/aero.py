@@ -77,14 +77,15 @@ def velocity_direction(alpha_t: float, phi_a: float) -> tuple[float, float, floa
 def cone_coefficients(alpha_t: float, theta_c: float, cp_max: float) -> tuple[float, float]:
     """Modified-Newtonian sharp cone: normal and axial force coefficients (S_ref = base area).
 
-    ``alpha_t`` and ``theta_c`` in rad, 0 <= alpha_t < 90 deg. Returns (CN, CA) without the
+    ``alpha_t`` and ``theta_c`` in rad, 0 <= alpha_t <= 180 deg (a tumbling plant stays
+    defined; beyond 90 deg the base, not modelled, would be windward). Returns (CN, CA) without the
     base/friction axial term CA0. CN is along the cross-flow, opposite to it (a lift for a
     positive angle of attack).
     """
     a = math.sin(theta_c) * math.cos(alpha_t)
     b = math.cos(theta_c) * math.sin(alpha_t)
-    if b <= a:
-        phi = math.pi
+    if b <= abs(a):  # fully wetted (a >= b) or, flying base first, fully shadowed
+        phi = math.pi if a >= 0.0 else 0.0
     else:
         phi = math.acos(-a / b)
     s, c = math.sin(phi), math.cos(phi)

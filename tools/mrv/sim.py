@@ -1,0 +1,208 @@
+"""In-process closed loop of the seed 003 float reference controller and the 6-DOF plant.
+
+Level-flight manoeuvres of section 7 ("after the vehicle is in level flight a 90 deg roll
+command is executed followed by a -45 deg roll command. The vehicle is then commanded to
+execute a +10 deg sideslip command followed by a -15 deg command"), flown from a trimmed
+level start at 80 kft (the commanded altitude) so that a test needs seconds, not the whole
+entry. Rates [C] (notes section 3): 5 ms tick, fast loop every tick, slow loop every 2nd,
+guidance every 10th; the plant integrates 5 RK4 substeps of 1 ms per tick with the elevon
+command of the tick held (as the lockstep bench applies it).
+
+Tracking is measured against the ideal second-order model the inversion substitutes for the
+vehicle, ``x'' = -2 zeta wn x' + wn^2 (x_c - x)`` per axis, driven by the logged commands and
+wn (RK4 at the tick), from the measured initial state. Step metrics: t90 (time to 90 % of a
+step, against the model's 3.89 / wn for zeta = 1), overshoot past the command and the other
+axes' excursions during the step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from plant_sim.mrv.aero import AeroModel
+from plant_sim.mrv.model import MrvPlant, quat_to_dcm
+from plant_sim.mrv.params import EARTH_RADIUS_FT, MASS, MU_EARTH_FT3_S2, GEOMETRY
+from plant_sim.mrv.settings import MrvSettings
+from plant_sim.mrv.trim import deflections, trim
+from plant_sim.atmosphere import density_slug_ft3
+from tools.mrv.reference import ControllerConfig, DIReference, Measurement, euler_alpha_beta
+
+TICK_S = 0.005
+SUBSTEPS = 5
+SLOW_EVERY = 2
+GUIDANCE_EVERY = 10
+DEG = math.pi / 180.0
+
+
+@dataclass(frozen=True)
+class Step:
+    """A command step at ``t_s``: axis 0 = roll phi, 2 = sideslip beta; value in deg."""
+
+    t_s: float
+    axis: int
+    value_deg: float
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A level-flight manoeuvre sequence."""
+
+    name: str
+    steps: tuple[Step, ...]
+    duration_s: float
+    h_ft: float = 80_000.0  # section 7: level at 80 kft
+    v_fps: float = 9_000.0  # [C] speed after the pull-out (sketch: ~9-10 kft/s)
+
+
+SCENARIOS = {
+    "roll90": Scenario("roll90", (Step(0.5, 0, 90.0), Step(4.5, 0, -45.0)), 8.5),
+    "sideslip": Scenario("sideslip", (Step(0.5, 2, 10.0), Step(4.5, 2, -15.0)), 8.5),
+}
+
+
+def level_flight_state(plant: MrvPlant, h_ft: float, v_fps: float) -> tuple[list[float], tuple]:
+    """Trimmed level flight at (h, V), wings level, heading east: the angle of attack whose
+    normal force balances weight less centrifugal relief (plant aero, trim elevons) and the
+    elevon angles of that trim."""
+    aero = AeroModel(plant.settings.vehicle_cg_frac, mach=plant.settings.aero_mach,
+                     scale_cn=plant.settings.aero_scale_cn, scale_cm=plant.settings.aero_scale_cm,
+                     scale_ctrl=plant.settings.aero_scale_ctrl)
+    r = EARTH_RADIUS_FT + h_ft
+    need = MASS.mass_slug * (MU_EARTH_FT3_S2 / r**2 - v_fps**2 / r)
+    qs = 0.5 * density_slug_ft3(h_ft) * v_fps**2 * GEOMETRY.s_ref_ft2
+    alpha = 0.0
+    for _ in range(20):  # secant-free fixed point on the (nearly linear) normal force
+        d = deflections(*trim(aero, alpha, 0.0))
+        cz = aero.static(alpha, 0.0, *d)[2]
+        cx = aero.static(alpha, 0.0, *d)[0]
+        lift = -qs * (cz * math.cos(alpha) - cx * math.sin(alpha))
+        alpha += (need - lift) / (qs * 2.47)
+    d = deflections(*trim(aero, alpha, 0.0))
+    y = MrvPlant.initial_state(h_ft, v_fps, 0.0)
+    # pitch the body up by alpha about its y axis, velocity unchanged
+    c = np.array(quat_to_dcm(*y[6:10]))
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    rot = np.array([[ca, 0.0, -sa], [0.0, 1.0, 0.0], [sa, 0.0, ca]])  # body' -> body
+    from plant_sim.mrv.model import dcm_to_quat
+    y[6:10] = list(dcm_to_quat((c @ rot.T).tolist()))
+    return y, d
+
+
+@dataclass
+class RunResult:
+    """Logs (one row per tick) and metrics of a closed-loop run."""
+
+    t: np.ndarray
+    x: np.ndarray  # (n, 3) phi, alpha, beta, rad
+    x_cmd: np.ndarray  # (n, 3)
+    x_model: np.ndarray  # (n, 3) ideal second-order model
+    wn: np.ndarray
+    h_ft: np.ndarray
+    qbar_psf: np.ndarray
+    elevons: np.ndarray  # (n, 4) actual, rad
+    saturated: np.ndarray  # command beyond the limit
+    metrics: dict = field(default_factory=dict)
+
+
+def ideal_model(t: np.ndarray, x_cmd: np.ndarray, wn: np.ndarray, x0: np.ndarray,
+                zeta: float = 1.0) -> np.ndarray:
+    """x'' = -2 zeta wn x' + wn^2 (x_c - x), commands and wn held per sample, RK4."""
+    out = np.empty_like(x_cmd)
+    x, xd = x0.astype(float).copy(), np.zeros_like(x0, dtype=float)
+    out[0] = x
+    for k in range(len(t) - 1):
+        h = t[k + 1] - t[k]
+        c, w = x_cmd[k], wn[k]
+
+        def f(x_, xd_):
+            return xd_, -2.0 * zeta * w * xd_ + w * w * (c - x_)
+
+        k1 = f(x, xd)
+        k2 = f(x + 0.5 * h * k1[0], xd + 0.5 * h * k1[1])
+        k3 = f(x + 0.5 * h * k2[0], xd + 0.5 * h * k2[1])
+        k4 = f(x + h * k3[0], xd + h * k3[1])
+        x = x + h / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        xd = xd + h / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        out[k + 1] = x
+    return out
+
+
+def run(scenario: Scenario | str, settings: MrvSettings | None = None,
+        config: ControllerConfig = ControllerConfig()) -> RunResult:
+    """Fly a level-flight scenario closed loop; returns logs and metrics."""
+    sc = SCENARIOS[scenario] if isinstance(scenario, str) else scenario
+    plant = MrvPlant(settings, dt_s=TICK_S / SUBSTEPS)
+    y, d_trim = level_flight_state(plant, sc.h_ft, sc.v_fps)
+    plant.state = y
+    for i in range(4):
+        plant.servos.angle[i] = d_trim[i]
+    ctrl = DIReference(config)
+    n = round(sc.duration_s / TICK_S) + 1
+    t = np.arange(n) * TICK_S
+    log_x, log_c, log_wn = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n)
+    log_h, log_q, log_d, log_sat = np.zeros(n), np.zeros(n), np.zeros((n, 4)), np.zeros(n, bool)
+    phi_c, beta_c = 0.0, None
+    m0 = Measurement.from_truth(plant.truth())
+    ctrl.set_commands(0.0, euler_alpha_beta(m0)[1], 0.0)
+    for k in range(n):
+        truth = plant.truth()
+        m = Measurement.from_truth(truth)
+        for st in sc.steps:
+            if abs(t[k] - st.t_s) < 0.5 * TICK_S:
+                if st.axis == 0:
+                    phi_c = st.value_deg * DEG
+                else:
+                    beta_c = st.value_deg * DEG
+        if k % GUIDANCE_EVERY == 0:
+            ctrl.guidance(m, phi_c, beta_c)
+        if k % SLOW_EVERY == 0:
+            ctrl.slow(m, SLOW_EVERY * TICK_S)
+        cmd = ctrl.fast(m)
+        log_x[k] = euler_alpha_beta(m)
+        log_c[k] = ctrl.x_cmd
+        log_wn[k] = ctrl.wn
+        log_h[k], log_q[k] = truth.h_ft, truth.qbar_psf
+        log_d[k] = truth.elevon_rad
+        log_sat[k] = ctrl.saturated
+        if k < n - 1:
+            for _ in range(SUBSTEPS):
+                plant.step(cmd)
+    model = ideal_model(t, log_c, log_wn, log_x[0], config.zeta)
+    res = RunResult(t, log_x, log_c, model, log_wn, log_h, log_q, log_d, log_sat)
+    res.metrics = metrics(res, sc)
+    return res
+
+
+def metrics(res: RunResult, sc: Scenario) -> dict:
+    """Tracking against the ideal model (rms, max, deg), per-step t90 / overshoot / cross-axis
+    excursion (deg), elevon saturation and altitude excursion."""
+    err = np.degrees(res.x - res.x_model)
+    out = {"tracking_rms_deg": [float(np.sqrt(np.mean(e * e))) for e in err.T],
+           "tracking_max_deg": [float(np.max(np.abs(e))) for e in err.T],
+           "saturated_frac": float(np.mean(res.saturated)),
+           "max_abs_elevon_deg": float(np.degrees(np.max(np.abs(res.elevons)))),
+           "h_excursion_ft": float(np.max(np.abs(res.h_ft - sc.h_ft))),
+           "steps": []}
+    times = [s.t_s for s in sc.steps] + [sc.duration_s]
+    for s, t_end in zip(sc.steps, times[1:]):
+        k0 = int(round(s.t_s / TICK_S))
+        k1 = int(round(t_end / TICK_S))
+        x = np.degrees(res.x[k0:k1 + 1, s.axis])
+        start, target = x[0], s.value_deg
+        span = target - start
+        frac = (x - start) / span
+        reach = np.nonzero(frac >= 0.9)[0]
+        t90 = float(reach[0] * TICK_S) if reach.size else float("nan")
+        wn = float(np.mean(res.wn[k0:k1 + 1]))
+        others = [a for a in range(3) if a != s.axis]
+        excursion = {a: float(np.max(np.abs(np.degrees(res.x[k0:k1 + 1, a] - res.x[k0, a]))))
+                     for a in others}
+        out["steps"].append({
+            "t_s": s.t_s, "axis": ("phi", "alpha", "beta")[s.axis], "from_deg": float(start),
+            "to_deg": target, "t90_s": t90, "t90_model_s": 3.8897 / wn, "wn_rad_s": wn,
+            "overshoot_deg": float(max(0.0, np.max((x - target) * math.copysign(1.0, span)))),
+            "excursion_deg": {("phi", "alpha", "beta")[a]: v for a, v in excursion.items()}})
+    return out
