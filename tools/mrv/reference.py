@@ -13,7 +13,8 @@ Structure (document sections 4-5, design notes section 1):
   ``f = qbar S [cfb_ref + sum_j cfb_j (x_j - x_j_ref)]``, inverted (4-38):
   ``w_c = B^-1 ([x']_des - a)``; desired dynamics second order (3-18/4-39/4-40)
   ``[x']_des = k``, ``k' = -2 zeta wn k + wn^2 (x_c - x)`` (trapezoidal in k, error held),
-  or first order ``[x']_des = wn (x_c - x)`` (the document's Figure 7-15 case); wn on qbar by
+  or first order ``[x']_des = w0 (x_c - x)`` with ``w0 = wn / (2 zeta)``, the second order's
+  low-frequency lag [C] (the document's Figure 7-15 case); wn on qbar by
   (7-1) reading A unless constant (Figure 7-16);
 * **guidance** (20 Hz, notes' reconstruction of 4-41..4-43): ``h''_c = wh^2 (h_c - h) -
   2 zh wh h'``, vertical aero acceleration ``a_d = -(h''_c + g) + V_h^2 / (R_E + h)``, body
@@ -189,8 +190,8 @@ class DIReference:
             a_k = c.zeta * wn * dt_s
             self.k_state = ((1.0 - a_k) * self.k_state + wn * wn * dt_s * err) / (1.0 + a_k)
             xdot_des = self.k_state
-        else:
-            xdot_des = wn * err
+        else:  # first order with the second order's low-frequency lag 2 zeta / wn
+            xdot_des = wn / (2.0 * c.zeta) * err
         a, b = self.kinematics(m)
         self.w_cmd = np.linalg.solve(b, xdot_des - a)
         return self.w_cmd

@@ -22,12 +22,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from plant_sim.atmosphere import density_slug_ft3
 from plant_sim.mrv.aero import AeroModel
-from plant_sim.mrv.model import MrvPlant, quat_to_dcm
-from plant_sim.mrv.params import EARTH_RADIUS_FT, MASS, MU_EARTH_FT3_S2, GEOMETRY
+from plant_sim.mrv.model import MrvPlant, dcm_to_quat, quat_to_dcm
+from plant_sim.mrv.params import EARTH_RADIUS_FT, ENTRY, GEOMETRY, MASS, MU_EARTH_FT3_S2
 from plant_sim.mrv.settings import MrvSettings
 from plant_sim.mrv.trim import deflections, trim
-from plant_sim.atmosphere import density_slug_ft3
 from tools.mrv.reference import ControllerConfig, DIReference, Measurement, euler_alpha_beta
 
 TICK_S = 0.005
@@ -74,10 +74,8 @@ def level_flight_state(plant: MrvPlant, h_ft: float, v_fps: float) -> tuple[list
     need = MASS.mass_slug * (MU_EARTH_FT3_S2 / r**2 - v_fps**2 / r)
     qs = 0.5 * density_slug_ft3(h_ft) * v_fps**2 * GEOMETRY.s_ref_ft2
     alpha = 0.0
-    for _ in range(20):  # secant-free fixed point on the (nearly linear) normal force
-        d = deflections(*trim(aero, alpha, 0.0))
-        cz = aero.static(alpha, 0.0, *d)[2]
-        cx = aero.static(alpha, 0.0, *d)[0]
+    for _ in range(20):  # fixed point on the nearly linear lift, slope CN_alpha(0) = 2.47 /rad
+        cx, _, cz = aero.static(alpha, 0.0, *deflections(*trim(aero, alpha, 0.0)))[:3]
         lift = -qs * (cz * math.cos(alpha) - cx * math.sin(alpha))
         alpha += (need - lift) / (qs * 2.47)
     d = deflections(*trim(aero, alpha, 0.0))
@@ -86,7 +84,6 @@ def level_flight_state(plant: MrvPlant, h_ft: float, v_fps: float) -> tuple[list
     c = np.array(quat_to_dcm(*y[6:10]))
     ca, sa = math.cos(alpha), math.sin(alpha)
     rot = np.array([[ca, 0.0, -sa], [0.0, 1.0, 0.0], [sa, 0.0, ca]])  # body' -> body
-    from plant_sim.mrv.model import dcm_to_quat
     y[6:10] = list(dcm_to_quat((c @ rot.T).tolist()))
     return y, d
 
@@ -206,3 +203,128 @@ def metrics(res: RunResult, sc: Scenario) -> dict:
             "overshoot_deg": float(max(0.0, np.max((x - target) * math.copysign(1.0, span)))),
             "excursion_deg": {("phi", "alpha", "beta")[a]: v for a, v in excursion.items()}})
     return out
+
+
+#: The section 7 entry [D] with manoeuvre times [C]: level by ~115 s (notes' sketch: 97 s),
+#: then roll to 90 and -45 deg, back to 0, sideslip +10 and -15 deg, back to guidance.
+ENTRY_STEPS = (Step(130.0, 0, 90.0), Step(145.0, 0, -45.0), Step(160.0, 0, 0.0),
+               Step(175.0, 2, 10.0), Step(190.0, 2, -15.0))
+ENTRY_BETA_RELEASE_S = 205.0
+
+
+def run_entry(settings: MrvSettings | None = None, config: ControllerConfig = ControllerConfig(),
+              steps: tuple[Step, ...] = ENTRY_STEPS, duration_s: float = 230.0,
+              slow_roll_deg_s: float = 0.0, log_every: int = 10) -> dict:
+    """Fly the section 7 entry: elevons at zero from 300 kft, inner loop (rates to zero) from
+    250 kft, outer loop and guidance (h_c = 80 kft, |alpha_c| <= 10 deg, beta_c = 0, phi_c
+    preset at 0, or rolling at ``slow_roll_deg_s`` through one turn with beta_c then from the
+    guidance so that the lift keeps pointing up, Figure 7-17) from 125 kft,
+    then the level-flight ``steps``. Returns figures of merit and a decimated log (columns:
+    t, h, V, qbar, phi, alpha, beta, phi_c, alpha_c, beta_c, aT, 4 elevons, wn). Tracking is
+    against the ideal model driven by the logged commands (``log_every`` ticks apart) from the
+    outer loop's start; "pullout" figures stop at the first manoeuvre."""
+    plant = MrvPlant(settings, dt_s=TICK_S / SUBSTEPS)
+    ctrl = DIReference(config)
+    n = round(duration_s / TICK_S) + 1
+    inner_on = outer_on = False
+    t_inner = t_outer = float("nan")
+    phi_c, beta_c = 0.0, None
+    roll_t0 = None
+    rows = []
+    sat = 0
+    for k in range(n):
+        t = k * TICK_S
+        truth = plant.truth()
+        m = Measurement.from_truth(truth)
+        if not inner_on and truth.h_ft <= ENTRY.inner_on_h_ft:
+            inner_on, t_inner = True, t
+        if not outer_on and truth.h_ft <= ENTRY.outer_on_h_ft:
+            outer_on, t_outer = True, t
+            roll_t0 = t
+        for st in steps:
+            if abs(t - st.t_s) < 0.5 * TICK_S:
+                if st.axis == 0:
+                    phi_c = st.value_deg * DEG
+                else:
+                    beta_c = st.value_deg * DEG
+        if abs(t - ENTRY_BETA_RELEASE_S) < 0.5 * TICK_S:
+            beta_c = None
+        if outer_on and slow_roll_deg_s > 0.0:
+            turned = slow_roll_deg_s * (t - roll_t0)
+            phi_c = math.remainder(min(turned, 360.0) * DEG, 2 * math.pi)
+        if outer_on:
+            if k % GUIDANCE_EVERY == 0:
+                pull_out = beta_c is None and slow_roll_deg_s == 0.0 and t < steps[0].t_s
+                ctrl.guidance(m, phi_c, 0.0 if pull_out else beta_c)
+            if k % SLOW_EVERY == 0:
+                ctrl.slow(m, SLOW_EVERY * TICK_S)
+        else:
+            ctrl.w_cmd[:] = 0.0
+        cmd = ctrl.fast(m) if inner_on else (0.0, 0.0, 0.0, 0.0)
+        sat += bool(inner_on and ctrl.saturated)
+        if k % log_every == 0:
+            x = euler_alpha_beta(m)
+            rows.append((t, truth.h_ft, truth.speed_fps, truth.qbar_psf, *x, *ctrl.x_cmd,
+                         truth.alpha_t_rad, *truth.elevon_rad, ctrl.wn))
+        if k < n - 1:
+            for _ in range(SUBSTEPS):
+                plant.step(cmd)
+    log = np.array(rows)
+    t, h, q = log[:, 0], log[:, 1], log[:, 3]
+    after = t >= t_outer
+    before_steps = t < (steps[0].t_s if steps else duration_s)
+    off = np.nonzero(before_steps & (np.abs(h - config.h_cmd_ft) >= 600.0))[0]
+    t_level = float(t[off[-1] + 1]) if off.size and off[-1] + 1 < t.size else float("nan")
+    # tracking against the ideal second-order model from the outer loop's start
+    k0 = int(np.argmax(after))
+    xm = np.full((t.size, 3), np.nan)
+    x_meas, x_cmd = log[:, 4:7].copy(), log[:, 7:10].copy()
+    x_meas[:, 0], x_cmd[:, 0] = np.unwrap(x_meas[:, 0]), np.unwrap(x_cmd[:, 0])
+    xm[k0:] = ideal_model(t[k0:], x_cmd[k0:], log[k0:, 15], x_meas[k0], config.zeta)
+    err = np.degrees((x_meas - xm)[k0:])
+    pull = before_steps[k0:]
+    return {
+        "tracking_rms_deg": [float(np.sqrt(np.mean(e * e))) for e in err.T],
+        "tracking_max_deg": [float(np.max(np.abs(e))) for e in err.T],
+        "pullout_tracking_rms_deg": [float(np.sqrt(np.mean(e[pull] ** 2))) for e in err.T],
+        "pullout_tracking_max_deg": [float(np.max(np.abs(e[pull]))) for e in err.T],
+        "pullout_beta_max_deg": float(np.degrees(np.max(np.abs(log[k0:][pull, 6])))),
+        "pullout_alpha_t_max_deg": float(np.degrees(np.max(log[k0:][pull, 10]))),
+        "t_inner_on_s": t_inner, "t_outer_on_s": t_outer,
+        "h_min_ft": float(np.min(h[after])), "qbar_max_psf": float(np.max(q)),
+        "alpha_max_deg": float(np.degrees(np.max(np.abs(log[after, 5])))),
+        "alpha_t_max_deg": float(np.degrees(np.max(log[after, 10]))),
+        "t_level_s": t_level,  # from here to the first manoeuvre |h - h_c| < 600 ft
+        "h_final_ft": float(h[-1]), "v_final_fps": float(log[-1, 2]),
+        "max_abs_elevon_deg": float(np.degrees(np.max(np.abs(log[:, 11:15])))),
+        "saturated_frac": sat / n, "log": log,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m tools.mrv.sim {roll90,sideslip,entry} [--set key=value ...]
+    [--outer-order 1] [--constant-wn 3] [--slow-roll-deg-s 18]``: fly and print the metrics
+    as JSON."""
+    import argparse
+    import json
+
+    ap = argparse.ArgumentParser(prog="python -m tools.mrv.sim")
+    ap.add_argument("scenario", choices=sorted(SCENARIOS) + ["entry"])
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--outer-order", type=int, default=2, choices=(1, 2))
+    ap.add_argument("--constant-wn", type=float, default=0.0)
+    ap.add_argument("--slow-roll-deg-s", type=float, default=0.0)
+    args = ap.parse_args(argv)
+    settings = MrvSettings.from_overrides(dict(kv.split("=", 1) for kv in args.set))
+    config = ControllerConfig(outer_order=args.outer_order, constant_wn=args.constant_wn)
+    if args.scenario == "entry":
+        out = run_entry(settings, config, slow_roll_deg_s=args.slow_roll_deg_s)
+        out.pop("log")
+    else:
+        out = run(args.scenario, settings, config).metrics
+    print(json.dumps(out, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -81,7 +81,7 @@ def test_rk4_fourth_order_on_step_halving():
     assert np.linalg.norm(ys[2][10:13] - ys[3][10:13]) * 16 / 15 < 1e-6
 
 
-def _point_mass_to(h_end_ft):
+def _point_mass(h_end_ft):
     """Independent oracle: point mass (no lift) over the same spherical Earth, drag
     qbar S (CA0 + cone CA at zero alpha), DOP853 to the altitude ``h_end_ft``."""
     ca = cone_coefficients(0.0, GEOMETRY.cone_half_angle_rad, pitot_cp_max(8.0))[1] + GEOMETRY.ca0
@@ -91,7 +91,7 @@ def _point_mass_to(h_end_ft):
         h, v, g = y
         r = EARTH_RADIUS_FT + h
         grav = MU_EARTH_FT3_S2 / r**2
-        q = 0.5 * density_slug_ft3(h) * v * v
+        q = 0.5 * density_slug_ft3(max(h, 0.0)) * v * v  # the solver may step past the ground
         return [v * math.sin(g), -q * drag_per_q - grav * math.sin(g),
                 (v / r - grav / v) * math.cos(g)]
 
@@ -103,14 +103,17 @@ def _point_mass_to(h_end_ft):
                     method="DOP853", rtol=1e-10, atol=1e-8, events=event)
     t_end = sol.t_events[0][0]
     h, v, g = sol.y_events[0][0]
-    return t_end, v, 0.5 * density_slug_ft3(h) * v * v
+    q = 0.5 * np.array([density_slug_ft3(max(x, 0.0)) for x in sol.y[0]]) * sol.y[1] ** 2
+    return t_end, v, 0.5 * density_slug_ft3(h) * v * v, float(np.max(q)), sol
 
 
 def test_ballistic_entry_is_physical():
     # Uncontrolled entry (elevons at zero) from the section 7 start with the CG at 68 % (the
     # stable case: at 69 % the vehicle is neutral at zero alpha and diverges beyond 5 deg, as
-    # the document says) down to 40 kft: energy balance, small alpha, and the point-mass
-    # oracle's speed, time and dynamic pressure at 40 kft.
+    # the document says) to the ground: energy balance, small alpha, and the point-mass
+    # oracle's speed, time and dynamic pressure at 40 kft and at the peak. With
+    # W / (CD S) = 7,100 psf the peak is at impact (Allen-Eggers' peak density
+    # beta sin|gamma| / (g H) exceeds sea level).
     plant = MrvPlant(MrvSettings.from_overrides({"vehicle.cg_frac": 0.68}), dt_s=0.004)
     zero = (0.0, 0.0, 0.0, 0.0)
     e0 = plant.truth().energy_ft2_s2
@@ -118,6 +121,7 @@ def test_ballistic_entry_is_physical():
     power_prev = 0.0
     q_peak = 0.0
     alpha_max = 0.0
+    at_40 = None
     while True:
         t = plant.truth()
         (fx, fy, fz), _, _, _ = plant.loads(plant.state, zero)
@@ -129,16 +133,20 @@ def test_ballistic_entry_is_physical():
         assert t.energy_ft2_s2 - e0 == pytest.approx(work, abs=1.0)
         q_peak = max(q_peak, t.qbar_psf)
         alpha_max = max(alpha_max, t.alpha_t_rad)
-        if t.h_ft < 40_000.0:
+        if at_40 is None and t.h_ft < 40_000.0:
+            at_40 = t
+        if t.h_ft < 0.0:
             break
         plant.step(zero)
-    t_ref, v_ref, q_ref = _point_mass_to(t.h_ft)
+    t_ref, v_ref, q_ref, _, _ = _point_mass(at_40.h_ft)
     assert e0 - t.energy_ft2_s2 > 1e7  # the check above is not vacuous: 12e6 ft^2/s^2 lost
     assert math.degrees(alpha_max) < 2.0
-    assert t.t_s == pytest.approx(t_ref, abs=0.05)
-    assert t.speed_fps == pytest.approx(v_ref, rel=2e-3)
-    assert q_peak == pytest.approx(q_ref, rel=5e-3)  # qbar rises monotonically to here
-    assert 40_000.0 < q_peak < 48_000.0  # rho(40 kft) V^2 / 2 at ~12.2 kft/s
+    assert at_40.t_s == pytest.approx(t_ref, abs=0.05)
+    assert at_40.speed_fps == pytest.approx(v_ref, rel=2e-3)
+    assert at_40.qbar_psf == pytest.approx(q_ref, rel=5e-3)
+    _, _, _, q_peak_ref, _ = _point_mass(0.0)
+    assert q_peak == pytest.approx(q_peak_ref, rel=1e-2)
+    assert q_peak == pytest.approx(t.qbar_psf, rel=2e-3)  # at impact: 95,000 psf
 
 
 def _second_order_step(t, wn, zeta):

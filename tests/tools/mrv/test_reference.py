@@ -6,8 +6,9 @@ import math
 import numpy as np
 import pytest
 
+import fsw.apps.mrv.coefficients as coeffs
 from plant_sim.mrv.aero import AeroModel
-from plant_sim.mrv.model import MrvPlant, quat_to_dcm
+from plant_sim.mrv.model import MrvPlant, dcm_to_quat, quat_to_dcm
 from plant_sim.mrv.params import MASS, MU_EARTH_FT3_S2
 from tools.mrv import tables as T
 from tools.mrv.reference import (DIReference, Measurement, TableLookup, euler_alpha_beta,
@@ -26,7 +27,6 @@ def _plant_at(alpha_t, phi_a, rates, h_ft=80_000.0, v_fps=9_000.0, roll_deg=20.0
     cr, sr = math.cos(roll_deg * DEG), math.sin(roll_deg * DEG)
     rot = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])  # roll the body about x
     c = c @ rot
-    from plant_sim.mrv.model import dcm_to_quat
     y[6:10] = list(dcm_to_quat(c.tolist()))
     vb = v_fps * np.array([math.cos(alpha_t), math.sin(alpha_t) * math.sin(phi_a),
                            math.sin(alpha_t) * math.cos(phi_a)])
@@ -38,8 +38,7 @@ def _plant_at(alpha_t, phi_a, rates, h_ft=80_000.0, v_fps=9_000.0, roll_deg=20.0
 
 def test_lookup_reproduces_nodes_and_the_tool_bilinear():
     lookup = TableLookup()
-    ts_deq = {f: None for f in T.FIELDS}
-    import fsw.apps.mrv.coefficients as coeffs
+    ts_deq = {}
     for k, f in enumerate(coeffs.FIELDS):
         ts_deq[f] = np.array(coeffs.DATA[k], float).reshape(17, 64) * 2.0 ** -coeffs.EXPONENTS[k]
     rng = np.random.default_rng(4)

@@ -76,7 +76,9 @@ def test_reference_angles_and_trim_at_nodes_within_lsb(ts):
 
         assert abs(stored("aoatk_ref") - math.atan(math.tan(a) * math.cos(p))) <= ts.lsb("aoatk_ref")
         assert abs(stored("aosds_ref") - math.atan(math.tan(a) * math.sin(p))) <= ts.lsb("aosds_ref")
-        u = fsolve(lambda x: moments(model, a, p, x), [0.0, 0.0, 0.0], xtol=1e-11)
+        u = fsolve(lambda x: moments(model, a, p, x), [0.0, 0.0, 0.0], xtol=1e-11,
+                   full_output=True)[0]
+        assert max(abs(x) for x in moments(model, a, p, u)) < 1e-9  # fsolve converged
         assert abs(stored("ddatk_ref") - u[0]) <= ts.lsb("ddatk_ref")
         assert abs(stored("ddsds_ref") - u[0]) <= ts.lsb("ddsds_ref")
         assert abs(stored("daatk_ref") - u[1]) <= ts.lsb("daatk_ref")
