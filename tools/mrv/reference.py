@@ -20,7 +20,9 @@ Structure (document sections 4-5, design notes section 1):
   2 zh wh h'``, vertical aero acceleration ``a_d = -(h''_c + g) + V_h^2 / (R_E + h)``, body
   commands ``a_y = c32 a_d``, ``a_z = c33 a_d`` (4-42), angles from the lift coefficients
   ``alpha_c = alpha_ref + (m a_z / (qbar S) - cfbz_ref) / cfbz_aoatk`` (same for beta with
-  cfby), clipped at +-10 deg.
+  cfby), limited to 10 deg: alpha alone when beta is commanded (section 7), the total angle
+  sqrt(alpha_c^2 + beta_c^2) when both come from the guidance [C] (in a slow roll a per-axis
+  clip lets aT reach 14 deg at 45 deg of roll).
 
 Units: ft, s, rad, lbf, slug; qbar in psf. Inputs are a :class:`Measurement` (the INS/IMU/air
 data outputs of :mod:`plant_sim.mrv.sensors`, in physical units).
@@ -51,7 +53,6 @@ class ControllerConfig:
     qbar_floor_psf: float = 200.0  # notes section 3: qbar_eff = max(qbar, 200 psf)
     elevon_limit_rad: float = math.radians(20.0)  # Table 7-1 deflection limit
     alpha_limit_rad: float = math.radians(10.0)  # section 7: |alpha_c| <= 10 deg
-    beta_limit_rad: float = math.radians(10.0)  # notes [C]: same as alpha
     h_cmd_ft: float = 80_000.0  # section 7: commanded altitude
     wh_rad_s: float = 0.2  # guidance altitude loop natural frequency [C]
     zh: float = 1.0  # guidance damping [C]
@@ -170,8 +171,12 @@ class DIReference:
         ix = self.lookup.index
         alpha_c = tab[ix["aoatk_ref"]] + (c.mass_slug * a_z / qs - tab[ix["cfbz_ref"]]) / tab[ix["cfbz_aoatk"]]
         beta_c = tab[ix["aosds_ref"]] + (c.mass_slug * a_y / qs - tab[ix["cfby_ref"]]) / tab[ix["cfby_aosds"]]
-        beta_c = _clip(beta_c, c.beta_limit_rad) if beta_cmd is None else beta_cmd
-        self.x_cmd[:] = (phi_cmd, _clip(alpha_c, c.alpha_limit_rad), beta_c)
+        if beta_cmd is None:  # both from the guidance: limit the total angle
+            scale = min(1.0, c.alpha_limit_rad / max(math.hypot(alpha_c, beta_c), 1e-12))
+            alpha_c, beta_c = scale * alpha_c, scale * beta_c
+        else:
+            alpha_c, beta_c = _clip(alpha_c, c.alpha_limit_rad), beta_cmd
+        self.x_cmd[:] = (phi_cmd, alpha_c, beta_c)
 
     def set_commands(self, phi_c: float, alpha_c: float, beta_c: float) -> None:
         """Direct slow-loop commands (rad), when no guidance runs."""

@@ -97,3 +97,29 @@ def test_fast_loop_inverts_the_plant_at_a_node():
         wdot = np.array(plant.derivatives(plant.state, d)[10:13])
         wanted = ctrl.cfg.k_rate * (ctrl.w_cmd - np.array(rates))
         np.testing.assert_allclose(wdot, wanted, rtol=0.03, atol=0.03 * np.max(np.abs(wanted)))
+
+
+def test_guidance_limits_and_level_flight_command():
+    # section 7: |alpha_c| <= 10 deg; with both angles from the guidance the total angle is
+    # limited (in a 45 deg bank the demand splits evenly between alpha and beta)
+    ctrl = DIReference()
+    plant = _plant_at(2 * DEG, 0.0, (0.0, 0.0, 0.0), roll_deg=45.0)
+    m = Measurement.from_truth(plant.truth())
+    m.h_ft -= 20_000.0  # far below the commanded altitude: the guidance pulls hard
+    ctrl.guidance(m, phi_cmd=45 * DEG)
+    phi_c, alpha_c, beta_c = ctrl.x_cmd
+    assert math.hypot(alpha_c, beta_c) == pytest.approx(10 * DEG, rel=1e-9)
+    assert alpha_c == pytest.approx(beta_c, rel=0.05)  # c32 = c33 at 45 deg of bank
+    ctrl.guidance(m, phi_cmd=0.0, beta_cmd=-15 * DEG)  # a sideslip manoeuvre: unclipped
+    assert ctrl.x_cmd[2] == -15 * DEG and abs(ctrl.x_cmd[1]) <= 10 * DEG + 1e-12
+    # level flight at 80 kft, 9 kft/s: the commanded lift balances weight less centrifugal
+    # relief, alpha_c = (g - V^2 / r) m / (qbar S CN_alpha) ~ 1.8 deg (CN_alpha 2.47 /rad)
+    level = _plant_at(1.8 * DEG, 0.0, (0.0, 0.0, 0.0), roll_deg=0.0)
+    y = MrvPlant.initial_state(80_000.0, 9_000.0, 0.0)
+    level.state[:3] = y[:3]
+    m = Measurement.from_truth(level.truth())
+    m.hdot_fps = 0.0
+    ctrl.guidance(m, phi_cmd=0.0)
+    r = math.sqrt(sum(v * v for v in y[:3]))
+    need = MASS.mass_slug * (32.174 - 9_000.0**2 / r) / (m.qbar_psf * 5.4105 * 2.47)
+    assert ctrl.x_cmd[1] == pytest.approx(need, rel=0.05)
