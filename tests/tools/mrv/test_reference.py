@@ -10,6 +10,7 @@ import fsw.apps.mrv.coefficients as coeffs
 from plant_sim.mrv.aero import AeroModel
 from plant_sim.mrv.model import MrvPlant, dcm_to_quat, quat_to_dcm
 from plant_sim.mrv.params import MASS, MU_EARTH_FT3_S2
+from plant_sim.mrv.sensors import Sensors
 from tools.mrv import tables as T
 from tools.mrv.reference import (DIReference, Measurement, TableLookup, euler_alpha_beta,
                                  kinematics)
@@ -123,3 +124,16 @@ def test_guidance_limits_and_level_flight_command():
     r = math.sqrt(sum(v * v for v in y[:3]))
     need = MASS.mass_slug * (32.174 - 9_000.0**2 / r) / (m.qbar_psf * 5.4105 * 2.47)
     assert ctrl.x_cmd[1] == pytest.approx(need, rel=0.05)
+
+
+def test_measurement_from_quantised_sensors():
+    # the reference reads the plant's INS/IMU/air-data outputs decoded from their integers
+    plant = _plant_at(7 * DEG, 33 * DEG, (0.1, -0.2, 0.05))
+    sensors = Sensors(noise=False)
+    m_q = Measurement.from_sensors(sensors.decode(sensors.measure(plant.truth())))
+    m_t = Measurement.from_truth(plant.truth())
+    for name in ("p", "q", "r", "u", "v", "w", "c31", "c32", "c33", "h_ft", "hdot_fps",
+                 "vh_fps", "qbar_psf"):
+        lsb = sensors.lsb({"p": "p_rad_s", "q": "q_rad_s", "r": "r_rad_s", "u": "u_fps",
+                           "v": "v_fps", "w": "w_fps"}.get(name, name))
+        assert abs(getattr(m_q, name) - getattr(m_t, name)) <= lsb / 2 + 1e-12, name
