@@ -1,0 +1,263 @@
+"""Gain design of the two- and three-loop autopilots of seed 002, and the coefficient generator.
+
+**LQR in the Mracek-Ridgely form** (Mracek & Ridgely, *Missile Longitudinal Autopilots:
+Connections Between Optimal Control and Classical Topologies*, AIAA GNC 2005). Pitch plant of
+the non-rolling airframe, ``x = (alpha, q)``::
+
+    alpha' = a alpha + q,  q' = b alpha + c delta,  A = ca alpha (G)
+    a = Z_alpha/(m U), b = M_alpha/I, c = M_delta/I, ca = Z_alpha/(m g)
+
+Two-loop: ``J = int(A^2 + rho2 delta^2)``, ``delta = -k_alpha alpha - k_q q``, so
+``K_A = k_alpha m g / Z_alpha``, ``K_q = -k_q`` and, for unit DC gain,
+``K_SS = 1 + (g/(K_A U)) (w0^2/(z mu) + K_q)`` with ``z = -a``, ``mu = -c``, ``w0^2 = -b``.
+Three-loop: ``x = (alpha, q, delta)``, ``u = delta'``, ``J = int(A^2 + rho3 delta'^2)``,
+``u = -k_alpha alpha - k_q q - k_delta delta``: ``K_q = -k_delta I/M_delta``,
+``K_theta = -k_q``, ``K_IA = (k_alpha + K_q M_alpha/I) m g/Z_alpha``,
+``K_SS = 1 + K_theta g/(U K_IA)`` (differentiate the three-loop law and match the terms).
+With ``rho2 = 16.681 G^2/rad^2`` and ``rho3 = 0.29185 G^2 s^2/rad^2`` (notes section 1) the
+default airframe gives all five printed gains.
+
+**Pole placement** (second path, closed form, the idea of CADAC's ``control_accel``): the
+closed-loop characteristic polynomials are
+``s^2 + (c k_q - a) s + (c k_alpha - a c k_q - b)`` (two-loop) and
+``s^3 + (k_delta - a) s^2 + (c k_q - a k_delta - b) s + (c k_alpha - a c k_q - b k_delta)``
+(three-loop); matching them to the desired poles gives the gains by back-substitution.
+
+Run ``python -m tools.spin.design`` to write :mod:`fsw.apps.spin.coefficients` (``--check``:
+exit 1 if the checked-in file differs from what would be written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.optimize import least_squares
+
+from plant_sim.spin.params import DEFAULT, DT_S, G_MPS2, VehicleSettings
+from tools.spin.gains import Gains
+
+GENERATOR_VERSION = 1
+RHO2 = 16.681  # G^2/rad^2, notes section 1: reproduces K_A, K_q of the two-loop
+RHO3 = 0.29185  # G^2 s^2/rad^2, notes section 1: reproduces K_theta, K_q, K_SS of the three-loop
+# The legible gains of section VIII ("K_theta = 2.42, K_q = .2594, K_SS = 1.345" and
+# "K_A = .165, K_q = .2197"); K_IA and the two-loop K_SS are illegible.
+PRINTED = {"K_theta": 2.42, "K_q3": 0.2594, "K_SS3": 1.345, "K_A": 0.165, "K_q2": 0.2197}
+COEFFICIENTS_PATH = Path(__file__).resolve().parents[2] / "fsw" / "apps" / "spin" / "coefficients.py"
+
+
+def pitch_plant(v: VehicleSettings) -> tuple[float, float, float, float]:
+    """``(a, b, c, ca)`` of the non-rolling pitch plant (see the module docstring)."""
+    return (v.Z_alpha_n_rad / (v.m_kg * v.U_mps), v.M_alpha_nm_rad / v.I_kgm2,
+            v.M_delta_nm_rad / v.I_kgm2, v.Z_alpha_n_rad / (v.m_kg * G_MPS2))
+
+
+def _lqr(A, B, Q, R) -> np.ndarray:
+    X = sla.solve_continuous_are(A, B, Q, R)
+    return np.linalg.solve(R, B.T @ X)
+
+
+def k_ss_two_loop(v: VehicleSettings, K_A: float, K_q: float) -> float:
+    a, b, c, _ = pitch_plant(v)
+    return 1.0 + G_MPS2 / (K_A * v.U_mps) * ((-b) / ((-a) * (-c)) + K_q)
+
+
+def k_ss_three_loop(v: VehicleSettings, K_IA: float, K_theta: float) -> float:
+    return 1.0 + K_theta * G_MPS2 / (v.U_mps * K_IA)
+
+
+def _two_loop_from_state_gains(v, k_alpha, k_q):
+    K_A = float(k_alpha * v.m_kg * G_MPS2 / v.Z_alpha_n_rad)
+    K_q = float(-k_q)
+    return K_A, K_q, k_ss_two_loop(v, K_A, K_q)
+
+
+def _three_loop_from_state_gains(v, k_alpha, k_q, k_delta):
+    K_q = float(-k_delta * v.I_kgm2 / v.M_delta_nm_rad)
+    K_theta = float(-k_q)
+    K_IA = float((k_alpha + K_q * v.M_alpha_nm_rad / v.I_kgm2) * v.m_kg * G_MPS2 / v.Z_alpha_n_rad)
+    return K_IA, K_theta, K_q, k_ss_three_loop(v, K_IA, K_theta)
+
+
+def lqr_two_loop(v: VehicleSettings, rho2: float = RHO2):
+    """``(K_A, K_q, K_SS, closed-loop poles)`` of the two-loop LQR design."""
+    a, b, c, ca = pitch_plant(v)
+    A = np.array([[a, 1.0], [b, 0.0]])
+    B = np.array([[0.0], [c]])
+    C = np.array([[ca, 0.0]])
+    K = _lqr(A, B, C.T @ C, np.array([[rho2]]))
+    poles = np.linalg.eigvals(A - B @ K)
+    return (*_two_loop_from_state_gains(v, K[0, 0], K[0, 1]), poles)
+
+
+def lqr_three_loop(v: VehicleSettings, rho3: float = RHO3):
+    """``(K_IA, K_theta, K_q, K_SS, closed-loop poles)`` of the three-loop LQR design."""
+    a, b, c, ca = pitch_plant(v)
+    A = np.array([[a, 1.0, 0.0], [b, 0.0, c], [0.0, 0.0, 0.0]])
+    B = np.array([[0.0], [0.0], [1.0]])
+    C = np.array([[ca, 0.0, 0.0]])
+    K = _lqr(A, B, C.T @ C, np.array([[rho3]]))
+    poles = np.linalg.eigvals(A - B @ K)
+    return (*_three_loop_from_state_gains(v, K[0, 0], K[0, 1], K[0, 2]), poles)
+
+
+def _monic(poles) -> np.ndarray:
+    coeffs = np.poly(poles)
+    assert np.allclose(coeffs.imag, 0.0, atol=1e-9 * np.abs(coeffs).max()), "poles must be conjugate-closed"
+    return coeffs.real
+
+
+def place_two_loop(v: VehicleSettings, poles) -> tuple[float, float, float]:
+    """``(K_A, K_q, K_SS)`` placing the two closed-loop poles (closed form)."""
+    a, b, c, _ = pitch_plant(v)
+    _, p1, p0 = _monic(poles)
+    k_q = (p1 + a) / c
+    k_alpha = (p0 + a * c * k_q + b) / c
+    return _two_loop_from_state_gains(v, k_alpha, k_q)
+
+
+def place_three_loop(v: VehicleSettings, poles) -> tuple[float, float, float, float]:
+    """``(K_IA, K_theta, K_q, K_SS)`` placing the three closed-loop poles (closed form)."""
+    a, b, c, _ = pitch_plant(v)
+    _, p2, p1, p0 = _monic(poles)
+    k_delta = p2 + a
+    k_q = (p1 + a * k_delta + b) / c
+    k_alpha = (p0 + a * c * k_q + b * k_delta) / c
+    return _three_loop_from_state_gains(v, k_alpha, k_q, k_delta)
+
+
+def design_gains(v: VehicleSettings = DEFAULT.vehicle, rho2: float = RHO2, rho3: float = RHO3) -> Gains:
+    """All gains from the two LQR designs on airframe ``v`` (K_SS from their formulas)."""
+    K_A, K_q2, K_SS2, _ = lqr_two_loop(v, rho2)
+    K_IA, K_theta, K_q3, K_SS3, _ = lqr_three_loop(v, rho3)
+    return Gains(K_A, K_q2, K_SS2, K_IA, K_theta, K_q3, K_SS3, source="design")
+
+
+def document_gains() -> Gains:
+    """The printed gains; the illegible ones derived: two-loop K_SS from its formula with the
+    printed K_A, K_q on the default airframe, K_IA from the three-loop LQR (rho3)."""
+    v = DEFAULT.vehicle
+    K_IA = lqr_three_loop(v)[0]
+    return Gains(PRINTED["K_A"], PRINTED["K_q2"], k_ss_two_loop(v, PRINTED["K_A"], PRINTED["K_q2"]),
+                 K_IA, PRINTED["K_theta"], PRINTED["K_q3"], PRINTED["K_SS3"], source="document")
+
+
+def gains(source: str, vehicle: VehicleSettings = DEFAULT.vehicle) -> Gains:
+    """``"document"``: :func:`document_gains`; ``"design"``: :func:`design_gains` for ``vehicle``."""
+    if source == "document":
+        return document_gains()
+    if source == "design":
+        return design_gains(vehicle)
+    raise ValueError(f"gain source {source!r}: choose document or design")
+
+
+def airframe_from_printed_gains(U_mps: float = 50.0, m_kg: float = 46.0, I_kgm2: float = 22.0):
+    """Solve for ``(Z_alpha, M_alpha, M_delta, rho2, rho3)`` so that both LQR designs give the
+    five printed gains (five equations, five unknowns; m, I, U as printed)."""
+    target = np.array([PRINTED[k] for k in ("K_A", "K_q2", "K_theta", "K_q3", "K_SS3")])
+
+    def vehicle(x):
+        return replace(DEFAULT.vehicle, U_mps=U_mps, m_kg=m_kg, I_kgm2=I_kgm2,
+                       Z_alpha_n_rad=x[0] * m_kg, M_alpha_nm_rad=x[1] * I_kgm2, M_delta_nm_rad=x[2] * I_kgm2)
+
+    def residual(x):
+        v = vehicle(x)
+        K_A, K_q2, _, _ = lqr_two_loop(v, math.exp(x[3]))
+        _, K_theta, K_q3, K_SS3, _ = lqr_three_loop(v, math.exp(x[4]))
+        return np.array([K_A, K_q2, K_theta, K_q3, K_SS3]) / target - 1.0
+
+    # a generic start (not the answer): Z/m = -50 m/s^2/rad, M_alpha/I = -10, M_delta/I = -50 s^-2
+    sol = least_squares(residual, x0=np.array([-50.0, -10.0, -50.0, 0.0, 0.0]), xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    if not sol.success or np.abs(sol.fun).max() > 1e-9:
+        raise RuntimeError(f"no airframe reproduces the printed gains at U = {U_mps}: {sol.message}")
+    x = sol.x
+    return dict(Z_alpha_n_rad=float(x[0] * m_kg), M_alpha_nm_rad=float(x[1] * I_kgm2),
+                M_delta_nm_rad=float(x[2] * I_kgm2), rho2=math.exp(x[3]), rho3=math.exp(x[4]))
+
+
+# --- integer tables ------------------------------------------------------------------------
+
+def quantize(x: float) -> tuple[int, int]:
+    """``(value, frac)`` with ``value * 2**-frac ~= x`` and ``2**29 <= |value| < 2**30`` (an int32
+    with one bit of headroom; relative error <= 2**-30)."""
+    if x == 0.0:
+        return 0, 0
+    frac = 29 - math.floor(math.log2(abs(x)))
+    value = round(x * 2.0 ** frac)
+    if abs(value) >= 1 << 30:  # rounding up to the next power of two
+        frac -= 1
+        value = round(x * 2.0 ** frac)
+    return value, frac
+
+
+def integer_table(g: Gains, dt: float = DT_S) -> dict[str, tuple[int, int, float]]:
+    """The law coefficients ``name -> (value, frac, real value)``; integrator gains per tick."""
+    reals = {"2L_K_SS": g.K_SS2, "2L_K_A": g.K_A, "2L_K_Q": g.K_q2,
+             "3L_K_SS": g.K_SS3, "3L_K_IA_T": g.K_IA * dt, "3L_K_THETA_T": g.K_theta * dt, "3L_K_Q": g.K_q3}
+    return {k: (*quantize(x), x) for k, x in reals.items()}
+
+
+_UNITS = {"2L_K_SS": ("-", "K_SS", "K_SS2"), "2L_K_A": ("rad/G", "K_A", "K_A"),
+          "2L_K_Q": ("rad/(rad/s)", "K_q", "K_q2"), "3L_K_SS": ("-", "K_SS", "K_SS3"),
+          "3L_K_IA_T": ("rad/G per tick", "K_IA * T", "K_IA"),
+          "3L_K_THETA_T": ("rad/(rad/s) per tick", "K_theta * T", "K_theta"),
+          "3L_K_Q": ("rad/(rad/s)", "K_q", "K_q3")}
+
+
+def render_coefficients(dt: float = DT_S) -> str:
+    """Text of :mod:`fsw.apps.spin.coefficients` for the default airframe."""
+    v = DEFAULT.vehicle
+    lines = [
+        '"""Integer gain tables of the spin autopilots (seed 002). GENERATED by',
+        "``python -m tools.spin.design``: do not edit; a test regenerates it and fails on any difference.",
+        "",
+        "Each gain is ``NAME * 2**-NAME_FRAC`` in the unit of its comment, an int32 with",
+        "``2**29 <= |NAME| < 2**30`` (relative quantization error <= 2**-30). The three-loop",
+        f"integrator gains are per tick of T = {dt * 1e3:g} ms (``K_IA * T``, ``K_theta * T``).",
+        f"Airframe: m = {v.m_kg:g} kg, I = {v.I_kgm2:g} kg m^2, U = {v.U_mps:g} m/s, Z_alpha = {v.Z_alpha_n_rad:g} N/rad,",
+        f"M_alpha = {v.M_alpha_nm_rad:g} N m/rad, M_delta = {v.M_delta_nm_rad:g} N m/rad (plant_sim.spin.params).",
+        '"""',
+        "",
+        f'GENERATOR = "tools.spin.design v{GENERATOR_VERSION} (LQR: scipy.linalg.solve_continuous_are)"',
+        "",
+    ]
+    headers = {
+        "DOCUMENT": "printed gains; two-loop K_SS from its formula, K_IA from the three-loop LQR (rho3 = "
+                    f"{RHO3:g})",
+        "DESIGN": f"both LQR designs on the default airframe (rho2 = {RHO2:g}, rho3 = {RHO3:g})",
+    }
+    for prefix, g in (("DOCUMENT", document_gains()), ("DESIGN", design_gains(v))):
+        lines.append(f"# --- {prefix}: {headers[prefix]}")
+        for name, (value, frac, real) in integer_table(g, dt).items():
+            unit, symbol, field = _UNITS[name]
+            cont = getattr(g, field)
+            lines.append(f"{prefix}_{name} = {value}  # int32 * 2**-{frac}: {symbol} = {real:.9g} {unit}"
+                         + (f" (K = {cont:.9g})" if name.endswith("_T") else ""))
+            lines.append(f"{prefix}_{name}_FRAC = {frac}")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m tools.spin.design", description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="exit 1 if the checked-in coefficients differ")
+    parser.add_argument("--out", type=Path, default=COEFFICIENTS_PATH)
+    args = parser.parse_args(argv)
+    text = render_coefficients()
+    if args.check:
+        current = args.out.read_text() if args.out.exists() else ""
+        if current != text:
+            sys.stderr.write(f"{args.out} is out of date: run python -m tools.spin.design\n")
+            return 1
+        return 0
+    args.out.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
