@@ -36,11 +36,11 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-import scipy.linalg as sla
 from scipy.optimize import least_squares
 
 from plant_sim.spin.params import DEFAULT, DT_S, G_MPS2, VehicleSettings
 from tools.spin.gains import Gains
+from tools.spin.small_linalg import care
 
 GENERATOR_VERSION = 1
 RHO2 = 16.681  # G^2/rad^2, notes section 1: reproduces K_A, K_q of the two-loop
@@ -58,7 +58,7 @@ def pitch_plant(v: VehicleSettings) -> tuple[float, float, float, float]:
 
 
 def _lqr(A, B, Q, R) -> np.ndarray:
-    X = sla.solve_continuous_are(A, B, Q, R)
+    X = care(A, B, Q, R)
     return np.linalg.solve(R, B.T @ X)
 
 
@@ -223,7 +223,7 @@ def render_coefficients(dt: float = DT_S) -> str:
         f"M_alpha = {v.M_alpha_nm_rad:g} N m/rad, M_delta = {v.M_delta_nm_rad:g} N m/rad (plant_sim.spin.params).",
         '"""',
         "",
-        f'GENERATOR = "tools.spin.design v{GENERATOR_VERSION} (LQR: scipy.linalg.solve_continuous_are)"',
+        f'GENERATOR = "tools.spin.design v{GENERATOR_VERSION} (LQR: Hamiltonian CARE, tools.spin.small_linalg)"',
         "",
     ]
     headers = {

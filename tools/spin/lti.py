@@ -39,10 +39,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 
 from plant_sim.spin.params import DT_S, G_MPS2, SpinSettings
 from tools.spin.gains import TOPOLOGIES, Gains
+from tools.spin.small_linalg import expm
 
 ONSET_HZ_MAX = 150.0  # scans stop here (notes: "none to 150")
 ONSET_SCAN_HZ = 0.25  # scan step before bisection
@@ -104,7 +104,7 @@ def _body_plant_zoh(c: dict, dt: float):
     aug = np.zeros((4, 4), complex)
     aug[:3, :3] = A
     aug[2, 3] = c["wa"]
-    E = sla.expm(aug * dt)
+    E = expm(aug * dt)
     return E[:3, :3], E[:3, 3]
 
 
@@ -312,7 +312,7 @@ def real_discrete(s: SpinSettings, g: Gains, topology: str, dt: float = DT_S, ph
     A, B, CA, Cw = _body_real_plant(s)
     aug = np.zeros((8, 8))
     aug[:6, :6], aug[:6, 6:] = A, B
-    E = sla.expm(aug * dt)
+    E = expm(aug * dt)
     Phi, Gam = E[:6, :6], E[:6, 6:]
     if topology[0] == "2":
         KA, Kw = _law_matrices(g, topology, phi)

@@ -82,8 +82,12 @@ class SimResult:
 
 def run(settings: SpinSettings, topology: str, g: Gains, command_g: complex = 0.5j, duration_s: float = 1.0,
         kind: str = "fixed", law=None, shadow=None, dt_s: float = DT_S, substeps: int = RK4_SUBSTEPS,
-        stop_above_g: float | None = None) -> SimResult:
-    """Fly ``topology`` with gains ``g`` (``kind`` "fixed" or "float", or a given ``law``)."""
+        stop_above_g: float | None = None, stop_above_fin_rad: float | None = None) -> SimResult:
+    """Fly ``topology`` with gains ``g`` (``kind`` "fixed" or "float", or a given ``law``).
+
+    The run ends early once ``|A~|`` exceeds ``stop_above_g`` or the fin command magnitude
+    exceeds ``stop_above_fin_rad`` (divergence measurements stay in the linear range).
+    """
     lim = settings.actuator.limit_rad
     if law is None:
         law = fixed_law(topology, g, lim, dt_s) if kind == "fixed" else REFERENCES[topology](g, lim, dt_s)
@@ -120,7 +124,8 @@ def run(settings: SpinSettings, topology: str, g: Gains, command_g: complex = 0.
             worst = max(worst, abs(shadow.dp - law.dp), abs(shadow.dy - law.dy))
         cmd[k] = complex(dp, dy)
         plant.step(dp, dy)
-        if stop_above_g is not None and abs(a[k]) > stop_above_g:
+        if (stop_above_g is not None and abs(a[k]) > stop_above_g) or \
+                (stop_above_fin_rad is not None and abs(cmd[k]) > stop_above_fin_rad):
             n = k + 1
             t, a, cmd, pos = t[:n], a[:n], cmd[:n], pos[:n]
             break

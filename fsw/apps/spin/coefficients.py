@@ -8,7 +8,7 @@ Airframe: m = 46 kg, I = 22 kg m^2, U = 50 m/s, Z_alpha = -4747.65 N/rad,
 M_alpha = -665.67 N m/rad, M_delta = -1582.44 N m/rad (plant_sim.spin.params).
 """
 
-GENERATOR = "tools.spin.design v1 (LQR: scipy.linalg.solve_continuous_are)"
+GENERATOR = "tools.spin.design v1 (LQR: Hamiltonian CARE, tools.spin.small_linalg)"
 
 # --- DOCUMENT: printed gains; two-loop K_SS from its formula, K_IA from the three-loop LQR (rho3 = 0.29185)
 DOCUMENT_2L_K_SS = 807221384  # int32 * 2**-29: K_SS = 1.503567 -

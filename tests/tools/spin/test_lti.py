@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy.optimize import linear_sum_assignment
 
 from plant_sim.spin.params import DEFAULT
 from tools.spin import lti
@@ -16,6 +17,13 @@ from tools.spin.design import design_gains, document_gains
 
 DOC = document_gains()
 IXX5 = DEFAULT.with_(**{"vehicle.Ixx_kgm2": 5.0})
+
+
+def _mismatch(a, b) -> float:
+    """Largest distance between the two multisets of eigenvalues, optimally paired."""
+    cost = np.abs(np.asarray(a)[:, None] - np.asarray(b)[None, :])
+    rows, cols = linear_sum_assignment(cost)
+    return float(cost[rows, cols].max())
 
 
 def at(hz, ixx=0.0, **more):
@@ -89,13 +97,12 @@ def test_real_body_axis_oracle_has_the_complex_eigenvalues(hz, U, ixx, phi, top)
     g = design_gains(s.vehicle)
     P = s.vehicle.P_rad_s
     lam = np.linalg.eigvals(lti.complex_continuous(s, g, top).A) - 1j * P
-    want = np.sort_complex(np.concatenate([lam, lam.conj()]))
-    got = np.sort_complex(np.linalg.eigvals(lti.real_continuous(s, g, top, phi)))
-    assert np.abs(got - want).max() < 1e-7 * max(1.0, np.abs(want).max())
+    want = np.concatenate([lam, lam.conj()])
+    got = np.linalg.eigvals(lti.real_continuous(s, g, top, phi))
+    assert _mismatch(got, want) < 1e-7 * max(1.0, np.abs(want).max())
     z = np.linalg.eigvals(lti.complex_discrete(s, g, top).A)
-    want_d = np.sort_complex(np.concatenate([z, z.conj()]))
-    got_d = np.sort_complex(np.linalg.eigvals(lti.real_discrete(s, g, top, phi=phi)))
-    assert np.abs(got_d - want_d).max() < 1e-9
+    got_d = np.linalg.eigvals(lti.real_discrete(s, g, top, phi=phi))
+    assert _mismatch(got_d, np.concatenate([z, z.conj()])) < 1e-9
 
 
 @given(hz=st.floats(-60, 60), U=st.floats(40, 70), ixx=st.floats(0, 5), phi=st.floats(0, 2 * math.pi))

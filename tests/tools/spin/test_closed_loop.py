@@ -1,0 +1,208 @@
+"""Closed-loop proofs of seed 002: fixed-point laws on the body-axis plant (tools.spin.sim).
+
+Over U in [40, 70] m/s, Ixx in [0, 5] kg m^2, roll rates to 60 Hz (both directions) and any
+command direction and size, with the LQR gains redesigned for each speed (design gains):
+
+* 2B and 2R command the same fins within 2 LSB on every tick (2R in the shadow of 2B);
+* where the sampled LTI loop is stable (margin 1.5 /s), the sim settles to its DC response
+  (linear aero: the LTI model is then exact); for 3R that response is 1;
+* where it is unstable, the sim diverges at the LTI growth rate (within 10 %);
+* the out-of-plane error changes sign with the roll direction.
+
+Each property is a function of the law factory, so the mutation tests at the end run the same
+properties against deliberately broken laws and require each to be caught.
+"""
+
+from __future__ import annotations
+
+import cmath
+import inspect
+import math
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, assume, given, settings
+from hypothesis import strategies as st
+
+from fsw.apps.spin import laws
+from plant_sim.spin.params import DEFAULT
+from tools.spin import lti, sim
+from tools.spin.design import design_gains
+
+LENIENT = [HealthCheck.too_slow, HealthCheck.filter_too_much]
+STABLE_MARGIN = 1.5  # 1/s: settle-to-DC examples need growth <= -1.5 /s (6 s of sim at most)
+DC_TOL = 1e-3  # |T_sim - T_lti|: e^(-1.5 * 6) of a unit transient is 1.2e-4; quantization 1e-5
+
+
+def make_law(top, g, s):
+    return sim.fixed_law(top, g, s.actuator.limit_rad)
+
+
+def condition(hz, U, ixx, aero="linear"):
+    return DEFAULT.with_(**{"vehicle.roll_hz": hz, "vehicle.U_mps": U, "vehicle.Ixx_kgm2": ixx,
+                            "vehicle.aero": aero})
+
+
+speeds = st.floats(40.0, 70.0)
+inertias = st.floats(0.0, 5.0)
+rolls = st.floats(-60.0, 60.0)
+commands = st.builds(lambda a, th: a * cmath.exp(1j * th), st.floats(0.1, 5.0), st.floats(0.0, 2 * math.pi))
+
+
+# --- the properties, as functions of the law factory -----------------------------------------
+
+def check_two_loops_agree(factory, hz, U, ixx, cmd):
+    s = condition(hz, U, ixx, "atan")
+    g = design_gains(s.vehicle)
+    r = sim.run(s, "2B", g, cmd, 0.4, law=factory("2B", g, s), shadow=factory("2R", g, s))
+    assert r.shadow_max_lsb <= 2, r.shadow_max_lsb
+
+
+def check_settles_to_lti_dc(factory, top, hz, U, ixx, cmd):
+    s = condition(hz, U, ixx)
+    g = design_gains(s.vehicle)
+    growth = lti.discrete_growth_rate(s, g, top)
+    assume(growth <= -STABLE_MARGIN)
+    duration = min(6.0, 9.0 / -growth)
+    r = sim.run(s, top, g, cmd, duration, law=factory(top, g, s))
+    T = lti.dc_gain(s, g, top, discrete=True)
+    got = r.steady(0.02)
+    assert abs(got - T) < DC_TOL, (top, got, T)
+    if top == "3R":
+        assert abs(got - 1.0) < DC_TOL, got
+    return got
+
+
+def check_diverges_at_lti_rate(factory, top, hz, U, ixx):
+    s = condition(hz, U, ixx)
+    g = design_gains(s.vehicle)
+    rates = np.sort(np.log(np.abs(np.linalg.eigvals(lti.complex_discrete(s, g, top).A))) / 1e-3)[::-1]
+    assume(rates[0] >= 1.0 and rates[0] - rates[1] >= 2.0)
+    cmd = 1e-4j  # the deviation grows from ~1e-4 G (1e2 LSB) over the run
+    # linear range only: stop before a fin command reaches half the fin limit
+    r = sim.run(s, top, g, cmd, min(5.0, 12.0 / rates[0]), law=factory(top, g, s),
+                stop_above_fin_rad=0.5 * s.actuator.limit_rad)
+    dev = r.a_stab - lti.dc_gain(s, g, top, discrete=True) * cmd
+    half = len(r.t) // 2
+    got = sim.growth_rate(r.t[half:], dev[half:])
+    assert got == pytest.approx(rates[0], rel=0.1), (got, rates[0])
+
+
+def check_out_of_plane_sign_follows_roll(factory, top, hz, U, ixx):
+    s = condition(hz, U, ixx)
+    g = design_gains(s.vehicle)
+    assume(lti.discrete_growth_rate(s, g, top) <= -STABLE_MARGIN)
+    assume(lti.discrete_growth_rate(s.with_(**{"vehicle.roll_hz": -hz}), g, top) <= -STABLE_MARGIN)
+    up = check_settles_to_lti_dc(factory, top, hz, U, ixx, 0.5j)
+    down = check_settles_to_lti_dc(factory, top, -hz, U, ixx, 0.5j)
+    assert up.imag * down.imag < 0 and up.imag * hz > 0, (up, down)
+    assert down.real == pytest.approx(up.real, abs=DC_TOL)
+
+
+# --- the properties on the flight laws --------------------------------------------------------
+
+def two_loops_agree(factory, **kw):
+    @settings(max_examples=10, suppress_health_check=LENIENT, **kw)
+    @given(hz=rolls, U=speeds, ixx=inertias, cmd=commands)
+    def prop(hz, U, ixx, cmd):
+        check_two_loops_agree(factory, hz, U, ixx, cmd)
+    return prop
+
+
+def settles(factory, tops=("2B", "2R", "3B", "3R"), **kw):
+    @settings(max_examples=12, suppress_health_check=LENIENT, **kw)
+    @given(top=st.sampled_from(tops), hz=rolls, U=speeds, ixx=inertias, cmd=commands)
+    def prop(top, hz, U, ixx, cmd):
+        check_settles_to_lti_dc(factory, top, hz, U, ixx, cmd)
+    return prop
+
+
+def diverges(factory, **kw):
+    @settings(max_examples=8, suppress_health_check=LENIENT, **kw)
+    @given(top=st.sampled_from(["2B", "3R"]), hz=st.floats(15.0, 60.0), U=speeds, ixx=inertias)
+    def prop(top, hz, U, ixx):
+        check_diverges_at_lti_rate(factory, top, hz, U, ixx)
+    return prop
+
+
+test_2b_and_2r_fins_agree_every_tick = two_loops_agree(make_law)
+test_stable_loops_settle_to_the_lti_dc_response = settles(make_law)
+test_unstable_loops_diverge_at_the_lti_growth_rate = diverges(make_law)
+
+
+@settings(max_examples=6, suppress_health_check=LENIENT)
+@given(top=st.sampled_from(["2B", "3B"]), hz=st.floats(0.2, 12.0), U=speeds, ixx=inertias)
+def test_out_of_plane_error_changes_sign_with_roll_direction(top, hz, U, ixx):
+    check_out_of_plane_sign_follows_roll(make_law, top, hz, U, ixx)
+
+
+def test_3r_stable_but_slow_at_10hz_and_3b_nearly_lost():
+    # notes "Figs 27-28, Ixx 0, 10 Hz: 3R stable but slow, 3B in-plane 0.022, 2L 0.992 / 0.105"
+    # (document gains, atan aero, 0.5 G): the sim after 3 s
+    s = DEFAULT.with_(**{"vehicle.roll_hz": 10.0})
+    from tools.spin.design import document_gains
+    g = document_gains()
+    got = {top: sim.run(s, top, g, 0.5j, 3.0).steady(0.1) for top in ("2B", "3B", "3R")}
+    assert got["2B"] == pytest.approx(complex(0.992, 0.105), abs=1e-3)
+    assert got["3B"].real == pytest.approx(0.022, abs=1e-3)
+    assert abs(got["3R"] - 1.0) < 2e-3
+
+
+# --- mutation proofs --------------------------------------------------------------------------
+
+def mutant(cls, *edits):
+    """``cls`` recompiled from its source with each ``(old, new)`` text edit applied."""
+    src = textwrap.dedent(inspect.getsource(cls))
+    for old, new in edits:
+        assert old in src, old
+        src = src.replace(old, new)
+    ns = dict(vars(sys.modules[cls.__module__]))
+    exec(compile(src, f"<mutant of {cls.__name__}>", "exec"), ns)  # noqa: S102 (test-only mutation)
+    return ns[cls.__name__]
+
+
+WRONG_SIGN_2R = mutant(laws.TwoLoopStabilized,  # accelerations rotated by -phi into the stabilized frame
+                       ("ayh = (cs * ay - sn * az", "ayh = (cs * ay + sn * az"),
+                       ("azh = (sn * ay + cs * az", "azh = (-sn * ay + cs * az"))
+WRONG_SIGN_3R = mutant(laws.ThreeLoopStabilized,  # fins rotated back by +phi
+                       ("p = (cs * ph + sn * yh", "p = (cs * ph - sn * yh"),
+                       ("y = (cs * yh - sn * ph", "y = (cs * yh + sn * ph"))
+NO_KSS_2B = mutant(laws.TwoLoopBody,  # command not prescaled by K_SS
+                   ("((self.kss * zcb + self.hss) >> self.fss)", "zcb"),
+                   ("((self.kss * ycb + self.hss) >> self.fss)", "ycb"))
+NO_KSS_3R = mutant(laws.ThreeLoopStabilized,
+                   ("((self.kss * azc + self.hss) >> self.fss)", "(azc << (ROT_FRAC - ACC_Q.frac_bits))"),
+                   ("((self.kss * ayc + self.hss) >> self.fss)", "(ayc << (ROT_FRAC - ACC_Q.frac_bits))"))
+
+
+def factory_with(top, cls, table_kind=None):
+    def make(t, g, s):
+        if t != top:
+            return make_law(t, g, s)
+        return sim.fixed_law(t, g, s.actuator.limit_rad, cls=cls)
+    return make
+
+
+# The 3R law with its integrators in body axes: everything else in it commutes with the
+# rotation, so it is the body law; a factory handing 3B out as 3R is that mutant.
+INTEGRATOR_IN_BODY_3R = factory_with("3R", laws.ThreeLoopBody)
+
+FAST = dict(phases=(Phase.explicit, Phase.generate), database=None)
+
+
+@pytest.mark.parametrize("name,factory,props", [
+    ("2R rotation sign", factory_with("2R", WRONG_SIGN_2R), ("agree",)),
+    ("3R fin rotation sign", factory_with("3R", WRONG_SIGN_3R), ("settle 3R",)),
+    ("2B without K_SS", factory_with("2B", NO_KSS_2B), ("settle 2B",)),
+    ("3R without K_SS", factory_with("3R", NO_KSS_3R), ("settle 3R",)),
+    ("3R integrator in body axes", INTEGRATOR_IN_BODY_3R, ("settle 3R",)),
+])
+def test_mutants_are_caught(name, factory, props):
+    for prop in props:
+        run = {"agree": lambda: two_loops_agree(factory, **FAST)(),
+               "settle 2B": lambda: settles(factory, ("2B",), **FAST)(),
+               "settle 3R": lambda: settles(factory, ("3R",), **FAST)()}[prop]
+        with pytest.raises(AssertionError):
+            run()
