@@ -56,7 +56,7 @@ commands = st.builds(lambda a, th: a * cmath.exp(1j * th), st.floats(0.1, 5.0), 
 def check_two_loops_agree(factory, hz, U, ixx, cmd):
     s = condition(hz, U, ixx, "atan")
     g = design_gains(s.vehicle)
-    r = sim.run(s, "2B", g, cmd, 0.4, law=factory("2B", g, s), shadow=factory("2R", g, s))
+    r = sim.run(s, "2B", g, cmd, 1.0, law=factory("2B", g, s), shadow=factory("2R", g, s))
     assert r.shadow_max_lsb <= 2, r.shadow_max_lsb
 
 
@@ -104,7 +104,7 @@ def check_out_of_plane_sign_follows_roll(factory, top, hz, U, ixx):
 # --- the properties on the flight laws --------------------------------------------------------
 
 def two_loops_agree(factory, **kw):
-    @settings(max_examples=10, suppress_health_check=LENIENT, **kw)
+    @settings(max_examples=20, suppress_health_check=LENIENT, **kw)
     @given(hz=rolls, U=speeds, ixx=inertias, cmd=commands)
     def prop(hz, U, ixx, cmd):
         check_two_loops_agree(factory, hz, U, ixx, cmd)
@@ -112,7 +112,7 @@ def two_loops_agree(factory, **kw):
 
 
 def settles(factory, tops=("2B", "2R", "3B", "3R"), **kw):
-    @settings(max_examples=12, suppress_health_check=LENIENT, **kw)
+    @settings(max_examples=30, suppress_health_check=LENIENT, **kw)
     @given(top=st.sampled_from(tops), hz=rolls, U=speeds, ixx=inertias, cmd=commands)
     def prop(top, hz, U, ixx, cmd):
         check_settles_to_lti_dc(factory, top, hz, U, ixx, cmd)
@@ -120,7 +120,7 @@ def settles(factory, tops=("2B", "2R", "3B", "3R"), **kw):
 
 
 def diverges(factory, **kw):
-    @settings(max_examples=8, suppress_health_check=LENIENT, **kw)
+    @settings(max_examples=15, suppress_health_check=LENIENT, **kw)
     @given(top=st.sampled_from(["2B", "3R"]), hz=st.floats(15.0, 60.0), U=speeds, ixx=inertias)
     def prop(top, hz, U, ixx):
         check_diverges_at_lti_rate(factory, top, hz, U, ixx)
@@ -132,7 +132,7 @@ test_stable_loops_settle_to_the_lti_dc_response = settles(make_law)
 test_unstable_loops_diverge_at_the_lti_growth_rate = diverges(make_law)
 
 
-@settings(max_examples=6, suppress_health_check=LENIENT)
+@settings(max_examples=10, suppress_health_check=LENIENT)
 @given(top=st.sampled_from(["2B", "3B"]), hz=st.floats(0.2, 12.0), U=speeds, ixx=inertias)
 def test_out_of_plane_error_changes_sign_with_roll_direction(top, hz, U, ixx):
     check_out_of_plane_sign_follows_roll(make_law, top, hz, U, ixx)
