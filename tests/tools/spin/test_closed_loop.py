@@ -23,7 +23,7 @@ import textwrap
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, assume, given, settings
+from hypothesis import HealthCheck, Phase, assume, example, given, settings
 from hypothesis import strategies as st
 
 from fsw.apps.spin import laws
@@ -32,8 +32,8 @@ from tools.spin import lti, sim
 from tools.spin.design import design_gains
 
 LENIENT = [HealthCheck.too_slow, HealthCheck.filter_too_much]
-STABLE_MARGIN = 1.5  # 1/s: settle-to-DC examples need growth <= -1.5 /s (6 s of sim at most)
-DC_TOL = 1e-3  # |T_sim - T_lti|: e^(-1.5 * 6) of a unit transient is 1.2e-4; quantization 1e-5
+STABLE_MARGIN = 1.5  # 1/s: settle-to-DC examples need growth <= -1.5 /s (8 s of sim at most)
+DC_TOL = 5e-4  # |T_sim - T_lti|: e^-12 of a unit transient is 6e-6; quantization ~1e-5
 
 
 def make_law(top, g, s):
@@ -47,7 +47,8 @@ def condition(hz, U, ixx, aero="linear"):
 
 speeds = st.floats(40.0, 70.0)
 inertias = st.floats(0.0, 5.0)
-rolls = st.floats(-60.0, 60.0)
+# roll rates on a 0.1 Hz grid: plain float strategies dwell on 0 and the ends of the range
+rolls = st.integers(-600, 600).map(lambda k: k / 10.0)
 commands = st.builds(lambda a, th: a * cmath.exp(1j * th), st.floats(0.1, 5.0), st.floats(0.0, 2 * math.pi))
 
 
@@ -65,7 +66,7 @@ def check_settles_to_lti_dc(factory, top, hz, U, ixx, cmd):
     g = design_gains(s.vehicle)
     growth = lti.discrete_growth_rate(s, g, top)
     assume(growth <= -STABLE_MARGIN)
-    duration = min(6.0, 9.0 / -growth)
+    duration = min(8.0, 12.0 / -growth)
     r = sim.run(s, top, g, cmd, duration, law=factory(top, g, s))
     T = lti.dc_gain(s, g, top, discrete=True)
     got = r.steady(0.02)
@@ -104,7 +105,7 @@ def check_out_of_plane_sign_follows_roll(factory, top, hz, U, ixx):
 # --- the properties on the flight laws --------------------------------------------------------
 
 def two_loops_agree(factory, **kw):
-    @settings(max_examples=20, suppress_health_check=LENIENT, **kw)
+    @settings(max_examples=20, deadline=None, suppress_health_check=LENIENT, **kw)
     @given(hz=rolls, U=speeds, ixx=inertias, cmd=commands)
     def prop(hz, U, ixx, cmd):
         check_two_loops_agree(factory, hz, U, ixx, cmd)
@@ -112,15 +113,18 @@ def two_loops_agree(factory, **kw):
 
 
 def settles(factory, tops=("2B", "2R", "3B", "3R"), **kw):
-    @settings(max_examples=30, suppress_health_check=LENIENT, **kw)
+    @settings(max_examples=30, deadline=None, suppress_health_check=LENIENT, **kw)
     @given(top=st.sampled_from(tops), hz=rolls, U=speeds, ixx=inertias, cmd=commands)
+    @example(top=tops[-1], hz=10.0, U=50.0, ixx=0.0, cmd=0.5j)  # notes: 3R at 10 Hz, stable but slow
+    @example(top=tops[0], hz=-7.5, U=62.0, ixx=4.0, cmd=2.0 + 1.0j)
+    @example(top=tops[len(tops) // 2], hz=2.0, U=50.0, ixx=0.0, cmd=0.5j)  # 3B "significantly worse"
     def prop(top, hz, U, ixx, cmd):
         check_settles_to_lti_dc(factory, top, hz, U, ixx, cmd)
     return prop
 
 
 def diverges(factory, **kw):
-    @settings(max_examples=15, suppress_health_check=LENIENT, **kw)
+    @settings(max_examples=15, deadline=None, suppress_health_check=LENIENT, **kw)
     @given(top=st.sampled_from(["2B", "3R"]), hz=st.floats(15.0, 60.0), U=speeds, ixx=inertias)
     def prop(top, hz, U, ixx):
         check_diverges_at_lti_rate(factory, top, hz, U, ixx)
@@ -132,7 +136,7 @@ test_stable_loops_settle_to_the_lti_dc_response = settles(make_law)
 test_unstable_loops_diverge_at_the_lti_growth_rate = diverges(make_law)
 
 
-@settings(max_examples=10, suppress_health_check=LENIENT)
+@settings(max_examples=10, deadline=None, suppress_health_check=LENIENT)
 @given(top=st.sampled_from(["2B", "3B"]), hz=st.floats(0.2, 12.0), U=speeds, ixx=inertias)
 def test_out_of_plane_error_changes_sign_with_roll_direction(top, hz, U, ixx):
     check_out_of_plane_sign_follows_roll(make_law, top, hz, U, ixx)
