@@ -24,10 +24,12 @@ Inputs are int32 words: accelerations and commands ``ACC_Q`` (Q11.20, G, +-2048 
 errors carry ``ROT_FRAC`` = 28 bits (8 guard bits), fin sums and the integrators
 ``SUM_FRAC`` = 40 bits (20 guard bits, ``XI_Q`` a 64-bit word); outputs are ``FIN_Q`` (Q11.20,
 rad). Gains are int32 at their own exponent (``Gain``, from :mod:`.coefficients`), with
-``2**29 <= |k| < 2**30``. Every product is formed exactly (Python ints: a C port needs a
-64 x 32-bit multiply for the gain products on the 40-bit sums of 3R and the 2R/3R fin
-rotation, whose operands are < 2**47 and 2**31) and leaves through one round-to-nearest
-shift; the integrators and the outputs saturate on store. No division, no float.
+``2**29 <= |k| < 2**30``. Every product is formed exactly (Python ints) and leaves through
+one round-to-nearest shift; the integrators and the outputs saturate on store. No division,
+no float. Widest intermediates, for |A|, |A_c| < 64 G, rates < 64 rad/s and a fin limit below
+4 rad: a gain times a 28-bit error, < 2**66; a Q2.30 sine times a 40-bit fin sum (the fin
+rotation of 2R and 3R), < 2**72. A C port keeps those in 128-bit accumulators or drops guard
+bits (each bit dropped doubles the sub-LSB error terms below).
 
 Error bound against the float laws of :mod:`tools.spin.reference` fed the same inputs (the
 real values of these integers, the design's real gains): the output rounding (1/2 LSB) plus

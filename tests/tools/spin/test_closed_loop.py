@@ -181,7 +181,7 @@ NO_KSS_3R = mutant(laws.ThreeLoopStabilized,
                    ("((self.kss * ayc + self.hss) >> self.fss)", "(ayc << (ROT_FRAC - ACC_Q.frac_bits))"))
 
 
-def factory_with(top, cls, table_kind=None):
+def factory_with(top, cls):
     def make(t, g, s):
         if t != top:
             return make_law(t, g, s)
