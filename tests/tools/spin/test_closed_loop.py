@@ -142,18 +142,6 @@ def test_out_of_plane_error_changes_sign_with_roll_direction(top, hz, U, ixx):
     check_out_of_plane_sign_follows_roll(make_law, top, hz, U, ixx)
 
 
-def test_3r_stable_but_slow_at_10hz_and_3b_nearly_lost():
-    # notes "Figs 27-28, Ixx 0, 10 Hz: 3R stable but slow, 3B in-plane 0.022, 2L 0.992 / 0.105"
-    # (document gains, atan aero, 0.5 G): the sim after 3 s
-    s = DEFAULT.with_(**{"vehicle.roll_hz": 10.0})
-    from tools.spin.design import document_gains
-    g = document_gains()
-    got = {top: sim.run(s, top, g, 0.5j, 3.0).steady(0.1) for top in ("2B", "3B", "3R")}
-    assert got["2B"] == pytest.approx(complex(0.992, 0.105), abs=1e-3)
-    assert got["3B"].real == pytest.approx(0.022, abs=1e-3)
-    assert abs(got["3R"] - 1.0) < 2e-3
-
-
 # --- mutation proofs --------------------------------------------------------------------------
 
 def mutant(cls, *edits):

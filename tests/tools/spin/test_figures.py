@@ -81,3 +81,31 @@ def test_fig_27_at_20_hz_3r_diverges_the_others_hold():
         r = sim.run(at(20.0), top, DOC, 0.5j, 2.0)
         dev = r.a_stab - lti.dc_gain(at(20.0), DOC, top, discrete=True) * r.command
         assert sim.growth_rate(r.t[1000:], dev[1000:]) < -0.5, top
+
+
+def test_figs_27_28_at_10_hz_3r_slow_3b_nearly_lost():
+    # notes "Figs 27-28, Ixx 0, 10 Hz: 3R stable but slow (settles 0.74 s), 3B in-plane 0.022,
+    # 2L 0.992 / 0.105"; the settling time is the 5 % one (ours 0.741 s; 2 %: 1.21 s)
+    s = at(10.0)
+    runs = {top: sim.run(s, top, DOC, 0.5j, 3.0) for top in ("2B", "3B", "3R")}
+    got = {top: r.steady(0.1) for top, r in runs.items()}
+    assert got["2B"] == pytest.approx(complex(0.992, 0.105), abs=1e-3)
+    assert got["3B"].real == pytest.approx(0.022, abs=1e-3)
+    assert abs(got["3R"] - 1.0) < 2e-3
+    r = runs["3R"]
+    outside = np.nonzero(np.abs(r.ratio - 1.0) > 0.05)[0]
+    assert r.t[outside[-1] + 1] == pytest.approx(0.74, abs=0.01)
+
+
+def test_steady_ripple_comes_from_the_atan_aerodynamics():
+    # notes: "a steady ripple of ~1.6-2.1e-4 at 4P from the non-isotropic atan aero (gone with
+    # linear aero)", "ripple grows" at 2 Hz, and at 5 G "ripple ~96x (it scales with alpha^2)".
+    # Half peak-to-peak of |A~/A~c| over the last roll period at 2 Hz: ours 2.0e-4 (2B).
+    def ripple(cmd, aero):
+        tail = sim.run(at(2.0, **{"vehicle.aero": aero}), "2B", DOC, cmd, 3.0).ratio[-500:]
+        return (np.abs(tail).max() - np.abs(tail).min()) / 2
+
+    small = ripple(0.5j, "atan")
+    assert 1.6e-4 <= small <= 2.1e-4
+    assert ripple(5.0j, "atan") / small == pytest.approx(96, rel=0.05)
+    assert ripple(0.5j, "linear") < 0.02 * small
