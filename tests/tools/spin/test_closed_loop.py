@@ -145,13 +145,13 @@ def test_out_of_plane_error_changes_sign_with_roll_direction(top, hz, U, ixx):
 @pytest.mark.parametrize("top", ["2B", "2R", "3B", "3R"])
 def test_fixed_point_loop_flies_like_the_float_reference_loop(top):
     # end to end at 2 Hz roll, Ixx 5, atan aero, a 3 G oblique command: the fixed-point loop and
-    # the float64 reference loop (unquantized sensors and trig) stay within 2e-5 G for 1.5 s
+    # the float64 reference loop (unquantized sensors and trig) stay within 5e-6 G (ours 4e-7) for 1.5 s
     s = condition(2.0, 50.0, 5.0, "atan")
     g = design_gains(s.vehicle)
     fixed = sim.run(s, top, g, 1.0 + 2.8j, 1.5)
     ref = sim.run(s, top, g, 1.0 + 2.8j, 1.5, kind="float")
-    assert np.abs(fixed.a_stab - ref.a_stab).max() < 2e-5
-    assert np.abs(fixed.fin_cmd - ref.fin_cmd).max() < 2e-5
+    assert np.abs(fixed.a_stab - ref.a_stab).max() < 5e-6
+    assert np.abs(fixed.fin_cmd - ref.fin_cmd).max() < 5e-6
 
 
 # --- mutation proofs --------------------------------------------------------------------------
