@@ -332,3 +332,39 @@ def real_discrete(s: SpinSettings, g: Gains, topology: str, dt: float = DT_S, ph
     M[6:, :6] = turn @ E_row
     M[6:, 6:] = turn
     return M
+
+
+# --- the tables of the notes, for the command line and the app's analysis ----------------------
+
+def onset_table(s: SpinSettings, g: Gains, ixx_values: tuple[float, ...] = (0.0, 5.0)) -> dict:
+    """``{(topology, Ixx, discrete): onset Hz or None}`` for 2B (= 2R), 3B, 3R."""
+    return {(top, ixx, d): onset_roll_hz(s.with_(**{"vehicle.Ixx_kgm2": ixx}), g, top, d)
+            for top in ("2B", "3B", "3R") for ixx in ixx_values for d in (False, True)}
+
+
+def format_report(s: SpinSettings, g: Gains, roll_hz: tuple[float, ...] = (0.2, 2.0, 10.0, 20.0)) -> str:
+    """Onset table and 1 kHz DC responses (in-plane, out-of-plane) as text."""
+    lines = [f"gains: {g.source}; airframe U = {s.vehicle.U_mps:g} m/s, CAS {s.actuator.bw_hz:g} Hz",
+             "instability onset (Hz): topology  Ixx  continuous  1 kHz"]
+    table = onset_table(s, g)
+    fmt = lambda x: "none<=150" if x is None else f"{x:.2f}"  # noqa: E731
+    for top in ("2B", "3B", "3R"):
+        for ixx in (0.0, 5.0):
+            lines.append(f"  {top:3s} {ixx:4g}  {fmt(table[(top, ixx, False)]):>10s}  {fmt(table[(top, ixx, True)]):>9s}")
+    lines.append(f"DC response at 1 kHz, Ixx {s.vehicle.Ixx_kgm2:g}: roll Hz  topology  in-plane  out-of-plane")
+    for hz in roll_hz:
+        for top in ("2B", "3B", "3R"):
+            sh = s.with_(**{"vehicle.roll_hz": hz})
+            if is_unstable(sh, g, top, True):
+                lines.append(f"  {hz:5g}  {top}  unstable (growth {discrete_growth_rate(sh, g, top):+.3f} /s)")
+            else:
+                T = dc_gain(sh, g, top, True)
+                lines.append(f"  {hz:5g}  {top}  {T.real:8.4f}  {T.imag:8.4f}")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    from plant_sim.spin.params import DEFAULT
+    from tools.spin.design import document_gains
+
+    print(format_report(DEFAULT, document_gains()))  # noqa: T201 (command-line output)

@@ -159,3 +159,9 @@ def test_analysis_record_and_zeta():
     assert lti.zeta_min(at(0.0), DOC, "2B", discrete=True) == pytest.approx(lti.zeta_min(at(0.0), DOC, "2B"), abs=0.01)
     with pytest.raises(ValueError):
         lti.complex_continuous(at(0.0), DOC, "4X")
+
+
+def test_report_lists_the_tables():
+    text = lti.format_report(DEFAULT, DOC, roll_hz=(2.0, 20.0))
+    assert "28.80" in text and "24.07" in text and "103.30" in text and "86.60" in text
+    assert "0.7346    0.4681" in text and "unstable (growth +1.651 /s)" in text
