@@ -4,8 +4,9 @@ Over U in [40, 70] m/s, Ixx in [0, 5] kg m^2, roll rates to 60 Hz (both directio
 command direction and size, with the LQR gains redesigned for each speed (design gains):
 
 * 2B and 2R command the same fins within 2 LSB on every tick (2R in the shadow of 2B);
-* where the sampled LTI loop is stable (margin 1.5 /s), the sim settles to its DC response
-  (linear aero: the LTI model is then exact); for 3R that response is 1;
+* where the sampled LTI loop is stable (margin 1.5 /s) and no fin command reaches its limit,
+  the sim settles to its DC response (linear aero: the LTI model is then exact); for 3R that
+  response is 1 (a 4 G command at 39 Hz roll needs 92 deg of fin: hypothesis found it);
 * where it is unstable, the sim diverges at the LTI growth rate (within 10 %);
 * the out-of-plane error changes sign with the roll direction.
 
@@ -68,6 +69,8 @@ def check_settles_to_lti_dc(factory, top, hz, U, ixx, cmd):
     assume(growth <= -STABLE_MARGIN)
     duration = min(8.0, 12.0 / -growth)
     r = sim.run(s, top, g, cmd, duration, law=factory(top, g, s))
+    lim = s.actuator.limit_rad * (1 - 1e-9)
+    assume(np.abs(r.fin_cmd.real).max() < lim and np.abs(r.fin_cmd.imag).max() < lim)  # linear range
     T = lti.dc_gain(s, g, top, discrete=True)
     got = r.steady(0.02)
     assert abs(got - T) < DC_TOL, (top, got, T)
@@ -115,6 +118,7 @@ def two_loops_agree(factory, **kw):
 def settles(factory, tops=("2B", "2R", "3B", "3R"), **kw):
     @settings(max_examples=30, deadline=None, suppress_health_check=LENIENT, **kw)
     @given(top=st.sampled_from(tops), hz=rolls, U=speeds, ixx=inertias, cmd=commands)
+    @example(top=tops[0], hz=39.0, U=40.0, ixx=4.0, cmd=0.1 + 0.0j)  # in range; 4 G saturates the fins
     @example(top=tops[-1], hz=10.0, U=50.0, ixx=0.0, cmd=0.5j)  # notes: 3R at 10 Hz, stable but slow
     @example(top=tops[0], hz=-7.5, U=62.0, ixx=4.0, cmd=2.0 + 1.0j)
     @example(top=tops[len(tops) // 2], hz=2.0, U=50.0, ixx=0.0, cmd=0.5j)  # 3B "significantly worse"
