@@ -145,3 +145,21 @@ def test_laws_module_imports_no_tools_plant_or_numpy():
 
 def test_laws_table_names_the_four_topologies():
     assert set(LAWS) == set(TOPS) == set(REFERENCES)
+
+
+@given(ticks=st.lists(tick, min_size=1, max_size=20), cmd=st.tuples(st.floats(-3, 3), st.floats(-3, 3)),
+       es=st.integers(-512, 512), ec=st.integers(-512, 512))
+def test_2b_and_2r_agree_with_a_table_trig_error(ticks, cmd, es, ec):
+    # The flight sin/cos kernel (notes section 2: error <= 2**-21 = 512 LSB of Q2.30) makes the
+    # rotation non-orthogonal by |c^2 + s^2 - 1| <= 2**-20: 2R's fins are 2B's times that, so
+    # they stay within 2 LSB (1/2 + 1/2 rounding + 2**-20 * 2**20) while |fin| <= 1 rad.
+    g = document_gains()
+    b, r = fixed_law("2B", g, 1.0), fixed_law("2R", g, 1.0)
+    ayc, azc = ACC_Q.from_float(cmd[0]), ACC_Q.from_float(cmd[1])
+    for ay, az, q, rr, phi in ticks:
+        sn, cs = _trig(phi)
+        args = (ACC_Q.from_float(ay / 8), ACC_Q.from_float(az / 8), RATE_Q.from_float(q / 8),
+                RATE_Q.from_float(rr / 8), ayc, azc, sn + es, cs + ec)
+        b.step(*args)
+        r.step(*args)
+        assert abs(b.dp - r.dp) <= 2 and abs(b.dy - r.dy) <= 2
