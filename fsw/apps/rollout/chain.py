@@ -9,6 +9,15 @@ attributes):
 * :meth:`RolloutChain.step_control` (1 kHz): heading (three axes), antiskid and torque split,
   torque -> pressure map, the two pressure loops.
 
+The heading reference the three axes follow moves at most ``psi_slew_rad_s`` (2 deg/s) and
+starts, when the axes engage (touchdown, or the INS back after a loss), at the measured heading
+(bumpless). Without it a touchdown heading of 0.5 deg was a step into the model-inversion
+controllers: every axis saturated (steering at its 10 deg, rudder at 25 deg) against rate- and
+travel-limited actuators and the heading swung to 14 deg (1.5 deg: 28 deg and 9 m off the centre
+line), found by the roll-out dispersion campaign; with it 1.5 deg costs 2.0 m of nose-wheel
+excursion and the heading never exceeds its initial 1.56 deg. The slew is inactive in the
+chapter-5 cases (the ground path's 1 deg command limit moves slower than 2 deg/s there).
+
 All inputs are the raw wire integers (DBC counts); outputs ``xv_left``, ``xv_right``
 (VALVE_CMD counts), ``delta_s``, ``delta_r`` (STEER_CMD counts) are wire integers too.
 Internals kept for telemetry, in their declared scales: ``psi_cmd`` (PSI_FINE counts),
@@ -30,7 +39,8 @@ from dataclasses import dataclass
 from fsw.apps.rollout.antiskid import AntiskidBrakes
 from fsw.apps.rollout.brake_pressure import PressureLoop, TorqueToPressure, spool_to_wire
 from fsw.apps.rollout.ground_path import GroundPath
-from fsw.apps.rollout.heading import HeadingControl
+from fsw.apps.rollout.heading import PSI_FINE_LSB_RAD, HeadingControl
+from fsw.filters import RateLimiter
 from fsw.apps.rollout.heading_estimate import CommandLag, CommandRamp
 
 
@@ -49,12 +59,16 @@ class ChainConfig:
     psi_limit_rad: float = math.radians(1.0)
     guidance_div: int = 10          # control ticks per guidance tick (Table 4.1: 1 kHz / 100 Hz)
     psi_cmd_tau_s: float = 0.05     # lag of the heading reference (fsw.apps.rollout.heading_estimate)
+    psi_slew_rad_s: float = 0.0349  # fastest change of the heading reference (2 deg/s)
+
+
+_PI_FINE = round(math.pi / PSI_FINE_LSB_RAD)
 
 
 class RolloutChain:
     """Fixed-point chain; see the module docstring for the contract."""
 
-    __slots__ = ("config", "guidance", "ramp", "lag", "heading", "antiskid", "map", "press_l", "press_r",
+    __slots__ = ("config", "guidance", "ramp", "lag", "slew", "engaged", "heading", "antiskid", "map", "press_l", "press_r",
                  "psi_cmd", "dc", "t_left", "t_right", "p_dem_left", "p_dem_right",
                  "xv_left", "xv_right", "delta_s", "delta_r")
 
@@ -66,6 +80,8 @@ class RolloutChain:
         self.guidance = GroundPath(tables.GROUND_PATH, c.psi_limit_rad)
         self.ramp = CommandRamp(c.guidance_div)
         self.lag = CommandLag(c.psi_cmd_tau_s, 1e-3)
+        self.slew = RateLimiter(c.psi_slew_rad_s / PSI_FINE_LSB_RAD, 1e-3, -_PI_FINE, _PI_FINE)
+        self.engaged = 0
         self.heading = HeadingControl(tables.HEADING_STEERING, tables.HEADING_BRAKE, tables.HEADING_RUDDER)
         self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm,
                                        rise_nm_s=c.as_rise_nm_s)
@@ -83,6 +99,7 @@ class RolloutChain:
         self.config = c
         self.guidance.configure(c.psi_limit_rad)
         self.lag.configure(c.psi_cmd_tau_s, 1e-3)
+        self.slew.configure(c.psi_slew_rad_s / PSI_FINE_LSB_RAD, 1e-3, -_PI_FINE, _PI_FINE)
         self.antiskid.configure(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm, c.as_rise_nm_s)
         self.map.configure(c.n_faces, c.pztp_bar)
         self.press_l.configure(c.pztp_bar)
@@ -116,7 +133,11 @@ class RolloutChain:
         pistons on the disks at touchdown and the chamber overshot (86 bar for 40 ms) while the
         wheels were still spinning up."""
         hd = self.heading
-        hd.step(self.lag.step(self.ramp.step()), psi, axes)
+        ref = self.lag.step(self.ramp.step())
+        if axes and not self.engaged:
+            self.slew.reset(psi)       # bumpless: the reference starts at the measured heading
+        self.engaged = 1 if axes else 0
+        hd.step(self.slew.step(ref), psi, axes)
         self.delta_s = hd.delta_s
         self.delta_r = hd.delta_r
         self.dc = hd.dc

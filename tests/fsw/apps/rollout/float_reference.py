@@ -98,6 +98,7 @@ class FloatRolloutChain:
         self.psi_ref, self.ramp_slope, self.ramp_left = 0.0, 0.0, 0   # command ramp (rad)
         tau = config.psi_cmd_tau_s
         self.lag_a, self.psi_lag = (1.0 if tau == 0 else 1.0 - math.exp(-1e-3 / tau)), 0.0
+        self.slew_step, self.psi_slew, self.engaged = config.psi_slew_rad_s * 1e-3, 0.0, 0
         self.p_dem_left = self.p_dem_right = 0.0
         self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0
         self.n_sat = 0
@@ -150,7 +151,11 @@ class FloatRolloutChain:
             self.psi_ref = (self.psi_cmd * PSI_FINE_LSB_RAD if self.ramp_left == 0
                             else self.psi_ref + self.ramp_slope)
         self.psi_lag += (self.psi_ref - self.psi_lag) * self.lag_a
-        e = max(-math.pi, min(math.pi, self.psi_lag - psi * PSI_FINE_LSB_RAD))
+        if axes and not self.engaged:
+            self.psi_slew = psi * PSI_FINE_LSB_RAD   # bumpless engagement, as the flight chain
+        self.engaged = 1 if axes else 0
+        self.psi_slew += max(-self.slew_step, min(self.slew_step, self.psi_lag - self.psi_slew))
+        e = max(-math.pi, min(math.pi, self.psi_slew - psi * PSI_FINE_LSB_RAD))
         d_s = self._axis(self.steer, axes & AXIS_STEER, e)
         d_c = self._axis(self.brake, axes & AXIS_DIFF, e)
         d_r = self._axis(self.rudder, axes & AXIS_RUDDER, e)
