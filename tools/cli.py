@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "tools.analyze_cmd",
     "tools.filter_cmd",
     "tools.design_cmd",
+    "tools.campaign_cmd",
 )
 
 

@@ -1,0 +1,147 @@
+"""Running a campaign's rows on Dask distributed, one future per row.
+
+Without a scheduler address a :class:`distributed.LocalCluster` is started on 127.0.0.1
+(worker processes, one thread each, one worker per core unless told; no dashboard); with one,
+the rows go to that cluster (its workers need this project installed, and a shared filesystem
+for the failed runs' artifacts). Results come back with ``as_completed`` and each is written to
+``results.parquet`` at once (:class:`tools.campaign.results.ResultTable`). A worker process
+that dies takes its task with it; the scheduler gives the task to another worker (Dask's
+``allowed-failures``, 3 by default), and a row that still has no result is not written, so
+``--resume`` flies it again. Rows already in the table are not submitted.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tools.campaign import execute, expr
+from tools.campaign.results import ResultTable
+from tools.campaign.runlist import Row
+from tools.campaign.spec import Campaign
+
+
+@dataclass
+class Outcome:
+    """What one campaign invocation did."""
+
+    submitted: int = 0
+    finished: int = 0
+    skipped: int = 0
+    lost: list[str] = field(default_factory=list)   # run ids with no result (engine errors)
+    wall_s: float = 0.0
+    workers: int = 0
+
+    @property
+    def runs_per_s(self) -> float:
+        return self.finished / self.wall_s if self.wall_s > 0 else 0.0
+
+
+def classify(c: Campaign, summary: dict) -> str:
+    """The name of the first ``[classify]`` rule that holds for ``summary`` ('' when none)."""
+    for name, _, tree in c.classify:
+        try:
+            if expr.evaluate(tree, summary):
+                return name
+        except (KeyError, TypeError):
+            continue
+    return ""
+
+
+def record(c: Campaign, row: Row, result: dict, varied: list[str]) -> dict:
+    """The table row of a finished run."""
+    summary = result["summary"]
+    rec = {"run_id": row.run_id, "index": row.index, "scenario": row.scenario, "sweep": row.sweep,
+           "settings_json": row.settings_json, "seed": row.seed, "passed": result["passed"],
+           "class": classify(c, summary), "wall_s": result["wall_s"], "worker": result["worker"],
+           "how": result["how"], "timeseries_sha256": result["timeseries_sha256"],
+           "failure": summary.get("failure"),
+           "failed_criteria": ",".join(k for k, ok in result["criteria"].items() if not ok)}
+    for key in varied:
+        rec[f"set.{key}"] = row.point.get(key, row.settings.get(key))
+    for key in c.collect:
+        rec[key] = summary.get(key)
+    return rec
+
+
+def varied_keys(c: Campaign) -> list[str]:
+    """Settings and plain axes that change between rows (for ``set.<key>`` columns)."""
+    out = [k for s in c.sweeps for k in (*s.axes, *s.derive)] + [d.key for d in c.dispersions]
+    return list(dict.fromkeys(out))
+
+
+def open_client(workers: int | None, scheduler: str | None):
+    """(client, cluster or None): a LocalCluster of ``workers`` processes, or the cluster at
+    ``scheduler``."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler, timeout="20s"), None
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                           host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, scheduler: str | None = None,
+        mode: str = "inprocess", task=execute.fly, progress=sys.stderr, client=None) -> Outcome:
+    """Fly every row of ``rows`` that ``out/results.parquet`` does not have yet."""
+    from distributed import as_completed
+
+    out.mkdir(parents=True, exist_ok=True)
+    table = ResultTable(out / "results.parquet")
+    todo = [r for r in rows if r.run_id not in table.done]
+    outcome = Outcome(skipped=len(rows) - len(todo))
+    if not todo:
+        return outcome
+    varied = varied_keys(c)
+    own = client is None
+    cluster = None
+    if own:
+        client, cluster = open_client(workers, scheduler)
+    t0 = time.perf_counter()
+    try:
+        outcome.workers = len(client.scheduler_info()["workers"])
+        by_key = {}
+        futures = []
+        for r in todo:
+            fut = client.submit(task, r.as_task(), mode, c.run_criteria, str(out / "runs"),
+                                key=f"run-{r.run_id}", pure=False)
+            by_key[fut.key] = r
+            futures.append(fut)
+        outcome.submitted = len(futures)
+        _say(progress, f"hil campaign {c.name}: {len(todo)} runs on {outcome.workers} workers"
+                       + (f" ({outcome.skipped} already in the table)" if outcome.skipped else ""))
+        for fut in as_completed(futures):
+            row = by_key[fut.key]
+            try:
+                result = fut.result()
+            except Exception as exc:  # the engine gave up on this row: not written, --resume retries it
+                outcome.lost.append(row.run_id)
+                _say(progress, f"  run {row.run_id} lost: {type(exc).__name__}: {exc}")
+                continue
+            rec = record(c, row, result, varied)
+            table.append(rec)
+            outcome.finished += 1
+            wall = time.perf_counter() - t0
+            rate = outcome.finished / wall
+            left = len(todo) - outcome.finished - len(outcome.lost)
+            _say(progress, f"  [{outcome.finished + len(outcome.lost)}/{len(todo)}] {row.run_id} "
+                           f"{'pass' if rec['passed'] else 'FAIL'} {rec['class']} {rec['wall_s']:.2f} s; "
+                           f"{rate:.2f} runs/s, {left / rate if rate else 0:.0f} s left")
+            fut.release()
+    finally:
+        outcome.wall_s = time.perf_counter() - t0
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return outcome
+
+
+def _say(stream, text: str) -> None:
+    if stream is not None:
+        print(text, file=stream, flush=True)

@@ -1,0 +1,149 @@
+"""Fly one campaign row and return its summary: the function the Dask workers run.
+
+Three ways, one answer (the lockstep run is bit-exact, so each gives the ``hil run`` truth log):
+
+* ``inprocess`` (default): :class:`tools.inprocess.InProcessRun` (every frame through both
+  codecs, no bus), then the app's figures of merit and the criteria exactly as ``hil run``
+  computes them (:func:`tools.summary.load_timeseries`, ``apps.get(app).metrics``,
+  :func:`tools.summary.check_criteria`).
+* ``virtual``: ``hil run --can virtual`` in a child process, used automatically for a row
+  whose frame faults (``fault.*`` silences, drops, corruptions) are active, because those are
+  applied by :class:`plant_sim.node.PlantNode`, which the in-process loop does not contain.
+* ``bus`` (``hil campaign --bus``): ``hil run`` with its two processes over localbus.
+
+A run's artifacts (``timeseries.csv``, ``summary.json``) are kept, under
+``ARTIFACTS/<run_id>/``, only when the run did not pass (or when asked), so disk stays bounded.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+SCALARS = (bool, int, float, str, type(None))
+
+
+def setting_text(value) -> str:
+    """A --set value as text that parses back to the same number (repr of a float is exact)."""
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def set_args(settings: dict) -> list[str]:
+    """``["--set", "k=v", ...]`` for ``hil run``."""
+    out = []
+    for key, value in settings.items():
+        out += ["--set", f"{key}={setting_text(value)}"]
+    return out
+
+
+def _worker_name() -> str:
+    try:
+        from distributed import get_worker
+        w = get_worker()
+        return f"{w.name}@{w.address}"
+    except (ImportError, ValueError):
+        return f"local-{os.getpid()}"
+
+
+def frame_faults_active(model) -> bool:
+    """True when the plant node would inject frame faults into this model's runs."""
+    f = getattr(model, "frame_faults", {}) or {}
+    return f.get("silence_from_s", -1.0) >= 0 or bool(f.get("corrupt_every")) or bool(f.get("drop_every"))
+
+
+def in_process_summary(sc, csv_file) -> tuple[dict, bool]:
+    """Fly scenario ``sc`` in this process, writing its truth log to ``csv_file``; returns
+    (the summary's figures of merit and counters, whether it was flown: False when frame faults
+    are active and the run must go through the plant node instead)."""
+    from tools import apps
+    from tools.inprocess import InProcessRun
+    from tools.summary import load_timeseries
+
+    run = InProcessRun(sc, csv_file)
+    if frame_faults_active(run.model):
+        return {}, False
+    failure = None
+    try:
+        run.run()
+    except Exception as exc:  # a run that raises is a failed row, not a failed campaign
+        failure = f"{type(exc).__name__}: {exc}"
+    summary = {"scenario": sc.name, "completed": failure is None, "failure": failure}
+    text = csv_file.getvalue()
+    if text.count("\n") > 2:
+        ts = load_timeseries(io.StringIO(text))
+        if len(ts["t_s"]) > 1:
+            summary.update(apps.get(sc.app).metrics(ts, sc.all_settings()))
+    rx_p, rx_f = run.plant_codec.counters(), run.fsw_codec.counters()
+    summary.update({"ticks": run.ticks, "frames_lost": rx_p.lost + rx_f.lost,
+                    "integrity_errors": rx_p.integrity_errors + rx_f.integrity_errors,
+                    "deadline_misses": run.app.executive.deadline_misses})
+    return summary, True
+
+
+def _hil_run(scenario: str, settings: dict, out: Path, can: str | None) -> dict:
+    cmd = [sys.executable, "-m", "tools.cli", "run", scenario, *set_args(settings), "--out", str(out),
+           "--mavlink", "none", "--no-plots", *(["--can", can] if can else [])]
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + (os.pathsep + os.environ["PYTHONPATH"]
+                                                 if os.environ.get("PYTHONPATH") else ""))
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        return json.loads((out / "summary.json").read_text())
+    except (OSError, ValueError):
+        tail = (proc.stderr or "").strip().splitlines()[-1:] or [f"exit status {proc.returncode}"]
+        return {"scenario": scenario, "completed": False, "failure": f"hil run: {tail[0]}"}
+
+
+def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_all: bool = False) -> dict:
+    """Fly one row (``run_id``, ``scenario``, ``settings``) and return its result: ``summary``
+    (the scalar summary keys), ``criteria`` (key -> ok), ``passed``, ``wall_s``, ``worker``,
+    ``how`` (inprocess | virtual | bus) and ``timeseries_sha256`` (of ``timeseries.csv``)."""
+    from tools import scenario as scenarios
+    from tools.summary import check_criteria
+
+    t0 = time.perf_counter()
+    settings = row["settings"]
+    sc = scenarios.load(row["scenario"], {k: setting_text(v) for k, v in settings.items()})
+    workdir = None
+    how = "inprocess"
+    summary, flown = {}, False
+    if mode == "inprocess":
+        buf = io.StringIO()
+        summary, flown = in_process_summary(sc, buf)
+        csv_bytes = buf.getvalue().encode()
+    if not flown:
+        how = "bus" if mode == "bus" else "virtual"
+        workdir = Path(tempfile.mkdtemp(prefix=f"hilcampaign-{row['run_id']}-"))
+        summary = _hil_run(row["scenario"], settings, workdir, None if how == "bus" else "virtual")
+        csv_path = workdir / "timeseries.csv"
+        csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
+    criteria = check_criteria(summary, {**sc.criteria, **run_criteria})
+    passed = bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
+    scalars = {k: v for k, v in summary.items() if isinstance(v, SCALARS)}
+    result = {"run_id": row["run_id"], "summary": scalars, "criteria": {k: c["ok"] for k, c in criteria.items()},
+              "passed": passed, "how": how, "worker": _worker_name(),
+              "timeseries_sha256": hashlib.sha256(csv_bytes).hexdigest() if csv_bytes else None}
+    result["wall_s"] = round(time.perf_counter() - t0, 4)
+    if artifacts is not None and (keep_all or not passed):
+        dest = Path(artifacts) / row["run_id"]
+        dest.mkdir(parents=True, exist_ok=True)
+        (dest / "timeseries.csv").write_bytes(csv_bytes)
+        (dest / "summary.json").write_text(json.dumps({**summary, "criteria": criteria, "row": row}, indent=1,
+                                                      default=str))
+    if workdir is not None:
+        shutil.rmtree(workdir, ignore_errors=True)
+    return result
+
+
+def null_task(row: dict, *_args, **_kwargs) -> dict:
+    """A run that flies nothing: the engine's own cost per row (bench/bench_campaign.py)."""
+    return {"run_id": row["run_id"], "summary": {}, "criteria": {}, "passed": True, "how": "null",
+            "worker": _worker_name(), "timeseries_sha256": None, "wall_s": 0.0}

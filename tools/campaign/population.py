@@ -1,0 +1,84 @@
+"""Criteria over a campaign's population of runs, and the confidence interval of a fraction.
+
+A criterion is one line ``STAT(KEY) OP NUMBER``, e.g. ``fraction(pass) >= 0.997`` or
+``p99(max_nose_wheel_deviation_m) <= 3.05``. STAT is ``fraction`` (of runs where a boolean
+key is true; ``pass`` is the run's verdict), ``mean``, ``median``, ``std``, ``min``, ``max`` or
+``pNN`` (the NN-th percentile, linear interpolation between order statistics, numpy's
+default). Runs where the key is missing (None, NaN) are left out of a statistic and counted.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+import re
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats as sps
+
+_OPS = {">=": operator.ge, "<=": operator.le, ">": operator.gt, "<": operator.lt, "==": operator.eq}
+_FORM = re.compile(r"^\s*(fraction|mean|median|std|min|max|p\d+(?:\.\d+)?)\s*\(\s*([A-Za-z_][\w.]*)\s*\)"
+                   r"\s*(>=|<=|==|>|<)\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*$")
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """One parsed population criterion."""
+
+    text: str
+    stat: str
+    key: str
+    op: str
+    limit: float
+
+    def value(self, column: list) -> tuple[float | None, int]:
+        """(the statistic over ``column``, how many runs were left out for lack of a value)."""
+        vals = [x for x in column if x is not None and not (isinstance(x, float) and math.isnan(x))]
+        missing = len(column) - len(vals)
+        if not vals:
+            return None, missing
+        if self.stat == "fraction":
+            return float(np.mean([bool(x) for x in vals])), missing
+        a = np.asarray(vals, dtype=float)
+        if self.stat.startswith("p"):
+            return float(np.percentile(a, float(self.stat[1:]))), missing
+        return float({"mean": np.mean, "median": np.median, "std": np.std, "min": np.min,
+                      "max": np.max}[self.stat](a)), missing
+
+    def holds(self, value: float | None) -> bool:
+        return value is not None and _OPS[self.op](value, self.limit)
+
+
+def parse(text: str) -> Criterion:
+    """A criterion from its text; ValueError (one line) when it does not have the form."""
+    m = _FORM.match(str(text))
+    if m is None:
+        raise ValueError(f"population criterion {text!r}: expected STAT(KEY) OP NUMBER, STAT one of "
+                         "fraction, mean, median, std, min, max, pNN (e.g. 'p99(key) <= 3.05')")
+    stat, key, op, limit = m.groups()
+    if stat.startswith("p") and not 0.0 <= float(stat[1:]) <= 100.0:
+        raise ValueError(f"population criterion {text!r}: percentile must be within 0..100")
+    return Criterion(str(text).strip(), stat, key, op, float(limit))
+
+
+def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a binomial fraction k/n (E. B. Wilson, JASA 1927)."""
+    if n == 0:
+        return 0.0, 1.0
+    z = float(sps.norm.ppf(0.5 + confidence / 2.0))
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def clopper_pearson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Exact (Clopper-Pearson, Biometrika 1934) interval of k/n from the beta quantiles:
+    conservative, it covers the true fraction with at least ``confidence``."""
+    if n == 0:
+        return 0.0, 1.0
+    alpha = 1.0 - confidence
+    lo = 0.0 if k == 0 else float(sps.beta.ppf(alpha / 2, k, n - k + 1))
+    hi = 1.0 if k == n else float(sps.beta.ppf(1 - alpha / 2, k + 1, n - k))
+    return lo, hi

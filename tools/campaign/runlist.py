@@ -1,0 +1,151 @@
+"""The run list of a campaign: one row per run, each reproducible from (scenario, settings, seed).
+
+Rows are the sweep points (the cartesian product of each ``[[sweep]]``'s axes, one sweep after
+the other; a single empty point without sweeps) times ``runs`` draws of the dispersions. The
+draws of a row come from its own generator, ``numpy.random.default_rng(seed)``, with the row's
+seed a hash of (campaign seed, sweep, point, draw number): a row never depends on the others,
+so a campaign grown from 20 to 1000 runs keeps its first 20 rows (and ``--resume`` finds them).
+A row's ``settings`` are every ``--set`` value of its run (fixed, swept, derived, drawn and the
+``seed_key``); ``run_id`` is a hash of (scenario, settings, seed), so it names the run itself.
+With ``[sensitivity] method = "sobol"`` the draws are instead SALib's Sobol' design (Saltelli's
+scheme) mapped through each dispersion's inverse CDF, in SALib's order.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import itertools
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from tools.campaign import expr
+from tools.campaign.spec import POPULATION_KEYS, Campaign
+from tools.errors import UsageError
+
+_U_EPS = 1e-9  # keeps u of the Sobol' design inside (0, 1): ppf(0) of a normal is -inf
+
+
+@dataclass(frozen=True)
+class Row:
+    """One run of the campaign."""
+
+    index: int
+    run_id: str
+    scenario: str
+    settings: dict
+    seed: int
+    sweep: str
+    point: dict      # the sweep axes' values (plain axes included), for maps
+
+    def as_task(self) -> dict:
+        return {"run_id": self.run_id, "scenario": self.scenario, "settings": self.settings}
+
+    @property
+    def settings_json(self) -> str:
+        return json.dumps(self.settings, sort_keys=True)
+
+
+def run_id(scenario: str, settings: dict, seed: int) -> str:
+    """Stable 16-hex-digit hash of what defines a run."""
+    text = json.dumps({"scenario": scenario, "settings": settings, "seed": seed}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def row_seed(campaign_seed: int, sweep: str, point: int, draw: int) -> int:
+    digest = hashlib.sha256(f"{campaign_seed}/{sweep}/{point}/{draw}".encode()).digest()
+    return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
+
+
+def _points(c: Campaign):
+    """(sweep name, point number, axis values, settings of the point) over every sweep."""
+    if not c.sweeps:
+        yield "", 0, {}, {}
+        return
+    for sweep in c.sweeps:
+        names = list(sweep.axes)
+        for j, combo in enumerate(itertools.product(*(sweep.axes[n] for n in names))):
+            point = dict(zip(names, combo))
+            settings = {**sweep.fixed, **{k: v for k, v in point.items() if "." in k}}
+            scope = {**c.fixed, **sweep.fixed, **point}
+            for key, (text, tree) in sweep.derive.items():
+                try:
+                    value = expr.evaluate(tree, scope)
+                except (ArithmeticError, TypeError) as exc:
+                    raise UsageError(f"campaign {c.path.name}: sweep {sweep.name} derive {key} = {text!r}: "
+                                     f"{exc}") from None
+                settings[key] = float(f"{value:.12g}") if isinstance(value, float) else value
+            yield sweep.name, j, point, settings
+
+
+def _sobol_units(c: Campaign) -> np.ndarray:
+    from SALib.sample import sobol
+    problem = sobol_problem(c)
+    u = sobol.sample(problem, c.sensitivity["sobol_n"], calc_second_order=False, seed=c.seed)
+    return np.clip(u, _U_EPS, 1.0 - _U_EPS)
+
+
+def sobol_problem(c: Campaign) -> dict:
+    """SALib's problem in the unit cube (the dispersions enter through their inverse CDFs;
+    Sobol' indices do not change under such one-to-one maps of an input)."""
+    return {"num_vars": len(c.dispersions), "names": [d.key for d in c.dispersions],
+            "bounds": [[0.0, 1.0]] * len(c.dispersions)}
+
+
+def _number(v):
+    return float(f"{v:.12g}") if isinstance(v, float) else v
+
+
+def build(c: Campaign) -> list[Row]:
+    """Every row of campaign ``c`` (not yet checked against the scenario: see :func:`check`)."""
+    rows: list[Row] = []
+    units = _sobol_units(c) if c.sobol else None
+    for sweep, j, point, point_settings in _points(c):
+        n = len(units) if units is not None else c.runs
+        for i in range(n):
+            seed = row_seed(c.seed, sweep, j, i)
+            if units is not None:
+                drawn = {d.key: _number(d.ppf(float(units[i, k]))) for k, d in enumerate(c.dispersions)}
+            else:
+                rng = np.random.default_rng(seed)
+                drawn = {d.key: _number(d.draw(rng, i)) for d in c.dispersions}
+            settings = {**c.fixed, **point_settings, **drawn}
+            if c.seed_key:
+                settings[c.seed_key] = seed
+            rows.append(Row(len(rows), run_id(c.scenario, settings, seed), c.scenario, settings, seed,
+                            sweep, point))
+    ids = {r.run_id for r in rows}
+    if len(ids) != len(rows):
+        raise UsageError(f"campaign {c.path.name}: {len(rows) - len(ids)} rows repeat another row exactly "
+                         "(a list/choice dispersion without a seed_key, or a repeated grid value)")
+    return rows
+
+
+def check(c: Campaign, rows: list[Row]) -> set[str]:
+    """Check every row's settings against the scenario (a refused value is a one-line usage
+    error naming the row) and return the summary keys the scenario reports, from a short probe
+    flight in this process. Then check that every key the campaign reads is one of them."""
+    from tools import scenario as scenarios
+    from tools.campaign.execute import in_process_summary, setting_text
+
+    sc = None
+    for row in rows:
+        try:
+            sc = scenarios.load(c.scenario, {k: setting_text(v) for k, v in row.settings.items()})
+        except UsageError as exc:
+            raise UsageError(f"campaign {c.path.name}: row {row.index} ({row.run_id}): {exc}") from None
+    # the probe: 50 ms of the first row without its faults (which change values, not keys)
+    probe_settings = {k: setting_text(v) for k, v in rows[0].settings.items() if not k.startswith("fault.")}
+    probe = scenarios.load(c.scenario, {**probe_settings, "run.duration_s": "0.05"})
+    summary, _ = in_process_summary(probe, io.StringIO())
+    reported = set(summary) | set(sc.criteria)
+    wanted = [("criteria", cr.key) for cr in c.criteria if cr.key not in POPULATION_KEYS]
+    wanted += [("collect", k) for k in c.collect] + [("run_criteria", k) for k in c.run_criteria]
+    wanted += [(f"classify {name}", k) for name, _, tree in c.classify for k in expr.names(tree)]
+    for where, key in wanted:
+        if key not in reported:
+            raise UsageError(f"campaign {c.path.name}: {where}: scenario {c.scenario} does not report "
+                             f"{key!r} (it reports: {', '.join(sorted(reported))})")
+    return reported

@@ -1,0 +1,115 @@
+"""``hil campaign``: Monte Carlo runs and parameter sweeps of a scenario, on Dask distributed.
+
+  hil campaign CAMPAIGN.toml [--workers N | --scheduler tcp://HOST:PORT] [--out DIR]
+                             [--resume] [--dry-run] [--bus]
+  hil campaign refly DIR RUN_ID [--out OUT]    re-fly one row with `hil run`, compare
+  hil campaign report DIR                      write DIR/report.md and its PNGs again
+
+The campaign file (see tools/campaign/spec.py) names a scenario, its dispersions and sweeps,
+the summary keys to collect and the criteria over the population. Every run is the lockstep
+run of `hil run`, by default in the worker process through the codecs (`--bus`: `hil run` with
+its two processes over localbus); rows with active frame faults go through `hil run --can
+virtual`. Results: DIR/results.parquet (one row per finished run, written as each finishes),
+DIR/runs/RUN_ID/ for runs that did not pass, DIR/report.md with PNGs.
+Exit status: 0 every population criterion holds, 1 one does not, 2 usage error (one line),
+3 some runs got no result (--resume flies them).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from tools.errors import UsageError
+
+EXIT_CRITERIA, EXIT_LOST = 1, 3
+
+
+def register(sub) -> None:
+    p = sub.add_parser("campaign", help="Monte Carlo and sweep campaigns of a scenario (Dask distributed)",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("campaign", metavar="CAMPAIGN.toml|refly|report", help="campaign file, or refly / report")
+    p.add_argument("rest", nargs="*", metavar="ARG", help="refly: DIR RUN_ID; report: DIR")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="local worker processes (default: one per core)")
+    group.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                       help="submit to this Dask scheduler instead of a local cluster")
+    p.add_argument("--out", type=Path, default=None, metavar="DIR",
+                   help="output directory (default runs/campaign-NAME-YYYYmmdd-HHMMSS); refly: its run directory")
+    p.add_argument("--resume", action="store_true", help="fly only the rows DIR/results.parquet does not have")
+    p.add_argument("--dry-run", action="store_true", help="list the runs and stop")
+    p.add_argument("--bus", action="store_true", help="each run as `hil run` over localbus (two processes)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    if args.campaign == "refly":
+        if len(args.rest) != 2:
+            raise UsageError("usage: hil campaign refly DIR RUN_ID [--out OUT]")
+        from tools.campaign.refly import refly
+        return refly(Path(args.rest[0]), args.rest[1], args.out)
+    if args.campaign == "report":
+        if len(args.rest) != 1:
+            raise UsageError("usage: hil campaign report DIR")
+        return _report(Path(args.rest[0]))
+    if args.rest:
+        raise UsageError(f"unexpected argument {args.rest[0]!r} after the campaign file")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers {args.workers}: must be >= 1")
+    from tools.campaign import runlist, spec
+
+    c = spec.load(Path(args.campaign))
+    rows = runlist.build(c)
+    runlist.check(c, rows)
+    if args.dry_run:
+        return _dry_run(c, rows)
+    out = args.out or Path("runs") / f"campaign-{c.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    table = out / "results.parquet"
+    if table.exists() and not args.resume:
+        raise UsageError(f"{table} exists: add --resume to fly only its missing rows, or choose another --out")
+    copy = out / f"{c.name}{spec.COPY_SUFFIX}"
+    if args.resume and copy.exists() and copy.read_bytes() != Path(args.campaign).read_bytes():
+        print(f"hil campaign: note: {args.campaign} differs from {copy}; rows are matched by run_id",
+              file=sys.stderr)
+    for old in out.glob("*" + spec.COPY_SUFFIX):
+        old.unlink()
+    out.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(args.campaign, copy)
+    from tools.campaign import engine
+    outcome = engine.run(c, rows, out, workers=args.workers, scheduler=args.scheduler,
+                         mode="bus" if args.bus else "inprocess")
+    print(f"hil campaign {c.name}: {outcome.finished} runs flown in {outcome.wall_s:.1f} s "
+          f"({outcome.runs_per_s:.2f} runs/s on {outcome.workers} workers), {outcome.skipped} already done, "
+          f"{len(outcome.lost)} lost", flush=True)
+    ok = _report(out)
+    if outcome.lost:
+        print(f"hil campaign: {len(outcome.lost)} runs got no result; `hil campaign {args.campaign} --out {out} "
+              "--resume` flies them", file=sys.stderr)
+        return EXIT_LOST
+    return ok
+
+
+def _dry_run(c, rows) -> int:
+    print(f"campaign {c.name}: scenario {c.scenario}, {len(rows)} runs")
+    print("run_id            seed        sweep  settings")
+    for r in rows:
+        print(f"{r.run_id}  {r.seed:<10d}  {r.sweep or '-':<5}  {r.settings_json}")
+    return 0
+
+
+def _report(out: Path) -> int:
+    """Write the report of ``out``; 0 when every population criterion holds, else 1."""
+    from tools.campaign import report, spec
+
+    if not (out / "results.parquet").exists():
+        raise UsageError(f"{out}: no campaign results there (no results.parquet)")
+    c = spec.load_from_dir(out)
+    verdicts = report.write(c, out)
+    for text, (value, ok) in verdicts.items():
+        print(f"  criterion {text}: {'ok' if ok else 'FAILED'} (actual {value if value is None else f'{value:.6g}'})")
+    print(f"  report: {out / 'report.md'}")
+    return 0 if all(ok for _, ok in verdicts.values()) else EXIT_CRITERIA
