@@ -85,6 +85,8 @@ def run(args) -> int:
     print(f"hil campaign {c.name}: {outcome.finished} runs flown in {outcome.wall_s:.1f} s "
           f"({outcome.runs_per_s:.2f} runs/s on {outcome.workers} workers), {outcome.skipped} already done, "
           f"{len(outcome.lost)} lost", flush=True)
+    from tools.campaign import report
+    report.write_meta(out, outcome)
     ok = _report(out)
     if outcome.lost:
         print(f"hil campaign: {len(outcome.lost)} runs got no result; `hil campaign {args.campaign} --out {out} "

@@ -59,6 +59,21 @@ def row_seed(campaign_seed: int, sweep: str, point: int, draw: int) -> int:
     return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
 
 
+def point_settings(c: Campaign, sweep, point: dict) -> dict:
+    """The settings of one point of ``sweep`` (axis values, plain axes included): its fixed
+    settings, its dotted axes and its derived settings."""
+    settings = {**sweep.fixed, **{k: v for k, v in point.items() if "." in k}}
+    scope = {**c.fixed, **sweep.fixed, **point}
+    for key, (text, tree) in sweep.derive.items():
+        try:
+            value = expr.evaluate(tree, scope)
+        except (ArithmeticError, TypeError) as exc:
+            raise UsageError(f"campaign {c.path.name}: sweep {sweep.name} derive {key} = {text!r}: "
+                             f"{exc}") from None
+        settings[key] = float(f"{value:.12g}") if isinstance(value, float) else value
+    return settings
+
+
 def _points(c: Campaign):
     """(sweep name, point number, axis values, settings of the point) over every sweep."""
     if not c.sweeps:
@@ -68,16 +83,7 @@ def _points(c: Campaign):
         names = list(sweep.axes)
         for j, combo in enumerate(itertools.product(*(sweep.axes[n] for n in names))):
             point = dict(zip(names, combo))
-            settings = {**sweep.fixed, **{k: v for k, v in point.items() if "." in k}}
-            scope = {**c.fixed, **sweep.fixed, **point}
-            for key, (text, tree) in sweep.derive.items():
-                try:
-                    value = expr.evaluate(tree, scope)
-                except (ArithmeticError, TypeError) as exc:
-                    raise UsageError(f"campaign {c.path.name}: sweep {sweep.name} derive {key} = {text!r}: "
-                                     f"{exc}") from None
-                settings[key] = float(f"{value:.12g}") if isinstance(value, float) else value
-            yield sweep.name, j, point, settings
+            yield sweep.name, j, point, point_settings(c, sweep, point)
 
 
 def _sobol_units(c: Campaign) -> np.ndarray:

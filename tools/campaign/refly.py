@@ -1,0 +1,60 @@
+"""``hil campaign refly DIR RUN_ID``: fly one row again with ``hil run`` and compare.
+
+The row's scenario and ``settings_json`` become ``hil run SCENARIO --set ...`` (two processes over
+localbus, plots on, MAVLink off); the new ``timeseries.csv`` is compared byte for byte (by its
+SHA-256) with the row's, and every collected key of the row with the new ``summary.json``.
+Exit status 0 when both match, 1 otherwise (2 for an unknown directory or run id).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from pathlib import Path
+
+from tools.campaign import results
+from tools.campaign.execute import set_args
+from tools.campaign.results import FIXED
+from tools.errors import UsageError
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) or isinstance(b, float):
+        if a is None or b is None:
+            return a is b
+        return float(a) == float(b) or (math.isnan(float(a)) and math.isnan(float(b)))
+    return a == b
+
+
+def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
+    from tools import cli
+
+    table = out_dir / "results.parquet"
+    if not table.exists():
+        raise UsageError(f"{out_dir}: no results.parquet there")
+    rows = [r for r in results.read(table) if r["run_id"] == run_id]
+    if not rows:
+        raise UsageError(f"run {run_id!r} is not in {table}")
+    row = rows[0]
+    dest = dest or out_dir / "refly" / run_id
+    settings = json.loads(row["settings_json"])
+    argv = ["run", row["scenario"], *set_args(settings), "--out", str(dest), "--mavlink", "none"]
+    print("hil " + " ".join(argv), flush=True)
+    cli.main(argv)
+    summary = json.loads((dest / "summary.json").read_text())
+    csv = dest / "timeseries.csv"
+    digest = hashlib.sha256(csv.read_bytes()).hexdigest() if csv.exists() else None
+    fixed = {name for name, _ in FIXED}
+    keys = [k for k in row if k not in fixed and not k.startswith("set.")]
+    diffs = [f"{k}: row {row[k]!r}, re-flown {summary.get(k)!r}" for k in keys if not _same(row[k], summary.get(k))]
+    if row["timeseries_sha256"] != digest:
+        diffs.insert(0, f"timeseries.csv sha256: row {row['timeseries_sha256']}, re-flown {digest}")
+    if diffs:
+        print(f"refly {run_id}: DIFFERS from the row ({len(diffs)}):")
+        for d in diffs:
+            print(f"  {d}")
+        return 1
+    print(f"refly {run_id}: matches the row (timeseries.csv sha256 {digest[:16]}..., {len(keys)} collected keys); "
+          f"results in {dest}/")
+    return 0
