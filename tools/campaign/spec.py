@@ -214,7 +214,7 @@ def _axis(where: str, raw) -> list:
     raise ValueError(f"{where}: expected a list of values or {{ from, to, num }}")
 
 
-def _sweep(i: int, raw) -> Sweep:
+def _sweep(i: int, raw, campaign_fixed: dict) -> Sweep:
     where = f"[[sweep]] #{i + 1}"
     if not isinstance(raw, dict):
         raise ValueError(f"{where}: must be a table")
@@ -233,10 +233,10 @@ def _sweep(i: int, raw) -> Sweep:
         if "." not in key:
             raise ValueError(f"{where}: derive {key!r} must name a setting (a dotted key)")
         tree = expr.parse(text)
-        unknown = expr.names(tree) - set(axes) - set(fixed)
+        unknown = expr.names(tree) - set(axes) - set(fixed) - set(campaign_fixed)
         if unknown:
             raise ValueError(f"{where}: derive {key} = {text!r} reads {sorted(unknown)[0]!r}, which is "
-                             "neither an axis nor a setting of this sweep's set")
+                             "neither an axis nor a fixed setting (campaign or sweep set)")
         derive[key] = (str(text), tree)
     for axis in axes:
         if "." not in axis and not any(axis in expr.names(t) for _, t in derive.values()):
@@ -279,7 +279,7 @@ def _parse(path: Path, data: dict) -> Campaign:
     raw_sweeps = data.get("sweep", [])
     if not isinstance(raw_sweeps, list):
         raise ValueError("sweeps are written [[sweep]] (an array of tables)")
-    sweeps = [_sweep(i, s) for i, s in enumerate(raw_sweeps)]
+    sweeps = [_sweep(i, s, fixed) for i, s in enumerate(raw_sweeps)]
     classify = []
     for name, text in (data.get("classify") or {}).items():
         classify.append((name, str(text), expr.parse(text)))
