@@ -40,6 +40,8 @@ def register(sub) -> None:
                        help="submit to this Dask scheduler instead of a local cluster")
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help="output directory (default runs/campaign-NAME-YYYYmmdd-HHMMSS); refly: its run directory")
+    p.add_argument("--runs", type=int, default=None, metavar="N",
+                   help="fly the first N runs per sweep point (rows are the full campaign's first N)")
     p.add_argument("--resume", action="store_true", help="fly only the rows DIR/results.parquet does not have")
     p.add_argument("--dry-run", action="store_true", help="list the runs and stop")
     p.add_argument("--bus", action="store_true", help="each run as `hil run` over localbus (two processes)")
@@ -63,6 +65,10 @@ def run(args) -> int:
     from tools.campaign import runlist, spec
 
     c = spec.load(Path(args.campaign))
+    if args.runs is not None:
+        if args.runs < 1 or c.sobol:
+            raise UsageError(f"--runs {args.runs}: must be >= 1, and a Sobol' design has its own size")
+        c.runs = args.runs
     rows = runlist.build(c)
     runlist.check(c, rows)
     if args.dry_run:

@@ -1,0 +1,87 @@
+"""Campaign throughput on this machine: runs/s for 1 and 2 Dask workers, and the engine's cost.
+
+    python bench/bench_campaign.py [--runs N] [--bus]
+
+Each run is a 10 s seed 000 run (rv_roll_const_q, q' = 60e3 lb/ft^2), flown in process (with
+``--bus``: ``hil run`` over localbus, two processes per run). For each worker count a
+LocalCluster is started and warmed up (one run per worker, imports and first-run costs), then
+N runs per worker are timed through :func:`tools.campaign.engine.run`, results.parquet writes
+included. Scaling ratio = rate(2 workers) / (2 rate(1 worker)). The engine's overhead per run
+is the wall time per row of a null task (nothing flown, the same submit / as_completed / table
+append path) on 1 worker, against the mean wall time of a 10 s run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from tools.campaign import engine, execute, runlist, spec  # noqa: E402
+
+CAMPAIGN = """
+[campaign]
+scenario = "rv_roll_const_q"
+runs = {runs}
+seed = {seed}
+set = {{ "run.duration_s" = 10.0 }}
+collect = ["roll_rate_max_rad_s"]
+[dispersions]
+"vehicle.y0_ft" = {{ dist = "uniform", lo = 0.002, hi = 0.006 }}
+"""
+
+
+def _campaign(tmp: Path, runs: int, seed: int):
+    path = tmp / f"bench_{seed}.toml"
+    path.write_text(CAMPAIGN.format(runs=runs, seed=seed))
+    c = spec.load(path)
+    return c, runlist.build(c)
+
+
+def _timed(client, c, rows, out: Path, mode: str, task=execute.fly) -> tuple[float, list[float]]:
+    outcome = engine.run(c, rows, out, mode=mode, task=task, progress=None, client=client)
+    from tools.campaign.results import read
+    return outcome.wall_s, [r["wall_s"] for r in read(out)]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=4, help="timed runs per worker (default 4)")
+    ap.add_argument("--nulls", type=int, default=200, help="null tasks for the engine overhead (default 200)")
+    ap.add_argument("--bus", action="store_true", help="runs as hil run over localbus instead of in process")
+    args = ap.parse_args()
+    mode = "bus" if args.bus else "inprocess"
+    rates = {}
+    run_walls = []
+    with tempfile.TemporaryDirectory() as tmp_text:
+        tmp = Path(tmp_text)
+        for workers in (1, 2):
+            client, cluster = engine.open_client(workers, None)
+            try:
+                c, rows = _campaign(tmp, workers, seed=100 + workers)
+                _timed(client, c, rows, tmp / f"warm{workers}", mode)
+                c, rows = _campaign(tmp, args.runs * workers, seed=200 + workers)
+                wall, walls = _timed(client, c, rows, tmp / f"timed{workers}", mode)
+                rates[workers] = len(rows) / wall
+                run_walls += walls
+                print(f"{workers} worker(s), {mode}: {len(rows)} runs of 10 s in {wall:.2f} s = "
+                      f"{rates[workers]:.3f} runs/s ({rates[workers] * 10:.1f} s simulated per s)", flush=True)
+                if workers == 1:
+                    c, rows = _campaign(tmp, args.nulls, seed=300)
+                    null_wall, _ = _timed(client, c, rows, tmp / "null", mode, task=execute.null_task)
+                    per_null = null_wall / len(rows)
+            finally:
+                client.close()
+                cluster.close()
+    mean_run = sum(run_walls) / len(run_walls)
+    print(f"scaling 1 -> 2 workers: {rates[2] / (2 * rates[1]):.3f} of linear (aim >= 0.8)")
+    print(f"engine overhead: {per_null * 1e3:.1f} ms per row (null task, results.parquet append included) "
+          f"= {100 * per_null / mean_run:.2f} % of a 10 s run's {mean_run:.3f} s (aim < 5 %)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
