@@ -64,6 +64,9 @@ def run(args) -> int:
         raise UsageError(f"--workers {args.workers}: must be >= 1")
     from tools.campaign import runlist, spec
 
+    if args.out is not None and (args.out / "results.parquet").exists() and not (args.resume or args.dry_run):
+        raise UsageError(f"{args.out / 'results.parquet'} exists: add --resume to fly only its missing rows, "
+                         "or choose another --out")
     c = spec.load(Path(args.campaign))
     if args.runs is not None:
         if args.runs < 1 or c.sobol:
@@ -74,9 +77,6 @@ def run(args) -> int:
     if args.dry_run:
         return _dry_run(c, rows)
     out = args.out or Path("runs") / f"campaign-{c.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    table = out / "results.parquet"
-    if table.exists() and not args.resume:
-        raise UsageError(f"{table} exists: add --resume to fly only its missing rows, or choose another --out")
     copy = out / f"{c.name}{spec.COPY_SUFFIX}"
     if args.resume and copy.exists() and copy.read_bytes() != Path(args.campaign).read_bytes():
         print(f"hil campaign: note: {args.campaign} differs from {copy}; rows are matched by run_id",

@@ -1,0 +1,167 @@
+"""A small campaign over a LocalCluster: every row once after a killed worker or a killed
+campaign (--resume), rows re-flown by `hil run` to the same bytes, --bus equal to in process,
+the report written."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+from tools.campaign import results
+
+ROOT = Path(__file__).resolve().parents[3]
+RUNS = 8
+CAMPAIGN = f"""
+[campaign]
+scenario = "rv_roll_const_q"
+description = "test campaign"
+runs = {RUNS}
+seed = 11
+set = {{ "run.duration_s" = 2.0 }}
+collect = ["roll_rate_max_rad_s", "total_impulse_lbf_s", "wrong_way_firings"]
+criteria = ["fraction(pass) >= 0.5", "p99(roll_rate_max_rad_s) <= 40.0"]
+[run_criteria]
+roll_rate_max_rad_s = [0.0, 26.0]
+[dispersions]
+"vehicle.y0_ft" = {{ dist = "uniform", lo = 0.002, hi = 0.008 }}
+"fault.rate_drop_every" = {{ dist = "list", values = [0, 0, 0, 0, 0, 0, 0, 50] }}
+[classify]
+undesirable_cycle = "wrong_way"
+limit_cycle = "true"
+"""
+
+
+def _hil(*args, **kw) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "tools.cli", *args], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def _rows(out: Path) -> list[dict]:
+    try:
+        return results.read(out)
+    except (OSError, ValueError):
+        return []
+
+
+def _wait_rows(out: Path, n: int, proc: subprocess.Popen, limit_s: float = 60.0) -> None:
+    t0 = time.monotonic()
+    while len(_rows(out)) < n:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() - t0 < limit_s
+        time.sleep(0.05)
+
+
+def _workers(pid: int) -> list[psutil.Process]:
+    return [p for p in psutil.Process(pid).children(recursive=True) if "spawn_main" in " ".join(p.cmdline())]
+
+
+@pytest.fixture(scope="module")
+def campaign_file(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("campaign") / "small.toml"
+    path.write_text(CAMPAIGN)
+    return path
+
+
+@pytest.fixture(scope="module")
+def expected_ids(campaign_file) -> list[str]:
+    proc = _hil("campaign", str(campaign_file), "--dry-run")
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    return [line.split()[0] for line in out.splitlines()[2:]]
+
+
+@pytest.fixture(scope="module")
+def killed_worker_run(campaign_file, tmp_path_factory):
+    """The campaign with one worker process SIGKILLed while it flies."""
+    out = tmp_path_factory.mktemp("killed_worker")
+    proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(out))
+    _wait_rows(out, 2, proc)
+    victim = _workers(proc.pid)[0]
+    victim.send_signal(signal.SIGKILL)
+    stdout, stderr = proc.communicate(timeout=120)
+    return out, proc.returncode, stdout, stderr, victim.pid
+
+
+def test_killed_worker_loses_no_run_and_repeats_none(killed_worker_run, expected_ids):
+    out, rc, stdout, stderr, victim = killed_worker_run
+    assert rc == 0, stderr
+    ids = [r["run_id"] for r in _rows(out)]
+    assert sorted(ids) == sorted(expected_ids)       # every row, each once: the lost task was retried
+    assert not psutil.pid_exists(victim) or psutil.Process(victim).status() == psutil.STATUS_ZOMBIE
+
+
+def test_failed_runs_keep_artifacts_and_passed_runs_do_not(killed_worker_run):
+    out = killed_worker_run[0]
+    rows = _rows(out)
+    kept = {p.name for p in (out / "runs").iterdir()} if (out / "runs").exists() else set()
+    assert kept == {r["run_id"] for r in rows if not r["passed"]}
+    for r in rows:  # roll rate above 26 rad/s fails the run criterion [0, 26]
+        assert r["passed"] == (r["roll_rate_max_rad_s"] <= 26.0)
+        assert r["how"] == ("virtual" if json.loads(r["settings_json"])["fault.rate_drop_every"] else "inprocess")
+
+
+def test_report_written(killed_worker_run):
+    out = killed_worker_run[0]
+    text = (out / "report.md").read_text()
+    rows = _rows(out)
+    k = sum(r["passed"] for r in rows)
+    assert f"{k} of {RUNS} runs passed" in text and "Clopper-Pearson" in text
+    for section in ("## Population criteria", "## Classes", "## Worst runs", "## Sensitivity"):
+        assert section in text
+    assert "| roll_rate_max_rad_s | 1 | vehicle.y0_ft |" in text.split("## Sensitivity")[1]
+    assert (out / "hist_roll_rate_max_rad_s.png").stat().st_size > 5000
+    assert f"hil campaign refly {out}" in text
+
+
+def test_refly_of_a_fault_row_matches_hil_run(killed_worker_run, tmp_path):
+    out = killed_worker_run[0]
+    row = next(r for r in _rows(out) if r["how"] == "virtual")  # flown by hil run --can virtual
+    proc = _hil("campaign", "refly", str(out), row["run_id"], "--out", str(tmp_path / "refly"))
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 0, stdout + stderr
+    assert f"refly {row['run_id']}: matches the row" in stdout
+    assert json.loads((tmp_path / "refly" / "summary.json").read_text())["transport"].endswith("(two processes)")
+
+
+def test_bus_rows_equal_in_process_rows(campaign_file, killed_worker_run, tmp_path):
+    proc = _hil("campaign", str(campaign_file), "--runs", "1", "--bus", "--workers", "2", "--out", str(tmp_path))
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr
+    in_process = {r["run_id"]: r for r in _rows(killed_worker_run[0])}
+    bus = _rows(tmp_path)
+    assert len(bus) == 1 and all(r["how"] == "bus" for r in bus)
+    for r in bus:  # same run id, same truth log bytes, same figures
+        twin = in_process[r["run_id"]]
+        assert r["timeseries_sha256"] == twin["timeseries_sha256"]
+        assert r["total_impulse_lbf_s"] == twin["total_impulse_lbf_s"]
+
+
+def test_resume_after_killed_campaign_flies_only_the_missing_rows(campaign_file, expected_ids, tmp_path):
+    proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(tmp_path))
+    _wait_rows(tmp_path, 3, proc)
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=60)
+    first = {r["run_id"]: r for r in _rows(tmp_path)}
+    assert 3 <= len(first) < RUNS
+    again = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(tmp_path))
+    _, err = again.communicate(timeout=60)
+    assert again.returncode == 2 and "--resume" in err   # an existing table is never overwritten
+    resumed = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(tmp_path), "--resume")
+    stdout, stderr = resumed.communicate(timeout=120)
+    assert resumed.returncode == 0, stderr
+    assert f"{RUNS - len(first)} runs flown" in stdout and f"{len(first)} already done" in stdout
+    rows = _rows(tmp_path)
+    assert sorted(r["run_id"] for r in rows) == sorted(expected_ids)
+    for r in rows:  # the rows of the first invocation are untouched
+        if r["run_id"] in first:
+            assert r == first[r["run_id"]]
+    assert not any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE
+                   for p in psutil.Process(os.getpid()).children(recursive=True))
