@@ -1,0 +1,59 @@
+"""Sensitivity ranking: Sobol' indices from the campaign's own design, Spearman's rho."""
+
+from __future__ import annotations
+
+import pytest
+
+from tools.campaign import runlist, sensitivity, spec
+
+SOBOL = """
+[campaign]
+scenario = "rv_roll_const_q"
+seed = 5
+[dispersions]
+"vehicle.y0_ft" = { dist = "uniform", lo = 0.0, hi = 0.01 }
+"thruster.F0_lbf" = { dist = "uniform", lo = 5.0, hi = 15.0 }
+[sensitivity]
+method = "sobol"
+sobol_n = 512
+"""
+
+
+def _rows(tmp_path, f) -> list[dict]:
+    path = tmp_path / "s.toml"
+    path.write_text(SOBOL)
+    c = spec.load(path)
+    rows = []
+    for r in runlist.build(c):
+        u1 = r.settings["vehicle.y0_ft"] / 0.01
+        u2 = (r.settings["thruster.F0_lbf"] - 5.0) / 10.0
+        rows.append({"index": r.index, "set.vehicle.y0_ft": r.settings["vehicle.y0_ft"],
+                     "set.thruster.F0_lbf": r.settings["thruster.F0_lbf"], "y": f(u1, u2)})
+    return c, rows
+
+
+def test_sobol_indices_of_a_linear_model(tmp_path):
+    # y = 2 u1 + u2, u uniform: Var = (4 + 1) / 12, so S1 = ST = 4/5 and 1/5 (closed form, no interaction)
+    c, rows = _rows(tmp_path, lambda u1, u2: 2.0 * u1 + u2)
+    assert len(rows) == 512 * (2 + 2)   # Saltelli's design without second order: N (D + 2)
+    entries, notes = sensitivity.sobol(rows, runlist.sobol_problem(c), ["y"])
+    assert not notes
+    by = {e["input"]: e for e in entries}
+    assert by["vehicle.y0_ft"]["S1"] == pytest.approx(0.8, abs=0.05)
+    assert by["vehicle.y0_ft"]["ST"] == pytest.approx(0.8, abs=0.05)
+    assert by["thruster.F0_lbf"]["S1"] == pytest.approx(0.2, abs=0.05)
+    assert [e["input"] for e in entries] == ["vehicle.y0_ft", "thruster.F0_lbf"]  # ranked by ST
+
+
+def test_sobol_refuses_an_incomplete_design(tmp_path):
+    c, rows = _rows(tmp_path, lambda u1, u2: u1)
+    entries, notes = sensitivity.sobol(rows[:-1], runlist.sobol_problem(c), ["y"])
+    assert entries == [] and "every run of the design" in notes[0]
+
+
+def test_spearman_ranks_the_driving_input_first(tmp_path):
+    # y depends on u2 only through a monotone map: |rho| = 1 for it (ranks identical)
+    c, rows = _rows(tmp_path, lambda u1, u2: u2 ** 3)
+    ranked = sensitivity.spearman(rows, ["vehicle.y0_ft", "thruster.F0_lbf"], ["y"])
+    assert ranked[0]["input"] == "thruster.F0_lbf" and ranked[0]["rho"] == pytest.approx(1.0)
+    assert abs(ranked[1]["rho"]) < 0.1
