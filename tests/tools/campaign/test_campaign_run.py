@@ -165,3 +165,19 @@ def test_resume_after_killed_campaign_flies_only_the_missing_rows(campaign_file,
             assert r == first[r["run_id"]]
     assert not any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE
                    for p in psutil.Process(os.getpid()).children(recursive=True))
+
+
+def test_submits_to_an_existing_scheduler(campaign_file, killed_worker_run, tmp_path):
+    import logging
+
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                      scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR) as cluster:
+        proc = _hil("campaign", str(campaign_file), "--runs", "2", "--scheduler", cluster.scheduler_address,
+                    "--out", str(tmp_path))
+        stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 0, stderr
+    assert "on 1 workers" in stderr
+    local = {r["run_id"]: r["timeseries_sha256"] for r in _rows(killed_worker_run[0])}
+    assert {r["run_id"]: r["timeseries_sha256"] for r in _rows(tmp_path)}.items() <= local.items()
