@@ -112,7 +112,8 @@ def _rv_roll_boundaries(c: Campaign, sweep, axes: list[str], ax) -> None:
     from tools.campaign.execute import setting_text
     from tools.campaign.runlist import point_settings
 
-    base = scenarios.load(c.scenario, {k: setting_text(v) for k, v in {**c.fixed, **sweep.fixed}.items()}).all_settings()
+    fixed = {k: setting_text(v) for k, v in {**c.fixed, **sweep.fixed}.items()}
+    base = scenarios.load(c.scenario, fixed).all_settings()
     x0, x1 = min(sweep.axes[axes[0]]), max(sweep.axes[axes[0]])
     y0, y1 = min(sweep.axes[axes[1]]), max(sweep.axes[axes[1]])
     xs, ys = np.linspace(x0, x1, 121), np.linspace(y0, y1, 121)
@@ -123,6 +124,29 @@ def _rv_roll_boundaries(c: Campaign, sweep, axes: list[str], ax) -> None:
             colour, ls = styles[key]
             ax.contour(xs, ys, field, levels=[0.5], colors=colour, linestyles=ls)
             ax.plot([], [], color=colour, ls=ls, label=rb.LABELS[key])
+
+
+def _boundary_table(c: Campaign, rows: list[dict]) -> list[str]:
+    """Each analytic predicate at each run of a sweep with boundaries, against the run's class."""
+    from tools import scenario as scenarios
+    from tools.campaign import rv_roll_boundaries as rb
+    from tools.campaign.execute import setting_text
+
+    names = [s.name for s in c.sweeps if s.boundaries == "rv_roll"]
+    mine = [r for r in rows if r["sweep"] in names]
+    base = scenarios.load(c.scenario, {k: setting_text(v) for k, v in c.fixed.items()}).all_settings()
+    counts: dict[tuple[str, bool], dict[str, int]] = {}
+    for r in mine:
+        for key, holds in rb.predicates({**base, **json.loads(r["settings_json"])}).items():
+            cell = counts.setdefault((key, bool(holds)), {})
+            cell[r["class"] or "-"] = cell.get(r["class"] or "-", 0) + 1
+    lines = ["| boundary | predicts | runs | their classes |", "|---|---|---|---|"]
+    for key in rb.LABELS:
+        for holds in (True, False):
+            cell = counts.get((key, holds), {})
+            lines.append(f"| {key} | {'yes' if holds else 'no'} | {sum(cell.values())} | "
+                         + ", ".join(f"{k} {v}" for k, v in sorted(cell.items())) + " |")
+    return lines + [""]
 
 
 def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
@@ -164,7 +188,8 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
         if any(s.boundaries == "rv_roll" for s in c.sweeps):
             from tools.campaign import rv_roll_boundaries as rb
             lines += ["Boundaries drawn: " + "; ".join(rb.LABELS.values())
-                      + " (see tools/campaign/rv_roll_boundaries.py; a boundary is drawn where it crosses the map).", ""]
+                      + " (tools/campaign/rv_roll_boundaries.py; each drawn where it crosses the map).", ""]
+            lines += _boundary_table(c, rows)
     keys = _numeric_keys(c, rows)
     if keys:
         lines += ["## Collected keys", "", "| key | runs | min | median | p99 | max |", "|---|---|---|---|---|---|"]
