@@ -81,7 +81,8 @@ def open_client(workers: int | None, scheduler: str | None):
 
     if scheduler:
         return Client(scheduler, timeout="20s"), None
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=workers or cores, threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address="127.0.0.1:0",  # its HTTP server on loopback only
                            scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
     return Client(cluster), cluster

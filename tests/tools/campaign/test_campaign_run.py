@@ -1,5 +1,5 @@
 """A small campaign over a LocalCluster: every row once after a killed worker or a killed
-campaign (--resume), rows re-flown by `hil run` to the same bytes, --bus equal to in process,
+campaign (--resume), rows re-flown by `hil run` to the same bytes, --bus on an existing scheduler equal to in process,
 the report written."""
 
 from __future__ import annotations
@@ -131,19 +131,6 @@ def test_refly_of_a_fault_row_matches_hil_run(killed_worker_run, tmp_path):
     assert json.loads((tmp_path / "refly" / "summary.json").read_text())["transport"].endswith("(two processes)")
 
 
-def test_bus_rows_equal_in_process_rows(campaign_file, killed_worker_run, tmp_path):
-    proc = _hil("campaign", str(campaign_file), "--runs", "1", "--bus", "--workers", "2", "--out", str(tmp_path))
-    _, stderr = proc.communicate(timeout=120)
-    assert proc.returncode == 0, stderr
-    in_process = {r["run_id"]: r for r in _rows(killed_worker_run[0])}
-    bus = _rows(tmp_path)
-    assert len(bus) == 1 and all(r["how"] == "bus" for r in bus)
-    for r in bus:  # same run id, same truth log bytes, same figures
-        twin = in_process[r["run_id"]]
-        assert r["timeseries_sha256"] == twin["timeseries_sha256"]
-        assert r["total_impulse_lbf_s"] == twin["total_impulse_lbf_s"]
-
-
 def test_resume_after_killed_campaign_flies_only_the_missing_rows(campaign_file, expected_ids, tmp_path):
     proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(tmp_path))
     _wait_rows(tmp_path, 3, proc)
@@ -167,17 +154,21 @@ def test_resume_after_killed_campaign_flies_only_the_missing_rows(campaign_file,
                    for p in psutil.Process(os.getpid()).children(recursive=True))
 
 
-def test_submits_to_an_existing_scheduler(campaign_file, killed_worker_run, tmp_path):
+def test_bus_rows_on_an_existing_scheduler_equal_in_process_rows(campaign_file, killed_worker_run, tmp_path):
     import logging
 
     from distributed import LocalCluster
 
     with LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0",
                       scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR) as cluster:
-        proc = _hil("campaign", str(campaign_file), "--runs", "2", "--scheduler", cluster.scheduler_address,
+        proc = _hil("campaign", str(campaign_file), "--runs", "1", "--bus", "--scheduler", cluster.scheduler_address,
                     "--out", str(tmp_path))
-        stdout, stderr = proc.communicate(timeout=120)
+        _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 0, stderr
     assert "on 1 workers" in stderr
-    local = {r["run_id"]: r["timeseries_sha256"] for r in _rows(killed_worker_run[0])}
-    assert {r["run_id"]: r["timeseries_sha256"] for r in _rows(tmp_path)}.items() <= local.items()
+    in_process = {r["run_id"]: r for r in _rows(killed_worker_run[0])}
+    bus = _rows(tmp_path)
+    assert len(bus) == 1 and bus[0]["how"] == "bus"   # hil run, two processes over localbus
+    twin = in_process[bus[0]["run_id"]]                # same run id, same truth log bytes, same figures
+    assert bus[0]["timeseries_sha256"] == twin["timeseries_sha256"]
+    assert bus[0]["total_impulse_lbf_s"] == twin["total_impulse_lbf_s"]
