@@ -1,6 +1,6 @@
 """A small campaign over a LocalCluster: every row once after a killed worker or a killed
-campaign (--resume), rows re-flown by `hil run` to the same bytes, --bus on an existing scheduler equal to in process,
-the report written."""
+campaign (--resume), rows re-flown by `hil run` to the same bytes, --bus on an existing
+scheduler equal to in process, the report written."""
 
 from __future__ import annotations
 
