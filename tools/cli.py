@@ -23,6 +23,7 @@ COMMAND_MODULES = (
     "tools.design_cmd",
     "tools.replay_cmd",
     "tools.export_cmd",
+    "tools.campaign_cmd",
 )
 
 
