@@ -29,6 +29,10 @@ class RateGroup:
     total_ns: int = 0
     max_ns: int = 0
     last_ns: int = 0
+    budget_ns: int = field(init=False, repr=False, default=0)
+
+    def __post_init__(self) -> None:
+        self.budget_ns = self.budget_us * 1000
 
     def stats(self) -> dict:
         return {"divisor": self.divisor, "runs": self.runs, "budget_us": self.budget_us,
@@ -52,13 +56,15 @@ class Executive:
             if g.name in names:
                 raise ValueError(f"rate group {g.name} listed twice")
             names.add(g.name)
-        self._budget_ns = [g.budget_us * 1000 for g in self.groups]
 
     def run_tick(self, tick: int) -> int:
-        """Run the groups due at ``tick``; returns the total execution time in ns."""
+        """Run the groups due at ``tick``; returns the total execution time in ns.
+
+        Integer-only and allocation-free (``tests/fsw/test_executive_proofs.py``): it walks
+        the group list made at configure time and reads each group's integer fields."""
         clock = time.perf_counter_ns
         total = 0
-        for g, budget in zip(self.groups, self._budget_ns):
+        for g in self.groups:
             if tick % g.divisor != g.offset:
                 continue
             t0 = clock()
@@ -69,7 +75,7 @@ class Executive:
             g.last_ns = dt
             if dt > g.max_ns:
                 g.max_ns = dt
-            if dt > budget:
+            if dt > g.budget_ns:
                 g.misses += 1
             total += dt
         if self.between_ticks is not None:

@@ -223,6 +223,10 @@ class RolloutApp:
                                          v["STR_RATE"], v["STR_SAT"])
         self.touchdown = TouchdownDetector()
         self._set_brake_on_and_axes(v)
+        # the frames tx_frames returns: made once here, their values updated in place
+        self._valve_cmd = {"MODE": INIT, "XV_LEFT": 0, "XV_RIGHT": 0}
+        self._steer_cmd = {"AXES": 0, "DELTA_S": 0, "DELTA_R": 0}
+        self._tx = (("VALVE_CMD", self._valve_cmd), ("STEER_CMD", self._steer_cmd))
         self.executive = Executive([
             RateGroup("control", self._control, 1, 0, budget_us=500),
             RateGroup("guidance", self._guidance, GUIDANCE_DIV, 0, budget_us=1000),
@@ -280,6 +284,7 @@ class RolloutApp:
     # -- inputs -----------------------------------------------------------------------------
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
+        """A decoded frame (raw integers): stored for the next control tick; builds nothing."""
         valid = signals.get("STATUS", 0) & 1
         if name == "WHEEL_SPEED":
             self.w_left, self.w_right, self.w_nose = signals["W_LEFT"], signals["W_RIGHT"], signals["W_NOSE"]
@@ -474,10 +479,19 @@ class RolloutApp:
     # -- outputs ----------------------------------------------------------------------------
 
     def tx_frames(self, tick: int):
-        """Frames this app sends after the rate groups of ``tick`` ran (raw integers)."""
+        """Frames this app sends after the rate groups of ``tick`` ran: ``(name, signals)``
+        pairs of raw integers. The pairs and dicts are the app's own, made at init and
+        updated in place: encode (or copy) them before the next tick."""
         ch = self.chain
-        return (("VALVE_CMD", {"MODE": self.mode, "XV_LEFT": ch.xv_left, "XV_RIGHT": ch.xv_right}),
-                ("STEER_CMD", {"AXES": self.axes, "DELTA_S": ch.delta_s, "DELTA_R": ch.delta_r}))
+        valve = self._valve_cmd
+        valve["MODE"] = self.mode
+        valve["XV_LEFT"] = ch.xv_left
+        valve["XV_RIGHT"] = ch.xv_right
+        steer = self._steer_cmd
+        steer["AXES"] = self.axes
+        steer["DELTA_S"] = ch.delta_s
+        steer["DELTA_R"] = ch.delta_r
+        return self._tx
 
     def health_bits(self) -> int:
         return ((0 if self.wheels_ok else HEALTH_WHEELS) | (0 if self.press_ok else HEALTH_PRESS)

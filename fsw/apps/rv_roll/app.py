@@ -111,6 +111,9 @@ class RvRollApp:
         self.impulse_raw = 0  # sum of 2|f| over THRUST_AIR frames, units of thrust LSB * frame
         self.u = 0
         self.tick = -1
+        # the frames tx_frames returns: made once here, their values updated in place
+        self._valve_cmd = {"MODE": INIT, "VALVE": 0}
+        self._tx = (("VALVE_CMD", self._valve_cmd),)
         self.law = RollSwitchingLaw(self._switch_config())
         self.rate_in = InputMonitor("roll rate", self._deadline("HLTH_RATE_TMO"))
         self.aux_in = InputMonitor("thrust/air data", self._deadline("HLTH_AUX_TMO"))
@@ -154,9 +157,10 @@ class RvRollApp:
     # -- inputs -----------------------------------------------------------------------------
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
+        """A decoded frame (raw integers): stored for the next control tick; builds nothing."""
         if name == "RATE_SENSOR":
             self.p_raw = signals["ROLL_RATE"]
-            self.rate_valid = bool(signals["STATUS"] & 1)
+            self.rate_valid = signals["STATUS"] & 1 != 0
             self.rate_in.arrived()
         elif name == "THRUST_AIR":
             self.thrust_raw = signals["THRUST"]
@@ -173,13 +177,17 @@ class RvRollApp:
     # -- tasks ------------------------------------------------------------------------------
 
     def _control(self, tick: int) -> None:
+        """1 kHz group: input health, failsafe decision, switching law, roll angle. Integer
+        only and allocation-free on every tick that keeps the mode; a tick that changes it
+        (an event) goes through :meth:`_set_mode`, which builds the STATUSTEXT."""
         self.tick = tick
         healthy = self.rate_in.update(tick) and self.rate_valid
         self.aux_in.update(tick)
         if healthy:
             self.u = self.law.step(self.p_raw)
             self.angle.step(self.p_raw)
-            self._set_mode(ACTIVE, tick)
+            if self.mode != ACTIVE:
+                self._set_mode(ACTIVE, tick)
         else:
             self.u = 0
             if self.mode == ACTIVE or (self.mode == INIT and tick >= self.rate_in.deadline_ticks):
@@ -234,8 +242,13 @@ class RvRollApp:
     # -- outputs ----------------------------------------------------------------------------
 
     def tx_frames(self, tick: int):
-        """Frames this app sends after the rate groups of ``tick`` ran."""
-        return (("VALVE_CMD", {"MODE": self.mode, "VALVE": self.u}),)
+        """Frames this app sends after the rate groups of ``tick`` ran: ``(name, signals)``
+        pairs of raw integers. The pairs and dicts are the app's own, made at init and
+        updated in place: encode (or copy) them before the next tick."""
+        cmd = self._valve_cmd
+        cmd["MODE"] = self.mode
+        cmd["VALVE"] = self.u
+        return self._tx
 
     def health_bits(self) -> int:
         return ((0 if self.rate_in.healthy else 1) | (0 if self.aux_in.healthy else 4))
