@@ -322,6 +322,8 @@ class _Tracer:
             if pend is not None:
                 self.check_store(frame, self.instructions(frame.f_code)[1], *pend)
             p = self.value_problem(arg)
+            if p is None and type(arg) in (list, tuple) and not isinstance(arg, self.extra):
+                p = f"{type(arg).__name__} (a step returns scalars)"
             if p:
                 self.flag(frame, f"returns {p}")
         elif event == "exception":

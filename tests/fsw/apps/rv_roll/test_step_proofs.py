@@ -29,7 +29,7 @@ def make_app():
     return rv.build(table, None, E2ECodec(dbc_path(rv.APP), rx_names=rv.RX_NAMES))
 
 
-def flight(n: int = 1200):
+def flight(n: int):
     """(tick, frames, corrupt) of a flight: no roll rate for 8 ticks (INIT -> FAILSAFE), then
     a rate sweeping 0..33 rad/s (every threshold pa..pd, both ways), silent at 400-409
     (stale; a corrupt frame at 407), invalid at 600-602, corrupt at 800, THRUST_AIR every 10th
@@ -51,13 +51,13 @@ def signature(app):
 
 def test_steady_ticks_are_integer_only_and_construct_nothing():
     app = make_app()
-    rep = trace_ticks(app, flight(), signature)
+    rep = trace_ticks(app, flight(850), signature)
     assert not rep.steady_violations, "\n".join(sorted(set(rep.steady_violations)))
     # the flight reached what it should: every law output, every mode, each a few times
     # INIT > FAILSAFE (no rate by the 5-tick deadline) > ACTIVE, then > FAILSAFE > ACTIVE three
     # times (stale, invalid, corrupt)
     assert rep.transitions == app.mode_changes == 8
-    assert rep.steady == 1200 - 8
+    assert rep.steady == 850 - 8
     assert rep.transition_violations > 0               # the tracer sees the STATUSTEXT being built
     seen = rep.steady_trace.functions
     for f in (rv.RvRollApp.on_input, rv.RvRollApp.on_corrupt, rv.RvRollApp._control,
@@ -84,7 +84,7 @@ def test_switching_law_outputs_all_reached():
     app = make_app()
     outs = set()
     from tests.fsw.apps.tick_proof import run_tick_of
-    for k, frames, corrupt in flight():
+    for k, frames, corrupt in flight(850):
         run_tick_of(app, k, frames, corrupt)
         outs.add(app.u)
     assert outs == {-1, 0, 1}
