@@ -77,6 +77,11 @@ def step_violations(func, allow: frozenset[str] | set[str] = frozenset()) -> lis
         if isinstance(a, ast.arg):
             a.annotation = None
     fn.returns = None
+    # a, b = x, y (2 or 3 names each side): CPython 3.11 compiles it to stack swaps, no tuple
+    swapped = {id(n.value) for n in ast.walk(fn) if isinstance(n, ast.Assign) and len(n.targets) == 1
+               and isinstance(n.targets[0], ast.Tuple) and isinstance(n.value, ast.Tuple)
+               and len(n.targets[0].elts) == len(n.value.elts) <= 3
+               and not any(isinstance(e, ast.Starred) for e in n.value.elts + n.targets[0].elts)}
     for node in ast.walk(fn):
         where = f"{func.__qualname__} line {getattr(node, 'lineno', '?')}"
         if isinstance(node, ast.Constant) and isinstance(node.value, (float, complex, str, bytes)):
@@ -85,7 +90,7 @@ def step_violations(func, allow: frozenset[str] | set[str] = frozenset()) -> lis
             problems.append(f"{where}: literal {node.value!r}")
         elif isinstance(node, _FORBIDDEN_NODES):
             # a tuple as an assignment target (a, b = ...) builds nothing if the value is not one
-            if isinstance(node, ast.Tuple) and isinstance(node.ctx, ast.Store):
+            if isinstance(node, ast.Tuple) and (isinstance(node.ctx, ast.Store) or id(node) in swapped):
                 continue
             problems.append(f"{where}: {type(node).__name__}")
         elif isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Div, ast.Pow)):
@@ -155,9 +160,8 @@ class _Tracer:
     def __init__(self, extra_types: tuple[type, ...], record: StepTrace) -> None:
         self.extra = tuple(extra_types)
         self.out = record
-        self._instr: dict[types.CodeType, tuple[dict, list]] = {}
+        self._instr: dict[types.CodeType, tuple[dict, list]] = {}  # code -> (plan, instructions)
         self._ok_seq: dict[int, tuple[object, bool]] = {}
-        self._pending: dict[int, tuple[int, str]] = {}  # frame id -> (receiver index, attr) to check
 
     # -- values
     def value_problem(self, v, depth: int = 0) -> str | None:
@@ -192,14 +196,6 @@ class _Tracer:
                                    f":{frame.f_lineno}): {what}")
 
     # -- instructions
-    def instructions(self, code):
-        got = self._instr.get(code)
-        if got is None:
-            seq = list(dis.get_instructions(code))
-            got = ({ins.offset: i for i, ins in enumerate(seq)}, seq)
-            self._instr[code] = got
-        return got
-
     def resolve(self, frame, seq, i):
         """The value the instruction ``seq[i]`` leaves on the stack, when it is a plain load
         chain (local, global or constant, then attributes); else ``_UNRESOLVED``."""
@@ -242,29 +238,41 @@ class _Tracer:
             return g[name]
         return getattr(builtins, name, _UNRESOLVED)
 
-    def on_opcode(self, frame) -> None:
-        index, seq = self.instructions(frame.f_code)
-        i = index.get(frame.f_lasti)
-        if i is None:
-            return
-        pend = self._pending.pop(id(frame), None)
-        if pend is not None:
-            self.check_store(frame, seq, *pend)
+    def plan(self, code):
+        """Per instruction offset, what executing it needs checked (absent: nothing)."""
+        got = self._instr.get(code)
+        if got is not None:
+            return got
+        seq = list(dis.get_instructions(code))
+        plan = {}
+        for i, ins in enumerate(seq):
+            op = ins.opname
+            if op not in _ALLOWED_OPS:
+                plan[ins.offset] = (i, "flag", f"instruction {op}{' ' + ins.argrepr if ins.argrepr else ''}")
+            elif op == "LOAD_CONST":
+                p = self.value_problem(ins.argval)
+                if p:
+                    plan[ins.offset] = (i, "flag", f"constant {ins.argval!r}: {p}")
+            elif op == "BINARY_OP" and ins.argrepr in _FLOAT_OPS:
+                plan[ins.offset] = (i, "flag", f"operator {ins.argrepr} (not integer)")
+            elif op in ("LOAD_GLOBAL", "LOAD_ATTR", "STORE_ATTR", "GET_ITER"):
+                plan[ins.offset] = (i, op, None)
+        got = self._instr[code] = (plan, seq)
+        return got
+
+    def on_opcode(self, frame, seq, step):
+        """Check the instruction about to run; returns a store to check after it, if any."""
+        i, kind, text = step
+        if kind == "flag":
+            self.flag(frame, text)
+            return None
         ins = seq[i]
-        op = ins.opname
-        if op not in _ALLOWED_OPS:
-            self.flag(frame, f"instruction {op}{' ' + ins.argrepr if ins.argrepr else ''}")
-            return
-        if op == "LOAD_CONST":
-            p = self.value_problem(ins.argval)
-            if p:
-                self.flag(frame, f"constant {ins.argval!r}: {p}")
-        elif op == "LOAD_GLOBAL":
+        if kind == "LOAD_GLOBAL":
             v = self.global_value(frame, ins.argval)
             p = None if v is _UNRESOLVED else self.value_problem(v)
             if p:
                 self.flag(frame, f"global {ins.argval}: {p}")
-        elif op == "LOAD_ATTR":
+        elif kind == "LOAD_ATTR":
             v = self.resolve(frame, seq, i)
             if v is _UNRESOLVED:
                 self.flag(frame, f"attribute .{ins.argval} of an object the check cannot name")
@@ -274,17 +282,15 @@ class _Tracer:
                 p = self.value_problem(v)
                 if p:
                     self.flag(frame, f"attribute .{ins.argval}: {p}")
-        elif op == "STORE_ATTR":
+        elif kind == "STORE_ATTR":
             j = self.store_receiver(seq, i)
             if j is not None:
-                self._pending[id(frame)] = (j, ins.argval)
-        elif op == "BINARY_OP":
-            if ins.argrepr in _FLOAT_OPS:
-                self.flag(frame, f"operator {ins.argrepr} (not integer)")
-        elif op == "GET_ITER":
+                return (j, ins.argval)
+        elif kind == "GET_ITER":
             v = self.resolve(frame, seq, i - 1) if i > 0 and not ins.is_jump_target else _UNRESOLVED
             if type(v) not in (list, tuple):
                 self.flag(frame, "for loop over something other than a preallocated list or tuple")
+        return None
 
     def check_store(self, frame, seq, j, name) -> None:
         obj = self.resolve(frame, seq, j)
@@ -300,35 +306,45 @@ class _Tracer:
         if event != "call":
             return None
         code = frame.f_code
-        self.out.lines.setdefault(code, set())
+        lines = self.out.lines.setdefault(code, set())
         if code.co_flags & (inspect.CO_GENERATOR | inspect.CO_COROUTINE | inspect.CO_ASYNC_GENERATOR):
             self.flag(frame, "generator or coroutine (constructs)")
         if code.co_name in ("__init__", "__new__", "__post_init__", "__init_subclass__"):
             self.flag(frame, f"constructs an object ({code.co_qualname})")
-        frame.f_trace_opcodes = True
-        return self.local_trace
+        plan, seq = self.plan(code)
+        pending = None
 
-    def local_trace(self, frame, event, arg):
-        if event == "opcode":
-            self.on_opcode(frame)
-        elif event == "line":
-            self.out.lines[frame.f_code].add(frame.f_lineno)
-            for name, v in frame.f_locals.items():
-                p = self.value_problem(v)
+        def local_trace(frame, event, arg):
+            nonlocal pending
+            if event == "opcode":
+                if pending is not None:
+                    self.check_store(frame, seq, *pending)
+                    pending = None
+                step = plan.get(frame.f_lasti)
+                if step is not None:
+                    pending = self.on_opcode(frame, seq, step)
+            elif event == "line":
+                lines.add(frame.f_lineno)
+                for name, v in frame.f_locals.items():
+                    if type(v) not in _SCALARS:
+                        p = self.value_problem(v)
+                        if p:
+                            self.flag(frame, f"local {name}: {p}")
+            elif event == "return":
+                if pending is not None:
+                    self.check_store(frame, seq, *pending)
+                    pending = None
+                p = self.value_problem(arg)
+                if p is None and type(arg) in (list, tuple) and not isinstance(arg, self.extra):
+                    p = f"{type(arg).__name__} (a step returns scalars)"
                 if p:
-                    self.flag(frame, f"local {name}: {p}")
-        elif event == "return":
-            pend = self._pending.pop(id(frame), None)
-            if pend is not None:
-                self.check_store(frame, self.instructions(frame.f_code)[1], *pend)
-            p = self.value_problem(arg)
-            if p is None and type(arg) in (list, tuple) and not isinstance(arg, self.extra):
-                p = f"{type(arg).__name__} (a step returns scalars)"
-            if p:
-                self.flag(frame, f"returns {p}")
-        elif event == "exception":
-            self.flag(frame, f"raises {arg[0].__name__}")
-        return self.local_trace
+                    self.flag(frame, f"returns {p}")
+            elif event == "exception":
+                self.flag(frame, f"raises {arg[0].__name__}")
+            return local_trace
+
+        frame.f_trace_opcodes = True
+        return local_trace
 
     def profile(self, frame, event, arg):
         if event == "c_call" and frame.f_code in self.out.lines:

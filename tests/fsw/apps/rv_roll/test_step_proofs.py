@@ -21,6 +21,7 @@ from interfaces.can.codec import E2ECodec, dbc_path
 from tests.fsw.apps.tick_proof import objects_per_tick, static_problems, trace_ticks
 
 Q = 128  # roll-rate counts per rad/s (RATE_Q)
+N = 400  # ticks of the proof flight
 
 
 def make_app():
@@ -31,18 +32,18 @@ def make_app():
 
 def flight(n: int):
     """(tick, frames, corrupt) of a flight: no roll rate for 8 ticks (INIT -> FAILSAFE), then
-    a rate sweeping 0..33 rad/s (every threshold pa..pd, both ways), silent at 400-409
-    (stale; a corrupt frame at 407), invalid at 600-602, corrupt at 800, THRUST_AIR every 10th
-    tick."""
+    a rate sweeping 0..33 rad/s and back in 227 ticks (every threshold pa..pd, both ways),
+    silent at 100-109 (stale; a corrupt frame at 107), invalid at 200-202, corrupt at 300,
+    THRUST_AIR every 10th tick."""
     for k in range(n):
         frames = []
         phase = k * 37 % 8400
         p = (phase if phase < 4200 else 8400 - phase) * 33 * Q // 4200
-        if k >= 8 and not 400 <= k < 410:
-            frames.append(("RATE_SENSOR", {"ROLL_RATE": p, "STATUS": 0 if 600 <= k < 603 else 1}))
+        if k >= 8 and not 100 <= k < 110:
+            frames.append(("RATE_SENSOR", {"ROLL_RATE": p, "STATUS": 0 if 200 <= k < 203 else 1}))
         if k % 10 == 0:
             frames.append(("THRUST_AIR", {"THRUST": -1500 + k % 3000, "QBAR": 30000, "STATUS": 1}))
-        yield k, frames, ("RATE_SENSOR",) if k in (407, 800) else ()
+        yield k, frames, ("RATE_SENSOR",) if k in (107, 300) else ()
 
 
 def signature(app):
@@ -51,13 +52,13 @@ def signature(app):
 
 def test_steady_ticks_are_integer_only_and_construct_nothing():
     app = make_app()
-    rep = trace_ticks(app, flight(850), signature)
+    rep = trace_ticks(app, flight(N), signature)
     assert not rep.steady_violations, "\n".join(sorted(set(rep.steady_violations)))
     # the flight reached what it should: every law output, every mode, each a few times
     # INIT > FAILSAFE (no rate by the 5-tick deadline) > ACTIVE, then > FAILSAFE > ACTIVE three
     # times (stale, invalid, corrupt)
     assert rep.transitions == app.mode_changes == 8
-    assert rep.steady == 850 - 8
+    assert rep.steady == N - 8
     assert rep.transition_violations > 0               # the tracer sees the STATUSTEXT being built
     seen = rep.steady_trace.functions
     for f in (rv.RvRollApp.on_input, rv.RvRollApp.on_corrupt, rv.RvRollApp._control,
@@ -73,9 +74,9 @@ def test_steady_ticks_leave_no_object():
     """tracemalloc with the free lists emptied: zero objects per steady tick; the transition
     ticks leave their event (a tuple and its text) in ``app.events``."""
     app = make_app()
-    ticks = list(flight(850))           # every transition of the flight
+    ticks = list(flight(N))
     steady, moving, got = objects_per_tick(app, ticks[1:], signature, warmup=ticks[:1])
-    assert len(steady) == 849 - 8 and sum(steady) == 0, got.sites
+    assert len(steady) == N - 1 - 8 and sum(steady) == 0, got.sites
     assert len(moving) == 8 and all(n >= 2 for n in moving)
 
 
@@ -84,7 +85,7 @@ def test_switching_law_outputs_all_reached():
     app = make_app()
     outs = set()
     from tests.fsw.apps.tick_proof import run_tick_of
-    for k, frames, corrupt in flight(850):
+    for k, frames, corrupt in flight(N):
         run_tick_of(app, k, frames, corrupt)
         outs.add(app.u)
     assert outs == {-1, 0, 1}
@@ -95,7 +96,7 @@ def test_the_proof_fails_for_a_string_on_a_branch(monkeypatch):
     (valve open) that the flight reaches on steady ticks."""
     app = make_app()
     monkeypatch.setattr(rv.RvRollApp, "health_bits", _string_health_bits)
-    rep = trace_ticks(app, flight(300), signature)
+    rep = trace_ticks(app, flight(N), signature)
     assert any("BINARY_OP" in v or "str value" in v for v in rep.steady_violations)
 
 
