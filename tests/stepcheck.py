@@ -460,9 +460,14 @@ def _empty_free_lists() -> list:
     return hold
 
 
+#: packages whose objects hold a step's state (objects of other libraries are not walked)
+STATE_PACKAGES = ("fsw", "interfaces", "tests")
+
+
 def _large_ints(roots) -> list[int]:
     """Every distinct int object outside CPython's small-int cache reachable from ``roots``
-    through attributes, slots and containers (not through modules, classes or functions)."""
+    through attributes, slots and containers of objects of :data:`STATE_PACKAGES` (not
+    through modules, classes, functions or other libraries' objects)."""
     seen: set[int] = set()
     found: list[int] = []
     stack = list(roots)
@@ -486,7 +491,7 @@ def _large_ints(roots) -> list[int]:
             stack.extend(o.values())
         elif t is types.MethodType:
             stack.append(o.__self__)
-        else:
+        elif t.__module__.split(".")[0] in STATE_PACKAGES:
             try:
                 stack.extend(object.__getattribute__(o, "__dict__").values())
             except AttributeError:
