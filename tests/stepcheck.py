@@ -403,7 +403,9 @@ def trace_calls(func, calls, extra_types: tuple[type, ...] = (), record: StepTra
     record = StepTrace() if record is None else record
     tracer = _Tracer(extra_types, record)
     old_trace, old_profile = sys.gettrace(), sys.getprofile()
+    gc_was_on = gc.isenabled()
     for args in calls:
+        gc.disable()        # a collection (and its callbacks) is the interpreter's, not the step's
         sys.settrace(tracer.global_trace)
         sys.setprofile(tracer.profile)
         try:
@@ -411,6 +413,8 @@ def trace_calls(func, calls, extra_types: tuple[type, ...] = (), record: StepTra
         finally:
             sys.setprofile(old_profile)
             sys.settrace(old_trace)
+            if gc_was_on:
+                gc.enable()
         record.calls += 1
     return record
 
