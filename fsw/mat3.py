@@ -114,5 +114,7 @@ class Inverse3:
                 self.refusals += 1
                 return SATURATED
             w[k] = v
-        self.inv[:] = w
+        inv = self.inv
+        for k in _NINE:                          # element copy: a slice store builds a slice
+            inv[k] = w[k]
         return OK
