@@ -327,7 +327,10 @@ class RolloutApp:
             self.chain.step_guidance(self.y)
 
     def _control(self, tick: int) -> None:
-        """1 kHz group: health, axes, the law chain, the steering monitor, the mode."""
+        """1 kHz group: health, axes, the law chain, the steering monitor, the mode. Integer
+        only and allocation-free on every tick that keeps the mode and its reason
+        (``tests/fsw/apps/rollout/test_step_proofs.py``); a tick that changes either (an
+        event) goes through :meth:`_announce`, which builds the STATUSTEXT."""
         self.tick = tick
         self._health(tick)
         if not self.seen_all:

@@ -178,8 +178,9 @@ class RvRollApp:
 
     def _control(self, tick: int) -> None:
         """1 kHz group: input health, failsafe decision, switching law, roll angle. Integer
-        only and allocation-free on every tick that keeps the mode; a tick that changes it
-        (an event) goes through :meth:`_set_mode`, which builds the STATUSTEXT."""
+        only and allocation-free on every tick that keeps the mode
+        (``tests/fsw/apps/rv_roll/test_step_proofs.py``); a tick that changes it (an event)
+        goes through :meth:`_set_mode`, which builds the STATUSTEXT."""
         self.tick = tick
         healthy = self.rate_in.update(tick) and self.rate_valid
         self.aux_in.update(tick)
