@@ -1,8 +1,10 @@
 """Flight-software process: ``python -m fsw.main --app rv_roll --can SPEC [...]``.
 
 Runs one app against whatever plant (simulated or real) speaks its DBC on the bus. Exit
-status: 0 after the plant's STOP, 2 for bad arguments or parameters, 3 when the plant falls
-silent (liveness watchdog), 4 on a protocol mismatch. On exit it writes ``--stats`` (JSON).
+status: 0 after the plant's STOP, 2 for bad arguments, parameters or telemetry URL, 3 when the
+plant falls silent (liveness watchdog), 4 on a protocol mismatch, 143 on SIGTERM. However it
+ends once running (SIGTERM included) it writes ``--stats`` (JSON), and one stderr line when a
+telemetry or bus counter shows errors.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import time
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
 from interfaces.can.codec import E2ECodec, dbc_path
-from interfaces.lifecycle import die_with_parent
+from interfaces.lifecycle import Terminated, die_with_parent
 
 from fsw.node import FswNode, PeerLost, ProtocolError
 
@@ -123,10 +125,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"fsw: {exc}", file=sys.stderr)
         return 2
     holder = {}
-    tlm = _telemetry(args, module, params, lambda: max(0, holder["app"].tick))
+    try:
+        tlm = _telemetry(args, module, params, lambda: max(0, holder["app"].tick))
+    except (ValueError, OSError) as exc:
+        bus.shutdown()
+        print(f"fsw: telemetry {args.mavlink}: {exc}", file=sys.stderr)
+        return 2
     app, codec = build(args.app, params, tlm, tables)
     holder["app"] = app
-    node = FswNode(app, codec, bus, tick_timeout_s=args.tick_timeout)
+    node = FswNode(app, codec, bus, tick_timeout_s=args.tick_timeout,
+                   flush=tlm.flush if tlm is not None else None)
     status, error = 0, None
     t0 = time.monotonic()
     try:
@@ -138,27 +146,52 @@ def main(argv: list[str] | None = None) -> int:
         status, error = 3, str(exc)
     except ProtocolError as exc:
         status, error = 4, str(exc)
+    except Terminated as exc:
+        status, error = int(exc.code), "terminated by SIGTERM"
     finally:
         wall = time.monotonic() - t0
+        overruns = getattr(bus, "tx_overruns", None)
         bus.shutdown()
         if tlm is not None:
             tlm.close()
+        result = stats(node, app, codec, wall, error, tlm, overruns)
+        if args.stats:
+            with open(args.stats, "w") as fh:
+                json.dump(result, fh, indent=1)
     if error:
         print(f"fsw: {error}", file=sys.stderr)
-    if args.stats:
-        with open(args.stats, "w") as fh:
-            json.dump(stats(node, app, codec, wall, error), fh, indent=1)
+    line = error_counters_line(result)
+    if line:
+        print(f"fsw: {line}", file=sys.stderr)
     return status
 
 
-def stats(node, app, codec, wall, error) -> dict:
-    """Counters and timing of a finished run (written as ``fsw_stats.json``)."""
+def error_counters_line(result: dict) -> str | None:
+    """One line naming every non-zero error counter of the telemetry link and the bus, or None."""
+    tlm = result.get("telemetry") or {}
+    parts = [f"{key.replace('_', ' ')} {tlm[key]}" for key in ("tx_errors", "rx_bad", "rx_errors",
+                                                               "handler_errors", "tlog_errors")
+             if tlm.get(key)]
+    if tlm.get("last_handler_error"):
+        parts.append(f"last handler error: {tlm['last_handler_error']}")
+    if result.get("bus_tx_overruns"):
+        parts.append(f"bus tx overruns {result['bus_tx_overruns']}")
+    return ("telemetry/bus errors: " + ", ".join(parts)) if parts else None
+
+
+def stats(node, app, codec, wall, error, tlm=None, bus_tx_overruns=None) -> dict:
+    """Counters and timing of a finished run (written as ``fsw_stats.json``). ``telemetry`` is
+    None without a MAVLink link; ``bus_tx_overruns`` None for a bus that does not count them."""
     rx = codec.counters()
     lat = sorted(node.realtime_lateness_us)
     return {
         "ticks": node.ticks, "tick_gaps": node.tick_gaps, "error": error, "wall_time_s": round(wall, 3),
         "rx_ok": rx.ok, "crc_errors": rx.crc_errors, "malformed": rx.malformed,
         "frames_lost": rx.lost, "duplicates": rx.duplicates,
+        "tick_corrupt": node.tick_corrupt, "tick_repeats": node.tick_repeats,
+        "digest": node.digest.summary(),
+        "telemetry": tlm.counters() if tlm is not None else None,
+        "bus_tx_overruns": bus_tx_overruns,
         "deadline_misses": app.executive.deadline_misses, "rate_groups": app.executive.stats(),
         "realtime_overruns": node.realtime_overruns,
         "jitter_us": ({"p50": lat[len(lat) // 2], "p99": lat[min(len(lat) - 1, len(lat) * 99 // 100)],

@@ -8,6 +8,17 @@ frames that fail their E2E check are counted by the codec and reported to the ap
 (``on_corrupt``), never raised. A plant silent for ``tick_timeout_s`` ends the node with
 :class:`PeerLost` (the liveness watchdog).
 
+Resynchronisation: a TICK that fails its check is counted (``tick_corrupt``) and answered
+with FSW_ACK(RESEND_TICK) so the plant sends it again at once; a TICK repeating the one just
+run (the plant re-sends when an ACK reached it corrupt) is answered with its ACK again, without
+running the tick twice (``tick_repeats``). Either way the run goes on at the next good frame
+instead of stalling until the watchdog.
+
+Every ``flush_every`` ticks (100 ms of simulated time by default) ``flush()`` is called, so
+a process killed mid-run leaves its logs complete up to then. A :class:`RunDigest` is kept
+over every data frame sent and received and every tick run (see
+:mod:`interfaces.can.digest`).
+
 Realtime: the node runs the rate groups on its own monotonic clock at the base rate, with
 whatever input frames have arrived, acknowledging the newest TICK it has seen; it records
 the lateness of every cycle (jitter) and counts cycles that overran their period.
@@ -21,9 +32,12 @@ import time
 import can
 
 from interfaces.can.codec import E2ECodec
+from interfaces.can.digest import RunDigest
 
 READY_TICK = 0xFFFFFFFF
+RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK asking the plant to send its current TICK again
 FLAG_STOP, FLAG_REALTIME = 1, 2
+FLUSH_PERIOD_S = 0.1  #: logs are flushed at least this often, in simulated time
 
 
 class PeerLost(RuntimeError):
@@ -39,7 +53,7 @@ class FswNode:
     tx_frames(tick), health_bits() and period_s (see :mod:`fsw.apps.rv_roll.app`)."""
 
     def __init__(self, app, codec: E2ECodec, bus: can.BusABC, tick_timeout_s: float = 5.0,
-                 start_timeout_s: float = 30.0) -> None:
+                 start_timeout_s: float = 30.0, flush=None) -> None:
         self.app = app
         self.codec = codec
         self.bus = bus
@@ -49,31 +63,52 @@ class FswNode:
         self.last_tick = -1
         self.ticks = 0
         self.tick_gaps = 0
+        self.tick_corrupt = 0
+        self.tick_repeats = 0
         self.stopped = False
         self.realtime_lateness_us = array.array("i")
         self.realtime_overruns = 0
         self._rx_names = set(app.rx_names)
+        self._tick_id = codec.frame_id("TICK")
+        self.digest = RunDigest()
+        self._flush = flush
+        self.flush_every = max(1, round(FLUSH_PERIOD_S / app.period_s))
 
     # -- frames -------------------------------------------------------------------------
 
     def _send(self, name: str, signals: dict, stamp: float) -> None:
         self.bus.send(self.codec.encode(name, signals, stamp))
 
+    def _send_data(self, name: str, signals: dict, stamp: float) -> None:
+        msg = self.codec.encode(name, signals, stamp)
+        self.digest.frame(msg.arbitration_id, msg.data)
+        self.bus.send(msg)
+
     def handle(self, msg: can.Message, run_on_tick: bool = True) -> None:
         decoded = self.codec.decode(msg)
         if decoded is None:
             if self.codec.last_error in ("crc", "malformed"):
+                if msg.arbitration_id == self._tick_id:
+                    self.tick_corrupt += 1
+                    if run_on_tick:  # lockstep: the plant waits for this tick's ACK
+                        self._ack(RESEND_TICK, 0, 0)
+                    return
                 name = self.codec.name_of(msg.arbitration_id)
                 if name in self._rx_names:
                     self.app.on_corrupt(name)
             return
         name, signals = decoded
         if name != "TICK":
+            self.digest.frame(msg.arbitration_id, msg.data)
             self.app.on_input(name, signals)
             return
         if signals["BASE_US"] != self.base_us:
             raise ProtocolError(f"plant runs a {signals['BASE_US']} us tick, this app a {self.base_us} us tick")
         tick = signals["TICK"]
+        if run_on_tick and tick == self.last_tick:  # re-sent: our ACK reached the plant corrupt
+            self.tick_repeats += 1
+            self._ack(tick, self.app.health_bits(), 0)
+            return
         if self.last_tick >= 0 and tick != self.last_tick + 1:
             self.tick_gaps += 1
         self.last_tick = tick
@@ -82,15 +117,21 @@ class FswNode:
         if run_on_tick:
             self.run_tick(tick)
 
+    def _ack(self, tick: int, health: int, exec_us: int) -> None:
+        self._send("FSW_ACK", {"HEALTH": health, "TICK": tick, "EXEC_US": exec_us},
+                   max(0, self.last_tick) * self.app.period_s)
+
     def run_tick(self, tick: int) -> None:
         """Run the app's groups for ``tick``; send its frames, then the ACK."""
         exec_ns = self.app.executive.run_tick(tick)
         self.ticks += 1
+        self.digest.tick(tick)
         stamp = tick * self.app.period_s
         for name, signals in self.app.tx_frames(tick):
-            self._send(name, signals, stamp)
-        self._send("FSW_ACK", {"HEALTH": self.app.health_bits(), "TICK": max(0, self.last_tick),
-                               "EXEC_US": min(65535, exec_ns // 1000)}, stamp)
+            self._send_data(name, signals, stamp)
+        self._ack(max(0, self.last_tick), self.app.health_bits(), min(65535, exec_ns // 1000))
+        if self._flush is not None and self.ticks % self.flush_every == 0:
+            self._flush()
 
     def announce(self) -> None:
         self._send("FSW_ACK", {"HEALTH": 0, "TICK": READY_TICK, "EXEC_US": 0}, 0.0)

@@ -1,8 +1,9 @@
 """Process lifecycle shared by the bench's processes: never outlive the supervisor.
 
 :func:`die_with_parent` asks the Linux kernel (``prctl(PR_SET_PDEATHSIG)``) to send SIGTERM to
-this process when its parent dies, and turns SIGTERM into a normal ``SystemExit`` so logs are
-closed. Elsewhere it only installs the SIGTERM handler; the processes' liveness watchdogs still
+this process when its parent dies, and turns SIGTERM into :class:`Terminated` (a
+``SystemExit`` with status 143) raised wherever the process is, so ``finally`` blocks close the
+logs and write the counters. Elsewhere it only installs the SIGTERM handler; the processes' liveness watchdogs still
 end them when their peer falls silent.
 """
 
@@ -15,8 +16,12 @@ import sys
 PR_SET_PDEATHSIG = 1
 
 
+class Terminated(SystemExit):
+    """SIGTERM arrived: the process is being stopped (exit status 128 + 15)."""
+
+
 def _on_sigterm(signum, frame) -> None:
-    raise SystemExit(128 + signum)
+    raise Terminated(128 + signum)
 
 
 def die_with_parent() -> None:

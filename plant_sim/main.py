@@ -2,7 +2,10 @@
 
 Owns simulated time: runs the model for ``run.duration_s`` against whatever flight software
 (this project's, or a board) answers on the bus, and writes the truth log. Exit status: 0 when
-the run completed, 2 for bad arguments or settings, 3 when the flight software stops answering.
+the run completed, 2 for bad arguments or settings, 3 when the flight software stops answering,
+143 on SIGTERM. However it ends once running (SIGTERM included) it writes ``--stats``; the truth
+log and the CAN log are flushed every 100 ms of simulated time, so a killed run keeps its data
+up to then.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import can
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
 from interfaces.can.codec import E2ECodec, dbc_path
-from interfaces.lifecycle import die_with_parent
+from interfaces.lifecycle import Terminated, die_with_parent
 
 from plant_sim.node import PeerLost, PlantNode
 from plant_sim.settings import SettingError, resolve
@@ -86,10 +89,11 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     status, error = 0, None
     t0 = time.monotonic()
-    with open(args.out / "timeseries.csv", "w", buffering=1 << 20) as csv_file:
+    with open(args.out / "timeseries.csv", "w") as csv_file:
         model, codec = build(args.model, values, csv_file)
         can_log = can.Logger(str(args.out / "can.log"))
-        node = PlantNode(model, codec, bus, BASE_PERIOD_S, can_log, args.ack_timeout)
+        node = PlantNode(model, codec, bus, BASE_PERIOD_S, can_log, args.ack_timeout,
+                         flush=logs_flusher(csv_file, can_log))
         progress = (lambda k: print(f"tick {k} {model.n_ticks}", flush=True)) if args.progress else None
         try:
             if args.mode == "lockstep":
@@ -98,19 +102,38 @@ def main(argv: list[str] | None = None) -> int:
                 node.run_realtime(progress)
         except PeerLost as exc:
             status, error = 3, str(exc)
+        except Terminated as exc:
+            status, error = int(exc.code), "terminated by SIGTERM"
         finally:
             wall = time.monotonic() - t0
+            overruns = getattr(bus, "tx_overruns", None)
             can_log.stop()
             bus.shutdown()
+            if args.stats:
+                args.stats.write_text(json.dumps(stats(node, model, codec, wall, error, values, overruns),
+                                                 indent=1))
     if error:
         print(f"plant: {error}", file=sys.stderr)
-    if args.stats:
-        args.stats.write_text(json.dumps(stats(node, model, codec, wall, error, values), indent=1))
+    if overruns:
+        print(f"plant: bus tx overruns {overruns}", file=sys.stderr)
     return status
 
 
-def stats(node, model, codec, wall, error, values) -> dict:
-    """Counters of a finished run (written as ``plant_stats.json``)."""
+def logs_flusher(csv_file, can_log):
+    """``flush()`` for the plant node: the truth log and the CAN log to the operating system."""
+    can_file = getattr(can_log, "file", None)
+
+    def flush() -> None:
+        csv_file.flush()
+        if can_file is not None:
+            can_file.flush()
+
+    return flush
+
+
+def stats(node, model, codec, wall, error, values, bus_tx_overruns=None) -> dict:
+    """Counters of a finished run (written as ``plant_stats.json``); ``bus_tx_overruns`` None
+    for a bus that does not count them."""
     rx = codec.counters()
     return {
             "ticks": node.ticks, "n_ticks": model.n_ticks, "completed": node.completed,
@@ -118,6 +141,8 @@ def stats(node, model, codec, wall, error, values) -> dict:
             "ticks_per_s": round(node.ticks / node.loop_s, 1) if node.loop_s > 0 else None, "rx_ok": rx.ok, "crc_errors": rx.crc_errors,
             "malformed": rx.malformed, "frames_lost": rx.lost, "duplicates": rx.duplicates,
             "stale_acks": node.stale_acks, "ack_misses": node.ack_misses,
+            "ack_corrupt": node.ack_corrupt, "tick_resends": node.tick_resends,
+            "digest": node.digest.summary(), "bus_tx_overruns": bus_tx_overruns,
             "fsw_exec_us_max": node.fsw_exec_us_max, "fsw_health_ticks": node.fsw_health_ticks,
             "faults_injected": node.faults_injected,
             "peak_rss_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,

@@ -9,6 +9,16 @@ an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
 ACK; a tick whose ACK has not arrived by the next tick counts as an ack miss.
 
+Resynchronisation (lockstep): an FSW_ACK that fails its E2E check while the plant waits for
+ACK(k) (``ack_corrupt``), or the fsw's FSW_ACK(RESEND_TICK) (it dropped a corrupt TICK), makes
+the plant send TICK(k) again at once (``tick_resends``); the fsw answers a repeated TICK with its
+ACK without running the tick twice. The watchdog is only for a peer that has gone silent.
+
+Every ``flush_every`` ticks (100 ms of simulated time) ``flush()`` is called, so a killed run
+leaves its truth log and CAN log complete up to then. A :class:`RunDigest` is kept over every
+data frame sent and received and the model's float64 state after every tick
+(``model.digest_state()``, see :mod:`interfaces.can.digest`).
+
 A run ends after ``model.n_ticks`` ticks, or earlier at the first tick after which the model
 says ``finished`` (e.g. the aircraft has stopped): that tick carries STOP.
 
@@ -26,9 +36,12 @@ import time
 import can
 
 from interfaces.can.codec import E2ECodec
+from interfaces.can.digest import RunDigest
 
 READY_TICK = 0xFFFFFFFF
+RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK: the fsw dropped a corrupt TICK, send it again
 FLAG_STOP, FLAG_REALTIME = 1, 2
+FLUSH_PERIOD_S = 0.1  #: logs are flushed at least this often, in simulated time
 
 
 class PeerLost(RuntimeError):
@@ -41,7 +54,7 @@ class PlantNode:
 
     def __init__(self, model, codec: E2ECodec, bus: can.BusABC, period_s: float,
                  can_log: can.Listener | None = None, ack_timeout_s: float = 5.0,
-                 start_timeout_s: float = 30.0) -> None:
+                 start_timeout_s: float = 30.0, flush=None) -> None:
         self.model = model
         self.codec = codec
         self.bus = bus
@@ -54,6 +67,16 @@ class PlantNode:
         self.ready = False
         self.stale_acks = 0
         self.ack_misses = 0
+        self.ack_corrupt = 0
+        self.tick_resends = 0
+        self.digest = RunDigest()
+        self._ack_id = codec.frame_id("FSW_ACK")
+        self._tick_msg: can.Message | None = None
+        self._k = -1
+        self._waiting = False  # lockstep: waiting for the ACK of tick self._k
+        self._flush = flush
+        self.flush_every = max(1, round(FLUSH_PERIOD_S / period_s))
+        self._state = getattr(model, "digest_state", None)
         self.fsw_exec_us_max = 0
         self.fsw_health_ticks = 0
         self.ticks = 0
@@ -90,6 +113,7 @@ class PlantNode:
             if self._corrupt_every and self._fault_count % self._corrupt_every == 0:
                 msg.data[0] ^= 0x5A
                 self.faults_injected["corrupted"] += 1
+        self.digest.frame(msg.arbitration_id, msg.data)
         self._emit(msg)
 
     def begin_tick(self, k: int) -> None:
@@ -98,22 +122,39 @@ class PlantNode:
         for name, signals in self.model.sensor_frames(k):
             self._send_sensor(name, signals, k, stamp)
         last = self._last = k == self.model.n_ticks - 1 or self.model.finished
-        self._emit(self.codec.encode("TICK", {"FLAGS": self._flags | (FLAG_STOP if last else 0),
-                                              "TICK": k, "BASE_US": self.base_us}, stamp))
+        self._k = k
+        self._send_tick()
+
+    def _send_tick(self) -> None:
+        k = self._k
+        self._emit(self.codec.encode("TICK", {"FLAGS": self._flags | (FLAG_STOP if self._last else 0),
+                                              "TICK": k, "BASE_US": self.base_us}, k * self.period_s))
+
+    def _resend_tick(self) -> None:
+        if self._waiting and self.acked < self._k:
+            self.tick_resends += 1
+            self._send_tick()
 
     def handle(self, msg: can.Message) -> None:
         if self.can_log is not None:
             self.can_log.on_message_received(msg)
         decoded = self.codec.decode(msg)
         if decoded is None:
+            if msg.arbitration_id == self._ack_id and self.codec.last_error in ("crc", "malformed"):
+                self.ack_corrupt += 1
+                self._resend_tick()
             return
         name, signals = decoded
         if name != "FSW_ACK":
+            self.digest.frame(msg.arbitration_id, msg.data)
             self.model.on_input(name, signals)
             return
         tick = signals["TICK"]
         if tick == READY_TICK:
             self.ready = True
+            return
+        if tick == RESEND_TICK:
+            self._resend_tick()
             return
         if tick <= self.acked:
             self.stale_acks += 1
@@ -126,8 +167,12 @@ class PlantNode:
     def finish_tick(self, k: int) -> bool:
         """Integrate over tick ``k``; True when it was the run's last tick."""
         self.model.advance(k)
+        if self._state is not None:
+            self.digest.state(self._state())
         self.ticks += 1
         self.completed = self._last
+        if self._flush is not None and self.ticks % self.flush_every == 0:
+            self._flush()
         return self._last
 
     # -- loops --------------------------------------------------------------------------
@@ -148,11 +193,13 @@ class PlantNode:
         t0 = time.perf_counter()
         for k in range(self.model.n_ticks):
             self.begin_tick(k)
+            self._waiting = True
             while self.acked < k:
                 msg = recv(timeout)
                 if msg is None:
                     raise PeerLost(f"flight software did not acknowledge tick {k} within {timeout:g} s")
                 handle(msg)
+            self._waiting = False
             last = self.finish_tick(k)
             self.loop_s = time.perf_counter() - t0
             if progress is not None and k % 1000 == 0:

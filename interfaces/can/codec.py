@@ -12,7 +12,9 @@ over bytes 1..7 and the message's data id (DBC attribute ``E2EDataID``; all 16 e
 profile's DataIDList are that one value); bits 8-11 are
 the alive counter, incremented modulo 16 per transmission of that frame. On receipt a frame
 with a bad CRC, a wrong length or an unknown id is counted and dropped; a counter jump is
-counted as lost frames, a repeated counter as a duplicate (dropped). :meth:`E2ECodec.decode`
+counted as lost frames, less the frames of that id dropped as bad since the last good one (a
+corrupt frame is counted once, as an integrity error, not again as lost), a repeated counter
+as a duplicate (dropped). :meth:`E2ECodec.decode`
 never raises for anything that arrives on the wire.
 """
 
@@ -63,6 +65,7 @@ class _FrameState:
     data_ids: bytes = b""
     tx_alive: int = 0
     rx_alive: int = -1
+    rx_bad_since_good: int = 0  # frames of this id dropped as bad since the last good one
     rx: RxCounters = field(default_factory=RxCounters)
 
 
@@ -127,10 +130,12 @@ class E2ECodec:
         data = msg.data
         if msg.is_remote_frame or msg.is_error_frame or len(data) != state.message.length:
             rx.malformed += 1
+            state.rx_bad_since_good += 1
             self.last_error = "malformed"
             return None
         if not e2e_p02_check(data, state.data_ids):
             rx.crc_errors += 1
+            state.rx_bad_since_good += 1
             self.last_error = "crc"
             return None
         alive = data[1] & 0xF
@@ -140,12 +145,13 @@ class E2ECodec:
                 rx.duplicates += 1
                 self.last_error = "duplicate"
                 return None
-            rx.lost += step - 1
+            rx.lost += max(0, step - 1 - state.rx_bad_since_good)
         state.rx_alive = alive
+        state.rx_bad_since_good = 0
         try:
             signals = state.message.decode(bytes(data), scaling=False, decode_choices=False)
         except Exception:  # cantools raises several types for undecodable payloads
-            rx.malformed += 1
+            rx.malformed += 1  # its alive counter was taken: no gap to forgive
             self.last_error = "malformed"
             return None
         rx.ok += 1

@@ -64,7 +64,6 @@ STATUSTEXT_MAX_CHUNKS = 8
 """Texts longer than 8 chunks (400 bytes) are truncated."""
 MAX_UDP_PEERS = 8
 MAX_DATAGRAMS_PER_POLL = 64
-TLOG_FLUSH_PERIOD_S = 1.0
 
 DEFAULT_SENSORS_PRESENT = (
     mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO
@@ -145,6 +144,30 @@ def _parse_udp_url(url: str) -> tuple[str, str, int]:
     return ("udpin" if kind == "udp" else kind), host, port
 
 
+def check_url(url: str) -> str | None:
+    """Why ``url`` cannot be a telemetry destination, in one line, or None when it can.
+
+    Accepted: ``none``, or ``udpout:HOST:PORT``, ``udpin:HOST:PORT``, ``udp:HOST:PORT`` (as
+    udpin, mavutil's meaning) with HOST a numeric IPv4 address or ``localhost`` (no name is
+    looked up: the bench makes no DNS traffic) and PORT 1-65535 (0 for udpin: any port).
+    mavutil's other forms (``tcp:``, ``tcpin:``, serial devices) are not served by this link.
+    """
+    if url == "none":
+        return None
+    try:
+        kind, host, port = _parse_udp_url(url)
+    except ValueError as exc:
+        return str(exc) + " (or none)"
+    if host != "localhost":
+        try:
+            socket.inet_pton(socket.AF_INET, host)
+        except OSError:
+            return f"telemetry URL {url!r}: host {host!r} is not a numeric IPv4 address or localhost"
+    if port == 0 and kind == "udpout":
+        return f"telemetry URL {url!r}: udpout needs a destination port 1-65535"
+    return None
+
+
 def connected_udpout_socket(url: str) -> socket.socket:
     """A UDP socket connected to the ``udpout:HOST:PORT`` destination of ``url`` (for handing
     to a process that cannot reach that address itself, e.g. inside a private network
@@ -180,7 +203,9 @@ class TelemetryLink:
       and closes it) and, if that socket is not connected, the ``(host, port)`` to send to.
 
     Counters (ints, e.g. for SYS_STATUS.errors_comm): ``tx_packets``, ``tx_errors``,
-    ``rx_packets``, ``rx_bad`` (undecodable input), ``rx_errors`` (socket errors).
+    ``rx_packets``, ``rx_bad`` (undecodable input), ``rx_errors`` (socket errors),
+    ``handler_errors`` (an exception raised while handling a good message, its text in
+    ``last_handler_error``); all of them, with the tlog's, in :meth:`counters`.
     """
 
     def __init__(self, url: str | None = DEFAULT_URL, tlog_path: str | None = None,
@@ -240,12 +265,13 @@ class TelemetryLink:
         self.rx_packets = 0
         self.rx_bad = 0
         self.rx_errors = 0
+        self.handler_errors = 0
+        self.last_handler_error: str | None = None
         self.last_tx_error = 0
         self.last_rx_monotonic: float | None = None
 
         self.tlog: TlogWriter | None = (
             TlogWriter(tlog_path, tlog_clock_us) if tlog_path is not None else None)
-        self._tlog_flushed = time.monotonic()
 
         # The encoder/decoder: the generated MAVLink 2 dialect, writing through self.write.
         self.mav = mavlink2.MAVLink(self, srcSystem=self.system_id, srcComponent=self.component_id)
@@ -294,6 +320,25 @@ class TelemetryLink:
         if self.tlog is not None:
             self.tlog.set_clock(clock_us)
 
+    def flush(self) -> None:
+        """Push the tlog's buffered records to the operating system (the flight software's
+        node calls this every 100 ms of simulated time)."""
+        if self.tlog is not None:
+            self.tlog.flush()
+
+    def counters(self) -> dict:
+        """Every counter of the link and its tlog (for the run's ``fsw_stats.json``)."""
+        return {"tx_packets": self.tx_packets, "tx_errors": self.tx_errors,
+                "last_tx_errno": self.last_tx_error, "rx_packets": self.rx_packets,
+                "rx_bad": self.rx_bad, "rx_errors": self.rx_errors,
+                "handler_errors": self.handler_errors, "last_handler_error": self.last_handler_error,
+                "tlog_records": self.tlog.records if self.tlog is not None else None,
+                "tlog_errors": self.tlog.errors if self.tlog is not None else None}
+
+    def _handler_failed(self, exc: BaseException) -> None:
+        self.handler_errors += 1
+        self.last_handler_error = f"{type(exc).__name__}: {exc}"[:200]
+
     def close(self) -> None:
         """Close the socket and the tlog."""
         try:
@@ -337,8 +382,8 @@ class TelemetryLink:
 
         PARAM_* go to the parameter server, COMMAND_LONG to ``on_command`` (answered with
         COMMAND_ACK); other messages are only logged and counted. Also streams pending
-        PARAM_VALUE of a list request and flushes the tlog about once a second. Malformed
-        input and socket errors are counted, never raised.
+        PARAM_VALUE of a list request. Malformed input, socket errors and exceptions of a
+        handler are counted (the last handler exception kept as text), never raised.
         """
         handled = 0
         sock = self._sock
@@ -379,16 +424,11 @@ class TelemetryLink:
                     self.tlog.write(msg.get_msgbuf())
                 try:
                     self._dispatch(msg)
-                except Exception:
-                    self.rx_bad += 1
+                except Exception as exc:
+                    self._handler_failed(exc)
                 handled += 1
         if self.params is not None and self.params.pending:
             self.params.service()
-        if self.tlog is not None:
-            now = time.monotonic()
-            if now - self._tlog_flushed >= TLOG_FLUSH_PERIOD_S:
-                self._tlog_flushed = now
-                self.tlog.flush()
         return handled
 
     def _for_me(self, target_system: int, target_component: int) -> bool:
@@ -428,6 +468,7 @@ class TelemetryLink:
             try:
                 result = self.on_command(cmd, args)
             except Exception as exc:
+                self._handler_failed(exc)
                 result, reason = mavlink2.MAV_RESULT_FAILED, str(exc) or type(exc).__name__
         if isinstance(result, tuple):
             result, reason = int(result[0]), str(result[1])

@@ -189,6 +189,14 @@ class RolloutIO:
             self.delta_r_cmd = signals["DELTA_R"] * self._cmd_lsb
             self.fsw_axes = signals["AXES"]
 
+    def digest_state(self) -> list[float]:
+        """The integrated state, exactly: rigid body and wheels, then each brake's spool, piston,
+        chamber pressure and disk temperature (for the run digest of :mod:`interfaces.can.digest`)."""
+        pl = self.plant
+        bl, br = pl.brake_left, pl.brake_right
+        return [*pl.state, bl.xv, bl.vv, bl.pa, bl.xa, bl.va, bl.temp_c,
+                br.xv, br.vv, br.pa, br.xa, br.va, br.temp_c]
+
     def advance(self, k: int) -> None:
         """Log tick ``k`` (state at t_k, commands of tick k) and integrate to t_k+1."""
         pl = self.plant

@@ -130,6 +130,11 @@ class RvRollIO:
             self.u_cmd = u if u in (-1, 0, 1) else 0  # a 2-bit field can also hold -2: not a command
             self.fsw_mode = signals["MODE"]
 
+    def digest_state(self) -> tuple[float, ...]:
+        """The integrated state, exactly (for the run digest of :mod:`interfaces.can.digest`)."""
+        pl = self.plant
+        return (pl.p, pl.phi, pl.Phi, pl.theta, pl.theta_dot, pl.f, pl.impulse, pl.psi_dot)
+
     def advance(self, k: int) -> None:
         """Log tick ``k`` (state at t_k, command of tick k) and integrate to t_k+1."""
         q, V = self.profile.at_tick(k)

@@ -85,10 +85,14 @@ def test_any_flipped_bit_is_a_crc_error(name, bit):
     assert rx.last_error == "crc"
     c = rx.counters(name)
     assert c.crc_errors == 1 and c.ok == 1 and c.integrity_errors == 1
-    # the dropped frame did not advance the receiver's alive state: the next good frame
-    # shows exactly the one frame that never arrived intact
+    # the dropped frame is counted once, as an integrity error: the alive gap it leaves at the
+    # next good frame is not counted again as a lost frame
     assert rx.decode(tx.encode(name, some_signals(name))) is not None
-    assert rx.counters(name).lost == 1
+    assert rx.counters(name).lost == 0
+    # a frame that really never arrives after that is still a lost frame
+    tx.encode(name, some_signals(name))
+    assert rx.decode(tx.encode(name, some_signals(name))) is not None
+    assert rx.counters(name).lost == 1 and rx.counters(name).crc_errors == 1
 
 
 def test_alive_jump_counts_lost_frames():
