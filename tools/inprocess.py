@@ -6,11 +6,16 @@ sender's codec and decoded by the receiver's, E2E fields included, so the app se
 the integers it would see over CAN. What is left out is only the transport (and the TICK /
 ACK frames, which carry no control data). ``app.use_chain(...)``-style swaps can be made on
 the returned app before :meth:`InProcessRun.run`.
+
+``digest_fsw`` and ``digest_plant`` are fed exactly as the nodes of a bus run feed theirs (see
+:mod:`interfaces.can.digest`), so an in-process run and a two-process run of the same scenario
+have the same digests when they computed the same thing, bit for bit.
 """
 
 from __future__ import annotations
 
 from fsw import main as fsw_main
+from interfaces.can.digest import RunDigest
 from plant_sim import main as plant_main
 
 
@@ -28,6 +33,8 @@ class InProcessRun:
         self.app, self.fsw_codec = fsw_main.build(scenario.app, table, None, tables)
         self.model, self.plant_codec = plant_main.build(scenario.app, scenario.plant, csv_file)
         self.ticks = 0
+        self.digest_fsw = RunDigest()
+        self.digest_plant = RunDigest()
 
     def run(self, max_ticks: int | None = None) -> int:
         """Run until the model finishes (or ``max_ticks``); returns the number of ticks run."""
@@ -35,19 +42,28 @@ class InProcessRun:
         enc_p, dec_f = self.plant_codec.encode, self.fsw_codec.decode
         enc_f, dec_p = self.fsw_codec.encode, self.plant_codec.decode
         n = model.n_ticks if max_ticks is None else min(model.n_ticks, max_ticks)
+        dig_f, dig_p = self.digest_fsw, self.digest_plant
         for k in range(n):
             last = model.finished  # as PlantNode: the tick after the model finished carries STOP
             stamp = k * app.period_s
             for name, signals in model.sensor_frames(k):
-                decoded = dec_f(enc_p(name, signals, stamp))
+                msg = enc_p(name, signals, stamp)
+                dig_p.frame(msg.arbitration_id, msg.data)
+                decoded = dec_f(msg)
                 if decoded is not None:
+                    dig_f.frame(msg.arbitration_id, msg.data)
                     app.on_input(*decoded)
             app.executive.run_tick(k)
+            dig_f.tick(k)
             for name, signals in app.tx_frames(k):
-                decoded = dec_p(enc_f(name, signals, stamp))
+                msg = enc_f(name, signals, stamp)
+                dig_f.frame(msg.arbitration_id, msg.data)
+                decoded = dec_p(msg)
                 if decoded is not None:
+                    dig_p.frame(msg.arbitration_id, msg.data)
                     model.on_input(*decoded)
             model.advance(k)
+            dig_p.state(model.digest_state())
             self.ticks += 1
             if last:
                 break

@@ -7,15 +7,27 @@ progress, ends both processes if either fails (no orphans: each also dies with i
 and writes into the output directory: ``summary.json``, ``timeseries.csv``, PNG plots,
 ``can.log`` (python-can canutils format, every frame the plant sent or received),
 ``telemetry.tlog``, the settings and both processes' counters and stderr.
+
+Run directory: a run starts in an empty (or new) ``--out``; a directory that already holds
+files is refused, so no earlier run's logs or plots can mix into this one. ``--force`` first
+deletes the files a run writes (the names above, and the files the earlier run listed in its
+``summary.json``) and nothing else.
+
+Every lockstep run also has the criterion ``wire_clean``: no lost frame, integrity error,
+duplicate or tick gap on either side, or, with injected frame faults, exactly the integrity
+errors injected and no more lost frames than were dropped or silenced.
+
 Exit status: 0 when the run completed and its criteria hold, 1 when a criterion failed,
-2 for a usage error, 3 when a process failed.
+2 for a usage error (one line, before any process starts), 3 when a process failed.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -27,9 +39,13 @@ from interfaces.can.bus import BusSpecError, open_bus, parse_spec
 from tools import scenario as scenarios
 from tools.errors import UsageError
 from tools import apps, coefficients
-from tools.summary import check_criteria, load_timeseries
+from tools.summary import check_criteria, load_timeseries, sum_counters, wire_criterion
 
 EXIT_CRITERIA, EXIT_PROCESS = 1, 3
+#: the files a run writes into its directory, besides the PNG plots (``--force`` deletes these)
+RUN_FILES = ("summary.json", "timeseries.csv", "can.log", "telemetry.tlog", "plant_config.json",
+             "fsw_stats.json", "plant_stats.json", "fsw.stderr", "plant.stderr", "can_remote.stderr",
+             "coefficients.py")
 
 
 def register(sub) -> None:
@@ -46,12 +62,19 @@ def register(sub) -> None:
                    help="lockstep: the plant owns time, bit-exact (default); realtime: wall clock")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="simulated seconds (run.duration_s)")
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
-                   help="output directory (default runs/SCENARIO-YYYYmmdd-HHMMSS)")
+                   help="output directory, new or empty (default runs/SCENARIO-YYYYmmdd-HHMMSS); "
+                        "one that holds files is refused unless --force")
+    p.add_argument("--force", action="store_true",
+                   help="re-use a non-empty --out: first delete the files a run writes there "
+                        "(logs, counters, settings, summary, the plots the earlier run listed), "
+                        "nothing else")
     p.add_argument("--mavlink", default="udpout:127.0.0.1:14550", metavar="URL",
-                   help="MAVLink 2 telemetry destination, or 'none' (default udpout:127.0.0.1:14550)")
+                   help="MAVLink 2 telemetry: udpout:IP:PORT (send there), udpin:IP:PORT or "
+                        "udp:IP:PORT (listen there, answer who writes), or 'none' "
+                        "(default udpout:127.0.0.1:14550)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
-                   help="liveness watchdog of both processes (default 5 s)")
+                   help="liveness watchdog of both processes, > 0 (default 5 s)")
     p.add_argument("--mavlink-fd", type=int, default=None, help=argparse.SUPPRESS)  # netns re-run
     p.set_defaults(func=run)
 
@@ -59,9 +82,17 @@ def register(sub) -> None:
 def run(args) -> int:
     overrides = scenarios.parse_sets(args.set)
     if args.duration is not None:
-        if not args.duration > 0:
-            raise UsageError(f"--duration {args.duration:g}: must be positive")
-        overrides["run.duration_s"] = str(args.duration)
+        if not (args.duration > 0 and math.isfinite(args.duration)):
+            raise UsageError(f"--duration {args.duration:g}: must be a positive number of seconds")
+        overrides["run.duration_s"] = repr(args.duration)
+    if not (args.timeout > 0 and math.isfinite(args.timeout)):
+        raise UsageError(f"--timeout {args.timeout:g}: must be a positive number of seconds")
+    if args.mavlink_fd is None:
+        from interfaces.mavlink.telemetry import check_url
+        why = check_url(args.mavlink)
+        if why:
+            raise UsageError(f"--mavlink: {why}")
+        _check_udpin_free(args.mavlink)
     sc = scenarios.load(args.scenario, overrides)
     spec_text = args.can
     managed_remote = spec_text is not None and spec_text.strip().lower() in ("remote", "remote:")
@@ -72,35 +103,105 @@ def run(args) -> int:
             if not managed_remote else None
     except BusSpecError as exc:
         raise UsageError(str(exc)) from None
-    out = args.out or Path("runs") / f"{sc.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out = args.out or _default_out(sc.name)
+    prepare_out(out, args.force)
     if spec is not None and spec.interface == "udp_multicast" and os.environ.get("HIL_NETNS") != "1":
         return _rerun_in_netns(args, spec_text, out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "plant_config.json").write_text(json.dumps(sc.plant, indent=1))
     if spec is not None and spec.interface == "socketcan":
         try:
             open_bus(spec).shutdown()
         except BusSpecError as exc:
             raise UsageError(str(exc)) from None
+    before = {p.name for p in out.iterdir()}
+    (out / "plant_config.json").write_text(json.dumps(sc.plant, indent=1))
     _say(f"hil run {sc.name}: {sc.description}")
     t0 = time.monotonic()
     server = None
+    previous = signal.signal(signal.SIGTERM, _sigterm_interrupts)
     try:
-        if managed_remote:
-            server, url = _start_remote_server(out)
-            spec_text = f"remote:{url}"
-        if spec is not None and not spec.multiprocess:
-            transport = f"{spec} (single process)"
-            failure = _run_single_process(sc, spec, args, out)
-        else:
-            transport = f"{spec_text or 'CAN_INTERFACE=' + os.environ.get('CAN_INTERFACE', '')} (two processes)"
-            failure = _run_two_processes(sc, spec_text, args, out)
+        try:
+            if managed_remote:
+                server, url = _start_remote_server(out)
+                spec_text = f"remote:{url}"
+            if spec is not None and not spec.multiprocess:
+                transport = f"{spec} (single process)"
+                failure = _run_single_process(sc, spec, args, out)
+            else:
+                transport = f"{spec_text or 'CAN_INTERFACE=' + os.environ.get('CAN_INTERFACE', '')} (two processes)"
+                failure = _run_two_processes(sc, spec_text, args, out)
+        finally:
+            if server is not None:
+                _stop(server)
+        wall = time.monotonic() - t0
+        return _report(sc, out, transport, args.mode, wall, failure, plots=not args.no_plots, before=before)
     finally:
-        if server is not None:
-            server.terminate()
-            server.wait(5)
-    wall = time.monotonic() - t0
-    return _report(sc, out, transport, args.mode, wall, failure, plots=not args.no_plots)
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _check_udpin_free(url: str) -> None:
+    """A udpin/udp telemetry address must be free to bind now (else the fsw could not start)."""
+    kind, _, rest = url.partition(":")
+    if kind not in ("udpin", "udp"):
+        return
+    host, _, port = rest.rpartition(":")
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.bind((host, int(port)))
+        except OSError as exc:
+            raise UsageError(f"--mavlink {url}: cannot listen there: {exc.strerror or exc}") from None
+
+
+def _sigterm_interrupts(signum, frame) -> None:
+    """SIGTERM to ``hil run``: end it as Ctrl-C does (children stopped, summary written)."""
+    raise KeyboardInterrupt
+
+
+def _default_out(name: str) -> Path:
+    base = Path("runs") / f"{name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out, n = base, 1
+    while out.exists():
+        n += 1
+        out = base.with_name(f"{base.name}-{n}")
+    return out
+
+
+def prepare_out(out: Path, force: bool) -> None:
+    """Make ``out`` ready for this run, before anything starts: created if new, refused when it
+    holds files (with ``force``, the files an earlier run wrote are deleted, and only those),
+    and proven writable by writing a file into it. Every problem is a one-line
+    :class:`UsageError`."""
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: exists and is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot create it: {exc.strerror or exc}") from None
+    present = {p.name for p in out.iterdir()}
+    if present and not force:
+        raise UsageError(f"--out {out}: directory is not empty (an earlier run's files would mix "
+                         "into this one); choose a new directory, or --force to delete the run files in it")
+    try:
+        for name in present & run_files(out):
+            path = out / name
+            if path.is_file() or path.is_symlink():
+                path.unlink()
+        probe = out / f".hil-write-test-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot write there: {exc.strerror or exc}") from None
+
+
+def run_files(out: Path) -> set[str]:
+    """Names of the files a run writes into ``out``: the fixed ones, and those the earlier
+    run's ``summary.json`` lists (its plots); without such a list, every PNG."""
+    names = set(RUN_FILES)
+    listed = _read_json(out / "summary.json").get("files")
+    if isinstance(listed, list):
+        names.update(n for n in listed if isinstance(n, str) and "/" not in n)
+    else:
+        names.update(p.name for p in out.glob("*.png"))
+    return names
 
 
 # -- udp_multicast: the same run inside a private network namespace ------------------------
@@ -123,6 +224,8 @@ def _rerun_in_netns(args, spec_text: str, out: Path) -> int:
         argv += ["--duration", str(args.duration)]
     if args.no_plots:
         argv.append("--no-plots")
+    if args.force:
+        argv.append("--force")
     sock = None
     if args.mavlink != "none":
         try:
@@ -298,16 +401,20 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
     tlm_args = type("A", (), {"mavlink": args.mavlink, "mavlink_fd": None, "tlog": str(out / "telemetry.tlog"),
                               "mode": "lockstep"})
     holder = {}
-    tlm = fsw_main._telemetry(tlm_args, fsw_module, table, lambda: max(0, holder["app"].tick))
+    try:
+        tlm = fsw_main._telemetry(tlm_args, fsw_module, table, lambda: max(0, holder["app"].tick))
+    except (ValueError, OSError) as exc:
+        raise UsageError(f"--mavlink {args.mavlink}: {exc}") from None
     app, fsw_codec = fsw_main.build(sc.app, table, tlm, coefficients.module_for(sc.app, sc.fsw_params))
     holder["app"] = app
     fsw_bus, plant_bus = open_bus(spec), open_bus(spec)
     t0 = time.monotonic()
-    with open(out / "timeseries.csv", "w", buffering=1 << 20) as csv_file:
+    with open(out / "timeseries.csv", "w") as csv_file:
         model, plant_codec = plant_main.build(sc.app, sc.plant, csv_file)
         can_log = can.Logger(str(out / "can.log"))
-        plant = PlantNode(model, plant_codec, plant_bus, plant_main.BASE_PERIOD_S, can_log)
-        fsw = FswNode(app, fsw_codec, fsw_bus)
+        plant = PlantNode(model, plant_codec, plant_bus, plant_main.BASE_PERIOD_S, can_log,
+                          flush=plant_main.logs_flusher(csv_file, can_log))
+        fsw = FswNode(app, fsw_codec, fsw_bus, flush=tlm.flush if tlm is not None else None)
         progress = _Progress()
         failure = None
         try:
@@ -327,6 +434,8 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
                     progress.update(k, model.n_ticks)
                 if last:
                     break
+        except KeyboardInterrupt:
+            failure = "interrupted"
         finally:
             progress.done()
             can_log.stop()
@@ -334,10 +443,11 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
             plant_bus.shutdown()
             if tlm is not None:
                 tlm.close()
-    wall = time.monotonic() - t0
-    (out / "plant_stats.json").write_text(json.dumps(
-        plant_main.stats(plant, model, plant_codec, wall, failure, sc.plant), indent=1))
-    (out / "fsw_stats.json").write_text(json.dumps(fsw_main.stats(fsw, app, fsw_codec, wall, failure), indent=1))
+            wall = time.monotonic() - t0
+            (out / "plant_stats.json").write_text(json.dumps(
+                plant_main.stats(plant, model, plant_codec, wall, failure, sc.plant), indent=1))
+            (out / "fsw_stats.json").write_text(json.dumps(
+                fsw_main.stats(fsw, app, fsw_codec, wall, failure, tlm), indent=1))
     return failure
 
 
@@ -348,7 +458,8 @@ def _drain(bus, handle) -> None:
 
 # -- results -------------------------------------------------------------------------------
 
-def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str | None, plots: bool) -> int:
+def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str | None, plots: bool,
+            before: set[str] = frozenset()) -> int:
     plant_stats = _read_json(out / "plant_stats.json")
     fsw_stats = _read_json(out / "fsw_stats.json")
     summary = {"scenario": sc.name, "description": sc.description, "transport": transport, "mode": mode,
@@ -365,36 +476,65 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
             ts = None
     if ts is not None and len(ts["t_s"]) > 1:
         summary.update(row.metrics(ts, settings))
+    p, f = plant_stats.get, fsw_stats.get
+    # a counter a side did not report (its stats file is missing) is null, never a clean 0
     summary.update({
-        "ticks": plant_stats.get("ticks", 0),
-        "frames_lost": plant_stats.get("frames_lost", 0) + fsw_stats.get("frames_lost", 0),
-        "integrity_errors": (plant_stats.get("crc_errors", 0) + plant_stats.get("malformed", 0)
-                             + fsw_stats.get("crc_errors", 0) + fsw_stats.get("malformed", 0)),
-        "tick_gaps": fsw_stats.get("tick_gaps", 0),
-        "deadline_misses": fsw_stats.get("deadline_misses", 0) + fsw_stats.get("realtime_overruns", 0),
-        "ack_misses": plant_stats.get("ack_misses", 0),
-        "ticks_per_s": plant_stats.get("ticks_per_s"),
-        "faults_injected": plant_stats.get("faults_injected", {}),
-        "fsw_mode_changes": fsw_stats.get("app", {}).get("mode_changes"),
-        "fsw_events": fsw_stats.get("app", {}).get("events", [])[:20],
-        "fsw_jitter_us": fsw_stats.get("jitter_us"),
-        "fsw_rate_groups": fsw_stats.get("rate_groups"),
-        "peak_rss_kib": {"plant": plant_stats.get("peak_rss_kib"), "fsw": fsw_stats.get("peak_rss_kib")},
+        "ticks": p("ticks"),
+        "frames_lost": sum_counters(p("frames_lost"), f("frames_lost")),
+        "integrity_errors": sum_counters(p("crc_errors"), p("malformed"), f("crc_errors"), f("malformed")),
+        "duplicates": sum_counters(p("duplicates"), f("duplicates")),
+        "tick_gaps": f("tick_gaps"),
+        "deadline_misses": sum_counters(f("deadline_misses"), f("realtime_overruns")),
+        "ack_misses": p("ack_misses"),
+        "ticks_per_s": p("ticks_per_s"),
+        "faults_injected": p("faults_injected"),
+        "wire": {"plant": {k: p(k) for k in ("frames_lost", "crc_errors", "malformed", "duplicates",
+                                             "stale_acks", "ack_corrupt", "tick_resends", "bus_tx_overruns")},
+                 "fsw": {k: f(k) for k in ("frames_lost", "crc_errors", "malformed", "duplicates", "tick_gaps",
+                                           "tick_corrupt", "tick_repeats", "bus_tx_overruns")}},
+        "telemetry": f("telemetry"),
+        "digest_fsw": (f("digest") or {}).get("sha256"),
+        "digest_plant": (p("digest") or {}).get("sha256"),
+        "fsw_mode_changes": (f("app") or {}).get("mode_changes"),
+        "fsw_events": (f("app") or {}).get("events", [])[:20],
+        "fsw_jitter_us": f("jitter_us"),
+        "fsw_rate_groups": f("rate_groups"),
+        "peak_rss_kib": {"plant": p("peak_rss_kib"), "fsw": f("peak_rss_kib")},
     })
     if summary.get("sim_time_s") and wall > 0:
         summary["realtime_factor"] = round(summary["sim_time_s"] / wall, 2)
     summary["document"] = sc.document
     summary["settings"] = settings
     criteria = check_criteria(summary, sc.criteria)
+    if mode == "lockstep":
+        criteria["wire_clean"] = wire_criterion(summary)
     summary["criteria"] = criteria
     summary["criteria_passed"] = summary["completed"] and all(c["ok"] for c in criteria.values())
+    summary["plot_problems"] = _plots(row, ts, settings, out, sc.name) if plots else []
+    summary["files"] = sorted({q.name for q in out.iterdir() if q.is_file()} - set(before) | {"summary.json"})
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
-    if plots and ts is not None and len(ts["t_s"]) > 1:
-        row.plots(ts, settings, out, sc.name)
     _print_summary(summary, out, row.headline)
     if failure or not summary["completed"]:
         return EXIT_PROCESS
     return 0 if summary["criteria_passed"] else EXIT_CRITERIA
+
+
+def _plots(row, ts, settings, out: Path, title: str) -> list[str]:
+    """Draw the app's plots; every warning a plot raised and any failure, as one line each
+    (a plot that could not be drawn is never silently replaced)."""
+    import warnings
+
+    if ts is None or len(ts["t_s"]) < 2:
+        return ["no time series to plot"]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            row.plots(ts, settings, out, title)
+            failed = []
+        except Exception as exc:  # a broken plot must not lose the run's summary
+            failed = [f"plots failed: {type(exc).__name__}: {exc}"]
+    return [f"{w.category.__name__}: {w.message}" for w in caught
+            if not issubclass(w.category, DeprecationWarning)] + failed
 
 
 def _read_json(path: Path) -> dict:
@@ -412,11 +552,36 @@ def _print_summary(s: dict, out: Path, headline) -> None:
              f"({s.get('realtime_factor', 0):g}x real time) over {s['transport']}")
         for line in headline(s):
             _say(f"  {line}")
-    _say(f"  frames lost {s['frames_lost']}, integrity errors {s['integrity_errors']}, "
-         f"deadline misses {s['deadline_misses']}")
+    _say(f"  frames lost {_n(s['frames_lost'])}, integrity errors {_n(s['integrity_errors'])}, "
+         f"duplicates {_n(s['duplicates'])}, tick gaps {_n(s['tick_gaps'])}, "
+         f"deadline misses {_n(s['deadline_misses'])}")
+    line = _errors_line(s)
+    if line:
+        _say(f"  {line}")
+    for problem in s.get("plot_problems", []):
+        _say(f"  plot: {problem}")
     for key, c in s["criteria"].items():
         _say(f"  criterion {key} = {c['required']}: {'ok' if c['ok'] else 'FAILED'} (actual {c['actual']})")
     _say(f"  {'PASSED' if s['criteria_passed'] else 'NOT PASSED'}; results in {out}/")
+
+
+def _n(value) -> str:
+    return "unknown (not reported)" if value is None else str(value)
+
+
+def _errors_line(s: dict) -> str | None:
+    """One line with every non-zero telemetry and bus error counter of the run, or None."""
+    tlm = s.get("telemetry") or {}
+    parts = [f"telemetry {key.replace('_', ' ')} {tlm[key]}"
+             for key in ("tx_errors", "rx_bad", "rx_errors", "handler_errors", "tlog_errors") if tlm.get(key)]
+    if tlm.get("last_handler_error"):
+        parts.append(f"last handler error: {tlm['last_handler_error']}")
+    for side in ("plant", "fsw"):
+        w = s["wire"][side]
+        for key in ("bus_tx_overruns", "tick_corrupt", "ack_corrupt", "tick_resends", "tick_repeats"):
+            if w.get(key):
+                parts.append(f"{side} {key.replace('_', ' ')} {w[key]}")
+    return ("counters: " + ", ".join(parts)) if parts else None
 
 
 def _say(text: str) -> None:

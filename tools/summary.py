@@ -1,4 +1,5 @@
-"""What every app's run summary shares: the truth log loader and the criteria check."""
+"""What every app's run summary shares: the truth log loader, the criteria check, the wire
+criterion of every lockstep run and the counter sums (null when a side did not report)."""
 
 from __future__ import annotations
 
@@ -23,3 +24,39 @@ def check_criteria(summary: dict, criteria: dict) -> dict[str, dict]:
             ok = have == want
         out[key] = {"required": want, "actual": have, "ok": bool(ok)}
     return out
+
+
+def sum_counters(*values):
+    """The sum of counters from the two sides, or None when any of them was not reported (a
+    missing counter is unknown, never a clean 0)."""
+    if any(v is None for v in values):
+        return None
+    return sum(values)
+
+
+WIRE_KEYS = ("frames_lost", "integrity_errors", "duplicates", "tick_gaps")
+
+
+def wire_criterion(summary: dict) -> dict:
+    """The automatic criterion ``wire_clean`` of every lockstep run.
+
+    Without injected frame faults (the plant's ``faults_injected`` all 0) both sides must have
+    seen no lost frame, integrity (E2E) error, duplicate or tick gap. With injected faults the
+    run must show exactly the faults injected: integrity errors = frames corrupted, lost frames
+    at most the frames dropped or silenced (the 4-bit alive counter cannot count a silence
+    longer than 15 frames), no duplicate and no tick gap. A counter that was not reported fails.
+    """
+    actual = {k: summary.get(k) for k in WIRE_KEYS}
+    injected = summary.get("faults_injected")
+    if not isinstance(injected, dict):
+        required = {k: 0 for k in WIRE_KEYS}
+        return {"required": required, "actual": actual, "ok": False}
+    lost_max = int(injected.get("dropped", 0)) + int(injected.get("silenced", 0))
+    required = {"frames_lost": [0, lost_max] if lost_max else 0,
+                "integrity_errors": int(injected.get("corrupted", 0)), "duplicates": 0, "tick_gaps": 0}
+    ok = all(v is not None for v in actual.values())
+    if ok:
+        for key, want in required.items():
+            have = actual[key]
+            ok = ok and (want[0] <= have <= want[1] if isinstance(want, list) else have == want)
+    return {"required": required, "actual": actual, "ok": bool(ok)}
