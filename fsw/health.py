@@ -4,9 +4,16 @@ Every input the app depends on has an :class:`InputMonitor` with a deadline in b
 The app calls :meth:`InputMonitor.arrived` when a good frame of that input has arrived since
 the previous tick and :meth:`InputMonitor.corrupt` when one failed its E2E check; once per tick
 :meth:`InputMonitor.update` says whether the input may be used at that tick: it may not when
-its newest good frame is older than the deadline, or when a frame of it failed its check at
-this tick (a corrupt frame is never used and also puts the app in its safe state for that tick).
-Counters of stale ticks, stale episodes and corrupt frames are kept for telemetry.
+its newest sample is older than the deadline, or when a frame of it failed its check at this
+tick (a corrupt frame is never used and also puts the app in its safe state for that tick).
+
+A sample's age counts from the tick it was taken at, when its frame says so (``SAMPLE_TICK``,
+passed to :meth:`arrived`): an old sample that arrives late is as stale as it is old. A frame
+without a sample tick counts as taken at the tick it arrived for. A sample tick ahead of the
+current tick (a plant clock running ahead in realtime) counts as taken now.
+Counters of stale ticks, stale episodes and corrupt frames are kept for telemetry;
+``corrupt_now`` says whether a frame failed its check at the last update (the FSW_ACK health
+bit of the apps).
 """
 
 from __future__ import annotations
@@ -15,8 +22,8 @@ from __future__ import annotations
 class InputMonitor:
     """Freshness and integrity of one input. Integer tick arithmetic only."""
 
-    __slots__ = ("name", "deadline_ticks", "last_tick", "_new", "_bad", "healthy",
-                 "stale_ticks", "stale_episodes", "corrupt_frames")
+    __slots__ = ("name", "deadline_ticks", "last_tick", "_new", "_sample", "_bad", "healthy",
+                 "corrupt_now", "stale_ticks", "stale_episodes", "corrupt_frames")
 
     def __init__(self, name: str, deadline_ticks: int) -> None:
         if deadline_ticks < 1:
@@ -25,14 +32,19 @@ class InputMonitor:
         self.deadline_ticks = deadline_ticks
         self.last_tick = -1
         self._new = False
+        self._sample = -1
         self._bad = False
         self.healthy = False
+        self.corrupt_now = False
         self.stale_ticks = 0
         self.stale_episodes = 0
         self.corrupt_frames = 0
 
-    def arrived(self) -> None:
+    def arrived(self, sample_tick: int = -1) -> None:
+        """A good frame arrived; ``sample_tick``: the tick its sample was taken at, or -1 when
+        the frame does not say (it then counts as taken at the next :meth:`update`)."""
         self._new = True
+        self._sample = sample_tick
 
     def corrupt(self) -> None:
         self._bad = True
@@ -41,10 +53,12 @@ class InputMonitor:
     def update(self, tick: int) -> bool:
         """Health of the input at ``tick``; call once per tick before the laws run."""
         if self._new:
-            self.last_tick = tick
+            sample = self._sample
+            self.last_tick = tick if sample < 0 or sample > tick else sample
             self._new = False
         fresh = self.last_tick >= 0 and tick - self.last_tick <= self.deadline_ticks
         ok = fresh and not self._bad
+        self.corrupt_now = self._bad
         self._bad = False
         if not ok:
             self.stale_ticks += 1

@@ -11,6 +11,8 @@ path as ``phase_plane.png``.
 
 from __future__ import annotations
 
+import warnings
+
 from pathlib import Path
 
 import matplotlib
@@ -127,8 +129,11 @@ def _overlay_phase_plane(ts: dict, settings: dict, path: Path, title: str, plain
         try:
             phase_plane.plot_phase_plane(params, path, trajectory=traj, note=f"{title}: {note}")
             return path
-        except (RollInputError, ValueError):
-            pass
+        except (RollInputError, ValueError) as exc:
+            why = f"the eq-38 overlay was refused ({exc})"
+    else:
+        why = "the run has no limit cycle to overlay"
+    warnings.warn(f"{path.name}: {why}; it shows the plain phase path instead", RuntimeWarning)
     path.write_bytes(plain.read_bytes())
     return path
 

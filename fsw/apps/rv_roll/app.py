@@ -111,6 +111,7 @@ class RvRollApp:
         self.impulse_raw = 0  # sum of 2|f| over THRUST_AIR frames, units of thrust LSB * frame
         self.u = 0
         self.tick = -1
+        self._misses_seen = 0
         self._generation = -1
         self._apply_params()
         tlm_div = BASE_HZ // int(params.get("TLM_HZ"))
@@ -137,7 +138,7 @@ class RvRollApp:
         if name == "RATE_SENSOR":
             self.p_raw = signals["ROLL_RATE"]
             self.rate_valid = bool(signals["STATUS"] & 1)
-            self.rate_in.arrived()
+            self.rate_in.arrived(signals["SAMPLE_TICK"])  # aged from when it was sampled
         elif name == "THRUST_AIR":
             self.thrust_raw = signals["THRUST"]
             self.qbar_raw = signals["QBAR"]
@@ -182,7 +183,8 @@ class RvRollApp:
             severity = MAV_SEVERITY_NOTICE
         self.mode = mode
         self.mode_changes += 1
-        self.events.append((tick, text))
+        if len(self.events) < 1000:  # bounded, as the rollout app's
+            self.events.append((tick, text))
         self._say(severity, text)
 
     def _say(self, severity: int, text: str) -> None:
@@ -221,7 +223,16 @@ class RvRollApp:
         return (("VALVE_CMD", {"MODE": self.mode, "VALVE": self.u}),)
 
     def health_bits(self) -> int:
-        return ((0 if self.rate_in.healthy else 1) | (0 if self.aux_in.healthy else 4))
+        """FSW_ACK.HEALTH of this tick (DBC): bit 0 roll rate unusable, bit 1 a roll-rate frame
+        failed its E2E check, bit 2 thrust/air data stale, bit 3 a rate group overran its budget
+        (since the previous call: the node calls this once per tick)."""
+        misses = 0
+        for g in self.executive.groups:
+            misses += g.misses
+        overrun = misses != self._misses_seen
+        self._misses_seen = misses
+        return ((0 if self.rate_in.healthy else 1) | (2 if self.rate_in.corrupt_now else 0)
+                | (0 if self.aux_in.healthy else 4) | (8 if overrun else 0))
 
     def stats(self) -> dict:
         return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
