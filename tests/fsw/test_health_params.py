@@ -240,3 +240,109 @@ def test_rv_roll_app_groups():
     app = rv_roll.RvRollApp(rv_roll.new_param_table())
     div = {g.name: g.divisor for g in app.executive.groups}
     assert div == {"control": 1, "telemetry": 20, "heartbeat": 1000}
+
+
+# -- freshness by the sample's own tick (issue 9) ------------------------------------------------
+
+def test_late_old_sample_is_stale():
+    # a frame arriving now whose sample was taken deadline + 1 ticks ago is already too old;
+    # before the fix freshness counted from arrival and the old sample passed as fresh
+    m = InputMonitor("rate", 5)
+    m.arrived(sample_tick=100 - 6)
+    assert m.update(100) is False and m.last_tick == 94
+    m.arrived(sample_tick=100 - 5)  # exactly the deadline old: still usable
+    assert m.update(100) is True
+
+
+def test_sample_age_counts_from_its_tick():
+    m = InputMonitor("rate", 5)
+    m.arrived(sample_tick=7)  # arrives for tick 10, sampled at 7: usable up to 7 + 5
+    assert [m.update(t) for t in range(10, 15)] == [True, True, True, False, False]
+
+
+def test_sample_from_ahead_counts_as_now_and_no_tick_as_arrival():
+    m = InputMonitor("rate", 2)
+    m.arrived(sample_tick=50)  # a plant clock ahead (realtime): taken "now", not in the future
+    assert m.update(40) and m.last_tick == 40
+    assert [m.update(t) for t in (41, 42, 43)] == [True, True, False]
+    m.arrived()  # a frame without a sample tick: aged from the tick it arrived for
+    assert m.update(60) and m.last_tick == 60
+
+
+def test_corrupt_now_flag_follows_the_tick():
+    m = InputMonitor("rate", 5)
+    m.arrived()
+    m.update(0)
+    m.corrupt()
+    m.update(1)
+    assert m.corrupt_now
+    m.arrived()
+    m.update(2)
+    assert not m.corrupt_now
+
+
+class _Codec:
+    """The scales RvRollApp reads from its DBC (interfaces/can/rv_roll.dbc)."""
+
+    @staticmethod
+    def scale(frame, signal):
+        return {"ROLL_RATE": 1 / 128, "THRUST": 0.01, "QBAR": 2.0}[signal]
+
+    @staticmethod
+    def cycle_time_s(frame):
+        return 0.01
+
+
+def _rate(app, tick, sample_tick, raw=18 * 128):
+    app.on_input("RATE_SENSOR", {"STATUS": 1, "ROLL_RATE": raw, "SAMPLE_TICK": sample_tick})
+    app.executive.run_tick(tick)
+
+
+def test_rv_roll_app_ages_the_rate_sample_by_its_tick():
+    app = rv_roll.build(rv_roll.new_param_table(), None, _Codec())
+    for k in range(20):
+        _rate(app, k, k)
+    assert app.mode == rv_roll.ACTIVE
+    # the deadline is HLTH_RATE_TMO = 5 ms = 5 ticks: a sample 6 ticks old, arriving fresh
+    _rate(app, 20, 14)
+    assert app.mode == rv_roll.FAILSAFE and app.u == 0
+    assert app.health_bits() & 1
+    _rate(app, 21, 21)
+    assert app.mode == rv_roll.ACTIVE
+
+
+def test_rv_roll_health_bit_1_on_a_corrupt_rate_frame_and_bit_3_on_an_overrun(monkeypatch):
+    app = rv_roll.build(rv_roll.new_param_table(), None, _Codec())
+    for k in range(10):
+        _rate(app, k, k)
+        assert app.health_bits() & 0b1010 == 0
+    app.on_corrupt("RATE_SENSOR")
+    _rate(app, 10, 10)
+    bits = app.health_bits()
+    assert bits & 2 and bits & 1  # DBC: bit 1 "roll-rate frame failed E2E check this tick"
+    _rate(app, 11, 11)
+    assert app.health_bits() & 2 == 0
+    # an overrun: a clock that makes the control group take 1 ms against its 200 us budget
+    clock = {"ns": 0}
+
+    def tick_clock():
+        clock["ns"] += 500_000
+        return clock["ns"]
+
+    monkeypatch.setattr(time, "perf_counter_ns", tick_clock)
+    _rate(app, 12, 12)
+    assert app.health_bits() & 8  # DBC: bit 3 "deadline overrun"
+    monkeypatch.undo()
+    _rate(app, 13, 13)
+    assert app.health_bits() & 8 == 0
+
+
+def test_rv_roll_events_are_capped():
+    # a corrupt rate frame every other tick: two mode changes per two ticks, 3000 in all
+    app = rv_roll.build(rv_roll.new_param_table(), None, _Codec())
+    for k in range(3000):
+        if k % 2:
+            app.on_corrupt("RATE_SENSOR")
+        _rate(app, k, k)
+    assert app.mode_changes >= 2900
+    assert len(app.events) == 1000  # as the rollout app: bounded memory over any run

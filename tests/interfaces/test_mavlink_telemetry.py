@@ -439,3 +439,53 @@ def test_bad_urls_and_sockets_are_refused():
     stream = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     with pytest.raises(ValueError):
         TelemetryLink.from_socket_fd(stream.detach())
+
+
+# -- counters that reach the run's summary (issue 9) ---------------------------------------------
+
+def test_handler_exceptions_are_counted_with_their_text(tmp_path):
+    # before: an exception of a handler was swallowed into rx_bad (as if the input were garbage)
+    def boom(cmd, params):
+        raise RuntimeError("law not initialised")
+
+    link, peer, parser = pair_link(on_command=boom, tlog_path=str(tmp_path / "t.tlog"))
+    link._dispatch = lambda msg: (_ for _ in ()).throw(KeyError("PARAM_X"))  # a broken handler
+    peer.send(parser.heartbeat_encode(6, 8, 0, 0, 0).pack(parser))
+    link.poll()
+    c = link.counters()
+    assert c["handler_errors"] == 1 and c["rx_bad"] == 0 and c["rx_packets"] == 1
+    assert c["last_handler_error"] == "KeyError: 'PARAM_X'"
+    del link._dispatch
+    peer.send(parser.command_long_encode(1, 1, 400, 0, 0, 0, 0, 0, 0, 0, 0).pack(parser))
+    link.poll()
+    c = link.counters()
+    assert c["handler_errors"] == 2 and c["last_handler_error"] == "RuntimeError: law not initialised"
+    assert set(c) >= {"tx_packets", "tx_errors", "rx_errors", "tlog_records", "tlog_errors"}
+    assert c["tlog_records"] >= 2 and c["tlog_errors"] == 0
+    link.close()
+
+
+def test_flush_puts_the_tlog_on_disk_now(tmp_path):
+    path = tmp_path / "t.tlog"
+    link, peer, parser = pair_link(tlog_path=str(path))
+    link.heartbeat("INIT", False, False)
+    size_before = path.stat().st_size
+    link.flush()
+    assert size_before == 0 and path.stat().st_size > 8  # buffered until the flush
+    link.close()
+
+
+@pytest.mark.parametrize("url,ok", [
+    ("none", True), ("udpout:127.0.0.1:14550", True), ("udpin:0.0.0.0:14550", True),
+    ("udp:localhost:14550", True), ("udpin:127.0.0.1:0", True),
+    ("bogus", False), ("udpout:127.0.0.1", False), ("udpout:127.0.0.1:x", False),
+    ("udpout:127.0.0.1:70000", False), ("udpout:127.0.0.1:0", False),
+    ("udpout:example.invalid:14550", False), ("tcp:127.0.0.1:5760", False), ("", False),
+])
+def test_check_url(url, ok):
+    from interfaces.mavlink.telemetry import check_url
+
+    why = check_url(url)
+    assert (why is None) == ok, why
+    if why is not None:
+        assert "\n" not in why and url in why or url == ""

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from tools import cli
+from tools import cli, scenario
 from tools.summary import sum_counters, wire_criterion
 
 from tests.tools.test_run_bench import ROOT, _env, _procs_mentioning, summary
@@ -270,3 +270,68 @@ def test_wire_criterion():
     assert wire_criterion({**faulty, "integrity_errors": 40, "frames_lost": 10})["ok"]
     assert not wire_criterion({**faulty, "integrity_errors": 41, "frames_lost": 10})["ok"]
     assert not wire_criterion({**faulty, "integrity_errors": 40, "frames_lost": 11})["ok"]
+
+
+# -- counters and swallowed problems reach the summary -------------------------------------------
+
+def test_telemetry_and_bus_counters_reach_the_summary(tmp_path, capsys):
+    from tests.tools.test_run_bench import free_udp_port
+
+    out = tmp_path / "tlm"
+    assert cli.main(["run", "rv_roll_const_q", "--duration", "0.3", "--out", str(out), "--no-plots",
+                     "--mavlink", f"udpout:127.0.0.1:{free_udp_port()}"]) == 0
+    s = summary(out)
+    stats = json.loads((out / "fsw_stats.json").read_text())
+    assert stats["telemetry"] == s["telemetry"]
+    t = s["telemetry"]
+    assert t["tx_packets"] > 0 and t["tlog_records"] == t["tx_packets"]
+    for key in ("tx_errors", "rx_bad", "rx_errors", "handler_errors", "tlog_errors"):
+        assert t[key] == 0, key
+    assert s["wire"]["plant"]["bus_tx_overruns"] == 0 and s["wire"]["fsw"]["bus_tx_overruns"] == 0
+
+
+def test_error_counters_give_one_summary_line():
+    from tools import run_cmd
+
+    quiet = {"telemetry": {"tx_errors": 0}, "wire": {"plant": {"bus_tx_overruns": 0}, "fsw": {}}}
+    assert run_cmd._errors_line(quiet) is None
+    noisy = {"telemetry": {"tx_errors": 3, "rx_bad": 1, "handler_errors": 2, "tlog_errors": 4,
+                           "last_handler_error": "KeyError: 'x'"},
+             "wire": {"plant": {"bus_tx_overruns": 7, "tick_resends": 1}, "fsw": {"tick_corrupt": 1}}}
+    line = run_cmd._errors_line(noisy)
+    assert "\n" not in line
+    for needle in ("tx errors 3", "rx bad 1", "handler errors 2", "tlog errors 4", "KeyError: 'x'",
+                   "plant bus tx overruns 7", "plant tick resends 1", "fsw tick corrupt 1"):
+        assert needle in line, needle
+
+
+def test_fsw_prints_one_line_for_its_error_counters():
+    from fsw.main import error_counters_line
+
+    assert error_counters_line({"telemetry": None, "bus_tx_overruns": 0}) is None
+    line = error_counters_line({"telemetry": {"tx_errors": 2, "handler_errors": 1,
+                                              "last_handler_error": "ValueError: v"}, "bus_tx_overruns": 5})
+    assert "tx errors 2" in line and "ValueError: v" in line and "bus tx overruns 5" in line
+
+
+def test_phase_plane_fallback_is_reported_not_silent(tmp_path, monkeypatch):
+    # the rv_roll phase-plane overlay falling back to a copy of the plain path: before, silently
+    import io
+
+    from tools import apps, run_cmd
+    from tools.inprocess import InProcessRun
+    from tools.rv_roll import phase_plane
+    from tools.summary import load_timeseries
+
+    sc = scenario.load("rv_roll_const_q", {"run.duration_s": "0.3"})
+    csv = io.StringIO()
+    InProcessRun(sc, csv_file=csv).run()
+    (tmp_path / "ts.csv").write_text(csv.getvalue())
+    ts = load_timeseries(tmp_path / "ts.csv")
+
+    def refuse(*args, **kwargs):
+        raise ValueError("no isoclines for these parameters")
+
+    monkeypatch.setattr(phase_plane, "plot_phase_plane", refuse)
+    problems = run_cmd._plots(apps.get("rv_roll"), ts, sc.all_settings(), tmp_path, "t")
+    assert any("phase_plane.png" in p and "no isoclines" in p for p in problems), problems
