@@ -150,6 +150,7 @@ def test_realtime_with_live_mavlink(tmp_path):
         seen, s = _realtime_run(tmp_path / "rt2", free_udp_port(), mavutil)
         assert "HEARTBEAT" in seen and "ATTITUDE" in seen
     assert s["completed"] and s["mode"] == "realtime", s.get("failure")
+    assert "wire_clean" not in s["criteria"]  # a lossy realtime bus is exempt
     j = s["fsw_jitter_us"]
     assert j is not None and "p50" in j and "p99" in j and j["p50"] <= j["p99"]
 
@@ -214,6 +215,9 @@ def test_lockstep_bit_exact_two_runs_and_virtual(tmp_path, capsys):
     assert len(a.splitlines()) == 3001
     assert a == b
     assert a == v
+    # the digests of full-precision state agree too, and every lockstep run has a clean wire
+    assert len({(summary(o)["digest_fsw"], summary(o)["digest_plant"]) for o in outs}) == 1
+    assert all(summary(o)["criteria"]["wire_clean"]["ok"] for o in outs)
     assert "two processes" in summary(outs[0])["transport"]
     assert "single process" in summary(outs[2])["transport"]
     # the run did switch the valve (an all-zero log would be trivially identical)
@@ -240,6 +244,11 @@ def test_corrupt_frames_counted_and_criteria_still_evaluated(tmp_path, capsys):
     assert "completed" in s["criteria"] and isinstance(s["criteria_passed"], bool)
     # a corrupt frame puts the app into FAILSAFE for that tick (visible in the log and events)
     assert s["failsafe_ticks"] > 0
+    # counted once, as integrity errors, not also as lost frames; the wire criterion checks
+    # that the wire showed exactly the injected faults
+    assert s["frames_lost"] == 0
+    assert s["criteria"]["wire_clean"]["ok"]
+    assert s["criteria"]["wire_clean"]["required"]["integrity_errors"] == 40
 
 
 def test_dropped_frames_counted_as_lost(tmp_path, capsys):
@@ -249,6 +258,7 @@ def test_dropped_frames_counted_as_lost(tmp_path, capsys):
     # the alive counter still advanced at the sender, so each drop is a one-frame gap
     assert s["frames_lost"] == s["faults_injected"]["dropped"] > 0
     assert s["integrity_errors"] == 0
+    assert s["criteria"]["wire_clean"]["ok"]
 
 
 def test_sensor_silence_failsafe_and_recovery(tmp_path, capsys):
