@@ -103,21 +103,22 @@ def run(args) -> int:
             if not managed_remote else None
     except BusSpecError as exc:
         raise UsageError(str(exc)) from None
-    out = args.out or _default_out(sc.name)
-    prepare_out(out, args.force)
-    if spec is not None and spec.interface == "udp_multicast" and os.environ.get("HIL_NETNS") != "1":
-        return _rerun_in_netns(args, spec_text, out)
     if spec is not None and spec.interface == "socketcan":
         try:
             open_bus(spec).shutdown()
         except BusSpecError as exc:
             raise UsageError(str(exc)) from None
+    out = args.out or _default_out(sc.name)
+    prepare_out(out, args.force)
+    if spec is not None and spec.interface == "udp_multicast" and os.environ.get("HIL_NETNS") != "1":
+        return _rerun_in_netns(args, spec_text, out)
     before = {p.name for p in out.iterdir()}
     (out / "plant_config.json").write_text(json.dumps(sc.plant, indent=1))
     _say(f"hil run {sc.name}: {sc.description}")
     t0 = time.monotonic()
     server = None
-    previous = signal.signal(signal.SIGTERM, _sigterm_interrupts)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _sigterm_interrupts) if main_thread else None
     try:
         try:
             if managed_remote:
@@ -135,7 +136,8 @@ def run(args) -> int:
         wall = time.monotonic() - t0
         return _report(sc, out, transport, args.mode, wall, failure, plots=not args.no_plots, before=before)
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _check_udpin_free(url: str) -> None:
