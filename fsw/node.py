@@ -11,7 +11,8 @@ frames that fail their E2E check are counted by the codec and reported to the ap
 Resynchronisation: a TICK that fails its check is counted (``tick_corrupt``) and answered
 with FSW_ACK(RESEND_TICK) so the plant sends it again at once; a TICK repeating the one just
 run (the plant re-sends when an ACK reached it corrupt) is answered with its ACK again, without
-running the tick twice (``tick_repeats``). Either way the run goes on at the next good frame
+running the tick twice (``tick_repeats``), also for STOP's tick until the bus has been quiet for
+``STOP_LINGER_S``. Either way the run goes on at the next good frame
 instead of stalling until the watchdog.
 
 Every ``flush_every`` ticks (100 ms of simulated time by default) ``flush()`` is called, so
@@ -38,6 +39,7 @@ READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK asking the plant to send its current TICK again
 FLAG_STOP, FLAG_REALTIME = 1, 2
 FLUSH_PERIOD_S = 0.1  #: logs are flushed at least this often, in simulated time
+STOP_LINGER_S = 0.05  #: after STOP, lockstep: answer re-sent TICKs until the bus is quiet this long
 
 
 class PeerLost(RuntimeError):
@@ -156,6 +158,9 @@ class FswNode:
             msg = self.bus.recv(self.tick_timeout_s)
             if msg is None:
                 raise PeerLost(f"plant silent for {self.tick_timeout_s:g} s after tick {self.last_tick}")
+            self.handle(msg)
+        # the ACK of the STOP tick may reach the plant corrupt: answer its re-sent TICK too
+        while (msg := self.bus.recv(STOP_LINGER_S)) is not None:
             self.handle(msg)
 
     def run_realtime(self, max_ticks: int) -> None:

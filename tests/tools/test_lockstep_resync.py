@@ -28,15 +28,17 @@ _channels = itertools.count()
 
 
 class CorruptingBus:
-    """A bus that flips bits in the CRC byte of chosen transmissions of one frame id."""
+    """A bus that flips bits in the CRC byte of the first transmission of one frame id whose
+    TICK signal (bytes 2-5, little-endian, in TICK and FSW_ACK alike) is one of ``ticks``."""
 
-    def __init__(self, bus: can.BusABC, frame_id: int, which: set[int]) -> None:
-        self.bus, self.frame_id, self.which, self.sent = bus, frame_id, which, 0
+    def __init__(self, bus: can.BusABC, frame_id: int, ticks: set[int]) -> None:
+        self.bus, self.frame_id, self.ticks = bus, frame_id, set(ticks)
 
     def send(self, msg: can.Message, timeout=None) -> None:
         if msg.arbitration_id == self.frame_id:
-            self.sent += 1
-            if self.sent in self.which:
+            tick = int.from_bytes(msg.data[2:6], "little")
+            if tick in self.ticks:
+                self.ticks.discard(tick)
                 msg.data[0] ^= 0x5A
         self.bus.send(msg)
 
@@ -88,8 +90,8 @@ def clean():
 
 
 def test_corrupt_tick_is_counted_and_the_run_goes_on(clean):
-    # the 1st transmission of TICK is tick 0's, the 51st tick 50's: both corrupted once
-    plant, fsw, wall = _lockstep(corrupt_tick={1, 51})
+    # TICK(0) and TICK(50) corrupted once each
+    plant, fsw, wall = _lockstep(corrupt_tick={0, 50})
     assert plant.completed and plant.ticks == 200
     assert wall < WATCHDOG_S, "the run stalled until the watchdog"
     assert fsw.tick_corrupt == 2 and plant.tick_resends == 2
@@ -103,8 +105,9 @@ def test_corrupt_tick_is_counted_and_the_run_goes_on(clean):
 
 
 def test_corrupt_ack_is_counted_and_the_run_goes_on(clean):
-    # FSW_ACK transmissions: 1 is the ready announcement, then ACK(0), ACK(1), ...
-    plant, fsw, wall = _lockstep(corrupt_ack={2, 100, 199})
+    # ACK(0), ACK(98) and ACK(199), the last tick's (STOP), after which the fsw would stop
+    # listening, corrupted once each
+    plant, fsw, wall = _lockstep(corrupt_ack={0, 98, 199})
     assert plant.completed and plant.ticks == 200
     assert wall < WATCHDOG_S, "the run stalled until the watchdog"
     assert plant.ack_corrupt == 3 and plant.tick_resends == 3
