@@ -158,11 +158,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.stats:
             with open(args.stats, "w") as fh:
                 json.dump(result, fh, indent=1)
-    if error:
-        print(f"fsw: {error}", file=sys.stderr)
     line = error_counters_line(result)
     if line:
         print(f"fsw: {line}", file=sys.stderr)
+    if error:  # last: the supervisor reports a failed process by its last stderr line
+        print(f"fsw: {error}", file=sys.stderr)
     return status
 
 

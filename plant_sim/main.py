@@ -112,10 +112,10 @@ def main(argv: list[str] | None = None) -> int:
             if args.stats:
                 args.stats.write_text(json.dumps(stats(node, model, codec, wall, error, values, overruns),
                                                  indent=1))
-    if error:
-        print(f"plant: {error}", file=sys.stderr)
     if overruns:
         print(f"plant: bus tx overruns {overruns}", file=sys.stderr)
+    if error:  # last: the supervisor reports a failed process by its last stderr line
+        print(f"plant: {error}", file=sys.stderr)
     return status
 
 
