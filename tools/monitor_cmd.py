@@ -503,10 +503,10 @@ def parse_assignment(text: str) -> tuple[str, float]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.timeout <= 0:
-        raise UsageError("--timeout must be > 0")
-    if args.duration < 0:
-        raise UsageError("--duration must be >= 0")
+    if not (args.timeout > 0 and math.isfinite(args.timeout)):
+        raise UsageError("--timeout must be > 0 (a finite number of seconds)")
+    if not (args.duration >= 0 and math.isfinite(args.duration)):
+        raise UsageError("--duration must be >= 0 (a finite number of seconds)")
     assignment = parse_assignment(args.set_param) if args.set_param else None
     conn = open_connection(args.url)
     try:
