@@ -13,7 +13,7 @@ same sequence, so their digests agree):
   resynchronisation (a re-sent TICK), neither of which is part of what the run computed;
 * the fsw: the number of each tick it runs, before that tick's actuator frames;
 * the plant: after integrating each tick, the model's state as IEEE-754 float64 bytes
-  (``model.digest_state()``).
+  (``model.digest_state()``), in the machine's byte order (little-endian on x86-64 and ARM64).
 
 Frames dropped by a receiver's E2E check are not fed (a dropped frame was never used).
 """
@@ -53,7 +53,7 @@ class RunDigest:
 
     def state(self, values) -> None:
         """The plant's state after a tick: a sequence of floats, hashed as float64 bytes."""
-        self._h.update(array("d", values).tobytes())
+        self._h.update(array("d", values))  # its buffer: the float64 bytes, native order
         self.states += 1
 
     @property
