@@ -117,6 +117,7 @@ class RvRollApp:
         self.law = RollSwitchingLaw(self._switch_config())
         self.rate_in = InputMonitor("roll rate", self._deadline("HLTH_RATE_TMO"))
         self.aux_in = InputMonitor("thrust/air data", self._deadline("HLTH_AUX_TMO"))
+        self._misses_seen = 0
         self.executive = Executive([
             RateGroup("control", self._control, 1, 0, budget_us=200),
             RateGroup("telemetry", self._telemetry, self._tlm_divisor(), 0, budget_us=2000),
@@ -161,7 +162,7 @@ class RvRollApp:
         if name == "RATE_SENSOR":
             self.p_raw = signals["ROLL_RATE"]
             self.rate_valid = signals["STATUS"] & 1 != 0
-            self.rate_in.arrived()
+            self.rate_in.arrived(signals["SAMPLE_TICK"])  # aged from when it was sampled
         elif name == "THRUST_AIR":
             self.thrust_raw = signals["THRUST"]
             self.qbar_raw = signals["QBAR"]
@@ -208,7 +209,8 @@ class RvRollApp:
             severity = MAV_SEVERITY_NOTICE
         self.mode = mode
         self.mode_changes += 1
-        self.events.append((tick, text))
+        if len(self.events) < 1000:  # bounded, as the rollout app's
+            self.events.append((tick, text))
         self._say(severity, text)
 
     def _say(self, severity: int, text: str) -> None:
@@ -252,7 +254,16 @@ class RvRollApp:
         return self._tx
 
     def health_bits(self) -> int:
-        return ((0 if self.rate_in.healthy else 1) | (0 if self.aux_in.healthy else 4))
+        """FSW_ACK.HEALTH of this tick (DBC): bit 0 roll rate unusable, bit 1 a roll-rate frame
+        failed its E2E check, bit 2 thrust/air data stale, bit 3 a rate group overran its budget
+        (since the previous call: the node calls this once per tick)."""
+        misses = 0
+        for g in self.executive.groups:
+            misses += g.misses
+        overrun = misses != self._misses_seen
+        self._misses_seen = misses
+        return ((0 if self.rate_in.healthy else 1) | (2 if self.rate_in.corrupt_now else 0)
+                | (0 if self.aux_in.healthy else 4) | (8 if overrun else 0))
 
     def stats(self) -> dict:
         return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
