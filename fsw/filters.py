@@ -192,7 +192,7 @@ class RateLimiter:
 
     def __init__(self, rate: float, dt: float, lo: int, hi: int, frac: int = 16) -> None:
         self.frac = frac
-        self.half = 1 << (frac - 1)
+        self.half = (1 << frac) >> 1   # 0 for frac = 0: whole counts per step
         self.s = 0
         self.limit_count = 0
         self.configure(rate, dt, lo, hi)

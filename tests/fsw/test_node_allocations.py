@@ -28,7 +28,7 @@ from tests.stepcheck import objects_left_per_call
 #: on some rollout frames an int of cantools' that no state holds is left too, counted 5
 #: instead of 4), and a TICK (the app's tick: none; per frame sent, the codec's and
 #: cantools' encode objects; the node's float time stamp and the ACK's dict)
-EXPECTED = {"rv_roll": {"sensor": {5}, "TICK": {12}}, "rollout": {"sensor": {4, 5}, "TICK": {13}}}
+EXPECTED = {"rv_roll": {"sensor": {5}, "TICK": {13}}, "rollout": {"sensor": {4, 5}, "TICK": {14}}}  # TICK: +1 for the run digest (tick mark)
 
 
 class NullBus:

@@ -17,8 +17,12 @@ Brake application: the allowance ``T_as`` may rise by at most ``rise_nm_s`` (N m
 ~0.15 s (the wheels turning free give the largest error), a torque spike that the wheel's spin
 inertia turns into a slip overshoot; releasing is never slowed.
 
-Anti-windup: a wheel's integrator holds while its final demand sits below its ``T_as``
-(the antiskid is not the binding limit) and ``e > 0``, so ``T_as`` stays near the torque
+Anti-windup: a wheel's integrator holds while ``e > 0`` and either its final demand sits below
+its ``T_as`` (the antiskid is not the binding limit) or, at the previous tick, the rise limit
+held ``T_as`` back (otherwise the integral ran ahead of the rising allowance at brake-on, to the
+4000 N m limit, and a wheel that then hit a puddle kept its torque rising for 10 ms and
+unwound it over 30 ms instead of being released at once; with the learned speed reference the
+brake-on error is the full 10 % target), so ``T_as`` stays near the torque
 actually applied and a sudden loss of friction meets a regulator that can react at once.
 
 Scaling: wheel speeds in :data:`WHEEL_LSB` (rad/s per count of ``WHEEL_SPEED.W_*``), the
@@ -47,7 +51,7 @@ class AntiskidBrakes:
     """
 
     __slots__ = ("dt", "m_ref", "kp", "int_l", "int_r", "t_max", "rise", "as_l", "as_r", "t_left", "t_right",
-                 "e_l", "e_r", "hold_l", "hold_r")
+                 "e_l", "e_r", "hold_l", "hold_r", "rise_l", "rise_r")
 
     def __init__(self, slip_target: float = 0.1, kp_nm_per_rad_s: float = 60.0,
                  ki_nm_per_rad: float = 1500.0, t_max_nm: float = T_MAX_NM,
@@ -58,6 +62,7 @@ class AntiskidBrakes:
         self.as_l = self.as_r = self.t_left = self.t_right = 0
         self.e_l = self.e_r = 0
         self.hold_l = self.hold_r = 0
+        self.rise_l = self.rise_r = 0
         self.configure(slip_target, kp_nm_per_rad_s, ki_nm_per_rad, t_max_nm, rise_nm_s)
 
     def configure(self, slip_target: float, kp_nm_per_rad_s: float, ki_nm_per_rad: float,
@@ -85,6 +90,7 @@ class AntiskidBrakes:
         self.as_l = self.as_r = self.t_left = self.t_right = 0
         self.e_l = self.e_r = 0
         self.hold_l = self.hold_r = 0
+        self.rise_l = self.rise_r = 0
 
     def step(self, w_left: int, w_right: int, w_ref: int, dc_q4: int, armed: int) -> None:
         if not armed:
@@ -95,8 +101,8 @@ class AntiskidBrakes:
         e_r = w_right - ref
         self.e_l = e_l
         self.e_r = e_r
-        hold_l = 1 if (e_l > 0 and self.t_left < self.as_l) else 0
-        hold_r = 1 if (e_r > 0 and self.t_right < self.as_r) else 0
+        hold_l = 1 if (e_l > 0 and (self.t_left < self.as_l or self.rise_l)) else 0
+        hold_r = 1 if (e_r > 0 and (self.t_right < self.as_r or self.rise_r)) else 0
         self.hold_l = hold_l
         self.hold_r = hold_r
         a_l = self.int_l.step(e_l, hold_l) + ((e_l * self.kp + (1 << (_KP_SHIFT - 1))) >> _KP_SHIFT)
@@ -109,10 +115,13 @@ class AntiskidBrakes:
             a_r = self.t_max
         elif a_r < 0:
             a_r = 0
+        self.rise_l = self.rise_r = 0
         if a_l > self.as_l + self.rise:
             a_l = self.as_l + self.rise
+            self.rise_l = 1
         if a_r > self.as_r + self.rise:
             a_r = self.as_r + self.rise
+            self.rise_r = 1
         self.as_l = a_l
         self.as_r = a_r
         base = a_l if a_l < a_r else a_r

@@ -11,7 +11,8 @@ attributes):
 
 The heading reference the three axes follow moves at most ``psi_slew_rad_s`` (2 deg/s) and
 starts, when the axes engage (touchdown, or the INS back after a loss), at the measured heading
-(bumpless). Without it a touchdown heading of 0.5 deg was a step into the model-inversion
+(bumpless); the slew is a whole number of PSI_FINE counts per tick (89: 0.0348 rad/s), so
+the reference stays an exact integer ramp. Without it a touchdown heading of 0.5 deg was a step into the model-inversion
 controllers: every axis saturated (steering at its 10 deg, rudder at 25 deg) against rate- and
 travel-limited actuators and the heading swung to 14 deg (1.5 deg: 28 deg and 9 m off the centre
 line), found by the roll-out dispersion campaign; with it 1.5 deg costs 2.0 m of nose-wheel
@@ -80,7 +81,7 @@ class RolloutChain:
         self.guidance = GroundPath(tables.GROUND_PATH, c.psi_limit_rad)
         self.ramp = CommandRamp(c.guidance_div)
         self.lag = CommandLag(c.psi_cmd_tau_s, 1e-3)
-        self.slew = RateLimiter(c.psi_slew_rad_s / PSI_FINE_LSB_RAD, 1e-3, -_PI_FINE, _PI_FINE)
+        self.slew = RateLimiter(c.psi_slew_rad_s / PSI_FINE_LSB_RAD, 1e-3, -_PI_FINE, _PI_FINE, frac=0)
         self.engaged = 0
         self.heading = HeadingControl(tables.HEADING_STEERING, tables.HEADING_BRAKE, tables.HEADING_RUDDER)
         self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm,

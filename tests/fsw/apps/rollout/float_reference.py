@@ -94,11 +94,14 @@ class FloatRolloutChain:
         self.i = [0.0, 0.0]
         self.as_ = [0.0, 0.0]
         self.t = [0.0, 0.0]
+        self.rise = [False, False]
         self.psi_cmd = self.dc = self.t_left = self.t_right = 0.0
         self.psi_ref, self.ramp_slope, self.ramp_left = 0.0, 0.0, 0   # command ramp (rad)
         tau = config.psi_cmd_tau_s
         self.lag_a, self.psi_lag = (1.0 if tau == 0 else 1.0 - math.exp(-1e-3 / tau)), 0.0
-        self.slew_step, self.psi_slew, self.engaged = config.psi_slew_rad_s * 1e-3, 0.0, 0
+        # the flight slew moves whole PSI_FINE counts per tick: the same exact step here
+        self.slew_step = max(1, round(config.psi_slew_rad_s * 1e-3 / PSI_FINE_LSB_RAD)) * PSI_FINE_LSB_RAD
+        self.psi_slew, self.engaged = 0.0, 0
         self.p_dem_left = self.p_dem_right = 0.0
         self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0
         self.n_sat = 0
@@ -132,14 +135,16 @@ class FloatRolloutChain:
             self.i = [0.0, 0.0]
             self.as_ = [0.0, 0.0]
             self.t = [0.0, 0.0]
+            self.rise = [False, False]
             return
         ref = (1 - c.slip_target) * w_ref * WHEEL_LSB
         for j in (0, 1):
             e = w[j] * WHEEL_LSB - ref
-            if not (e > 0 and self.t[j] < self.as_[j]):
+            if not (e > 0 and (self.t[j] < self.as_[j] or self.rise[j])):
                 self.i[j] = min(c.t_max_nm, max(0.0, self.i[j] + c.as_ki * e * 1e-3))
-            self.as_[j] = min(c.t_max_nm, max(0.0, self.i[j] + c.as_kp * e),
-                              self.as_[j] + c.as_rise_nm_s * 1e-3)
+            want = min(c.t_max_nm, max(0.0, self.i[j] + c.as_kp * e))
+            self.rise[j] = want > self.as_[j] + c.as_rise_nm_s * 1e-3
+            self.as_[j] = min(want, self.as_[j] + c.as_rise_nm_s * 1e-3)
         base = min(self.as_)
         self.t = [min(self.as_[0], max(0.0, base - dc / 2)), min(self.as_[1], max(0.0, base + dc / 2))]
 

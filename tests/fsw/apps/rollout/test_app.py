@@ -247,13 +247,10 @@ def test_float_chain_swap(codec):
         a, c = fx.tick(), fl.tick()
         slewing = slewing or fx.app.chain.slew.limit_count > before
         # same inputs (the stand-in actuator answers each from its own command): steering to
-        # 3 LSB (1e-4 rad; 2 LSB of the kernel, 1 of the actuator echo rounding); while the
-        # heading reference slews (bumpless engagement from the measured heading) the flight
-        # reference is rounded to one PSI_FINE count each tick, which the controllers' high-
-        # frequency gain turns into up to 3 LSB more
-        limit = 6 if fx.app.chain.slew.limit_count > before else 3
-        assert abs(a["STEER_CMD"]["DELTA_S"] - c["STEER_CMD"]["DELTA_S"]) <= limit
-    # the slew ran at the start only: 4.0e-3 rad (40 INS counts) at 2 deg/s is 115 ticks
+        # 3 LSB (1e-4 rad; 2 LSB of the kernel, 1 of the actuator echo rounding), also while the
+        # heading reference slews from the measured heading (whole counts per tick in both)
+        assert abs(a["STEER_CMD"]["DELTA_S"] - c["STEER_CMD"]["DELTA_S"]) <= 3
+    # the slew ran at the start only: 4.0e-3 rad (40 INS counts) at 89 counts a tick is 115 ticks
     assert slewing and fx.app.chain.slew.limit_count < 150
     assert fl_app.stats()["mode"] == "ACTIVE"
 

@@ -367,8 +367,12 @@ def test_antiskid_allowance_rises_at_most_its_rate_and_falls_at_once():
     assert TORQUE_Q.to_float(a.as_l) == pytest.approx(10.0, abs=0.1)
     for _ in range(398):
         a.step(n, n, n, 0, 1)
-    assert TORQUE_Q.to_float(a.as_l) == pytest.approx(3990.0, abs=1.0)
-    for _ in range(5):
+        # the integrator holds while the rise limit binds (anti-windup): it never runs ahead of
+        # the allowance by more than one tick of integration (1500 N m/rad x 18 rad/s x 1 ms)
+        assert TORQUE_Q.to_float(a.int_l.s >> a.int_l.frac) <= TORQUE_Q.to_float(a.as_l) + 28.0
+    # at most the rise rate (3990 N m after 399 ticks), and no slower than 90 % of it
+    assert 0.9 * 3990.0 <= TORQUE_Q.to_float(a.as_l) <= 3990.0 + 1.0
+    for _ in range(60):
         a.step(n, n, n, 0, 1)
     assert a.as_l == a.t_max
     a.step(int(n * 0.5), n, n, 0, 1)           # left wheel at 50 % slip
