@@ -87,23 +87,24 @@ class ThreeLoopTable:
     k_q: Gain  # rad/(rad/s)
 
 
-def _gain(name: str) -> Gain:
-    return Gain(getattr(C, name), getattr(C, name + "_FRAC"))
+def _gain(tables, name: str) -> Gain:
+    value, frac = getattr(tables, name)
+    return Gain(value, frac)
 
 
-def _table2(prefix: str) -> TwoLoopTable:
-    return TwoLoopTable(_gain(f"{prefix}_2L_K_SS"), _gain(f"{prefix}_2L_K_A"), _gain(f"{prefix}_2L_K_Q"))
+def two_loop_table(tables) -> TwoLoopTable:
+    """The two-loop gains of a coefficient module (``TWO_LOOP_K_SS``, ``_K_A``, ``_K_Q``)."""
+    return TwoLoopTable(_gain(tables, "TWO_LOOP_K_SS"), _gain(tables, "TWO_LOOP_K_A"), _gain(tables, "TWO_LOOP_K_Q"))
 
 
-def _table3(prefix: str) -> ThreeLoopTable:
-    return ThreeLoopTable(_gain(f"{prefix}_3L_K_SS"), _gain(f"{prefix}_3L_K_IA_T"),
-                          _gain(f"{prefix}_3L_K_THETA_T"), _gain(f"{prefix}_3L_K_Q"))
+def three_loop_table(tables) -> ThreeLoopTable:
+    """The three-loop gains of a coefficient module (``THREE_LOOP_K_SS``, ``_K_IA_T``, ...)."""
+    return ThreeLoopTable(_gain(tables, "THREE_LOOP_K_SS"), _gain(tables, "THREE_LOOP_K_IA_T"),
+                          _gain(tables, "THREE_LOOP_K_THETA_T"), _gain(tables, "THREE_LOOP_K_Q"))
 
 
-DOCUMENT_TWO_LOOP = _table2("DOCUMENT")
-DOCUMENT_THREE_LOOP = _table3("DOCUMENT")
-DESIGN_TWO_LOOP = _table2("DESIGN")
-DESIGN_THREE_LOOP = _table3("DESIGN")
+TWO_LOOP = two_loop_table(C)  # the checked-in tables (fsw.apps.spin.coefficients)
+THREE_LOOP = three_loop_table(C)
 
 
 def _shift(g: Gain, in_frac: int, out_frac: int) -> int:
@@ -135,7 +136,7 @@ class TwoLoopBody(_Law):
 
     __slots__ = ("kss", "fss", "hss", "ka", "sha", "ha", "kq", "shq", "hq")
 
-    def __init__(self, table: TwoLoopTable = DOCUMENT_TWO_LOOP, fin_max: int = FIN_MAX_DEFAULT) -> None:
+    def __init__(self, table: TwoLoopTable = TWO_LOOP, fin_max: int = FIN_MAX_DEFAULT) -> None:
         super().__init__(fin_max)
         self.kss, self.fss = table.k_ss.value, _shift(table.k_ss, ROT_FRAC, ROT_FRAC)
         self.ka, self.sha = table.k_a.value, _shift(table.k_a, ROT_FRAC, SUM_FRAC)
@@ -163,7 +164,7 @@ class TwoLoopStabilized(_Law):
 
     __slots__ = ("kss", "fss", "hss", "ka", "sha", "ha", "kq", "shq", "hq")
 
-    def __init__(self, table: TwoLoopTable = DOCUMENT_TWO_LOOP, fin_max: int = FIN_MAX_DEFAULT) -> None:
+    def __init__(self, table: TwoLoopTable = TWO_LOOP, fin_max: int = FIN_MAX_DEFAULT) -> None:
         super().__init__(fin_max)
         self.kss, self.fss = table.k_ss.value, _shift(table.k_ss, ACC_Q.frac_bits, ROT_FRAC)
         self.ka, self.sha = table.k_a.value, _shift(table.k_a, ROT_FRAC, SUM_FRAC)
@@ -215,7 +216,7 @@ class ThreeLoopBody(_ThreeLoop):
 
     __slots__ = ()
 
-    def __init__(self, table: ThreeLoopTable = DOCUMENT_THREE_LOOP, fin_max: int = FIN_MAX_DEFAULT) -> None:
+    def __init__(self, table: ThreeLoopTable = THREE_LOOP, fin_max: int = FIN_MAX_DEFAULT) -> None:
         super().__init__(table, fin_max, ROT_FRAC, RATE_Q.frac_bits)
 
     def step(self, ay: int, az: int, q: int, r: int, ayc: int, azc: int, sn: int, cs: int) -> None:
@@ -244,7 +245,7 @@ class ThreeLoopStabilized(_ThreeLoop):
 
     __slots__ = ()
 
-    def __init__(self, table: ThreeLoopTable = DOCUMENT_THREE_LOOP, fin_max: int = FIN_MAX_DEFAULT) -> None:
+    def __init__(self, table: ThreeLoopTable = THREE_LOOP, fin_max: int = FIN_MAX_DEFAULT) -> None:
         super().__init__(table, fin_max, ACC_Q.frac_bits, ROT_FRAC)
 
     def step(self, ay: int, az: int, q: int, r: int, ayc: int, azc: int, sn: int, cs: int) -> None:
