@@ -260,8 +260,62 @@ def _register_rollout(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run_rollout)
 
 
+def _run_spin(args: argparse.Namespace) -> int:
+    from tools.spin import analysis as sa
+
+    values, roll_hz, gains = {}, sa.DEFAULT_ROLL_HZ, "document"
+    for item in args.set or []:
+        key, sep, text = (x.strip() for x in item.partition("="))
+        if not sep or not key or not text:
+            raise UsageError(f"--set expects KEY=VALUE, got {item!r}")
+        try:
+            if key == "gains":
+                if text not in sa.GAIN_CHOICES:
+                    raise UsageError(f"gains={text!r}: choose document or design")
+                gains = text
+            elif key == "roll_hz":
+                roll_hz = tuple(float(x) for x in text.split(","))
+            elif key in sa.INPUTS:
+                values[key] = float(text)
+            else:
+                raise UsageError(f"unknown input {key!r} for analyze spin (known: "
+                                 f"{', '.join(list(sa.INPUTS) + ['roll_hz', 'gains'])})")
+        except ValueError:
+            raise UsageError(f"{key}={text!r} is not a number (roll_hz: a comma-separated list)") from None
+    try:
+        report = sa.analyze(values, roll_hz, gains)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    for path, plot in ((args.locus, sa.plot_locus), (args.dc, sa.plot_dc)):
+        if path:
+            try:
+                plot(values, gains, path)
+            except OSError as exc:
+                raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
+    if args.json:
+        json.dump(report, sys.stdout, indent=2, default=_clean_num)
+        sys.stdout.write("\n")
+    else:
+        print(sa.text(report))
+    return 0
+
+
+def _register_spin(sub: argparse._SubParsersAction) -> None:
+    from tools.spin import analysis as sa
+
+    p = sub.add_parser("spin", help="seed 002 autopilots as LTI systems: stability onset and DC vs roll rate",
+                       description=sa.__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="an input: " + ", ".join(sa.INPUTS) + ", roll_hz=0.2,2,10 (list), gains=document|design")
+    p.add_argument("--locus", metavar="OUT.png", help="write max Re(lambda) against roll rate")
+    p.add_argument("--dc", metavar="OUT.png", help="write the DC gains against roll rate")
+    p.set_defaults(func=_run_spin)
+
+
 _SUBVERBS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (_register_roll,
-                                                                       _register_rollout)
+                                                                       _register_rollout,
+                                                                       _register_spin)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

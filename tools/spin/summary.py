@@ -14,7 +14,7 @@ ratio ``T(t) = (A_y + i A_z) / (i A_c)`` to the command ``A_c`` along inertial z
 * ``diverged``: ``|T|`` exceeds :data:`DIVERGED_RATIO` at some time. ``growth_rate_per_s``:
   least-squares slope of ``ln|T - T_ref|`` (the error envelope; ``T_ref`` = 1 when diverged,
   the final mean otherwise) over the second half of the samples from the command to the end
-  of the linear range (``|A| <`` :data:`LINEAR_G`, fins below :data:`LINEAR_FIN_DEG`) where
+  of the linear range (``|T|`` below :data:`DIVERGED_RATIO`, fins below :data:`LINEAR_FIN_DEG`) where
   the envelope is above :data:`ENVELOPE_FLOOR`: the growth (or decay) rate of the slowest mode.
 * ``lti_max_real_per_s``: the growth rate of the sampled (1 kHz, body ZOH) linear closed loop
   for the same settings (``ln(spectral radius) / T``), ``lti_dc_inplane`` / ``lti_dc_outofplane``
@@ -37,7 +37,6 @@ TOPOLOGIES = ("2B", "2R", "3B", "3R")
 FINAL_FRACTION = 0.25
 RIPPLE_FLOOR = 1e-5
 DIVERGED_RATIO = 3.0
-LINEAR_G = 8.0          # half the accelerometer range (IMU_ACC: +-16 G)
 LINEAR_FIN_DEG = 40.0   # fins well inside the 90 deg limit
 ENVELOPE_FLOOR = 2e-3   # above the accelerometer's 2**-11 G quantization at 0.5 G
 DC_TOL = 0.01           # fraction of the command; atan aero and the wire quantization, see the scenarios
@@ -61,8 +60,8 @@ def lti_prediction(settings: dict) -> dict:
             "lti_dc_outofplane": None if T is None else round(T.imag, 5)}
 
 
-def _growth(t, T, ref, a_abs, fin_deg, i0) -> float | None:
-    lin = np.flatnonzero((a_abs > LINEAR_G) | (fin_deg > LINEAR_FIN_DEG))
+def _growth(t, T, ref, fin_deg, i0) -> float | None:
+    lin = np.flatnonzero((np.abs(T) > DIVERGED_RATIO) | (fin_deg > LINEAR_FIN_DEG))
     i1 = lin[0] if lin.size else len(t)
     env = np.abs(T[i0:i1] - ref)
     keep = np.flatnonzero(env > ENVELOPE_FLOOR)
@@ -94,7 +93,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     above = np.flatnonzero(after.real >= 0.9)
     diverged = bool(np.any(np.abs(T) > DIVERGED_RATIO))
     ref = 1.0 if diverged else complex(win.mean())
-    growth = _growth(t, T, ref, np.abs(a), fin_deg, i0)
+    growth = _growth(t, T, ref, fin_deg, i0)
     out = {
         "sim_time_s": float(t[-1] + dt),
         "topology": topology_name(settings),
