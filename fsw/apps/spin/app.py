@@ -24,7 +24,7 @@ heartbeat  1000       HEARTBEAT, SYS_STATUS, parameter and command service
 Modes (FIN_CMD.MODE): INIT until every input has been healthy once (fins centred); ACTIVE;
 FAILSAFE while the IMU (either frame) or the roll angle is stale (older than
 ``HLTH_IMU_TMO``), fails its E2E check, carries a clear valid bit, or the two IMU frames carry
-different sample ticks: fins centred and the law not stepped (integrators held). Control
+samples further apart than that deadline (``SAMPLE_TICK``): fins centred and the law not stepped (integrators held). Control
 resumes on the next good sample. Every transition is counted, logged in ``events`` and sent
 as STATUSTEXT.
 
@@ -245,7 +245,9 @@ class SpinApp:
         self.acc_ok = 1 if (self.mon_acc.update(tick) and self.v_acc) else 0
         self.rate_ok = 1 if (self.mon_rate.update(tick) and self.v_rate) else 0
         self.roll_ok = 1 if (self.mon_roll.update(tick) and self.v_roll) else 0
-        same = self.s_acc == self.s_rate
+        skew = (self.s_acc - self.s_rate) & SAMPLE_MASK
+        dl = self.mon_acc.deadline_ticks
+        same = skew <= dl or skew >= SAMPLE_MASK + 1 - dl
         if not same and self.acc_ok and self.rate_ok:
             self.sample_mismatches += 1
         ok = self.acc_ok and self.rate_ok and self.roll_ok and same
