@@ -114,20 +114,37 @@ def test_quantize_fills_an_int32_with_one_bit_of_headroom(x):
     assert abs(value * 2.0 ** -frac - x) <= abs(x) * 2.0 ** -30
 
 
-def test_generated_coefficients_are_current(tmp_path):
-    # the checked-in fsw/apps/spin/coefficients.py is exactly what the generator writes now
-    assert design.COEFFICIENTS_PATH.read_text() == design.render_coefficients()
-    assert design.main(["--check"]) == 0
-    stale = tmp_path / "coefficients.py"
-    stale.write_text(design.render_coefficients().replace("DESIGN_2L_K_A = ", "DESIGN_2L_K_A = 1 + "))
-    assert design.main(["--check", "--out", str(stale)]) == 1
-    design.main(["--out", str(stale)])
-    assert design.main(["--check", "--out", str(stale)]) == 0
+def test_generated_coefficients_are_current():
+    # the checked-in fsw/apps/spin/coefficients.py is exactly what `hil design spin` writes
+    from tools import coefficients
+    assert coefficients.checked_in_path("spin").read_text() == design.generate()
+    assert design.generate({"CTRL_GAINS": 0}) == design.generate()
+    other = design.generate({"CTRL_GAINS": 1})
+    assert other != design.generate() and "'CTRL_GAINS': 1.0" in other
+    with pytest.raises(ValueError):
+        design.generate({"CTRL_GAINS": 2})
 
 
-def test_coefficients_hold_the_document_gains():
+def _module(text):
+    import types
+    m = types.ModuleType("c")
+    exec(text, m.__dict__)
+    return m
+
+
+def test_coefficients_hold_the_chosen_gains():
+    # CTRL_GAINS = 0: the printed gains (section VIII), quantized within 2**-30 relative
     from fsw.apps.spin import coefficients as C
+    real = lambda pair: pair[0] * 2.0 ** -pair[1]  # noqa: E731
     doc = design.document_gains()
-    assert C.DOCUMENT_2L_K_A * 2.0 ** -C.DOCUMENT_2L_K_A_FRAC == pytest.approx(0.165, rel=2 ** -30)
-    assert C.DOCUMENT_3L_K_SS * 2.0 ** -C.DOCUMENT_3L_K_SS_FRAC == pytest.approx(1.345, rel=2 ** -30)
-    assert C.DOCUMENT_3L_K_IA_T * 2.0 ** -C.DOCUMENT_3L_K_IA_T_FRAC == pytest.approx(doc.K_IA * 1e-3, rel=2 ** -30)
+    assert real(C.TWO_LOOP_K_A) == pytest.approx(0.165, rel=2 ** -30)
+    assert real(C.TWO_LOOP_K_Q) == pytest.approx(0.2197, rel=2 ** -30)
+    assert real(C.THREE_LOOP_K_SS) == pytest.approx(1.345, rel=2 ** -30)
+    assert real(C.THREE_LOOP_K_THETA_T) == pytest.approx(2.42e-3, rel=2 ** -30)
+    assert real(C.THREE_LOOP_K_IA_T) == pytest.approx(doc.K_IA * 1e-3, rel=2 ** -30)
+    # CTRL_GAINS = 1: the LQR designs (notes: K_SS(2L) = 1.5036, K_IA = 1.3762)
+    D = _module(design.generate({"CTRL_GAINS": 1}))
+    lqr = design.design_gains()
+    assert real(D.TWO_LOOP_K_A) == pytest.approx(lqr.K_A, rel=2 ** -30)
+    assert real(D.TWO_LOOP_K_SS) == pytest.approx(1.5036, abs=1e-4)
+    assert real(D.THREE_LOOP_K_IA_T) == pytest.approx(1.3762e-3, rel=1e-4)
