@@ -12,10 +12,12 @@ ratio ``T(t) = (A_y + i A_z) / (i A_c)`` to the command ``A_c`` along inertial z
   ``Re T`` less 1; ``rise_time_s``: from the command to ``Re T`` >= 0.9 (None if never);
   ``max_fin_deg``: largest body fin deflection ``|dP + i dY|`` (actuator position).
 * ``diverged``: ``|T|`` exceeds :data:`DIVERGED_RATIO` at some time. ``growth_rate_per_s``:
-  least-squares slope of ``ln|T - T_ref|`` (the error envelope; ``T_ref`` = 1 when diverged,
-  the final mean otherwise) over the second half of the samples from the command to the end
-  of the linear range (``|T|`` below :data:`DIVERGED_RATIO`, fins below :data:`LINEAR_FIN_DEG`) where
-  the envelope is above :data:`ENVELOPE_FLOOR`: the growth (or decay) rate of the slowest mode.
+  least-squares slope of ``ln|T - T_ref|`` (the error envelope; ``T_ref`` = the LTI loop's
+  equilibrium ``(I - A)^-1 B`` when diverged, which exists for an unstable loop too, the final
+  mean otherwise) over the second half of the samples from the command to the end of the linear
+  range (``|A|`` below :data:`LINEAR_G` of the run's aerodynamics, body rates below
+  :data:`LINEAR_RATE`, fins below :data:`LINEAR_FIN_DEG`) where the envelope is above :data:`ENVELOPE_FLOOR`: the growth (or
+  decay) rate of the slowest mode.
 * ``lti_max_real_per_s``: the growth rate of the sampled (1 kHz, body ZOH) linear closed loop
   for the same settings (``ln(spectral radius) / T``), ``lti_dc_inplane`` / ``lti_dc_outofplane``
   its DC response (None where it is unstable), and ``lti_stable``; ``agrees_with_lti``: stable
@@ -38,6 +40,11 @@ FINAL_FRACTION = 0.25
 RIPPLE_FLOOR = 1e-5
 DIVERGED_RATIO = 3.0
 LINEAR_FIN_DEG = 40.0   # fins well inside the 90 deg limit
+#: end of the growth fit, G: atan(x) within 0.8 % of x for alpha < 0.16 rad (1.5 G on the default
+#: airframe). With linear aero the loop is linear further out, but a longer window lets a second
+#: growing mode into the fit (3R above ~50 Hz read up to 100 % low with 12 G): 1.5 G for both
+LINEAR_G = {"atan": 1.5, "linear": 1.5}
+LINEAR_RATE = 24.0      # rad/s: 75 % of the rate gyros' +-32 rad/s (IMU_RATE)
 ENVELOPE_FLOOR = 2e-3   # above the accelerometer's 2**-11 G quantization at 0.5 G
 DC_TOL = 0.01           # fraction of the command; atan aero and the wire quantization, see the scenarios
 GROWTH_TOL = 0.10       # issue 13: "the bench diverges with the predicted growth rate (within 10 %)"
@@ -54,14 +61,15 @@ def lti_prediction(settings: dict) -> dict:
     top = topology_name(settings)
     rate = lti.discrete_growth_rate(s, g, top)
     stable = rate < 0.0
-    T = lti.dc_gain(s, g, top, True) if stable else None
-    return {"lti_max_real_per_s": round(rate, 5), "lti_stable": stable,
+    eq = lti.dc_gain(s, g, top, True)  # the equilibrium, stable or not
+    T = eq if stable else None
+    return {"lti_max_real_per_s": round(rate, 5), "lti_stable": stable, "lti_equilibrium": eq,
             "lti_dc_inplane": None if T is None else round(T.real, 5),
             "lti_dc_outofplane": None if T is None else round(T.imag, 5)}
 
 
-def _growth(t, T, ref, fin_deg, i0) -> float | None:
-    lin = np.flatnonzero((np.abs(T) > DIVERGED_RATIO) | (fin_deg > LINEAR_FIN_DEG))
+def _growth(t, T, ref, a_abs, a_max, w_abs, fin_deg, i0) -> float | None:
+    lin = np.flatnonzero((a_abs > a_max) | (w_abs > LINEAR_RATE) | (fin_deg > LINEAR_FIN_DEG))
     i1 = lin[0] if lin.size else len(t)
     env = np.abs(T[i0:i1] - ref)
     keep = np.flatnonzero(env > ENVELOPE_FLOOR)
@@ -92,8 +100,10 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     after = T[int(np.searchsorted(t, t0)):]
     above = np.flatnonzero(after.real >= 0.9)
     diverged = bool(np.any(np.abs(T) > DIVERGED_RATIO))
-    ref = 1.0 if diverged else complex(win.mean())
-    growth = _growth(t, T, ref, fin_deg, i0)
+    pred = lti_prediction(settings)
+    ref = pred.pop("lti_equilibrium") if diverged else complex(win.mean())
+    growth = _growth(t, T, ref, np.abs(a), LINEAR_G[settings["vehicle.aero"]],
+                     np.hypot(ts["q_rad_s"], ts["r_rad_s"]), fin_deg, i0)
     out = {
         "sim_time_s": float(t[-1] + dt),
         "topology": topology_name(settings),
@@ -111,7 +121,8 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "growth_rate_per_s": None if growth is None else round(growth, 4),
         "fsw_failsafe_ticks": int(np.count_nonzero(ts["fsw_mode"] == 2)),
     }
-    out.update(lti_prediction(settings))
+    pred.pop("lti_equilibrium", None)
+    out.update(pred)
     if out["lti_stable"]:
         agree = (not diverged and abs(out["final_inplane_frac"] - out["lti_dc_inplane"]) <= DC_TOL
                  and abs(out["final_outofplane_frac"] - out["lti_dc_outofplane"]) <= DC_TOL)

@@ -22,7 +22,8 @@ def _ts(T, cmd=0.5, dp=0.0, dy=0.0, mode=1):
     n = len(T)
     a = T * 1j * cmd  # A~ = T (i A_c): the command along inertial z
     return {"t_s": np.arange(n) * 1e-3, "ay_stab_g": a.real, "az_stab_g": a.imag,
-            "dp_deg": np.full(n, dp), "dy_deg": np.full(n, dy), "fsw_mode": np.full(n, mode)}
+            "dp_deg": np.full(n, dp), "dy_deg": np.full(n, dy), "fsw_mode": np.full(n, mode),
+            "q_rad_s": np.zeros(n), "r_rad_s": np.zeros(n)}
 
 
 def test_growing_mode():
