@@ -286,10 +286,12 @@ def _run_spin(args: argparse.Namespace) -> int:
         report = sa.analyze(values, roll_hz, gains)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    for path, plot in ((args.locus, sa.plot_locus), (args.dc, sa.plot_dc)):
+    plots = [(args.locus, lambda p: sa.plot_locus(values, gains, p)), (args.dc, lambda p: sa.plot_dc(values, gains, p)),
+             (args.fly, lambda p: sa.plot_fly(values, gains, roll_hz[0], p))]
+    for path, plot in plots:
         if path:
             try:
-                plot(values, gains, path)
+                plot(path)
             except OSError as exc:
                 raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
     if args.json:
@@ -310,6 +312,8 @@ def _register_spin(sub: argparse._SubParsersAction) -> None:
                    help="an input: " + ", ".join(sa.INPUTS) + ", roll_hz=0.2,2,10 (list), gains=document|design")
     p.add_argument("--locus", metavar="OUT.png", help="write max Re(lambda) against roll rate")
     p.add_argument("--dc", metavar="OUT.png", help="write the DC gains against roll rate")
+    p.add_argument("--fly", metavar="OUT.png",
+                   help="fly the four autopilots (in process, nonlinear plant) at the first roll_hz and overlay them")
     p.set_defaults(func=_run_spin)
 
 

@@ -206,3 +206,34 @@ def plot_dc(report_values: dict, gains: str, path: str, hz_max: float = 60.0) ->
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_fly(report_values: dict, gains: str, roll_hz: float, path: str, duration_s: float = 2.0,
+             command_g: float = 0.5) -> None:
+    """The four fixed-point autopilots flown on the nonlinear plant (:func:`tools.spin.sim.run`,
+    in process, 1 kHz) at one roll rate: in-plane and out-of-plane response overlaid."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from tools.spin.sim import run
+
+    s = settings_for(report_values).with_(**{"vehicle.roll_hz": float(roll_hz)})
+    g = gain_set(gains, s.vehicle)
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for top in TOPOLOGIES:
+        r = run(s, top, g, command_g=1j * command_g, duration_s=duration_s,
+                stop_above_g=20.0 * command_g, stop_above_fin_rad=1.5)
+        axes[0].plot(r.t, r.ratio.real, lw=0.9, label=top)
+        axes[1].plot(r.t, r.ratio.imag, lw=0.9, label=top)
+    axes[0].set_ylabel("in-plane A / A_c")
+    axes[1].set_ylabel("out-of-plane A / A_c")
+    for a in axes:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    axes[-1].set_xlabel("t (s)")
+    axes[0].set_title(f"four autopilots at {roll_hz:g} Hz roll (Ixx {s.vehicle.Ixx_kgm2:g} kg m^2), "
+                      f"{command_g:g} G along inertial z")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

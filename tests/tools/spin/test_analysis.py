@@ -67,8 +67,10 @@ def test_onsets_of_the_notes(capsys, ixx, onsets):
 
 def test_plots_and_usage_errors(tmp_path, capsys):
     locus, dc = tmp_path / "locus.png", tmp_path / "dc.png"
-    assert hil(["analyze", "spin", "--set", "roll_hz=10", "--locus", str(locus), "--dc", str(dc)]) == 0
-    assert locus.stat().st_size > 1000 and dc.stat().st_size > 1000
+    fly = tmp_path / "fly.png"
+    assert hil(["analyze", "spin", "--set", "roll_hz=10", "--locus", str(locus), "--dc", str(dc),
+                "--fly", str(fly)]) == 0
+    assert locus.stat().st_size > 1000 and dc.stat().st_size > 1000 and fly.stat().st_size > 1000
     assert "onset" in capsys.readouterr().out
     assert hil(["analyze", "spin", "--set", "nosuch=1"]) == 2
     assert hil(["analyze", "spin", "--set", "gains=maybe"]) == 2
