@@ -12,8 +12,11 @@ over bytes 1..7 and the message's data id (DBC attribute ``E2EDataID``; all 16 e
 profile's DataIDList are that one value); bits 8-11 are
 the alive counter, incremented modulo 16 per transmission of that frame. On receipt a frame
 with a bad CRC, a wrong length or an unknown id is counted and dropped; a counter jump is
-counted as lost frames, a repeated counter as a duplicate (dropped). :meth:`E2ECodec.decode`
-never raises for anything that arrives on the wire.
+counted as lost frames, a repeated counter as a duplicate (dropped). A frame that passes the
+check but carries a signal outside the range its DBC declares (a 2-bit field holding -2 where
+[-1|1] is declared, BASE_US = 0) is counted as malformed and dropped too. A dropped frame
+changes no receive state (its alive counter is not taken). :meth:`E2ECodec.decode` never
+raises for anything that arrives on the wire.
 """
 
 from __future__ import annotations
@@ -64,6 +67,23 @@ class _FrameState:
     tx_alive: int = 0
     rx_alive: int = -1
     rx: RxCounters = field(default_factory=RxCounters)
+    #: (signal, raw lo, raw hi) of the signals whose DBC range is narrower than their bit field
+    limits: tuple[tuple[str, int, int], ...] = ()
+
+
+def _raw_limits(message) -> tuple[tuple[str, int, int], ...]:
+    out = []
+    for sig in message.signals:
+        field_lo = -(1 << (sig.length - 1)) if sig.is_signed else 0
+        field_hi = (1 << (sig.length - sig.is_signed)) - 1
+        lo, hi = field_lo, field_hi
+        if sig.minimum is not None:
+            lo = max(lo, round((sig.minimum - sig.offset) / sig.scale))
+        if sig.maximum is not None:
+            hi = min(hi, round((sig.maximum - sig.offset) / sig.scale))
+        if (lo, hi) != (field_lo, field_hi):
+            out.append((sig.name, lo, hi))
+    return tuple(out)
 
 
 class E2ECodec:
@@ -82,7 +102,8 @@ class E2ECodec:
             attr = message.dbc.attributes.get("E2EDataID") if message.dbc else None
             if attr is None:
                 raise ValueError(f"{path}: message {message.name} has no E2EDataID attribute")
-            state = _FrameState(message, int(attr.value), bytes([int(attr.value)] * 16))
+            state = _FrameState(message, int(attr.value), bytes([int(attr.value)] * 16),
+                                limits=_raw_limits(message))
             self._by_name[message.name] = state
             self._by_id[message.frame_id] = state
         names = tuple(self._by_name) if rx_names is None else rx_names
@@ -134,20 +155,23 @@ class E2ECodec:
             self.last_error = "crc"
             return None
         alive = data[1] & 0xF
+        step = 1
         if state.rx_alive >= 0:
             step = (alive - state.rx_alive) & 0xF
             if step == 0:
                 rx.duplicates += 1
                 self.last_error = "duplicate"
                 return None
-            rx.lost += step - 1
-        state.rx_alive = alive
         try:
             signals = state.message.decode(bytes(data), scaling=False, decode_choices=False)
         except Exception:  # cantools raises several types for undecodable payloads
+            signals = None
+        if signals is None or any(not lo <= signals[sig] <= hi for sig, lo, hi in state.limits):
             rx.malformed += 1
             self.last_error = "malformed"
             return None
+        rx.lost += step - 1
+        state.rx_alive = alive
         rx.ok += 1
         self.last_error = None
         return state.message.name, signals
