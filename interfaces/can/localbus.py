@@ -21,12 +21,21 @@ counted in ``tx_overruns`` instead (a receive FIFO overrun, as on a real bus: us
 runs, where no node may wait for another). Frames to a peer that has gone away are discarded and the peer
 forgotten. Ordering is FIFO per sender, as on a CAN bus.
 
+A datagram is a 14-byte header (timestamp s as a double, arbitration id, flags, dlc; little
+endian) and the data bytes. :func:`parse_datagram` drops, and the bus counts in
+``rx_malformed``, any datagram that is not one a LocalBus sends: shorter than the header,
+longer than header plus 64 bytes, unknown flag bits, a non-finite timestamp, an id beyond 11
+(29, extended) bits, a dlc that does not match the data (a remote frame: no data, dlc <= 8),
+more than 8 data bytes in a classic frame or a length CAN FD does not have. The header carries
+no version number: a datagram of another layout is refused by these checks only.
+
 Registered under the entry point group ``can.interface`` as ``localbus``:
 ``can.Bus(interface="localbus", channel="myrun")``.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import select
@@ -40,6 +49,9 @@ import can
 
 _HEADER = struct.Struct("<dIBB")  # timestamp s, arbitration id, flags, dlc
 _FLAG_EXT, _FLAG_RTR, _FLAG_ERR, _FLAG_FD = 1, 2, 4, 8
+_MAX_DATAGRAM = _HEADER.size + 64
+_CLASSIC_LENGTHS = range(9)
+_FD_LENGTHS = frozenset((*_CLASSIC_LENGTHS, 12, 16, 20, 24, 32, 48, 64))
 _SETTLE_NS = 200_000_000  # re-list the directory for this long after it changed
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 
@@ -54,6 +66,24 @@ def bus_directory(channel: str) -> Path:
     base = os.environ.get("HIL_LOCALBUS_DIR") or os.path.join(
         tempfile.gettempdir(), f"hil-localbus-{os.getuid()}")
     return Path(base) / channel
+
+
+def parse_datagram(datagram: bytes, channel: str | None = None) -> can.Message | None:
+    """The frame in one received datagram, or None when it is malformed (module docstring)."""
+    if not _HEADER.size <= len(datagram) <= _MAX_DATAGRAM:
+        return None
+    stamp, arb_id, flags, dlc = _HEADER.unpack_from(datagram)
+    data = datagram[_HEADER.size:]
+    ext, rtr, fd = bool(flags & _FLAG_EXT), bool(flags & _FLAG_RTR), bool(flags & _FLAG_FD)
+    if flags > 15 or not math.isfinite(stamp) or arb_id >> (29 if ext else 11):
+        return None
+    if rtr:  # a remote frame asks for dlc bytes and carries none
+        if dlc > 8 or data or fd:
+            return None
+    elif dlc != len(data) or len(data) not in (_FD_LENGTHS if fd else _CLASSIC_LENGTHS):
+        return None
+    return can.Message(timestamp=stamp, arbitration_id=arb_id, is_extended_id=ext, is_remote_frame=rtr,
+                       is_error_frame=bool(flags & _FLAG_ERR), is_fd=fd, dlc=dlc, data=data, channel=channel)
 
 
 class LocalBus(can.BusABC):
@@ -73,6 +103,7 @@ class LocalBus(can.BusABC):
         if self._lossy:
             self._sock.setblocking(False)
         self.tx_overruns = 0
+        self.rx_malformed = 0  # datagrams dropped by parse_datagram
         self._rlist = (self._sock,)
         self._own = receive_own_messages
         self._channel_name = str(channel)
@@ -123,14 +154,10 @@ class LocalBus(can.BusABC):
         ready, _, _ = select.select(self._rlist, (), (), None if timeout is None else max(0.0, timeout))
         if not ready:
             return None, False
-        datagram = self._sock.recv(128)
-        if len(datagram) < _HEADER.size:
-            return None, False
-        stamp, arb_id, flags, dlc = _HEADER.unpack_from(datagram)
-        msg = can.Message(timestamp=stamp, arbitration_id=arb_id, is_extended_id=bool(flags & _FLAG_EXT),
-                          is_remote_frame=bool(flags & _FLAG_RTR), is_error_frame=bool(flags & _FLAG_ERR),
-                          is_fd=bool(flags & _FLAG_FD), dlc=dlc, data=datagram[_HEADER.size:],
-                          channel=self._channel_name)
+        datagram = self._sock.recv(_MAX_DATAGRAM + 1)  # one byte more shows an oversized one
+        msg = parse_datagram(datagram, self._channel_name)
+        if msg is None:
+            self.rx_malformed += 1
         return msg, False
 
     def fileno(self) -> int:
