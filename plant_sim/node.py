@@ -3,7 +3,8 @@
 Lockstep, per tick k: send the model's sensor frames, then TICK(k) (STOP on the last tick);
 wait for FSW_ACK(k), handling the actuator frames that precede it; integrate the model over
 the tick with the newest command. Before tick 0 it waits for the flight software's ready
-announcement (FSW_ACK 0xFFFFFFFF). An ACK that is not awaited is counted as a stale ack;
+announcement (FSW_ACK 0xFFFFFFFF). An ACK that is not awaited (not newer than the last one
+taken, or for a tick not sent yet) is counted as a stale ack and ignored;
 an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
 
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
@@ -51,6 +52,7 @@ class PlantNode:
         self.ack_timeout_s = ack_timeout_s
         self.start_timeout_s = start_timeout_s
         self.acked = -1
+        self.sent_tick = -1  # the last TICK sent: no ACK beyond it is taken
         self.ready = False
         self.stale_acks = 0
         self.ack_misses = 0
@@ -98,6 +100,7 @@ class PlantNode:
         for name, signals in self.model.sensor_frames(k):
             self._send_sensor(name, signals, k, stamp)
         last = self._last = k == self.model.n_ticks - 1 or self.model.finished
+        self.sent_tick = k
         self._emit(self.codec.encode("TICK", {"FLAGS": self._flags | (FLAG_STOP if last else 0),
                                               "TICK": k, "BASE_US": self.base_us}, stamp))
 
@@ -115,7 +118,7 @@ class PlantNode:
         if tick == READY_TICK:
             self.ready = True
             return
-        if tick <= self.acked:
+        if tick <= self.acked or tick > self.sent_tick:
             self.stale_acks += 1
             return
         self.acked = tick

@@ -12,29 +12,14 @@ check is reached: those with a signal outside its DBC range (rv_roll ``VALVE`` =
 
 from __future__ import annotations
 
-from unittest import mock
-
 import can
-import cantools
 import pytest
 from cantools.autosar.end_to_end import compute_profile2_crc
 from hypothesis import example, given, strategies as st
 
-from interfaces.can.codec import DBC_DIR, E2ECodec
+from interfaces.can.codec import E2ECodec
 from tests.fuzz.budget import bounded, fuzz_settings
-
-APPS = sorted(p.stem for p in DBC_DIR.glob("*.dbc"))
-_PARSED = {str(p): cantools.database.load_file(str(p)) for p in DBC_DIR.glob("*.dbc")}
-
-
-def new_codec(app: str, rx_names: tuple[str, ...] | None = None) -> E2ECodec:
-    """A fresh codec (fresh counters and alive states) over the DBC parsed once: the codec
-    never writes to its database, and parsing it per input would dominate the run time."""
-    with mock.patch.object(cantools.database, "load_file", _PARSED.__getitem__):
-        return E2ECodec(DBC_DIR / f"{app}.dbc", rx_names)
-
-
-DBS = {app: new_codec(app).db for app in APPS}
+from tests.fuzz.dbc_cache import APPS, DBS, new_codec
 
 
 def data_id(message) -> int:

@@ -1,0 +1,265 @@
+"""Fuzzing the lockstep bench protocol of both nodes (``fsw/node.py``, ``plant_sim/node.py``).
+
+Each input is a sequence of frames as a bus could deliver them to one node: TICK / FSW_ACK /
+STOP in any order, with any tick numbers, duplicated (an earlier frame delivered again),
+frames that only the other side of the bus listens to (another fsw's VALVE_CMD or ACK, another
+plant's TICK or sensor frames), sensor / actuator frames with any in-range values, and frames
+that fail their E2E check. The fsw side starts with its app in INIT (no sensor frame heard yet).
+
+The oracle re-derives which frames the node must act on from how they were made: a frame
+made by a sender's codec passes E2E unless its alive counter equals the last one accepted for
+that id (a repeat); a damaged frame never does; a frame of an id the node does not listen to
+is ignored. Properties:
+
+* fsw: only an accepted TICK runs the app, and every one does: its actuator frames then
+  FSW_ACK echoing the tick, nothing else is ever sent; ``tick_gaps`` counts accepted ticks
+  that are not the previous one plus one; STOP is latched; the only exception ever raised is
+  the documented :class:`fsw.node.ProtocolError`, exactly for an accepted TICK whose base
+  period differs from the app's (the process exits 4).
+* plant: an ACK is taken only if it is newer than the last one taken and not for a tick the
+  plant has not sent yet; every other ACK is counted in ``stale_acks``; READY sets ``ready``;
+  ``acked`` never decreases and never passes the last tick sent. No exception.
+"""
+
+from __future__ import annotations
+
+import socket
+from typing import NamedTuple
+
+import can
+import pytest
+from hypothesis import given, strategies as st
+
+from fsw import main as fsw_main
+from fsw.node import FswNode, ProtocolError, READY_TICK
+from interfaces.mavlink.telemetry import TelemetryLink
+from plant_sim import main as plant_main
+from plant_sim.node import PlantNode
+from tests.fuzz.budget import bounded, fuzz_settings
+from tests.fuzz.dbc_cache import APPS, DBS, new_codec, parsed_dbcs, raw_declared_range
+from tools import scenario
+
+SCENARIO = {"rv_roll": "rv_roll_fig22", "rollout": "rollout_normal"}
+
+
+class RecordingBus:
+    """Stands in for the bus: keeps what the node sends."""
+
+    def __init__(self) -> None:
+        self.sent: list[can.Message] = []
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        self.sent.append(msg)
+
+
+def senders_frames(app: str, sender: str) -> list[str]:
+    return [m.name for m in DBS[app].messages if sender in m.senders]
+
+
+def signals_of(app: str, name: str):
+    """Any in-range raw values for the signals of ``name`` (CRC and ALIVE are the codec's)."""
+    message = DBS[app].get_message_by_name(name)
+    return st.fixed_dictionaries({s.name: st.integers(*raw_declared_range(s))
+                                  for s in message.signals if s.name not in ("CRC", "ALIVE")})
+
+
+class Event(NamedTuple):
+    """One frame on the wire. ``kind``: "frame" (made by the listened-to side's codec),
+    "foreign" (a frame only the other side listens to), "repeat" (frame number ``arg`` of the
+    made ones again), "damaged" (bit ``arg`` flipped). ``tick``: for TICK / FSW_ACK, the tick
+    number, as ("abs", n) or ("rel", offset from the plant's last sent tick); ``base_us``:
+    for TICK, the base period (None = the app's); ``begin``: the plant sends its next tick
+    first."""
+
+    kind: str
+    name: str | None = None
+    signals: dict | None = None
+    arg: int = 0
+    tick: tuple = ("abs", 0)
+    base_us: int | None = None
+    begin: bool = False
+
+
+ticks = st.tuples(st.just("abs"), st.integers(0, 30) | st.integers(0, 2**32 - 1) | st.just(READY_TICK)) \
+    | st.tuples(st.just("rel"), st.integers(-2, 3))
+
+
+@st.composite
+def wire(draw, app: str, own: str, other: str, special: str):
+    """Events a node of ``own`` side may receive; ``special`` is the protocol frame it reacts
+    to (TICK for the fsw, FSW_ACK for the plant), drawn more often."""
+    mine = senders_frames(app, other)       # frames this node listens to
+    foreign = senders_frames(app, own)      # frames only the other side listens to
+    kinds = st.one_of(
+        st.tuples(st.just("frame"), st.just(special)), st.tuples(st.just("frame"), st.sampled_from(mine)),
+        st.tuples(st.just("foreign"), st.sampled_from(foreign)), st.tuples(st.just("repeat"), st.none()),
+        st.tuples(st.just("damaged"), st.sampled_from(mine)))
+    out = []
+    for _ in range(draw(st.integers(0, 25))):
+        kind, name = draw(kinds)
+        out.append(Event(kind, name, draw(signals_of(app, name)) if name else None,
+                         draw(st.integers(0, 63)), draw(ticks),
+                         draw(st.none() | st.integers(1, 65535)), draw(st.booleans())))
+    return out
+
+
+class Wire:
+    """Turns events into frames and predicts which ones pass the receiver's E2E check."""
+
+    def __init__(self, app: str) -> None:
+        self.own, self.other = new_codec(app), new_codec(app)
+        self.made: list[can.Message] = []
+        self.last_alive: dict[int, int] = {}
+
+    def frame(self, e: Event, signals: dict | None) -> tuple[can.Message | None, bool]:
+        if e.kind == "repeat":
+            if not self.made:
+                return None, False
+            msg = self.made[e.arg % len(self.made)]
+        elif e.kind == "foreign":
+            return self.other.encode(e.name, signals), False
+        else:
+            msg = self.own.encode(e.name, signals)
+            if e.kind == "damaged":
+                msg.data[e.arg // 8] ^= 1 << (e.arg % 8)  # CRC-8 catches every single-bit error
+                return msg, False
+            self.made.append(msg)
+        alive = msg.data[1] & 0xF
+        accepted = self.last_alive.get(msg.arbitration_id) != alive
+        if accepted:
+            self.last_alive[msg.arbitration_id] = alive
+        return msg, accepted
+
+
+def tick_number(tick: tuple, sent: int) -> int:
+    kind, n = tick
+    return n if kind == "abs" else max(0, sent + n)
+
+
+@pytest.fixture(scope="module")
+def fsw_params():
+    return {app: scenario.load(SCENARIO[app]).fsw_params for app in APPS}
+
+
+def new_fsw(app: str, params: dict, sock: socket.socket):
+    module = fsw_main.app_module(app)
+    table = module.new_param_table()
+    assert table.update(params) is None
+    tlm = TelemetryLink.from_socket_fd(sock.detach(), modes=module.MODES, params=table)
+    with parsed_dbcs():
+        the_app, codec = fsw_main.build(app, table, tlm)
+    bus = RecordingBus()
+    return FswNode(the_app, codec, bus), bus, tlm
+
+
+@pytest.mark.parametrize("app", APPS)
+@fuzz_settings(120)
+@given(data=st.data())
+def test_fsw_node_acts_on_exactly_the_accepted_ticks(fsw_params, app, data):
+    events = data.draw(wire(app, "FSW", "PLANT", "TICK"))
+    a, b = socket.socketpair(socket.AF_UNIX, socket.SOCK_DGRAM)
+    node, bus, tlm = new_fsw(app, fsw_params[app], a)
+    line = Wire(app)
+    tx_names = [name for name, _ in node.app.tx_frames(0)]
+    expect_ticks = expect_gaps = 0
+    prev_tick = None
+    stop = False
+    try:
+        for e in events:
+            signals = dict(e.signals) if e.signals is not None else None
+            if e.name == "TICK" and e.kind != "foreign":
+                signals["TICK"] = tick_number(e.tick, 0)
+                signals["BASE_US"] = node.base_us if e.base_us is None else e.base_us
+            msg, accepted = line.frame(e, signals)
+            if msg is None:
+                continue
+            fid = msg.arbitration_id
+            decoded = DBS[app].decode_message(fid, bytes(msg.data), scaling=False, decode_choices=False)
+            is_tick = accepted and node.codec.name_of(fid) == "TICK"
+            n_sent, n_ticks = len(bus.sent), node.ticks
+            with bounded():
+                if is_tick and decoded["BASE_US"] != node.base_us:
+                    with pytest.raises(ProtocolError):
+                        node.handle(msg)
+                    return  # the process ends here (exit 4)
+                node.handle(msg)
+            if not is_tick:
+                assert len(bus.sent) == n_sent and node.ticks == n_ticks
+                continue
+            expect_ticks += 1
+            if prev_tick is not None and decoded["TICK"] != prev_tick + 1:
+                expect_gaps += 1
+            prev_tick = decoded["TICK"]
+            stop = stop or bool(decoded["FLAGS"] & 1)
+            out = bus.sent[n_sent:]
+            assert [node.codec.name_of(m.arbitration_id) for m in out] == tx_names + ["FSW_ACK"]
+            ack = DBS[app].decode_message(out[-1].arbitration_id, bytes(out[-1].data), scaling=False)
+            assert ack["TICK"] == decoded["TICK"]
+            assert node.ticks == expect_ticks and node.tick_gaps == expect_gaps
+            assert node.stopped == stop and node.last_tick == prev_tick
+    finally:
+        tlm.close()
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def models():
+    out = {}
+    for app in APPS:
+        sc = scenario.load(SCENARIO[app])
+        with parsed_dbcs():
+            out[app] = plant_main.build(app, sc.plant, None)[0]
+    return out
+
+
+#: found by this test: an ACK of tick 0 before the plant had sent TICK 0 was taken (the
+#: lockstep loop would then not have waited for the fsw's answer to tick 0)
+ACK_BEFORE_ANY_TICK = [Event("frame", "FSW_ACK", {"HEALTH": 0, "TICK": 0, "EXEC_US": 0}, tick=("abs", 0))]
+#: and an ACK of the tick after the one sent
+ACK_FROM_THE_FUTURE = [Event("frame", "FSW_ACK", {"HEALTH": 0, "TICK": 0, "EXEC_US": 0}, tick=("rel", 1),
+                             begin=True)]
+
+
+@pytest.mark.parametrize("app", APPS)
+@fuzz_settings(120)
+@given(data=st.data())
+def test_plant_node_takes_only_new_acks_of_ticks_it_sent(models, app, data):
+    check_plant(models[app], app, data.draw(wire(app, "PLANT", "FSW", "FSW_ACK")))
+
+
+@pytest.mark.parametrize("app", APPS)
+@pytest.mark.parametrize("events", [ACK_BEFORE_ANY_TICK, ACK_FROM_THE_FUTURE])
+def test_plant_node_regressions(models, app, events):
+    check_plant(models[app], app, events)
+
+
+def check_plant(model, app: str, events: list[Event]) -> None:
+    bus = RecordingBus()
+    node = PlantNode(model, new_codec(app, plant_main.model_module(app).RX_NAMES), bus, 0.001)
+    line = Wire(app)
+    sent, acked, stale, ready = -1, -1, 0, False
+    for e in events:
+        if e.begin:
+            with bounded():
+                node.begin_tick(sent + 1)
+            sent += 1
+        signals = dict(e.signals) if e.signals is not None else None
+        if e.name == "FSW_ACK" and e.kind != "foreign":
+            signals["TICK"] = tick_number(e.tick, sent)
+        msg, accepted = line.frame(e, signals)
+        if msg is None:
+            continue
+        n_sent = len(bus.sent)
+        with bounded():
+            node.handle(msg)
+        assert len(bus.sent) == n_sent  # the plant answers nothing
+        fid = msg.arbitration_id
+        if accepted and node.codec.name_of(fid) == "FSW_ACK":
+            tick = DBS[app].decode_message(fid, bytes(msg.data), scaling=False)["TICK"]
+            if tick == READY_TICK:
+                ready = True
+            elif acked < tick <= sent:
+                acked = tick
+            else:
+                stale += 1
+        assert (node.acked, node.stale_acks, node.ready) == (acked, stale, ready)
