@@ -381,9 +381,8 @@ class TelemetryLink:
 
     def _dispatch(self, msg: Any) -> None:
         kind = msg.get_type()
-        if kind.startswith("PARAM_"):
-            if self.params is not None and kind != "PARAM_VALUE" and \
-                    self._for_me(msg.target_system, msg.target_component):
+        if kind in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
+            if self.params is not None and self._for_me(msg.target_system, msg.target_component):
                 self.params.handle(msg)
         elif kind == "COMMAND_LONG":
             if self._for_me(msg.target_system, msg.target_component):
@@ -396,11 +395,11 @@ class TelemetryLink:
         reason = ""
         if cmd == mavlink2.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES or (
                 cmd == mavlink2.MAV_CMD_REQUEST_MESSAGE
-                and int(msg.param1) == mavlink2.MAVLINK_MSG_ID_AUTOPILOT_VERSION):
+                and msg.param1 == mavlink2.MAVLINK_MSG_ID_AUTOPILOT_VERSION):  # a float: NaN is no id
             self._ack(msg, cmd, mavlink2.MAV_RESULT_ACCEPTED)
             self.autopilot_version()
             return
-        if cmd == mavlink2.MAV_CMD_REQUEST_MESSAGE and int(msg.param1) == \
+        if cmd == mavlink2.MAV_CMD_REQUEST_MESSAGE and msg.param1 == \
                 mavlink2.MAVLINK_MSG_ID_HEARTBEAT and self._last_mode is not None:
             # A ground station that came up late asks for the mode name of the custom_mode.
             self._ack(msg, cmd, mavlink2.MAV_RESULT_ACCEPTED)
