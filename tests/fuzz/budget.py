@@ -21,13 +21,14 @@ CAMPAIGN_EXAMPLES = int(os.environ.get("HIL_FUZZ_CAMPAIGN_EXAMPLES", "100000"))
 INPUT_BOUND_S = 2.0
 
 
-def fuzz_settings(default_examples: int, share: int = 1) -> settings:
+def fuzz_settings(default_examples: int, share: int = 1, **extra) -> settings:
     """Hypothesis settings of one fuzz test: ``default_examples`` normally; under the campaign
     profile the campaign count divided by ``share`` (a target split over ``share`` test cases,
     e.g. one per frame, still gets the campaign count in all). No hypothesis deadline: the
-    watchdog bounds time instead, so a loaded machine cannot turn slowness into a flaky failure."""
+    watchdog bounds time instead, so a loaded machine cannot turn slowness into a flaky failure.
+    ``extra``: further hypothesis settings (e.g. ``suppress_health_check``)."""
     return settings(max_examples=CAMPAIGN_EXAMPLES // share if CAMPAIGN else default_examples,
-                    deadline=None)
+                    deadline=None, **extra)
 
 
 class InputHung(AssertionError):
