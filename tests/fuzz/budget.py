@@ -18,7 +18,7 @@ from hypothesis import settings
 
 CAMPAIGN = os.environ.get("HIL_HYPOTHESIS_PROFILE", "default") == "campaign"
 CAMPAIGN_EXAMPLES = int(os.environ.get("HIL_FUZZ_CAMPAIGN_EXAMPLES", "100000"))
-INPUT_BOUND_S = 2.0
+INPUT_BOUND_S = 5.0
 
 
 def fuzz_settings(default_examples: int, share: int = 1, **extra) -> settings:

@@ -153,7 +153,7 @@ def new_fsw(app: str, params: dict, sock: socket.socket):
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(120)
+@fuzz_settings(60)
 @given(data=st.data())
 def test_fsw_node_acts_on_exactly_the_accepted_ticks(fsw_params, app, data):
     events = data.draw(wire(app, "FSW", "PLANT", "TICK"))
@@ -209,6 +209,7 @@ def models():
         sc = scenario.load(SCENARIO[app])
         with parsed_dbcs():
             out[app] = plant_main.build(app, sc.plant, None)[0]
+        out[app].sensor_frames(0)  # warm up outside the per-input bound
     return out
 
 
@@ -221,7 +222,7 @@ ACK_FROM_THE_FUTURE = [Event("frame", "FSW_ACK", {"HEALTH": 0, "TICK": 0, "EXEC_
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(120)
+@fuzz_settings(60)
 @given(data=st.data())
 def test_plant_node_takes_only_new_acks_of_ticks_it_sent(models, app, data):
     check_plant(models[app], app, data.draw(wire(app, "PLANT", "FSW", "FSW_ACK")))

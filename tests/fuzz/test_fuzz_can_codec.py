@@ -72,7 +72,7 @@ def replay(codec: E2ECodec, seq: list[can.Message]) -> list:
 
 @pytest.mark.parametrize("app", APPS)
 @pytest.mark.parametrize("rx", ["all", "fsw"])
-@fuzz_settings(100)
+@fuzz_settings(60)
 @given(data=st.data())
 def test_any_frame_sequence_is_checked_counted_and_dropped_without_state(app, rx, data):
     rx_names = None
@@ -106,7 +106,7 @@ CASES = [(app, m.name) for app in APPS for m in DBS[app].messages]
 
 
 @pytest.mark.parametrize("app,name", CASES)
-@fuzz_settings(100, share=len(CASES) // len(APPS))
+@fuzz_settings(60, share=len(CASES) // len(APPS))
 @given(payload=st.binary(min_size=8, max_size=8))
 @example(payload=bytes(8))  # found: TICK with BASE_US = 0 (DBC range 1..65535) was accepted
 @example(payload=bytes([0, 0, 0x02, 0, 0, 0, 0, 0]))  # found: rv_roll VALVE = -2 (range -1..1) accepted

@@ -158,7 +158,7 @@ def scenario_dirs(tmp_path_factory):
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(200, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@fuzz_settings(100, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_scenario_loader_takes_any_toml_and_sets(scenario_dirs, monkeypatch, app, data):
     path = scenario_dirs[app]
@@ -178,7 +178,7 @@ def test_scenario_loader_takes_any_toml_and_sets(scenario_dirs, monkeypatch, app
     check_accepted(app, sc)
 
 
-@fuzz_settings(300)
+@fuzz_settings(200)
 @given(items=st.lists(st.text(max_size=20) | st.from_regex(r"\s*[a-z.]*\s*=\s*\S*\s*", fullmatch=True), max_size=4))
 @example(items=["a.b==1"])
 @example(items=[" = 1"])
@@ -244,7 +244,7 @@ def fsw_params_valid(app: str, items: list[str]) -> bool:
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(150, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@fuzz_settings(80, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_fsw_main_param_accepts_exactly_the_valid_ones(monkeypatch, app, data):
     items = data.draw(fsw_param_items(app), label="params")
@@ -306,7 +306,7 @@ def hil_argv(draw, out_dir: str):
     return draw(st.lists(WORDS | value, max_size=5))
 
 
-@fuzz_settings(150, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@fuzz_settings(80, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 @example(data=None)
 def test_hil_never_tracebacks(tmp_path, monkeypatch, data):

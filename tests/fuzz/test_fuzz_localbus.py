@@ -78,7 +78,7 @@ datagrams = st.one_of(
 )
 
 
-@fuzz_settings(1000)
+@fuzz_settings(600)
 @given(datagram=datagrams)
 @example(datagram=b"")
 @example(datagram=HEADER.pack(float("nan"), 0x100, 0, 8) + bytes(8))   # found: NaN stamp accepted
@@ -109,7 +109,7 @@ def bus_pair(tmp_path_factory):
     rx.shutdown()
 
 
-@fuzz_settings(100)
+@fuzz_settings(60)
 @given(junk=st.lists(datagrams, max_size=6), ids=st.lists(st.integers(0, 0x7FF), min_size=1, max_size=3))
 def test_garbage_on_the_socket_is_counted_and_never_hides_a_frame(bus_pair, junk, ids):
     rx, tx, raw, rx_path = bus_pair

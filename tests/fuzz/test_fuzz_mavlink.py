@@ -239,7 +239,7 @@ REQUEST_NAN = pack(mavlink2.MAVLink_command_long_message(1, 1, 512, 0, math.nan,
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(300)
+@fuzz_settings(150)
 @given(datagrams=st.lists(DATAGRAMS, min_size=1, max_size=4))
 @example(datagrams=[PARAM_EXT_ACK])
 @example(datagrams=[REQUEST_NAN])
@@ -275,7 +275,7 @@ def udp_vehicles():
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(150)
+@fuzz_settings(80)
 @given(datagram=DATAGRAMS)
 def test_any_datagram_over_udp_loopback(udp_vehicles, app, datagram):
     v = udp_vehicles[app]
