@@ -166,7 +166,8 @@ class E2ECodec:
             signals = state.message.decode(bytes(data), scaling=False, decode_choices=False)
         except Exception:  # cantools raises several types for undecodable payloads
             signals = None
-        if signals is None or any(not lo <= signals[sig] <= hi for sig, lo, hi in state.limits):
+        if signals is None or (state.limits and any(not lo <= signals[sig] <= hi
+                                                    for sig, lo, hi in state.limits)):
             rx.malformed += 1
             self.last_error = "malformed"
             return None
