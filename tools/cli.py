@@ -54,8 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
-    except UsageError as exc:
-        print(f"hil: error: {exc}", file=sys.stderr)
+    except UsageError as exc:  # one line, even when it quotes user input holding a newline
+        print("hil: error: " + " ".join(str(exc).splitlines()), file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("hil: interrupted", file=sys.stderr)

@@ -309,13 +309,19 @@ def hil_argv(draw, out_dir: str):
 @fuzz_settings(80, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 @example(data=None)
+@example(data="newline")  # found: a RUN_DIR holding a newline gave a two-line error
 def test_hil_never_tracebacks(tmp_path, monkeypatch, data):
     from tools import design_cmd, monitor_cmd, run_cmd
     from tools.rollout import analysis as _unused  # noqa: F401  (imported once, outside the bound)
     monkeypatch.setattr(run_cmd, "parse_spec", _after(run_cmd.parse_spec))
     monkeypatch.setattr(design_cmd, "_design_values", _after(design_cmd._design_values))
     monkeypatch.setattr(monitor_cmd, "open_connection", _stop)
-    argv = ["run", "rv_roll_fig22", "--set=control.pa=nan"] if data is None else data.draw(hil_argv(str(tmp_path)))
+    if data is None:
+        argv = ["run", "rv_roll_fig22", "--set=control.pa=nan"]
+    elif data == "newline":
+        argv = ["replay", f"{tmp_path}/\n"]
+    else:
+        argv = data.draw(hil_argv(str(tmp_path)))
     out, err = io.StringIO(), io.StringIO()
     with bounded(20.0), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
