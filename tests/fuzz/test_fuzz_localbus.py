@@ -78,7 +78,7 @@ datagrams = st.one_of(
 )
 
 
-@fuzz_settings(600)
+@fuzz_settings(2000)
 @given(datagram=datagrams)
 @example(datagram=b"")
 @example(datagram=HEADER.pack(float("nan"), 0x100, 0, 8) + bytes(8))   # found: NaN stamp accepted
