@@ -21,14 +21,14 @@ from __future__ import annotations
 import contextlib
 import io
 import math
-from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, event, example, given, strategies as st
 
 from fsw import main as fsw_main
 from tests.fuzz.budget import bounded, fuzz_settings
-from tools import apps, cli, scenario
+# analyze_cmd: imported here, not inside the per-input time bound
+from tools import analyze_cmd, apps, cli, design_cmd, monitor_cmd, run_cmd, scenario  # noqa: F401
 from tools.errors import UsageError
 
 APPS = apps.names()
@@ -311,8 +311,6 @@ def hil_argv(draw, out_dir: str):
 @example(data=None)
 @example(data="newline")  # found: a RUN_DIR holding a newline gave a two-line error
 def test_hil_never_tracebacks(tmp_path, monkeypatch, data):
-    from tools import design_cmd, monitor_cmd, run_cmd
-    from tools.rollout import analysis as _unused  # noqa: F401  (imported once, outside the bound)
     monkeypatch.setattr(run_cmd, "parse_spec", _after(run_cmd.parse_spec))
     monkeypatch.setattr(design_cmd, "_design_values", _after(design_cmd._design_values))
     monkeypatch.setattr(monitor_cmd, "open_connection", _stop)
