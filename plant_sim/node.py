@@ -3,7 +3,8 @@
 Lockstep, per tick k: send the model's sensor frames, then TICK(k) (STOP on the last tick);
 wait for FSW_ACK(k), handling the actuator frames that precede it; integrate the model over
 the tick with the newest command. Before tick 0 it waits for the flight software's ready
-announcement (FSW_ACK 0xFFFFFFFF). An ACK that is not awaited is counted as a stale ack;
+announcement (FSW_ACK 0xFFFFFFFF). An ACK that is not awaited (not newer than the last one
+taken, or for a tick not sent yet) is counted as a stale ack and ignored;
 an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
 
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
@@ -73,7 +74,7 @@ class PlantNode:
         self._ack_id = codec.frame_id("FSW_ACK")
         self._tick_msg: can.Message | None = None
         self._k = -1
-        self._waiting = False  # lockstep: waiting for the ACK of tick self._k
+        self._waiting = False  # lockstep: waiting for the ACK of tick self._k (no ACK beyond it is taken)
         self._flush = flush
         self.flush_every = max(1, round(FLUSH_PERIOD_S / period_s))
         self._state = getattr(model, "digest_state", None)
@@ -156,7 +157,7 @@ class PlantNode:
         if tick == RESEND_TICK:
             self._resend_tick()
             return
-        if tick <= self.acked:
+        if tick <= self.acked or tick > self._k:
             self.stale_acks += 1
             return
         self.acked = tick

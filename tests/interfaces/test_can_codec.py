@@ -21,9 +21,15 @@ DATA_IDS = {"VALVE_CMD": 17, "FSW_ACK": 34, "TICK": 51, "RATE_SENSOR": 68, "THRU
 
 
 def raw_range(sig):
+    """Raw values the signal may carry: its bit field, narrowed to the range its DBC declares (the
+    codec drops a frame carrying a value outside it, tests/fuzz/test_fuzz_can_codec.py)."""
     if sig.is_signed:
-        return -(1 << (sig.length - 1)), (1 << (sig.length - 1)) - 1
-    return 0, (1 << sig.length) - 1
+        lo, hi = -(1 << (sig.length - 1)), (1 << (sig.length - 1)) - 1
+    else:
+        lo, hi = 0, (1 << sig.length) - 1
+    if sig.minimum is None or sig.maximum is None:
+        return lo, hi
+    return max(lo, round((sig.minimum - sig.offset) / sig.scale)), min(hi, round((sig.maximum - sig.offset) / sig.scale))
 
 
 def payload_strategy(name):
