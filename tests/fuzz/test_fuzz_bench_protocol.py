@@ -23,6 +23,8 @@ is ignored. Properties:
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import socket
 from typing import NamedTuple
 
@@ -31,7 +33,7 @@ import pytest
 from hypothesis import given, strategies as st
 
 from fsw import main as fsw_main
-from fsw.node import FswNode, ProtocolError, READY_TICK
+from fsw.node import RESEND_TICK, FswNode, ProtocolError, READY_TICK
 from interfaces.mavlink.telemetry import TelemetryLink
 from plant_sim import main as plant_main
 from plant_sim.node import PlantNode
@@ -39,7 +41,9 @@ from tests.fuzz.budget import bounded, fuzz_settings
 from tests.fuzz.dbc_cache import APPS, DBS, new_codec, parsed_dbcs, raw_declared_range
 from tools import scenario
 
-SCENARIO = {"rv_roll": "rv_roll_fig22", "rollout": "rollout_normal"}
+#: a scenario of every app with a DBC (the first by name), for its fsw parameters
+SCENARIO = {app: min(n for n, path in scenario._paths().items() if path.parent.parent.name == app)
+            for app in APPS if (Path(scenario.__file__).parent.parent / "plant_sim" / app / "scenarios").is_dir()}
 
 
 class RecordingBus:
@@ -184,7 +188,22 @@ def test_fsw_node_acts_on_exactly_the_accepted_ticks(fsw_params, app, data):
                     return  # the process ends here (exit 4)
                 node.handle(msg)
             if not is_tick:
-                assert len(bus.sent) == n_sent and node.ticks == n_ticks
+                out = bus.sent[n_sent:]
+                if node.codec.name_of(fid) == "TICK" and node.codec.last_error in ("crc", "malformed"):
+                    # a corrupt TICK is answered at once with FSW_ACK(RESEND_TICK): the plant
+                    # sends it again (resync instead of a watchdog stall, fsw/node.py)
+                    assert len(out) == 1 and node.codec.name_of(out[0].arbitration_id) == "FSW_ACK"
+                    ack = DBS[app].decode_message(out[0].arbitration_id, bytes(out[0].data), scaling=False)
+                    assert ack["TICK"] == RESEND_TICK
+                else:
+                    assert out == []
+                assert node.ticks == n_ticks
+                continue
+            if prev_tick is not None and decoded["TICK"] == prev_tick:
+                # a repeated TICK (the plant re-sends after a corrupt ACK): its ACK again, not run twice
+                out = bus.sent[n_sent:]
+                assert [node.codec.name_of(m.arbitration_id) for m in out] == ["FSW_ACK"]
+                assert node.ticks == n_ticks
                 continue
             expect_ticks += 1
             if prev_tick is not None and decoded["TICK"] != prev_tick + 1:

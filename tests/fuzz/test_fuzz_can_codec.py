@@ -96,10 +96,12 @@ def test_any_frame_sequence_is_checked_counted_and_dropped_without_state(app, rx
         assert name == message.name and len(msg.data) == message.length
         assert in_declared_range(message, signals), signals
         assert signals == message.decode(bytes(msg.data), scaling=False, decode_choices=False)
-    # a receiver that saw only the accepted frames decodes them identically, gaps included
+    # a receiver that saw only the accepted frames decodes them identically; its gaps are the
+    # same less the frames this one dropped as bad in between (a corrupt frame is counted once,
+    # as an integrity error, not again as lost: interfaces/can/codec.py)
     clean = new_codec(app, rx_names)
     assert replay(clean, [m for m, _ in accepted]) == [g for _, g in accepted]
-    assert clean.counters().lost == c.lost
+    assert c.lost <= clean.counters().lost <= c.lost + c.crc_errors + c.malformed
 
 
 CASES = [(app, m.name) for app in APPS for m in DBS[app].messages]
