@@ -1,0 +1,202 @@
+"""The seed 003 fixed-point laws against the float reference ``tools.mrv.reference`` (same
+generated tables, same sensor words), plus integer-only and allocation-free proofs.
+
+Bounds (stated in the modules' docstrings): fast loop elevons <= 5e-6 rad, slow loop rate
+commands <= 2e-6 rad/s, guidance angle commands <= 5e-4 rad against the reference (its division
+by the interpolated cfbz_aoatk vs the flight code's reciprocal table) and <= 1e-6 rad against
+a float evaluation with the same reciprocal table; CORDIC Euler angles <= 2 LSB of ANGLE_Q.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+from hypothesis import given, settings, strategies as st
+
+from fsw.apps.mrv.controller import MrvController
+from fsw.apps.mrv.fast_loop import FastLoop
+from fsw.apps.mrv.flow import FlowAngles
+from fsw.apps.mrv.guidance import Guidance
+from fsw.apps.mrv.modes import GUIDE
+from fsw.apps.mrv.quotient import ratio
+from fsw.apps.mrv.scales import ANGLE_Q, DEFL_Q, RATE_Q
+from fsw.apps.mrv.slow_loop import CONSTANT, SlowLoop
+from fsw.apps.mrv import scales
+from plant_sim.mrv.params import EARTH_RADIUS_FT, G0_FPS2, GEOMETRY, MASS
+from tests.fsw.apps.mrv.states import DEG, flight_states, measurement
+from tests.stepcheck import assert_step_source_is_pure
+from tools.mrv.reference import ControllerConfig, DIReference, _flow, euler_alpha_beta
+
+VEC3 = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3)
+
+
+def _controller(wd) -> MrvController:
+    c = MrvController()
+    c.modes.phase = GUIDE
+    c.fast(wd["p"], wd["q"], wd["r"], wd["u"], wd["v"], wd["w"], wd["qbar"], wd["h"], True, True)
+    return c
+
+
+def test_vehicle_constants_match_the_plant():
+    # flight code may not import the plant: its copies of the notes' table checked here
+    assert scales.MASS_SLUG == MASS.mass_slug
+    assert scales.INERTIA_SLUG_FT2 == (MASS.ixx_slug_ft2, MASS.iyy_slug_ft2, MASS.izz_slug_ft2)
+    assert math.isclose(scales.S_REF_FT2, GEOMETRY.s_ref_ft2, rel_tol=1e-15)
+    assert scales.L_REF_FT == GEOMETRY.l_ref_ft
+    assert math.isclose(scales.G_FPS2, G0_FPS2, rel_tol=1e-15)
+    assert math.isclose(scales.EARTH_RADIUS_FT, EARTH_RADIUS_FT, rel_tol=1e-15)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(-2**60, 2**60), st.integers(-2**60, 2**60).filter(lambda d: d != 0),
+       st.integers(0, 40))
+def test_ratio_within_half_lsb_plus_relative(num, den, out_frac):
+    from fractions import Fraction
+    exact = Fraction(num, den) * 2**out_frac
+    assert abs(ratio(num, den, out_frac) - exact) <= Fraction(1, 2) + abs(exact) * Fraction(1, 10**9)
+
+
+@settings(max_examples=150, deadline=None)
+@given(flight_states())
+def test_euler_angles_within_two_lsb(wd):
+    fl = FlowAngles()
+    fl.euler(wd["u"], wd["v"], wd["w"], wd["c32"], wd["c33"])
+    ref = euler_alpha_beta(measurement(wd))
+    for got, want in zip((fl.phi, fl.alpha, fl.beta), ref):
+        assert abs(got * ANGLE_Q.lsb - want) <= 2 * ANGLE_Q.lsb
+    fl.locate_flow(wd["u"], wd["v"], wd["w"])
+    at, pa = _flow(measurement(wd))
+    assert abs(fl.alpha_t_bam * 2 * math.pi / 2**32 - at) <= 2e-9 + 2**-7 / 3000.0
+    assert abs(math.remainder(fl.phi_a_bam * 2 * math.pi / 2**32 - pa, 2 * math.pi)) <= 2e-9
+
+
+@settings(max_examples=200, deadline=None)
+@given(flight_states(), VEC3)
+def test_fast_loop_against_float(wd, wc):
+    c = MrvController()
+    c.modes.phase = GUIDE
+    fl = c.fast_loop
+    for i in range(3):
+        fl.w_cmd[i] = RATE_Q.from_float(wc[i])
+    c.fast(wd["p"], wd["q"], wd["r"], wd["u"], wd["v"], wd["w"], wd["qbar"], wd["h"], True, True)
+    ref = DIReference()
+    ref.w_cmd[:] = [RATE_Q.to_float(x) for x in fl.w_cmd]
+    want = ref.fast(measurement(wd))
+    got = np.array(fl.d) * DEFL_Q.lsb
+    assert np.max(np.abs(got - want)) <= 5e-6
+    assert fl.saturated == ref.saturated or np.max(np.abs(np.abs(want) - math.radians(20))) < 1e-5
+
+
+@settings(max_examples=150, deadline=None)
+@given(flight_states(), VEC3, VEC3, st.integers(1, 2), st.booleans())
+def test_slow_loop_against_float(wd, k0, xc, order, constant_wn):
+    c = _controller(wd)
+    sl = c.slow_loop
+    sl.configure(1.0, order, CONSTANT if constant_wn else 0, 3.0)
+    for i in range(3):
+        sl.k[i] = RATE_Q.from_float(0.3 * k0[i])
+        sl.x_cmd[i] = ANGLE_Q.from_float(xc[i] * (math.pi if i == 0 else 0.3))
+    cfg = ControllerConfig(outer_order=order, constant_wn=3.0 if constant_wn else 0.0)
+    ref = DIReference(cfg)
+    ref.k_state[:] = [RATE_Q.to_float(x) for x in sl.k]
+    ref.x_cmd[:] = [ANGLE_Q.to_float(x) for x in sl.x_cmd]
+    ref.u[:] = [ANGLE_Q.to_float(x) for x in c.fast_loop.u]
+    c.slow(wd["u"], wd["v"], wd["w"], wd["c31"], wd["c32"], wd["c33"], wd["qbar"])
+    want = ref.slow(measurement(wd), 0.01)
+    assert abs(RATE_Q.to_float(sl.wn) - ref.wn) <= 1e-6
+    assert np.max(np.abs(np.array(c.fast_loop.w_cmd) * RATE_Q.lsb - want)) <= 2e-6
+
+
+def _guidance_with_reciprocal_table(ref: DIReference, m, beta_cmd):
+    """Float guidance, as the reference but multiplying by the reciprocal tables."""
+    c = ref.cfg
+    tab = ref.lookup(*_flow(m))
+    ix = ref.lookup.index
+    hdd = c.wh_rad_s ** 2 * (c.h_cmd_ft - m.h_ft) - 2.0 * c.zh * c.wh_rad_s * m.hdot_fps
+    a_d = -(hdd + c.g_fps2) + m.vh_fps ** 2 / (EARTH_RADIUS_FT + m.h_ft)
+    qs = max(m.qbar_psf, 200.0) * GEOMETRY.s_ref_ft2
+    al = tab[ix["aoatk_ref"]] + (c.mass_slug * m.c33 * a_d / qs - tab[ix["cfbz_ref"]]) * tab[ix["rcfbz_aoatk"]]
+    be = tab[ix["aosds_ref"]] + (c.mass_slug * m.c32 * a_d / qs - tab[ix["cfby_ref"]]) * tab[ix["rcfby_aosds"]]
+    lim = math.radians(10.0)
+    if beta_cmd is None:
+        s = min(1.0, lim / max(math.hypot(al, be), 1e-12))
+        return al * s, be * s
+    return min(max(al, -lim), lim), beta_cmd
+
+
+@settings(max_examples=200, deadline=None)
+@given(flight_states(), st.floats(-0.3, 0.3), st.booleans())
+def test_guidance_against_float(wd, beta_cmd, from_cmd):
+    c = _controller(wd)
+    c.beta_cmd = ANGLE_Q.from_float(beta_cmd)
+    c.beta_from_cmd = from_cmd
+    c.guidance(wd["h"], wd["hdot"], wd["vh"], wd["c32"], wd["c33"], wd["qbar"])
+    got = np.array(c.slow_loop.x_cmd[1:]) * ANGLE_Q.lsb
+    ref = DIReference()
+    m = measurement(wd)
+    bc = ANGLE_Q.to_float(c.beta_cmd) if from_cmd else None
+    ref.guidance(m, 0.0, bc)
+    assert np.max(np.abs(got - ref.x_cmd[1:])) <= 5e-4
+    assert np.max(np.abs(got - _guidance_with_reciprocal_table(ref, m, bc))) <= 1e-6
+
+
+def test_allocation_round_trip_is_exact():
+    # (5-3) from (5-5): daatk = (d_r + d_l)/2, dasds = (d_t + d_b)/2, ddatk = d_r - d_l = d_t - d_b
+    fl = MrvController().fast_loop
+    rng = np.random.default_rng(3)
+    for _ in range(500):
+        dx, dy, dz = (int(x) for x in rng.integers(-2**25, 2**25, 3))  # within +-0.125 rad
+        fl.u[:] = [dx, dy, dz]
+        fl._allocate()
+        r, l, t, b = fl.d
+        assert (r + l) == 4 * dy and (t + b) == 4 * dz          # 2 daatk in DEFL_Q = 4 dy
+        assert r - l == 2 * dx and t - b == 2 * dx              # ddatk = ddsds = dx, exact
+
+
+def test_saturation_counted():
+    fl = MrvController().fast_loop
+    fl.u[:] = [0, ANGLE_Q.from_float(math.radians(25.0)), 0]
+    fl._allocate()
+    assert fl.saturated and fl.sat_count == 1
+    assert fl.d[0] == fl.d[1] == DEFL_Q.from_float(math.radians(20.0))
+
+
+def test_wn_schedule_reading_a():
+    # (7-1) reading A: 3 below 1000 psf, 3 sqrt(qbar/1000) between, 3 sqrt(10) above 10,000 psf
+    sl = MrvController().slow_loop
+    for q, want in ((500.0, 3.0), (1000.0, 3.0), (4000.0, 6.0), (10000.0, 3 * math.sqrt(10)),
+                    (12000.0, 3 * math.sqrt(10))):
+        assert abs(RATE_Q.to_float(sl.schedule(round(q * 8))) - want) < 1e-6
+
+
+def test_steps_are_integer_only():
+    for f in (FastLoop.step, FastLoop.trim_step, FastLoop.zero, FastLoop._allocate,
+              FastLoop._invert_n, FastLoop._u0, SlowLoop.step, SlowLoop._force, SlowLoop.schedule,
+              Guidance.step, FlowAngles.euler, FlowAngles.locate_flow, MrvController.fast,
+              MrvController.slow, MrvController.guidance):
+        assert_step_source_is_pure(f)
+
+
+def test_chain_allocates_nothing():
+    from tests.fsw.apps.mrv.states import words
+    c = MrvController()
+    wd = words(9000.0, 4 * DEG, 20 * DEG, (0.1, -0.05, 0.02), 10 * DEG, 3 * DEG, 4000.0, 100_000.0,
+               -100.0, 8990.0)
+
+    def tick():
+        c.fast(wd["p"], wd["q"], wd["r"], wd["u"], wd["v"], wd["w"], wd["qbar"], wd["h"], True, True)
+        c.slow(wd["u"], wd["v"], wd["w"], wd["c31"], wd["c32"], wd["c33"], wd["qbar"])
+        c.guidance(wd["h"], wd["hdot"], wd["vh"], wd["c32"], wd["c33"], wd["qbar"])
+
+    import gc
+    for _ in range(50):
+        tick()
+    gc.collect()
+    n_obj = len(gc.get_objects())
+    blocks = sys.getallocatedblocks()
+    for _ in range(500):
+        tick()
+    assert sys.getallocatedblocks() - blocks <= 0
+    assert len(gc.get_objects()) == n_obj
