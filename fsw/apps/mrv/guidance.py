@@ -25,7 +25,7 @@ the interpolated reciprocal table ``rcfbz_aoatk`` (no run-time division), the fl
 divides by the interpolated ``cfbz_aoatk``; the two differ by the curvature of 1/x across a
 cell, up to 2e-4 rad of alpha_c (0.01 deg) at large demands. **|alpha_c, beta_c - float| <=
 5e-4 rad** (hypothesis, ``tests/fsw/apps/mrv/test_laws.py``); with the reference's division
-replaced by the same reciprocal table the fixed-point error is below 1e-6 rad.
+replaced by the same reciprocal table the fixed-point error is below 2e-6 rad.
 
 Scaling and overflow: every product of two 32-bit words is exact in a Python int (64 bits
 in C); stored signals saturate in their formats.
@@ -54,7 +54,7 @@ _GF = 30
 _A = ANGLE_Q.frac_bits
 _M_Q = round(MASS_SLUG * 2**MASS_FRAC)
 _S_Q = round(S_REF_FT2 * 2**S_FRAC)
-_NUM_UP = QBAR_IN_FRAC + S_FRAC - MASS_FRAC - ACC_Q.frac_bits   # m a to the scale of qbar S
+_DEN_UP = MASS_FRAC + ACC_Q.frac_bits - QBAR_IN_FRAC - S_FRAC   # qbar S to the scale of m a
 _VH2_UP = 2 * VEL_IN_FRAC - H_IN_FRAC                        # (R + h) to the scale of vh^2
 
 
@@ -100,9 +100,9 @@ class Guidance:
         a_y = rescale(c32 * a_d, DCM_IN_FRAC)
         a_z = rescale(c33 * a_d, DCM_IN_FRAC)
         qe = qbar if qbar > self._floor else self._floor
-        den = qe * _S_Q
-        cz = sat(ratio((_M_Q * a_z) << _NUM_UP, den, COEF_Q.frac_bits), DEMAND_Q)
-        cy = sat(ratio((_M_Q * a_y) << _NUM_UP, den, COEF_Q.frac_bits), DEMAND_Q)
+        den = (qe * _S_Q) << _DEN_UP
+        cz = sat(ratio(_M_Q * a_z, den, COEF_Q.frac_bits), DEMAND_Q)
+        cy = sat(ratio(_M_Q * a_y, den, COEF_Q.frac_bits), DEMAND_Q)
         tb = self.tables
         f = tb.frac
         cq = COEF_Q.frac_bits

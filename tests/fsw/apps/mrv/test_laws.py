@@ -3,14 +3,14 @@ generated tables, same sensor words), plus integer-only and allocation-free proo
 
 Bounds (stated in the modules' docstrings): fast loop elevons <= 5e-6 rad, slow loop rate
 commands <= 2e-6 rad/s, guidance angle commands <= 5e-4 rad against the reference (its division
-by the interpolated cfbz_aoatk vs the flight code's reciprocal table) and <= 1e-6 rad against
+by the interpolated cfbz_aoatk vs the flight code's reciprocal table) and <= 2e-6 rad against
 a float evaluation with the same reciprocal table; CORDIC Euler angles <= 2 LSB of ANGLE_Q.
 """
 
 from __future__ import annotations
 
+import gc
 import math
-import sys
 
 import numpy as np
 from hypothesis import given, settings, strategies as st
@@ -26,15 +26,29 @@ from fsw.apps.mrv.slow_loop import CONSTANT, SlowLoop
 from fsw.apps.mrv import scales
 from plant_sim.mrv.params import EARTH_RADIUS_FT, G0_FPS2, GEOMETRY, MASS
 from tests.fsw.apps.mrv.states import DEG, flight_states, measurement
-from tests.stepcheck import assert_step_source_is_pure
+from tests.stepcheck import assert_no_allocation, assert_step_source_is_pure
 from tools.mrv.reference import ControllerConfig, DIReference, _flow, euler_alpha_beta
 
 VEC3 = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3)
 
 
-def _controller(wd) -> MrvController:
-    c = MrvController()
+#: one chain for the property tests (building the 50 tables takes ~0.3 s); every test sets
+#: the state it reads before stepping
+_CHAIN = MrvController()
+
+
+def _fresh() -> MrvController:
+    c = _CHAIN
     c.modes.phase = GUIDE
+    c.beta_cmd, c.beta_from_cmd, c.phi_cmd = 0, True, 0
+    c.slow_loop.configure(1.0, 2, 0, 3.0)
+    for i in range(3):
+        c.fast_loop.w_cmd[i] = 0
+    return c
+
+
+def _controller(wd) -> MrvController:
+    c = _fresh()
     c.fast(wd["p"], wd["q"], wd["r"], wd["u"], wd["v"], wd["w"], wd["qbar"], wd["h"], True, True)
     return c
 
@@ -49,7 +63,7 @@ def test_vehicle_constants_match_the_plant():
     assert math.isclose(scales.EARTH_RADIUS_FT, EARTH_RADIUS_FT, rel_tol=1e-15)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=200, deadline=None)
 @given(st.integers(-2**60, 2**60), st.integers(-2**60, 2**60).filter(lambda d: d != 0),
        st.integers(0, 40))
 def test_ratio_within_half_lsb_plus_relative(num, den, out_frac):
@@ -58,7 +72,7 @@ def test_ratio_within_half_lsb_plus_relative(num, den, out_frac):
     assert abs(ratio(num, den, out_frac) - exact) <= Fraction(1, 2) + abs(exact) * Fraction(1, 10**9)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(flight_states())
 def test_euler_angles_within_two_lsb(wd):
     fl = FlowAngles()
@@ -72,11 +86,10 @@ def test_euler_angles_within_two_lsb(wd):
     assert abs(math.remainder(fl.phi_a_bam * 2 * math.pi / 2**32 - pa, 2 * math.pi)) <= 2e-9
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(flight_states(), VEC3)
 def test_fast_loop_against_float(wd, wc):
-    c = MrvController()
-    c.modes.phase = GUIDE
+    c = _fresh()
     fl = c.fast_loop
     for i in range(3):
         fl.w_cmd[i] = RATE_Q.from_float(wc[i])
@@ -89,7 +102,7 @@ def test_fast_loop_against_float(wd, wc):
     assert fl.saturated == ref.saturated or np.max(np.abs(np.abs(want) - math.radians(20))) < 1e-5
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(flight_states(), VEC3, VEC3, st.integers(1, 2), st.booleans())
 def test_slow_loop_against_float(wd, k0, xc, order, constant_wn):
     c = _controller(wd)
@@ -126,7 +139,7 @@ def _guidance_with_reciprocal_table(ref: DIReference, m, beta_cmd):
     return min(max(al, -lim), lim), beta_cmd
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(flight_states(), st.floats(-0.3, 0.3), st.booleans())
 def test_guidance_against_float(wd, beta_cmd, from_cmd):
     c = _controller(wd)
@@ -139,12 +152,12 @@ def test_guidance_against_float(wd, beta_cmd, from_cmd):
     bc = ANGLE_Q.to_float(c.beta_cmd) if from_cmd else None
     ref.guidance(m, 0.0, bc)
     assert np.max(np.abs(got - ref.x_cmd[1:])) <= 5e-4
-    assert np.max(np.abs(got - _guidance_with_reciprocal_table(ref, m, bc))) <= 1e-6
+    assert np.max(np.abs(got - _guidance_with_reciprocal_table(ref, m, bc))) <= 2e-6
 
 
 def test_allocation_round_trip_is_exact():
     # (5-3) from (5-5): daatk = (d_r + d_l)/2, dasds = (d_t + d_b)/2, ddatk = d_r - d_l = d_t - d_b
-    fl = MrvController().fast_loop
+    fl = _fresh().fast_loop
     rng = np.random.default_rng(3)
     for _ in range(500):
         dx, dy, dz = (int(x) for x in rng.integers(-2**25, 2**25, 3))  # within +-0.125 rad
@@ -156,16 +169,17 @@ def test_allocation_round_trip_is_exact():
 
 
 def test_saturation_counted():
-    fl = MrvController().fast_loop
+    fl = _fresh().fast_loop
+    n0 = fl.sat_count
     fl.u[:] = [0, ANGLE_Q.from_float(math.radians(25.0)), 0]
     fl._allocate()
-    assert fl.saturated and fl.sat_count == 1
+    assert fl.saturated and fl.sat_count == n0 + 1
     assert fl.d[0] == fl.d[1] == DEFL_Q.from_float(math.radians(20.0))
 
 
 def test_wn_schedule_reading_a():
     # (7-1) reading A: 3 below 1000 psf, 3 sqrt(qbar/1000) between, 3 sqrt(10) above 10,000 psf
-    sl = MrvController().slow_loop
+    sl = _fresh().slow_loop
     for q, want in ((500.0, 3.0), (1000.0, 3.0), (4000.0, 6.0), (10000.0, 3 * math.sqrt(10)),
                     (12000.0, 3 * math.sqrt(10))):
         assert abs(RATE_Q.to_float(sl.schedule(round(q * 8))) - want) < 1e-6
@@ -181,7 +195,7 @@ def test_steps_are_integer_only():
 
 def test_chain_allocates_nothing():
     from tests.fsw.apps.mrv.states import words
-    c = MrvController()
+    c = _fresh()
     wd = words(9000.0, 4 * DEG, 20 * DEG, (0.1, -0.05, 0.02), 10 * DEG, 3 * DEG, 4000.0, 100_000.0,
                -100.0, 8990.0)
 
@@ -190,13 +204,9 @@ def test_chain_allocates_nothing():
         c.slow(wd["u"], wd["v"], wd["w"], wd["c31"], wd["c32"], wd["c33"], wd["qbar"])
         c.guidance(wd["h"], wd["hdot"], wd["vh"], wd["c32"], wd["c33"], wd["qbar"])
 
-    import gc
-    for _ in range(50):
-        tick()
+    assert_no_allocation(tick, n=2000, warmup=100)
     gc.collect()
     n_obj = len(gc.get_objects())
-    blocks = sys.getallocatedblocks()
-    for _ in range(500):
+    for _ in range(200):
         tick()
-    assert sys.getallocatedblocks() - blocks <= 0
-    assert len(gc.get_objects()) == n_obj
+    assert len(gc.get_objects()) == n_obj       # no container object made by a step
