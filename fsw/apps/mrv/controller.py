@@ -3,8 +3,8 @@ slow loop, guidance and the mode logic, with one method per rate group. The app
 (:mod:`fsw.apps.mrv.app`) feeds it the decoded sensor words; the in-process closed-loop
 tests feed it the plant's quantised sensor outputs.
 
-Rate groups (notes section 3 [C]): :meth:`fast` 200 Hz (flow angles, table location, rate
-loop and allocation, or trim / zero by mode), :meth:`slow` 100 Hz (exact-kinematics
+Rate groups (notes section 3 [C]): :meth:`locate` once per tick first (flow angles, table
+location), :meth:`fast` 200 Hz (mode, rate loop and allocation, or trim / zero by mode), :meth:`slow` 100 Hz (exact-kinematics
 inversion with the desired dynamics), :meth:`guidance` 20 Hz (altitude hold). Inputs are the
 sensor words of ``interfaces/can/mrv.dbc`` (LSBs in :mod:`fsw.apps.mrv.scales`); outputs the
 four elevon deflections ``fast.d`` (DEFL_Q, 2^-29 rad).
@@ -46,12 +46,16 @@ class MrvController:
         self.beta_cmd = 0
         self.beta_from_cmd = True
 
-    def fast(self, p: int, q: int, r: int, u: int, v: int, w: int, qbar: int, h: int,
-             imu_fresh: bool, ins_fresh: bool) -> int:
-        """Mode, table location and elevons (``fast_loop.d``); returns the mode."""
-        mode = self.modes.step(h, imu_fresh, ins_fresh)
+    def locate(self, u: int, v: int, w: int) -> None:
+        """Flow angles (aT, phia) of the body velocity and the tables' location: once per
+        tick, before the groups that read the tables."""
         self.flow.locate_flow(u, v, w)
         self.tables.locate(self.flow.alpha_t_bam, self.flow.phi_a_bam)
+
+    def fast(self, p: int, q: int, r: int, qbar: int, h: int, imu_fresh: bool,
+             ins_fresh: bool) -> int:
+        """Mode and elevons (``fast_loop.d``) at the located flow; returns the mode."""
+        mode = self.modes.step(h, imu_fresh, ins_fresh)
         fl = self.fast_loop
         if mode == COAST:
             fl.zero()

@@ -53,13 +53,12 @@ def fly(fixed: bool, steps=((0.5, 90.0),), duration_s: float = 3.5):
                                   "c31", "c32", "c33", "h_ft", "hdot_fps", "vh_fps", "qbar_psf")]
             p, q, r, u, v, w, c31, c32, c33, h, hd, vh, qb = g
             ctrl.phi_cmd = ANGLE_Q.from_float(phi_c)
-            ctrl.flow.locate_flow(u, v, w)
-            ctrl.tables.locate(ctrl.flow.alpha_t_bam, ctrl.flow.phi_a_bam)
+            ctrl.locate(u, v, w)
             if k % GUIDANCE_EVERY == 0:
                 ctrl.guidance(h, hd, vh, c32, c33, qb)
             if k % SLOW_EVERY == 0:
                 ctrl.slow(u, v, w, c31, c32, c33, qb)
-            ctrl.fast(p, q, r, u, v, w, qb, h, True, True)
+            ctrl.fast(p, q, r, qb, h, True, True)
             cmd = [x * DEFL_Q.lsb for x in ctrl.fast_loop.d]
         else:
             if k % GUIDANCE_EVERY == 0:

@@ -49,7 +49,8 @@ def _fresh() -> MrvController:
 
 def _controller(wd) -> MrvController:
     c = _fresh()
-    c.fast(wd["p"], wd["q"], wd["r"], wd["u"], wd["v"], wd["w"], wd["qbar"], wd["h"], True, True)
+    c.locate(wd["u"], wd["v"], wd["w"])
+    c.fast(wd["p"], wd["q"], wd["r"], wd["qbar"], wd["h"], True, True)
     return c
 
 
@@ -93,7 +94,8 @@ def test_fast_loop_against_float(wd, wc):
     fl = c.fast_loop
     for i in range(3):
         fl.w_cmd[i] = RATE_Q.from_float(wc[i])
-    c.fast(wd["p"], wd["q"], wd["r"], wd["u"], wd["v"], wd["w"], wd["qbar"], wd["h"], True, True)
+    c.locate(wd["u"], wd["v"], wd["w"])
+    c.fast(wd["p"], wd["q"], wd["r"], wd["qbar"], wd["h"], True, True)
     ref = DIReference()
     ref.w_cmd[:] = [RATE_Q.to_float(x) for x in fl.w_cmd]
     want = ref.fast(measurement(wd))
@@ -188,7 +190,7 @@ def test_wn_schedule_reading_a():
 def test_steps_are_integer_only():
     for f in (FastLoop.step, FastLoop.trim_step, FastLoop.zero, FastLoop._allocate,
               FastLoop._invert_n, FastLoop._u0, SlowLoop.step, SlowLoop._force, SlowLoop.schedule,
-              Guidance.step, FlowAngles.euler, FlowAngles.locate_flow, MrvController.fast,
+              Guidance.step, FlowAngles.euler, FlowAngles.locate_flow, MrvController.fast, MrvController.locate,
               MrvController.slow, MrvController.guidance):
         assert_step_source_is_pure(f)
 
@@ -200,7 +202,8 @@ def test_chain_allocates_nothing():
                -100.0, 8990.0)
 
     def tick():
-        c.fast(wd["p"], wd["q"], wd["r"], wd["u"], wd["v"], wd["w"], wd["qbar"], wd["h"], True, True)
+        c.locate(wd["u"], wd["v"], wd["w"])
+        c.fast(wd["p"], wd["q"], wd["r"], wd["qbar"], wd["h"], True, True)
         c.slow(wd["u"], wd["v"], wd["w"], wd["c31"], wd["c32"], wd["c33"], wd["qbar"])
         c.guidance(wd["h"], wd["hdot"], wd["vh"], wd["c32"], wd["c33"], wd["qbar"])
 
