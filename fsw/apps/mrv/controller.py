@@ -33,8 +33,8 @@ class MrvController:
                  wn_mode: int = SCHEDULED, wn_const_rad_s: float = 3.0,
                  h_cmd_ft: float = 80_000.0, elevon_limit_deg: float = 20.0,
                  inner_on_ft: float = 250_000.0, outer_on_ft: float = 125_000.0,
-                 slow_dt_s: float = 0.01) -> None:
-        self.tables = AeroTables()
+                 slow_dt_s: float = 0.01, tables_module=None) -> None:
+        self.tables = AeroTables() if tables_module is None else AeroTables(tables_module)
         self.flow = FlowAngles()
         self.fast_loop = FastLoop(self.tables, k_rad_s, elevon_limit_deg)
         self.slow_loop = SlowLoop(self.tables, self.flow, self.fast_loop, slow_dt_s,

@@ -1,0 +1,366 @@
+"""The maneuvering reentry vehicle app (seed 003): dynamic inversion with trim-table lookup,
+frames to the fixed-point chain (:class:`fsw.apps.mrv.controller.MrvController`) and back.
+
+Inputs (DBC ``mrv``): ``IMU`` (p, q, r), ``INS_UV``, ``INS_W`` (body velocity, horizontal
+speed) and ``AIR`` (qbar) every 5th base tick (200 Hz); ``INS_ATT`` (c31, c32, c33) and
+``INS_ALT`` (h, hdot) every 10th (100 Hz). Outputs every base tick: ``ELEVON_A`` (mode, right
+and left elevon), ``ELEVON_B`` (saturation flag, top and bottom), the commands of the last
+fast-loop run held.
+
+Rate groups (base 1 kHz, the bench's base tick; notes section 3 rates [C]):
+
+=========  =======  ==========================================================
+group      divisor  task
+=========  =======  ==========================================================
+guidance   50       altitude hold (20 Hz) and the manoeuvre sequence
+slow       10       phi / alpha / beta inversion with the desired dynamics (100 Hz)
+fast       5        health, modes, rate loop and elevon allocation (200 Hz)
+telemetry  1000/TLM ATTITUDE, SERVO_OUTPUT_RAW, NAMED_VALUE_FLOAT
+heartbeat  1000     HEARTBEAT, SYS_STATUS, parameter and command service
+=========  =======  ==========================================================
+
+The flow condition (aT, phia) and the tables' location are computed once per tick by the
+first group that runs. Modes (:mod:`fsw.apps.mrv.modes`): COAST above 250 kft (elevons 0),
+INNER (rates to zero) below, GUIDE below 125 kft, FAILSAFE while the IMU is stale or corrupt
+(elevons to the trim of the tables), back to the latched phase when fresh rates return.
+"""
+
+from __future__ import annotations
+
+import math
+
+from fsw.apps.mrv.controller import MrvController
+from fsw.apps.mrv.modes import FAILSAFE, GUIDE, MODES
+from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC,
+                                 QBAR_IN_FRAC, RATE_IN_FRAC, RATE_Q, VEL_IN_FRAC)
+from fsw.apps.mrv.sequence import ManoeuvreSequence
+from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED
+from fsw.executive import Executive, RateGroup
+from fsw.health import InputMonitor
+from fsw.params import BOOT, DESIGN, ParamDef, ParamTable
+
+APP = "mrv"
+BASE_HZ = 1000
+FAST_DIV, SLOW_DIV, GUIDANCE_DIV = 5, 10, 50
+MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
+HEALTH_IMU, HEALTH_INS, HEALTH_AIR = 1, 2, 4
+ELEVON_FRAC = 16          #: ELEVON_A/B deflections: 2^-16 rad per count
+_ELEVON_SHIFT = DEFL_Q.frac_bits - ELEVON_FRAC
+
+PARAMS = [
+    ParamDef("CTRL_KP", 30.0, 1.0, 100.0, "rad/s", "roll-rate loop gain kp (4-12; notes: 30, 57 deg PM at 20 Hz)"),
+    ParamDef("CTRL_KQ", 30.0, 1.0, 100.0, "rad/s", "pitch-rate loop gain kq"),
+    ParamDef("CTRL_KR", 30.0, 1.0, 100.0, "rad/s", "yaw-rate loop gain kr"),
+    ParamDef("CTRL_WN_MODE", 0, 0, 1, "", "desired-dynamics wn: 0 scheduled on qbar (7-1 reading A), 1 constant (Figure 7-16)", integer=True),
+    ParamDef("CTRL_WN_CONST", 3.0, 0.5, 20.0, "rad/s", "wn when constant (section 7: 3.0)"),
+    ParamDef("CTRL_ORDER", 2, 1, 2, "", "outer-loop desired dynamics order (2 nominal, 1 Figure 7-15)", integer=True),
+    ParamDef("CTRL_ZETA", 1.0, 0.3, 2.0, "", "desired-dynamics damping (section 7: one)"),
+    ParamDef("CTRL_LIM", 20.0, 1.0, 30.0, "deg", "elevon command limit (Table 7-1: 20 deg)"),
+    ParamDef("CTRL_CG", 0.69, 0.60, 0.75, "", "controller CG of the trim tables, fraction of the length (section 7: 69 %)", apply=DESIGN),
+    ParamDef("GUID_H_CMD", 80000.0, 20000.0, 200000.0, "ft", "commanded altitude (section 7: 80 kft)"),
+    ParamDef("GUID_ALPHA_LIM", 10.0, 1.0, 20.0, "deg", "guidance angle-of-attack limit (section 7: 10 deg)"),
+    ParamDef("GUID_WH", 0.2, 0.02, 2.0, "rad/s", "guidance altitude-loop frequency [C]"),
+    ParamDef("MODE_INNER_H", 250000.0, 50000.0, 400000.0, "ft", "inner loop on at this altitude (section 7: 250 kft)", apply=BOOT),
+    ParamDef("MODE_OUTER_H", 125000.0, 30000.0, 400000.0, "ft", "outer loop and guidance on (section 7: 125 kft)", apply=BOOT),
+    ParamDef("MAN_KIND", 0, 0, 4, "", "manoeuvres: 0 none, 1 rolls 90/-45/0, 2 sideslips +10/-15/0, 3 both, 4 slow 360 deg roll", integer=True),
+    ParamDef("MAN_T0", 130.0, 0.0, 2000.0, "s", "time of the first manoeuvre step from boot"),
+    ParamDef("MAN_DT", 15.0, 0.5, 100.0, "s", "time between manoeuvre steps"),
+    ParamDef("MAN_ROLL_RATE", 0.0, 0.0, 90.0, "deg/s", "slow-roll rate (Figure 7-17)"),
+    ParamDef("HLTH_IMU_TMO", 0.012, 0.006, 0.1, "s", "IMU frame deadline (two 5 ms frames missed)"),
+    ParamDef("HLTH_INS_TMO", 0.03, 0.011, 1.0, "s", "INS / air-data frame deadline"),
+    ParamDef("TLM_HZ", 20, 1, 100, "Hz", "telemetry stream rate (must divide 1000)", integer=True),
+]
+
+#: scenario keys (``hil run --set``) that map onto parameters of this app
+SCENARIO_KEYS = {
+    "control.kp": "CTRL_KP", "control.kq": "CTRL_KQ", "control.kr": "CTRL_KR",
+    "control.wn_mode": "CTRL_WN_MODE", "control.wn_const": "CTRL_WN_CONST",
+    "control.outer_order": "CTRL_ORDER", "control.zeta": "CTRL_ZETA",
+    "control.elevon_limit_deg": "CTRL_LIM", "control.cg_frac": "CTRL_CG",
+    "guidance.h_cmd_ft": "GUID_H_CMD", "guidance.alpha_limit_deg": "GUID_ALPHA_LIM",
+    "guidance.wh_rad_s": "GUID_WH", "manoeuvre.kind": "MAN_KIND", "manoeuvre.t0_s": "MAN_T0",
+    "manoeuvre.dt_s": "MAN_DT", "manoeuvre.roll_rate_deg_s": "MAN_ROLL_RATE",
+    "control.imu_deadline_s": "HLTH_IMU_TMO", "control.ins_deadline_s": "HLTH_INS_TMO",
+    "telemetry.rate_hz": "TLM_HZ",
+}
+
+RX_NAMES = ("TICK", "IMU", "INS_UV", "INS_W", "INS_ATT", "INS_ALT", "AIR")
+_INS_FRAMES = ("INS_UV", "INS_W", "INS_ATT", "INS_ALT")
+
+#: (frame, signal) -> the scale the laws are built for; build() refuses a DBC that differs
+LAW_SCALES = {
+    ("IMU", "P"): 2.0**-RATE_IN_FRAC, ("IMU", "Q"): 2.0**-RATE_IN_FRAC, ("IMU", "R"): 2.0**-RATE_IN_FRAC,
+    ("INS_UV", "U"): 2.0**-VEL_IN_FRAC, ("INS_UV", "V"): 2.0**-VEL_IN_FRAC,
+    ("INS_W", "W"): 2.0**-VEL_IN_FRAC, ("INS_W", "VH"): 2.0**-VEL_IN_FRAC,
+    ("INS_ATT", "C31"): 2.0**-DCM_IN_FRAC, ("INS_ATT", "C32"): 2.0**-DCM_IN_FRAC,
+    ("INS_ATT", "C33"): 2.0**-DCM_IN_FRAC, ("INS_ALT", "H"): 2.0**-H_IN_FRAC,
+    ("INS_ALT", "HDOT"): 2.0**-HDOT_IN_FRAC, ("AIR", "QBAR"): 2.0**-QBAR_IN_FRAC,
+    ("ELEVON_A", "D_R"): 2.0**-ELEVON_FRAC, ("ELEVON_A", "D_L"): 2.0**-ELEVON_FRAC,
+    ("ELEVON_B", "D_T"): 2.0**-ELEVON_FRAC, ("ELEVON_B", "D_B"): 2.0**-ELEVON_FRAC,
+}
+#: frame -> period the rate groups assume (s)
+LAW_PERIODS = {"IMU": FAST_DIV / BASE_HZ, "INS_UV": FAST_DIV / BASE_HZ, "INS_W": FAST_DIV / BASE_HZ,
+               "AIR": FAST_DIV / BASE_HZ, "INS_ATT": SLOW_DIV / BASE_HZ, "INS_ALT": SLOW_DIV / BASE_HZ,
+               "ELEVON_A": 1.0 / BASE_HZ, "ELEVON_B": 1.0 / BASE_HZ}
+
+#: parameters per configure() call
+FAST_PARAMS = frozenset({"CTRL_KP", "CTRL_KQ", "CTRL_KR", "CTRL_LIM"})
+SLOW_PARAMS = frozenset({"CTRL_ZETA", "CTRL_ORDER", "CTRL_WN_MODE", "CTRL_WN_CONST"})
+GUID_PARAMS = frozenset({"GUID_H_CMD", "GUID_WH", "GUID_ALPHA_LIM"})
+MAN_PARAMS = frozenset({"MAN_KIND", "MAN_T0", "MAN_DT", "MAN_ROLL_RATE"})
+
+
+def check_params(v: dict[str, float]) -> str | None:
+    """Cross-parameter checks: telemetry divisor, phase altitudes in order."""
+    if BASE_HZ % int(v["TLM_HZ"]):
+        return f"TLM_HZ={v['TLM_HZ']:g} must divide the base rate {BASE_HZ} Hz"
+    if v["MODE_OUTER_H"] > v["MODE_INNER_H"]:
+        return "MODE_OUTER_H must not be above MODE_INNER_H (the inner loop comes on first)"
+    return None
+
+
+def new_param_table() -> ParamTable:
+    return ParamTable(PARAMS, check_params)
+
+
+def build(params: ParamTable, telemetry, codec, tables) -> "MrvApp":
+    """The app for ``params`` with the coefficient tables ``tables``; refuses a DBC whose
+    scales or cycle times differ from the laws', and tables made for other design parameters."""
+    for (frame, sig), lsb in LAW_SCALES.items():
+        got = codec.scale(frame, sig)
+        if not math.isclose(got, lsb, rel_tol=1e-9):
+            raise ValueError(f"DBC scale of {frame}.{sig} is {got:g}, the laws are built for {lsb:g}")
+    for frame, period in LAW_PERIODS.items():
+        got = codec.cycle_time_s(frame)
+        if not math.isclose(got, period, rel_tol=1e-9):
+            raise ValueError(f"DBC cycle time of {frame} is {got:g} s, the rate groups assume {period:g} s")
+    reason = params.design_mismatch(tables.DESIGN)
+    if reason:
+        raise ValueError(reason)
+    return MrvApp(params, telemetry, tables)
+
+
+class MrvApp:
+    """The app's state, tasks and frame mapping; driven by :class:`fsw.node.FswNode`."""
+
+    rx_names = RX_NAMES
+
+    def __init__(self, params: ParamTable, telemetry, tables) -> None:
+        self.params = params
+        self.tables = tables
+        self.tlm = telemetry
+        self.period_s = 1.0 / BASE_HZ
+        self.tick = -1
+        self.events: list[tuple[int, str]] = []
+        self.p = self.q = self.r = 0
+        self.u = self.v = self.w = self.vh = 0
+        self.c31, self.c32, self.c33 = 0, 0, 1 << DCM_IN_FRAC
+        self.h = self.hdot = self.qbar = 0
+        self.valid = {n: 0 for n in RX_NAMES[1:]}
+        self.imu_ok = self.ins_ok = self.air_ok = 0
+        self._located = -1
+        self.guide_tick = -1
+        v = params.values()
+        self.ctrl = MrvController((v["CTRL_KP"], v["CTRL_KQ"], v["CTRL_KR"]), int(v["CTRL_ORDER"]),
+                                  CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"],
+                                  v["GUID_H_CMD"], v["CTRL_LIM"], v["MODE_INNER_H"], v["MODE_OUTER_H"],
+                                  SLOW_DIV / BASE_HZ, tables)
+        self.ctrl.slow_loop.configure(v["CTRL_ZETA"], int(v["CTRL_ORDER"]),
+                                      CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"])
+        self.ctrl.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], 1.0, v["GUID_ALPHA_LIM"])
+        self.mode = self.ctrl.modes.mode
+        self.mode_changes = 0
+        self.seq = ManoeuvreSequence(int(v["MAN_KIND"]), round(v["MAN_T0"] * BASE_HZ),
+                                     round(v["MAN_DT"] * BASE_HZ), v["MAN_ROLL_RATE"], BASE_HZ)
+        self.mon_imu = InputMonitor("IMU", self._ticks(v["HLTH_IMU_TMO"]))
+        ins = self._ticks(v["HLTH_INS_TMO"])
+        self.monitors = {"IMU": self.mon_imu, "INS_UV": InputMonitor("INS velocity", ins),
+                         "INS_W": InputMonitor("INS velocity w", ins),
+                         "INS_ATT": InputMonitor("INS attitude", ins),
+                         "INS_ALT": InputMonitor("INS altitude", ins),
+                         "AIR": InputMonitor("air data", ins)}
+        self.executive = Executive([
+            RateGroup("guidance", self._guidance, GUIDANCE_DIV, 0, budget_us=2000),
+            RateGroup("slow", self._slow, SLOW_DIV, 0, budget_us=2000),
+            RateGroup("fast", self._fast, FAST_DIV, 0, budget_us=1000),
+            RateGroup("telemetry", self._telemetry, BASE_HZ // int(v["TLM_HZ"]), 0, budget_us=3000),
+            RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
+        ], between_ticks=self.apply_param_changes)
+        params.start_flight()
+
+    @staticmethod
+    def _ticks(seconds: float) -> int:
+        return max(1, round(seconds * BASE_HZ))
+
+    # -- parameters, applied between ticks ------------------------------------------------
+
+    def apply_param_changes(self) -> None:
+        """Between ticks: apply exactly the changed parameters through the laws' configure
+        methods; states, latches and counters are kept."""
+        if not self.params.pending:
+            return
+        changed = self.params.take_changes()
+        v = self.params.values()
+        c = self.ctrl
+        if changed & FAST_PARAMS:
+            c.fast_loop.configure((v["CTRL_KP"], v["CTRL_KQ"], v["CTRL_KR"]), v["CTRL_LIM"])
+        if changed & SLOW_PARAMS:
+            c.slow_loop.configure(v["CTRL_ZETA"], int(v["CTRL_ORDER"]),
+                                  CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"])
+        if changed & GUID_PARAMS:
+            c.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], 1.0, v["GUID_ALPHA_LIM"])
+        if changed & MAN_PARAMS:
+            self.seq.configure(int(v["MAN_KIND"]), round(v["MAN_T0"] * BASE_HZ),
+                               round(v["MAN_DT"] * BASE_HZ), v["MAN_ROLL_RATE"], BASE_HZ)
+        if "HLTH_IMU_TMO" in changed:
+            self.mon_imu.deadline_ticks = self._ticks(v["HLTH_IMU_TMO"])
+        if "HLTH_INS_TMO" in changed:
+            for name, m in self.monitors.items():
+                if name != "IMU":
+                    m.deadline_ticks = self._ticks(v["HLTH_INS_TMO"])
+        if "TLM_HZ" in changed:
+            self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
+        self._say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
+
+    # -- inputs -----------------------------------------------------------------------------
+
+    def on_input(self, name: str, signals: dict[str, int]) -> None:
+        if name == "IMU":
+            self.p, self.q, self.r = signals["P"], signals["Q"], signals["R"]
+        elif name == "INS_UV":
+            self.u, self.v = signals["U"], signals["V"]
+        elif name == "INS_W":
+            self.w, self.vh = signals["W"], signals["VH"]
+        elif name == "INS_ATT":
+            self.c31, self.c32, self.c33 = signals["C31"], signals["C32"], signals["C33"]
+        elif name == "INS_ALT":
+            self.h, self.hdot = signals["H"], signals["HDOT"]
+        elif name == "AIR":
+            self.qbar = signals["QBAR"]
+        else:
+            return
+        self.valid[name] = signals.get("STATUS", 0) & 1
+        self.monitors[name].arrived()
+
+    def on_corrupt(self, name: str) -> None:
+        mon = self.monitors.get(name)
+        if mon is not None:
+            mon.corrupt()
+
+    # -- tasks ------------------------------------------------------------------------------
+
+    def _locate(self, tick: int) -> None:
+        """Flow angles and table location once per tick (first group to run)."""
+        if self._located != tick:
+            self._located = tick
+            self.ctrl.locate(self.u, self.v, self.w)
+
+    def _guidance(self, tick: int) -> None:
+        self._locate(tick)
+        if self.guide_tick < 0 and self.mode == GUIDE:
+            self.guide_tick = tick
+        self.seq.step(tick, self.guide_tick, self.ctrl)
+        if self.ins_ok and self.air_ok:
+            self.ctrl.guidance(self.h, self.hdot, self.vh, self.c32, self.c33, self.qbar)
+
+    def _slow(self, tick: int) -> None:
+        self._locate(tick)
+        if self.ins_ok and self.air_ok:
+            self.ctrl.slow(self.u, self.v, self.w, self.c31, self.c32, self.c33, self.qbar)
+
+    def _fast(self, tick: int) -> None:
+        self.tick = tick
+        self._locate(tick)
+        m = self.monitors
+        val = self.valid
+        self.imu_ok = 1 if (m["IMU"].update(tick) and val["IMU"]) else 0
+        ins = 1
+        for name in _INS_FRAMES:
+            if not (m[name].update(tick) and val[name]):
+                ins = 0
+        self.ins_ok = ins
+        self.air_ok = 1 if (m["AIR"].update(tick) and val["AIR"]) else 0
+        mode = self.ctrl.fast(self.p, self.q, self.r, self.qbar, self.h, self.imu_ok == 1,
+                              self.ins_ok == 1)
+        if mode != self.mode:
+            self._announce(mode, tick)
+
+    def _announce(self, mode: int, tick: int) -> None:
+        self.mode = mode
+        self.mode_changes += 1
+        text = {0: "COAST: elevons at zero above the inner-loop altitude",
+                1: "INNER: body-rate loop on (rates to zero)",
+                2: "GUIDE: outer loop and guidance on",
+                3: "FAILSAFE: IMU stale or corrupt, elevons to trim"}[mode]
+        self._event(tick, MAV_SEVERITY_WARNING if mode == FAILSAFE else MAV_SEVERITY_NOTICE, text)
+
+    def _event(self, tick: int, severity: int, text: str) -> None:
+        if len(self.events) < 1000:
+            self.events.append((tick, text))
+        self._say(severity, text)
+
+    def _say(self, severity: int, text: str) -> None:
+        if self.tlm is not None:
+            self.tlm.statustext(severity, text)
+
+    def _telemetry(self, tick: int) -> None:
+        tlm = self.tlm
+        if tlm is None:
+            return
+        ms = tick * 1000 // BASE_HZ
+        c = self.ctrl
+        fl = c.flow
+        a, rq = ANGLE_Q.lsb, 2.0**-RATE_IN_FRAC
+        tlm.attitude(ms, fl.phi * a, fl.alpha * a, 0.0, self.p * rq, self.q * rq, self.r * rq)
+        d = c.fast_loop.d
+        lim = math.radians(20.0)
+        tlm.servo_output_raw(ms * 1000, [1500 + round(500 * x * DEFL_Q.lsb / lim) for x in d])
+        for name, value in (("alpha", fl.alpha * a), ("beta", fl.beta * a), ("phi", fl.phi * a),
+                            ("alpha_c", c.slow_loop.x_cmd[1] * a), ("beta_c", c.slow_loop.x_cmd[2] * a),
+                            ("phi_c", c.slow_loop.x_cmd[0] * a),
+                            ("qbar", self.qbar * 2.0**-QBAR_IN_FRAC), ("wn", c.slow_loop.wn * RATE_Q.lsb),
+                            ("det", float(c.fast_loop.inv_refusals)), ("mode", float(self.mode)),
+                            ("d_r", d[0] * DEFL_Q.lsb), ("d_l", d[1] * DEFL_Q.lsb),
+                            ("d_t", d[2] * DEFL_Q.lsb), ("d_b", d[3] * DEFL_Q.lsb)):
+            tlm.named_value_float(ms, name, value)
+
+    def _heartbeat(self, tick: int) -> None:
+        tlm = self.tlm
+        if tlm is None:
+            return
+        tlm.heartbeat(MODES[self.mode], self.mode != FAILSAFE, self.mode == FAILSAFE)
+        fast = self.executive.groups[2]
+        load = fast.last_ns * (BASE_HZ // FAST_DIV) // 1_000_000
+        corrupt = sum(m.corrupt_frames for m in self.monitors.values())
+        stale = sum(m.stale_ticks for m in self.monitors.values())
+        tlm.sys_status(self.mode != FAILSAFE, min(1000, load), corrupt,
+                       min(10000, stale * 1000 // max(1, tick + 1)))
+        tlm.poll()
+
+    # -- outputs ----------------------------------------------------------------------------
+
+    def tx_frames(self, tick: int):
+        """ELEVON_A/B with the last fast-loop deflections (2^-16 rad)."""
+        d = self.ctrl.fast_loop.d
+        s = _ELEVON_SHIFT
+        h = 1 << (s - 1)
+        return (("ELEVON_A", {"MODE": self.mode, "D_R": (d[0] + h) >> s, "D_L": (d[1] + h) >> s}),
+                ("ELEVON_B", {"SAT": 1 if self.ctrl.fast_loop.saturated else 0,
+                              "D_T": (d[2] + h) >> s, "D_B": (d[3] + h) >> s}))
+
+    def health_bits(self) -> int:
+        return ((0 if self.imu_ok else HEALTH_IMU) | (0 if self.ins_ok else HEALTH_INS)
+                | (0 if self.air_ok else HEALTH_AIR))
+
+    def stats(self) -> dict:
+        c = self.ctrl
+        return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
+                "events": [{"tick": t, "text": s} for t, s in self.events[:200]],
+                "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
+                                  "corrupt_frames": m.corrupt_frames}
+                           for name, m in self.monitors.items()},
+                "saturations": {"elevon_sat_ticks": c.fast_loop.sat_count},
+                "inv_refusals": {"n": c.fast_loop.inv_refusals, "b": c.slow_loop.inv_refusals},
+                "table_clamp_count": c.tables.clamp_count,
+                "timing": self.executive.stats(),
+                "params": self.params.values()}

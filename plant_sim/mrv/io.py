@@ -1,0 +1,161 @@
+"""The maneuvering reentry vehicle plant on the bench (seed 003): settings, sensor frames,
+elevon commands, truth log.
+
+Maps the ``mrv`` DBC onto :class:`plant_sim.mrv.model.MrvPlant` (one RK4 step per 1 ms base
+tick). Every ``GenMsgCycleTime`` of each sensor frame (IMU, INS_UV, INS_W, AIR: 5 ms; INS_ATT,
+INS_ALT: 10 ms) the sensors (:class:`plant_sim.mrv.sensors.Sensors`, quantised to the LSBs of
+``SensorScales`` = the DBC scales, optional seeded noise) go on the bus. The newest
+``ELEVON_A`` / ``ELEVON_B`` commands drive the four servos over the following step. One row of
+``timeseries.csv`` per ``LOG_EVERY`` ticks (truth before the step). The run ends after
+``run.duration_s``, or at the first tick below ``run.h_floor_ft`` or beyond
+``run.alpha_t_max_deg`` (loss of control: the summary's ``diverged``).
+
+``entry.level = 1`` starts trimmed in level flight at ``entry.h_ft`` / ``entry.v_fps``
+(wings level, the trim elevons of the plant's own aero; ``tools.mrv.sim.level_flight_state``)
+for the short level-flight manoeuvres; 0 (default) is the section 7 entry.
+"""
+
+from __future__ import annotations
+
+import math
+
+from plant_sim.mrv.model import MrvPlant
+from plant_sim.mrv.sensors import Sensors
+from plant_sim.mrv.settings import SCHEMA, MrvSettings
+from plant_sim.settings import Setting
+
+APP = "mrv"
+RX_NAMES = ("ELEVON_A", "ELEVON_B", "FSW_ACK")
+SENSOR_FRAMES = ("IMU", "INS_UV", "INS_W", "INS_ATT", "INS_ALT", "AIR")
+#: frame -> ((signal, sensor output), ...)
+FRAME_SIGNALS = {
+    "IMU": (("P", "p_rad_s"), ("Q", "q_rad_s"), ("R", "r_rad_s")),
+    "INS_UV": (("U", "u_fps"), ("V", "v_fps")),
+    "INS_W": (("W", "w_fps"), ("VH", "vh_fps")),
+    "INS_ATT": (("C31", "c31"), ("C32", "c32"), ("C33", "c33")),
+    "INS_ALT": (("H", "h_ft"), ("HDOT", "hdot_fps")),
+    "AIR": (("QBAR", "qbar_psf"),),
+}
+LOG_EVERY = 10   #: truth log every 10 ms
+
+SETTINGS = list(SCHEMA) + [
+    Setting("entry.level", 0, 0, 1, "", "1: trimmed level start at entry.h_ft / entry.v_fps (short manoeuvre runs)",
+            integer=True),
+    Setting("run.h_floor_ft", 20_000.0, 0.0, 200_000.0, "ft", "the run ends below this altitude (loss of control)"),
+    Setting("run.alpha_t_max_deg", 40.0, 10.0, 180.0, "deg", "the run ends beyond this total angle of attack (loss of control)"),
+    Setting("fault.sensor_frame", "IMU", choices=SENSOR_FRAMES, doc="frame the frame faults apply to"),
+    Setting("fault.silence_from_s", -1.0, -1.0, 2000.0, "s", "that frame stops at this time (-1: never)"),
+    Setting("fault.silence_for_s", 2000.0, 0.0, 2000.0, "s", "for this long"),
+    Setting("fault.corrupt_every", 0, 0, 10**6, "", "every Nth frame of it has a bad CRC (0: none)", integer=True),
+    Setting("fault.drop_every", 0, 0, 10**6, "", "every Nth frame of it is lost (0: none)", integer=True),
+]
+_SCHEMA_KEYS = tuple(s.key for s in SCHEMA)
+
+COLUMNS = ("t_s", "h_ft", "v_fps", "mach", "qbar_psf", "gamma_deg", "alpha_t_deg", "alpha_deg",
+           "beta_deg", "phi_deg", "theta_deg", "psi_deg", "p_deg_s", "q_deg_s", "r_deg_s",
+           "d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg", "d_r_cmd_deg", "d_l_cmd_deg",
+           "d_t_cmd_deg", "d_b_cmd_deg", "fsw_mode", "fsw_sat")
+
+
+def check_settings(values: dict) -> str | None:
+    """Cross-setting checks (one line for the user), or None."""
+    if values["entry.level"] and values["entry.h_ft"] > 150_000.0:
+        return "entry.level needs entry.h_ft at or below 150,000 ft (level flight needs lift)"
+    return None
+
+
+def build(values: dict, period_s: float, csv_file, codec) -> "MrvIO":
+    """The model IO for resolved ``values``, with the frame scales read from ``codec``."""
+    return MrvIO(values, period_s, codec, csv_file)
+
+
+class MrvIO:
+    """Plant model plus its frame mapping; driven by :class:`plant_sim.node.PlantNode`."""
+
+    rx_names = RX_NAMES
+
+    def __init__(self, values: dict, dt_s: float, codec, csv_file=None) -> None:
+        why = check_settings(values)
+        if why:
+            raise ValueError(why)
+        self.values = values
+        self.dt = dt_s
+        self.settings = MrvSettings.from_overrides({k: values[k] for k in _SCHEMA_KEYS})
+        self.plant = MrvPlant(self.settings, dt_s)
+        if values["entry.level"]:
+            from tools.mrv.sim import level_flight_state
+            y, d_trim = level_flight_state(self.plant, values["entry.h_ft"], values["entry.v_fps"])
+            self.plant.state = y
+            for i in range(4):
+                self.plant.servos.angle[i] = d_trim[i]
+            self.cmd = list(d_trim)
+        else:
+            self.cmd = [0.0, 0.0, 0.0, 0.0]
+        self.sensors = Sensors(noise=bool(values["sensor.noise"]), seed=int(values["sensor.seed"]))
+        self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
+        self.finished = False
+        self.diverged = False
+        self.fault_frame = values["fault.sensor_frame"]
+        self.frame_faults = {"silence_from_s": values["fault.silence_from_s"],
+                             "silence_for_s": values["fault.silence_for_s"],
+                             "corrupt_every": values["fault.corrupt_every"],
+                             "drop_every": values["fault.drop_every"]}
+        self._every = {f: max(1, round(codec.cycle_time_s(f) / dt_s)) for f in SENSOR_FRAMES}
+        for f, sigs in FRAME_SIGNALS.items():
+            for sig, out in sigs:
+                if not math.isclose(codec.scale(f, sig), self.sensors.lsb(out), rel_tol=1e-12):
+                    raise ValueError(f"DBC scale of {f}.{sig} differs from the sensor LSB of {out}")
+        self._cmd_lsb = codec.scale("ELEVON_A", "D_R")
+        self._h_floor = values["run.h_floor_ft"]
+        self._at_max = math.radians(values["run.alpha_t_max_deg"])
+        self.fsw_mode = 0
+        self.fsw_sat = 0
+        self._csv = csv_file
+        if csv_file is not None:
+            csv_file.write(",".join(COLUMNS) + "\n")
+
+    def sensor_frames(self, k: int):
+        """Frames the sensors put on the bus at tick ``k`` (before the TICK frame)."""
+        due = [f for f in SENSOR_FRAMES if k % self._every[f] == 0]
+        if not due:
+            return []
+        raw = self.sensors.measure(self.plant.truth())
+        frames = []
+        for f in due:
+            sig = {"STATUS": 1}
+            for name, out in FRAME_SIGNALS[f]:
+                sig[name] = raw[out]
+            frames.append((f, sig))
+        return frames
+
+    def on_input(self, name: str, signals: dict[str, int]) -> None:
+        lsb = self._cmd_lsb
+        if name == "ELEVON_A":
+            self.cmd[0] = signals["D_R"] * lsb
+            self.cmd[1] = signals["D_L"] * lsb
+            self.fsw_mode = signals["MODE"]
+        elif name == "ELEVON_B":
+            self.cmd[2] = signals["D_T"] * lsb
+            self.cmd[3] = signals["D_B"] * lsb
+            self.fsw_sat = signals["SAT"]
+
+    def advance(self, k: int) -> None:
+        """Log tick ``k`` (state at t_k, commands of tick k) and integrate to t_k+1."""
+        pl = self.plant
+        t = pl.truth()
+        if self._csv is not None and k % LOG_EVERY == 0:
+            d = math.degrees
+            e = t.elevon_rad
+            c = self.cmd
+            self._csv.write(
+                f"{k * self.dt:.4f},{t.h_ft:.2f},{t.speed_fps:.3f},{t.mach:.4f},{t.qbar_psf:.3f},"
+                f"{d(t.gamma_rad):.5f},{d(t.alpha_t_rad):.5f},{d(t.alpha_rad):.5f},{d(t.beta_rad):.5f},"
+                f"{d(t.phi_rad):.5f},{d(t.theta_rad):.5f},{d(t.psi_rad):.5f},{d(t.p_rad_s):.5f},"
+                f"{d(t.q_rad_s):.5f},{d(t.r_rad_s):.5f},{d(e[0]):.5f},{d(e[1]):.5f},{d(e[2]):.5f},"
+                f"{d(e[3]):.5f},{d(c[0]):.5f},{d(c[1]):.5f},{d(c[2]):.5f},{d(c[3]):.5f},"
+                f"{self.fsw_mode},{self.fsw_sat}\n")
+        if t.h_ft < self._h_floor or t.alpha_t_rad > self._at_max:
+            self.diverged = True
+            self.finished = True
+            return
+        pl.step(self.cmd)

@@ -1,0 +1,181 @@
+"""Figures of merit of a seed 003 run (entry or level-flight manoeuvres), from its truth log
+(``timeseries.csv`` of :mod:`plant_sim.mrv.io`, every 10 ms) and the fsw counters.
+
+Definitions (ft, s, deg, psf):
+
+* ``completed``: the run reached ``run.duration_s``; ``diverged``: it ended early on the
+  plant's loss-of-control limits (``run.h_floor_ft``, ``run.alpha_t_max_deg``) or exceeded
+  them (the Figure 7-16 "not as robust" case).
+* ``h_min_ft``: lowest altitude after the outer loop came on (first sample at or below
+  ``MODE_OUTER_H`` = 125 kft; the whole run for a level start); ``t_level_s``: the time from
+  which |h - h_cmd| stays below 600 ft up to the first manoeuvre (None if never);
+  ``alt_err_max_ft``: largest |h - h_cmd| after ``t_level_s`` outside the sideslip steps (the
+  notes' "after levelling, outside sideslip steps"); ``alt_err_final_ft``: at the end.
+* ``qbar_max_psf``, ``alpha_max_deg`` (|alpha| after the outer loop is on),
+  ``alpha_t_max_deg``.
+* ``roll_steps`` / ``beta_steps``: per commanded step of the manoeuvre sequence (times from
+  ``manoeuvre.*``): ``t_s``, ``to_deg``, ``t90_s`` (time to 90 % of the step), ``t90_model_s``
+  (3.8897 / wn of the ideal second-order model with zeta = 1, wn by (7-1) reading A at the
+  mean qbar of the step, or ``control.wn_const``), ``overshoot_deg`` (past the command) and the
+  other axis' excursion.
+* ``phi_track_max_deg`` / ``beta_track_rms_deg``: |measured - ideal second-order model| of phi
+  and beta, the model driven by the sequence's commands from the first manoeuvre (beta: 0
+  otherwise; the slow roll's beta comes from the guidance and is not tracked).
+  ``alpha_track_rms_deg`` / ``alpha_track_max_deg`` need the guidance's alpha_c, which the
+  truth log does not carry: None here (the in-process float sim computes them).
+* ``elevon_max_abs_deg``: largest |deflection|; ``elevon_sat_fraction``: fraction of samples
+  with the fsw's SAT flag; ``elevon_sat_longest_s``: longest such episode.
+* ``inv_refusals`` (N and B inversions refused by the conditioning guard) and
+  ``table_clamp_count`` (total alpha beyond the tables) from ``fsw_stats.json``;
+  ``inv_det_min`` is not logged (None).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fsw.apps.mrv.sequence import BOTH, ROLL_STEPS_DEG, ROLLS, SIDESLIP_STEPS_DEG, SIDESLIPS
+from tools.mrv.analysis import desired_wn
+from tools.mrv.sim import ideal_model
+
+LEVEL_BAND_FT = 600.0    #: notes section 4: altitude error <= 600 ft after levelling
+T90_MODEL = 3.8897       #: 90 % rise time of wn^2/(s + wn)^2, in units of 1/wn
+
+
+def _longest(flag: np.ndarray, dt: float) -> float:
+    best = run = 0
+    for f in flag:
+        run = run + 1 if f else 0
+        best = max(best, run)
+    return best * dt
+
+
+def _steps(settings: dict) -> tuple[list, list]:
+    """(roll steps, sideslip steps) as (t_s, to_deg) from the manoeuvre settings."""
+    kind = int(settings.get("manoeuvre.kind", 0))
+    t0, dt = settings.get("manoeuvre.t0_s", 0.0), settings.get("manoeuvre.dt_s", 1.0)
+    rolls = [(t0 + i * dt, v) for i, v in enumerate(ROLL_STEPS_DEG)] if kind in (ROLLS, BOTH) else []
+    ts0 = t0 + (3 * dt if kind == BOTH else 0.0)
+    slips = [(ts0 + i * dt, v) for i, v in enumerate(SIDESLIP_STEPS_DEG)] if kind in (SIDESLIPS, BOTH) else []
+    return rolls, slips
+
+
+def _command(t: np.ndarray, steps: list) -> np.ndarray:
+    c = np.zeros_like(t)
+    for ts, v in steps:
+        c[t >= ts - 1e-9] = v
+    return c
+
+
+def _wn(qbar: np.ndarray, settings: dict) -> np.ndarray:
+    if int(settings.get("control.wn_mode", 0)) == 1:
+        return np.full_like(qbar, settings.get("control.wn_const", 3.0))
+    return np.array([desired_wn(q) for q in qbar])
+
+
+def _step_metrics(t, x, other, steps, wn, end_t) -> list[dict]:
+    out = []
+    ends = [s[0] for s in steps[1:]] + [end_t]
+    for (ts, to), te in zip(steps, ends):
+        k = (t >= ts - 1e-9) & (t <= te + 1e-9)
+        if not k.any():
+            continue
+        xs = x[k]
+        start = xs[0]
+        span = to - start
+        if abs(span) < 1e-6:
+            continue
+        frac = (xs - start) / span
+        reach = np.flatnonzero(frac >= 0.9)
+        w = float(np.mean(wn[k]))
+        out.append({"t_s": float(ts), "to_deg": float(to),
+                    "t90_s": round(float(t[k][reach[0]] - ts), 4) if reach.size else None,
+                    "t90_model_s": round(T90_MODEL / w, 4),
+                    "overshoot_deg": round(float(max(0.0, np.max((xs - to) * math.copysign(1.0, span)))), 4),
+                    "cross_excursion_deg": round(float(np.max(np.abs(other[k] - other[k][0]))), 4)})
+    return out
+
+
+def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = None) -> dict:
+    """Figures of merit of one run (module docstring)."""
+    t, h = ts["t_s"], ts["h_ft"]
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.01
+    h_cmd = settings.get("guidance.h_cmd_ft", 80_000.0)
+    duration = settings.get("run.duration_s", t[-1])
+    diverged = bool(t[-1] + dt < duration - 1e-6) or bool(
+        np.max(ts["alpha_t_deg"]) > settings.get("run.alpha_t_max_deg", 40.0))
+    outer = np.flatnonzero(h <= 125_000.0)
+    k0 = int(outer[0]) if outer.size else len(t) - 1
+    after = np.arange(len(t)) >= k0
+    rolls, slips = _steps(settings)
+    first_man = min([s[0] for s in rolls + slips], default=float(t[-1]) + dt)
+    err = np.abs(h - h_cmd)
+    pre = after & (t < first_man)
+    off = np.flatnonzero(pre & (err >= LEVEL_BAND_FT))
+    if not pre.any():
+        t_level = None
+    elif off.size == 0:
+        t_level = float(t[pre][0])
+    else:
+        nxt = off[-1] + 1
+        t_level = float(t[nxt]) if nxt < len(t) and t[nxt] < first_man else None
+    in_slip = np.zeros(len(t), bool)
+    if slips:
+        in_slip = (t >= slips[0][0]) & (t < slips[-1][0] + settings.get("manoeuvre.dt_s", 1.0))
+    levelled = (t >= t_level) & ~in_slip if t_level is not None else np.zeros(len(t), bool)
+    wn = _wn(ts["qbar_psf"], settings)
+    phi, beta, alpha = ts["phi_deg"], ts["beta_deg"], ts["alpha_deg"]
+    phi_c, beta_c = _command(t, rolls), _command(t, slips)
+    k1 = int(np.searchsorted(t, first_man - 1e-9)) if rolls or slips else len(t)
+    phi_track = beta_track = None
+    if k1 < len(t) - 1:
+        x0 = np.array([phi[k1], beta[k1]])
+        model = ideal_model(t[k1:], np.column_stack([phi_c[k1:], beta_c[k1:]]), wn[k1:], x0)
+        phi_track = round(float(np.max(np.abs(np.unwrap(np.radians(phi[k1:])) * 180 / math.pi - model[:, 0]))), 4)
+        beta_track = round(float(np.sqrt(np.mean((beta[k1:] - model[:, 1]) ** 2))), 4)
+    elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
+    sat = ts["fsw_sat"] > 0.5
+    app = (fsw_stats or {}).get("app") or {}
+    return {
+        "completed": not diverged,
+        "diverged": diverged,
+        "sim_time_s": float(t[-1] + dt),
+        "t_outer_on_s": float(t[k0]) if outer.size else None,
+        "h_min_ft": round(float(np.min(h[after])), 1),
+        "t_level_s": t_level,
+        "alt_err_max_ft": round(float(np.max(err[levelled])), 1) if levelled.any() else None,
+        "alt_err_final_ft": round(float(err[-1]), 1),
+        "qbar_max_psf": round(float(np.max(ts["qbar_psf"])), 1),
+        "alpha_max_deg": round(float(np.max(np.abs(alpha[after]))), 4),
+        "alpha_t_max_deg": round(float(np.max(ts["alpha_t_deg"][after])), 4),
+        "alpha_track_rms_deg": None,
+        "alpha_track_max_deg": None,
+        "beta_track_rms_deg": beta_track,
+        "phi_track_max_deg": phi_track,
+        "roll_steps": _step_metrics(t, phi, beta, rolls, wn, float(t[-1])),
+        "beta_steps": _step_metrics(t, beta, phi, slips, wn, float(t[-1])),
+        "elevon_max_abs_deg": round(float(np.max(np.abs(elev))), 4),
+        "elevon_sat_fraction": round(float(np.mean(sat)), 5),
+        "elevon_sat_longest_s": round(_longest(sat, dt), 3),
+        "inv_det_min": None,
+        "inv_refusals": app.get("inv_refusals"),
+        "table_clamp_count": app.get("table_clamp_count"),
+        "fsw_failsafe_samples": int(np.count_nonzero(ts["fsw_mode"] == 3)),
+        "final_mode": int(ts["fsw_mode"][-1]),
+    }
+
+
+def headline(s: dict) -> list[str]:
+    """The lines ``hil run`` prints for an mrv run."""
+    state = "DIVERGED (loss of control)" if s["diverged"] else "completed"
+    lines = [f"{state}: h_min {s['h_min_ft']:.0f} ft, qbar_max {s['qbar_max_psf']:.0f} psf, "
+             f"|alpha| max {s['alpha_max_deg']:.2f} deg, final altitude error {s['alt_err_final_ft']:.0f} ft"]
+    for key, name in (("roll_steps", "roll"), ("beta_steps", "sideslip")):
+        for st in s[key]:
+            lines.append(f"{name} to {st['to_deg']:+.0f} deg at {st['t_s']:.1f} s: t90 {st['t90_s']} s "
+                         f"(model {st['t90_model_s']} s), overshoot {st['overshoot_deg']:.2f} deg")
+    lines.append(f"elevons max {s['elevon_max_abs_deg']:.2f} deg, saturated {100 * s['elevon_sat_fraction']:.2f} % "
+                 f"(longest {s['elevon_sat_longest_s']:.3f} s)")
+    return lines
