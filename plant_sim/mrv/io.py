@@ -11,7 +11,7 @@ INS_ALT: 10 ms) the sensors (:class:`plant_sim.mrv.sensors.Sensors`, quantised t
 ``run.alpha_t_max_deg`` (loss of control: the summary's ``diverged``).
 
 ``entry.level = 1`` starts trimmed in level flight at ``entry.h_ft`` / ``entry.v_fps``
-(wings level, the trim elevons of the plant's own aero; ``tools.mrv.sim.level_flight_state``)
+(wings level, the trim elevons of the plant's own aero; :mod:`plant_sim.mrv.level`)
 for the short level-flight manoeuvres; 0 (default) is the section 7 entry.
 """
 
@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 
+from plant_sim.mrv.level import level_flight_state
 from plant_sim.mrv.model import MrvPlant
 from plant_sim.mrv.sensors import Sensors
 from plant_sim.mrv.settings import SCHEMA, MrvSettings
@@ -83,7 +84,6 @@ class MrvIO:
         self.settings = MrvSettings.from_overrides({k: values[k] for k in _SCHEMA_KEYS})
         self.plant = MrvPlant(self.settings, dt_s)
         if values["entry.level"]:
-            from tools.mrv.sim import level_flight_state
             y, d_trim = level_flight_state(self.plant, values["entry.h_ft"], values["entry.v_fps"])
             self.plant.state = y
             for i in range(4):

@@ -18,9 +18,10 @@ Definitions (ft, s, deg, psf):
   (3.8897 / wn of the ideal second-order model with zeta = 1, wn by (7-1) reading A at the
   mean qbar of the step, or ``control.wn_const``), ``overshoot_deg`` (past the command) and the
   other axis' excursion.
-* ``phi_track_max_deg`` / ``beta_track_rms_deg``: |measured - ideal second-order model| of phi
-  and beta, the model driven by the sequence's commands from the first manoeuvre (beta: 0
-  otherwise; the slow roll's beta comes from the guidance and is not tracked).
+* ``phi_track_max_deg``: max |measured - ideal second-order model| of phi from the first
+  roll step, the model driven by the sequence's roll commands; ``beta_track_rms_deg``: rms of
+  the same for beta over the commanded sideslip window (outside it beta_c comes from the
+  guidance and is not logged). Sideslip steps: the +10 and -15 deg commands (then released).
   ``alpha_track_rms_deg`` / ``alpha_track_max_deg`` need the guidance's alpha_c, which the
   truth log does not carry: None here (the in-process float sim computes them).
 * ``elevon_max_abs_deg``: largest |deflection|; ``elevon_sat_fraction``: fraction of samples
@@ -98,6 +99,18 @@ def _step_metrics(t, x, other, steps, wn, end_t) -> list[dict]:
     return out
 
 
+def _track(t, x, steps, wn, t_end, stat):
+    """``stat`` of |x - ideal model| from the first step to ``t_end`` (None without steps)."""
+    if not steps:
+        return None
+    k = (t >= steps[0][0] - 1e-9) & (t <= t_end + 1e-9)
+    if np.count_nonzero(k) < 2:
+        return None
+    xs = np.degrees(np.unwrap(np.radians(x[k])))
+    model = ideal_model(t[k], _command(t[k], steps)[:, None], wn[k], np.array([xs[0]]))
+    return round(float(stat(np.abs(xs - model[:, 0]))), 4)
+
+
 def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = None) -> dict:
     """Figures of merit of one run (module docstring)."""
     t, h = ts["t_s"], ts["h_ft"]
@@ -127,14 +140,9 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     levelled = (t >= t_level) & ~in_slip if t_level is not None else np.zeros(len(t), bool)
     wn = _wn(ts["qbar_psf"], settings)
     phi, beta, alpha = ts["phi_deg"], ts["beta_deg"], ts["alpha_deg"]
-    phi_c, beta_c = _command(t, rolls), _command(t, slips)
-    k1 = int(np.searchsorted(t, first_man - 1e-9)) if rolls or slips else len(t)
-    phi_track = beta_track = None
-    if k1 < len(t) - 1:
-        x0 = np.array([phi[k1], beta[k1]])
-        model = ideal_model(t[k1:], np.column_stack([phi_c[k1:], beta_c[k1:]]), wn[k1:], x0)
-        phi_track = round(float(np.max(np.abs(np.unwrap(np.radians(phi[k1:])) * 180 / math.pi - model[:, 0]))), 4)
-        beta_track = round(float(np.sqrt(np.mean((beta[k1:] - model[:, 1]) ** 2))), 4)
+    phi_track = _track(t, phi, rolls, wn, float(t[-1]), np.max)
+    slip_end = slips[-1][0] + settings.get("manoeuvre.dt_s", 1.0) if slips else 0.0
+    beta_track = _track(t, beta, slips, wn, slip_end, lambda e: np.sqrt(np.mean(e * e)))
     elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
     sat = ts["fsw_sat"] > 0.5
     app = (fsw_stats or {}).get("app") or {}

@@ -3,11 +3,15 @@
 commanded to execute a +10 deg sideslip command followed by a -15 deg command", and the
 slow 360 deg roll during the pull-up (Figure 7-17).
 
-Kinds: 0 none (phi_c = beta_c = 0), 1 rolls (90, -45, 0 deg at t0, t0 + dt, t0 + 2 dt),
-2 sideslips (+10, -15, 0 deg at the same times), 3 both (rolls from t0, sideslips from
-t0 + 3 dt: the full entry's programme), 4 slow roll (phi_c ramps at ``roll_rate`` from the
-start of GUIDE through one turn; beta_c then comes from the guidance). Times in base ticks
-from boot. Commands in ANGLE_Q (2^-28 rad), written into the controller.
+Kinds: 0 none (phi_c = beta_c = 0 throughout), 1 rolls (phi_c 90, -45, 0 deg at t0, t0 + dt,
+t0 + 2 dt), 2 sideslips (beta_c +10, -15 deg at t0, t0 + dt, released to the guidance at
+t0 + 2 dt), 3 both (rolls from t0, sideslips from t0 + 3 dt: the full entry's programme),
+4 slow roll (phi_c ramps at ``roll_rate`` from the start of GUIDE through one turn). As the
+float reference's entry (``tools.mrv.sim.run_entry``): beta_c is commanded to 0 in the
+pull-out (before t0), then comes from the guidance (the lift keeps pointing up through a
+roll) except while a sideslip is commanded; in the slow roll it comes from the guidance
+throughout. Times in base ticks from boot. Commands in ANGLE_Q (2^-28 rad), written into the
+controller.
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ from fsw.apps.mrv.scales import ANGLE_Q, TWO_PI_Q28
 
 NONE, ROLLS, SIDESLIPS, BOTH, SLOW_ROLL = 0, 1, 2, 3, 4
 ROLL_STEPS_DEG = (90.0, -45.0, 0.0)       #: section 7
-SIDESLIP_STEPS_DEG = (10.0, -15.0, 0.0)   #: section 7
+SIDESLIP_STEPS_DEG = (10.0, -15.0)        #: section 7 (then released to the guidance)
 _PI = TWO_PI_Q28 >> 1
 
 
@@ -66,9 +70,12 @@ class ManoeuvreSequence:
             ctrl.beta_from_cmd = False
             return
         ctrl.phi_cmd = self._stepped(tick, self.t0, self._roll) if kind == ROLLS or kind == BOTH else 0
-        if kind == SIDESLIPS:
-            ctrl.beta_cmd = self._stepped(tick, self.t0, self._slip)
-        elif kind == BOTH:
-            ctrl.beta_cmd = self._stepped(tick, self.t0 + 3 * self.dt, self._slip)
-        else:
-            ctrl.beta_cmd = 0
+        ctrl.beta_cmd = 0
+        if kind == NONE or tick < self.t0:
+            return
+        ctrl.beta_from_cmd = False
+        if kind == SIDESLIPS or kind == BOTH:
+            ts = self.t0 + 3 * self.dt if kind == BOTH else self.t0
+            if ts <= tick < ts + 2 * self.dt:
+                ctrl.beta_from_cmd = True
+                ctrl.beta_cmd = self._slip[0] if tick < ts + self.dt else self._slip[1]
