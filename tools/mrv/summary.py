@@ -24,6 +24,10 @@ Definitions (ft, s, deg, psf):
   guidance and is not logged). Sideslip steps: the +10 and -15 deg commands (then released).
   ``alpha_track_rms_deg`` / ``alpha_track_max_deg`` need the guidance's alpha_c, which the
   truth log does not carry: None here (the in-process float sim computes them).
+* flat per-kind figures for the criteria: ``roll_t90_ratio_min`` / ``_max`` (t90 over the
+  model's), ``roll_overshoot_max_deg``, ``roll_cross_max_deg`` (beta excursion in the roll
+  steps), and the same ``beta_*`` for the sideslip steps (``beta_cross_max_deg``: phi);
+  None without steps.
 * ``elevon_max_abs_deg``: largest |deflection|; ``elevon_sat_fraction``: fraction of samples
   with the fsw's SAT flag; ``elevon_sat_longest_s``: longest such episode.
 * ``inv_refusals`` (N and B inversions refused by the conditioning guard) and
@@ -111,6 +115,14 @@ def _track(t, x, steps, wn, t_end, stat):
     return round(float(stat(np.abs(xs - model[:, 0]))), 4)
 
 
+def _flat(prefix: str, steps: list[dict]) -> dict:
+    ratios = [st["t90_s"] / st["t90_model_s"] for st in steps if st["t90_s"] is not None]
+    return {f"{prefix}_t90_ratio_min": round(min(ratios), 4) if ratios else None,
+            f"{prefix}_t90_ratio_max": round(max(ratios), 4) if ratios else None,
+            f"{prefix}_overshoot_max_deg": max((st["overshoot_deg"] for st in steps), default=None),
+            f"{prefix}_cross_max_deg": max((st["cross_excursion_deg"] for st in steps), default=None)}
+
+
 def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = None) -> dict:
     """Figures of merit of one run (module docstring)."""
     t, h = ts["t_s"], ts["h_ft"]
@@ -146,7 +158,10 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
     sat = ts["fsw_sat"] > 0.5
     app = (fsw_stats or {}).get("app") or {}
+    roll_steps = _step_metrics(t, phi, beta, rolls, wn, float(t[-1]))
+    beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]))
     return {
+        **_flat("roll", roll_steps), **_flat("beta", beta_steps),
         "completed": not diverged,
         "diverged": diverged,
         "sim_time_s": float(t[-1] + dt),
@@ -162,8 +177,8 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "alpha_track_max_deg": None,
         "beta_track_rms_deg": beta_track,
         "phi_track_max_deg": phi_track,
-        "roll_steps": _step_metrics(t, phi, beta, rolls, wn, float(t[-1])),
-        "beta_steps": _step_metrics(t, beta, phi, slips, wn, float(t[-1])),
+        "roll_steps": roll_steps,
+        "beta_steps": beta_steps,
         "elevon_max_abs_deg": round(float(np.max(np.abs(elev))), 4),
         "elevon_sat_fraction": round(float(np.mean(sat)), 5),
         "elevon_sat_longest_s": round(_longest(sat, dt), 3),
