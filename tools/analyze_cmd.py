@@ -260,8 +260,11 @@ def _register_rollout(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run_rollout)
 
 
+from tools.mrv.analyze import register as _register_mrv  # noqa: E402
+
 _SUBVERBS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (_register_roll,
-                                                                       _register_rollout)
+                                                                       _register_rollout,
+                                                                       _register_mrv)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -3,9 +3,9 @@
 
 Definitions (ft, s, deg, psf):
 
-* ``completed``: the run reached ``run.duration_s``; ``diverged``: it ended early on the
-  plant's loss-of-control limits (``run.h_floor_ft``, ``run.alpha_t_max_deg``) or exceeded
-  them (the Figure 7-16 "not as robust" case).
+* ``diverged``: the run ended early on the plant's loss-of-control limits (``run.h_floor_ft``,
+  ``run.alpha_t_max_deg``) or exceeded them (the Figure 7-16 "not as robust" case);
+  ``completed`` is the bench's (both processes ran to the plant's end without failure).
 * ``h_min_ft``: lowest altitude after the outer loop came on (first sample at or below
   ``MODE_OUTER_H`` = 125 kft; the whole run for a level start); ``t_level_s``: the time from
   which |h - h_cmd| stays below 600 ft up to the first manoeuvre (None if never);
@@ -162,7 +162,6 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]))
     return {
         **_flat("roll", roll_steps), **_flat("beta", beta_steps),
-        "completed": not diverged,
         "diverged": diverged,
         "sim_time_s": float(t[-1] + dt),
         "t_outer_on_s": float(t[k0]) if outer.size else None,
@@ -192,7 +191,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
 
 def headline(s: dict) -> list[str]:
     """The lines ``hil run`` prints for an mrv run."""
-    state = "DIVERGED (loss of control)" if s["diverged"] else "completed"
+    state = "DIVERGED (loss of control)" if s["diverged"] else "flown"
     lines = [f"{state}: h_min {s['h_min_ft']:.0f} ft, qbar_max {s['qbar_max_psf']:.0f} psf, "
              f"|alpha| max {s['alpha_max_deg']:.2f} deg, final altitude error {s['alt_err_final_ft']:.0f} ft"]
     for key, name in (("roll_steps", "roll"), ("beta_steps", "sideslip")):

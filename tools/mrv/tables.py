@@ -1,7 +1,9 @@
 """Design-time trim tables of the seed 003 controller (Tables 5-1 and 5-2), generated from the
 analytic aero model and written as integer literals into ``fsw/apps/mrv/coefficients.py``.
 
-Usage: ``python -m tools.mrv.tables [--cg 0.69] [--check] [--out PATH]`` (``--check``: exit 1
+Usage: ``python -m tools.mrv.tables [--cg 0.69] [--check] --out PATH`` (the checked-in flight
+file ``fsw/apps/mrv/coefficients.py`` is written by ``hil design mrv``, :mod:`tools.mrv.design`,
+in the shared flight-image format with the same integers; ``--check``: exit 1
 if the file differs from what the model gives, write nothing; exit 2 when no table can be
 made: a node without trim, as at 70 % beyond aT ~ 19 deg where the elevons' piston-theory
 moment peaks below the airframe's, or an ill-conditioned N).
@@ -72,7 +74,6 @@ DERIVED = ("n_xy", "n_xz", "n_yx", "n_yz", "n_zx", "n_zy", "rg_x", "rg_y", "rg_z
            "rcfbz_aoatk", "rcfby_aosds")
 FIELDS = TABLE_5_1 + TABLE_5_2 + DERIVED
 
-DEFAULT_OUT = Path(__file__).resolve().parents[2] / "fsw" / "apps" / "mrv" / "coefficients.py"
 
 
 def alpha_t_nodes_rad() -> np.ndarray:
@@ -300,7 +301,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m tools.mrv.tables", description=__doc__.split("\n")[0])
     ap.add_argument("--cg", type=float, default=0.69, help="controller CG, fraction of the length")
     ap.add_argument("--check", action="store_true", help="compare with the file, write nothing")
-    ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help="coefficient file")
+    ap.add_argument("--out", type=Path, required=True,
+                    help="output file (the flight image's file is written by `hil design mrv`)")
     args = ap.parse_args(argv)
     try:
         text = render(build(args.cg))
