@@ -317,9 +317,15 @@ def _register_spin(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run_spin)
 
 
+def _register_mrv(sub: argparse._SubParsersAction) -> None:
+    from tools.mrv.analyze import register
+    register(sub)
+
+
 _SUBVERBS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (_register_roll,
                                                                        _register_rollout,
-                                                                       _register_spin)
+                                                                       _register_spin,
+                                                                       _register_mrv)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
