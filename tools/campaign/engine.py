@@ -110,7 +110,8 @@ def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, sch
         by_key = {}
         futures = []
         for r in todo:
-            fut = client.submit(task, r.as_task(), mode, c.run_criteria, str(out / "runs"),
+            fut = client.submit(task, r.as_task(), mode, c.run_criteria, str(out / "runs"), False,
+                                c.scenario_criteria,
                                 key=f"run-{r.run_id}", pure=False)
             by_key[fut.key] = r
             futures.append(fut)

@@ -102,7 +102,8 @@ def _hil_run(scenario: str, settings: dict, out: Path, can: str | None) -> dict:
         return {"scenario": scenario, "completed": False, "failure": f"hil run: {tail[0]}"}
 
 
-def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_all: bool = False) -> dict:
+def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_all: bool = False,
+        scenario_criteria: bool = True) -> dict:
     """Fly one row (``run_id``, ``scenario``, ``settings``) and return its result: ``summary``
     (the scalar summary keys), ``criteria`` (key -> ok), ``passed``, ``wall_s``, ``worker``,
     ``how`` (inprocess | virtual | bus) and ``timeseries_sha256`` (of ``timeseries.csv``)."""
@@ -125,7 +126,7 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         summary = _hil_run(row["scenario"], settings, workdir, None if how == "bus" else "virtual")
         csv_path = workdir / "timeseries.csv"
         csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
-    criteria = check_criteria(summary, {**sc.criteria, **run_criteria})
+    criteria = check_criteria(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
     passed = bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
     scalars = {k: v for k, v in summary.items() if isinstance(v, SCALARS)}
     result = {"run_id": row["run_id"], "summary": scalars, "criteria": {k: c["ok"] for k, c in criteria.items()},

@@ -11,6 +11,9 @@ set = { "run.duration_s" = 30.0 }        # fixed --set values of every run
 collect = ["max_nose_wheel_deviation_m"] # summary keys kept as columns of results.parquet
 criteria = ["fraction(pass) >= 0.997", "p99(max_nose_wheel_deviation_m) <= 3.05"]
 
+scenario_criteria = true                 # false: judge runs by [run_criteria] alone (the scenario's
+                                         # own windows are calibrated on its nominal run)
+
 [run_criteria]                           # per run, on top of the scenario's own [criteria]
 within_desired = true                    # same form: bool, [lo, hi] or an exact value
 
@@ -60,7 +63,8 @@ DIST_PARAMS = {  # dist -> (required, optional)
     "list": ({"values"}, set()),
 }
 _TABLES = {"campaign", "run_criteria", "dispersions", "sweep", "classify", "sensitivity"}
-_CAMPAIGN_KEYS = {"scenario", "description", "runs", "seed", "seed_key", "set", "collect", "criteria"}
+_CAMPAIGN_KEYS = {"scenario", "description", "runs", "seed", "seed_key", "set", "collect", "criteria",
+                  "scenario_criteria"}
 _SWEEP_KEYS = {"name", "grid", "set", "derive", "boundaries"}
 _SENS_KEYS = {"method", "sobol_n"}
 BOUNDARY_SETS = ("rv_roll",)
@@ -127,6 +131,7 @@ class Campaign:
     sweeps: list[Sweep]
     classify: list[tuple[str, str, ast.Expression]]
     sensitivity: dict = field(default_factory=dict)
+    scenario_criteria: bool = True    #: also the scenario's own [criteria] (false: [run_criteria] alone)
 
     @property
     def sobol(self) -> bool:
@@ -271,6 +276,9 @@ def _parse(path: Path, data: dict) -> Campaign:
         raise ValueError("[campaign] criteria must be a list of strings like 'fraction(pass) >= 0.99'")
     criteria = [population.parse(c) for c in crit]
     collect = list(collect) + [cr.key for cr in criteria if cr.key not in POPULATION_KEYS and cr.key not in collect]
+    scenario_criteria = head.get("scenario_criteria", True)
+    if not isinstance(scenario_criteria, bool):
+        raise ValueError("[campaign] scenario_criteria must be true or false")
     run_criteria = data.get("run_criteria", {})
     for key, want in run_criteria.items():
         if not (isinstance(want, (bool, int, float, str)) or (isinstance(want, list) and len(want) == 2)):
@@ -309,7 +317,8 @@ def _parse(path: Path, data: dict) -> Campaign:
         raise ValueError(f"[campaign] seed_key {head['seed_key']!r} is also set or varied")
     return Campaign(path, path.stem, str(head.get("description", "")), str(head["scenario"]), runs, seed,
                     head.get("seed_key"), fixed, list(collect), criteria, dict(run_criteria), dispersions,
-                    sweeps, classify, {"method": method, **({"sobol_n": sens["sobol_n"]} if method == "sobol" else {})})
+                    sweeps, classify, {"method": method, **({"sobol_n": sens["sobol_n"]} if method == "sobol" else {})},
+                    scenario_criteria)
 
 
 COPY_SUFFIX = ".campaign.toml"
