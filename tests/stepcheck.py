@@ -170,8 +170,10 @@ class _Tracer:
             return None
         if self.extra and isinstance(v, self.extra):
             return None
-        if t is float or t is complex:
-            return f"{t.__name__} value"
+        if isinstance(v, (float, complex)):
+            return f"{t.__name__} value"     # subclasses too (a class Q(float) threshold)
+        if isinstance(v, (str, bytes, bytearray, dict, set, frozenset)) and not (self.extra and isinstance(v, self.extra)):
+            return f"{t.__name__} value"     # subclasses of builtins are not objects of ours
         if t in (list, tuple):
             key = id(v)
             hit = self._ok_seq.get(key)

@@ -139,6 +139,11 @@ class MrvIO:
             self.cmd[3] = signals["D_B"] * lsb
             self.fsw_sat = signals["SAT"]
 
+    def digest_state(self) -> tuple[float, ...]:
+        """The integrated state, exactly, for the run digest (:mod:`interfaces.can.digest`):
+        the 6-DOF state (position, velocity, quaternion, rates)."""
+        return tuple(float(x) for x in self.plant.state)
+
     def advance(self, k: int) -> None:
         """Log tick ``k`` (state at t_k, commands of tick k) and integrate to t_k+1."""
         pl = self.plant

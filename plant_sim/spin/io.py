@@ -92,6 +92,11 @@ class SpinIO:
             self.fsw_mode = signals["MODE"]
             self.fsw_topology = signals["TOPOLOGY"]
 
+    def digest_state(self) -> tuple[float, ...]:
+        """The integrated state, exactly, for the run digest (:mod:`interfaces.can.digest`):
+        the body-axis state (U, V, W, Q, R, dP, dY)."""
+        return tuple(float(x) for x in self.plant.state)
+
     def advance(self, k: int) -> None:
         """Log tick ``k`` (state at t_k, commands of tick k) and integrate to t_k+1."""
         pl = self.plant

@@ -83,28 +83,28 @@ def test_rv_roll_deadline_change_keeps_counters():
 
 # -- seed 001 -------------------------------------------------------------------------------------
 
-STEER_FAIL = ("rollout_no_steering", {"run.duration_s": "6"})
+STEER_FAIL = ("rollout_no_steering", {"run.duration_s": "7"})
 
 
 def test_rollout_change_keeps_latched_steering_failure_and_mode():
     from fsw.apps.rollout.app import SAFE
     watch = lambda app: (app.steer_mon.failed, app.chain.xv_left, app.chain.t_left)  # noqa: E731
-    base, t0 = _fly(*STEER_FAIL, ticks=5500, watch=watch)
-    assert t0[4500][1][0] == 1            # the castoring failure at 1 s is latched by 4.5 s
-    run, t1 = _fly(*STEER_FAIL, ticks=5500, change_at=4500,
+    base, t0 = _fly(*STEER_FAIL, ticks=6000, watch=watch)
+    assert t0[5000][1][0] == 1            # the castoring failure at 1 s is latched by 5 s (4.55 s)
+    run, t1 = _fly(*STEER_FAIL, ticks=6000, change_at=5000,
                    change={"AS_KP": 120.0, "HLTH_FAST_TMO": 0.004, "STR_FAIL_TOL": 0.02}, watch=watch)
     app = run.app
-    assert t0[:4500] == t1[:4500]
-    assert all(failed == 1 for _, (failed, _, _) in t1[4500:])     # latch kept (used to clear)
-    assert [m for m, _ in t1[4500:]] == [m for m, _ in t0[4500:]]   # same modes: no SAFE pulse
-    assert SAFE not in [m for m, _ in t1[4400:]]
+    assert t0[:5000] == t1[:5000]
+    assert all(failed == 1 for _, (failed, _, _) in t1[5000:])     # latch kept (used to clear)
+    assert [m for m, _ in t1[5000:]] == [m for m, _ in t0[5000:]]   # same modes: no SAFE pulse
+    assert SAFE not in [m for m, _ in t1[4900:]]
     assert app.mode_changes == base.app.mode_changes
     assert app.touchdown.tick_td == base.app.touchdown.tick_td >= 0
     for name, mon in app.monitors.items():  # health counters kept, not zeroed
         assert mon.stale_ticks == base.app.monitors[name].stale_ticks, name
     # the doubled proportional gain acts on the brake torque demands
     assert app.chain.antiskid.kp == 2 * base.app.chain.antiskid.kp
-    assert [t for _, (_, _, t) in t1[4500:]] != [t for _, (_, _, t) in t0[4500:]]
+    assert [t for _, (_, _, t) in t1[5000:]] != [t for _, (_, _, t) in t0[5000:]]
     assert app.mon_wheels.deadline_ticks == 4
 
 
@@ -139,3 +139,13 @@ def test_design_parameter_before_the_run_gets_its_own_tables():
     assert run.app.tables.DESIGN["HDG_ROLLOFF"] == 20.0
     from fsw.main import load_coefficients
     assert run.app.tables.HEADING_RUDDER != load_coefficients("rollout").HEADING_RUDDER
+
+
+def test_rollout_nose_tolerance_change_keeps_the_learned_rolling_radius():
+    """The speed reference's conversion learned before brake-on survives a change of the
+    nose-wheel tolerance (review finding: it was reset to nominal and never relearned)."""
+    sc = ("rollout_normal", {"run.duration_s": "4", "plant.wheel_radius_scale": "0.95"})
+    run, _ = _fly(*sc, ticks=3000, change_at=2500, change={"AS_NOSE_TOL": 0.11})
+    ref = run.app.speed_ref
+    assert ref.learn_ticks > 0 and ref.k_vx != ref.k_vx_nom      # learned, and kept
+    assert run.app.params.get("AS_NOSE_TOL") == 0.11

@@ -74,7 +74,9 @@ class SpeedReference:
             raise ValueError("rolling radii must be in (0.1, 1) m")
         if not 0.0 < tol_rel < 1.0 or tol_abs_mps <= 0:
             raise ValueError("nose-wheel check tolerances must be 0 < tol_rel < 1, tol_abs > 0")
-        self.k_vx = self.k_vx_nom = round(VX_LSB_MPS / (r_main_m * WHEEL_LSB) * (1 << _Q))
+        k_nom = round(VX_LSB_MPS / (r_main_m * WHEEL_LSB) * (1 << _Q))
+        if getattr(self, "k_vx_nom", None) != k_nom:   # a new main radius restarts the learning from it
+            self.k_vx = self.k_vx_nom = k_nom
         self.k_lo = self.k_vx_nom - ((self.k_vx_nom * LEARN_WINDOW_Q16) >> _Q)
         self.k_hi = self.k_vx_nom + ((self.k_vx_nom * LEARN_WINDOW_Q16) >> _Q)
         self.k_nose = round(r_nose_m / r_main_m * (1 << _Q))
