@@ -4,7 +4,8 @@
 :mod:`tools.rv_roll.analysis`), with an optional eq 38 phase plane (:mod:`tools.rv_roll.phase_plane`).
 ``hil analyze rollout`` checks the loops of seed 001 (hydraulic brake pressure loop, heading
 axes, ground path, Figure 2.13; see :mod:`tools.rollout.analysis`).
-Each sub-verb is one ``_register_*`` function listed in ``_SUBVERBS``.
+Each sub-verb is one ``_register_*`` function listed in ``_SUBVERBS`` (roll, rollout, spin: still
+here), or the ``register`` of an app's own ``tools/<app>/analyze.py`` (mrv), found by package name.
 """
 
 from __future__ import annotations
@@ -317,15 +318,24 @@ def _register_spin(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run_spin)
 
 
-def _register_mrv(sub: argparse._SubParsersAction) -> None:
-    from tools.mrv.analyze import register
-    register(sub)
-
-
 _SUBVERBS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (_register_roll,
                                                                        _register_rollout,
-                                                                       _register_spin,
-                                                                       _register_mrv)
+                                                                       _register_spin)
+
+
+def _app_analyses() -> list[Callable[[argparse._SubParsersAction], None]]:
+    """``register(sub)`` of every app's own ``tools.<app>.analyze`` module (an app adds its
+    analysis there and touches this file not at all)."""
+    import importlib
+    import importlib.util
+
+    from tools import apps
+    out = []
+    for app in apps.names():
+        name = f"tools.{app}.analyze"
+        if importlib.util.find_spec(name) is not None:
+            out.append(importlib.import_module(name).register)
+    return out
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -334,5 +344,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                               description="Design calculators of the seed documents.")
     sub = p.add_subparsers(dest="analysis", metavar="ANALYSIS")
     sub.required = True
-    for add in _SUBVERBS:
+    for add in (*_SUBVERBS, *_app_analyses()):
         add(sub)

@@ -85,8 +85,8 @@ def run(args) -> int:
         if not (args.duration > 0 and math.isfinite(args.duration)):
             raise UsageError(f"--duration {args.duration:g}: must be a positive number of seconds")
         overrides["run.duration_s"] = repr(args.duration)
-    if not (args.timeout > 0 and math.isfinite(args.timeout)):
-        raise UsageError(f"--timeout {args.timeout:g}: must be a positive number of seconds")
+    if not (0 < args.timeout <= 3600):
+        raise UsageError(f"--timeout {args.timeout:g}: must be a positive number of seconds, at most 3600")
     if args.mavlink_fd is None:
         from interfaces.mavlink.telemetry import check_url
         why = check_url(args.mavlink)

@@ -55,6 +55,7 @@ def _wait_rows(out: Path, proc: subprocess.Popen, rows: int, limit_s: float = 60
     ["--timeout", "0"],
     ["--timeout", "-1"],
     ["--timeout", "nan"],
+    ["--timeout", "1e300"],
     ["--duration", "inf"],
 ])
 def test_usage_error_before_anything_starts(extra, tmp_path, capsys):

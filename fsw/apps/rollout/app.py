@@ -86,7 +86,7 @@ PARAMS = [
     ParamDef("DIFF_LIM", 4000.0, 0.0, 8000.0, "N m", "differential brake torque demand limit",
              apply=DESIGN),
     ParamDef("GP_CMD_TAU", 0.05, 0.0, 0.5, "s", "lag of the heading command (0: none)"),
-    ParamDef("GP_PSI_SLEW", 0.0349, 0.001, 1.0, "rad/s", "fastest change of the heading reference (bumpless from the measured heading)"),
+    ParamDef("GP_PSI_SLEW", 0.0175, 0.001, 1.0, "rad/s", "fastest change of the heading reference (bumpless from the measured heading)"),
     ParamDef("GP_PSI_LIM", 0.01745, 0.001, 0.2, "rad", "ground-path heading command limit (4.2)"),
     ParamDef("STR_FAIL_TOL", 0.0175, 0.002, 0.5, "rad", "steering monitor: model-vs-measured tolerance"),
     ParamDef("STR_RATE", 0.2269, 0.01, 5.0, "rad/s", "steering actuator slew limit (monitor model, Fig 4.18)"),

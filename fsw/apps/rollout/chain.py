@@ -9,27 +9,19 @@ attributes):
 * :meth:`RolloutChain.step_control` (1 kHz): heading (three axes), antiskid and torque split,
   torque -> pressure map, the two pressure loops.
 
-The heading reference the three axes follow moves at most ``psi_slew_rad_s`` (2 deg/s) and
+The heading reference the three axes follow moves at most ``psi_slew_rad_s`` (1 deg/s) and
 starts, when the axes engage (touchdown, or the INS back after a loss), at the measured heading
-(bumpless); the slew is a whole number of PSI_FINE counts per tick (89: 0.0348 rad/s), so
-the reference stays an exact integer ramp. Without it a touchdown heading of 0.5 deg was a step into the model-inversion
-controllers: every axis saturated (steering at its 10 deg, rudder at 25 deg) against rate- and
-travel-limited actuators and the heading swung to 14 deg (1.5 deg: 28 deg and 9 m off the centre
-line), found by the roll-out dispersion campaign; with it 1.5 deg costs 2.0 m of nose-wheel
-excursion and the heading never exceeds its initial 1.56 deg. The slew is inactive in the
-chapter-5 cases (the ground path's 1 deg command limit moves slower than 2 deg/s there).
-
-All inputs are the raw wire integers (DBC counts); outputs ``xv_left``, ``xv_right``
-(VALVE_CMD counts), ``delta_s``, ``delta_r`` (STEER_CMD counts) are wire integers too.
-Internals kept for telemetry, in their declared scales: ``psi_cmd`` (PSI_FINE counts),
-``dc``, ``t_left``, ``t_right`` (TORQUE_Q), ``p_dem_left``, ``p_dem_right`` (pressure counts
-with PRESS_FRAC bits).
-
-Safe behaviour, decided here from the health flags the app passes: wheel speeds unusable
-(``wheels_ok`` 0) -> antiskid blind -> both brakes released (spool to return) and the
-regulators reset; pressures unusable (``press_ok`` 0) -> both pressure loops blind -> spool to
-return; an axis bit clear in ``axes`` -> that axis at 0 (the app clears every bit when the INS
-is lost; symmetric antiskid braking then continues).
+(bumpless); the slew is a whole number of PSI_FINE counts per tick (45: 0.0176 rad/s), so the
+reference stays an exact integer ramp. Why: the model-inversion controllers are improper (one
+more zero than poles, kept by the 200 Hz roll-off), so a reference moving at a rate r asks
+for about K r of command through their derivative action: the rudder's K = -12.74 reaches its
+25 deg limit at 2 deg/s. A touchdown heading of 1.5 deg (found by the dispersion campaign) was
+a step, and a lateral offset of 0.2 m (found by the review) makes the ground path move the
+reference at its own bandwidth: both saturated every axis against the rate-limited actuators
+and grew into a heading swing of 14-28 deg. At 1 deg/s a 2 m offset converges with 1.2 deg of
+heading and a 1.5 deg heading costs 2.3 m of nose-wheel excursion; the chapter-5 cases are
+unchanged within a centimetre (the slew is inactive there but for the gust's few tenths of a
+second).
 """
 
 from __future__ import annotations
@@ -60,7 +52,7 @@ class ChainConfig:
     psi_limit_rad: float = math.radians(1.0)
     guidance_div: int = 10          # control ticks per guidance tick (Table 4.1: 1 kHz / 100 Hz)
     psi_cmd_tau_s: float = 0.05     # lag of the heading reference (fsw.apps.rollout.heading_estimate)
-    psi_slew_rad_s: float = 0.0349  # fastest change of the heading reference (2 deg/s)
+    psi_slew_rad_s: float = 0.0175  # fastest change of the heading reference (1 deg/s)
 
 
 _PI_FINE = round(math.pi / PSI_FINE_LSB_RAD)

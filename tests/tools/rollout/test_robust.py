@@ -96,3 +96,32 @@ def test_rollout_robust_scenario_passes(tmp_path):
     s = summary(out)
     assert s["within_desired"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
     assert proc.returncode == 0 and s["criteria_passed"], proc.stdout
+
+
+#: touchdown offsets from the centre line (review finding: 0.2 m made the heading loop swing to
+#: 26 deg and 6 m off the line before the heading reference was slewed at 1 deg/s)
+OFFSETS = (0.2, -0.3, 1.0, -2.0)
+
+
+@pytest.fixture(scope="module")
+def offset_runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("offsets")
+
+    def one(y0):
+        out = base / f"y0_{y0}"
+        hil_subprocess(["run", "rollout_normal", "--out", str(out), "--mavlink", "none", "--no-plots",
+                        "--set", f"vehicle.y0_m={y0}", "--set", "gust.ude_mps=0"], timeout=300)
+        return summary(out)
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        return dict(zip(OFFSETS, pool.map(one, OFFSETS)))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("y0", OFFSETS)
+def test_touchdown_offset_converges_without_a_heading_swing(offset_runs, y0):
+    s = offset_runs[y0]
+    # measured (1 deg/s slew): nose wheel 0.32 / 0.33 / 1.0 / 2.0 m, heading at most 1.24 deg
+    assert s["stopped"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
+    assert s["max_nose_wheel_deviation_m"] < abs(y0) + 0.2
+    assert abs(s["max_heading_deg"]) < 1.5
