@@ -250,8 +250,8 @@ def test_float_chain_swap(codec):
         # 3 LSB (1e-4 rad; 2 LSB of the kernel, 1 of the actuator echo rounding), also while the
         # heading reference slews from the measured heading (whole counts per tick in both)
         assert abs(a["STEER_CMD"]["DELTA_S"] - c["STEER_CMD"]["DELTA_S"]) <= 3
-    # the slew ran at the start only: 4.0e-3 rad (40 INS counts) at 89 counts a tick is 115 ticks
-    assert slewing and fx.app.chain.slew.limit_count < 150
+    # the slew ran at the start only: 4.0e-3 rad (40 INS counts) at 45 counts a tick is 228 ticks
+    assert slewing and fx.app.chain.slew.limit_count < 300
     assert fl_app.stats()["mode"] == "ACTIVE"
 
 
