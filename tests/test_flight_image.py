@@ -21,8 +21,9 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.mark.parametrize("scenario", ["rv_roll_const_q", "rollout_normal"])
 def test_running_fsw_loads_no_design_toolbox(scenario, tmp_path):
     out = tmp_path / "run"
+    # MAVLink telemetry on (its default, to 127.0.0.1): pymavlink is the largest thing the fsw loads
     proc = subprocess.run([sys.executable, "-m", "tools.cli", "run", scenario, "--duration", "0.3",
-                           "--no-plots", "--mavlink", "none", "--out", str(out)],
+                           "--no-plots", "--out", str(out)],
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
     # a 0.3 s roll-out does not stop (criterion failed: exit 1); both processes ran to the end
     assert proc.returncode in (0, 1), proc.stdout + proc.stderr
