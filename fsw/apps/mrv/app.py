@@ -35,6 +35,7 @@ from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_I
                                  QBAR_IN_FRAC, RATE_IN_FRAC, RATE_Q, VEL_IN_FRAC)
 from fsw.apps.mrv.sequence import ManoeuvreSequence
 from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED
+from fsw.contract import check_build
 from fsw.executive import Executive, RateGroup
 from fsw.health import InputMonitor
 from fsw.params import BOOT, DESIGN, ParamDef, ParamTable
@@ -126,17 +127,7 @@ def new_param_table() -> ParamTable:
 def build(params: ParamTable, telemetry, codec, tables) -> "MrvApp":
     """The app for ``params`` with the coefficient tables ``tables``; refuses a DBC whose
     scales or cycle times differ from the laws', and tables made for other design parameters."""
-    for (frame, sig), lsb in LAW_SCALES.items():
-        got = codec.scale(frame, sig)
-        if not math.isclose(got, lsb, rel_tol=1e-9):
-            raise ValueError(f"DBC scale of {frame}.{sig} is {got:g}, the laws are built for {lsb:g}")
-    for frame, period in LAW_PERIODS.items():
-        got = codec.cycle_time_s(frame)
-        if not math.isclose(got, period, rel_tol=1e-9):
-            raise ValueError(f"DBC cycle time of {frame} is {got:g} s, the rate groups assume {period:g} s")
-    reason = params.design_mismatch(tables.DESIGN)
-    if reason:
-        raise ValueError(reason)
+    check_build(codec, LAW_SCALES, LAW_PERIODS, params, tables)
     return MrvApp(params, telemetry, tables)
 
 

@@ -33,8 +33,8 @@ angle (``STEER_POS.DELTA_S``) differs from the model by more than ``STR_FAIL_TOL
 
 from __future__ import annotations
 
-import math
 
+from fsw.contract import check_build
 from fsw.executive import Executive, RateGroup
 from fsw.health import InputMonitor
 from fsw.apps.rollout.antiskid import TORQUE_Q, WHEEL_LSB
@@ -165,17 +165,7 @@ def build(params: ParamTable, telemetry, codec, tables) -> "RolloutApp":
     """The app for ``params`` with the coefficient tables ``tables`` (the generated module
     ``fsw.apps.rollout.coefficients``, or one made for the run); refuses a DBC whose scales or
     cycle times differ from the laws', and tables made for other design parameters."""
-    for (frame, sig), lsb in LAW_SCALES.items():
-        got = codec.scale(frame, sig)
-        if not math.isclose(got, lsb, rel_tol=1e-9):
-            raise ValueError(f"DBC scale of {frame}.{sig} is {got:g}, the laws are built for {lsb:g}")
-    for frame, period in LAW_PERIODS.items():
-        got = codec.cycle_time_s(frame)
-        if not math.isclose(got, period, rel_tol=1e-9):
-            raise ValueError(f"DBC cycle time of {frame} is {got:g} s, the rate groups assume {period:g} s")
-    reason = params.design_mismatch(tables.DESIGN)
-    if reason:
-        raise ValueError(reason)
+    check_build(codec, LAW_SCALES, LAW_PERIODS, params, tables)
     return RolloutApp(params, telemetry, tables)
 
 

@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 
 from fsw.apps.spin.laws import ACC_Q, FIN_Q, LAWS, RATE_Q, three_loop_table, two_loop_table
+from fsw.contract import check_build
 from fsw.executive import Executive, RateGroup
 from fsw.health import InputMonitor
 from fsw.params import DESIGN, ParamDef, ParamTable
@@ -126,17 +127,7 @@ def build(params: ParamTable, telemetry, codec, tables) -> "SpinApp":
     """The app for ``params`` with the gain tables ``tables`` (the generated module
     ``fsw.apps.spin.coefficients``, or one made for the run); refuses a DBC whose scales or
     cycle times differ from the laws', and tables made for another gain set."""
-    for (frame, sig), lsb in LAW_SCALES.items():
-        got = codec.scale(frame, sig)
-        if not math.isclose(got, lsb, rel_tol=1e-12):
-            raise ValueError(f"DBC scale of {frame}.{sig} is {got:g}, the laws are built for {lsb:g}")
-    for frame, period in LAW_PERIODS.items():
-        got = codec.cycle_time_s(frame)
-        if not math.isclose(got, period, rel_tol=1e-9):
-            raise ValueError(f"DBC cycle time of {frame} is {got:g} s, the control group assumes {period:g} s")
-    reason = params.design_mismatch(tables.DESIGN)
-    if reason:
-        raise ValueError(reason)
+    check_build(codec, LAW_SCALES, LAW_PERIODS, params, tables)
     return SpinApp(params, telemetry, tables)
 
 
