@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 from scipy.interpolate import RegularGridInterpolator
 
 from fsw.fixedpoint import QFormat
@@ -62,6 +62,7 @@ def test_bilinear_bound_against_scipy(case):
             assert abs(lut.step(px, py) - want) <= BOUND_LSB + TOL
 
 
+@settings(suppress_health_check=[HealthCheck.large_base_example])  # a whole 17 x 64 table per example
 @given(st.lists(vals, min_size=17 * 64, max_size=17 * 64), st.lists(
     st.tuples(st.integers(-(1 << 26), 300 << 24), st.integers(0, 2**32 - 1)), min_size=1, max_size=30))
 def test_bilinear_on_the_seed_003_grid(table, pts):

@@ -80,7 +80,9 @@ def test_euler_angles_within_two_lsb(wd):
     fl.euler(wd["u"], wd["v"], wd["w"], wd["c32"], wd["c33"])
     ref = euler_alpha_beta(measurement(wd))
     for got, want in zip((fl.phi, fl.alpha, fl.beta), ref):
-        assert abs(got * ANGLE_Q.lsb - want) <= 2 * ANGLE_Q.lsb
+        # angles compared on the circle: phi = +pi and -pi are the same roll (upside down,
+        # c32 = 0, c33 < 0: the case hypothesis 6.100 drew)
+        assert abs(math.remainder(got * ANGLE_Q.lsb - want, 2 * math.pi)) <= 2 * ANGLE_Q.lsb
     fl.locate_flow(wd["u"], wd["v"], wd["w"])
     at, pa = _flow(measurement(wd))
     assert abs(fl.alpha_t_bam * 2 * math.pi / 2**32 - at) <= 2e-9 + 2**-7 / 3000.0
