@@ -12,23 +12,9 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from tools.plotting import panel, save  # noqa: E402
+
 from tools.rollout.summary import ADEQUATE_M, DESIRED_M, WHEEL_RADIUS_M  # noqa: E402
-
-
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def _panel(ax, t, series, ylabel: str) -> None:
-    for y, label, style in series:
-        ax.plot(t, y, style, lw=0.8, label=label)
-    ax.set_ylabel(ylabel)
-    ax.grid(alpha=0.3)
-    if len(series) > 1:
-        ax.legend(fontsize=8, loc="best")
 
 
 def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]:
@@ -52,50 +38,50 @@ def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]
     span = max(0.05, 1.2 * float(max(np.abs(ts["y_m"]).max(), np.abs(ts["nose_y_m"]).max())))
     zoom.set_xlim(-span, span)
     zoom.set_title("lateral offset, zoomed")
-    paths.append(_save(fig, out_dir / "trajectory.png"))
+    paths.append(save(fig, out_dir / "trajectory.png"))
 
     fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True)  # Figures 5.6-5.8
-    _panel(axes[0], t, [(ts["psi_deg"], "psi", "-")], "heading psi (deg)")
-    _panel(axes[1], t, [(ts["delta_r_deg"], "actual", "-"), (ts["delta_r_cmd_deg"], "command", "--")], "rudder (deg)")
-    _panel(axes[2], t, [(ts["delta_s_deg"], "actual", "-"), (ts["delta_s_cmd_deg"], "command", "--")], "steering (deg)")
+    panel(axes[0], t, [(ts["psi_deg"], "psi", "-")], "heading psi (deg)")
+    panel(axes[1], t, [(ts["delta_r_deg"], "actual", "-"), (ts["delta_r_cmd_deg"], "command", "--")], "rudder (deg)")
+    panel(axes[2], t, [(ts["delta_s_deg"], "actual", "-"), (ts["delta_s_cmd_deg"], "command", "--")], "steering (deg)")
     axes[0].set_title(f"{title}: heading and directional commands")
     axes[-1].set_xlabel("t (s)")
-    paths.append(_save(fig, out_dir / "heading_commands.png"))
+    paths.append(save(fig, out_dir / "heading_commands.png"))
 
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)  # Figures 5.9-5.10
-    _panel(axes[0], t, [(ts["p_brake_left_bar"], "left", "-"), (ts["p_brake_right_bar"], "right", "--")],
+    panel(axes[0], t, [(ts["p_brake_left_bar"], "left", "-"), (ts["p_brake_right_bar"], "right", "--")],
            "chamber pressure (bar)")
-    _panel(axes[1], t, [(ts["torque_left_nm"], "left", "-"), (ts["torque_right_nm"], "right", "--")],
+    panel(axes[1], t, [(ts["torque_left_nm"], "left", "-"), (ts["torque_right_nm"], "right", "--")],
            "brake torque (N m)")
     axes[0].set_title(f"{title}: brakes")
     axes[-1].set_xlabel("t (s)")
-    paths.append(_save(fig, out_dir / "brakes.png"))
+    paths.append(save(fig, out_dir / "brakes.png"))
 
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)  # Figures 5.11-5.12
     r = WHEEL_RADIUS_M
-    _panel(axes[0], t, [(ts["v_mps"], "aircraft", "-"), (ts["omega_left_rad_s"] * r, "left wheel R_r w", "--"),
+    panel(axes[0], t, [(ts["v_mps"], "aircraft", "-"), (ts["omega_left_rad_s"] * r, "left wheel R_r w", "--"),
                         (ts["omega_right_rad_s"] * r, "right wheel R_r w", ":"),
                         (ts["omega_nose_rad_s"] * r, "nose wheel R_r w", "-.")],
            "speed (m/s)\n(wheels at the unloaded R_r = 0.275 m)")
-    _panel(axes[1], t, [(ts["slip_left"], "left", "-"), (ts["slip_right"], "right", "--")], "slip ratio")
+    panel(axes[1], t, [(ts["slip_left"], "left", "-"), (ts["slip_right"], "right", "--")], "slip ratio")
     axes[1].set_ylim(-0.05, 1.05)
     axes[0].set_title(f"{title}: speeds and slip ratios")
     axes[-1].set_xlabel("t (s)")
-    paths.append(_save(fig, out_dir / "speeds_slip.png"))
+    paths.append(save(fig, out_dir / "speeds_slip.png"))
 
     fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)  # Figures 5.13-5.16
-    _panel(axes[0], t, [(ts["fz_left_kn"], "left main", "-"), (ts["fz_right_kn"], "right main", "--"),
+    panel(axes[0], t, [(ts["fz_left_kn"], "left main", "-"), (ts["fz_right_kn"], "right main", "--"),
                         (ts["fz_nose_kn"], "nose", ":")], "vertical load (kN)")
-    _panel(axes[1], t, [(ts["phi_deg"], "phi", "-")], "roll Phi (deg)")
-    _panel(axes[2], t, [(ts["theta_deg"], "theta", "-")], "pitch Theta (deg)")
+    panel(axes[1], t, [(ts["phi_deg"], "phi", "-")], "roll Phi (deg)")
+    panel(axes[2], t, [(ts["theta_deg"], "theta", "-")], "pitch Theta (deg)")
     axes[0].set_title(f"{title}: vertical loads and attitude")
     axes[-1].set_xlabel("t (s)")
-    paths.append(_save(fig, out_dir / "loads_attitude.png"))
+    paths.append(save(fig, out_dir / "loads_attitude.png"))
 
     if np.any(ts["gust_mps"] != 0):
         fig, ax = plt.subplots(figsize=(10, 3))  # Figure 5.2
-        _panel(ax, t, [(ts["gust_mps"], "gust", "-")], "lateral gust (m/s)")
+        panel(ax, t, [(ts["gust_mps"], "gust", "-")], "lateral gust (m/s)")
         ax.set_xlabel("t (s)")
         ax.set_title(f"{title}: gust")
-        paths.append(_save(fig, out_dir / "gust.png"))
+        paths.append(save(fig, out_dir / "gust.png"))
     return paths

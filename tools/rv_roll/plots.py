@@ -21,6 +21,8 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from tools.plotting import save  # noqa: E402
+
 
 def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]:
     """Write the run's plots into ``out_dir``; returns their paths."""
@@ -42,7 +44,7 @@ def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]
     ax.set_title(f"{title}: roll rate, switching band and coning rate")
     ax.legend(loc="upper left", fontsize=8)
     ax.grid(alpha=0.3)
-    paths.append(_save(fig, out_dir / "roll_rate.png"))
+    paths.append(save(fig, out_dir / "roll_rate.png"))
 
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
     ax1.plot(t, ts["thrust_lbf"], lw=0.7, label="thrust f (per nozzle)")
@@ -56,7 +58,7 @@ def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]
     ax2.set_xlabel("t (s)")
     ax2.legend(loc="upper left", fontsize=8)
     ax2.grid(alpha=0.3)
-    paths.append(_save(fig, out_dir / "thrust.png"))
+    paths.append(save(fig, out_dir / "thrust.png"))
 
     fig, ax = plt.subplots(figsize=(7, 5.5))
     ax.plot(p, ts["thrust_lbf"], lw=0.5)
@@ -66,7 +68,7 @@ def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]
     ax.set_ylabel("f (lbf)")
     ax.set_title(f"{title}: f-p phase plane, whole run")
     ax.grid(alpha=0.3)
-    full = _save(fig, out_dir / "phase_plane_full.png")
+    full = save(fig, out_dir / "phase_plane_full.png")
     paths.append(full)
     paths.append(_overlay_phase_plane(ts, settings, out_dir / "phase_plane.png", title, full))
 
@@ -76,7 +78,7 @@ def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]
     ax.set_ylabel("theta (deg)")
     ax.set_title(f"{title}: pitch (angle of attack) response")
     ax.grid(alpha=0.3)
-    paths.append(_save(fig, out_dir / "pitch.png"))
+    paths.append(save(fig, out_dir / "pitch.png"))
     return paths
 
 
@@ -138,7 +140,7 @@ def _overlay_phase_plane(ts: dict, settings: dict, path: Path, title: str, plain
     return path
 
 
-def _save(fig, path: Path) -> Path:
+def save(fig, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -12,14 +12,9 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from tools.plotting import save  # noqa: E402
+
 from tools.spin.summary import FINAL_FRACTION, topology_name  # noqa: E402
-
-
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]:
@@ -39,7 +34,7 @@ def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"{label}: inertial acceleration")
-    paths.append(_save(fig, out_dir / "accel_inertial.png"))
+    paths.append(save(fig, out_dir / "accel_inertial.png"))
 
     inpl, outpl = ts["az_stab_g"] / cmd, -ts["ay_stab_g"] / cmd
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
@@ -51,7 +46,7 @@ def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]
         a.grid(alpha=0.3)
     axes[0].set_title(f"{label}: acceleration, roll-stabilized frame")
     axes[-1].set_xlabel("t (s)")
-    paths.append(_save(fig, out_dir / "accel_time.png"))
+    paths.append(save(fig, out_dir / "accel_time.png"))
 
     n = max(2, int(round(FINAL_FRACTION * len(t))))
     fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
@@ -64,7 +59,7 @@ def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]
         a.ticklabel_format(axis="y", useOffset=False)
     axes[0].set_title(f"{label}: end of the run (ripple)")
     axes[-1].set_xlabel("t (s)")
-    paths.append(_save(fig, out_dir / "accel_end_zoom.png"))
+    paths.append(save(fig, out_dir / "accel_end_zoom.png"))
 
     phi = np.radians(ts["phi_deg"])
     body = np.radians(ts["dp_deg"]) + 1j * np.radians(ts["dy_deg"])
@@ -81,5 +76,5 @@ def run_plots(ts: dict, settings: dict, out_dir: Path, title: str) -> list[Path]
         a.legend(fontsize=8)
     axes[0].set_title(f"{label}: fin positions")
     axes[-1].set_xlabel("t (s)")
-    paths.append(_save(fig, out_dir / "fins.png"))
+    paths.append(save(fig, out_dir / "fins.png"))
     return paths
