@@ -257,7 +257,11 @@ class _Tracer:
                     plan[ins.offset] = (i, "flag", f"constant {ins.argval!r}: {p}")
             elif op == "BINARY_OP" and ins.argrepr in _FLOAT_OPS:
                 plan[ins.offset] = (i, "flag", f"operator {ins.argrepr} (not integer)")
-            elif op in ("LOAD_GLOBAL", "LOAD_ATTR", "STORE_ATTR", "GET_ITER"):
+            elif op in ("LOAD_ATTR", "LOAD_METHOD") and _is_dunder(ins.argval):
+                # x.__add__(y), self.__class__: a slot wrapper called this way builds a
+                # method-wrapper and is no C call the profiler reports; a step has no use for it
+                plan[ins.offset] = (i, "flag", f"special attribute .{ins.argval}")
+            elif op in ("LOAD_GLOBAL", "LOAD_ATTR", "LOAD_METHOD", "STORE_ATTR", "GET_ITER"):
                 plan[ins.offset] = (i, op, None)
         got = self._instr[code] = (plan, seq)
         return got
@@ -284,6 +288,11 @@ class _Tracer:
                 p = self.value_problem(v)
                 if p:
                     self.flag(frame, f"attribute .{ins.argval}: {p}")
+        elif kind == "LOAD_METHOD":
+            p = self.method_problem(self.resolve(frame, seq, i - 1) if i > 0 and not ins.is_jump_target
+                                    else _UNRESOLVED, ins.argval)
+            if p:
+                self.flag(frame, p)
         elif kind == "STORE_ATTR":
             j = self.store_receiver(seq, i)
             if j is not None:
@@ -293,6 +302,20 @@ class _Tracer:
             if type(v) not in (list, tuple):
                 self.flag(frame, "for loop over something other than a preallocated list or tuple")
         return None
+
+    def method_problem(self, obj, name: str) -> str | None:
+        """What is wrong with calling ``obj.name(...)``: a method of a built-in type that is
+        not in :data:`_ALLOWED_C` (found on the type, before any call is made; a receiver the
+        check cannot name is left to the profiler, which reports every C function called)."""
+        if obj is _UNRESOLVED or isinstance(obj, types.ModuleType):
+            return None       # a module's function: the value is checked by the call itself
+        v = _static_attr(obj, name)
+        if v is _METHOD or isinstance(v, _CALLABLES) or (v is _UNRESOLVED and not isinstance(obj, _BUILTIN_VALUES)):
+            return None       # a Python method (traced when called) or a stored callable
+        owner = obj.__name__ if isinstance(obj, type) else type(obj).__name__
+        if (owner, name) in _ALLOWED_C or (isinstance(obj, dict) and dict in self.extra and name == "get"):
+            return None
+        return f"method {owner}.{name} of a built-in type"
 
     def check_store(self, frame, seq, j, name) -> None:
         obj = self.resolve(frame, seq, j)
@@ -355,6 +378,14 @@ class _Tracer:
             if (owner_name, arg.__name__) not in _ALLOWED_C and not (
                     isinstance(owner, dict) and dict in self.extra and arg.__name__ == "get"):
                 self.flag(frame, f"calls C function {owner_name}.{arg.__name__}")
+
+
+def _is_dunder(name: str) -> bool:
+    return len(name) > 4 and name.startswith("__") and name.endswith("__")
+
+
+#: receivers whose methods are C code (a method found on them is not a Python function)
+_BUILTIN_VALUES = (int, bool, float, complex, str, bytes, bytearray, list, tuple, dict, set, frozenset)
 
 
 class _MethodOnClass:

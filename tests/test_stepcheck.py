@@ -194,3 +194,37 @@ def test_ints_stored_in_the_state_are_not_counted():
     got = objects_left_per_call(law.step, INPUTS[20:80], [law], warmup=INPUTS[:20])
     assert got.objects == [0] * 60
     assert min(got.peak_bytes) > 0                # ints were allocated meanwhile
+
+
+class SlotWrapperCalls(Clean):
+    """Builds objects through calls the profiler does not report: an explicit slot wrapper
+    (``list.__add__`` makes a new list, ``int.__add__`` a method-wrapper) and a C method of a
+    built-in type (``list.copy``), reached by LOAD_METHOD."""
+
+    __slots__ = ("buf",)
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.buf = [0, 1, 2, 3]
+
+    def concat(self, x: int) -> int:
+        self.s = len(self.buf.__add__(self.buf)) + x
+        return self.s
+
+    def dunder_int(self, x: int) -> int:
+        self.s = x.__add__(1)
+        return self.s
+
+    def copy(self, x: int) -> int:
+        self.s = len(self.buf.copy()) + x
+        return self.s
+
+
+@pytest.mark.parametrize("method,what", [("concat", "special attribute .__add__"),
+                                         ("dunder_int", "special attribute .__add__"),
+                                         ("copy", "method list.copy of a built-in type")])
+def test_tracer_catches_slot_wrappers_and_builtin_methods(method, what):
+    """Before the LOAD_METHOD check, ``concat`` and ``dunder_int`` passed the tracer (a
+    method-wrapper call raises no ``c_call`` profile event)."""
+    v = trace_calls(getattr(SlotWrapperCalls(), method), INPUTS[:3]).violations
+    assert any(what in x for x in v), v
