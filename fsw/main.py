@@ -152,6 +152,7 @@ def main(argv: list[str] | None = None) -> int:
         overruns = getattr(bus, "tx_overruns", None)
         bus.shutdown()
         if tlm is not None:
+            app.log.flush()   # the STATUSTEXT of the last events (fsw.events: sent by telemetry)
             tlm.close()
         result = stats(node, app, codec, wall, error, tlm, overruns)
         if args.stats:

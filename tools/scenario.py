@@ -29,6 +29,8 @@ def _paths() -> dict[str, Path]:
             out[path.stem] = path
     return dict(sorted(out.items()))
 _META = ("description", "app", "criteria", "document")
+#: shortest run (s): ten 1 ms ticks, one period of the slowest input frames (10 ms)
+MIN_DURATION_S = 0.01
 
 
 @dataclass
@@ -113,6 +115,10 @@ def load(name: str, overrides: dict | None = None) -> Scenario:
         known = sorted([s.key for s in plant_module.SETTINGS] + list(fsw_module.SCENARIO_KEYS))
         hint = f" (known keys: {', '.join(known)})" if str(exc).startswith("unknown key") else ""
         raise UsageError(f"{exc}{hint}") from None
+    duration = plant.get("run.duration_s", 0.0)
+    if 0.0 < duration < MIN_DURATION_S:   # (rv_roll: 0 = to the end of the q' profile)
+        raise UsageError(f"run.duration_s={duration:g}: too short, a run is at least {MIN_DURATION_S:g} s "
+                         f"(the slowest input frames come every 10 ms)")
     check = getattr(plant_module, "check_settings", None)
     why = check(plant) if check is not None else None
     if why:

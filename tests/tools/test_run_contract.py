@@ -57,12 +57,15 @@ def _wait_rows(out: Path, proc: subprocess.Popen, rows: int, limit_s: float = 60
     ["--timeout", "nan"],
     ["--timeout", "1e300"],
     ["--duration", "inf"],
+    ["--duration", "0.001"],                      # one tick: too short to judge anything
+    ["--set", "run.duration_s=0.0004"],           # the same through the scenario key
 ])
 def test_usage_error_before_anything_starts(extra, tmp_path, capsys):
     (tmp_path / "a-file").write_text("x")
     extra = [e.replace("{tmp}", str(tmp_path)) for e in extra]
     out = tmp_path / "out"
-    argv = ["run", "rv_roll_const_q", "--duration", "0.2", "--no-plots"]
+    argv = ["run", "rv_roll_const_q", "--no-plots"]
+    argv += [] if any("duration" in e for e in extra) else ["--duration", "0.2"]
     argv += [] if "--mavlink" in extra else ["--mavlink", "none"]
     argv += [] if "--out" in extra else ["--out", str(out)]
     rc = cli.main(argv + extra)

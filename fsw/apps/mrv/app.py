@@ -36,6 +36,7 @@ from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_I
 from fsw.apps.mrv.sequence import ManoeuvreSequence
 from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED
 from fsw.contract import check_build
+from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
 from fsw.health import InputMonitor
 from fsw.params import BOOT, DESIGN, ParamDef, ParamTable
@@ -142,7 +143,8 @@ class MrvApp:
         self.tlm = telemetry
         self.period_s = 1.0 / BASE_HZ
         self.tick = -1
-        self.events: list[tuple[int, str]] = []
+        self.log = EventLog(telemetry)
+        self.events = self.log.events  # (tick, text), the first KEPT of the run
         self.p = self.q = self.r = 0
         self.u = self.v = self.w = self.vh = 0
         self.c31, self.c32, self.c33 = 0, 0, 1 << DCM_IN_FRAC
@@ -211,7 +213,7 @@ class MrvApp:
                     m.deadline_ticks = self._ticks(v["HLTH_INS_TMO"])
         if "TLM_HZ" in changed:
             self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
-        self._say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
+        self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -283,21 +285,13 @@ class MrvApp:
                 1: "INNER: body-rate loop on (rates to zero)",
                 2: "GUIDE: outer loop and guidance on",
                 3: "FAILSAFE: IMU stale or corrupt, elevons to trim"}[mode]
-        self._event(tick, MAV_SEVERITY_WARNING if mode == FAILSAFE else MAV_SEVERITY_NOTICE, text)
-
-    def _event(self, tick: int, severity: int, text: str) -> None:
-        if len(self.events) < 1000:
-            self.events.append((tick, text))
-        self._say(severity, text)
-
-    def _say(self, severity: int, text: str) -> None:
-        if self.tlm is not None:
-            self.tlm.statustext(severity, text)
+        self.log.record(tick, MAV_SEVERITY_WARNING if mode == FAILSAFE else MAV_SEVERITY_NOTICE, text)
 
     def _telemetry(self, tick: int) -> None:
         tlm = self.tlm
         if tlm is None:
             return
+        self.log.flush()
         ms = tick * 1000 // BASE_HZ
         c = self.ctrl
         fl = c.flow
@@ -319,6 +313,7 @@ class MrvApp:
         tlm = self.tlm
         if tlm is None:
             return
+        self.log.flush()
         tlm.heartbeat(MODES[self.mode], self.mode != FAILSAFE, self.mode == FAILSAFE)
         fast = self.executive.groups[2]
         load = fast.last_ns * (BASE_HZ // FAST_DIV) // 1_000_000
@@ -346,7 +341,7 @@ class MrvApp:
     def stats(self) -> dict:
         c = self.ctrl
         return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
-                "events": [{"tick": t, "text": s} for t, s in self.events[:200]],
+                **self.log.stats(),
                 "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
                                   "corrupt_frames": m.corrupt_frames}
                            for name, m in self.monitors.items()},

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 
 from fsw.contract import check_build
+from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
 from fsw.health import InputMonitor
 from fsw.apps.rollout.antiskid import TORQUE_Q, WHEEL_LSB
@@ -183,7 +184,8 @@ class RolloutApp:
         self.period_s = 1.0 / BASE_HZ
         self.mode = INIT
         self.mode_changes = 0
-        self.events: list[tuple[int, str]] = []
+        self.log = EventLog(telemetry)
+        self.events = self.log.events  # (tick, text), the first KEPT of the run
         self.tick = -1
         # raw inputs (wire integers) and their STATUS valid bits
         self.w_left = self.w_right = self.w_nose = 0
@@ -263,7 +265,7 @@ class RolloutApp:
         if "TLM_HZ" in changed:
             self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
         self._set_brake_on_and_axes(v)
-        self._say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
+        self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
 
     def use_chain(self, factory) -> None:
         """Swap the law chain (e.g. for the float reference of the tests): ``factory(ChainConfig)``
@@ -384,11 +386,11 @@ class RolloutApp:
     def _announce(self, mode: int, why: int, tick: int) -> None:
         """A change of mode or of its reason: STATUSTEXT and an event (not step code)."""
         if why & WHY_STEER_FAILED and not self.why & WHY_STEER_FAILED:
-            self._event(tick, MAV_SEVERITY_WARNING,
-                        "steering axis FAILED: measured angle does not follow the command")
+            self.log.record(tick, MAV_SEVERITY_WARNING,
+                            "steering axis FAILED: measured angle does not follow the command")
         if why & WHY_NOSE_FAILED and not self.why & WHY_NOSE_FAILED:
-            self._event(tick, MAV_SEVERITY_WARNING,
-                        "nose-wheel speed FAILED: disagrees with the INS ground speed")
+            self.log.record(tick, MAV_SEVERITY_WARNING,
+                            "nose-wheel speed FAILED: disagrees with the INS ground speed")
         self.why = why
         if mode == SAFE:
             lost = " and ".join(n for n, b in (("wheel speeds", WHY_WHEELS), ("brake pressures", WHY_PRESS),
@@ -425,21 +427,13 @@ class RolloutApp:
             self.mode = mode
             self.mode_changes += 1
         severity = MAV_SEVERITY_WARNING if mode in (SAFE, DEGRADED) else MAV_SEVERITY_NOTICE
-        self._event(tick, severity, text)
-
-    def _event(self, tick: int, severity: int, text: str) -> None:
-        if len(self.events) < 1000:
-            self.events.append((tick, text))
-        self._say(severity, text)
-
-    def _say(self, severity: int, text: str) -> None:
-        if self.tlm is not None:
-            self.tlm.statustext(severity, text)
+        self.log.record(tick, severity, text)
 
     def _telemetry(self, tick: int) -> None:
         tlm = self.tlm
         if tlm is None:
             return
+        self.log.flush()
         ms = tick * 1000 // BASE_HZ
         ch = self.chain
         tlm.attitude(ms, 0.0, 0.0, self.psi * HEADING_LSB_RAD, 0.0, 0.0, self.r * HEADING_LSB_RAD)
@@ -463,6 +457,7 @@ class RolloutApp:
         tlm = self.tlm
         if tlm is None:
             return
+        self.log.flush()
         tlm.heartbeat(MODES[self.mode], self.mode in (ACTIVE, DEGRADED), self.mode == SAFE)
         control = self.executive.groups[0]
         load = control.last_ns * BASE_HZ // 1_000_000
@@ -497,7 +492,7 @@ class RolloutApp:
     def stats(self) -> dict:
         ch = self.chain
         return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
-                "events": [{"tick": t, "text": s} for t, s in self.events[:200]],
+                **self.log.stats(),
                 "axes": {"steering": {"enabled": bool(self.axes_enabled & AXIS_STEER),
                                       "failed": bool(self.steer_mon.failed),
                                       "active": bool(self.axes & AXIS_STEER)},

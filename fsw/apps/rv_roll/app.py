@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 
+from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
 from fsw.health import InputMonitor
 from fsw.apps.rv_roll.roll_angle import RollAngleIntegrator
@@ -103,7 +104,8 @@ class RvRollApp:
         self.angle = RollAngleIntegrator(self.period_s)
         self.mode = INIT
         self.mode_changes = 0
-        self.events: list[tuple[int, str]] = []
+        self.log = EventLog(telemetry)
+        self.events = self.log.events  # (tick, text), the first KEPT of the run
         self.p_raw = 0
         self.rate_valid = False
         self.thrust_raw = 0
@@ -153,7 +155,7 @@ class RvRollApp:
             self.aux_in.deadline_ticks = self._deadline("HLTH_AUX_TMO")
         if "TLM_HZ" in changed:
             self.executive.set_divisor("telemetry", self._tlm_divisor())
-        self._say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
+        self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -209,18 +211,14 @@ class RvRollApp:
             severity = MAV_SEVERITY_NOTICE
         self.mode = mode
         self.mode_changes += 1
-        if len(self.events) < 1000:  # bounded, as the rollout app's
-            self.events.append((tick, text))
-        self._say(severity, text)
+        self.log.record(tick, severity, text)
 
-    def _say(self, severity: int, text: str) -> None:
-        if self.tlm is not None:
-            self.tlm.statustext(severity, text)
 
     def _telemetry(self, tick: int) -> None:
         tlm = self.tlm
         if tlm is None:
             return
+        self.log.flush()
         ms = tick * 1000 // BASE_HZ
         p = self.p_raw * RATE_Q.lsb
         tlm.attitude(ms, RollAngleIntegrator.to_rad(self.angle.phi), 0.0, 0.0, p, 0.0, 0.0)
@@ -235,6 +233,7 @@ class RvRollApp:
         tlm = self.tlm
         if tlm is None:
             return
+        self.log.flush()
         tlm.heartbeat(MODES[self.mode], self.mode == ACTIVE, self.mode == FAILSAFE)
         control = self.executive.groups[0]
         load = control.last_ns * BASE_HZ // 1_000_000  # permille of the base period
@@ -267,7 +266,7 @@ class RvRollApp:
 
     def stats(self) -> dict:
         return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
-                "events": [{"tick": t, "text": s} for t, s in self.events[:200]],
+                **self.log.stats(),
                 "rate_stale_ticks": self.rate_in.stale_ticks,
                 "rate_stale_episodes": self.rate_in.stale_episodes,
                 "rate_corrupt_frames": self.rate_in.corrupt_frames,

@@ -39,6 +39,7 @@ import math
 
 from fsw.apps.spin.laws import ACC_Q, FIN_Q, LAWS, RATE_Q, three_loop_table, two_loop_table
 from fsw.contract import check_build
+from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
 from fsw.health import InputMonitor
 from fsw.params import DESIGN, ParamDef, ParamTable
@@ -143,7 +144,8 @@ class SpinApp:
         self.period_s = 1.0 / BASE_HZ
         self.mode = INIT
         self.mode_changes = 0
-        self.events: list[tuple[int, str]] = []
+        self.log = EventLog(telemetry)
+        self.events = self.log.events  # (tick, text), the first KEPT of the run
         self.tick = -1
         # raw inputs (wire integers), valid bits and sample ticks
         self.ay = self.az = self.q = self.r = 0
@@ -204,7 +206,7 @@ class SpinApp:
                 m.deadline_ticks = self._ticks(v["HLTH_IMU_TMO"])
         if "TLM_HZ" in changed:
             self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
-        self._say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
+        self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -275,13 +277,8 @@ class SpinApp:
             text = "INIT: waiting for the IMU and roll angle"
         self.mode = mode
         self.mode_changes += 1
-        if len(self.events) < 1000:
-            self.events.append((tick, text))
-        self._say(MAV_SEVERITY_WARNING if mode == FAILSAFE else MAV_SEVERITY_NOTICE, text)
+        self.log.record(tick, MAV_SEVERITY_WARNING if mode == FAILSAFE else MAV_SEVERITY_NOTICE, text)
 
-    def _say(self, severity: int, text: str) -> None:
-        if self.tlm is not None:
-            self.tlm.statustext(severity, text)
 
     def in_and_out_of_plane_g(self) -> tuple[float, float]:
         """The measured acceleration in the roll-stabilized frame as (in-plane, out-of-plane)
@@ -295,6 +292,7 @@ class SpinApp:
         tlm = self.tlm
         if tlm is None:
             return
+        self.log.flush()
         ms = tick * 1000 // BASE_HZ
         rate = 2.0 ** -RATE_WIRE_FRAC
         tlm.attitude(ms, (self.phi * BAM32_RAD + math.pi) % (2 * math.pi) - math.pi, 0.0, 0.0,
@@ -314,6 +312,7 @@ class SpinApp:
         tlm = self.tlm
         if tlm is None:
             return
+        self.log.flush()
         tlm.heartbeat(MODES[self.mode], self.mode == ACTIVE, self.mode == FAILSAFE)
         control = self.executive.groups[0]
         load = control.last_ns * BASE_HZ // 1_000_000
@@ -341,7 +340,7 @@ class SpinApp:
     def stats(self) -> dict:
         return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
                 "topology": TOPOLOGIES[self.topology],
-                "events": [{"tick": t, "text": s} for t, s in self.events[:200]],
+                **self.log.stats(),
                 "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
                                   "corrupt_frames": m.corrupt_frames}
                            for name, m in self.monitors.items()},
