@@ -213,7 +213,6 @@ class RvRollApp:
         self.mode_changes += 1
         self.log.record(tick, severity, text)
 
-
     def _telemetry(self, tick: int) -> None:
         tlm = self.tlm
         if tlm is None:

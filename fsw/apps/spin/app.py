@@ -279,7 +279,6 @@ class SpinApp:
         self.mode_changes += 1
         self.log.record(tick, MAV_SEVERITY_WARNING if mode == FAILSAFE else MAV_SEVERITY_NOTICE, text)
 
-
     def in_and_out_of_plane_g(self) -> tuple[float, float]:
         """The measured acceleration in the roll-stabilized frame as (in-plane, out-of-plane)
         fractions of the command direction (G): in-plane along +z, out-of-plane
