@@ -24,6 +24,7 @@ COMMAND_MODULES = (
     "tools.replay_cmd",
     "tools.export_cmd",
     "tools.campaign_cmd",
+    "tools.keygen_cmd",
 )
 
 

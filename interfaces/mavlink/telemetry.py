@@ -6,6 +6,16 @@ serves the parameter protocol (:mod:`interfaces.mavlink.param_server`), answers 
 through a callback, and records everything sent and received to a .tlog
 (:mod:`interfaces.mavlink.tlog`).
 
+Authentication (MAVLink 2 signing, :mod:`interfaces.mavlink.signing`): without a key the link
+is **unauthenticated**: anyone who can send it a datagram can set parameters and send commands.
+With ``signing_key`` every packet sent is signed, and a received packet is handled only when
+it is correctly signed with a fresh timestamp; unsigned ones are accepted only for the kinds in
+:data:`UNSIGNED_READ_KINDS` and only when ``unsigned_reads`` is set. Every other packet is
+dropped before any handler sees it, counted by reason (``refused`` in :meth:`counters`, total
+``rx_refused``) and reported by a STATUSTEXT (WARNING) ``dropped N: REASON KIND SYS/COMP``
+(the last one's) at most once per second. With a key a udpin link learns a peer only from an
+accepted packet (an unsigned sender cannot push the ground station out of the peer list).
+
 Why not ``mavutil.mavlink_connection``: mavutil chooses MAVLink 1 or 2 from the process-wide
 ``MAVLINK20`` environment variable *when it is first imported* and switches dialect modules
 globally when it meets a v2 packet. The flight side must not depend on import order, so the
@@ -52,6 +62,7 @@ from typing import Any
 from pymavlink.dialects.v20 import common as mavlink2
 
 from interfaces.mavlink.mavutil2 import mavutil_v2  # noqa: F401  (ground-side helper, re-exported)
+from interfaces.mavlink import signing as sig
 from interfaces.mavlink.param_server import ParamServer, ParamTable, mavlink_name
 from interfaces.mavlink.tlog import ClockUs, TlogWriter
 
@@ -64,6 +75,13 @@ STATUSTEXT_MAX_CHUNKS = 8
 """Texts longer than 8 chunks (400 bytes) are truncated."""
 MAX_UDP_PEERS = 8
 MAX_DATAGRAMS_PER_POLL = 64
+DROP_REPORT_PERIOD_S = 1.0
+"""At most one STATUSTEXT about dropped (unauthenticated) packets per second."""
+UNSIGNED_READ_KINDS = frozenset({"PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "HEARTBEAT"})
+"""With a key and ``unsigned_reads``, the only messages accepted unsigned: parameter reads and
+a ground station's HEARTBEAT. Everything else (PARAM_SET, COMMAND_LONG, COMMAND_INT, any
+message a later handler may act on) must be signed: an allow-list, so a new handler is
+protected by default."""
 
 DEFAULT_SENSORS_PRESENT = (
     mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO
@@ -185,6 +203,10 @@ class TelemetryLink:
     - ``sensors_present``, ``sensors_monitored``: SYS_STATUS bitmasks (MAV_SYS_STATUS_SENSOR_*).
     - ``sock``, ``remote``: an open datagram socket to use instead of ``url`` (the link owns
       and closes it) and, if that socket is not connected, the ``(host, port)`` to send to.
+    - ``signing_key``: a 32-byte MAVLink 2 secret key, or None (unauthenticated link); see the
+      module docstring. ``signing_link_id``: the link id in our signatures (0-255).
+      ``unsigned_reads``: with a key, still accept :data:`UNSIGNED_READ_KINDS` unsigned.
+      ``signing_clock_s``: Unix-seconds clock of the signing timestamps (wall clock).
 
     Counters (ints, e.g. for SYS_STATUS.errors_comm): ``tx_packets``, ``tx_errors``,
     ``rx_packets``, ``rx_bad`` (undecodable input), ``rx_errors`` (socket errors),
@@ -202,9 +224,16 @@ class TelemetryLink:
                  sensors_present: int = DEFAULT_SENSORS_PRESENT,
                  sensors_monitored: int = DEFAULT_SENSORS_MONITORED,
                  sock: socket.socket | None = None,
-                 remote: tuple[str, int] | None = None) -> None:
+                 remote: tuple[str, int] | None = None,
+                 signing_key: bytes | None = None,
+                 signing_link_id: int = 0,
+                 unsigned_reads: bool = False,
+                 signing_clock_s: Callable[[], float] = time.time) -> None:
         if not (1 <= system_id <= 255 and 0 <= component_id <= 255):
             raise ValueError(f"bad MAVLink ids system={system_id} component={component_id}")
+        if not 0 <= signing_link_id <= 255:
+            raise ValueError(f"bad MAVLink signing link id {signing_link_id}")
+        self.verifier = sig.Verifier(signing_key, signing_clock_s) if signing_key is not None else None
         self.system_id = int(system_id)
         self.component_id = int(component_id)
         self.mav_type = int(mav_type)
@@ -259,7 +288,22 @@ class TelemetryLink:
 
         # The encoder/decoder: the generated MAVLink 2 dialect, writing through self.write.
         self.mav = mavlink2.MAVLink(self, srcSystem=self.system_id, srcComponent=self.component_id)
-        self.mav.robust_parsing = True
+        # The receive parser holds no key: pymavlink's own check would record a forged packet's
+        # timestamp before checking its signature (see interfaces.mavlink.signing).
+        self._rx = mavlink2.MAVLink(None, srcSystem=self.system_id, srcComponent=self.component_id)
+        self._rx.robust_parsing = True
+        self.unsigned_reads = bool(unsigned_reads)
+        self.rx_refused = 0
+        self.refused_by_reason = dict.fromkeys(sig.REASONS[1:], 0)
+        self._drops_unreported = 0
+        self._last_drop = ""
+        self._last_drop_report = -math.inf
+        if self.verifier is not None:
+            signer = self.mav.signing
+            signer.secret_key = self.verifier.key
+            signer.link_id = int(signing_link_id)
+            signer.sign_outgoing = True
+            self.verifier.sync_clock(signer)
 
         self._modes: dict[str, int] = {}
         for name in modes:
@@ -315,6 +359,8 @@ class TelemetryLink:
         return {"tx_packets": self.tx_packets, "tx_errors": self.tx_errors,
                 "last_tx_errno": self.last_tx_error, "rx_packets": self.rx_packets,
                 "rx_bad": self.rx_bad, "rx_errors": self.rx_errors,
+                "signed": self.verifier is not None, "rx_refused": self.rx_refused,
+                "refused": dict(self.refused_by_reason),
                 "handler_errors": self.handler_errors, "last_handler_error": self.last_handler_error,
                 "tlog_records": self.tlog.records if self.tlog is not None else None,
                 "tlog_errors": self.tlog.errors if self.tlog is not None else None}
@@ -381,11 +427,9 @@ class TelemetryLink:
                     break
                 self.rx_errors += 1  # e.g. ECONNREFUSED reported by ICMP
                 continue
-            if self._server and addr and addr not in self._peers:
-                if len(self._peers) >= MAX_UDP_PEERS:
-                    self._peers.pop(0)
-                self._peers.append(addr)
-            mav = self.mav
+            if self.verifier is None:
+                self._learn_peer(addr)
+            mav = self._rx
             try:
                 msgs = mav.parse_buffer(data) or ()
             except Exception:  # pymavlink raising on garbage must not reach the rate group
@@ -406,14 +450,53 @@ class TelemetryLink:
                 self.last_rx_monotonic = time.monotonic()
                 if self.tlog is not None:
                     self.tlog.write(msg.get_msgbuf())
+                if self.verifier is not None:
+                    if not self._authentic(msg):
+                        continue
+                    self._learn_peer(addr)
                 try:
                     self._dispatch(msg)
                 except Exception as exc:
                     self._handler_failed(exc)
                 handled += 1
+        if self.verifier is not None:
+            self._report_drops()
+            self.verifier.sync_clock(self.mav.signing)
         if self.params is not None and self.params.pending:
             self.params.service()
         return handled
+
+    def _learn_peer(self, addr: Any) -> None:
+        if self._server and addr and addr not in self._peers:
+            if len(self._peers) >= MAX_UDP_PEERS:
+                self._peers.pop(0)
+            self._peers.append(addr)
+
+    def _authentic(self, msg: Any) -> bool:
+        """With a key: True when ``msg`` may be handled; else count and remember the drop."""
+        verdict = self.verifier.check(msg.get_msgbuf())
+        if verdict == sig.OK:
+            return True
+        kind = msg.get_type()
+        if verdict == sig.UNSIGNED and self.unsigned_reads and kind in UNSIGNED_READ_KINDS:
+            return True
+        reason = sig.REASONS[verdict]
+        self.rx_refused += 1
+        self.refused_by_reason[reason] += 1
+        self._drops_unreported += 1
+        self._last_drop = f"{reason.replace('_', ' ')} {kind} {msg.get_srcSystem()}/{msg.get_srcComponent()}"
+        return False
+
+    def _report_drops(self) -> None:
+        if not self._drops_unreported:
+            return
+        now = self.verifier.clock_s()
+        if 0.0 <= now - self._last_drop_report < DROP_REPORT_PERIOD_S:
+            return  # (a clock stepped backwards reports at once)
+        self._last_drop_report = now
+        n, self._drops_unreported = self._drops_unreported, 0
+        self.statustext(mavlink2.MAV_SEVERITY_WARNING,
+                        f"dropped {n}: {self._last_drop}")
 
     def _for_me(self, target_system: int, target_component: int) -> bool:
         return (target_system in (0, self.system_id)

@@ -1,0 +1,162 @@
+"""MAVLink 2 message signing (https://mavlink.io/en/guide/message_signing.html) for the link.
+
+A signed packet ends in a 13-byte block: link id (1 byte), timestamp (6 bytes, little endian,
+10 us units since 2015-01-01 00:00 UTC) and the first 6 bytes of
+``sha256(secret_key + packet_without_the_6_signature_bytes)``.
+
+- **Key file**: exactly 32 bytes, the secret key itself (:func:`load_key`), owned by this user
+  and with no permission for group or others (a key others can read is no secret: refused).
+  ``hil keygen FILE`` writes one (mode 0600) from a passphrase, as MAVProxy's ``signing``
+  module and QGroundControl derive theirs: ``key = sha256(passphrase)`` (:func:`passphrase_key`).
+- **Sending**: pymavlink's own signer (``MAVLink.signing``), its timestamp kept at or after the
+  wall clock (:meth:`Verifier.sync_clock`).
+- **Receiving**: :meth:`Verifier.check` rather than pymavlink's ``check_signature``, because
+  pymavlink records a stream's timestamp *before* it checks the signature, so one forged packet
+  with a far-future timestamp would lock the real ground station out as "replayed". Here the
+  order is: signed at all, signature right, timestamp not beyond ``now + MAX_FUTURE_S``; then
+  for a stream (link id, system id, component id) already seen the timestamp must be newer than
+  its last one (else *replayed*), for a new stream at most ``NEW_STREAM_WINDOW_S`` old (else
+  *stale*, the spec's one-minute rule). Only a packet that passes every check updates the
+  stream's timestamp.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import os
+import stat
+import time
+from collections.abc import Callable
+
+KEY_LEN = 32
+"""MAVLink 2 secret keys are 32 bytes (the spec's ``secret_key[32]``)."""
+KEY_ENV = "HIL_MAVLINK_KEY_FILE"
+"""Environment variable naming the key file when ``--mavlink-key`` is not given."""
+EPOCH_2015_S = 1_420_070_400
+"""2015-01-01 00:00:00 UTC in Unix seconds: the signing timestamp's origin (spec)."""
+TICKS_PER_S = 100_000
+"""Signing timestamps count 10 us units (spec)."""
+NEW_STREAM_WINDOW_S = 60
+"""A new stream's first timestamp may be at most one minute behind ours (spec)."""
+MAX_FUTURE_S = 60
+"""[C] chosen: a timestamp more than 60 s ahead of our clock is refused; the spec sets no
+bound, but one accepted far-future packet would make every later packet of its stream look
+replayed. Ground stations whose clock differs from ours by more than a minute are refused."""
+SIGNATURE_BLOCK_LEN = 13
+IFLAG_SIGNED = 0x01
+V2_MARKER = 0xFD
+V2_HEADER_LEN = 10
+
+OK, UNSIGNED, BAD_SIGNATURE, REPLAYED, STALE, FUTURE = range(6)
+REASONS = ("ok", "unsigned", "bad_signature", "replayed", "stale_timestamp", "future_timestamp")
+"""Names of the :meth:`Verifier.check` outcomes, as counted in the link's counters."""
+
+
+class KeyFileError(ValueError):
+    """A key file that cannot be used; the message is one line for the user."""
+
+
+def now_ticks(clock_s: Callable[[], float] = time.time) -> int:
+    """The signing timestamp of ``clock_s()`` (Unix seconds): 10 us units since 2015."""
+    return int((clock_s() - EPOCH_2015_S) * TICKS_PER_S)
+
+
+def passphrase_key(passphrase: str) -> bytes:
+    """The 32-byte key MAVProxy (``signing setup PASSPHRASE``) and QGroundControl derive from a
+    passphrase: ``sha256(passphrase as UTF-8)``."""
+    return hashlib.sha256(passphrase.encode("utf-8")).digest()
+
+
+def load_key(path: str) -> bytes:
+    """Read the 32-byte key in ``path``; :class:`KeyFileError` (one line) if it is missing, not
+    a regular file, not owned by this user, open to group or others (any of mode 0o077), or
+    not exactly 32 bytes."""
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+    except OSError as exc:
+        raise KeyFileError(f"key file {path}: {exc.strerror or exc}") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise KeyFileError(f"key file {path}: not a regular file")
+        if st.st_uid != os.getuid():
+            raise KeyFileError(f"key file {path}: owned by another user (uid {st.st_uid})")
+        if st.st_mode & 0o077:
+            raise KeyFileError(f"key file {path}: mode {stat.S_IMODE(st.st_mode):04o} lets group or "
+                               f"others at it; run: chmod 600 {path}")
+        data = os.read(fd, KEY_LEN + 1)
+    finally:
+        os.close(fd)
+    if len(data) != KEY_LEN:
+        raise KeyFileError(f"key file {path}: holds {len(data)}{'+' if len(data) > KEY_LEN else ''} "
+                           f"bytes, a MAVLink 2 key is exactly {KEY_LEN} (write one with hil keygen)")
+    return data
+
+
+def write_key(path: str, key: bytes) -> None:
+    """Create ``path`` holding ``key`` (32 bytes) with mode 0600; FileExistsError if it exists
+    (a key is never overwritten: the vehicle and the ground stations would disagree)."""
+    if len(key) != KEY_LEN:
+        raise ValueError(f"a MAVLink 2 key is {KEY_LEN} bytes, got {len(key)}")
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0), 0o600)
+    try:
+        os.fchmod(fd, 0o600)  # whatever the umask
+        os.write(fd, key)
+    finally:
+        os.close(fd)
+
+
+def key_path_from(option: str | None) -> str | None:
+    """The key file to use: ``option`` (``--mavlink-key``), else ``$HIL_MAVLINK_KEY_FILE``,
+    else None (no signing)."""
+    return option or os.environ.get(KEY_ENV) or None
+
+
+class Verifier:
+    """Checks the signatures and timestamps of received packets for one key (module docstring).
+
+    ``clock_s`` gives Unix seconds (the wall clock by default; signing timestamps are wall-clock
+    time, also in lockstep runs). ``streams`` holds the last accepted timestamp per
+    (link id, system id, component id); entries are only made by correctly signed packets.
+    """
+
+    __slots__ = ("key", "clock_s", "streams")
+
+    def __init__(self, key: bytes, clock_s: Callable[[], float] = time.time) -> None:
+        if len(key) != KEY_LEN:
+            raise ValueError(f"a MAVLink 2 key is {KEY_LEN} bytes, got {len(key)}")
+        self.key = bytes(key)
+        self.clock_s = clock_s
+        self.streams: dict[tuple[int, int, int], int] = {}
+
+    def check(self, packet: bytes) -> int:
+        """One of OK, UNSIGNED, BAD_SIGNATURE, REPLAYED, STALE, FUTURE for one whole packet
+        (as pymavlink's ``get_msgbuf()`` returns it). MAVLink 1 packets are UNSIGNED."""
+        n = len(packet)
+        if n < V2_HEADER_LEN + 2 + SIGNATURE_BLOCK_LEN or packet[0] != V2_MARKER \
+                or not packet[2] & IFLAG_SIGNED:
+            return UNSIGNED
+        digest = hashlib.sha256(self.key + bytes(packet[:-6])).digest()[:6]
+        if not hmac.compare_digest(digest, bytes(packet[-6:])):
+            return BAD_SIGNATURE
+        stamp = int.from_bytes(packet[-12:-6], "little")
+        now = now_ticks(self.clock_s)
+        if stamp > now + MAX_FUTURE_S * TICKS_PER_S:
+            return FUTURE
+        stream = (packet[-13], packet[5], packet[6])
+        last = self.streams.get(stream)
+        if last is not None:
+            if stamp <= last:
+                return REPLAYED
+        elif stamp < now - NEW_STREAM_WINDOW_S * TICKS_PER_S:
+            return STALE
+        self.streams[stream] = stamp
+        return OK
+
+    def sync_clock(self, signing) -> None:
+        """Keep a pymavlink ``MAVLinkSigning`` sending timestamps no earlier than the wall
+        clock (pymavlink only adds one per packet sent)."""
+        now = now_ticks(self.clock_s)
+        if signing.timestamp < now:
+            signing.timestamp = now
