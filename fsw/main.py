@@ -71,6 +71,11 @@ def _parser() -> argparse.ArgumentParser:
                     help="MAVLink 2 telemetry URL, or 'none'")
     ap.add_argument("--mavlink-fd", type=int, default=None,
                     help="use this inherited, connected UDP socket for MAVLink instead of --mavlink")
+    ap.add_argument("--mavlink-key", default=None, metavar="FILE",
+                    help="MAVLink 2 signing key file (32 bytes, mode 0600; default "
+                         "$HIL_MAVLINK_KEY_FILE): sign all sent, handle only signed packets")
+    ap.add_argument("--mavlink-unsigned-reads", action="store_true",
+                    help="with a key, still answer unsigned parameter reads")
     ap.add_argument("--coefficients", default=None, metavar="FILE",
                     help="coefficient tables made for this run (hil design APP --out FILE); "
                          "default: the app's generated fsw/apps/APP/coefficients.py")
@@ -84,10 +89,15 @@ def _parser() -> argparse.ArgumentParser:
 def _telemetry(args, module, params, app_tick):
     if args.mavlink == "none" and args.mavlink_fd is None:
         return None
+    from interfaces.mavlink.signing import key_path_from, load_key
     from interfaces.mavlink.telemetry import TelemetryLink
     start_us = int(time.time() * 1e6)
     clock = (lambda: start_us + app_tick() * 1000) if args.mode == "lockstep" else None
     kwargs = dict(tlog_path=args.tlog, modes=module.MODES, params=params, tlog_clock_us=clock)
+    key_path = key_path_from(getattr(args, "mavlink_key", None))
+    if key_path:  # KeyFileError is a ValueError: one line, exit 2
+        kwargs.update(signing_key=load_key(key_path),
+                      unsigned_reads=bool(getattr(args, "mavlink_unsigned_reads", False)))
     if args.mavlink_fd is not None:
         return TelemetryLink.from_socket_fd(args.mavlink_fd, **kwargs)
     return TelemetryLink(args.mavlink, **kwargs)
@@ -168,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
 def error_counters_line(result: dict) -> str | None:
     """One line naming every non-zero error counter of the telemetry link and the bus, or None."""
     tlm = result.get("telemetry") or {}
-    parts = [f"{key.replace('_', ' ')} {tlm[key]}" for key in ("tx_errors", "rx_bad", "rx_errors",
+    parts = [f"{key.replace('_', ' ')} {tlm[key]}" for key in ("tx_errors", "rx_bad", "rx_errors", "rx_refused",
                                                                "handler_errors", "tlog_errors")
              if tlm.get(key)]
     if tlm.get("last_handler_error"):

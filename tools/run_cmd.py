@@ -72,6 +72,13 @@ def register(sub) -> None:
                    help="MAVLink 2 telemetry: udpout:IP:PORT (send there), udpin:IP:PORT or "
                         "udp:IP:PORT (listen there, answer who writes), or 'none' "
                         "(default udpout:127.0.0.1:14550)")
+    p.add_argument("--mavlink-key", default=None, metavar="FILE",
+                   help="MAVLink 2 signing key (32 bytes, mode 0600, from `hil keygen FILE`; default "
+                        "$HIL_MAVLINK_KEY_FILE): the fsw signs all it sends and handles only correctly "
+                        "signed packets; without a key the link is unauthenticated")
+    p.add_argument("--mavlink-unsigned-reads", action="store_true",
+                   help="with --mavlink-key, still answer unsigned parameter reads (PARAM_REQUEST_*); "
+                        "writes and commands always need a signature")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
                    help="liveness watchdog of both processes, > 0 (default 5 s)")
@@ -93,6 +100,7 @@ def run(args) -> int:
         if why:
             raise UsageError(f"--mavlink: {why}")
         _check_udpin_free(args.mavlink)
+    args.mavlink_key = _key_file(args.mavlink_key)
     sc = scenarios.load(args.scenario, overrides)
     spec_text = args.can
     managed_remote = spec_text is not None and spec_text.strip().lower() in ("remote", "remote:")
@@ -138,6 +146,25 @@ def run(args) -> int:
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _key_file(option: str | None) -> str | None:
+    """The signing key file of this run (``--mavlink-key`` or $HIL_MAVLINK_KEY_FILE), checked
+    now (UsageError, one line), or None."""
+    from interfaces.mavlink.signing import KeyFileError, key_path_from, load_key
+    path = key_path_from(option)
+    if path:
+        try:
+            load_key(path)
+        except KeyFileError as exc:
+            raise UsageError(f"--mavlink-key: {exc}") from None
+    return path
+
+
+def _key_args(args) -> list[str]:
+    """The fsw's signing options for this run."""
+    out = ["--mavlink-key", args.mavlink_key] if args.mavlink_key else []
+    return out + (["--mavlink-unsigned-reads"] if args.mavlink_unsigned_reads else [])
 
 
 def _check_udpin_free(url: str) -> None:
@@ -226,6 +253,7 @@ def _rerun_in_netns(args, spec_text: str, out: Path) -> int:
         argv += ["--duration", str(args.duration)]
     if args.no_plots:
         argv.append("--no-plots")
+    argv += _key_args(args)
     if args.force:
         argv.append("--force")
     sock = None
@@ -263,7 +291,7 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
     params += ["--coefficients", str(tables)] if tables is not None else []
     mav = ["--mavlink-fd", str(args.mavlink_fd)] if args.mavlink_fd is not None else ["--mavlink", args.mavlink]
     fsw_cmd = [sys.executable, "-m", "fsw.main", "--app", sc.app, "--mode", args.mode, *can_args,
-               *mav, "--tlog", str(out / "telemetry.tlog"),
+               *mav, *_key_args(args), "--tlog", str(out / "telemetry.tlog"),
                "--stats", str(out / "fsw_stats.json"), "--tick-timeout", str(args.timeout), *params]
     plant_cmd = [sys.executable, "-m", "plant_sim.main", "--model", sc.app, "--mode", args.mode,
                  *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
@@ -401,7 +429,8 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
     table = fsw_module.new_param_table()
     table.update(sc.fsw_params)
     tlm_args = type("A", (), {"mavlink": args.mavlink, "mavlink_fd": None, "tlog": str(out / "telemetry.tlog"),
-                              "mode": "lockstep"})
+                              "mode": "lockstep", "mavlink_key": args.mavlink_key,
+                              "mavlink_unsigned_reads": args.mavlink_unsigned_reads})
     holder = {}
     try:
         tlm = fsw_main._telemetry(tlm_args, fsw_module, table, lambda: max(0, holder["app"].tick))
@@ -575,7 +604,8 @@ def _errors_line(s: dict) -> str | None:
     """One line with every non-zero telemetry and bus error counter of the run, or None."""
     tlm = s.get("telemetry") or {}
     parts = [f"telemetry {key.replace('_', ' ')} {tlm[key]}"
-             for key in ("tx_errors", "rx_bad", "rx_errors", "handler_errors", "tlog_errors") if tlm.get(key)]
+             for key in ("tx_errors", "rx_bad", "rx_errors", "rx_refused", "handler_errors", "tlog_errors")
+             if tlm.get(key)]
     if tlm.get("last_handler_error"):
         parts.append(f"last handler error: {tlm['last_handler_error']}")
     for side in ("plant", "fsw"):
