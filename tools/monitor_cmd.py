@@ -15,6 +15,11 @@ link announces ``mode NAME (custom_mode N)`` in a STATUSTEXT on every mode chang
 when asked with MAV_CMD_REQUEST_MESSAGE(HEARTBEAT), which this monitor sends on the first
 vehicle HEARTBEAT it hears. It also sends a GCS HEARTBEAT once a second (a vehicle listening
 with ``udpin`` learns our address from it).
+
+Signing: ``--key FILE`` (or ``$HIL_MAVLINK_KEY_FILE``; the vehicle's 32-byte MAVLink 2 key,
+mode 0600) signs everything the monitor sends, as a vehicle run with ``hil run --mavlink-key``
+requires for parameter writes and commands. The monitor does not authenticate what it
+receives: it shows unsigned telemetry too.
 """
 
 from __future__ import annotations
@@ -33,6 +38,7 @@ from typing import Any, TextIO
 from pymavlink.dialects.v20 import common as mavlink2
 
 from interfaces.mavlink.param_server import INTEGER_PARAM_TYPES, check_param_id
+from interfaces.mavlink.signing import KeyFileError, key_path_from, load_key
 from interfaces.mavlink.telemetry import STATUSTEXT_CHUNK, mavutil_v2
 from tools.errors import UsageError
 
@@ -318,17 +324,35 @@ class _Link:
                 return None
 
 
-def open_connection(url: str) -> Any:
-    """Open a pymavlink MAVLink 2 connection as a ground station (system 255, component 190)."""
+def open_connection(url: str, key: bytes | None = None) -> Any:
+    """Open a pymavlink MAVLink 2 connection as a ground station (system 255, component 190);
+    with ``key`` (32 bytes) every packet it sends is signed (link id 0, wall-clock timestamp)
+    and received packets are taken signed or not."""
     if not url.startswith(URL_SCHEMES):
         raise UsageError(f"--url {url!r}: expected one of {', '.join(URL_SCHEMES)} "
                          "followed by HOST:PORT")
     mavutil = mavutil_v2()
     try:
-        return mavutil.mavlink_connection(url, source_system=255,
+        conn = mavutil.mavlink_connection(url, source_system=255,
                                           source_component=mavlink2.MAV_COMP_ID_MISSIONPLANNER)
     except (OSError, ValueError) as exc:
         raise UsageError(f"cannot open {url}: {exc}") from None
+    if key is not None:
+        conn.setup_signing(key, sign_outgoing=True, link_id=0,
+                           allow_unsigned_callback=lambda mav, msg_id: True)
+    return conn
+
+
+def load_monitor_key(option: str | None) -> bytes | None:
+    """The signing key of ``--key`` (else $HIL_MAVLINK_KEY_FILE), or None; UsageError for a
+    key file that cannot be used."""
+    path = key_path_from(option)
+    if not path:
+        return None
+    try:
+        return load_key(path)
+    except KeyFileError as exc:
+        raise UsageError(f"--key: {exc}") from None
 
 
 def wait_snapshot(conn: Any, timeout: float, clock: Clock = time.monotonic,
@@ -437,12 +461,48 @@ class SetResult:
     message: str
 
 
+SET_RETRY_S = 1.0
+"""PARAM_SET is re-sent when no answer came within this time (the protocol's GCS retry)."""
+SILENT_REFUSAL_TRIES = 3
+"""[C] chosen: after this many PARAM_SET each followed by PARAM_VALUE of the id holding another
+value (and no refusal text), the vehicle is taken to have refused silently. One such
+PARAM_VALUE proves nothing: it may answer a read (ours, repeated, or another ground station's)."""
+
+
+def _dropped_ours(texts: list, conn: Any, kinds: tuple[str, ...]) -> str | None:
+    """The vehicle's "dropped N: REASON KIND SYS/COMP" text about one of our ``kinds``, if any."""
+    me = f"{conn.mav.srcSystem}/{conn.mav.srcComponent}"
+    for _, _, text in texts:
+        words = text.split()
+        if len(words) >= 4 and words[0] == "dropped" and words[-1] == me and words[-2] in kinds:
+            return " ".join(words[2:-2])
+    return None
+
+
+def _signing_hint(reason: str) -> str:
+    if reason == "unsigned":
+        return "the vehicle handles only signed packets: give its key with --key FILE"
+    if reason == "bad signature":
+        return "the vehicle refused our signature: --key FILE is not the vehicle's key"
+    return f"the vehicle refused our packet ({reason}): check both clocks"
+
+
 def set_param(conn: Any, name: str, value: float, timeout: float,
               clock: Clock = time.monotonic) -> SetResult:
-    """Send PARAM_SET and wait for the vehicle's PARAM_VALUE.
+    """Send PARAM_SET and wait for the vehicle's answer to it.
 
-    The parameter is first read (to learn its type and old value). Refused when the vehicle
-    sent a STATUSTEXT ``refused NAME...`` or answered with the old value instead of the new.
+    The parameter is first read (to learn its type and old value). The MAVLink parameter
+    protocol answers a PARAM_SET, accepted or not, with a PARAM_VALUE of the value now held,
+    and that PARAM_VALUE looks exactly like the answer to a read. So:
+
+    - a PARAM_VALUE of this id holding the value sent (as float32) means accepted;
+    - the STATUSTEXT ``refused NAME=VALUE: reason`` for the value sent (this flight software
+      sends it before the PARAM_VALUE of a refusal) means refused, with that reason;
+    - the STATUSTEXT ``dropped N: REASON PARAM_SET SYS/COMP`` naming us means a keyed vehicle
+      dropped our packet (no key, or the wrong one);
+    - a PARAM_VALUE with another value is no answer by itself: PARAM_SET is re-sent every
+      :data:`SET_RETRY_S`, and only after :data:`SILENT_REFUSAL_TRIES` sends met by nothing
+      but other values is the set reported as refused ("vehicle kept ...").
     """
     link = _Link(conn, clock)
     deadline = clock() + timeout
@@ -455,32 +515,63 @@ def set_param(conn: Any, name: str, value: float, timeout: float,
         return m.get_type() == "PARAM_VALUE" and m.param_id == name \
             and m.get_srcSystem() == ts
 
+    def read_dropped(m: Any) -> bool:
+        return m.get_type() == "STATUSTEXT" and \
+            _dropped_ours(state.new_texts, conn, ("PARAM_REQUEST_READ",)) is not None
+
     old = None
     while old is None and clock() < deadline:
         conn.mav.param_request_read_send(ts, tc, raw, -1)
-        old = link.pump(state, min(deadline, clock() + 0.5), stop=is_mine)
+        old = link.pump(state, min(deadline, clock() + 0.5),
+                        stop=lambda m: is_mine(m) or read_dropped(m))
+        if old is not None and old.get_type() != "PARAM_VALUE":
+            why = _dropped_ours(state.new_texts, conn, ("PARAM_REQUEST_READ",))
+            return SetResult(False, name, None, 0, f"cannot read {name}: {_signing_hint(why)}")
     if old is None:
         return SetResult(False, name, None, 0,
                          f"no parameter {name} on the vehicle "
                          f"(no PARAM_VALUE within {timeout:g} s)")
-    prefixes = (f"refused {name}=", f"refused {name}:")
-    state.new_texts.clear()
-    answer = None
-    while answer is None and clock() < deadline:
-        conn.mav.param_set_send(ts, tc, raw, float(value), old.param_type)
-        answer = link.pump(state, min(deadline, clock() + 1.0), stop=is_mine)
-    refusal = next((t for _, _, t in state.new_texts if t.startswith(prefixes)), None)
-    if answer is None:
-        return SetResult(False, name, None, old.param_type,
-                         refusal or f"no answer to PARAM_SET {name} within {timeout:g} s")
-    held = answer.param_value
-    if refusal is not None:
-        return SetResult(False, name, held, answer.param_type, refusal)
     wanted = _float32(float(value))
-    if held != wanted and held == old.param_value:
-        return SetResult(False, name, held, answer.param_type,
-                         f"vehicle kept {name}={format_param_value(held, answer.param_type)}")
-    return SetResult(True, name, held, answer.param_type, "")
+    refusal_prefix = f"refused {name}={wanted:.7g}:"
+    state.new_texts.clear()
+    others: list[Any] = []
+
+    def refusal() -> str | None:
+        return next((t for _, _, t in state.new_texts if t.startswith(refusal_prefix)), None)
+
+    def answered(m: Any) -> bool:
+        if is_mine(m):
+            if m.param_value == wanted:
+                return True
+            others.append(m)
+            return refusal() is not None
+        return m.get_type() == "STATUSTEXT" and \
+            _dropped_ours(state.new_texts, conn, ("PARAM_SET",)) is not None
+
+    tries_answered_otherwise = 0
+    while clock() < deadline:
+        sent_others = len(others)
+        conn.mav.param_set_send(ts, tc, raw, float(value), old.param_type)
+        answer = link.pump(state, min(deadline, clock() + SET_RETRY_S), stop=answered)
+        if answer is not None and is_mine(answer) and answer.param_value == wanted:
+            return SetResult(True, name, answer.param_value, answer.param_type, "")
+        text = refusal()
+        if text is not None:
+            held = others[-1] if others else None
+            return SetResult(False, name, held.param_value if held else None,
+                             held.param_type if held else old.param_type, text)
+        why = _dropped_ours(state.new_texts, conn, ("PARAM_SET",))
+        if why is not None:
+            return SetResult(False, name, None, old.param_type, _signing_hint(why))
+        if len(others) > sent_others:
+            tries_answered_otherwise += 1
+            if tries_answered_otherwise >= SILENT_REFUSAL_TRIES:
+                held = others[-1]
+                return SetResult(False, name, held.param_value, held.param_type,
+                                 f"vehicle kept {name}="
+                                 f"{format_param_value(held.param_value, held.param_type)}")
+    return SetResult(False, name, None, old.param_type,
+                     f"no answer to PARAM_SET {name} within {timeout:g} s")
 
 
 def parse_assignment(text: str) -> tuple[str, float]:
@@ -508,7 +599,7 @@ def _run(args: argparse.Namespace) -> int:
     if not (args.duration >= 0 and math.isfinite(args.duration)):
         raise UsageError("--duration must be >= 0 (a finite number of seconds)")
     assignment = parse_assignment(args.set_param) if args.set_param else None
-    conn = open_connection(args.url)
+    conn = open_connection(args.url, load_monitor_key(args.key))
     try:
         if args.list_params:
             try:
@@ -551,6 +642,10 @@ def register(subparsers: Any) -> None:
                      "NAMED_VALUE_FLOAT, STATUSTEXT, rates), or list / set its parameters."))
     p.add_argument("--url", default=DEFAULT_URL,
                    help=f"pymavlink connection string (default {DEFAULT_URL})")
+    p.add_argument("--key", default=None, metavar="FILE",
+                   help="sign what the monitor sends with this MAVLink 2 key (the vehicle's "
+                        "--mavlink-key; default $HIL_MAVLINK_KEY_FILE): needed to set parameters "
+                        "on a vehicle that has a key")
     p.add_argument("--duration", type=float, default=0.0, metavar="S",
                    help="stop the live view after S seconds (0 = until Ctrl-C)")
     p.add_argument("--timeout", type=float, default=10.0, metavar="S",

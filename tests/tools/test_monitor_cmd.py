@@ -8,6 +8,7 @@ test's thread. Ports are picked by the kernel; every wait has a timeout.
 from __future__ import annotations
 
 import io
+import socket
 import threading
 import time
 
@@ -24,10 +25,11 @@ from tools.cli import main
 class Vehicle:
     """A stand-in flight app: a link in its own thread, sending at rate-group rates."""
 
-    def __init__(self, port: int, table: FakeTable | None = None) -> None:
+    def __init__(self, port: int, table: FakeTable | None = None, **link_kwargs) -> None:
         self.table = table or FakeTable()
         self.link = TelemetryLink(f"udpout:{LOOPBACK}:{port}", system_id=1, component_id=1,
-                                  modes=("INIT", "NOMINAL", "SAFE"), params=self.table)
+                                  modes=("INIT", "NOMINAL", "SAFE"), params=self.table,
+                                  **link_kwargs)
         self.texts: list[str] = []
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
@@ -128,9 +130,9 @@ def test_list_and_set_params_functions(live):
     assert not missing.accepted and "no parameter NOPE" in missing.message
 
 
-def _cli_with_vehicle(argv_tail, capsys):
+def _cli_with_vehicle(argv_tail, capsys, **link_kwargs):
     port = free_udp_port()
-    with Vehicle(port) as vehicle:
+    with Vehicle(port, **link_kwargs) as vehicle:
         rc = main(["monitor", "--url", f"udpin:{LOOPBACK}:{port}", *argv_tail])
     out, err = capsys.readouterr()
     return rc, out, err, vehicle
@@ -208,3 +210,118 @@ def test_rates_over_the_window():
         state.ingest(msg, i * 0.02)
     assert state.rates(5.99)["ATTITUDE"] == pytest.approx(50, abs=1)
     assert state.rates(20.0)["ATTITUDE"] == 0.0  # stopped: ages out of the window
+
+
+# -- set_param matches the answer to its own PARAM_SET (issue 9: a false "refused") -----------
+
+class ReadBeforeSetTable(FakeTable):
+    """A table whose every ``set`` is preceded on the wire by a PARAM_VALUE of the old value,
+    as when another ground station's (or our own repeated) read is served just before the set:
+    the interleaving that made ``set_param`` report a refusal that did not happen."""
+
+    link = None
+
+    def set(self, name, value):
+        self.link.params.send_value(name)  # the read's answer: the old value
+        return super().set(name, value)
+
+
+def test_set_param_not_fooled_by_a_read_answered_before_the_set():
+    table = ReadBeforeSetTable()
+    conn = mc.open_connection(f"udpin:{LOOPBACK}:0")
+    try:
+        with Vehicle(conn.port.getsockname()[1], table) as vehicle:
+            table.link = vehicle.link
+            result = mc.set_param(conn, "RR_KP", 3.5, timeout=5)
+    finally:
+        conn.close()
+    # MAVLink parameter protocol: the PARAM_VALUE answering PARAM_SET holds the new value
+    assert result.accepted, result.message
+    assert result.value == 3.5 and table.values["RR_KP"] == 3.5
+
+
+def test_set_param_with_a_concurrent_reader(live):
+    """Another ground station reads the same parameter every 2 ms while we set it."""
+    conn, vehicle = live
+    stop = threading.Event()
+    # the other station (system 254) only sends: the vehicle's answers to it reach our port
+    peer = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    enc = mavlink2.MAVLink(None, srcSystem=254, srcComponent=190)
+    read = bytes(enc.param_request_read_encode(1, 1, b"RR_KP", -1).pack(enc))
+    deadline = time.monotonic() + 5
+    while vehicle.link.local_address[1] == 0 and time.monotonic() < deadline:
+        time.sleep(0.01)  # the udpout socket gets its port with the first packet sent
+    vehicle_addr = (LOOPBACK, vehicle.link.local_address[1])
+    rx_before = vehicle.link.rx_packets
+
+    def spam():
+        while not stop.wait(0.002):
+            peer.sendto(read, vehicle_addr)
+
+    thread = threading.Thread(target=spam, daemon=True)
+    thread.start()
+    try:
+        for value in (3.5, 4.5, 5.5):
+            result = mc.set_param(conn, "RR_KP", value, timeout=5)
+            assert result.accepted, result.message
+            assert vehicle.table.values["RR_KP"] == value
+        assert vehicle.link.rx_packets - rx_before > 50  # the reads did reach the vehicle
+    finally:
+        stop.set()
+        thread.join(1)
+        peer.close()
+
+
+def test_set_param_silent_refusal_is_kept_after_retries(live):
+    """A vehicle that refuses without STATUSTEXT (it only answers with the old value)."""
+    conn, vehicle = live
+    vehicle.link.statustext = lambda severity, text: None  # silence the refusal reason
+    start = time.monotonic()
+    result = mc.set_param(conn, "RR_KP", 20.0, timeout=8)
+    assert not result.accepted and result.message == "vehicle kept RR_KP=1.5"
+    assert len(vehicle.table.set_calls) == mc.SILENT_REFUSAL_TRIES
+    assert time.monotonic() - start < 8
+
+
+# -- signing ------------------------------------------------------------------------------------
+
+SIGN_KEY = bytes(range(32))
+
+
+def _key_file(tmp_path, key=SIGN_KEY, mode=0o600):
+    path = tmp_path / "key"
+    path.write_bytes(key)
+    path.chmod(mode)
+    return path
+
+
+def test_cli_set_param_on_a_keyed_vehicle_needs_the_key(tmp_path, capsys):
+    rc, out, err, vehicle = _cli_with_vehicle(["--set-param", "RR_NTAPS=8", "--timeout", "5"], capsys,
+                                              signing_key=SIGN_KEY, unsigned_reads=True)
+    assert rc == 1 and vehicle.table.values["RR_NTAPS"] == 4
+    assert err.strip() == "hil monitor: the vehicle handles only signed packets: give its key with --key FILE"
+    assert vehicle.link.refused_by_reason["unsigned"] >= 1
+
+
+def test_cli_set_param_with_the_wrong_key(tmp_path, capsys):
+    key = _key_file(tmp_path, key=bytes(32))
+    rc, out, err, vehicle = _cli_with_vehicle(["--set-param", "RR_NTAPS=8", "--key", str(key)], capsys,
+                                              signing_key=SIGN_KEY)
+    assert rc == 1 and vehicle.table.values["RR_NTAPS"] == 4
+    assert "not the vehicle's key" in err
+
+
+def test_cli_set_param_with_the_key(tmp_path, capsys):
+    key = _key_file(tmp_path)
+    rc, out, err, vehicle = _cli_with_vehicle(["--set-param", "RR_NTAPS=8", "--key", str(key)], capsys,
+                                              signing_key=SIGN_KEY)
+    assert rc == 0, err
+    assert out.strip() == "RR_NTAPS=8" and vehicle.table.values["RR_NTAPS"] == 8
+    assert vehicle.link.rx_refused == 0
+
+
+def test_cli_key_file_open_to_others_is_a_usage_error(tmp_path, capsys):
+    key = _key_file(tmp_path, mode=0o640)
+    assert main(["monitor", "--key", str(key), "--once"]) == 2
+    err = capsys.readouterr().err
+    assert "mode 0640 lets group or others at it" in err and len(err.strip().splitlines()) == 1
