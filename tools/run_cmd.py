@@ -35,7 +35,7 @@ import threading
 import time
 from pathlib import Path
 
-from interfaces.can.bus import BusSpecError, open_bus, parse_spec
+from interfaces.can.bus import ALLOW_REMOTE_HOST_ENV, BusSpecError, open_bus, parse_spec
 from tools import scenario as scenarios
 from tools.errors import UsageError
 from tools import apps, coefficients
@@ -58,6 +58,9 @@ def register(sub) -> None:
                    help="bus: localbus[:NAME] (default), virtual (one process), socketcan:vcan0, "
                         "remote (a python-can-remote server on 127.0.0.1 started for the run) or "
                         "remote:ws://HOST:PORT/; without it CAN_INTERFACE/CAN_CHANNEL/CAN_CONFIG apply")
+    p.add_argument("--allow-remote-host", action="store_true",
+                   help="let --can remote:ws://HOST:PORT/ (or CAN_CHANNEL) name a host other than "
+                        "loopback; frames then cross the network unauthenticated")
     p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
                    help="lockstep: the plant owns time, bit-exact (default); realtime: wall clock")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="simulated seconds (run.duration_s)")
@@ -107,11 +110,12 @@ def run(args) -> int:
     if spec_text is None and not os.environ.get("CAN_INTERFACE"):
         spec_text = f"localbus:run-{os.getpid()}-{int(time.time() * 1000) % 10**8}"
     try:
-        spec = parse_spec(None if managed_remote else spec_text, default_channel=f"run-{os.getpid()}") \
+        spec = parse_spec(None if managed_remote else spec_text, default_channel=f"run-{os.getpid()}",
+                          allow_remote_host=args.allow_remote_host or None) \
             if not managed_remote else None
     except BusSpecError as exc:
         raise UsageError(str(exc)) from None
-    if spec is not None and spec.interface == "socketcan":
+    if spec is not None and spec.interface in ("socketcan", "localbus"):  # no access, no private bus
         try:
             open_bus(spec).shutdown()
         except BusSpecError as exc:
@@ -254,6 +258,8 @@ def _rerun_in_netns(args, spec_text: str, out: Path) -> int:
     if args.no_plots:
         argv.append("--no-plots")
     argv += _key_args(args)
+    if args.allow_remote_host:
+        argv.append("--allow-remote-host")
     if args.force:
         argv.append("--force")
     sock = None
@@ -297,6 +303,8 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
                  *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
                  "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress"]
     env = _child_env()
+    if args.allow_remote_host:
+        env[ALLOW_REMOTE_HOST_ENV] = "1"
     for stale in ("fsw_stats.json", "plant_stats.json"):
         (out / stale).unlink(missing_ok=True)
     with open(out / "fsw.stderr", "w") as fsw_err, open(out / "plant.stderr", "w") as plant_err:

@@ -6,7 +6,10 @@ Spec grammar: ``INTERFACE[:CHANNEL]``.
 ``localbus:NAME``  this project's Unix-datagram bus (default; no privileges, no network)
 ``virtual:NAME``   python-can's in-process bus (single-process runs and unit tests)
 ``socketcan:vcan0`` Linux kernel CAN, the real pseudo-HIL target (needs ``AF_CAN`` and a vcan)
-``remote:URL``     python-can-remote client, e.g. ``remote:ws://127.0.0.1:54701/``
+``remote:URL``     python-can-remote client, e.g. ``remote:ws://127.0.0.1:54701/``; a host
+                   other than loopback (127.0.0.0/8, ::1, ``localhost``) only with
+                   ``allow_remote_host`` (``hil run --allow-remote-host``, or
+                   ``HIL_ALLOW_REMOTE_HOST=1`` for the processes it starts)
 ``udp_multicast:GROUP``  python-can's UDP multicast, e.g. ``udp_multicast:239.74.163.2``; only
                    inside a private network namespace (``HIL_NETNS=1``, set by
                    :mod:`tools.netns`, which ``hil run`` uses for it), hop limit 0
@@ -20,15 +23,19 @@ what to write instead.
 
 from __future__ import annotations
 
+import ipaddress
 import json
 import os
 import socket
 from dataclasses import dataclass, field
+from urllib.parse import urlsplit
 
 import can
 
 DEFAULT_INTERFACE = "localbus"
 SUPPORTED = ("localbus", "virtual", "socketcan", "remote", "udp_multicast")
+ALLOW_REMOTE_HOST_ENV = "HIL_ALLOW_REMOTE_HOST"
+"""Set to ``1`` (by ``hil run --allow-remote-host``) to let a remote bus URL name another host."""
 
 
 class BusSpecError(ValueError):
@@ -52,8 +59,14 @@ class BusSpec:
         return self.interface != "virtual"
 
 
-def parse_spec(spec: str | None, default_channel: str = "hil") -> BusSpec:
-    """Parse ``spec`` (or the ``CAN_*`` environment when ``spec`` is empty) into a BusSpec."""
+def parse_spec(spec: str | None, default_channel: str = "hil",
+               allow_remote_host: bool | None = None) -> BusSpec:
+    """Parse ``spec`` (or the ``CAN_*`` environment when ``spec`` is empty) into a BusSpec.
+
+    A ``remote`` URL whose host is not loopback is refused unless ``allow_remote_host``
+    (None: ``$HIL_ALLOW_REMOTE_HOST`` is ``1``): frames would leave this machine, unencrypted
+    and unauthenticated.
+    """
     options: dict = {}
     if not spec:
         interface = os.environ.get("CAN_INTERFACE", DEFAULT_INTERFACE)
@@ -77,6 +90,10 @@ def parse_spec(spec: str | None, default_channel: str = "hil") -> BusSpec:
         if channel and not channel.startswith(("ws://", "wss://")):
             raise BusSpecError(f"remote bus needs a websocket URL like remote:ws://127.0.0.1:54701/, "
                                f"got {channel!r}")
+        if allow_remote_host is None:
+            allow_remote_host = os.environ.get(ALLOW_REMOTE_HOST_ENV) == "1"
+        if channel and not allow_remote_host:
+            _check_loopback_url(channel)
     elif interface == "udp_multicast":
         channel = channel or "239.74.163.2"
         _check_multicast_group(channel)
@@ -92,6 +109,23 @@ def parse_spec(spec: str | None, default_channel: str = "hil") -> BusSpec:
     else:
         channel = channel or default_channel
     return BusSpec(interface, channel, options)
+
+
+def _check_loopback_url(url: str) -> None:
+    try:
+        host = urlsplit(url).hostname
+    except ValueError as exc:
+        raise BusSpecError(f"remote bus URL {url!r}: {exc}") from None
+    if host == "localhost":
+        return
+    try:
+        if host and ipaddress.ip_address(host).is_loopback:
+            return
+    except ValueError:
+        pass  # a host name: never looked up, so never known to be this machine
+    raise BusSpecError(f"remote bus URL {url!r}: host {host!r} is not this machine (127.0.0.1, ::1 or "
+                       "localhost); CAN frames would cross the network unauthenticated: pass "
+                       f"--allow-remote-host (or set {ALLOW_REMOTE_HOST_ENV}=1) if you mean it")
 
 
 def _check_multicast_group(group: str) -> None:

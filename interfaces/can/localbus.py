@@ -29,6 +29,14 @@ longer than header plus 64 bytes, unknown flag bits, a non-finite timestamp, an 
 more than 8 data bytes in a classic frame or a length CAN FD does not have. The header carries
 no version number: a datagram of another layout is refused by these checks only.
 
+A closed bus: any process that can write to a socket file can put frames on the bus, and CRC
+and alive counter do not tell a forged frame from a real one. So the directories are created
+mode 0700 and the socket files set to 0600 (only this user can send), and opening a bus whose
+directory (or, for a channel name, the base directory above it) is not a directory, is owned by
+another user, or is writable by group or others is refused with a one-line
+:class:`can.CanInitializationError` (:func:`check_private`). An existing directory that others
+may only read is accepted (they can see the socket names, not send to them).
+
 Registered under the entry point group ``can.interface`` as ``localbus``:
 ``can.Bus(interface="localbus", channel="myrun")``.
 """
@@ -40,6 +48,7 @@ import os
 import re
 import select
 import socket
+import stat
 import struct
 import tempfile
 import time
@@ -86,18 +95,48 @@ def parse_datagram(datagram: bytes, channel: str | None = None) -> can.Message |
                        is_error_frame=bool(flags & _FLAG_ERR), is_fd=fd, dlc=dlc, data=data, channel=channel)
 
 
+def check_private(path: Path) -> None:
+    """Refuse (:class:`can.CanInitializationError`, one line) a bus directory another user
+    could use to put frames on the bus: not a directory, owned by someone else, or writable
+    by group or others."""
+    st = os.stat(path)
+    if not stat.S_ISDIR(st.st_mode):
+        raise can.CanInitializationError(f"localbus directory {path}: not a directory")
+    if st.st_uid != os.getuid():
+        raise can.CanInitializationError(
+            f"localbus directory {path}: owned by uid {st.st_uid}, not by you (uid {os.getuid()}); "
+            "its owner could forge frames on the bus: remove it or use another channel")
+    if st.st_mode & 0o022:
+        raise can.CanInitializationError(
+            f"localbus directory {path}: mode {stat.S_IMODE(st.st_mode):04o} lets other users add "
+            f"sockets to the bus; run: chmod 700 {path}")
+
+
+def open_private_directory(path: Path, channel: str) -> None:
+    """Create the bus directory ``path`` (mode 0700; for a channel name also the base above
+    it) if missing, and check both with :func:`check_private`."""
+    levels = (path,) if os.path.isabs(channel) else (path.parent, path)
+    for level in levels:
+        try:
+            level.mkdir(mode=0o700, parents=level is levels[0], exist_ok=True)
+        except FileExistsError:
+            pass  # not a directory: check_private says so
+        check_private(level)
+
+
 class LocalBus(can.BusABC):
     """One node on a local datagram bus. See the module docstring."""
 
     def __init__(self, channel: str = "default", receive_own_messages: bool = False,
                  send_timeout: float = 5.0, **kwargs) -> None:
         self._dir = bus_directory(str(channel))
-        self._dir.mkdir(parents=True, exist_ok=True)
+        open_private_directory(self._dir, str(channel))
         self._path = self._dir / f"{os.getpid()}-{id(self):x}.sock"
         self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
         self._sock.bind(str(self._path))
+        os.chmod(self._path, 0o600)  # only this user may send to it (the directory is 0700)
         self._lossy = send_timeout <= 0
         self._sock.settimeout(None if self._lossy else send_timeout)
         if self._lossy:
