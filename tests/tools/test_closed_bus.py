@@ -17,7 +17,7 @@ import stat
 import pytest
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec
-from tests.tools.test_run_bench import hil_subprocess
+from tools.cli import main
 
 NOBODY = 65534
 
@@ -89,16 +89,15 @@ def test_readable_directory_of_our_own_is_accepted(base):
     bus.shutdown()
 
 
-def test_hil_run_refuses_an_open_bus_directory_before_starting(tmp_path):
+def test_hil_run_refuses_an_open_bus_directory_before_starting(tmp_path, capsys):
     shared = tmp_path / "open"
     shared.mkdir()
     shared.chmod(0o777)
-    proc = hil_subprocess(["run", "rv_roll_const_q", "--duration", "0.1", "--out", str(tmp_path / "o"),
-                           "--mavlink", "none", "--can", f"localbus:{shared}"])
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and "lets other users add sockets" in lines[0], proc.stderr
-    assert not (tmp_path / "o" / "fsw.stderr").exists()  # no process was started
+    assert main(["run", "rv_roll_const_q", "--duration", "0.1", "--out", str(tmp_path / "o"),
+                 "--mavlink", "none", "--can", f"localbus:{shared}"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and "lets other users add sockets" in lines[0], lines
+    assert not (tmp_path / "o").exists()  # refused before anything was made or started
 
 
 # -- python-can-remote ----------------------------------------------------------------------------
@@ -128,10 +127,11 @@ def test_can_environment_remote_host_is_checked_too(monkeypatch):
         parse_spec(None)
 
 
-def test_hil_run_refuses_a_remote_host_in_one_line(tmp_path):
-    proc = hil_subprocess(["run", "rv_roll_const_q", "--out", str(tmp_path / "o"), "--mavlink", "none",
-                           "--can", "remote:ws://192.0.2.1:54701/"])
-    assert proc.returncode == 2
-    lines = proc.stderr.strip().splitlines()
+def test_hil_run_refuses_a_remote_host_in_one_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv("HIL_ALLOW_REMOTE_HOST", raising=False)
+    assert main(["run", "rv_roll_const_q", "--out", str(tmp_path / "o"), "--mavlink", "none",
+                 "--can", "remote:ws://192.0.2.1:54701/"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and "--allow-remote-host" in lines[0]
+    assert not (tmp_path / "o").exists()
 

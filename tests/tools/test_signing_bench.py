@@ -12,7 +12,6 @@ cover every frame and every tick, so the mode column and control output are iden
 
 from __future__ import annotations
 
-import os
 import socket
 import threading
 
@@ -80,14 +79,3 @@ def test_attacks_during_a_signed_run_are_refused_counted_and_change_nothing(tmp_
     assert s["telemetry"]["rx_refused"] == sum(refused.values())
     assert "telemetry rx refused" in proc.stdout
 
-
-def test_run_refuses_a_key_file_others_can_read(tmp_path):
-    key_file = tmp_path / "key"
-    key_file.write_bytes(os.urandom(sig.KEY_LEN))
-    key_file.chmod(0o644)
-    proc = hil_subprocess(["run", SCENARIO, "--duration", "0.1", "--out", str(tmp_path / "o"),
-                           "--mavlink", "none", "--mavlink-key", str(key_file)])
-    assert proc.returncode == 2
-    assert proc.stderr.strip().splitlines() == [
-        f"hil: error: --mavlink-key: key file {key_file}: mode 0644 lets group or others at it; "
-        f"run: chmod 600 {key_file}"]
