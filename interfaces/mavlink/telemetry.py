@@ -210,6 +210,8 @@ class TelemetryLink:
 
     Counters (ints, e.g. for SYS_STATUS.errors_comm): ``tx_packets``, ``tx_errors``,
     ``rx_packets``, ``rx_bad`` (undecodable input), ``rx_errors`` (socket errors),
+    ``rx_refused`` (with a key: decoded but not authentic or not fresh; by reason in
+    ``refused_by_reason``),
     ``handler_errors`` (an exception raised while handling a good message, its text in
     ``last_handler_error``); all of them, with the tlog's, in :meth:`counters`.
     """

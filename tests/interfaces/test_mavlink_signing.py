@@ -14,6 +14,8 @@ ground-station test uses a mavutil UDP connection with ``setup_signing``, as MAV
 from __future__ import annotations
 
 import hashlib
+import socket
+import time
 
 import pytest
 from pymavlink.dialects.v20 import common as mavlink2
@@ -253,3 +255,35 @@ def test_pymavlink_ground_station_with_the_key_sets_a_parameter_over_udp():
     finally:
         link.close()
         conn.close()
+
+
+def test_keyed_udpin_link_learns_peers_only_from_accepted_packets():
+    """An unsigned sender gets no telemetry and cannot push the ground station out of the
+    (8-entry) peer list; the signed ground station gets it."""
+    wall = FakeWall()
+    link = TelemetryLink(f"udpin:{LOOPBACK}:0", signing_key=KEY, signing_clock_s=wall)
+    addr = (LOOPBACK, link.local_address[1])
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(10)]
+    try:
+        gcs, attackers = socks[0], socks[1:]
+        gcs_mav = packer(KEY, wall)
+        gcs.sendto(bytes(gcs_mav.heartbeat_encode(6, 8, 0, 0, 4).pack(gcs_mav)), addr)
+        for s in attackers:  # nine unsigned senders, more than the peer list holds
+            mav = packer(None, wall)
+            s.sendto(bytes(mav.heartbeat_encode(6, 8, 0, 0, 4).pack(mav)), addr)
+        deadline = time.monotonic() + 2
+        while link.rx_packets < 10 and time.monotonic() < deadline:
+            link.poll()
+            time.sleep(0.005)
+        assert link.refused_by_reason["unsigned"] == 9
+        link.attitude(5, 0.3, 0, 0, 0, 0, 0)
+        gcs.settimeout(1.0)
+        assert gcs.recv(65535)  # the signed station is still a peer
+        for s in attackers:
+            s.setblocking(False)
+            with pytest.raises(BlockingIOError):
+                s.recv(65535)
+    finally:
+        link.close()
+        for s in socks:
+            s.close()
