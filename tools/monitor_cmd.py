@@ -464,18 +464,27 @@ class SetResult:
 SET_RETRY_S = 1.0
 """PARAM_SET is re-sent when no answer came within this time (the protocol's GCS retry)."""
 SILENT_REFUSAL_TRIES = 3
+READ_KINDS = ("PARAM_REQUEST_READ", "HEARTBEAT")
+"""A keyed vehicle takes these unsigned only together (``--mavlink-unsigned-reads``): one of them
+dropped unsigned means our read is dropped too."""
 """[C] chosen: after this many PARAM_SET each followed by PARAM_VALUE of the id holding another
 value (and no refusal text), the vehicle is taken to have refused silently. One such
 PARAM_VALUE proves nothing: it may answer a read (ours, repeated, or another ground station's)."""
 
 
 def _dropped_ours(texts: list, conn: Any, kinds: tuple[str, ...]) -> str | None:
-    """The vehicle's "dropped N: REASON KIND SYS/COMP" text about one of our ``kinds``, if any."""
+    """The reason in a vehicle's "dropped N: REASON KIND SYS/COMP" text about a packet of ours
+    which means that our ``kinds`` are dropped too: a packet of ``kinds``; or any of ours with a
+    bad signature (one key signs all we send); or, for ``kinds`` that include PARAM_SET (never
+    taken unsigned), any of ours dropped unsigned."""
     me = f"{conn.mav.srcSystem}/{conn.mav.srcComponent}"
     for _, _, text in texts:
         words = text.split()
-        if len(words) >= 4 and words[0] == "dropped" and words[-1] == me and words[-2] in kinds:
-            return " ".join(words[2:-2])
+        if len(words) >= 4 and words[0] == "dropped" and words[-1] == me:
+            reason = " ".join(words[2:-2])
+            if words[-2] in kinds or reason == "bad signature" or (
+                    reason == "unsigned" and "PARAM_SET" in kinds):
+                return reason
     return None
 
 
@@ -517,7 +526,7 @@ def set_param(conn: Any, name: str, value: float, timeout: float,
 
     def read_dropped(m: Any) -> bool:
         return m.get_type() == "STATUSTEXT" and \
-            _dropped_ours(state.new_texts, conn, ("PARAM_REQUEST_READ",)) is not None
+            _dropped_ours(state.new_texts, conn, READ_KINDS) is not None
 
     old = None
     while old is None and clock() < deadline:
@@ -525,7 +534,7 @@ def set_param(conn: Any, name: str, value: float, timeout: float,
         old = link.pump(state, min(deadline, clock() + 0.5),
                         stop=lambda m: is_mine(m) or read_dropped(m))
         if old is not None and old.get_type() != "PARAM_VALUE":
-            why = _dropped_ours(state.new_texts, conn, ("PARAM_REQUEST_READ",))
+            why = _dropped_ours(state.new_texts, conn, READ_KINDS)
             return SetResult(False, name, None, 0, f"cannot read {name}: {_signing_hint(why)}")
     if old is None:
         return SetResult(False, name, None, 0,

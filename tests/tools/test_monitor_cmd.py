@@ -295,11 +295,13 @@ def _key_file(tmp_path, key=SIGN_KEY, mode=0o600):
     return path
 
 
-def test_cli_set_param_on_a_keyed_vehicle_needs_the_key(tmp_path, capsys):
+@pytest.mark.parametrize("unsigned_reads, prefix", [(True, ""), (False, "cannot read RR_NTAPS: ")])
+def test_cli_set_param_on_a_keyed_vehicle_needs_the_key(capsys, unsigned_reads, prefix):
     rc, out, err, vehicle = _cli_with_vehicle(["--set-param", "RR_NTAPS=8", "--timeout", "5"], capsys,
-                                              signing_key=SIGN_KEY, unsigned_reads=True)
+                                              signing_key=SIGN_KEY, unsigned_reads=unsigned_reads)
     assert rc == 1 and vehicle.table.values["RR_NTAPS"] == 4
-    assert err.strip() == "hil monitor: the vehicle handles only signed packets: give its key with --key FILE"
+    assert err.strip() == (f"hil monitor: {prefix}the vehicle handles only signed packets: "
+                           "give its key with --key FILE")
     assert vehicle.link.refused_by_reason["unsigned"] >= 1
 
 
