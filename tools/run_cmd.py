@@ -35,7 +35,7 @@ import threading
 import time
 from pathlib import Path
 
-from interfaces.can.bus import BusSpecError, open_bus, parse_spec
+from interfaces.can.bus import ALLOW_REMOTE_HOST_ENV, BusSpecError, open_bus, parse_spec
 from tools import scenario as scenarios
 from tools.errors import UsageError
 from tools import apps, coefficients
@@ -58,6 +58,9 @@ def register(sub) -> None:
                    help="bus: localbus[:NAME] (default), virtual (one process), socketcan:vcan0, "
                         "remote (a python-can-remote server on 127.0.0.1 started for the run) or "
                         "remote:ws://HOST:PORT/; without it CAN_INTERFACE/CAN_CHANNEL/CAN_CONFIG apply")
+    p.add_argument("--allow-remote-host", action="store_true",
+                   help="let --can remote:ws://HOST:PORT/ (or CAN_CHANNEL) name a host other than "
+                        "loopback; frames then cross the network unauthenticated")
     p.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep",
                    help="lockstep: the plant owns time, bit-exact (default); realtime: wall clock")
     p.add_argument("--duration", type=float, default=None, metavar="S", help="simulated seconds (run.duration_s)")
@@ -72,6 +75,13 @@ def register(sub) -> None:
                    help="MAVLink 2 telemetry: udpout:IP:PORT (send there), udpin:IP:PORT or "
                         "udp:IP:PORT (listen there, answer who writes), or 'none' "
                         "(default udpout:127.0.0.1:14550)")
+    p.add_argument("--mavlink-key", default=None, metavar="FILE",
+                   help="MAVLink 2 signing key (32 bytes, mode 0600, from `hil keygen FILE`; default "
+                        "$HIL_MAVLINK_KEY_FILE): the fsw signs all it sends and handles only correctly "
+                        "signed packets; without a key the link is unauthenticated")
+    p.add_argument("--mavlink-unsigned-reads", action="store_true",
+                   help="with --mavlink-key, still answer unsigned parameter reads (PARAM_REQUEST_*); "
+                        "writes and commands always need a signature")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
                    help="liveness watchdog of both processes, > 0 (default 5 s)")
@@ -93,17 +103,19 @@ def run(args) -> int:
         if why:
             raise UsageError(f"--mavlink: {why}")
         _check_udpin_free(args.mavlink)
+    args.mavlink_key = _key_file(args.mavlink_key)
     sc = scenarios.load(args.scenario, overrides)
     spec_text = args.can
     managed_remote = spec_text is not None and spec_text.strip().lower() in ("remote", "remote:")
     if spec_text is None and not os.environ.get("CAN_INTERFACE"):
         spec_text = f"localbus:run-{os.getpid()}-{int(time.time() * 1000) % 10**8}"
     try:
-        spec = parse_spec(None if managed_remote else spec_text, default_channel=f"run-{os.getpid()}") \
+        spec = parse_spec(None if managed_remote else spec_text, default_channel=f"run-{os.getpid()}",
+                          allow_remote_host=args.allow_remote_host or None) \
             if not managed_remote else None
     except BusSpecError as exc:
         raise UsageError(str(exc)) from None
-    if spec is not None and spec.interface == "socketcan":
+    if spec is not None and spec.interface in ("socketcan", "localbus"):  # no access, no private bus
         try:
             open_bus(spec).shutdown()
         except BusSpecError as exc:
@@ -138,6 +150,25 @@ def run(args) -> int:
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _key_file(option: str | None) -> str | None:
+    """The signing key file of this run (``--mavlink-key`` or $HIL_MAVLINK_KEY_FILE), checked
+    now (UsageError, one line), or None."""
+    from interfaces.mavlink.signing import KeyFileError, key_path_from, load_key
+    path = key_path_from(option)
+    if path:
+        try:
+            load_key(path)
+        except KeyFileError as exc:
+            raise UsageError(f"--mavlink-key: {exc}") from None
+    return path
+
+
+def _key_args(args) -> list[str]:
+    """The fsw's signing options for this run."""
+    out = ["--mavlink-key", args.mavlink_key] if args.mavlink_key else []
+    return out + (["--mavlink-unsigned-reads"] if args.mavlink_unsigned_reads else [])
 
 
 def _check_udpin_free(url: str) -> None:
@@ -226,6 +257,9 @@ def _rerun_in_netns(args, spec_text: str, out: Path) -> int:
         argv += ["--duration", str(args.duration)]
     if args.no_plots:
         argv.append("--no-plots")
+    argv += _key_args(args)
+    if args.allow_remote_host:
+        argv.append("--allow-remote-host")
     if args.force:
         argv.append("--force")
     sock = None
@@ -263,12 +297,14 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
     params += ["--coefficients", str(tables)] if tables is not None else []
     mav = ["--mavlink-fd", str(args.mavlink_fd)] if args.mavlink_fd is not None else ["--mavlink", args.mavlink]
     fsw_cmd = [sys.executable, "-m", "fsw.main", "--app", sc.app, "--mode", args.mode, *can_args,
-               *mav, "--tlog", str(out / "telemetry.tlog"),
+               *mav, *_key_args(args), "--tlog", str(out / "telemetry.tlog"),
                "--stats", str(out / "fsw_stats.json"), "--tick-timeout", str(args.timeout), *params]
     plant_cmd = [sys.executable, "-m", "plant_sim.main", "--model", sc.app, "--mode", args.mode,
                  *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
                  "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress"]
     env = _child_env()
+    if args.allow_remote_host:
+        env[ALLOW_REMOTE_HOST_ENV] = "1"
     for stale in ("fsw_stats.json", "plant_stats.json"):
         (out / stale).unlink(missing_ok=True)
     with open(out / "fsw.stderr", "w") as fsw_err, open(out / "plant.stderr", "w") as plant_err:
@@ -401,7 +437,8 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
     table = fsw_module.new_param_table()
     table.update(sc.fsw_params)
     tlm_args = type("A", (), {"mavlink": args.mavlink, "mavlink_fd": None, "tlog": str(out / "telemetry.tlog"),
-                              "mode": "lockstep"})
+                              "mode": "lockstep", "mavlink_key": args.mavlink_key,
+                              "mavlink_unsigned_reads": args.mavlink_unsigned_reads})
     holder = {}
     try:
         tlm = fsw_main._telemetry(tlm_args, fsw_module, table, lambda: max(0, holder["app"].tick))
@@ -575,7 +612,8 @@ def _errors_line(s: dict) -> str | None:
     """One line with every non-zero telemetry and bus error counter of the run, or None."""
     tlm = s.get("telemetry") or {}
     parts = [f"telemetry {key.replace('_', ' ')} {tlm[key]}"
-             for key in ("tx_errors", "rx_bad", "rx_errors", "handler_errors", "tlog_errors") if tlm.get(key)]
+             for key in ("tx_errors", "rx_bad", "rx_errors", "rx_refused", "handler_errors", "tlog_errors")
+             if tlm.get(key)]
     if tlm.get("last_handler_error"):
         parts.append(f"last handler error: {tlm['last_handler_error']}")
     for side in ("plant", "fsw"):
