@@ -1,0 +1,60 @@
+"""README "Fixed-point filters": the claims the kernel's and the design's own tests bound more
+loosely than the README states them (the strategies and the found example are theirs)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy import signal
+
+from fsw.filters import SosCascade
+from tests.fsw.test_filters import FEW, FS, HIGH_NOISE_GAIN, _random_state, stable_filters
+from tests.tools.design.test_tustin import HEADING, _near
+from tools.design.quantize import impulse_len, quantize_cascade
+from tools.design.reference import run_check
+
+
+@FEW
+@given(stable_filters(), st.integers(0, 2 ** 32))
+def test_zero_input_output_is_exactly_zero_after_the_decay(d, seed):
+    # README: "zero-input output exactly 0 once the exact response is below half an LSB"
+    # (tests/fsw/test_filters.py asserts <= 1 LSB): from a random reachable state, after the
+    # exact response has decayed below 1e-3 LSB (impulse_len), 200 more samples are all 0
+    t = quantize_cascade(d)
+    k = SosCascade(t)
+    _random_state(k, t, seed)
+    for _ in range(impulse_len(d.poles)):
+        k.step(0)
+    assert [k.step(0) for _ in range(200)] == [0] * 200
+
+
+def test_high_noise_gain_example_as_printed():
+    # README: "a high-Q pair behind a section's rounding: 497.6 LSB against its 513.0 LSB
+    # bound, 132.0 dB" (it said 497, a truncation) -- the @example of
+    # test_snr_against_exact_reference (amplitude 1, phase 0), same input construction as there
+    d = HIGH_NOISE_GAIN
+    t = quantize_cascade(d)
+    w = np.linspace(0.0, math.pi * FS * 0.999, 4001)
+    w_pk = float(w[int(np.argmax(np.abs(d.response(w))))])
+    rmax = max(abs(p) for p in d.poles)
+    n = min(int(4 / (1 - rmax)) + 200, 20_000)
+    xs = [int(round(t.in_max * math.cos(w_pk / FS * i))) for i in range(n)]
+    r = run_check(t, xs, precision=256)
+    assert r.max_error_lsb == pytest.approx(497.6, abs=0.05)
+    assert r.end_to_end_bound_lsb == pytest.approx(513.0, abs=0.05)
+    assert r.snr_db == pytest.approx(132.0, abs=0.05)
+
+
+def test_scipy_bilinear_moves_the_heading_zero_to_0_99754():
+    # README: "the heading controllers' zero of (s+2.5) stays at 0.9975031; scipy's bilinear
+    # moves it to 0.99754" (it said 0.99757, not what scipy 1.17 gives;
+    # tests/tools/design/test_tustin.py asserts only > 1e-5 away)
+    k, _ = HEADING["brake"]
+    num = np.polymul([k, k * 2.5], np.polymul([1, 0.8939, 0.7089], [1, 0.6772, 5.353]))
+    den = np.polymul([1, 0], np.polymul([1, 0.7349], [1, 0.6413, 5.155]))
+    b, _ = signal.bilinear(num, den, FS)
+    assert _near(np.roots(b), 0.9975) == pytest.approx(0.99754, abs=5e-6)
