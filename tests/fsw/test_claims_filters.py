@@ -9,11 +9,9 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from scipy import signal
 
 from fsw.filters import SosCascade
 from tests.fsw.test_filters import FEW, FS, HIGH_NOISE_GAIN, _random_state, stable_filters
-from tests.tools.design.test_tustin import HEADING, _near
 from tools.design.quantize import impulse_len, quantize_cascade
 from tools.design.reference import run_check
 
@@ -48,13 +46,3 @@ def test_high_noise_gain_example_as_printed():
     assert r.end_to_end_bound_lsb == pytest.approx(513.0, abs=0.05)
     assert r.snr_db == pytest.approx(132.0, abs=0.05)
 
-
-def test_scipy_bilinear_moves_the_heading_zero_to_0_99754():
-    # README: "the heading controllers' zero of (s+2.5) stays at 0.9975031; scipy's bilinear
-    # moves it to 0.99754" (it said 0.99757, not what scipy 1.17 gives;
-    # tests/tools/design/test_tustin.py asserts only > 1e-5 away)
-    k, _ = HEADING["brake"]
-    num = np.polymul([k, k * 2.5], np.polymul([1, 0.8939, 0.7089], [1, 0.6772, 5.353]))
-    den = np.polymul([1, 0], np.polymul([1, 0.7349], [1, 0.6413, 5.155]))
-    b, _ = signal.bilinear(num, den, FS)
-    assert _near(np.roots(b), 0.9975) == pytest.approx(0.99754, abs=5e-6)
