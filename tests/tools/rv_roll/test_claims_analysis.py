@@ -1,0 +1,16 @@
+"""README "`hil analyze roll`": the figures 18/19 on-time, exact eq 40, as printed (0.45 s;
+test_analysis.py checks it only through eq 41 plus its lag term)."""
+
+from __future__ import annotations
+
+import pytest
+
+from tools.rv_roll import analysis as ra
+
+
+def test_figure_18_exact_eq40_on_time():
+    # Figure 18: Table I, alpha_t -1 deg, y0 0.005 ft, tau 0.05 s, F0 10 lb, q' 60e3:
+    # eq 41 (lag term dropped) 0.31 s, eq 40 exactly 0.45 s
+    rep = ra.analyze({"q_psf": 60e3, "y0_ft": 0.005, "alpha_t_deg": -1.0, "F0_lbf": 10.0})
+    assert rep.value("T_on_s") == pytest.approx(0.31, abs=0.005)
+    assert rep.value("T_on_exact_s") == pytest.approx(0.45, abs=0.005)
