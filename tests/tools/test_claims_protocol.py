@@ -246,3 +246,11 @@ def _alive(pid: int) -> bool:
     except OSError:
         return False
     return state != "Z"
+
+
+def test_rollout_frames_carry_no_sample_tick():
+    # README: "The roll-out frames carry no sample tick yet: their inputs are aged by arrival"
+    # (the ageing by arrival: tests/fsw/test_health_params.py, no tick counts as arrival)
+    rollout = cantools.database.load_file(str(ROOT / "interfaces" / "can" / "rollout.dbc"))
+    assert not [s.name for m in rollout.messages for s in m.signals if "SAMPLE" in s.name]
+    assert DBC.get_message_by_name("RATE_SENSOR").get_signal_by_name("SAMPLE_TICK")

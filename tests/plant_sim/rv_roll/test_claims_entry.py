@@ -77,3 +77,10 @@ def test_env_profile_setting_selects_the_profile():
     assert c.at_tick(0)[0] == c.at_tick(4000)[0] == 20e3
     b = make_profile({**base, "env.profile": "ballistic"}, 1e-3)
     assert b.t_peak_s == default_profile().t_peak_s
+
+
+def test_the_documents_analog_runs_spent_17_to_37_percent_more_than_its_bound():
+    # README: "The document's analog runs spent 17-37% more than its own bound": Figures 22,
+    # 23, 26 printed impulses (48, 204, 44 lb s) over their printed eq-23 minima (35, 174, 35)
+    excess = [100 * (spent / bound - 1) for spent, bound in ((48, 35), (204, 174), (44, 35))]
+    assert min(excess) == pytest.approx(17, abs=0.5) and max(excess) == pytest.approx(37, abs=0.5)

@@ -107,3 +107,15 @@ def test_in_band_bounds_as_printed(runs, n, bound, measured):
     assert (m["band_low_bound_rad_s"], m["band_high_bound_rad_s"]) == pytest.approx(bound, abs=0.005)
     assert (m["roll_rate_min_rad_s"], m["roll_rate_max_rad_s"]) == pytest.approx(measured, abs=0.005)
     assert runs[24][0]["band_high_bound_rad_s"] is None
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [22, 23, 25, 26])
+def test_hysteresis_and_lag_cost_nothing_beyond_the_band_account(runs, n):
+    # "Hysteresis itself costs nothing in impulse; the thrust lag does not either" (every
+    # figure has tau = 0.05 s): rm * impulse = integral(A dt) - Ix (p_end - p0) + lock-in term,
+    # so the impulse is eq 23 less the momentum the roll rate took (in the aero torque's
+    # direction), to within the lock-in term: measured <= 1.9 % of eq 23, asserted 2 %
+    m, _ = runs[n]
+    took = IX * abs(m["roll_rate_final_rad_s"] - P0) / RM
+    assert abs(m["total_impulse_lbf_s"] - (m["impulse_min_lbf_s"] - took)) <= 0.02 * m["impulse_min_lbf_s"]
