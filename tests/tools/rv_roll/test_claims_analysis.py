@@ -14,3 +14,19 @@ def test_figure_18_exact_eq40_on_time():
     rep = ra.analyze({"q_psf": 60e3, "y0_ft": 0.005, "alpha_t_deg": -1.0, "F0_lbf": 10.0})
     assert rep.value("T_on_s") == pytest.approx(0.31, abs=0.005)
     assert rep.value("T_on_exact_s") == pytest.approx(0.45, abs=0.005)
+
+
+def test_example_8_with_the_analog_band_both_verdicts_printed(capsys):
+    # README (property proofs): "Example 8 with the analog band shows the converse fails:
+    # printed 2.7 < 2.708 'undesirable', exact 2.7 > 2.144 ... (`hil analyze roll` prints both
+    # verdicts)"; the bench's no-firing half: test_properties.py::test_example8_printed_form_...
+    from tools.cli import main
+
+    argv = ["analyze", "roll", "--set", "q_psf=60e3", "--set", "y0_ft=0.005", "--set", "alpha_t_deg=-0.5",
+            "--set", "F0_lbf=100"]
+    assert main(argv) == 0
+    rows = {ln.split()[0]: ln.split()[1] for ln in capsys.readouterr().out.splitlines()
+            if ln.strip() and not ln.lstrip().startswith("-") and len(ln.split()) >= 2}
+    assert rows["limit_cycle_lhs"] == "2.7"
+    assert rows["limit_cycle_rhs"] == "2.708" and rows["undesirable_limit_cycle"] == "yes"
+    assert rows["limit_cycle_rhs_exact"] == "2.144" and rows["undesirable_limit_cycle_exact"] == "no"
