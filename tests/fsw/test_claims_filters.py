@@ -46,3 +46,11 @@ def test_high_noise_gain_example_as_printed():
     assert r.end_to_end_bound_lsb == pytest.approx(513.0, abs=0.05)
     assert r.snr_db == pytest.approx(132.0, abs=0.05)
 
+
+
+@FEW
+@given(stable_filters())
+def test_dc_gain_exact_to_1e_7(d):
+    # README: "numerators with their own exponent and DC gain exact to 1e-7"
+    # (tests/fsw/test_filters.py::test_dc_gain_exact asserts 1e-6)
+    assert quantize_cascade(d).dc_gain() == pytest.approx(d.dc_gain, rel=1e-7)
