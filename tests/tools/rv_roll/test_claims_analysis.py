@@ -30,3 +30,14 @@ def test_example_8_with_the_analog_band_both_verdicts_printed(capsys):
     assert rows["limit_cycle_lhs"] == "2.7"
     assert rows["limit_cycle_rhs"] == "2.708" and rows["undesirable_limit_cycle"] == "yes"
     assert rows["limit_cycle_rhs_exact"] == "2.144" and rows["undesirable_limit_cycle_exact"] == "no"
+
+
+def test_exact_switch_off_thrust_at_figure_27s_point():
+    # README (Figure 27 bullet, and "limit_cycle_rhs_exact ... agrees with the bench's Fig 27
+    # finding"): at Fig 27's point (y0 0.002 ft, alpha_t -0.0087 rad, F0 100 lb, peak q'
+    # 76.5e3) the exact thrust at switch-off (eqs 45-46) is -54 lb, where eq 50's Tc << tau
+    # form gives the document's -68 (-67.1); the bench's T_D = 0 run switches off at -54 too
+    # (tests/tools/rv_roll/test_claims_figures.py::test_fig27_ratio_and_its_nominal_case)
+    rep = ra.analyze({"q_psf": 76.5e3, "y0_ft": 0.002, "alpha_t_rad": -0.0087, "F0_lbf": 100.0})
+    assert rep.value("Fc_exact_lbf") == pytest.approx(-54, abs=0.5)
+    assert rep.value("Fc_lbf") == pytest.approx(-68, rel=0.02)
