@@ -3,17 +3,25 @@
 :func:`die_with_parent` asks the Linux kernel (``prctl(PR_SET_PDEATHSIG)``) to send SIGTERM to
 this process when its parent dies, and turns SIGTERM into :class:`Terminated` (a
 ``SystemExit`` with status 143) raised wherever the process is, so ``finally`` blocks close the
-logs and write the counters. Elsewhere it only installs the SIGTERM handler; the processes' liveness watchdogs still
-end them when their peer falls silent.
+logs and write the counters. A parent that died before the child armed that request would
+go unnoticed (the kernel sends nothing for a death that came first), so a supervisor passes its
+pid in the environment as ``HIL_PARENT_PID`` (``hil run`` and ``hil replay`` do) and the child
+checks, once armed, that its parent is still that process; without the variable it compares
+with the parent it had when this module was imported. Elsewhere it only installs the SIGTERM
+handler; the processes' liveness watchdogs still end them when their peer falls silent.
 """
 
 from __future__ import annotations
 
 import ctypes
+import os
 import signal
 import sys
 
 PR_SET_PDEATHSIG = 1
+#: the environment variable a supervisor sets to its own pid for the processes it starts
+PARENT_PID_ENV = "HIL_PARENT_PID"
+_PARENT_AT_IMPORT = os.getppid()
 
 
 class Terminated(SystemExit):
@@ -24,14 +32,25 @@ def _on_sigterm(signum, frame) -> None:
     raise Terminated(128 + signum)
 
 
+def parent_env() -> dict[str, str]:
+    """The environment entry a supervisor gives the processes it starts (its own pid)."""
+    return {PARENT_PID_ENV: str(os.getpid())}
+
+
 def die_with_parent() -> None:
+    """SIGTERM -> :class:`Terminated`; on Linux also SIGTERM when the parent dies, and
+    :class:`Terminated` at once if it already has (see the module docstring)."""
     signal.signal(signal.SIGTERM, _on_sigterm)
     if sys.platform.startswith("linux"):
         try:
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
         except (OSError, AttributeError):
-            pass
+            return
+        expected = os.environ.get(PARENT_PID_ENV, "")
+        expected_pid = int(expected) if expected.isdigit() else _PARENT_AT_IMPORT
+        if os.getppid() != expected_pid:
+            raise Terminated(128 + signal.SIGTERM)
 
 
 def peak_rss_kib() -> int | None:

@@ -9,6 +9,7 @@ from hypothesis import HealthCheck, settings
 
 settings.register_profile("default", max_examples=25, deadline=None, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow])
-settings.register_profile("campaign", max_examples=1000, deadline=None,
+# derandomize=False said: a profile inherits unset values from the one loaded (default's True)
+settings.register_profile("campaign", max_examples=1000, deadline=None, derandomize=False,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HIL_HYPOTHESIS_PROFILE", "default"))

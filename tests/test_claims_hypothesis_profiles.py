@@ -15,10 +15,7 @@ from hypothesis import settings
 ROOT = Path(__file__).resolve().parents[1]
 
 
-CAMPAIGN_BUG = pytest.mark.xfail(strict=True, reason=(
-    "BUG (report of h-claims): tests/conftest.py re-registers hypothesis' 'default' profile with "
-    "derandomize=True, and 'campaign', registered after it without derandomize=False, inherits "
-    "it: the campaign draws the same 1000 examples every run, never new random ones"))
+# Failed before the fix (the campaign profile inherited derandomize=True from "default").
 
 
 def test_default_profile_as_stated():
@@ -26,14 +23,13 @@ def test_default_profile_as_stated():
     assert default.max_examples == 25 and default.derandomize is True
 
 
-@CAMPAIGN_BUG
 def test_campaign_profile_as_stated():
     campaign = settings.get_profile("campaign")
     assert campaign.max_examples == 1000 and campaign.derandomize is False
 
 
 @pytest.mark.parametrize("env, examples, derandomized", [
-    (None, 25, True), pytest.param("campaign", 1000, False, marks=CAMPAIGN_BUG)])
+    (None, 25, True), ("campaign", 1000, False)])
 def test_the_environment_variable_chooses_the_profile(env, examples, derandomized):
     environ = {k: v for k, v in os.environ.items() if k != "HIL_HYPOTHESIS_PROFILE"}
     if env:

@@ -23,6 +23,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from interfaces.lifecycle import parent_env
 from tools.errors import UsageError
 
 ACK_IGNORED_HEALTH = 0x8   #: deadline overrun: wall clock, not law output
@@ -119,7 +120,8 @@ def run(args) -> int:
     if coeffs is not None:
         cmd += ["--coefficients", str(coeffs)]
     bus = can.Bus(interface="localbus", channel=channel)
-    fsw = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    fsw = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                           env={**os.environ, **parent_env()})
     first, n_diff, n_frames = None, 0, 0
     try:
         _wait_ready(bus, codec, args.timeout, fsw)

@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 
 from interfaces.can.bus import ALLOW_REMOTE_HOST_ENV, BusSpecError, open_bus, parse_spec
+from interfaces.lifecycle import parent_env
 from tools import scenario as scenarios
 from tools.errors import UsageError
 from tools import apps, coefficients
@@ -303,6 +304,7 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
                  *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
                  "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress"]
     env = _child_env()
+    env.update(parent_env())   # each side ends at once if this process died before it armed
     if args.allow_remote_host:
         env[ALLOW_REMOTE_HOST_ENV] = "1"
     for stale in ("fsw_stats.json", "plant_stats.json"):

@@ -180,7 +180,9 @@ def test_watchdog_default_is_5_s_on_every_side():
 
 PARENT = textwrap.dedent("""
     import os, subprocess, sys, time
-    child = subprocess.Popen([sys.executable, "-m", sys.argv[2], *sys.argv[3:]])
+    # as hil run does (interfaces.lifecycle.parent_env): the child learns who its parent is
+    child = subprocess.Popen([sys.executable, "-m", sys.argv[2], *sys.argv[3:]],
+                             env=dict(os.environ, HIL_PARENT_PID=str(os.getpid())))
     print(child.pid, flush=True)
     if sys.argv[1] == "exit-at-once":
         os._exit(0)
@@ -226,9 +228,7 @@ def test_each_process_dies_with_its_parent(module, args, tmp_path):
             parent.kill()
 
 
-@pytest.mark.xfail(strict=True, reason="BUG (report of h-claims): a parent that dies before the "
-                   "child has called die_with_parent() leaves the child running until its 30 s "
-                   "start-up wait ends; die_with_parent does not check getppid() after prctl")
+# failed before interfaces.lifecycle checked the parent after arming PR_SET_PDEATHSIG
 def test_a_child_whose_parent_died_during_its_start_up_ends_too(tmp_path):
     module, args = CHILDREN[0]
     parent, child = _spawn("exit-at-once", module, args, tmp_path)
