@@ -23,11 +23,10 @@ data frame sent and received and the model's float64 state after every tick
 A run ends after ``model.n_ticks`` ticks, or earlier at the first tick after which the model
 says ``finished`` (e.g. the aircraft has stopped): that tick carries STOP.
 
-Frame faults (for tests of the flight software's health monitoring) are applied here to the
-model's ``fault_frame``, as its ``frame_faults`` dict asks (keys ``silence_from_s`` (-1 none),
-``silence_for_s``, ``corrupt_every``, ``drop_every``; 0 = none): silence over a time window, a
-corrupted CRC every Nth frame, a lost frame every Nth (its alive counter still advances, so
-the receiver sees the gap).
+Faults (for tests of the flight software's health monitoring and fault campaigns) are
+applied here by :class:`plant_sim.faults.FrameFaults`, as the model's ``frame_faults`` (its
+``fault.*`` settings) ask: to every sensor frame before it is sent, to the extra frames of each
+tick (held-back frames, babbling) and to every command frame received.
 """
 
 from __future__ import annotations
@@ -38,6 +37,7 @@ import can
 
 from interfaces.can.codec import E2ECodec
 from interfaces.can.digest import RunDigest
+from plant_sim.faults import FrameFaults
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK: the fsw dropped a corrupt TICK, send it again
@@ -84,15 +84,9 @@ class PlantNode:
         self.completed = False  # the last tick (STOP) has been run
         self._last = False
         self.loop_s = 0.0  # wall time from tick 0 to the last tick (excludes start-up)
-        self.faults_injected = {"silenced": 0, "corrupted": 0, "dropped": 0}
         self._flags = 0
-        faults = model.frame_faults
-        start = faults.get("silence_from_s", -1.0)
-        self._silence = ((round(start / period_s), round((start + faults.get("silence_for_s", 0.0)) / period_s))
-                         if start >= 0 else (-1, -1))
-        self._corrupt_every = faults.get("corrupt_every", 0)
-        self._drop_every = faults.get("drop_every", 0)
-        self._fault_count = 0
+        self.faults = FrameFaults(model.frame_faults, codec, period_s)
+        self.faults_injected = self.faults.injected
 
     # -- frames -------------------------------------------------------------------------
 
@@ -101,27 +95,19 @@ class PlantNode:
         if self.can_log is not None:
             self.can_log.on_message_received(msg)
 
-    def _send_sensor(self, name: str, signals: dict, k: int, stamp: float) -> None:
-        msg = self.codec.encode(name, signals, stamp)
-        if name == self.model.fault_frame:
-            if self._silence[0] <= k < self._silence[1]:
-                self.faults_injected["silenced"] += 1
-                return
-            self._fault_count += 1
-            if self._drop_every and self._fault_count % self._drop_every == 0:
-                self.faults_injected["dropped"] += 1
-                return
-            if self._corrupt_every and self._fault_count % self._corrupt_every == 0:
-                msg.data[0] ^= 0x5A
-                self.faults_injected["corrupted"] += 1
+    def _send_data(self, msg: can.Message) -> None:
         self.digest.frame(msg.arbitration_id, msg.data)
         self._emit(msg)
 
     def begin_tick(self, k: int) -> None:
         """Sensor frames of tick ``k``, then TICK(k)."""
         stamp = k * self.period_s
+        faults = self.faults
         for name, signals in self.model.sensor_frames(k):
-            self._send_sensor(name, signals, k, stamp)
+            for msg in faults.sensor_frames(name, signals, k, stamp):
+                self._send_data(msg)
+        for msg in faults.tick_frames(k, stamp):
+            self._send_data(msg)
         last = self._last = k == self.model.n_ticks - 1 or self.model.finished
         self._k = k
         self._send_tick()
@@ -148,7 +134,7 @@ class PlantNode:
         name, signals = decoded
         if name != "FSW_ACK":
             self.digest.frame(msg.arbitration_id, msg.data)
-            self.model.on_input(name, signals)
+            self.model.on_input(name, self.faults.command(name, signals, self._k))
             return
         tick = signals["TICK"]
         if tick == READY_TICK:

@@ -23,6 +23,7 @@ from plant_sim.mrv.level import level_flight_state
 from plant_sim.mrv.model import MrvPlant
 from plant_sim.mrv.sensors import Sensors
 from plant_sim.mrv.settings import SCHEMA, MrvSettings
+from plant_sim.faults import frame_fault_settings, frame_fault_values
 from plant_sim.settings import Setting
 
 APP = "mrv"
@@ -44,11 +45,7 @@ SETTINGS = list(SCHEMA) + [
             integer=True),
     Setting("run.h_floor_ft", 20_000.0, 0.0, 200_000.0, "ft", "the run ends below this altitude (loss of control)"),
     Setting("run.alpha_t_max_deg", 40.0, 10.0, 180.0, "deg", "the run ends beyond this total angle of attack (loss of control)"),
-    Setting("fault.sensor_frame", "IMU", choices=SENSOR_FRAMES, doc="frame the frame faults apply to"),
-    Setting("fault.silence_from_s", -1.0, -1.0, 2000.0, "s", "that frame stops at this time (-1: never)"),
-    Setting("fault.silence_for_s", 2000.0, 0.0, 2000.0, "s", "for this long"),
-    Setting("fault.corrupt_every", 0, 0, 10**6, "", "every Nth frame of it has a bad CRC (0: none)", integer=True),
-    Setting("fault.drop_every", 0, 0, 10**6, "", "every Nth frame of it is lost (0: none)", integer=True),
+    *frame_fault_settings(APP, SENSOR_FRAMES, ("ELEVON_A", "ELEVON_B"), "IMU.P", "ELEVON_A.D_R", 2000.0),
 ]
 _SCHEMA_KEYS = tuple(s.key for s in SCHEMA)
 
@@ -95,11 +92,7 @@ class MrvIO:
         self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
         self.finished = False
         self.diverged = False
-        self.fault_frame = values["fault.sensor_frame"]
-        self.frame_faults = {"silence_from_s": values["fault.silence_from_s"],
-                             "silence_for_s": values["fault.silence_for_s"],
-                             "corrupt_every": values["fault.corrupt_every"],
-                             "drop_every": values["fault.drop_every"]}
+        self.frame_faults = frame_fault_values(values)
         self._every = {f: max(1, round(codec.cycle_time_s(f) / dt_s)) for f in SENSOR_FRAMES}
         for f, sigs in FRAME_SIGNALS.items():
             for sig, out in sigs:

@@ -18,6 +18,7 @@ import math
 from plant_sim.rollout.brake import BrakeParams, HydraulicBrake
 from plant_sim.rollout.model import RolloutConfig, RolloutPlant
 from plant_sim.rollout.params import DEFAULT, VehicleParams
+from plant_sim.faults import frame_fault_settings, frame_fault_values
 from plant_sim.settings import Setting
 
 APP = "rollout"
@@ -82,11 +83,7 @@ SETTINGS = [
     Setting("fault.rudder_fail_s", _default("fault.rudder_fail_s"), -1.0, 600.0, "s", "rudder actuator fails at this time (-1: never)"),
     Setting("fault.nose_speed_zero_s", -1.0, -1.0, 600.0, "s",
             "the nose-wheel speed sensor reads 0 (still flagged valid) from this time (-1: never)"),
-    Setting("fault.sensor_frame", "WHEEL_SPEED", choices=SENSOR_FRAMES, doc="frame the frame faults apply to"),
-    Setting("fault.silence_from_s", -1.0, -1.0, 600.0, "s", "that frame stops at this time (-1: never)"),
-    Setting("fault.silence_for_s", 600.0, 0.0, 600.0, "s", "for this long"),
-    Setting("fault.corrupt_every", 0, 0, 10**6, "", "every Nth frame of it has a bad CRC (0: none)", integer=True),
-    Setting("fault.drop_every", 0, 0, 10**6, "", "every Nth frame of it is lost (0: none)", integer=True),
+    *frame_fault_settings(APP, SENSOR_FRAMES, ("VALVE_CMD", "STEER_CMD"), "WHEEL_SPEED.W_LEFT", "STEER_CMD.DELTA_S", 600.0),
     Setting("plant.brake_friction_scale", 1.0, 0.5, 1.5, "",
             "factor on the disk friction coefficient f of both brakes (torque per pressure; Table 4.3: 0.35)"),
     Setting("plant.brake_ztp_scale", 1.0, 0.5, 1.5, "",
@@ -172,11 +169,7 @@ class RolloutIO:
                                   (HydraulicBrake(brake), HydraulicBrake(brake)))
         self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
         self.finished = False
-        self.fault_frame = values["fault.sensor_frame"]
-        self.frame_faults = {"silence_from_s": values["fault.silence_from_s"],
-                             "silence_for_s": values["fault.silence_for_s"],
-                             "corrupt_every": values["fault.corrupt_every"],
-                             "drop_every": values["fault.drop_every"]}
+        self.frame_faults = frame_fault_values(values)
         sc = codec.scale
         self._w_lsb = sc("WHEEL_SPEED", "W_LEFT")
         self._p_lsb = sc("BRAKE_PRESS", "P_LEFT") * 1e5  # Pa per count

@@ -13,6 +13,7 @@ import math
 
 from plant_sim.rv_roll.entry_trajectory import ConstantProfile, default_profile, gaussian_fit_profile
 from plant_sim.rv_roll.model import RvRollParams, RvRollPlant
+from plant_sim.faults import frame_fault_settings, frame_fault_values
 from plant_sim.settings import Setting
 
 APP = "rv_roll"
@@ -42,10 +43,7 @@ SETTINGS = [
     Setting("env.q_psf", 60e3, 0.0, 2e5, "lbf/ft^2", "dynamic pressure of the constant profile"),
     Setting("env.V_fps", 20e3, 100.0, 4e4, "ft/s", "speed of the constant profile"),
     Setting("run.duration_s", 0.0, 0.0, 600.0, "s", "simulated time (0: to the end of the q' profile, ground impact)"),
-    Setting("fault.rate_silence_from_s", -1.0, -1.0, 600.0, "s", "RATE_SENSOR stops at this time (-1: never)"),
-    Setting("fault.rate_silence_for_s", 600.0, 0.0, 600.0, "s", "for this long"),
-    Setting("fault.rate_corrupt_every", 0, 0, 10**6, "", "every Nth RATE_SENSOR frame has a bad CRC (0: none)", integer=True),
-    Setting("fault.rate_drop_every", 0, 0, 10**6, "", "every Nth RATE_SENSOR frame is lost (0: none)", integer=True),
+    *frame_fault_settings(APP, ("RATE_SENSOR", "THRUST_AIR"), ("VALVE_CMD",), "RATE_SENSOR.ROLL_RATE", "VALVE_CMD.VALVE", 600.0),
 ]
 
 COLUMNS = ("t_s", "p_rad_s", "p_meas_rad_s", "u_cmd", "u", "thrust_lbf", "q_psf", "V_fps",
@@ -88,7 +86,6 @@ class RvRollIO:
     """Plant model plus its frame mapping; driven by :class:`plant_sim.node.PlantNode`."""
 
     rx_names = RX_NAMES
-    fault_frame = "RATE_SENSOR"
 
     def __init__(self, values: dict, dt_s: float, scales: dict[str, float], aux_every: int,
                  csv_file=None) -> None:
@@ -102,10 +99,7 @@ class RvRollIO:
         self._qbar_lsb = scales["QBAR"]
         self._aux_every = aux_every
         self.finished = False
-        self.frame_faults = {"silence_from_s": values["fault.rate_silence_from_s"],
-                             "silence_for_s": values["fault.rate_silence_for_s"],
-                             "corrupt_every": values["fault.rate_corrupt_every"],
-                             "drop_every": values["fault.rate_drop_every"]}
+        self.frame_faults = frame_fault_values(values)
         self.u_cmd = 0
         self.fsw_mode = 0
         self._p_meas = 0

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 
+from plant_sim.faults import frame_fault_settings, frame_fault_values
 from plant_sim.settings import Setting
 from plant_sim.spin.model import SpinPlant
 from plant_sim.spin.params import SETTINGS as MODEL_SETTINGS
@@ -25,11 +26,7 @@ SENSOR_FRAMES = ("IMU_ACC", "IMU_RATE", "ROLL")
 SETTINGS = MODEL_SETTINGS + [
     Setting("run.duration_s", 2.0, 0.01, 600.0, "s", "simulated time"),
     Setting("run.substeps", 4, 1, 64, "", "RK4 steps per 1 ms tick", integer=True),
-    Setting("fault.sensor_frame", "IMU_ACC", choices=SENSOR_FRAMES, doc="frame the frame faults apply to"),
-    Setting("fault.silence_from_s", -1.0, -1.0, 600.0, "s", "that frame stops at this time (-1: never)"),
-    Setting("fault.silence_for_s", 600.0, 0.0, 600.0, "s", "for this long"),
-    Setting("fault.corrupt_every", 0, 0, 10**6, "", "every Nth frame of it has a bad CRC (0: none)", integer=True),
-    Setting("fault.drop_every", 0, 0, 10**6, "", "every Nth frame of it is lost (0: none)", integer=True),
+    *frame_fault_settings(APP, SENSOR_FRAMES, ("FIN_CMD",), "IMU_ACC.AY", "FIN_CMD.DP", 600.0),
 ]
 _MODEL_KEYS = tuple(s.key for s in MODEL_SETTINGS)
 
@@ -59,11 +56,7 @@ class SpinIO:
         self.plant = SpinPlant(from_values({k: values[k] for k in _MODEL_KEYS}), dt_s, values["run.substeps"])
         self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
         self.finished = False
-        self.fault_frame = values["fault.sensor_frame"]
-        self.frame_faults = {"silence_from_s": values["fault.silence_from_s"],
-                             "silence_for_s": values["fault.silence_for_s"],
-                             "corrupt_every": values["fault.corrupt_every"],
-                             "drop_every": values["fault.drop_every"]}
+        self.frame_faults = frame_fault_values(values)
         sc = codec.scale
         self._a_lsb, self._w_lsb = sc("IMU_ACC", "AY"), sc("IMU_RATE", "Q")
         self._p_lsb, self._fin_lsb = sc("ROLL", "P"), sc("FIN_CMD", "DP")

@@ -236,7 +236,7 @@ def _const_q(tmp_path, name, *sets, duration="2"):
 
 
 def test_corrupt_frames_counted_and_criteria_still_evaluated(tmp_path, capsys):
-    rc, out, s = _const_q(tmp_path, "corrupt", "fault.rate_corrupt_every=50")
+    rc, out, s = _const_q(tmp_path, "corrupt", "fault.corrupt_every=50")
     assert s["completed"] and rc in (0, 1)
     assert s["faults_injected"]["corrupted"] == 2000 // 50
     # every corrupted RATE_SENSOR frame is caught by fsw's E2E check and counted
@@ -252,7 +252,7 @@ def test_corrupt_frames_counted_and_criteria_still_evaluated(tmp_path, capsys):
 
 
 def test_dropped_frames_counted_as_lost(tmp_path, capsys):
-    rc, out, s = _const_q(tmp_path, "drop", "fault.rate_drop_every=37")
+    rc, out, s = _const_q(tmp_path, "drop", "fault.drop_every=37")
     assert s["completed"]
     assert s["faults_injected"]["dropped"] == 2000 // 37
     # the alive counter still advanced at the sender, so each drop is a one-frame gap
@@ -265,7 +265,7 @@ def test_sensor_silence_failsafe_and_recovery(tmp_path, capsys):
     # thrusters busy: the aerodynamic torque N_th y0 |alpha_t| = 36.6 ft lb at q' = 60e3 beats
     # L_u = 2 rm F0 = 10 ft lb, so once p reaches pd the valve stays on (u = -1)
     rc, out, s = _const_q(tmp_path, "silence", "vehicle.alpha_t_rad=-0.05", "vehicle.y0_ft=0.01",
-                          "fault.rate_silence_from_s=1.0", "fault.rate_silence_for_s=0.5")
+                          "fault.silence_from_s=1.0", "fault.silence_for_s=0.5")
     assert s["completed"]
     head, rows = read_csv(out)
     iu, im = head.index("u_cmd"), head.index("mode")
