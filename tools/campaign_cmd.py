@@ -8,8 +8,8 @@
 The campaign file (see tools/campaign/spec.py) names a scenario, its dispersions and sweeps,
 the summary keys to collect and the criteria over the population. Every run is the lockstep
 run of `hil run`, by default in the worker process through the codecs (`--bus`: `hil run` with
-its two processes over localbus); rows with active frame faults go through `hil run --can
-virtual`. Results: DIR/results.parquet (one row per finished run, written as each finishes),
+its two processes over localbus); fault rows too (plant_sim/faults.py is applied in process
+exactly as the plant node applies it). Results: DIR/results.parquet (one row per finished run, written as each finishes),
 DIR/runs/RUN_ID/ for runs that did not pass, DIR/report.md with PNGs.
 Exit status: 0 every population criterion holds, 1 one does not, 2 usage error (one line),
 3 some runs got no result (--resume flies them).

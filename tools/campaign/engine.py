@@ -109,8 +109,10 @@ def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, sch
         outcome.workers = len(client.scheduler_info()["workers"])
         by_key = {}
         futures = []
+        sweeps = {s.name: s.run_criteria for s in c.sweeps}
         for r in todo:
-            fut = client.submit(task, r.as_task(), mode, c.run_criteria, str(out / "runs"), False,
+            fut = client.submit(task, r.as_task(), mode, {**c.run_criteria, **sweeps.get(r.sweep, {})},
+                                str(out / "runs"), False,
                                 c.scenario_criteria,
                                 key=f"run-{r.run_id}", pure=False)
             by_key[fut.key] = r

@@ -3,13 +3,14 @@
 Three ways, one answer (the lockstep run is bit-exact, so each gives the ``hil run`` truth log):
 
 * ``inprocess`` (default): :class:`tools.inprocess.InProcessRun` (every frame through both
-  codecs, no bus), then the app's figures of merit and the criteria exactly as ``hil run``
-  computes them (:func:`tools.summary.load_timeseries`, ``apps.get(app).metrics``,
+  codecs, no bus, the plant node's faults applied by the same :mod:`plant_sim.faults`), then
+  the app's figures of merit and the criteria exactly as ``hil run`` computes them
+  (:func:`tools.summary.load_timeseries`, ``apps.get(app).metrics``,
   :func:`tools.summary.check_criteria`).
-* ``virtual``: ``hil run --can virtual`` in a child process, used automatically for a row
-  whose frame faults (``fault.*`` silences, drops, corruptions) are active, because those are
-  applied by :class:`plant_sim.node.PlantNode`, which the in-process loop does not contain.
 * ``bus`` (``hil campaign --bus``): ``hil run`` with its two processes over localbus.
+
+Either way the summary gets the fault reaction keys of :mod:`tools.campaign.faults` (from the
+truth log) and the plant's injected-fault counts as ``injected_<what>`` scalars.
 
 A run's artifacts (``timeseries.csv``, ``summary.json``) are kept, under
 ``ARTIFACTS/<run_id>/``, only when the run did not pass (or when asked), so disk stays bounded.
@@ -54,23 +55,14 @@ def _worker_name() -> str:
         return f"local-{os.getpid()}"
 
 
-def frame_faults_active(model) -> bool:
-    """True when the plant node would inject frame faults into this model's runs."""
-    f = getattr(model, "frame_faults", {}) or {}
-    return f.get("silence_from_s", -1.0) >= 0 or bool(f.get("corrupt_every")) or bool(f.get("drop_every"))
-
-
-def in_process_summary(sc, csv_file) -> tuple[dict, bool]:
-    """Fly scenario ``sc`` in this process, writing its truth log to ``csv_file``; returns
-    (the summary's figures of merit and counters, whether it was flown: False when frame faults
-    are active and the run must go through the plant node instead)."""
+def in_process_summary(sc, csv_file) -> dict:
+    """Fly scenario ``sc`` in this process, writing its truth log to ``csv_file``; returns the
+    summary's figures of merit and counters."""
     from tools import apps
     from tools.inprocess import InProcessRun
     from tools.summary import load_timeseries
 
     run = InProcessRun(sc, csv_file)
-    if frame_faults_active(run.model):
-        return {}, False
     failure = None
     try:
         run.run()
@@ -85,8 +77,10 @@ def in_process_summary(sc, csv_file) -> tuple[dict, bool]:
     rx_p, rx_f = run.plant_codec.counters(), run.fsw_codec.counters()
     summary.update({"ticks": run.ticks, "frames_lost": rx_p.lost + rx_f.lost,
                     "integrity_errors": rx_p.integrity_errors + rx_f.integrity_errors,
-                    "deadline_misses": run.app.executive.deadline_misses})
-    return summary, True
+                    "duplicates": rx_p.duplicates + rx_f.duplicates,
+                    "deadline_misses": run.app.executive.deadline_misses,
+                    "faults_injected": dict(run.faults.injected)})
+    return summary
 
 
 def _hil_run(scenario: str, settings: dict, out: Path, can: str | None) -> dict:
@@ -106,7 +100,7 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         scenario_criteria: bool = True) -> dict:
     """Fly one row (``run_id``, ``scenario``, ``settings``) and return its result: ``summary``
     (the scalar summary keys), ``criteria`` (key -> ok), ``passed``, ``wall_s``, ``worker``,
-    ``how`` (inprocess | virtual | bus) and ``timeseries_sha256`` (of ``timeseries.csv``)."""
+    ``how`` (inprocess | bus) and ``timeseries_sha256`` (of ``timeseries.csv``)."""
     from tools import scenario as scenarios
     from tools.summary import check_criteria
 
@@ -114,18 +108,17 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     settings = row["settings"]
     sc = scenarios.load(row["scenario"], {k: setting_text(v) for k, v in settings.items()})
     workdir = None
-    how = "inprocess"
-    summary, flown = {}, False
-    if mode == "inprocess":
+    how = "bus" if mode == "bus" else "inprocess"
+    if how == "inprocess":
         buf = io.StringIO()
-        summary, flown = in_process_summary(sc, buf)
+        summary = in_process_summary(sc, buf)
         csv_bytes = buf.getvalue().encode()
-    if not flown:
-        how = "bus" if mode == "bus" else "virtual"
+    else:
         workdir = Path(tempfile.mkdtemp(prefix=f"hilcampaign-{row['run_id']}-"))
-        summary = _hil_run(row["scenario"], settings, workdir, None if how == "bus" else "virtual")
+        summary = _hil_run(row["scenario"], settings, workdir, None)
         csv_path = workdir / "timeseries.csv"
         csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
+    summary.update(fault_keys(sc, summary, csv_bytes))
     criteria = check_criteria(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
     passed = bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
     scalars = {k: v for k, v in summary.items() if isinstance(v, SCALARS)}
@@ -142,6 +135,20 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     if workdir is not None:
         shutil.rmtree(workdir, ignore_errors=True)
     return result
+
+
+def fault_keys(sc, summary: dict, csv_bytes: bytes) -> dict:
+    """``injected_<what>`` counts and the fault reaction keys of one flown run."""
+    from tools import apps
+    from tools.campaign.faults import reaction
+    from tools.summary import load_timeseries
+
+    injected = summary.get("faults_injected")
+    out = {f"injected_{k}": int(v) for k, v in injected.items()} if isinstance(injected, dict) else {}
+    if csv_bytes.count(b"\n") > 2:
+        ts = load_timeseries(io.BytesIO(csv_bytes))
+        out.update(reaction(ts, sc.plant, sc.app, apps.get(sc.app).fsw.MODES))
+    return out
 
 
 def null_task(row: dict, *_args, **_kwargs) -> dict:

@@ -2,7 +2,8 @@
 
 The row's scenario and ``settings_json`` become ``hil run SCENARIO --set ...`` (two processes over
 localbus, plots on, MAVLink off); the new ``timeseries.csv`` is compared byte for byte (by its
-SHA-256) with the row's, and every collected key of the row with the new ``summary.json``.
+SHA-256) with the row's, and every collected key of the row with the new ``summary.json`` (plus
+the fault keys the campaign adds, :func:`tools.campaign.execute.fault_keys`).
 Exit status 0 when both match, 1 otherwise (2 for an unknown directory or run id).
 """
 
@@ -14,7 +15,7 @@ import math
 from pathlib import Path
 
 from tools.campaign import results
-from tools.campaign.execute import set_args
+from tools.campaign.execute import fault_keys, set_args, setting_text
 from tools.campaign.results import FIXED
 from tools.errors import UsageError
 
@@ -28,7 +29,7 @@ def _same(a, b) -> bool:
 
 
 def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
-    from tools import cli
+    from tools import cli, scenario
 
     table = out_dir / "results.parquet"
     if not table.exists():
@@ -45,6 +46,8 @@ def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
     summary = json.loads((dest / "summary.json").read_text())
     csv = dest / "timeseries.csv"
     digest = hashlib.sha256(csv.read_bytes()).hexdigest() if csv.exists() else None
+    sc = scenario.load(row["scenario"], {k: setting_text(v) for k, v in settings.items()})
+    summary.update(fault_keys(sc, summary, csv.read_bytes() if csv.exists() else b""))
     fixed = {name for name, _ in FIXED}
     keys = [k for k in row if k not in fixed and not k.startswith("set.")]
     diffs = [f"{k}: row {row[k]!r}, re-flown {summary.get(k)!r}" for k in keys if not _same(row[k], summary.get(k))]

@@ -2,7 +2,7 @@
 
 Columns: ``run_id`` (unique), ``index`` (the row's place in the run list), ``scenario``,
 ``sweep``, ``settings_json`` (every ``--set`` value of the run), ``seed``, ``passed``, ``class``,
-``wall_s``, ``worker``, ``how`` (inprocess | virtual | bus), ``timeseries_sha256``, ``failure``,
+``wall_s``, ``worker``, ``how`` (inprocess | bus), ``timeseries_sha256``, ``failure``,
 ``failed_criteria`` (comma-separated keys), then ``set.<key>`` for each varied setting and one
 column per collected summary key. The file is written to a temporary name and renamed over the
 old one (``os.replace``), so a campaign killed at any instant leaves the last complete table:

@@ -135,6 +135,7 @@ def check(c: Campaign, rows: list[Row]) -> set[str]:
     flight in this process. Then check that every key the campaign reads is one of them."""
     from tools import scenario as scenarios
     from tools.campaign.execute import in_process_summary, setting_text
+    from tools.campaign.faults import KEYS as FAULT_KEYS
 
     sc = None
     for row in rows:
@@ -145,10 +146,12 @@ def check(c: Campaign, rows: list[Row]) -> set[str]:
     # the probe: 50 ms of the first row without its faults (which change values, not keys)
     probe_settings = {k: setting_text(v) for k, v in rows[0].settings.items() if not k.startswith("fault.")}
     probe = scenarios.load(c.scenario, {**probe_settings, "run.duration_s": "0.05"})
-    summary, _ = in_process_summary(probe, io.StringIO())
-    reported = set(summary) | set(sc.criteria)
+    summary = in_process_summary(probe, io.StringIO())
+    injected = [f"injected_{k}" for k in summary.get("faults_injected", {})]
+    reported = set(summary) | set(sc.criteria) | set(FAULT_KEYS) | set(injected)
     wanted = [("criteria", cr.key) for cr in c.criteria if cr.key not in POPULATION_KEYS]
     wanted += [("collect", k) for k in c.collect] + [("run_criteria", k) for k in c.run_criteria]
+    wanted += [(f"sweep {s.name} run_criteria", k) for s in c.sweeps for k in s.run_criteria]
     wanted += [(f"classify {name}", k) for name, _, tree in c.classify for k in expr.names(tree)]
     for where, key in wanted:
         if key not in reported:

@@ -30,6 +30,7 @@ set = { "thruster.F0_lbf" = 10.0 }       # fixed for this sweep's runs
 derive = { "control.pa" = "control.pc - band" }   # settings from axes (an axis without a dot
                                           # is a plain variable) and fixed settings
 boundaries = "rv_roll"                   # analytic curves drawn over its map (optional)
+run_criteria = { fault_detected = true }  # this sweep's runs only, on top of [run_criteria]
 
 [classify]                               # first expression that holds names the run's class
 spin_up = "spun_up"
@@ -41,8 +42,10 @@ sobol_n = 64                             #  sobol_n * (2 D + 2) runs, normal/uni
 ```
 
 Every problem is a one-line :class:`tools.errors.UsageError` naming the file (and the row, for
-a setting the scenario refuses). Fault sets are lists or grids over the scenario's existing
-``fault.*`` settings; fault kinds beyond those are not supported yet.
+a setting the scenario refuses). A fault set is a ``[[sweep]]`` with ``set = { "fault.kind" = ... }``
+and a grid over ``fault.from_s`` and the kind's parameters (``plant_sim/faults.py``), its
+required reaction in its own ``run_criteria`` (keys of ``tools/campaign/faults.py``, e.g.
+``fault_detect_ms = [0, 10]``); ``campaigns/*_faults.toml`` are examples.
 """
 
 from __future__ import annotations
@@ -65,7 +68,7 @@ DIST_PARAMS = {  # dist -> (required, optional)
 _TABLES = {"campaign", "run_criteria", "dispersions", "sweep", "classify", "sensitivity"}
 _CAMPAIGN_KEYS = {"scenario", "description", "runs", "seed", "seed_key", "set", "collect", "criteria",
                   "scenario_criteria"}
-_SWEEP_KEYS = {"name", "grid", "set", "derive", "boundaries"}
+_SWEEP_KEYS = {"name", "grid", "set", "derive", "boundaries", "run_criteria"}
 _SENS_KEYS = {"method", "sobol_n"}
 BOUNDARY_SETS = ("rv_roll",)
 POPULATION_KEYS = ("pass",)  # keys a population criterion may use besides the collected ones
@@ -110,6 +113,7 @@ class Sweep:
     fixed: dict
     derive: dict          # setting key -> (text, parsed expression)
     boundaries: str | None
+    run_criteria: dict = field(default_factory=dict)  #: per run of this sweep, over the campaign's
 
 
 @dataclass
@@ -249,7 +253,17 @@ def _sweep(i: int, raw, campaign_fixed: dict) -> Sweep:
     boundaries = raw.get("boundaries")
     if boundaries is not None and boundaries not in BOUNDARY_SETS:
         raise ValueError(f"{where}: boundaries {boundaries!r}: known {', '.join(BOUNDARY_SETS)}")
-    return Sweep(name, axes, fixed, derive, boundaries)
+    run_criteria = raw.get("run_criteria", {})
+    if not isinstance(run_criteria, dict):
+        raise ValueError(f"{where}: run_criteria must be a table")
+    _check_run_criteria(f"{where} run_criteria", run_criteria)
+    return Sweep(name, axes, fixed, derive, boundaries, dict(run_criteria))
+
+
+def _check_run_criteria(where: str, table: dict) -> None:
+    for key, want in table.items():
+        if not (isinstance(want, (bool, int, float, str)) or (isinstance(want, list) and len(want) == 2)):
+            raise ValueError(f"{where} {key}: expected true/false, [lo, hi] or a value")
 
 
 def _parse(path: Path, data: dict) -> Campaign:
@@ -280,9 +294,7 @@ def _parse(path: Path, data: dict) -> Campaign:
     if not isinstance(scenario_criteria, bool):
         raise ValueError("[campaign] scenario_criteria must be true or false")
     run_criteria = data.get("run_criteria", {})
-    for key, want in run_criteria.items():
-        if not (isinstance(want, (bool, int, float, str)) or (isinstance(want, list) and len(want) == 2)):
-            raise ValueError(f"[run_criteria] {key}: expected true/false, [lo, hi] or a value")
+    _check_run_criteria("[run_criteria]", run_criteria)
     dispersions = [_dispersion(k, v) for k, v in (data.get("dispersions") or {}).items()]
     raw_sweeps = data.get("sweep", [])
     if not isinstance(raw_sweeps, list):
