@@ -2,10 +2,10 @@
 
 The plant logs the mode the flight software sent with its command frame at every logged tick
 (``mode`` or ``fsw_mode`` of ``timeseries.csv``: every tick, every 10 ms for mrv). For a run
-whose ``fault.kind`` is set with ``fault.from_s >= 0`` (window [from, from + for)), with t0 the
-first logged time at or after the onset:
+whose ``fault.kind`` is set with ``fault.from_s >= 0`` (window [from, from + for)), or else
+whose frame silence is set (window [silence_from, silence_from + silence_for)):
 
-* ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) appears at or after t0;
+* ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) appears at or after the onset;
 * ``fault_detect_ms``: from the onset to the first such row (-1 when none);
 * ``fault_safe_state``: that mode's name ('' when none);
 * ``fault_safe_ms``: time spent in safe modes from the onset to the end of the log;
@@ -38,14 +38,17 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...]) -> dict
     """The ``fault_*`` keys of one run (empty when it has no timed fault or no mode column).
     ``ts``: the truth log's columns; ``settings``: the run's resolved plant settings;
     ``modes``: the app's mode names by number."""
-    if settings.get("fault.kind", "none") == "none" or settings.get("fault.from_s", -1.0) < 0:
+    if settings.get("fault.kind", "none") != "none" and settings.get("fault.from_s", -1.0) >= 0:
+        t_on, t_off = settings["fault.from_s"], settings["fault.from_s"] + settings["fault.for_s"]
+    elif settings.get("fault.silence_from_s", -1.0) >= 0:
+        t_on = settings["fault.silence_from_s"]
+        t_off = t_on + settings["fault.silence_for_s"]
+    else:
         return {}
     mode = _mode_column(ts)
     if mode is None or len(mode) == 0:
         return {}
     t = np.asarray(ts["t_s"], dtype=float)
-    t_on = float(settings["fault.from_s"])
-    t_off = t_on + float(settings["fault.for_s"])
     safe_ids = [i for i, name in enumerate(modes) if name in SAFE_MODES.get(app, ())]
     after = t >= t_on - 1e-9
     safe = np.isin(mode, safe_ids) & after
