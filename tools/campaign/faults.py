@@ -68,3 +68,37 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...]) -> dict
         elif off_nominal[-1] + 1 < len(t) and t[-1] >= t_off - 1e-9:
             out["fault_recover_ms"] = round(max(0.0, t[off_nominal[-1] + 1] - t_off) * 1e3, 3)
     return out
+
+
+def _ms(value) -> str:
+    return "-" if value is None or value < 0 else f"{value:g}"
+
+
+def _count(value) -> str:
+    return "-" if value is None else f"{value:g}"
+
+
+def report_table(c, rows: list[dict]) -> list[str]:
+    """The report's fault x outcome table (markdown lines; none when no row has a fault):
+    one line per run, in run order, with its fault set's required reaction."""
+    rows = [r for r in rows if r.get("fault_detected") is not None]
+    if not rows:
+        return []
+    required = {s.name: s.run_criteria for s in c.sweeps}
+    lines = ["## Faults: outcome per run", "",
+             "Detected = a safe mode of the app (" + ", ".join(f"{a}: {'/'.join(m)}" for a, m in SAFE_MODES.items())
+             + ") after the onset; times in ms of simulated time from the onset (detected), "
+             "spent in safe modes (safe) and from the end of the fault to the mode it left (recovered). "
+             "E2E = integrity errors (CRC, malformed, unknown id), dup = duplicates dropped.", "",
+             "| fault set | point | detected (ms) | safe state | safe (ms) | recovered (ms) | E2E | dup | required | passed |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        point = ", ".join(f"{k[4:]}={r[k]:g}" if isinstance(r[k], float) else f"{k[4:]}={r[k]}"
+                          for k in r if k.startswith("set.") and r[k] is not None)
+        want = ", ".join(f"{k} {v}" for k, v in required.get(r.get("sweep"), {}).items())
+        detected = _ms(r.get("fault_detect_ms")) if r["fault_detected"] else "no"
+        lines.append(f"| {r.get('sweep') or '-'} | {point} | {detected} | {r.get('fault_safe_state') or '-'} | "
+                     f"{_ms(r.get('fault_safe_ms'))} | {_ms(r.get('fault_recover_ms'))} | "
+                     f"{_count(r.get('integrity_errors'))} | {_count(r.get('duplicates'))} | {want} | "
+                     f"{'yes' if r['passed'] else '**no**: ' + str(r.get('failed_criteria'))} |")
+    return lines + [""]

@@ -6,7 +6,7 @@ empirical CDF with the limits of the criteria on it; the worst runs (failed firs
 criteria's keys) with their re-fly command; for each two-axis sweep a map of the runs' classes
 (with the analytic boundaries when the sweep names them); for Monte Carlo campaigns the
 sensitivity ranking (Spearman rho, and Sobol' indices when sampled for them); wall time and
-runs per second.
+runs per second; for fault campaigns the fault x outcome table (:func:`tools.campaign.faults.report_table`).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tools.campaign import population, results, sensitivity
+from tools.campaign import faults, population, results, sensitivity
 from tools.campaign.spec import Campaign
 
 WORST = 10
@@ -199,6 +199,7 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
                          f"{a.max():.6g} |")
         lines.append("")
         lines += [f"![{key}]({_hist(c, rows, key, out)})" for key in keys] + [""]
+    lines += faults.report_table(c, rows)
     lines += _worst(c, rows, out)
     lines += _sensitivity(c, rows, keys)
     (out / "report.md").write_text("\n".join(lines) + "\n")
