@@ -32,7 +32,7 @@ criteria = ["fraction(pass) >= 0.5", "p99(roll_rate_max_rad_s) <= 40.0"]
 roll_rate_max_rad_s = [0.0, 26.0]
 [dispersions]
 "vehicle.y0_ft" = {{ dist = "uniform", lo = 0.002, hi = 0.008 }}
-"fault.rate_drop_every" = {{ dist = "list", values = [0, 0, 0, 0, 0, 0, 0, 50] }}
+"fault.drop_every" = {{ dist = "list", values = [0, 0, 0, 0, 0, 0, 0, 50] }}
 [classify]
 undesirable_cycle = "wrong_way"
 limit_cycle = "true"
@@ -105,7 +105,7 @@ def test_failed_runs_keep_artifacts_and_passed_runs_do_not(killed_worker_run):
     assert kept == {r["run_id"] for r in rows if not r["passed"]}
     for r in rows:  # roll rate above 26 rad/s fails the run criterion [0, 26]
         assert r["passed"] == (r["roll_rate_max_rad_s"] <= 26.0)
-        assert r["how"] == ("virtual" if json.loads(r["settings_json"])["fault.rate_drop_every"] else "inprocess")
+        assert r["how"] == "inprocess"  # fault rows too: plant_sim.faults is applied in process
 
 
 def test_report_written(killed_worker_run):
@@ -123,7 +123,7 @@ def test_report_written(killed_worker_run):
 
 def test_refly_of_a_fault_row_matches_hil_run(killed_worker_run, tmp_path):
     out = killed_worker_run[0]
-    row = next(r for r in _rows(out) if r["how"] == "virtual")  # flown by hil run --can virtual
+    row = next(r for r in _rows(out) if json.loads(r["settings_json"])["fault.drop_every"])  # flown in process
     proc = _hil("campaign", "refly", str(out), row["run_id"], "--out", str(tmp_path / "refly"))
     stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 0, stdout + stderr
