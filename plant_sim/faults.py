@@ -178,11 +178,12 @@ class FrameFaults:
         self._data_ids = bytes([int(message.dbc.attributes["E2EDataID"].value)] * 16)
         self._target_id = message.frame_id
         self._length_bytes = message.length
+        self._on = self.legacy or self.kind != "none"
 
     @property
     def active(self) -> bool:
         """Whether any fault is set for this run."""
-        return self.legacy or self.kind != "none"
+        return self._on
 
     def _in_window(self, k: int) -> bool:
         return self.kind != "none" and self._k0 <= k < self._k1
@@ -195,7 +196,7 @@ class FrameFaults:
     def sensor_frames(self, name: str, signals: dict, k: int, stamp: float) -> tuple[can.Message, ...]:
         """The frames to put on the bus now for the sensor frame ``name`` of tick ``k``."""
         encode = self.codec.encode
-        if name != self.frame and name != self.target:
+        if not self._on or (name != self.frame and name != self.target):
             return (encode(name, signals, stamp),)
         window = name == self.target and self._in_window(k)
         if window and self.kind in SIGNAL_KINDS:
@@ -267,7 +268,7 @@ class FrameFaults:
 
     def tick_frames(self, k: int, stamp: float) -> tuple[can.Message, ...] | list[can.Message]:
         """Frames to send at tick ``k`` after its sensor frames: held frames now due, babble."""
-        if not self._held and not (self.kind == "babble" and self._in_window(k)):
+        if not self._held and (self.kind != "babble" or not self._in_window(k)):
             return ()
         out = []
         while self._held and self._held[0][0] <= k:
