@@ -105,3 +105,40 @@ def test_population_statistics():
     assert cr.value([float(i) for i in range(11)] + [None]) == (9.0, 1)  # numpy's linear percentile of 0..10
     assert cr.holds(9.0) and not cr.holds(None)
     assert population.parse("fraction(pass) >= 0.75").value([True, True, True, False]) == (0.75, 0)
+
+
+
+FAULT_SET = """
+[campaign]
+scenario = "rv_roll_const_q"
+set = {{ "run.duration_s" = 0.5 }}
+[[sweep]]
+name = "delay"
+grid = {{ "fault.from_s" = [0.1, 0.2] }}
+set = {{ "fault.kind" = "{kind}", "fault.ticks" = {ticks} }}
+run_criteria = {{ {criteria} }}
+"""
+
+
+@pytest.mark.parametrize("kind, ticks, criteria, words", [
+    ("delay", 20, "fault_detect_ms = { lo = 0 }", "[[sweep]] #1 run_criteria fault_detect_ms: expected true/false"),
+    ("delay", 20, "fault_detect_msec = [0, 5]",
+     "sweep delay run_criteria: scenario rv_roll_const_q does not report 'fault_detect_msec'"),
+    ("melt", 20, "fault_detected = true", "fault.kind='melt': choose one of none, stuck"),
+    ("delay", -7, "fault_detected = true", "fault.ticks='-7' is out of range"),
+])
+def test_fault_sets_refused_with_one_line_and_exit_2(tmp_path, capsys, kind, ticks, criteria, words):
+    rc, out, err = _dry_run(tmp_path, FAULT_SET.format(kind=kind, ticks=ticks, criteria=criteria), capsys)
+    assert rc == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and words in err, err
+
+
+def test_fault_set_rows_and_their_own_criteria(tmp_path, capsys):
+    text = FAULT_SET.format(kind="delay", ticks=20, criteria="fault_detect_ms = [5.0, 5.0]")
+    rc, out, err = _dry_run(tmp_path, text, capsys)
+    assert rc == 0, err
+    settings = [json.loads(line.split(None, 3)[3]) for line in out.splitlines()[2:]]
+    assert [s["fault.from_s"] for s in settings] == [0.1, 0.2]
+    assert all(s["fault.kind"] == "delay" and s["fault.ticks"] == 20 for s in settings)
+    c = spec.load(tmp_path / "c.toml")
+    assert c.sweeps[0].run_criteria == {"fault_detect_ms": [5.0, 5.0]} and c.run_criteria == {}
