@@ -68,11 +68,12 @@ def test_bias_is_in_the_signals_dbc_unit_and_saturates_at_its_range():
 
 
 def test_drift_is_a_ramp_from_zero_at_the_window_start():
-    # 1 rad/s per second: 0.05 s in, 0.05 rad/s = 6.4 counts -> 6; 0.049 s in -> 6.272 -> 6;
-    # 0.025 s in: 3.2 -> 3; none after the window
-    f = faults_of(**WINDOW, **{"fault.kind": "drift", "fault.drift_per_s": 1.0})
+    # 10 rad/s per second at 128 counts per rad/s: 1 ms in, 0.01 rad/s = 1.28 counts -> 1;
+    # 25 ms in, 0.25 rad/s = 32 counts; 49 ms in (the last tick), 0.49 rad/s = 62.72 -> 63;
+    # 0 at the window's first tick and none after it
+    f = faults_of(**WINDOW, **{"fault.kind": "drift", "fault.drift_per_s": 10.0})
     got = {k: s["ROLL_RATE"] for k, s in good(fly(f, rate=lambda k: 0)[0])}
-    assert [got[k] for k in (K0 - 1, K0, K0 + 25, K1 - 1, K1)] == [0, 0, 3, 6, 0]
+    assert [got[k] for k in (K0 - 1, K0, K0 + 1, K0 + 25, K1 - 1, K1)] == [0, 0, 1, 32, 63, 0]
 
 
 def test_delay_holds_every_frame_n_ticks_and_drains_in_order_after_the_window():
