@@ -18,7 +18,8 @@ import sys
 import time
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
-from interfaces.can.codec import E2ECodec, dbc_path
+from interfaces.can.codec import dbc_path
+from interfaces.can.precompiled import PrecompiledCodec
 from interfaces.lifecycle import Terminated, die_with_parent, peak_rss_kib
 
 from fsw.node import FswNode, PeerLost, ProtocolError
@@ -54,7 +55,7 @@ def build(app_name: str, params, telemetry, tables=None):
     """The app object and its codec, with the DBC's scales checked against the app's;
     ``tables`` default to the app's generated coefficient module."""
     module = app_module(app_name)
-    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RX_NAMES)
+    codec = PrecompiledCodec(dbc_path(module.APP), rx_names=module.RX_NAMES)
     if tables is None:
         tables = load_coefficients(app_name)
     return module.build(params, telemetry, codec, tables), codec

@@ -75,6 +75,7 @@ class FswNode:
         self.digest = RunDigest()
         self._flush = flush
         self.flush_every = max(1, round(FLUSH_PERIOD_S / app.period_s))
+        self._ack_signals = {"HEALTH": 0, "TICK": 0, "EXEC_US": 0}  # FSW_ACK's, rewritten per ACK
 
     # -- frames -------------------------------------------------------------------------
 
@@ -119,9 +120,14 @@ class FswNode:
         if run_on_tick:
             self.run_tick(tick)
 
-    def _ack(self, tick: int, health: int, exec_us: int) -> None:
-        self._send("FSW_ACK", {"HEALTH": health, "TICK": tick, "EXEC_US": exec_us},
-                   max(0, self.last_tick) * self.app.period_s)
+    def _ack(self, tick: int, health: int, exec_us: int, stamp: float | None = None) -> None:
+        ack = self._ack_signals
+        ack["HEALTH"] = health
+        ack["TICK"] = tick
+        ack["EXEC_US"] = exec_us
+        if stamp is None:
+            stamp = (self.last_tick if self.last_tick > 0 else 0) * self.app.period_s
+        self._send("FSW_ACK", ack, stamp)
 
     def run_tick(self, tick: int) -> None:
         """Run the app's groups for ``tick``; send its frames, then the ACK."""
@@ -131,12 +137,15 @@ class FswNode:
         stamp = tick * self.app.period_s
         for name, signals in self.app.tx_frames(tick):
             self._send_data(name, signals, stamp)
-        self._ack(max(0, self.last_tick), self.app.health_bits(), min(65535, exec_ns // 1000))
+        exec_us = exec_ns // 1000
+        # (conditionals, not min/max: those build an argument tuple per call in CPython 3.11)
+        self._ack(self.last_tick if self.last_tick > 0 else 0, self.app.health_bits(),
+                  exec_us if exec_us < 65535 else 65535, stamp if tick == self.last_tick else None)
         if self._flush is not None and self.ticks % self.flush_every == 0:
             self._flush()
 
     def announce(self) -> None:
-        self._send("FSW_ACK", {"HEALTH": 0, "TICK": READY_TICK, "EXEC_US": 0}, 0.0)
+        self._ack(READY_TICK, 0, 0)
 
     # -- loops --------------------------------------------------------------------------
 

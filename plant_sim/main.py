@@ -19,10 +19,11 @@ import sys
 import time
 from pathlib import Path
 
-import can
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
-from interfaces.can.codec import E2ECodec, dbc_path
+from interfaces.can.canlog import DEFAULT_NAME as DEFAULT_CAN_LOG, open_can_log
+from interfaces.can.codec import dbc_path
+from interfaces.can.precompiled import PrecompiledCodec
 from interfaces.lifecycle import Terminated, die_with_parent, peak_rss_kib
 
 from plant_sim.node import PeerLost, PlantNode
@@ -46,7 +47,7 @@ def model_module(model_name: str):
 def build(model_name: str, values: dict, csv_file):
     """The model IO object and its codec for ``values`` (already resolved)."""
     module = model_module(model_name)
-    codec = E2ECodec(dbc_path(module.APP), rx_names=module.RX_NAMES)
+    codec = PrecompiledCodec(dbc_path(module.APP), rx_names=module.RX_NAMES)
     return module.build(values, BASE_PERIOD_S, csv_file, codec), codec
 
 
@@ -59,6 +60,7 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     ap.add_argument("--out", type=Path, required=True, help="directory for timeseries.csv and can.log")
     ap.add_argument("--stats", type=Path, default=None)
+    ap.add_argument("--can-log", type=Path, default=None, help="CAN log file (format by extension; default OUT/can.log)")
     ap.add_argument("--ack-timeout", type=float, default=5.0)
     ap.add_argument("--progress", action="store_true", help="print 'tick N' lines on stdout")
     return ap
@@ -90,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.monotonic()
     with open(args.out / "timeseries.csv", "w") as csv_file:
         model, codec = build(args.model, values, csv_file)
-        can_log = can.Logger(str(args.out / "can.log"))
+        can_log = open_can_log(args.can_log or args.out / DEFAULT_CAN_LOG)
         node = PlantNode(model, codec, bus, BASE_PERIOD_S, can_log, args.ack_timeout,
                          flush=logs_flusher(csv_file, can_log))
         progress = (lambda k: print(f"tick {k} {model.n_ticks}", flush=True)) if args.progress else None

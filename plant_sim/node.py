@@ -86,6 +86,7 @@ class PlantNode:
         self.loop_s = 0.0  # wall time from tick 0 to the last tick (excludes start-up)
         self.faults_injected = {"silenced": 0, "corrupted": 0, "dropped": 0}
         self._flags = 0
+        self._tick_signals = {"FLAGS": 0, "TICK": 0, "BASE_US": self.base_us}  # TICK's, rewritten per tick
         faults = model.frame_faults
         start = faults.get("silence_from_s", -1.0)
         self._silence = ((round(start / period_s), round((start + faults.get("silence_for_s", 0.0)) / period_s))
@@ -128,8 +129,10 @@ class PlantNode:
 
     def _send_tick(self) -> None:
         k = self._k
-        self._emit(self.codec.encode("TICK", {"FLAGS": self._flags | (FLAG_STOP if self._last else 0),
-                                              "TICK": k, "BASE_US": self.base_us}, k * self.period_s))
+        tick = self._tick_signals
+        tick["FLAGS"] = self._flags | (FLAG_STOP if self._last else 0)
+        tick["TICK"] = k
+        self._emit(self.codec.encode("TICK", tick, k * self.period_s))
 
     def _resend_tick(self) -> None:
         if self._waiting and self.acked < self._k:

@@ -201,12 +201,15 @@ class PrecompiledCodec(E2ECodec):
         super().__init__(path, rx_names)
         self._encoders = {}
         self._decoders = {}
+        #: frame name -> the dict :meth:`decode` fills for that frame (the frame's own)
+        self.decoded_signals: dict[str, dict[str, int]] = {}
         for name, state in self._by_name.items():
             if _compilable(state.message):
                 fid = state.message.frame_id
                 c = _Compiled(self, state, fid in self._rx_ids)
                 self._encoders[name] = c.encode
                 self._decoders[fid] = c.decode
+                self.decoded_signals[name] = c.signals
 
     def compiled_frames(self) -> tuple[str, ...]:
         """Names of the frames that run generated code (the others use cantools)."""
