@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec
+from interfaces.can.canlog import DEFAULT_NAME as DEFAULT_CAN_LOG, check_can_log_path, open_can_log
 from tools import scenario as scenarios
 from tools.errors import UsageError
 from tools import apps, coefficients
@@ -73,6 +74,9 @@ def register(sub) -> None:
                         "udp:IP:PORT (listen there, answer who writes), or 'none' "
                         "(default udpout:127.0.0.1:14550)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--can-log", type=Path, default=None, metavar="PATH",
+                   help="write the CAN log here, format by extension: .log (candump text, the default "
+                        "OUT/can.log), .asc, .blf (Vector), .csv, .trc, .mf4 (needs asammdf)")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
                    help="liveness watchdog of both processes, > 0 (default 5 s)")
     p.add_argument("--mavlink-fd", type=int, default=None, help=argparse.SUPPRESS)  # netns re-run
@@ -94,6 +98,10 @@ def run(args) -> int:
             raise UsageError(f"--mavlink: {why}")
         _check_udpin_free(args.mavlink)
     sc = scenarios.load(args.scenario, overrides)
+    out_dir = args.out.resolve() if args.out is not None else None  # made later: not checked here
+    if args.can_log is not None and (why := check_can_log_path(args.can_log.resolve(),
+                                                               args.can_log.resolve().parent != out_dir)):
+        raise UsageError(f"--can-log {why}")
     spec_text = args.can
     managed_remote = spec_text is not None and spec_text.strip().lower() in ("remote", "remote:")
     if spec_text is None and not os.environ.get("CAN_INTERFACE"):
@@ -256,6 +264,10 @@ def _child_env() -> dict:
     return env
 
 
+def _can_log_path(args, out: Path) -> Path:
+    return args.can_log.resolve() if args.can_log is not None else out / DEFAULT_CAN_LOG
+
+
 def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
     can_args = ["--can", spec_text] if spec_text else []
     params = [f"--param={k}={v!r}" for k, v in sc.fsw_params.items()]  # repr: exact round trip
@@ -267,7 +279,8 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
                "--stats", str(out / "fsw_stats.json"), "--tick-timeout", str(args.timeout), *params]
     plant_cmd = [sys.executable, "-m", "plant_sim.main", "--model", sc.app, "--mode", args.mode,
                  *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
-                 "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress"]
+                 "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress",
+                 "--can-log", str(_can_log_path(args, out))]
     env = _child_env()
     for stale in ("fsw_stats.json", "plant_stats.json"):
         (out / stale).unlink(missing_ok=True)
@@ -413,7 +426,7 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
     t0 = time.monotonic()
     with open(out / "timeseries.csv", "w") as csv_file:
         model, plant_codec = plant_main.build(sc.app, sc.plant, csv_file)
-        can_log = can.Logger(str(out / "can.log"))
+        can_log = open_can_log(_can_log_path(args, out))
         plant = PlantNode(model, plant_codec, plant_bus, plant_main.BASE_PERIOD_S, can_log,
                           flush=plant_main.logs_flusher(csv_file, can_log))
         fsw = FswNode(app, fsw_codec, fsw_bus, flush=tlm.flush if tlm is not None else None)
