@@ -1,111 +1,209 @@
-"""Benchmark of the bench: prints figures, asserts nothing. ``python bench/bench_bench.py``.
+"""Benchmark of the bench: prints figures, asserts nothing.
 
-1. The roll law's step cost (RollSwitchingLaw.step, and the whole 1 kHz control group).
-2. Lockstep ticks per second of a two-process run against the same transport's bare echo
-   rate, measured side by side in this run (localbus, and python-can-remote on 127.0.0.1).
-3. Realtime mode: jitter p50/p99 of the flight software's 1 kHz cycle and deadline misses.
-4. Peak resident memory of each process.
+``python bench/bench_bench.py [--before REV] [--no-realtime]``
+
+1. Per-stage cost of one rv_roll tick, measured in this process on a whole ``rv_roll_const_q``
+   run (tools.inprocess, each stage's callable wrapped by a perf_counter timer; the timer's own
+   cost, measured on an empty call, is subtracted): codec (every frame's encode and decode on
+   both sides, E2E included), law (the fsw's rate groups), plant (the model's step with no
+   truth log), logging (the truth-log row: the same step with the CSV file, less the step
+   without; the CAN log: python-can's writer per frame, times the frames of a tick), the rest
+   (the loop and the run digests); and the transport: one bare echo round trip (two processes) per tick.
+2. The issue's ratios, for this tree and (``--before REV``, e.g. ``main``) for the tree of REV
+   exported with ``git archive`` into a temporary directory, one after the other in this run:
+   two-process lockstep ticks/s over localbus against the bare echo rate measured just before
+   it, x real time at 1 kHz, and in process (tools.inprocess, the campaign path) x real time for
+   rv_roll (``rv_roll_const_q``) and the roll-out (``rollout_normal``).
+3. Realtime mode (this tree): fsw cycle lateness p50/p99/p99.9/max (us), deadline misses and
+   plant ACK misses, without and with ``--rt-priority 50``, idle and beside one busy process
+   (``--rt-seconds``, 5 s each by default).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
+import os
 import subprocess
 import sys
 import tempfile
 import time
-import timeit
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+#: ``--tree DIR`` (internal: the stage costs of another tree) puts that tree first on the path
+TREE = Path(sys.argv[sys.argv.index("--tree") + 1]) if "--tree" in sys.argv else ROOT
 sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(TREE))
 
 from echo import echo_rate  # noqa: E402
 
-from fsw.apps.rv_roll.app import RvRollApp, new_param_table  # noqa: E402
-from fsw.apps.rv_roll.switching import RATE_Q, RollSwitchingConfig, RollSwitchingLaw  # noqa: E402
+#: run in a tree's directory (this one or the exported REV): in-process x real time of a scenario
+_INPROCESS = """
+import sys, time
+from tools import scenario as scenarios
+from tools.inprocess import InProcessRun
+run = InProcessRun(scenarios.load(sys.argv[1]))
+t0 = time.perf_counter()
+ticks = run.run()
+print(ticks * run.app.period_s / (time.perf_counter() - t0))
+"""
 
 
-def law_cost() -> None:
-    law = RollSwitchingLaw(RollSwitchingConfig(dead_ticks=30))
-    rates = [RATE_Q.from_float(x) for x in (18.0, 26.0, 21.0, 19.0, 7.0, 14.0)] * 1000
-    n = len(rates)
-    box = [0]
+def stage_costs() -> None:
+    import can
 
-    def step() -> None:
-        i = box[0]
-        law.step(rates[i])
-        box[0] = i + 1 if i + 1 < n else 0
+    from tools import scenario as scenarios
+    from tools.inprocess import InProcessRun
 
-    reps = 200_000
-    base = min(timeit.repeat(lambda: box.__setitem__(0, (box[0] + 1) % n), number=reps, repeat=5)) / reps
-    per = min(timeit.repeat(step, number=reps, repeat=5)) / reps
-    print(f"roll law step (30-tick dead-time line): {per * 1e6:.3f} us per call "
-          f"({(per - base) * 1e6:.3f} us above the loop harness)")
-    app = RvRollApp(new_param_table())
-    app.on_input("RATE_SENSOR", {"ROLL_RATE": 2560, "STATUS": 1})
-    control = app.executive.groups[0].task
-    k = [0]
+    def timed(fn, key, spent):
+        def wrapper(*args):
+            t0 = time.perf_counter_ns()
+            out = fn(*args)
+            spent[key] += time.perf_counter_ns() - t0
+            return out
+        return wrapper
 
-    def group() -> None:
-        app.rate_in.arrived()
-        control(k[0])
-        k[0] += 1
+    def one_run(csv: bool) -> tuple[dict, int, int, float]:
+        spent = dict.fromkeys(("codec", "law", "plant", "empty"), 0)
+        with tempfile.TemporaryDirectory() as tmp:
+            csv_file = open(Path(tmp) / "t.csv", "w", newline="") if csv else None
+            run = InProcessRun(scenarios.load("rv_roll_const_q"), csv_file)
+            for c in (run.plant_codec, run.fsw_codec):
+                c.encode = timed(c.encode, "codec", spent)
+                c.decode = timed(c.decode, "codec", spent)
+            run.app.executive.run_tick = timed(run.app.executive.run_tick, "law", spent)
+            run.model.advance = timed(run.model.advance, "plant", spent)
+            empty = timed(lambda *a: None, "empty", spent)
+            t0 = time.perf_counter()
+            ticks = run.run()
+            wall = time.perf_counter() - t0
+            for _ in range(20_000):
+                empty(1)
+            frames = run.digest_plant.frames + 2 * ticks  # data frames + TICK and FSW_ACK per tick
+            if csv_file is not None:
+                csv_file.close()
+        return spent, ticks, frames, wall
 
-    per_group = min(timeit.repeat(group, number=50_000, repeat=5)) / 50_000
-    print(f"1 kHz control group (health, failsafe logic, law, roll angle): {per_group * 1e6:.2f} us")
+    bare, ticks, frames, bare_wall = one_run(csv=False)
+    logged, _, _, wall = one_run(csv=True)
+    timer_ns = bare["empty"] / 20_000
+    calls = {"codec": 2 * frames, "law": ticks, "plant": ticks}
 
+    def per_tick(spent, key):
+        return max(0.0, spent[key] / ticks - timer_ns * calls.get(key, ticks) / ticks) / 1000
 
-def run(args: list[str]) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--out", tmp,
-               "--mavlink", "none", "--no-plots", *args]
-        proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+        log = can.Logger(str(Path(tmp) / "can.log"))
+        msg = can.Message(arbitration_id=0x110, data=bytes(8), is_extended_id=False, timestamp=1.0)
+        n = 20_000
+        t0 = time.perf_counter()
+        for _ in range(n):
+            log.on_message_received(msg)
+        can_log_us = (time.perf_counter() - t0) / n * 1e6 * frames / ticks
+        log.stop()
+    echo = echo_rate("localbus:bench-stage-echo", 3000)
+    print(f"per-stage cost of one rv_roll tick (rv_roll_const_q in process, {ticks} ticks, "
+          f"{frames / ticks:.1f} frames per tick; timer cost {timer_ns:.0f} ns per call subtracted):")
+    rows = [("codec (encode + decode, E2E, both sides)", per_tick(bare, "codec")),
+            ("law (fsw rate groups)", per_tick(bare, "law")),
+            ("plant (model step, no truth log)", per_tick(bare, "plant")),
+            ("logging: truth-log CSV row", per_tick(logged, "plant") - per_tick(bare, "plant")),
+            ("logging: CAN log (.log writer, per tick's frames)", can_log_us),
+            ("the rest: loop, run digests, timers", bare_wall / ticks * 1e6
+             - sum(per_tick(bare, k) + timer_ns * calls[k] / ticks / 1000 for k in calls)),
+            ("transport: one bare localbus echo round trip", 1e6 / echo)]
+    for label, us in rows:
+        print(f"  {label:52s} {us:7.1f} us")
+    print(f"  (in process with the truth log: {wall / ticks * 1e6:.1f} us per tick in all)")
+
+
+def two_process(tree: Path) -> tuple[float, float]:
+    """(lockstep ticks/s of a 10 s rv_roll_const_q over localbus, bare echo round trips/s)."""
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    echo = echo_rate("localbus:bench-echo", 5000, env=env)
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--out", tmp, "--mavlink", "none",
+               "--no-plots", "--can", "localbus:bench-run", "--duration", "10"]
+        proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
         if proc.returncode not in (0, 1):
-            raise SystemExit(f"run failed: {proc.stdout}{proc.stderr}")
-        return json.loads((Path(tmp) / "summary.json").read_text())
+            raise SystemExit(f"run failed in {tree}: {proc.stdout}{proc.stderr}")
+        s = json.loads((Path(tmp) / "summary.json").read_text())
+    return s["ticks_per_s"], echo
 
 
-def lockstep_vs_echo(spec_for_echo: str, run_can: str, label: str, server=None) -> None:
-    echo = echo_rate(spec_for_echo, 5000)
-    s = run(["--can", run_can, "--duration", "10"])
-    tps = s["ticks_per_s"]
-    print(f"{label}: lockstep {tps:.0f} ticks/s = {tps / 1000:.2f}x real time at 1 kHz; bare echo "
-          f"{echo:.0f} round trips/s; lockstep/echo = {tps / echo:.2f}")
-    print(f"  peak RSS: plant {s['peak_rss_kib']['plant'] / 1024:.1f} MiB, fsw {s['peak_rss_kib']['fsw'] / 1024:.1f} MiB")
+def in_process(tree: Path, scenario: str) -> float:
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    out = subprocess.run([sys.executable, "-c", _INPROCESS, scenario], cwd=tree, env=env,
+                         capture_output=True, text=True, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
 
 
-def remote_server():
-    import socket
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    proc = subprocess.Popen([sys.executable, "-m", "can_remote", "-i", "virtual", "-c", "bench",
-                             "-H", "127.0.0.1", "-p", str(port)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    for _ in range(100):
+def ratios(trees: list[tuple[str, Path]]) -> None:
+    print("\nlockstep and in-process rates (one run, trees one after the other):")
+    print(f"  {'tree':28s} {'2-proc ticks/s':>15s} {'echo rt/s':>10s} {'ratio':>6s} {'x real time':>12s} "
+          f"{'in-proc rv_roll':>16s} {'in-proc rollout':>16s}")
+    for label, tree in trees:
+        tps, echo = two_process(tree)
+        rv = in_process(tree, "rv_roll_const_q")
+        ro = in_process(tree, "rollout_normal")
+        print(f"  {label:28s} {tps:15.0f} {echo:10.0f} {tps / echo:6.2f} {tps / 1000:11.1f}x "
+              f"{rv:15.1f}x {ro:15.1f}x")
+
+
+def realtime(seconds: float) -> None:
+    """The same realtime run without and with SCHED_FIFO, idle and beside one busy process."""
+    print(f"\nrealtime 1 kHz, {seconds:g} s each (rv_roll_const_q; fsw and plant pinned to CPUs 0 and 1):")
+    print(f"  {'case':34s} {'p50':>6s} {'p99':>6s} {'p99.9':>7s} {'max':>7s} {'misses':>12s} {'ack misses':>11s}")
+    for label, prio, load in (("normal priority", None, False), ("SCHED_FIFO 50", 50, False),
+                              ("normal priority + 1 busy process", None, True),
+                              ("SCHED_FIFO 50 + 1 busy process", 50, True)):
+        busy = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if load else None
         try:
-            socket.create_connection(("127.0.0.1", port), 0.2).close()
-            break
-        except OSError:
-            time.sleep(0.1)
-    return proc, f"remote:ws://127.0.0.1:{port}/"
+            with tempfile.TemporaryDirectory() as tmp:
+                cmd = [sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--out", tmp, "--mavlink", "none",
+                       "--no-plots", "--mode", "realtime", "--duration", str(seconds),
+                       *(["--rt-priority", str(prio)] if prio else [])]
+                proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+                if proc.returncode not in (0, 1):
+                    raise SystemExit(f"run failed: {proc.stdout}{proc.stderr}")
+                s = json.loads((Path(tmp) / "summary.json").read_text())
+                f = json.loads((Path(tmp) / "fsw_stats.json").read_text())
+        finally:
+            if busy is not None:
+                busy.kill()
+                busy.wait()
+        j = f["jitter_us"]
+        note = " (refused: " + "; ".join(f["realtime_notices"]) + ")" if f.get("realtime_notices") else ""
+        print(f"  {label:34s} {j['p50']:6d} {j['p99']:6d} {j['p99.9']:7d} {j['max']:7d} "
+              f"{s['deadline_misses']:5d}/{j['cycles']:<6d} {s['ack_misses']:11d}{note}")
 
 
 def main() -> None:
-    law_cost()
-    lockstep_vs_echo("localbus:bench-echo", "localbus:bench-run", "localbus (Unix datagrams)")
-    proc, spec = remote_server()
-    try:
-        lockstep_vs_echo(spec, spec, "python-can-remote (websocket relay on 127.0.0.1)")
-    finally:
-        proc.terminate()
-        proc.wait(5)
-    s = run(["--mode", "realtime", "--duration", "5"])
-    j = s["fsw_jitter_us"]
-    print(f"realtime 1 kHz, 5 s: fsw cycle lateness p50 {j['p50']} us, p99 {j['p99']} us, max {j['max']} us; "
-          f"deadline misses {s['deadline_misses']} of {j['cycles']} cycles; plant ack misses {s['ack_misses']}")
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--before", metavar="REV", help="also measure the tree of this git revision (e.g. main)")
+    parser.add_argument("--no-realtime", action="store_true", help="skip the realtime runs")
+    parser.add_argument("--rt-seconds", type=float, default=5.0, help="length of each realtime run (default 5)")
+    parser.add_argument("--stages-only", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--tree", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.stages_only:
+        stage_costs()
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        trees = []
+        if args.before:
+            subprocess.run(f"git archive {args.before} | tar -x -C {tmp}", shell=True, cwd=ROOT, check=True)
+            trees.append((f"before ({args.before})", Path(tmp)))
+        trees.append(("after (this tree)", ROOT))
+        for label, tree in trees:
+            print(f"== {label}")
+            sys.stdout.flush()
+            subprocess.run([sys.executable, __file__, "--stages-only", "--tree", str(tree)], cwd=tree,
+                           env=dict(os.environ, PYTHONPATH=str(tree)), check=True)
+        ratios(trees)
+    if not args.no_realtime:
+        realtime(args.rt_seconds)
 
 
 if __name__ == "__main__":

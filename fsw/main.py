@@ -79,6 +79,8 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--stats", default=None, help="write counters and timing to this JSON file")
     ap.add_argument("--max-ticks", type=int, default=10**9, help="realtime: stop after this many cycles")
     ap.add_argument("--tick-timeout", type=float, default=5.0, help="liveness watchdog, s")
+    ap.add_argument("--cpu", type=int, default=None, help="realtime: pin to this CPU")
+    ap.add_argument("--rt-priority", type=int, default=None, help="realtime: SCHED_FIFO priority 1-99 if permitted")
     return ap
 
 
@@ -141,7 +143,9 @@ def main(argv: list[str] | None = None) -> int:
         if args.mode == "lockstep":
             node.run_lockstep()
         else:
-            node.run_realtime(args.max_ticks)
+            node.run_realtime(args.max_ticks, args.cpu, args.rt_priority)
+            for notice in node.realtime_notices:
+                print(f"fsw: {notice}", file=sys.stderr)
     except PeerLost as exc:
         status, error = 3, str(exc)
     except ProtocolError as exc:
@@ -194,7 +198,9 @@ def stats(node, app, codec, wall, error, tlm=None, bus_tx_overruns=None) -> dict
         "bus_tx_overruns": bus_tx_overruns,
         "deadline_misses": app.executive.deadline_misses, "rate_groups": app.executive.stats(),
         "realtime_overruns": node.realtime_overruns,
+        "realtime_notices": node.realtime_notices,
         "jitter_us": ({"p50": lat[len(lat) // 2], "p99": lat[min(len(lat) - 1, len(lat) * 99 // 100)],
+                       "p99.9": lat[min(len(lat) - 1, len(lat) * 999 // 1000)],
                        "max": lat[-1], "cycles": len(lat)} if lat else None),
         "peak_rss_kib": peak_rss_kib(),
         # the flight image must not carry a design toolbox (tests/test_flight_image.py)

@@ -34,6 +34,7 @@ import can
 
 from interfaces.can.codec import E2ECodec
 from interfaces.can.digest import RunDigest
+from interfaces.can.pacing import enter_realtime, leave_realtime, recv_timeout
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK asking the plant to send its current TICK again
@@ -70,6 +71,7 @@ class FswNode:
         self.stopped = False
         self.realtime_lateness_us = array.array("i")
         self.realtime_overruns = 0
+        self.realtime_notices: list[str] = []
         self._rx_names = set(app.rx_names)
         self._tick_id = codec.frame_id("TICK")
         self.digest = RunDigest()
@@ -172,10 +174,11 @@ class FswNode:
         while (msg := self.bus.recv(STOP_LINGER_S)) is not None:
             self.handle(msg)
 
-    def run_realtime(self, max_ticks: int) -> None:
-        """Run on the wall clock until STOP (or ``max_ticks``); jitter is recorded per cycle."""
-        period = self.app.period_s
-        lateness = self.realtime_lateness_us
+    def run_realtime(self, max_ticks: int, cpu: int | None = None, rt_priority: int | None = None) -> None:
+        """Run on the wall clock until STOP (or ``max_ticks``); jitter is recorded per cycle.
+        After start-up the process is pinned to ``cpu`` at SCHED_FIFO ``rt_priority`` where
+        permitted, its GC frozen and off (:mod:`interfaces.can.pacing`; refusals in
+        :attr:`realtime_notices`)."""
         deadline = time.monotonic() + self.start_timeout_s
         while self.last_tick < 0:  # wait for the plant's clock to start
             self.announce()
@@ -184,6 +187,15 @@ class FswNode:
                 self.handle(msg, run_on_tick=False)
             if time.monotonic() > deadline:
                 raise PeerLost(f"no TICK from the plant within {self.start_timeout_s:g} s of start")
+        self.realtime_notices = enter_realtime(cpu, rt_priority)
+        try:
+            self._realtime_loop(max_ticks)
+        finally:
+            leave_realtime()
+
+    def _realtime_loop(self, max_ticks: int) -> None:
+        period = self.app.period_s
+        lateness = self.realtime_lateness_us
         t0 = time.perf_counter()
         last_heard = time.monotonic()
         k = 0
@@ -191,7 +203,7 @@ class FswNode:
             target = t0 + k * period
             while True:  # drain the bus every cycle, even when late
                 left = target - time.perf_counter()
-                msg = self.bus.recv(left if left > 0.0002 else 0.0)
+                msg = self.bus.recv(recv_timeout(left))
                 if msg is not None:
                     last_heard = time.monotonic()
                     self.handle(msg, run_on_tick=False)

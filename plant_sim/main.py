@@ -63,6 +63,8 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--can-log", type=Path, default=None, help="CAN log file (format by extension; default OUT/can.log)")
     ap.add_argument("--ack-timeout", type=float, default=5.0)
     ap.add_argument("--progress", action="store_true", help="print 'tick N' lines on stdout")
+    ap.add_argument("--cpu", type=int, default=None, help="realtime: pin to this CPU")
+    ap.add_argument("--rt-priority", type=int, default=None, help="realtime: SCHED_FIFO priority 1-99 if permitted")
     return ap
 
 
@@ -100,7 +102,9 @@ def main(argv: list[str] | None = None) -> int:
             if args.mode == "lockstep":
                 node.run_lockstep(progress)
             else:
-                node.run_realtime(progress)
+                node.run_realtime(progress, args.cpu, args.rt_priority)
+                for notice in node.realtime_notices:
+                    print(f"plant: {notice}", file=sys.stderr)
         except PeerLost as exc:
             status, error = 3, str(exc)
         except Terminated as exc:

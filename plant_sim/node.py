@@ -38,6 +38,7 @@ import can
 
 from interfaces.can.codec import E2ECodec
 from interfaces.can.digest import RunDigest
+from interfaces.can.pacing import enter_realtime, leave_realtime, recv_timeout
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK: the fsw dropped a corrupt TICK, send it again
@@ -85,6 +86,7 @@ class PlantNode:
         self._last = False
         self.loop_s = 0.0  # wall time from tick 0 to the last tick (excludes start-up)
         self.faults_injected = {"silenced": 0, "corrupted": 0, "dropped": 0}
+        self.realtime_notices: list[str] = []
         self._flags = 0
         self._tick_signals = {"FLAGS": 0, "TICK": 0, "BASE_US": self.base_us}  # TICK's, rewritten per tick
         faults = model.frame_faults
@@ -211,9 +213,19 @@ class PlantNode:
             if last:
                 break
 
-    def run_realtime(self, progress=None) -> None:
+    def run_realtime(self, progress=None, cpu: int | None = None, rt_priority: int | None = None) -> None:
+        """The wall-clock loop; after start-up pinned to ``cpu`` at SCHED_FIFO ``rt_priority``
+        where permitted, GC frozen and off (:mod:`interfaces.can.pacing`; refusals in
+        :attr:`realtime_notices`)."""
         self._flags = FLAG_REALTIME
         self.wait_ready()
+        self.realtime_notices = enter_realtime(cpu, rt_priority)
+        try:
+            self._realtime_loop(progress)
+        finally:
+            leave_realtime()
+
+    def _realtime_loop(self, progress) -> None:
         period = self.period_s
         t0 = time.perf_counter()
         last_heard = time.monotonic()
@@ -221,7 +233,7 @@ class PlantNode:
             target = t0 + k * period
             while True:
                 left = target - time.perf_counter()
-                msg = self.bus.recv(left if left > 0.0002 else 0.0)
+                msg = self.bus.recv(recv_timeout(left))
                 if msg is not None:
                     last_heard = time.monotonic()
                     self.handle(msg)

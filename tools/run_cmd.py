@@ -37,6 +37,7 @@ from pathlib import Path
 
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec
 from interfaces.can.canlog import DEFAULT_NAME as DEFAULT_CAN_LOG, check_can_log_path, open_can_log
+from interfaces.can.pacing import fifo_permitted
 from tools import scenario as scenarios
 from tools.errors import UsageError
 from tools import apps, coefficients
@@ -74,6 +75,9 @@ def register(sub) -> None:
                         "udp:IP:PORT (listen there, answer who writes), or 'none' "
                         "(default udpout:127.0.0.1:14550)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--rt-priority", type=int, default=None, metavar="N",
+                   help="realtime mode: run both processes at SCHED_FIFO priority N (1-99) when permitted "
+                        "(a one-line notice when not); each is pinned to its own CPU where there are two")
     p.add_argument("--can-log", type=Path, default=None, metavar="PATH",
                    help="write the CAN log here, format by extension: .log (candump text, the default "
                         "OUT/can.log), .asc, .blf (Vector), .csv, .trc, .mf4 (needs asammdf)")
@@ -97,6 +101,11 @@ def run(args) -> int:
         if why:
             raise UsageError(f"--mavlink: {why}")
         _check_udpin_free(args.mavlink)
+    if args.rt_priority is not None:
+        if args.mode != "realtime":
+            raise UsageError("--rt-priority: only with --mode realtime")
+        if not 1 <= args.rt_priority <= 99:
+            raise UsageError(f"--rt-priority {args.rt_priority}: must be 1-99 (SCHED_FIFO)")
     sc = scenarios.load(args.scenario, overrides)
     out_dir = args.out.resolve() if args.out is not None else None  # made later: not checked here
     if args.can_log is not None and (why := check_can_log_path(args.can_log.resolve(),
@@ -264,6 +273,22 @@ def _child_env() -> dict:
     return env
 
 
+def _realtime_args(args, which: int) -> list[str]:
+    """--cpu (fsw on the first CPU this process may use, the plant on the second, where there are
+    two) and --rt-priority (once checked here: a one-line notice when SCHED_FIFO is refused)."""
+    out = []
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+    if len(cpus) >= 2:
+        out += ["--cpu", str(cpus[which])]
+    if args.rt_priority is not None:
+        why = fifo_permitted(args.rt_priority)
+        if why is None:
+            out += ["--rt-priority", str(args.rt_priority)]
+        elif which == 0:
+            _say(f"hil run: --rt-priority {args.rt_priority}: SCHED_FIFO not permitted ({why}); normal priority")
+    return out
+
+
 def _can_log_path(args, out: Path) -> Path:
     return args.can_log.resolve() if args.can_log is not None else out / DEFAULT_CAN_LOG
 
@@ -281,6 +306,9 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
                  *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
                  "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress",
                  "--can-log", str(_can_log_path(args, out))]
+    if args.mode == "realtime":
+        fsw_cmd += _realtime_args(args, 0)
+        plant_cmd += _realtime_args(args, 1)
     env = _child_env()
     for stale in ("fsw_stats.json", "plant_stats.json"):
         (out / stale).unlink(missing_ok=True)

@@ -1,0 +1,61 @@
+"""Real-time pacing of a bench process on the wall clock (both sides' ``run_realtime``).
+
+* Absolute deadlines: cycle k is due at ``t0 + k * period`` (no drift from late cycles); a node
+  waits for it by receiving frames with a timeout that ends :data:`SPIN_S` before the deadline
+  (the kernel wakes a sleeper some tens of microseconds late), then polls the bus without
+  blocking until the deadline: :func:`recv_timeout`.
+* :func:`enter_realtime` after start-up: the process pinned to one CPU (``os.sched_setaffinity``;
+  ``hil run`` puts the fsw and the plant on different CPUs where there are two), real-time
+  priority ``SCHED_FIFO`` when asked and permitted, and the garbage collector's start-up objects
+  frozen (``gc.freeze``) and collection off for the loop (the per-tick paths build no cycles:
+  tests/fsw/test_node_allocations.py); :func:`leave_realtime` turns collection back on.
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+
+SPIN_S = 100e-6  #: the last part of each period is spent polling, not sleeping
+
+
+def recv_timeout(left_s: float) -> float:
+    """Timeout for ``bus.recv`` with ``left_s`` to the deadline: sleep to SPIN_S before it, then poll."""
+    return left_s - SPIN_S if left_s > SPIN_S else 0.0
+
+
+def enter_realtime(cpu: int | None = None, rt_priority: int | None = None) -> list[str]:
+    """Pin to ``cpu``, take SCHED_FIFO ``rt_priority`` (1-99), freeze and stop the GC.
+    Returns one-line notices for what was refused (never raises)."""
+    notices = []
+    if cpu is not None and hasattr(os, "sched_setaffinity"):
+        try:
+            os.sched_setaffinity(0, {cpu})
+        except OSError as exc:
+            notices.append(f"CPU affinity {cpu} not set ({exc.strerror})")
+    if rt_priority:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(rt_priority))
+        except (OSError, AttributeError) as exc:
+            notices.append(f"SCHED_FIFO priority {rt_priority} refused ({getattr(exc, 'strerror', exc)}): "
+                           "normal priority (needs CAP_SYS_NICE or an rtprio limit)")
+    gc.collect()
+    gc.freeze()
+    gc.disable()
+    return notices
+
+
+def leave_realtime() -> None:
+    """Collection back on (after the loop)."""
+    gc.enable()
+
+
+def fifo_permitted(rt_priority: int) -> str | None:
+    """None when this process may take SCHED_FIFO ``rt_priority`` (tried and undone), else why not."""
+    try:
+        before = os.sched_getscheduler(0), os.sched_getparam(0)
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(rt_priority))
+        os.sched_setscheduler(0, before[0], before[1])
+    except (OSError, AttributeError) as exc:
+        return getattr(exc, "strerror", None) or str(exc)
+    return None
