@@ -274,16 +274,18 @@ def _child_env() -> dict:
 
 
 def _realtime_args(args, which: int) -> list[str]:
-    """--cpu (fsw on the first CPU this process may use, the plant on the second, where there are
-    two) and --rt-priority (once checked here: a one-line notice when SCHED_FIFO is refused)."""
+    """--rt-priority (checked here first: a one-line notice when SCHED_FIFO is refused) and, with
+    it, --cpu: the fsw on the first CPU this process may use, the plant on the second, where there
+    are two. Without real-time priority neither is pinned: on a loaded machine a pinned process
+    cannot move to a free CPU (measured: a 5 s realtime run pinned at normal priority beside other
+    work took 22 s of wall time and lost the plant)."""
     out = []
     cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
-    if len(cpus) >= 2:
-        out += ["--cpu", str(cpus[which])]
     if args.rt_priority is not None:
         why = fifo_permitted(args.rt_priority)
         if why is None:
             out += ["--rt-priority", str(args.rt_priority)]
+            out += ["--cpu", str(cpus[which])] if len(cpus) >= 2 else []
         elif which == 0:
             _say(f"hil run: --rt-priority {args.rt_priority}: SCHED_FIFO not permitted ({why}); normal priority")
     return out

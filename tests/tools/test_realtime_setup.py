@@ -1,0 +1,70 @@
+"""Realtime set-up (interfaces/can/pacing.py) and ``hil run --rt-priority`` (tools/run_cmd.py).
+
+Pacing: the receive timeout ends SPIN_S = 100 us before the cycle's absolute deadline and is 0
+(poll) inside that window. Set-up after start-up: GC frozen and off for the loop, on again after;
+a refused SCHED_FIFO (no CAP_SYS_NICE) is a one-line notice, never an exception. The option is
+refused with a one-line usage error (exit 2, before any directory is made) outside realtime
+mode and outside SCHED_FIFO's 1-99.
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from interfaces.can import pacing
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_receive_timeout_sleeps_to_100_us_before_the_deadline_then_polls():
+    assert pacing.recv_timeout(1e-3) == pytest.approx(0.9e-3, abs=1e-12)
+    assert pacing.recv_timeout(100e-6) == 0.0
+    assert pacing.recv_timeout(50e-6) == 0.0 and pacing.recv_timeout(-1e-3) == 0.0
+
+
+def test_gc_is_frozen_and_off_in_the_loop_and_back_on_after():
+    assert gc.isenabled()
+    try:
+        notices = pacing.enter_realtime()
+        assert notices == [] and not gc.isenabled() and gc.get_freeze_count() > 0
+    finally:
+        pacing.leave_realtime()
+        gc.unfreeze()
+    assert gc.isenabled()
+
+
+def test_refused_fifo_is_a_notice_not_an_error(monkeypatch):
+    def refuse(*args):
+        raise PermissionError(1, "Operation not permitted")
+
+    monkeypatch.setattr(os, "sched_setscheduler", refuse)
+    try:
+        notices = pacing.enter_realtime(rt_priority=30)
+    finally:
+        pacing.leave_realtime()
+        gc.unfreeze()
+    assert len(notices) == 1 and "SCHED_FIFO priority 30 refused" in notices[0] and "\n" not in notices[0]
+    assert pacing.fifo_permitted(30) == "Operation not permitted"
+
+
+def test_fifo_check_leaves_the_policy_as_it_was():
+    before = os.sched_getscheduler(0)
+    pacing.fifo_permitted(10)
+    assert os.sched_getscheduler(0) == before
+
+
+@pytest.mark.parametrize("extra,why", [(["--rt-priority", "10"], "only with --mode realtime"),
+                                       (["--mode", "realtime", "--rt-priority", "0"], "must be 1-99"),
+                                       (["--mode", "realtime", "--rt-priority", "100"], "must be 1-99")])
+def test_rt_priority_usage_errors(extra, why, tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--mavlink", "none",
+                           "--out", str(tmp_path / "run"), *extra], cwd=ROOT, capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 2 and why in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+    assert not (tmp_path / "run").exists()
