@@ -153,7 +153,7 @@ def ratios(trees: list[tuple[str, Path]]) -> None:
 
 def realtime(seconds: float) -> None:
     """The same realtime run without and with SCHED_FIFO, idle and beside one busy process."""
-    print(f"\nrealtime 1 kHz, {seconds:g} s each (rv_roll_const_q; fsw and plant pinned to CPUs 0 and 1):")
+    print(f"\nrealtime 1 kHz, {seconds:g} s each (rv_roll_const_q; with SCHED_FIFO the fsw and plant are pinned to CPUs 0 and 1):")
     print(f"  {'case':34s} {'p50':>6s} {'p99':>6s} {'p99.9':>7s} {'max':>7s} {'misses':>12s} {'ack misses':>11s}")
     for label, prio, load in (("normal priority", None, False), ("SCHED_FIFO 50", 50, False),
                               ("normal priority + 1 busy process", None, True),
