@@ -12,8 +12,9 @@ signedness of every signal, the raw range it declares) and compiles them:
   :class:`can.Message` (``struct.pack_into``). A value outside its bit field raises
   :class:`OverflowError`, as cantools does (``strict=False``);
 * ``decode``: the received bytes as one int, the same CRC recomputed and compared with byte 0,
-  the alive counter checked, then each signal shifted out (sign-extended without a branch), its declared range checked (the codec's
-  malformed-frame rule), and only then stored into the frame's own dict of signals.
+  the alive counter checked, then each signal shifted out (sign-extended without a branch), its
+  declared range checked (the codec's malformed-frame rule), and only then stored into the
+  frame's own dict of signals.
 
 CRC by tables: profile 2's CRC of a fixed-length message is affine over GF(2) in its bytes,
 ``crc(b1..b7, id) = c0 ^ L1(b1) ^ ... ^ L7(b7) ^ L8(id)``, so three 65,536-entry tables of byte
@@ -60,18 +61,28 @@ def _linear_parts() -> tuple[int, list[list[int]]]:
     c0 = _crc8h2f(bytes(8))
     parts = []
     for pos in range(8):
-        row = []
-        for x in range(256):
+        row = [0] * 256
+        for bit in range(8):  # the CRC of each single bit; every other byte value is their XOR
             buf = bytearray(8)
-            buf[pos] = x
-            row.append(_crc8h2f(bytes(buf)) ^ c0)
+            buf[pos] = 1 << bit
+            row[1 << bit] = _crc8h2f(bytes(buf)) ^ c0
+        for x in range(3, 256):
+            if x & (x - 1):
+                row[x] = row[x & (x - 1)] ^ row[x & -x]
         parts.append(row)
     return c0, parts
 
 
 _C0, _L = _linear_parts()
 #: CRC contribution of payload bytes (1,2), (3,4), (5,6), indexed by the 16-bit little-endian pair
-_PAIR = tuple(bytes(_L[2 * j][x & 0xFF] ^ _L[2 * j + 1][x >> 8] for x in range(65536)) for j in range(3))
+def _pair_table(lo: list[int], hi: list[int]) -> bytes:
+    """``T[l | h << 8] = lo[l] ^ hi[h]``: 256 rows, each the ``lo`` row XOR-ed with one constant
+    (as one 2048-bit int: built in milliseconds at import)."""
+    row = int.from_bytes(bytes(lo), "big")
+    return b"".join((row ^ int.from_bytes(bytes([c]) * 256, "big")).to_bytes(256, "big") for c in hi)
+
+
+_PAIR = tuple(_pair_table(_L[2 * j], _L[2 * j + 1]) for j in range(3))
 
 
 def _tail_table(data_ids: bytes) -> bytes:
