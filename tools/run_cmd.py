@@ -503,6 +503,19 @@ def _drain(bus, handle) -> None:
 
 # -- results -------------------------------------------------------------------------------
 
+def _miss_fraction(misses, cycles):
+    return None if misses is None or not cycles else misses / cycles
+
+
+def deadline_criterion(summary: dict, max_fraction: float) -> dict:
+    """The scenario criterion ``max_deadline_miss_fraction``: the fsw's deadline misses (rate
+    groups over budget and, in realtime mode, cycles over their period) per cycle run at most
+    ``max_fraction``; an unreported count fails."""
+    have = summary.get("deadline_miss_fraction")
+    return {"required": f"<= {max_fraction:g}", "actual": have,
+            "ok": have is not None and have <= float(max_fraction)}
+
+
 def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str | None, plots: bool,
             before: set[str] = frozenset()) -> int:
     plant_stats = _read_json(out / "plant_stats.json")
@@ -550,7 +563,12 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         summary["realtime_factor"] = round(summary["sim_time_s"] / wall, 2)
     summary["document"] = sc.document
     summary["settings"] = settings
-    criteria = check_criteria(summary, sc.criteria)
+    summary["deadline_miss_fraction"] = _miss_fraction(summary["deadline_misses"], f("ticks"))
+    wanted = dict(sc.criteria)
+    max_miss = wanted.pop("max_deadline_miss_fraction", None)
+    criteria = check_criteria(summary, wanted)
+    if max_miss is not None:
+        criteria["max_deadline_miss_fraction"] = deadline_criterion(summary, max_miss)
     if mode == "lockstep":
         criteria["wire_clean"] = wire_criterion(summary)
     summary["criteria"] = criteria
