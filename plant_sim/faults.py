@@ -222,7 +222,7 @@ class FrameFaults:
         if not window:
             if self._held and name == self.target:  # the FIFO still holds earlier frames: wait behind them
                 self._release = max(self._release, k)
-                self._held.append((self._release, msg))
+                self._held.append((self._release, _copy(msg)))
                 return ()
             return (msg,)
         kind = self.kind
@@ -231,7 +231,7 @@ class FrameFaults:
             self._release = max(self._release, k + hold)
             if self._release > k:
                 self.injected["delayed"] += 1
-            self._held.append((self._release, msg))
+            self._held.append((self._release, _copy(msg)))
             return ()
         if flip_here and kind == "bitflip" and not self._recompute:
             for bit in self._rng.sample(range(8 * len(msg.data)), self._bits):
@@ -239,8 +239,7 @@ class FrameFaults:
             self.injected["corrupted" if not e2e_p02_check(msg.data, self._data_ids) else "altered"] += 1
         if flip_here and kind == "duplicate":
             self.injected["duplicated"] += 1
-            return (msg, can.Message(arbitration_id=msg.arbitration_id, data=bytearray(msg.data),
-                                     is_extended_id=False, timestamp=msg.timestamp))
+            return (msg, _copy(msg))
         return (msg,)
 
     def _alter_value(self, signals: dict, k: int) -> None:
@@ -296,3 +295,10 @@ class FrameFaults:
             signals[self.signal] = self._hard
             self.injected["hardover"] += 1
         return signals
+
+
+def _copy(msg: can.Message) -> can.Message:
+    """A frame of its own: the codec reuses one Message per frame name (precompiled codec), so a
+    frame held back past the next encode, or sent twice, is copied."""
+    return can.Message(arbitration_id=msg.arbitration_id, data=bytearray(msg.data),
+                       is_extended_id=msg.is_extended_id, timestamp=msg.timestamp)

@@ -36,6 +36,8 @@ import time
 from pathlib import Path
 
 from interfaces.can.bus import ALLOW_REMOTE_HOST_ENV, BusSpecError, open_bus, parse_spec
+from interfaces.can.canlog import DEFAULT_NAME as DEFAULT_CAN_LOG, check_can_log_path, open_can_log
+from interfaces.can.pacing import fifo_permitted
 from interfaces.lifecycle import parent_env
 from tools import scenario as scenarios
 from tools.errors import UsageError
@@ -84,6 +86,12 @@ def register(sub) -> None:
                    help="with --mavlink-key, still answer unsigned parameter reads (PARAM_REQUEST_*); "
                         "writes and commands always need a signature")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--rt-priority", type=int, default=None, metavar="N",
+                   help="realtime mode: run both processes at SCHED_FIFO priority N (1-99) when permitted "
+                        "(a one-line notice when not); each is pinned to its own CPU where there are two")
+    p.add_argument("--can-log", type=Path, default=None, metavar="PATH",
+                   help="write the CAN log here, format by extension: .log (candump text, the default "
+                        "OUT/can.log), .asc, .blf (Vector), .csv, .trc, .mf4 (needs asammdf)")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
                    help="liveness watchdog of both processes, > 0 (default 5 s)")
     p.add_argument("--mavlink-fd", type=int, default=None, help=argparse.SUPPRESS)  # netns re-run
@@ -105,7 +113,16 @@ def run(args) -> int:
             raise UsageError(f"--mavlink: {why}")
         _check_udpin_free(args.mavlink)
     args.mavlink_key = _key_file(args.mavlink_key)
+    if args.rt_priority is not None:
+        if args.mode != "realtime":
+            raise UsageError("--rt-priority: only with --mode realtime")
+        if not 1 <= args.rt_priority <= 99:
+            raise UsageError(f"--rt-priority {args.rt_priority}: must be 1-99 (SCHED_FIFO)")
     sc = scenarios.load(args.scenario, overrides)
+    out_dir = args.out.resolve() if args.out is not None else None  # made later: not checked here
+    if args.can_log is not None and (why := check_can_log_path(args.can_log.resolve(),
+                                                               args.can_log.resolve().parent != out_dir)):
+        raise UsageError(f"--can-log {why}")
     spec_text = args.can
     managed_remote = spec_text is not None and spec_text.strip().lower() in ("remote", "remote:")
     if spec_text is None and not os.environ.get("CAN_INTERFACE"):
@@ -291,6 +308,28 @@ def _child_env() -> dict:
     return env
 
 
+def _realtime_args(args, which: int) -> list[str]:
+    """--rt-priority (checked here first: a one-line notice when SCHED_FIFO is refused) and, with
+    it, --cpu: the fsw on the first CPU this process may use, the plant on the second, where there
+    are two. Without real-time priority neither is pinned: on a loaded machine a pinned process
+    cannot move to a free CPU (measured: a 5 s realtime run pinned at normal priority beside other
+    work took 22 s of wall time and lost the plant)."""
+    out = []
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+    if args.rt_priority is not None:
+        why = fifo_permitted(args.rt_priority)
+        if why is None:
+            out += ["--rt-priority", str(args.rt_priority)]
+            out += ["--cpu", str(cpus[which])] if len(cpus) >= 2 else []
+        elif which == 0:
+            _say(f"hil run: --rt-priority {args.rt_priority}: SCHED_FIFO not permitted ({why}); normal priority")
+    return out
+
+
+def _can_log_path(args, out: Path) -> Path:
+    return args.can_log.resolve() if args.can_log is not None else out / DEFAULT_CAN_LOG
+
+
 def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
     can_args = ["--can", spec_text] if spec_text else []
     params = [f"--param={k}={v!r}" for k, v in sc.fsw_params.items()]  # repr: exact round trip
@@ -302,7 +341,11 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
                "--stats", str(out / "fsw_stats.json"), "--tick-timeout", str(args.timeout), *params]
     plant_cmd = [sys.executable, "-m", "plant_sim.main", "--model", sc.app, "--mode", args.mode,
                  *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
-                 "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress"]
+                 "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress",
+                 "--can-log", str(_can_log_path(args, out))]
+    if args.mode == "realtime":
+        fsw_cmd += _realtime_args(args, 0)
+        plant_cmd += _realtime_args(args, 1)
     env = _child_env()
     env.update(parent_env())   # each side ends at once if this process died before it armed
     if args.allow_remote_host:
@@ -452,7 +495,7 @@ def _run_single_process(sc, spec, args, out: Path) -> str | None:
     t0 = time.monotonic()
     with open(out / "timeseries.csv", "w") as csv_file:
         model, plant_codec = plant_main.build(sc.app, sc.plant, csv_file)
-        can_log = can.Logger(str(out / "can.log"))
+        can_log = open_can_log(_can_log_path(args, out))
         plant = PlantNode(model, plant_codec, plant_bus, plant_main.BASE_PERIOD_S, can_log,
                           flush=plant_main.logs_flusher(csv_file, can_log))
         fsw = FswNode(app, fsw_codec, fsw_bus, flush=tlm.flush if tlm is not None else None)
@@ -498,6 +541,19 @@ def _drain(bus, handle) -> None:
 
 
 # -- results -------------------------------------------------------------------------------
+
+def _miss_fraction(misses, cycles):
+    return None if misses is None or not cycles else misses / cycles
+
+
+def deadline_criterion(summary: dict, max_fraction: float) -> dict:
+    """The scenario criterion ``max_deadline_miss_fraction``: the fsw's deadline misses (rate
+    groups over budget and, in realtime mode, cycles over their period) per cycle run at most
+    ``max_fraction``; an unreported count fails."""
+    have = summary.get("deadline_miss_fraction")
+    return {"required": f"<= {max_fraction:g}", "actual": have,
+            "ok": have is not None and have <= float(max_fraction)}
+
 
 def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str | None, plots: bool,
             before: set[str] = frozenset()) -> int:
@@ -546,7 +602,12 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         summary["realtime_factor"] = round(summary["sim_time_s"] / wall, 2)
     summary["document"] = sc.document
     summary["settings"] = settings
-    criteria = check_criteria(summary, sc.criteria)
+    summary["deadline_miss_fraction"] = _miss_fraction(summary["deadline_misses"], f("ticks"))
+    wanted = dict(sc.criteria)
+    max_miss = wanted.pop("max_deadline_miss_fraction", None)
+    criteria = check_criteria(summary, wanted)
+    if max_miss is not None:
+        criteria["max_deadline_miss_fraction"] = deadline_criterion(summary, max_miss)
     if mode == "lockstep":
         criteria["wire_clean"] = wire_criterion(summary)
     summary["criteria"] = criteria
