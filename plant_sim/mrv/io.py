@@ -2,8 +2,9 @@
 elevon commands, truth log.
 
 Maps the ``mrv`` DBC onto :class:`plant_sim.mrv.model.MrvPlant` (one RK4 step per 1 ms base
-tick). Every ``GenMsgCycleTime`` of each sensor frame (IMU, INS_UV, INS_W, AIR: 5 ms; INS_ATT,
-INS_ALT: 10 ms) the sensors (:class:`plant_sim.mrv.sensors.Sensors`, quantised to the LSBs of
+tick). Every ``GenMsgCycleTime`` of each sensor frame (IMU, IMU_R, INS_U, INS_V, INS_W, INS_VH,
+AIR: 5 ms; INS_ATT, INS_C33, INS_H, INS_HDOT: 10 ms), stamped with the low 16 bits of the tick
+(``SAMPLE_TICK``: the fsw ages each input by its sample's tick, not by its arrival), the sensors (:class:`plant_sim.mrv.sensors.Sensors`, quantised to the LSBs of
 ``SensorScales`` = the DBC scales, optional seeded noise) go on the bus. The newest
 ``ELEVON_A`` / ``ELEVON_B`` commands drive the four servos over the following step. One row of
 ``timeseries.csv`` per ``LOG_EVERY`` ticks (truth before the step). The run ends after
@@ -27,16 +28,17 @@ from plant_sim.settings import Setting
 
 APP = "mrv"
 RX_NAMES = ("ELEVON_A", "ELEVON_B", "FSW_ACK")
-SENSOR_FRAMES = ("IMU", "INS_UV", "INS_W", "INS_ATT", "INS_ALT", "AIR")
-#: frame -> ((signal, sensor output), ...)
+#: frame -> ((signal, sensor output), ...); every frame also carries its SAMPLE_TICK
 FRAME_SIGNALS = {
-    "IMU": (("P", "p_rad_s"), ("Q", "q_rad_s"), ("R", "r_rad_s")),
-    "INS_UV": (("U", "u_fps"), ("V", "v_fps")),
-    "INS_W": (("W", "w_fps"), ("VH", "vh_fps")),
-    "INS_ATT": (("C31", "c31"), ("C32", "c32"), ("C33", "c33")),
-    "INS_ALT": (("H", "h_ft"), ("HDOT", "hdot_fps")),
+    "IMU": (("P", "p_rad_s"), ("Q", "q_rad_s")), "IMU_R": (("R", "r_rad_s"),),
+    "INS_U": (("U", "u_fps"),), "INS_V": (("V", "v_fps"),), "INS_W": (("W", "w_fps"),),
+    "INS_VH": (("VH", "vh_fps"),),
+    "INS_ATT": (("C31", "c31"), ("C32", "c32")), "INS_C33": (("C33", "c33"),),
+    "INS_H": (("H", "h_ft"),), "INS_HDOT": (("HDOT", "hdot_fps"),),
     "AIR": (("QBAR", "qbar_psf"),),
 }
+SENSOR_FRAMES = tuple(FRAME_SIGNALS)
+SAMPLE_MASK = 0xFFFF  #: SAMPLE_TICK: the low 16 bits of the tick the sample was taken at
 LOG_EVERY = 10   #: truth log every 10 ms
 
 SETTINGS = list(SCHEMA) + [
@@ -122,7 +124,7 @@ class MrvIO:
         raw = self.sensors.measure(self.plant.truth())
         frames = []
         for f in due:
-            sig = {"STATUS": 1}
+            sig = {"STATUS": 1, "SAMPLE_TICK": k & SAMPLE_MASK}
             for name, out in FRAME_SIGNALS[f]:
                 sig[name] = raw[out]
             frames.append((f, sig))

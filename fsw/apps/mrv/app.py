@@ -1,9 +1,14 @@
 """The maneuvering reentry vehicle app (seed 003): dynamic inversion with trim-table lookup,
 frames to the fixed-point chain (:class:`fsw.apps.mrv.controller.MrvController`) and back.
 
-Inputs (DBC ``mrv``): ``IMU`` (p, q, r), ``INS_UV``, ``INS_W`` (body velocity, horizontal
-speed) and ``AIR`` (qbar) every 5th base tick (200 Hz); ``INS_ATT`` (c31, c32, c33) and
-``INS_ALT`` (h, hdot) every 10th (100 Hz). Outputs every base tick: ``ELEVON_A`` (mode, right
+Inputs (DBC ``mrv``): ``IMU`` (p, q), ``IMU_R`` (r), ``INS_U``, ``INS_V``, ``INS_W`` (body
+velocity), ``INS_VH`` (horizontal speed) and ``AIR`` (qbar) every 5th base tick (200 Hz);
+``INS_ATT`` (c31, c32), ``INS_C33``, ``INS_H`` and ``INS_HDOT`` every 10th (100 Hz). Every
+sensor frame carries the low 16 bits of the tick its sample was taken at (``SAMPLE_TICK``);
+each input is aged by that tick, not by its arrival (:mod:`fsw.health`): a sample that arrives
+late is as stale as it is old, and a late IMU sample older than the deadline is FAILSAFE
+exactly as a silent IMU. The 16-bit tick is unwrapped against the fast task's tick within
++-32,768 ticks (32.8 s). Outputs every base tick: ``ELEVON_A`` (mode, right
 and left elevon), ``ELEVON_B`` (saturation flag, top and bottom), the commands of the last
 fast-loop run held.
 
@@ -23,6 +28,9 @@ The flow condition (aT, phia) and the tables' location are computed once per tic
 first group that runs. Modes (:mod:`fsw.apps.mrv.modes`): COAST above 250 kft (elevons 0),
 INNER (rates to zero) below, GUIDE below 125 kft, FAILSAFE while the IMU is stale or corrupt
 (elevons to the trim of the tables), back to the latched phase when fresh rates return.
+A sample of the IMU (p, q, r) or INS spans two or more 8-byte frames (classic CAN: no room
+for 16 tick bits beside three 16-bit rates); each frame is aged by its own SAMPLE_TICK, and
+the input is usable only while every frame of it is.
 """
 
 from __future__ import annotations
@@ -45,6 +53,8 @@ BASE_HZ = 1000
 FAST_DIV, SLOW_DIV, GUIDANCE_DIV = 5, 10, 50
 MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_IMU, HEALTH_INS, HEALTH_AIR = 1, 2, 4
+SAMPLE_MASK = 0xFFFF      #: SAMPLE_TICK carries the low 16 bits of the sample's tick
+_SAMPLE_HALF = 1 << 15    #: unwrap window: a sample within +-32,768 ticks of now
 ELEVON_FRAC = 16          #: ELEVON_A/B deflections: 2^-16 rad per count
 _ELEVON_SHIFT = DEFL_Q.frac_bits - ELEVON_FRAC
 
@@ -85,23 +95,32 @@ SCENARIO_KEYS = {
     "telemetry.rate_hz": "TLM_HZ",
 }
 
-RX_NAMES = ("TICK", "IMU", "INS_UV", "INS_W", "INS_ATT", "INS_ALT", "AIR")
-_INS_FRAMES = ("INS_UV", "INS_W", "INS_ATT", "INS_ALT")
+_IMU_FRAMES = ("IMU", "IMU_R")
+_INS_FRAMES = ("INS_U", "INS_V", "INS_W", "INS_VH", "INS_ATT", "INS_C33", "INS_H", "INS_HDOT")
+SENSOR_FRAMES = _IMU_FRAMES + _INS_FRAMES + ("AIR",)
+RX_NAMES = ("TICK",) + SENSOR_FRAMES
+_SLOT = {name: i for i, name in enumerate(SENSOR_FRAMES)}   #: frame -> index of its state
+_IMU_SLOTS = tuple(_SLOT[n] for n in _IMU_FRAMES)
+_INS_SLOTS = tuple(_SLOT[n] for n in _INS_FRAMES)
+_AIR_SLOT = _SLOT["AIR"]
+_ALL_SLOTS = tuple(range(len(SENSOR_FRAMES)))
 
 #: (frame, signal) -> the scale the laws are built for; build() refuses a DBC that differs
 LAW_SCALES = {
-    ("IMU", "P"): 2.0**-RATE_IN_FRAC, ("IMU", "Q"): 2.0**-RATE_IN_FRAC, ("IMU", "R"): 2.0**-RATE_IN_FRAC,
-    ("INS_UV", "U"): 2.0**-VEL_IN_FRAC, ("INS_UV", "V"): 2.0**-VEL_IN_FRAC,
-    ("INS_W", "W"): 2.0**-VEL_IN_FRAC, ("INS_W", "VH"): 2.0**-VEL_IN_FRAC,
+    ("IMU", "P"): 2.0**-RATE_IN_FRAC, ("IMU", "Q"): 2.0**-RATE_IN_FRAC, ("IMU_R", "R"): 2.0**-RATE_IN_FRAC,
+    ("INS_U", "U"): 2.0**-VEL_IN_FRAC, ("INS_V", "V"): 2.0**-VEL_IN_FRAC,
+    ("INS_W", "W"): 2.0**-VEL_IN_FRAC, ("INS_VH", "VH"): 2.0**-VEL_IN_FRAC,
     ("INS_ATT", "C31"): 2.0**-DCM_IN_FRAC, ("INS_ATT", "C32"): 2.0**-DCM_IN_FRAC,
-    ("INS_ATT", "C33"): 2.0**-DCM_IN_FRAC, ("INS_ALT", "H"): 2.0**-H_IN_FRAC,
-    ("INS_ALT", "HDOT"): 2.0**-HDOT_IN_FRAC, ("AIR", "QBAR"): 2.0**-QBAR_IN_FRAC,
+    ("INS_C33", "C33"): 2.0**-DCM_IN_FRAC, ("INS_H", "H"): 2.0**-H_IN_FRAC,
+    ("INS_HDOT", "HDOT"): 2.0**-HDOT_IN_FRAC, ("AIR", "QBAR"): 2.0**-QBAR_IN_FRAC,
     ("ELEVON_A", "D_R"): 2.0**-ELEVON_FRAC, ("ELEVON_A", "D_L"): 2.0**-ELEVON_FRAC,
     ("ELEVON_B", "D_T"): 2.0**-ELEVON_FRAC, ("ELEVON_B", "D_B"): 2.0**-ELEVON_FRAC,
+    # every sensor frame is aged by its own sample tick, in base ticks (issue 9)
+    **{(f, "SAMPLE_TICK"): 1.0 for f in SENSOR_FRAMES},
 }
 #: frame -> period the rate groups assume (s)
-LAW_PERIODS = {"IMU": FAST_DIV / BASE_HZ, "INS_UV": FAST_DIV / BASE_HZ, "INS_W": FAST_DIV / BASE_HZ,
-               "AIR": FAST_DIV / BASE_HZ, "INS_ATT": SLOW_DIV / BASE_HZ, "INS_ALT": SLOW_DIV / BASE_HZ,
+LAW_PERIODS = {**{f: FAST_DIV / BASE_HZ for f in ("IMU", "IMU_R", "INS_U", "INS_V", "INS_W", "INS_VH", "AIR")},
+               **{f: SLOW_DIV / BASE_HZ for f in ("INS_ATT", "INS_C33", "INS_H", "INS_HDOT")},
                "ELEVON_A": 1.0 / BASE_HZ, "ELEVON_B": 1.0 / BASE_HZ}
 
 #: parameters per configure() call
@@ -147,7 +166,10 @@ class MrvApp:
         self.u = self.v = self.w = self.vh = 0
         self.c31, self.c32, self.c33 = 0, 0, 1 << DCM_IN_FRAC
         self.h = self.hdot = self.qbar = 0
-        self.valid = {n: 0 for n in RX_NAMES[1:]}
+        n = len(SENSOR_FRAMES)
+        self.valid = [0] * n      # STATUS bit 0 of each frame's newest sample
+        self.sample = [0] * n     # its SAMPLE_TICK (16 bits)
+        self.pending = [0] * n    # 1: a sample arrived since the last fast task
         self.imu_ok = self.ins_ok = self.air_ok = 0
         self._located = -1
         self.guide_tick = -1
@@ -163,13 +185,11 @@ class MrvApp:
         self.mode_changes = 0
         self.seq = ManoeuvreSequence(int(v["MAN_KIND"]), round(v["MAN_T0"] * BASE_HZ),
                                      round(v["MAN_DT"] * BASE_HZ), v["MAN_ROLL_RATE"], BASE_HZ)
-        self.mon_imu = InputMonitor("IMU", self._ticks(v["HLTH_IMU_TMO"]))
-        ins = self._ticks(v["HLTH_INS_TMO"])
-        self.monitors = {"IMU": self.mon_imu, "INS_UV": InputMonitor("INS velocity", ins),
-                         "INS_W": InputMonitor("INS velocity w", ins),
-                         "INS_ATT": InputMonitor("INS attitude", ins),
-                         "INS_ALT": InputMonitor("INS altitude", ins),
-                         "AIR": InputMonitor("air data", ins)}
+        imu, ins = self._ticks(v["HLTH_IMU_TMO"]), self._ticks(v["HLTH_INS_TMO"])
+        self.monitors = {name: InputMonitor(name, imu if name in _IMU_FRAMES else ins)
+                         for name in SENSOR_FRAMES}
+        self.mon_imu = self.monitors["IMU"]
+        self._mons = tuple(self.monitors[name] for name in SENSOR_FRAMES)
         self.executive = Executive([
             RateGroup("guidance", self._guidance, GUIDANCE_DIV, 0, budget_us=2000),
             RateGroup("slow", self._slow, SLOW_DIV, 0, budget_us=2000),
@@ -204,10 +224,11 @@ class MrvApp:
             self.seq.configure(int(v["MAN_KIND"]), round(v["MAN_T0"] * BASE_HZ),
                                round(v["MAN_DT"] * BASE_HZ), v["MAN_ROLL_RATE"], BASE_HZ)
         if "HLTH_IMU_TMO" in changed:
-            self.mon_imu.deadline_ticks = self._ticks(v["HLTH_IMU_TMO"])
+            for name in _IMU_FRAMES:
+                self.monitors[name].deadline_ticks = self._ticks(v["HLTH_IMU_TMO"])
         if "HLTH_INS_TMO" in changed:
             for name, m in self.monitors.items():
-                if name != "IMU":
+                if name not in _IMU_FRAMES:
                     m.deadline_ticks = self._ticks(v["HLTH_INS_TMO"])
         if "TLM_HZ" in changed:
             self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
@@ -217,21 +238,33 @@ class MrvApp:
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
         if name == "IMU":
-            self.p, self.q, self.r = signals["P"], signals["Q"], signals["R"]
-        elif name == "INS_UV":
-            self.u, self.v = signals["U"], signals["V"]
+            self.p, self.q = signals["P"], signals["Q"]
+        elif name == "IMU_R":
+            self.r = signals["R"]
+        elif name == "INS_U":
+            self.u = signals["U"]
+        elif name == "INS_V":
+            self.v = signals["V"]
         elif name == "INS_W":
-            self.w, self.vh = signals["W"], signals["VH"]
+            self.w = signals["W"]
+        elif name == "INS_VH":
+            self.vh = signals["VH"]
         elif name == "INS_ATT":
-            self.c31, self.c32, self.c33 = signals["C31"], signals["C32"], signals["C33"]
-        elif name == "INS_ALT":
-            self.h, self.hdot = signals["H"], signals["HDOT"]
+            self.c31, self.c32 = signals["C31"], signals["C32"]
+        elif name == "INS_C33":
+            self.c33 = signals["C33"]
+        elif name == "INS_H":
+            self.h = signals["H"]
+        elif name == "INS_HDOT":
+            self.hdot = signals["HDOT"]
         elif name == "AIR":
             self.qbar = signals["QBAR"]
         else:
             return
-        self.valid[name] = signals.get("STATUS", 0) & 1
-        self.monitors[name].arrived()
+        i = _SLOT[name]
+        self.valid[i] = signals.get("STATUS", 0) & 1
+        self.sample[i] = signals["SAMPLE_TICK"]
+        self.pending[i] = 1
 
     def on_corrupt(self, name: str) -> None:
         mon = self.monitors.get(name)
@@ -262,15 +295,22 @@ class MrvApp:
     def _fast(self, tick: int) -> None:
         self.tick = tick
         self._locate(tick)
-        m = self.monitors
-        val = self.valid
-        self.imu_ok = 1 if (m["IMU"].update(tick) and val["IMU"]) else 0
+        m, val, pend, smp = self._mons, self.valid, self.pending, self.sample
+        for i in _ALL_SLOTS:
+            if pend[i]:   # the sample's full tick: now less its 16-bit age (signed: ahead = now)
+                m[i].arrived(tick - (((tick - smp[i] + _SAMPLE_HALF) & SAMPLE_MASK) - _SAMPLE_HALF))
+                pend[i] = 0
+        imu = 1
+        for i in _IMU_SLOTS:
+            if not (m[i].update(tick) and val[i]):
+                imu = 0
+        self.imu_ok = imu
         ins = 1
-        for name in _INS_FRAMES:
-            if not (m[name].update(tick) and val[name]):
+        for i in _INS_SLOTS:
+            if not (m[i].update(tick) and val[i]):
                 ins = 0
         self.ins_ok = ins
-        self.air_ok = 1 if (m["AIR"].update(tick) and val["AIR"]) else 0
+        self.air_ok = 1 if (m[_AIR_SLOT].update(tick) and val[_AIR_SLOT]) else 0
         mode = self.ctrl.fast(self.p, self.q, self.r, self.qbar, self.h, self.imu_ok == 1,
                               self.ins_ok == 1)
         if mode != self.mode:

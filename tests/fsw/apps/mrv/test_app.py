@@ -31,28 +31,33 @@ def _app(codec, **changes):
 
 
 class Feed:
-    """Frames as the plant sends them: 200 Hz IMU/INS_UV/INS_W/AIR, 100 Hz INS_ATT/INS_ALT."""
+    """Frames as the plant sends them (``plant_sim.mrv.io``): 200 Hz IMU/IMU_R/INS_U/INS_V/
+    INS_W/INS_VH/AIR, 100 Hz INS_ATT/INS_C33/INS_H/INS_HDOT, each with the low 16 bits of its
+    sample tick; ``drop`` frames are left out, ``invalid`` ones flagged invalid, and ``lag``
+    (frame -> ticks) delivers that frame's sample of ``lag`` ticks earlier (a late old sample)."""
 
-    def __init__(self, app, h_ft=80_000.0):
-        self.app, self.k = app, 0
+    def __init__(self, app, h_ft=80_000.0, k0=0):
+        self.app, self.k = app, k0
         self.wd = words(9000.0, 3 * DEG, 0.0, (0.0, 0.0, 0.0), 0.0, 3 * DEG, 3400.0, h_ft, 0.0, 8990.0)
         self.drop = set()
         self.invalid = set()
+        self.lag = {}
 
     def tick(self):
         a, w, k = self.app, self.wd, self.k
         st = lambda n: 0 if n in self.invalid else 1  # noqa: E731
         frames = []
         if k % 5 == 0:
-            frames += [("IMU", {"P": w["p"], "Q": w["q"], "R": w["r"]}),
-                       ("INS_UV", {"U": w["u"], "V": w["v"]}), ("INS_W", {"W": w["w"], "VH": w["vh"]}),
-                       ("AIR", {"QBAR": w["qbar"]})]
+            frames += [("IMU", {"P": w["p"], "Q": w["q"]}), ("IMU_R", {"R": w["r"]}),
+                       ("INS_U", {"U": w["u"]}), ("INS_V", {"V": w["v"]}), ("INS_W", {"W": w["w"]}),
+                       ("INS_VH", {"VH": w["vh"]}), ("AIR", {"QBAR": w["qbar"]})]
         if k % 10 == 0:
-            frames += [("INS_ATT", {"C31": w["c31"], "C32": w["c32"], "C33": w["c33"]}),
-                       ("INS_ALT", {"H": w["h"], "HDOT": w["hdot"]})]
+            frames += [("INS_ATT", {"C31": w["c31"], "C32": w["c32"]}), ("INS_C33", {"C33": w["c33"]}),
+                       ("INS_H", {"H": w["h"]}), ("INS_HDOT", {"HDOT": w["hdot"]})]
         for name, sig in frames:
             if name not in self.drop:
-                a.on_input(name, {"STATUS": st(name), **sig})
+                tick = (k - self.lag.get(name, 0)) & mrv.SAMPLE_MASK
+                a.on_input(name, {"STATUS": st(name), "SAMPLE_TICK": tick, **sig})
         a.executive.run_tick(k)
         self.k += 1
         return dict(a.tx_frames(k))
@@ -68,9 +73,28 @@ def test_dbc_scales_and_periods_are_the_laws(codec):
     for (frame, sig), lsb in mrv.LAW_SCALES.items():
         assert math.isclose(codec.scale(frame, sig), lsb)
     # the sensor LSBs of the plant (SensorScales) are the DBC's
-    assert codec.scale("IMU", "P") == S.rate_rad_s and codec.scale("INS_UV", "U") == S.vel_fps
-    assert codec.scale("INS_ATT", "C31") == S.dcm and codec.scale("INS_ALT", "H") == S.h_ft
-    assert codec.scale("INS_ALT", "HDOT") == S.hdot_fps and codec.scale("AIR", "QBAR") == S.qbar_psf
+    assert codec.scale("IMU", "P") == S.rate_rad_s and codec.scale("INS_U", "U") == S.vel_fps
+    assert codec.scale("INS_ATT", "C31") == S.dcm and codec.scale("INS_H", "H") == S.h_ft
+    assert codec.scale("INS_HDOT", "HDOT") == S.hdot_fps and codec.scale("AIR", "QBAR") == S.qbar_psf
+    # every sensor frame carries its sample tick, and the build checks it (issue 9)
+    for frame in mrv.SENSOR_FRAMES:
+        assert mrv.LAW_SCALES[(frame, "SAMPLE_TICK")] == 1.0
+        assert codec.scale(frame, "SAMPLE_TICK") == 1.0
+
+
+def test_a_dbc_without_sample_ticks_is_refused(tmp_path):
+    # a catalog whose IMU_R frame lost its SAMPLE_TICK (that input aged by arrival again)
+    # does not fly: the build's contract check (fsw.contract) covers the sample ticks
+    text = dbc_path(mrv.APP).read_text()
+    head, frame = text.split("BO_ 273 IMU_R: 8 PLANT", 1)
+    body, rest = frame.split("\n\n", 1)
+    body = "\n".join(ln for ln in body.splitlines() if "SAMPLE_TICK" not in ln)
+    rest = rest.replace('CM_ SG_ 273 SAMPLE_TICK', 'CM_ SG_ 273 R')
+    bad = tmp_path / "mrv.dbc"
+    bad.write_text(head + "BO_ 273 IMU_R: 8 PLANT" + body + "\n\n" + rest)
+    codec = E2ECodec(bad, rx_names=mrv.RX_NAMES)
+    with pytest.raises((KeyError, ValueError)):
+        mrv.build(mrv.new_param_table(), None, codec, C)
 
 
 def test_tables_for_another_design_are_refused(codec):
@@ -154,3 +178,57 @@ def test_elevon_frames_round_to_the_dbc(codec):
     d = f.app.ctrl.fast_loop.d
     for key, i in (("D_R", 0), ("D_L", 1)):
         assert abs(out["ELEVON_A"][key] * codec.scale("ELEVON_A", key) - d[i] * DEFL_Q.lsb) <= 2**-17
+
+
+# -- freshness by the sample's own tick (issue 9) ------------------------------------------
+
+def _failsafe_after(codec, how):
+    """A GUIDE app, then 30 ticks with ``how(feed)`` applied: (mode, health bits, elevons)."""
+    f = Feed(_app(codec))
+    f.run(200)
+    assert f.app.mode == GUIDE
+    how(f)
+    out = f.run(30)
+    return f, out
+
+
+def test_late_old_imu_sample_is_stale_as_a_silent_imu(codec):
+    # the IMU keeps arriving every 5 ms, but each sample is 20 ticks old (deadline 12 ms =
+    # 12 ticks, HLTH_IMU_TMO): aged by its SAMPLE_TICK it is stale -> FAILSAFE, elevons at
+    # trim, exactly the reaction to a silent IMU (aged by arrival it would count as fresh)
+    late, out_late = _failsafe_after(codec, lambda f: f.lag.update({"IMU_R": 20}))
+    silent, out_silent = _failsafe_after(codec, lambda f: f.drop.add("IMU_R"))
+    assert late.app.mode == silent.app.mode == FAILSAFE
+    assert late.app.health_bits() == silent.app.health_bits() == mrv.HEALTH_IMU
+    assert out_late == out_silent
+    late.lag.clear()
+    late.run(20)
+    assert late.app.mode == GUIDE and late.app.health_bits() == 0
+
+
+def test_sample_at_the_deadline_is_used_and_one_older_is_not(codec):
+    # deadline 12 ticks: a sample taken 12 ticks before the fast task is fresh, 13 is stale;
+    # the frames arrive at ticks = 0 mod 5, the fast task runs at the same ticks
+    for lag, mode in ((12, GUIDE), (13, FAILSAFE)):
+        f, _ = _failsafe_after(codec, lambda f, lag=lag: f.lag.update({"IMU": lag}))
+        assert f.app.mode == mode, lag
+
+
+def test_late_old_ins_sample_is_stale_as_a_silent_ins(codec):
+    # INS deadline 30 ms: a 40-tick-old altitude sample is the same as no altitude
+    late, _ = _failsafe_after(codec, lambda f: f.lag.update({"INS_H": 40}))
+    silent, _ = _failsafe_after(codec, lambda f: f.drop.add("INS_H"))
+    assert late.app.health_bits() == silent.app.health_bits() == mrv.HEALTH_INS
+    held = list(late.app.ctrl.slow_loop.k)
+    late.run(20)
+    assert late.app.ctrl.slow_loop.k == held              # the slow loop is not run, as in silence
+
+
+def test_sample_tick_unwraps_across_the_16_bit_wrap_and_ahead_counts_as_now(codec):
+    f = Feed(_app(codec), k0=(1 << 16) - 300)      # 0.3 s before the sample tick wraps
+    f.run(600)
+    assert f.app.mode == GUIDE and f.app.health_bits() == 0
+    assert all(m.stale_ticks <= 5 for m in f.app.monitors.values())   # the start-up only
+    f.lag["IMU"] = -3                                # a plant clock ahead (realtime): taken now
+    f.run(30)
+    assert f.app.mode == GUIDE
