@@ -55,7 +55,7 @@ _NINE = tuple(range(9))
 class Inverse3:
     """``invert()`` writes the inverse of the 3x3 matrix :attr:`a` into :attr:`inv`."""
 
-    __slots__ = ("a", "inv", "in_q", "out_q", "det_min_real", "refusals",
+    __slots__ = ("a", "inv", "in_q", "out_q", "det_min_real", "refusals", "det",
                  "_det_min", "_qp", "_lo", "_hi", "_w")
 
     def __init__(self, entry_max: float, cond_max: float,
@@ -75,6 +75,7 @@ class Inverse3:
         self.inv = [0] * 9
         self._w = [0] * 9
         self.refusals = 0
+        self.det = 0  #: determinant of the last :meth:`invert`, scale 2**-(3 in_q.frac_bits)
 
     def invert(self) -> int:
         """Invert :attr:`a` into :attr:`inv`; returns OK, SINGULAR or SATURATED (see module)."""
@@ -93,6 +94,7 @@ class Inverse3:
         w[3] = a5 * a6 - a3 * a8
         w[6] = a3 * a7 - a4 * a6
         det = a0 * w[0] + a1 * w[3] + a2 * w[6]
+        self.det = det
         if -self._det_min < det < self._det_min:
             self.refusals += 1
             return SINGULAR

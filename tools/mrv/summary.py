@@ -22,8 +22,12 @@ Definitions (ft, s, deg, psf):
   roll step, the model driven by the sequence's roll commands; ``beta_track_rms_deg``: rms of
   the same for beta over the commanded sideslip window (outside it beta_c comes from the
   guidance and is not logged). Sideslip steps: the +10 and -15 deg commands (then released).
-  ``alpha_track_rms_deg`` / ``alpha_track_max_deg`` need the guidance's alpha_c, which the
-  truth log does not carry: None here (the in-process float sim computes them).
+  ``alpha_track_rms_deg`` / ``alpha_track_max_deg``: rms / max |alpha - ideal model| over the
+  GUIDE window (from the first truth-log sample in GUIDE to the end), the model driven by the
+  alpha_c and wn the fsw recorded at each guidance tick (``fsw_stats.json`` ``app.command_log``
+  of :mod:`fsw.apps.mrv.recorder`; the truth log has only plant state), held between
+  samples, zeta ``control.zeta``, from the measured alpha at the window's start. None without
+  that record (a fsw that did not report) or without GUIDE.
 * flat per-kind figures for the criteria: ``roll_t90_ratio_min`` / ``_max`` (t90 over the
   model's), ``roll_overshoot_max_deg``, ``roll_cross_max_deg`` (beta excursion in the roll
   steps), and the same ``beta_*`` for the sideslip steps (``beta_cross_max_deg``: phi);
@@ -31,8 +35,9 @@ Definitions (ft, s, deg, psf):
 * ``elevon_max_abs_deg``: largest |deflection|; ``elevon_sat_fraction``: fraction of samples
   with the fsw's SAT flag; ``elevon_sat_longest_s``: longest such episode.
 * ``inv_refusals`` (N and B inversions refused by the conditioning guard) and
-  ``table_clamp_count`` (total alpha beyond the tables) from ``fsw_stats.json``;
-  ``inv_det_min`` is not logged (None).
+  ``table_clamp_count`` (total alpha beyond the tables) and ``inv_det_min`` (the smallest
+  det of N = g_a D^-1 the fast loop inverted, notes: [1.000, 1.008] over the envelope) from
+  ``fsw_stats.json``.
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ import math
 
 import numpy as np
 
+from fsw.apps.mrv.modes import GUIDE
 from fsw.apps.mrv.sequence import BOTH, ROLL_STEPS_DEG, ROLLS, SIDESLIP_STEPS_DEG, SIDESLIPS
 from tools.mrv.analysis import desired_wn
 from tools.mrv.sim import ideal_model
@@ -115,6 +121,22 @@ def _track(t, x, steps, wn, t_end, stat):
     return round(float(stat(np.abs(xs - model[:, 0]))), 4)
 
 
+def _alpha_track(t, alpha, mode, log, zeta) -> tuple[float | None, float | None]:
+    """(rms, max) of |alpha - ideal model| in GUIDE (module docstring), deg."""
+    if not log or not log.get("alpha_c_deg"):
+        return None, None
+    guide = np.flatnonzero(mode == GUIDE)
+    if guide.size < 2:
+        return None, None
+    k = np.arange(guide[0], len(t))
+    i = np.minimum((t[k] / log["period_s"] + 1e-9).astype(int), len(log["alpha_c_deg"]) - 1)
+    cmd = np.asarray(log["alpha_c_deg"], float)[i]
+    wn = np.asarray(log["wn_rad_s"], float)[i]
+    model = ideal_model(t[k], cmd[:, None], wn, np.array([alpha[k[0]]]), zeta)[:, 0]
+    e = np.abs(alpha[k] - model)
+    return round(float(np.sqrt(np.mean(e * e))), 4), round(float(np.max(e)), 4)
+
+
 def _flat(prefix: str, steps: list[dict]) -> dict:
     ratios = [st["t90_s"] / st["t90_model_s"] for st in steps if st["t90_s"] is not None]
     return {f"{prefix}_t90_ratio_min": round(min(ratios), 4) if ratios else None,
@@ -158,6 +180,8 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
     sat = ts["fsw_sat"] > 0.5
     app = (fsw_stats or {}).get("app") or {}
+    a_rms, a_max = _alpha_track(t, alpha, ts["fsw_mode"], app.get("command_log"),
+                                settings.get("control.zeta", 1.0))
     roll_steps = _step_metrics(t, phi, beta, rolls, wn, float(t[-1]))
     beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]))
     return {
@@ -172,8 +196,8 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "qbar_max_psf": round(float(np.max(ts["qbar_psf"])), 1),
         "alpha_max_deg": round(float(np.max(np.abs(alpha[after]))), 4),
         "alpha_t_max_deg": round(float(np.max(ts["alpha_t_deg"][after])), 4),
-        "alpha_track_rms_deg": None,
-        "alpha_track_max_deg": None,
+        "alpha_track_rms_deg": a_rms,
+        "alpha_track_max_deg": a_max,
         "beta_track_rms_deg": beta_track,
         "phi_track_max_deg": phi_track,
         "roll_steps": roll_steps,
@@ -181,7 +205,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "elevon_max_abs_deg": round(float(np.max(np.abs(elev))), 4),
         "elevon_sat_fraction": round(float(np.mean(sat)), 5),
         "elevon_sat_longest_s": round(_longest(sat, dt), 3),
-        "inv_det_min": None,
+        "inv_det_min": app.get("inv_det_min"),
         "inv_refusals": app.get("inv_refusals"),
         "table_clamp_count": app.get("table_clamp_count"),
         "fsw_failsafe_samples": int(np.count_nonzero(ts["fsw_mode"] == 3)),

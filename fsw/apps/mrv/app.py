@@ -25,7 +25,10 @@ heartbeat  1000     HEARTBEAT, SYS_STATUS, parameter and command service
 =========  =======  ==========================================================
 
 The flow condition (aT, phia) and the tables' location are computed once per tick by the
-first group that runs. Modes (:mod:`fsw.apps.mrv.modes`): COAST above 250 kft (elevons 0),
+first group that runs. Each guidance tick the outer loop's commands and wn go into a
+:class:`fsw.apps.mrv.recorder.CommandRecorder` (``stats()["command_log"]``), and the fast
+loop keeps the smallest det N it inverted (``inv_det_min``): the summary's tracking and
+conditioning figures come from the fsw's own record. Modes (:mod:`fsw.apps.mrv.modes`): COAST above 250 kft (elevons 0),
 INNER (rates to zero) below, GUIDE below 125 kft, FAILSAFE while the IMU is stale or corrupt
 (elevons to the trim of the tables), back to the latched phase when fresh rates return.
 A sample of the IMU (p, q, r) or INS spans two or more 8-byte frames (classic CAN: no room
@@ -38,8 +41,10 @@ from __future__ import annotations
 import math
 
 from fsw.apps.mrv.controller import MrvController
+from fsw.apps.mrv.fast_loop import DET_NONE
 from fsw.apps.mrv.modes import FAILSAFE, GUIDE, MODES
-from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC,
+from fsw.apps.mrv.recorder import CommandRecorder
+from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC, NMAT_Q,
                                  QBAR_IN_FRAC, RATE_IN_FRAC, RATE_Q, VEL_IN_FRAC)
 from fsw.apps.mrv.sequence import ManoeuvreSequence
 from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED
@@ -57,6 +62,7 @@ SAMPLE_MASK = 0xFFFF      #: SAMPLE_TICK carries the low 16 bits of the sample's
 _SAMPLE_HALF = 1 << 15    #: unwrap window: a sample within +-32,768 ticks of now
 ELEVON_FRAC = 16          #: ELEVON_A/B deflections: 2^-16 rad per count
 _ELEVON_SHIFT = DEFL_Q.frac_bits - ELEVON_FRAC
+_DET_LSB = 2.0 ** (-3 * NMAT_Q.frac_bits)   #: det N of fsw.mat3 (three NMAT_Q factors)
 
 PARAMS = [
     ParamDef("CTRL_KP", 30.0, 1.0, 100.0, "rad/s", "roll-rate loop gain kp (4-12; notes: 30, 57 deg PM at 20 Hz)"),
@@ -183,6 +189,7 @@ class MrvApp:
         self.ctrl.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], 1.0, v["GUID_ALPHA_LIM"])
         self.mode = self.ctrl.modes.mode
         self.mode_changes = 0
+        self.recorder = CommandRecorder(GUIDANCE_DIV)
         self.seq = ManoeuvreSequence(int(v["MAN_KIND"]), round(v["MAN_T0"] * BASE_HZ),
                                      round(v["MAN_DT"] * BASE_HZ), v["MAN_ROLL_RATE"], BASE_HZ)
         imu, ins = self._ticks(v["HLTH_IMU_TMO"]), self._ticks(v["HLTH_INS_TMO"])
@@ -286,6 +293,8 @@ class MrvApp:
         self.seq.step(tick, self.guide_tick, self.ctrl)
         if self.ins_ok and self.air_ok:
             self.ctrl.guidance(self.h, self.hdot, self.vh, self.c32, self.c33, self.qbar)
+        sl = self.ctrl.slow_loop
+        self.recorder.record(sl.x_cmd, sl.wn)
 
     def _slow(self, tick: int) -> None:
         self._locate(tick)
@@ -350,7 +359,7 @@ class MrvApp:
                             ("alpha_c", c.slow_loop.x_cmd[1] * a), ("beta_c", c.slow_loop.x_cmd[2] * a),
                             ("phi_c", c.slow_loop.x_cmd[0] * a),
                             ("qbar", self.qbar * 2.0**-QBAR_IN_FRAC), ("wn", c.slow_loop.wn * RATE_Q.lsb),
-                            ("det", float(c.fast_loop.inv_refusals)), ("mode", float(self.mode)),
+                            ("det", c.fast_loop.inv.det * _DET_LSB), ("mode", float(self.mode)),
                             ("d_r", d[0] * DEFL_Q.lsb), ("d_l", d[1] * DEFL_Q.lsb),
                             ("d_t", d[2] * DEFL_Q.lsb), ("d_b", d[3] * DEFL_Q.lsb)):
             tlm.named_value_float(ms, name, value)
@@ -393,5 +402,7 @@ class MrvApp:
                 "saturations": {"elevon_sat_ticks": c.fast_loop.sat_count},
                 "inv_refusals": {"n": c.fast_loop.inv_refusals, "b": c.slow_loop.inv_refusals},
                 "table_clamp_count": c.tables.clamp_count,
+                "inv_det_min": None if c.fast_loop.det_min == DET_NONE else c.fast_loop.det_min * _DET_LSB,
+                "command_log": self.recorder.export(BASE_HZ),
                 "timing": self.executive.stats(),
                 "params": self.params.values()}

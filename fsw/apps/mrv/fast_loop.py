@@ -51,6 +51,7 @@ from fsw.mat3 import Inverse3
 QBAR_FLOOR_PSF = 200.0    #: notes section 3: qbar_eff = max(qbar, 200 psf)
 N_ENTRY_MAX = 1.0         #: |n_ij| <= 0.63 in the tables, unit diagonal
 N_COND_MAX = 36.0         #: guard: |det N| >= 18 / 36 = 0.5
+DET_NONE = 1 << (3 * NMAT_Q.frac_bits + 4)   #: det_min before any inversion (det 16: above any N)
 _ONE_N = 1 << NMAT_Q.frac_bits
 _E_SHIFT = RATE_Q.frac_bits - RATE_IN_FRAC                  # sensor rate -> RATE_Q
 _TAU_SHIFT = INERTIA_FRAC + RATE_Q.frac_bits - TORQUE_Q.frac_bits   # Q8 * Q24 -> TORQUE_Q
@@ -67,7 +68,7 @@ class FastLoop:
     """Rate loop and elevon allocation. ``step`` reads the tables at the located point."""
 
     __slots__ = ("tables", "ik", "_i_yz", "_i_zx", "_i_xy", "_floor", "_lim", "inv", "w_cmd",
-                 "tau", "c", "u", "d", "saturated", "sat_count", "_nidx", "_n_shift",
+                 "tau", "c", "u", "d", "saturated", "sat_count", "det_min", "_nidx", "_n_shift",
                  "_rg_shift", "_u0_shift")
 
     def __init__(self, tables: AeroTables, k_rad_s=(30.0, 30.0, 30.0),
@@ -97,6 +98,7 @@ class FastLoop:
         self.d = [0, 0, 0, 0]        # DEFL_Q: right, left, top, bottom (clipped)
         self.saturated = False
         self.sat_count = 0
+        self.det_min = DET_NONE      # smallest det N inverted so far (NMAT_Q cubed)
 
     def configure(self, k_rad_s, limit_deg: float) -> None:
         """Rate gains kp, kq, kr (rad/s) and the deflection limit (deg); state kept."""
@@ -166,7 +168,10 @@ class FastLoop:
         for k in _NINE:
             idx = self._nidx[k]
             a[k] = _ONE_N if idx < 0 else sat(rescale(tb.read(idx), self._n_shift[k]), NMAT_Q)
-        self.inv.invert()
+        inv = self.inv
+        inv.invert()
+        if inv.det < self.det_min:
+            self.det_min = inv.det
 
     def _allocate(self) -> None:
         dx, dy, dz = self.u
