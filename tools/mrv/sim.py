@@ -37,7 +37,8 @@ DEG = math.pi / 180.0
 
 @dataclass(frozen=True)
 class Step:
-    """A command step at ``t_s``: axis 0 = roll phi, 2 = sideslip beta; value in deg."""
+    """A command step at ``t_s``: axis 0 = roll phi, 1 = angle of attack alpha (the guidance's
+    alpha_c overridden from then on), 2 = sideslip beta; value in deg."""
 
     t_s: float
     axis: int
@@ -101,10 +102,14 @@ def ideal_model(t: np.ndarray, x_cmd: np.ndarray, wn: np.ndarray, x0: np.ndarray
 
 
 def run(scenario: Scenario | str, settings: MrvSettings | None = None,
-        config: ControllerConfig = ControllerConfig()) -> RunResult:
-    """Fly a level-flight scenario closed loop; returns logs and metrics."""
+        config: ControllerConfig = ControllerConfig(), damping: bool = True) -> RunResult:
+    """Fly a level-flight scenario closed loop; returns logs and metrics. ``damping=False``
+    flies the plant without its rotary damping, which the flight model (4-4) and its tables
+    omit: with the CG, Mach and scale settings at their defaults the plant's aero is then the
+    model the tables were generated from (a model-matched plant)."""
     sc = SCENARIOS[scenario] if isinstance(scenario, str) else scenario
     plant = MrvPlant(settings, dt_s=TICK_S / SUBSTEPS)
+    plant.aero.damping = damping
     y, d_trim = level_flight_state(plant, sc.h_ft, sc.v_fps)
     plant.state = y
     for i in range(4):
@@ -114,7 +119,7 @@ def run(scenario: Scenario | str, settings: MrvSettings | None = None,
     t = np.arange(n) * TICK_S
     log_x, log_c, log_wn = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n)
     log_h, log_q, log_d, log_sat = np.zeros(n), np.zeros(n), np.zeros((n, 4)), np.zeros(n, bool)
-    phi_c, beta_c = 0.0, None
+    phi_c, alpha_c, beta_c = 0.0, None, None
     m0 = Measurement.from_truth(plant.truth())
     ctrl.set_commands(0.0, euler_alpha_beta(m0)[1], 0.0)
     for k in range(n):
@@ -124,10 +129,14 @@ def run(scenario: Scenario | str, settings: MrvSettings | None = None,
             if abs(t[k] - st.t_s) < 0.5 * TICK_S:
                 if st.axis == 0:
                     phi_c = st.value_deg * DEG
+                elif st.axis == 1:
+                    alpha_c = st.value_deg * DEG
                 else:
                     beta_c = st.value_deg * DEG
         if k % GUIDANCE_EVERY == 0:
             ctrl.guidance(m, phi_c, beta_c)
+            if alpha_c is not None:
+                ctrl.x_cmd[1] = alpha_c
         if k % SLOW_EVERY == 0:
             ctrl.slow(m, SLOW_EVERY * TICK_S)
         cmd = ctrl.fast(m)
