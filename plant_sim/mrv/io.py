@@ -8,7 +8,7 @@ AIR: 5 ms; INS_ATT, INS_C33, INS_H, INS_HDOT: 10 ms), stamped with the low 16 bi
 ``SensorScales`` = the DBC scales, optional seeded noise) go on the bus. The newest
 ``ELEVON_A`` / ``ELEVON_B`` commands drive the four servos over the following step. One row of
 ``timeseries.csv`` per ``LOG_EVERY`` ticks (truth before the step). The run ends after
-``run.duration_s``, or at the first tick below ``run.h_floor_ft`` or beyond
+``run.duration_s``, or at the first logged tick (10 ms) below ``run.h_floor_ft`` or beyond
 ``run.alpha_t_max_deg`` (loss of control: the summary's ``diverged``).
 
 ``entry.level = 1`` starts trimmed in level flight at ``entry.h_ft`` / ``entry.v_fps``
@@ -147,10 +147,15 @@ class MrvIO:
         return tuple(float(x) for x in self.plant.state)
 
     def advance(self, k: int) -> None:
-        """Log tick ``k`` (state at t_k, commands of tick k) and integrate to t_k+1."""
+        """Log tick ``k`` (state at t_k, commands of tick k) and integrate to t_k+1. The truth
+        (and with it the loss-of-control limits) is evaluated on the logged ticks only, every
+        ``LOG_EVERY`` ticks: a run that departs ends at the next 10 ms sample."""
         pl = self.plant
+        if k % LOG_EVERY:
+            pl.step(self.cmd)
+            return
         t = pl.truth()
-        if self._csv is not None and k % LOG_EVERY == 0:
+        if self._csv is not None:
             d = math.degrees
             e = t.elevon_rad
             c = self.cmd

@@ -8,9 +8,9 @@ sensor frame carries the low 16 bits of the tick its sample was taken at (``SAMP
 each input is aged by that tick, not by its arrival (:mod:`fsw.health`): a sample that arrives
 late is as stale as it is old, and a late IMU sample older than the deadline is FAILSAFE
 exactly as a silent IMU. The 16-bit tick is unwrapped against the fast task's tick within
-+-32,768 ticks (32.8 s). Outputs every base tick: ``ELEVON_A`` (mode, right
-and left elevon), ``ELEVON_B`` (saturation flag, top and bottom), the commands of the last
-fast-loop run held.
++-32,768 ticks (32.8 s). Outputs at every fast-loop tick (200 Hz, held by the plant
+between): ``ELEVON_A`` (mode, right and left elevon), ``ELEVON_B`` (saturation flag, top and
+bottom).
 
 Rate groups (base 1 kHz, the bench's base tick; notes section 3 rates [C]):
 
@@ -62,6 +62,7 @@ SAMPLE_MASK = 0xFFFF      #: SAMPLE_TICK carries the low 16 bits of the sample's
 _SAMPLE_HALF = 1 << 15    #: unwrap window: a sample within +-32,768 ticks of now
 ELEVON_FRAC = 16          #: ELEVON_A/B deflections: 2^-16 rad per count
 _ELEVON_SHIFT = DEFL_Q.frac_bits - ELEVON_FRAC
+_NO_FRAMES = ()
 _DET_LSB = 2.0 ** (-3 * NMAT_Q.frac_bits)   #: det N of fsw.mat3 (three NMAT_Q factors)
 
 PARAMS = [
@@ -127,7 +128,7 @@ LAW_SCALES = {
 #: frame -> period the rate groups assume (s)
 LAW_PERIODS = {**{f: FAST_DIV / BASE_HZ for f in ("IMU", "IMU_R", "INS_U", "INS_V", "INS_W", "INS_VH", "AIR")},
                **{f: SLOW_DIV / BASE_HZ for f in ("INS_ATT", "INS_C33", "INS_H", "INS_HDOT")},
-               "ELEVON_A": 1.0 / BASE_HZ, "ELEVON_B": 1.0 / BASE_HZ}
+               "ELEVON_A": FAST_DIV / BASE_HZ, "ELEVON_B": FAST_DIV / BASE_HZ}
 
 #: parameters per configure() call
 FAST_PARAMS = frozenset({"CTRL_KP", "CTRL_KQ", "CTRL_KR", "CTRL_LIM"})
@@ -380,7 +381,10 @@ class MrvApp:
     # -- outputs ----------------------------------------------------------------------------
 
     def tx_frames(self, tick: int):
-        """ELEVON_A/B with the last fast-loop deflections (2^-16 rad)."""
+        """ELEVON_A/B with the fast loop's deflections (2^-16 rad), at the fast loop's ticks
+        only (200 Hz: the plant holds the newest command, nothing changes between)."""
+        if tick % FAST_DIV:
+            return _NO_FRAMES
         d = self.ctrl.fast_loop.d
         s = _ELEVON_SHIFT
         h = 1 << (s - 1)

@@ -56,7 +56,7 @@ def test_cg70_departs_in_the_minus_15_sideslip_for_want_of_trim_authority():
     assert abs(beta_10 - predicted_beta(10.0, q0)) <= 0.3, beta_10
     # -15 deg: the steady state would be 17.8 deg (total alpha 17.9 with alpha 1.8), where
     # trim alone takes 20 deg of the 20 deg limit: nothing left to manoeuvre or to hold
-    # the unstable airframe with (at 69 % and 15 deg: 13.8 deg left)
+    # the unstable airframe with (at 69 % and 15 deg: 14.5 deg left)
     b15 = predicted_beta(-15.0, q0)
     assert -18.5 <= b15 <= -17.0
     a_t = math.hypot(math.radians(b15), float(np.mean(res.x[k, 1])))

@@ -63,9 +63,10 @@ class Feed:
         return dict(a.tx_frames(k))
 
     def run(self, n):
+        """``n`` ticks; the newest elevon frames (sent at the 200 Hz fast-loop ticks only)."""
         out = None
         for _ in range(n):
-            out = self.tick()
+            out = self.tick() or out
         return out
 
 
@@ -232,3 +233,12 @@ def test_sample_tick_unwraps_across_the_16_bit_wrap_and_ahead_counts_as_now(code
     f.lag["IMU"] = -3                                # a plant clock ahead (realtime): taken now
     f.run(30)
     assert f.app.mode == GUIDE
+
+
+def test_elevon_frames_at_the_fast_loop_ticks_only(codec):
+    # ELEVON_A/B go out with each fast-loop run (every 5th 1 ms tick, the DBC's cycle time);
+    # nothing between: the plant holds the newest command
+    f = Feed(_app(codec))
+    sent = [bool(f.tick()) for _ in range(20)]
+    assert sent == [k % mrv.FAST_DIV == 0 for k in range(20)]
+    assert codec.cycle_time_s("ELEVON_A") == codec.cycle_time_s("ELEVON_B") == mrv.FAST_DIV / mrv.BASE_HZ
