@@ -16,6 +16,7 @@ and rad/s only in :meth:`CommandRecorder.export`, at the end of a run, off the r
 from __future__ import annotations
 
 import math
+from array import array
 
 from fsw.apps.mrv.scales import ANGLE_Q, RATE_Q
 
@@ -24,16 +25,17 @@ CAPACITY = 40_000   #: samples: 2000 s at 20 Hz
 
 class CommandRecorder:
     """Fixed-size log of (phi_c, alpha_c, beta_c, wn); :meth:`record` is integer-only and
-    allocation-free (stores into lists made at init)."""
+    allocation-free (stores into 64-bit arrays made at init: 4 x 320 kB)."""
 
     __slots__ = ("phi_c", "alpha_c", "beta_c", "wn", "n", "dropped", "period_ticks")
 
     def __init__(self, period_ticks: int, capacity: int = CAPACITY) -> None:
         self.period_ticks = period_ticks
-        self.phi_c = [0] * capacity
-        self.alpha_c = [0] * capacity
-        self.beta_c = [0] * capacity
-        self.wn = [0] * capacity
+        zeros = bytes(8 * capacity)
+        self.phi_c = array("q", zeros)      # machine words: a store keeps no int object alive
+        self.alpha_c = array("q", zeros)
+        self.beta_c = array("q", zeros)
+        self.wn = array("q", zeros)
         self.n = 0
         self.dropped = 0
 

@@ -26,6 +26,7 @@ from fsw.apps.mrv.slow_loop import CONSTANT, SlowLoop
 from fsw.apps.mrv import scales
 from plant_sim.mrv.params import EARTH_RADIUS_FT, G0_FPS2, GEOMETRY, MASS
 from tests.fsw.apps.mrv.states import DEG, flight_states, measurement
+from fsw.apps.mrv.recorder import CommandRecorder
 from tests.stepcheck import assert_no_allocation, assert_step_source_is_pure
 from tools.mrv.reference import ControllerConfig, DIReference, _flow, euler_alpha_beta
 
@@ -193,8 +194,28 @@ def test_steps_are_integer_only():
     for f in (FastLoop.step, FastLoop.trim_step, FastLoop.zero, FastLoop._allocate,
               FastLoop._invert_n, FastLoop._u0, SlowLoop.step, SlowLoop._force, SlowLoop.schedule,
               Guidance.step, FlowAngles.euler, FlowAngles.locate_flow, MrvController.fast, MrvController.locate,
-              MrvController.slow, MrvController.guidance):
+              MrvController.slow, MrvController.guidance, CommandRecorder.record):
         assert_step_source_is_pure(f)
+
+
+def test_command_recorder_records_into_its_buffers_and_counts_the_overflow():
+    rec = CommandRecorder(50, capacity=3000)
+    x = [ANGLE_Q.from_float(0.1), ANGLE_Q.from_float(0.05), 0]
+    box = [0]
+
+    def tick():
+        box[0] += 1
+        x[2] = box[0]
+        rec.record(x, 12345)
+
+    assert_no_allocation(tick, n=2000, warmup=100)      # stores into arrays made at init
+    assert rec.n == 2100 and rec.alpha_c[2099] == x[1] and rec.beta_c[2099] == 2100
+    for _ in range(1000):
+        tick()
+    assert rec.n == 3000 and rec.dropped == 100         # full: stops, counts what it drops
+    out = rec.export(1000)
+    assert out["period_s"] == 0.05 and len(out["alpha_c_deg"]) == 3000
+    assert abs(out["phi_c_deg"][0] - 0.1 * 180 / math.pi) < 1e-4
 
 
 def test_chain_allocates_nothing():
