@@ -16,12 +16,12 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from fsw.apps.mrv.controller import MrvController
-from fsw.apps.mrv.fast_loop import FastLoop
+from fsw.apps.mrv.fast_loop import DET_NONE, FastLoop
 from fsw.apps.mrv.flow import FlowAngles
 from fsw.apps.mrv.guidance import Guidance
 from fsw.apps.mrv.modes import GUIDE
 from fsw.apps.mrv.quotient import ratio
-from fsw.apps.mrv.scales import ANGLE_Q, DEFL_Q, RATE_Q
+from fsw.apps.mrv.scales import ANGLE_Q, DEFL_Q, NMAT_Q, RATE_Q
 from fsw.apps.mrv.slow_loop import CONSTANT, SlowLoop
 from fsw.apps.mrv import scales
 from plant_sim.mrv.params import EARTH_RADIUS_FT, G0_FPS2, GEOMETRY, MASS
@@ -236,3 +236,27 @@ def test_chain_allocates_nothing():
     for _ in range(200):
         tick()
     assert len(gc.get_objects()) == n_obj       # no container object made by a step
+
+
+@settings(max_examples=30, deadline=None)
+@given(flight_states())
+def test_det_n_kept_by_the_fast_loop_is_the_float_determinant(wd):
+    # inv_det_min of the summary: the fast loop keeps the smallest det N it inverted
+    # (fsw.mat3's exact integer determinant of the NMAT_Q entries, Q90); against the float
+    # reference's N = g_a D^-1 at the same flow angles (notes: det N in [1.000, 1.008])
+    c = _fresh()
+    fl = c.fast_loop
+    fl.det_min = DET_NONE
+    c.locate(wd["u"], wd["v"], wd["w"])
+    c.fast(wd["p"], wd["q"], wd["r"], wd["qbar"], wd["h"], True, True)
+    ref = DIReference()
+    tab = ref.lookup(*_flow(measurement(wd)))
+    n = np.eye(3)
+    for i in range(3):
+        for j in range(3):
+            if i != j:
+                n[i, j] = tab[ref._i_n[i][j]]
+    # 1e-6: the tables are located on a BAM16 grid of the flow angles (9.6e-5 rad), the
+    # off-diagonals move by up to ~0.05 /rad, and each enters det N times another (<= 0.06)
+    assert abs(fl.det_min * 2.0 ** (-3 * NMAT_Q.frac_bits) - np.linalg.det(n)) <= 1e-6
+    assert 0.999 <= fl.det_min * 2.0 ** (-3 * NMAT_Q.frac_bits) <= 1.01
