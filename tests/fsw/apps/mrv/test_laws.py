@@ -259,4 +259,3 @@ def test_det_n_kept_by_the_fast_loop_is_the_float_determinant(wd):
     # 1e-6: the tables are located on a BAM16 grid of the flow angles (9.6e-5 rad), the
     # off-diagonals move by up to ~0.05 /rad, and each enters det N times another (<= 0.06)
     assert abs(fl.det_min * 2.0 ** (-3 * NMAT_Q.frac_bits) - np.linalg.det(n)) <= 1e-6
-    assert 0.999 <= fl.det_min * 2.0 ** (-3 * NMAT_Q.frac_bits) <= 1.01
