@@ -103,14 +103,15 @@ def test_rollout_babble_on_wheel_speeds_releases_the_brakes_and_a_steering_hardo
     assert [t.split(":")[0] for _, t in rest] == ["DEGRADED"]
 
 
-def test_mrv_imu_babble_is_corrupt_and_a_delay_shows_only_as_the_gap_at_its_onset():
+def test_mrv_imu_babble_is_corrupt_and_a_delay_is_stale_by_its_sample_tick():
     base = {"name": "mrv_imu_loss", "run.duration_s": 1.3, "fault.silence_from_s": -1, "fault.from_s": 1.0,
             "fault.for_s": 0.1}
     run, _ = flight(**base, **{"fault.kind": "babble"})
     assert [t for _, t in changes(run)] == ["FAILSAFE", "GUIDE"] and changes(run)[0][0] == 1000
-    # IMU every 5 ms without a sample tick: held back 20 ticks, no frame arrives for 20 ms from
-    # the onset (stale past HLTH_IMU_TMO = 12 ms), then every frame arrives 20 ms old but aged
-    # by arrival: GUIDE again. A delay on a frame without SAMPLE_TICK is invisible to the fsw.
+    # IMU every 5 ms, stamped with its SAMPLE_TICK: held back 20 ticks, every frame of the window
+    # arrives 20 ms old, past HLTH_IMU_TMO = 12 ms: stale from 12 ms after the last fresh sample
+    # until the window (1000-1100) has ended and the held frames have drained (the last one held
+    # is released at 1100 + 20 ticks at the latest); GUIDE again on the first fresh sample.
     run, _ = flight(**base, **{"fault.kind": "delay", "fault.ticks": 20})
     (k1, m1), (k2, m2) = changes(run)
-    assert (m1, m2) == ("FAILSAFE", "GUIDE") and 1010 <= k1 <= 1015 and k2 <= 1025
+    assert (m1, m2) == ("FAILSAFE", "GUIDE") and 1008 <= k1 <= 1015 and 1100 < k2 <= 1125
