@@ -2,8 +2,10 @@
 
 Maps the ``rollout`` DBC onto :class:`plant_sim.rollout.model.RolloutPlant`. Each 1 ms tick it
 samples the wheel-speed, brake-pressure (12 bit) and actuator-position sensors; every
-``GenMsgCycleTime`` of ``INS_NAV`` / ``INS_VEL`` (10 ms, Table 4.1) the INS heading, centre-line
-offset, yaw rate, ground speed and distance. It applies the newest ``VALVE_CMD`` and
+``GenMsgCycleTime`` of ``INS_NAV`` / ``INS_VEL`` / ``INS_POS`` (10 ms, Table 4.1) the INS
+heading, yaw rate, ground speed, centre-line offset and distance. Every sensor frame carries
+the low 16 bits of the tick its sample was taken at (``SAMPLE_TICK``), so the flight software
+ages a sample by when it was taken, not by when it arrived. It applies the newest ``VALVE_CMD`` and
 ``STEER_CMD`` over the following step and writes one row of ``timeseries.csv`` per tick (the
 truth before the step). The run ends when the aircraft has slowed below ``run.v_stop_mps``
 (chapter 5: 1 m/s) or after ``run.duration_s``. Sensor values are quantized by the DBC
@@ -22,7 +24,8 @@ from plant_sim.settings import Setting
 
 APP = "rollout"
 RX_NAMES = ("VALVE_CMD", "STEER_CMD", "FSW_ACK")
-SENSOR_FRAMES = ("WHEEL_SPEED", "BRAKE_PRESS", "STEER_POS", "INS_NAV", "INS_VEL")
+SENSOR_FRAMES = ("WHEEL_SPEED", "WHEEL_NOSE", "BRAKE_PRESS", "STEER_POS", "INS_NAV", "INS_VEL", "INS_POS")
+SAMPLE_MASK = 0xFFFF  #: SAMPLE_TICK carries the low 16 bits of the tick a sample was taken at
 
 #: setting key -> RolloutConfig field (values converted to SI where the key says deg)
 _CONFIG_KEYS = {
@@ -181,8 +184,9 @@ class RolloutIO:
         self._w_lsb = sc("WHEEL_SPEED", "W_LEFT")
         self._p_lsb = sc("BRAKE_PRESS", "P_LEFT") * 1e5  # Pa per count
         self._ang_lsb = sc("STEER_POS", "DELTA_S")
-        self._psi_lsb, self._y_lsb, self._r_lsb = sc("INS_NAV", "PSI"), sc("INS_NAV", "Y"), sc("INS_NAV", "R")
-        self._vx_lsb, self._x_lsb = sc("INS_VEL", "VX"), sc("INS_VEL", "X")
+        self._psi_lsb, self._r_lsb = sc("INS_NAV", "PSI"), sc("INS_NAV", "R")
+        self._y_lsb, self._x_lsb = sc("INS_POS", "Y"), sc("INS_POS", "X")
+        self._vx_lsb = sc("INS_VEL", "VX")
         self._xv_lsb = sc("VALVE_CMD", "XV_LEFT") * 1e-6  # m per count
         self._cmd_lsb = sc("STEER_CMD", "DELTA_S")
         self._ins_every = round(codec.cycle_time_s("INS_NAV") / dt_s)
@@ -200,21 +204,24 @@ class RolloutIO:
         """Frames the sensors put on the bus at tick ``k`` (before the TICK frame)."""
         m = self.plant.sensors()
         w, p, a = self._w_lsb, self._p_lsb, self._ang_lsb
+        st = k & SAMPLE_MASK
         frames = [
             ("WHEEL_SPEED", {"STATUS": 1, "W_LEFT": _raw(m["w_left"], w, 0, 65535),
-                             "W_RIGHT": _raw(m["w_right"], w, 0, 65535),
-                             "W_NOSE": 0 if k >= self._nose_zero_tick else _raw(m["w_nose"], w, 0, 65535)}),
+                             "W_RIGHT": _raw(m["w_right"], w, 0, 65535), "SAMPLE_TICK": st}),
+            ("WHEEL_NOSE", {"STATUS": 1, "SAMPLE_TICK": st,
+                            "W_NOSE": 0 if k >= self._nose_zero_tick else _raw(m["w_nose"], w, 0, 65535)}),
             ("BRAKE_PRESS", {"STATUS": 1, "P_LEFT": _raw(m["p_left"], p, 0, 4095),
-                             "P_RIGHT": _raw(m["p_right"], p, 0, 4095)}),
+                             "P_RIGHT": _raw(m["p_right"], p, 0, 4095), "SAMPLE_TICK": st}),
             ("STEER_POS", {"STATUS": 1, "DELTA_S": _raw(m["delta_s"], a, -32768, 32767),
-                           "DELTA_R": _raw(m["delta_r"], a, -32768, 32767)}),
+                           "DELTA_R": _raw(m["delta_r"], a, -32768, 32767), "SAMPLE_TICK": st}),
         ]
         if k % self._ins_every == 0:
             frames.append(("INS_NAV", {"STATUS": 1, "PSI": _raw(m["psi"], self._psi_lsb, -32768, 32767),
-                                       "Y": _raw(m["y"], self._y_lsb, -32768, 32767),
-                                       "R": _raw(m["r"], self._r_lsb, -32768, 32767)}))
+                                       "R": _raw(m["r"], self._r_lsb, -32768, 32767), "SAMPLE_TICK": st}))
             frames.append(("INS_VEL", {"STATUS": 1, "VX": _raw(m["vx"], self._vx_lsb, 0, 65535),
-                                       "X": _raw(m["x"], self._x_lsb, 0, 2**24 - 1)}))
+                                       "SAMPLE_TICK": st}))
+            frames.append(("INS_POS", {"STATUS": 1, "Y": _raw(m["y"], self._y_lsb, -32768, 32767),
+                                       "X": _raw(m["x"], self._x_lsb, 0, 65535), "SAMPLE_TICK": st}))
         return frames
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:

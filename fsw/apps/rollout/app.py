@@ -1,7 +1,10 @@
 """The landing roll-out directional control app (seed 001): frames to the law chain and back.
 
-Inputs (DBC ``rollout``): ``WHEEL_SPEED``, ``BRAKE_PRESS``, ``STEER_POS`` every base tick
-(deadline ``HLTH_FAST_TMO``), ``INS_NAV`` and ``INS_VEL`` every 10th tick (``HLTH_INS_TMO``).
+Inputs (DBC ``rollout``): ``WHEEL_SPEED`` (main wheels), ``WHEEL_NOSE``, ``BRAKE_PRESS``,
+``STEER_POS`` every base tick (deadline ``HLTH_FAST_TMO``), ``INS_NAV`` (heading, yaw rate),
+``INS_VEL`` (ground speed) and ``INS_POS`` (centre-line offset, distance) every 10th tick
+(``HLTH_INS_TMO``). Every input is aged from its own ``SAMPLE_TICK`` (the low 16 bits of the
+plant tick it was sampled at, :func:`sample_tick`): a late old sample is as stale as it is old.
 Outputs every tick: ``VALVE_CMD`` (spool commands, mode), ``STEER_CMD`` (nose-wheel and rudder
 angles, active axes). The laws are one :class:`fsw.apps.rollout.chain.RolloutChain` held in
 ``self.chain``; a test swaps it for the float reference (same methods and attributes).
@@ -59,7 +62,7 @@ MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_WHEELS, HEALTH_PRESS, HEALTH_INS, HEALTH_STEER_FAIL = 1, 2, 4, 8
 #: reasons behind the mode (bits, internal)
 WHY_WHEELS, WHY_PRESS, WHY_INS, WHY_STEER_FAILED, WHY_STEER_POS, WHY_DISABLED = 1, 2, 4, 8, 16, 32
-WHY_NOSE_FAILED, WHY_NO_REF, WHY_VEL = 64, 128, 256
+WHY_NOSE_FAILED, WHY_NO_REF, WHY_VEL, WHY_NOSE_LOST = 64, 128, 256, 512
 AXES_ALL = 7
 
 PARAMS = [
@@ -111,24 +114,38 @@ SCENARIO_KEYS = {
     "control.ins_deadline_s": "HLTH_INS_TMO", "telemetry.rate_hz": "TLM_HZ",
 }
 
-RX_NAMES = ("TICK", "WHEEL_SPEED", "BRAKE_PRESS", "STEER_POS", "INS_NAV", "INS_VEL")
+RX_NAMES = ("TICK", "WHEEL_SPEED", "WHEEL_NOSE", "BRAKE_PRESS", "STEER_POS", "INS_NAV", "INS_VEL", "INS_POS")
+#: frames that carry a SAMPLE_TICK (every sensor frame)
+SAMPLED_FRAMES = RX_NAMES[1:]
+SAMPLE_MASK = 0xFFFF  #: SAMPLE_TICK holds the low 16 bits of the sample's tick (65.536 s at 1 kHz)
 
 #: (frame, signal) -> the scale the laws are built for; build() refuses a DBC that differs
 LAW_SCALES = {
     ("WHEEL_SPEED", "W_LEFT"): WHEEL_LSB, ("WHEEL_SPEED", "W_RIGHT"): WHEEL_LSB,
-    ("WHEEL_SPEED", "W_NOSE"): WHEEL_LSB,
+    ("WHEEL_NOSE", "W_NOSE"): WHEEL_LSB,
     ("BRAKE_PRESS", "P_LEFT"): PRESS_LSB_BAR, ("BRAKE_PRESS", "P_RIGHT"): PRESS_LSB_BAR,
     ("STEER_POS", "DELTA_S"): ANGLE_LSB_RAD, ("STEER_POS", "DELTA_R"): ANGLE_LSB_RAD,
-    ("INS_NAV", "PSI"): HEADING_LSB_RAD, ("INS_NAV", "Y"): OFFSET_LSB_M,
+    ("INS_NAV", "PSI"): HEADING_LSB_RAD, ("INS_POS", "Y"): OFFSET_LSB_M,
     ("INS_NAV", "R"): RATE_LSB_RAD_S, ("INS_VEL", "VX"): VX_LSB_MPS,
     ("VALVE_CMD", "XV_LEFT"): SPOOL_LSB_M * 1e6, ("VALVE_CMD", "XV_RIGHT"): SPOOL_LSB_M * 1e6,
     ("STEER_CMD", "DELTA_S"): ANGLE_LSB_RAD, ("STEER_CMD", "DELTA_R"): ANGLE_LSB_RAD,
+    **{(frame, "SAMPLE_TICK"): 1.0 for frame in SAMPLED_FRAMES},
 }
 #: frame -> period the rate groups assume (s)
-LAW_PERIODS = {"WHEEL_SPEED": 1.0 / BASE_HZ, "BRAKE_PRESS": 1.0 / BASE_HZ,
+LAW_PERIODS = {"WHEEL_SPEED": 1.0 / BASE_HZ, "WHEEL_NOSE": 1.0 / BASE_HZ, "BRAKE_PRESS": 1.0 / BASE_HZ,
                "STEER_POS": 1.0 / BASE_HZ, "INS_NAV": GUIDANCE_DIV / BASE_HZ,
-               "INS_VEL": GUIDANCE_DIV / BASE_HZ, "VALVE_CMD": 1.0 / BASE_HZ,
+               "INS_VEL": GUIDANCE_DIV / BASE_HZ, "INS_POS": GUIDANCE_DIV / BASE_HZ, "VALVE_CMD": 1.0 / BASE_HZ,
                "STEER_CMD": 1.0 / BASE_HZ}
+
+
+def sample_tick(now: int, low: int) -> int:
+    """The full tick a sample stamped ``low`` (its tick's low 16 bits) was taken at, for a frame
+    arriving for tick ``now``: the latest tick <= ``now`` with those low bits (0 at the
+    earliest). An age is misread only beyond 65,536 ticks (65.5 s at 1 kHz); every input
+    deadline is at most 1 s (``HLTH_INS_TMO``), and a lockstep run's watchdog ends after 5 s
+    without frames, so every sample older than its deadline is seen as stale."""
+    t = now - ((now - low) & SAMPLE_MASK)
+    return t if t > 0 else 0
 
 
 def chain_config(v: dict[str, float]) -> ChainConfig:
@@ -190,6 +207,7 @@ class RolloutApp:
         self.p_left = self.p_right = 0
         self.meas_s = self.meas_r = 0
         self.psi = self.y = self.r = 0
+        self.nose_ok = self.v_nose = self.v_pos = 0
         self.nav_fresh = 0  # an INS_NAV arrived since the last control tick
         self.psi_est = HeadingEstimator(self.period_s)
         self.vx = self.x = 0
@@ -205,10 +223,13 @@ class RolloutApp:
         self.mon_wheels = InputMonitor("wheel speeds", fast)
         self.mon_press = InputMonitor("brake pressures", fast)
         self.mon_steer = InputMonitor("steering position", fast)
+        self.mon_nose = InputMonitor("nose-wheel speed", fast)
         self.mon_nav = InputMonitor("INS navigation", slow)
         self.mon_vel = InputMonitor("INS velocity", slow)
-        self.monitors = {"WHEEL_SPEED": self.mon_wheels, "BRAKE_PRESS": self.mon_press,
-                         "STEER_POS": self.mon_steer, "INS_NAV": self.mon_nav, "INS_VEL": self.mon_vel}
+        self.mon_pos = InputMonitor("INS position", slow)
+        self.monitors = {"WHEEL_SPEED": self.mon_wheels, "WHEEL_NOSE": self.mon_nose,
+                         "BRAKE_PRESS": self.mon_press, "STEER_POS": self.mon_steer,
+                         "INS_NAV": self.mon_nav, "INS_VEL": self.mon_vel, "INS_POS": self.mon_pos}
         self.speed_ref = SpeedReference(v["AS_RE"], v["AS_RN"], v["AS_NOSE_TOL"])
         self.steer_mon = SteeringMonitor(tables.STEER_MODEL, v["STR_FAIL_TOL"], v["STR_FAIL_TIME"],
                                          v["STR_RATE"], v["STR_SAT"])
@@ -255,10 +276,10 @@ class RolloutApp:
         if changed & {"STR_FAIL_TOL", "STR_FAIL_TIME", "STR_RATE", "STR_SAT"}:
             self.steer_mon.configure(v["STR_FAIL_TOL"], v["STR_FAIL_TIME"], v["STR_RATE"], v["STR_SAT"])
         if "HLTH_FAST_TMO" in changed:
-            for m in (self.mon_wheels, self.mon_press, self.mon_steer):
+            for m in (self.mon_wheels, self.mon_nose, self.mon_press, self.mon_steer):
                 m.deadline_ticks = self._ticks(v["HLTH_FAST_TMO"])
         if "HLTH_INS_TMO" in changed:
-            for m in (self.mon_nav, self.mon_vel):
+            for m in (self.mon_nav, self.mon_vel, self.mon_pos):
                 m.deadline_ticks = self._ticks(v["HLTH_INS_TMO"])
         if "TLM_HZ" in changed:
             self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
@@ -275,11 +296,15 @@ class RolloutApp:
     # -- inputs -----------------------------------------------------------------------------
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
-        """A decoded frame (raw integers): stored for the next control tick; builds nothing."""
+        """A decoded frame (raw integers): stored for the next control tick, its sample aged
+        from its ``SAMPLE_TICK``; builds nothing."""
         valid = signals.get("STATUS", 0) & 1
         if name == "WHEEL_SPEED":
-            self.w_left, self.w_right, self.w_nose = signals["W_LEFT"], signals["W_RIGHT"], signals["W_NOSE"]
+            self.w_left, self.w_right = signals["W_LEFT"], signals["W_RIGHT"]
             self.v_wheels = valid
+        elif name == "WHEEL_NOSE":
+            self.w_nose = signals["W_NOSE"]
+            self.v_nose = valid
         elif name == "BRAKE_PRESS":
             self.p_left, self.p_right = signals["P_LEFT"], signals["P_RIGHT"]
             self.v_press = valid
@@ -287,15 +312,18 @@ class RolloutApp:
             self.meas_s, self.meas_r = signals["DELTA_S"], signals["DELTA_R"]
             self.v_steer = valid
         elif name == "INS_NAV":
-            self.psi, self.y, self.r = signals["PSI"], signals["Y"], signals["R"]
+            self.psi, self.r = signals["PSI"], signals["R"]
             self.v_nav = valid
             self.nav_fresh = 1
         elif name == "INS_VEL":
-            self.vx, self.x = signals["VX"], signals["X"]
+            self.vx = signals["VX"]
             self.v_vel = valid
+        elif name == "INS_POS":
+            self.y, self.x = signals["Y"], signals["X"]
+            self.v_pos = valid
         else:
             return
-        self.monitors[name].arrived()
+        self.monitors[name].arrived(sample_tick(self.tick + 1, signals["SAMPLE_TICK"]))
 
     def on_corrupt(self, name: str) -> None:
         mon = self.monitors.get(name)
@@ -307,9 +335,12 @@ class RolloutApp:
     def _health(self, tick: int) -> None:
         """Freshness and valid bits of every input at ``tick`` (integer flags)."""
         self.wheels_ok = 1 if (self.mon_wheels.update(tick) and self.v_wheels) else 0
+        self.nose_ok = 1 if (self.mon_nose.update(tick) and self.v_nose) else 0
         self.press_ok = 1 if (self.mon_press.update(tick) and self.v_press) else 0
         self.steer_pos_ok = 1 if (self.mon_steer.update(tick) and self.v_steer) else 0
-        self.ins_ok = 1 if (self.mon_nav.update(tick) and self.v_nav) else 0
+        nav_ok = self.mon_nav.update(tick) and self.v_nav
+        pos_ok = self.mon_pos.update(tick) and self.v_pos
+        self.ins_ok = 1 if (nav_ok and pos_ok) else 0
         self.vel_ok = 1 if (self.mon_vel.update(tick) and self.v_vel) else 0
 
     def _guidance(self, tick: int) -> None:
@@ -351,7 +382,9 @@ class RolloutApp:
         ref = self.speed_ref
         if td.tick_td >= 0 and not armed and self.wheels_ok and self.vel_ok:
             ref.learn(self.w_left, self.w_right, self.vx)
-        w_ref = ref.step(self.w_nose, self.vx, self.wheels_ok, self.vel_ok)
+        elif armed and not ref.settled:
+            ref.settle()
+        w_ref = ref.step(self.w_nose, self.vx, self.nose_ok, self.vel_ok)
         ch.step_control(psi, self.w_left, self.w_right, w_ref, self.p_left,
                         self.p_right, armed, axes, self.wheels_ok & ref.valid, self.press_ok)
         if self.steer_pos_ok and axes & AXIS_STEER:
@@ -375,6 +408,8 @@ class RolloutApp:
             why |= WHY_NOSE_FAILED
         if not self.vel_ok:
             why |= WHY_VEL
+        if not self.nose_ok:
+            why |= WHY_NOSE_LOST
         if self.wheels_ok and not ref.valid:
             why |= WHY_NO_REF
         mode = SAFE if why & (WHY_WHEELS | WHY_PRESS | WHY_NO_REF) else (DEGRADED if why else ACTIVE)
@@ -411,6 +446,8 @@ class RolloutApp:
                 parts.append("nose-wheel speed failed, antiskid on the INS ground speed")
             if why & WHY_VEL:
                 parts.append("INS velocity lost, antiskid on the nose wheel")
+            if why & WHY_NOSE_LOST:
+                parts.append("nose-wheel speed lost, antiskid on the INS ground speed")
             text = "DEGRADED: " + "; ".join(parts)
         else:
             text = "ACTIVE: all inputs and axes"
@@ -490,7 +527,7 @@ class RolloutApp:
         return self._tx
 
     def health_bits(self) -> int:
-        return ((0 if self.wheels_ok else HEALTH_WHEELS) | (0 if self.press_ok else HEALTH_PRESS)
+        return ((0 if self.wheels_ok and self.nose_ok else HEALTH_WHEELS) | (0 if self.press_ok else HEALTH_PRESS)
                 | (0 if self.ins_ok else HEALTH_INS)
                 | (HEALTH_STEER_FAIL if self.steer_mon.failed else 0))
 

@@ -11,7 +11,7 @@ would have read as "every main wheel turns too fast" and driven both brakes to l
   rolling radius ``r_main`` (a vehicle constant of the flight software, parameter ``AS_RE``);
 * the nose wheel, scaled by ``r_nose / r_main``, is cross-checked against it once it has
   agreed with it (``nose_seen``: at touchdown the nose wheel is not turning yet, which is no
-  failure): beyond ``tol_rel`` of the reference plus ``tol_abs`` for ``n`` ticks (up/down
+  failure) and once the rolling radius has been learned (``settled``, below): beyond ``tol_rel`` of the reference plus ``tol_abs`` for ``n`` ticks (up/down
   counter) the nose sensor is declared failed (latched: ``nose_failed``). ``tol_abs`` = 2 m/s
   covers the nose wheel's lag at the hardest braking the tyres allow (0.8 g x 0.25 s); a
   nose sensor reading 0 is caught above about 2.2 m/s;
@@ -30,6 +30,20 @@ own ``omega / V`` with a time constant of 50 ticks at 50 m/s (``vx^2 MU 2**-(16 
 0.02 per tick; stable below the 100 m/s where it may run). It runs only where a free-rolling
 main wheel can be: both main wheels within ``LEARN_WINDOW`` (15 %) of the nominal reference (a
 wheel still spinning up is far below), and ``k_vx`` stays within that window of nominal.
+
+Design range: the plant's unloaded rolling radius within +-12 % of the nominal 0.275 m
+(``plant.wheel_radius_scale`` 0.88-1.12: wear, pressure, make): free-rolling wheel speeds
+0.89-1.12 of the nominal reference (measured at 0.88: ``k_vx`` learned to 1.11 of nominal by
+brake-on), inside the 15 % window with 3 % to spare.
+
+The nose-wheel cross-check judges against what has been learned: it counts no disagreement
+until ``settled`` (:meth:`settle`, called when the learning ends at brake-on). Until then the
+conversion is still moving (the main wheels spin up from rest for ~2 s after touchdown and the
+step tracks them), and judged against it a healthy nose wheel on tyres 10-12 % small read
+fast by more than its tolerance and was declared FAILED 1.7 s after touchdown, the app
+running DEGRADED for the rest of the roll-out (``tests/tools/rollout/test_radius_range.py``).
+Before brake-on nothing uses the nose wheel unless the INS velocity is lost (then, as before,
+a nose wheel that has once agreed is the fallback).
 
 Scaling: in ``VX`` counts (0.01 m/s) and ``W_NOSE`` counts (:data:`fsw.apps.rollout.antiskid.WHEEL_LSB`);
 out ``ref`` in main-wheel speed counts (WHEEL_LSB). The two conversions are Q16 multipliers
@@ -55,13 +69,14 @@ class SpeedReference:
     """``step(w_nose, vx, nose_ok, vel_ok) -> ref``; also ``valid``, ``source``, ``nose_failed``."""
 
     __slots__ = ("k_vx", "k_vx_nom", "k_lo", "k_hi", "learn_ticks", "k_nose", "k_tol", "tol_abs", "n", "count",
-                 "nose_failed", "nose_seen", "ref", "valid", "source", "resid")
+                 "nose_failed", "nose_seen", "settled", "ref", "valid", "source", "resid")
 
     def __init__(self, r_main_m: float = 0.256, r_nose_m: float = 0.2605, tol_rel: float = 0.1,
                  tol_abs_mps: float = 2.0, fail_time_s: float = 0.1, dt_s: float = 1e-3) -> None:
         self.count = 0
         self.nose_failed = 0
         self.nose_seen = 0
+        self.settled = 0
         self.learn_ticks = 0
         self.ref = self.valid = self.source = self.resid = 0
         self.configure(r_main_m, r_nose_m, tol_rel, tol_abs_mps, fail_time_s, dt_s)
@@ -93,7 +108,7 @@ class SpeedReference:
             self.resid = r
             tol = self.tol_abs + ((ins * self.k_tol + half) >> _Q)
             if r > tol or r < -tol:
-                if nose_ok and self.nose_seen:
+                if nose_ok and self.nose_seen and self.settled:
                     self.count += 1
                     if self.count >= self.n:
                         self.nose_failed = 1
@@ -134,3 +149,7 @@ class SpeedReference:
             k = self.k_hi
         self.k_vx = k
         self.learn_ticks += 1
+
+    def settle(self) -> None:
+        """The learning is over (the brakes are armed): the nose-wheel check judges from now on."""
+        self.settled = 1
