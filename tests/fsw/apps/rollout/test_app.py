@@ -36,6 +36,7 @@ class Bench:
         self.drop = set()
         self.invalid = set()
         self.stuck = None
+        self.late = {}  # frame (or "INS") -> its frames carry the sample of this many ticks ago
         num, den = signal.cont2discrete(([2700.0], np.polymul([1, 20], [1, 135])), 1e-3, "zoh")[:2]
         self.b, self.a = np.ravel(num), den
         self.zi = np.zeros(2)
@@ -44,17 +45,22 @@ class Bench:
     def tick(self):
         app, k = self.app, self.k
         st = lambda n: 0 if n in self.invalid else 1  # noqa: E731
+        t = lambda n: (k - self.late.get(n, 0)) & 0xFFFF  # noqa: E731  SAMPLE_TICK: low 16 bits
         if "WHEEL_SPEED" not in self.drop:
             app.on_input("WHEEL_SPEED", {"STATUS": st("WHEEL_SPEED"), "W_LEFT": self.wheel,
-                                         "W_RIGHT": self.wheel, "W_NOSE": self.nose})
+                                         "W_RIGHT": self.wheel, "SAMPLE_TICK": t("WHEEL_SPEED")})
+        if "WHEEL_NOSE" not in self.drop:
+            app.on_input("WHEEL_NOSE", {"STATUS": st("WHEEL_NOSE"), "W_NOSE": self.nose, "SAMPLE_TICK": t("WHEEL_NOSE")})
         if "BRAKE_PRESS" not in self.drop:
-            app.on_input("BRAKE_PRESS", {"STATUS": st("BRAKE_PRESS"), "P_LEFT": self.p, "P_RIGHT": self.p})
+            app.on_input("BRAKE_PRESS", {"STATUS": st("BRAKE_PRESS"), "P_LEFT": self.p, "P_RIGHT": self.p,
+                                         "SAMPLE_TICK": t("BRAKE_PRESS")})
         if "STEER_POS" not in self.drop:
             meas = self.stuck if self.stuck is not None else round(self.meas_s)
-            app.on_input("STEER_POS", {"STATUS": 1, "DELTA_S": meas, "DELTA_R": 0})
+            app.on_input("STEER_POS", {"STATUS": 1, "DELTA_S": meas, "DELTA_R": 0, "SAMPLE_TICK": t("STEER_POS")})
         if k % 10 == 0 and "INS" not in self.drop:
-            app.on_input("INS_NAV", {"STATUS": st("INS"), "PSI": self.psi, "Y": self.y, "R": 0})
-            app.on_input("INS_VEL", {"STATUS": 1, "VX": 5000, "X": 0})
+            app.on_input("INS_NAV", {"STATUS": st("INS"), "PSI": self.psi, "R": 0, "SAMPLE_TICK": t("INS")})
+            app.on_input("INS_VEL", {"STATUS": 1, "VX": 5000, "SAMPLE_TICK": t("INS")})
+            app.on_input("INS_POS", {"STATUS": 1, "Y": self.y, "X": 0, "SAMPLE_TICK": t("INS")})
         app.executive.run_tick(k)
         frames = dict(app.tx_frames(k))
         y, self.zi = signal.lfilter(self.b, self.a, [frames["STEER_CMD"]["DELTA_S"]], zi=self.zi)
@@ -151,6 +157,63 @@ def test_wheel_speed_loss_releases_the_brakes(codec):
     b.run(5)
     assert app.mode == ro.ACTIVE and app.health_bits() == 0
     assert app.mode_changes == 3                    # INIT->ACTIVE->SAFE->ACTIVE
+
+
+def _react(codec, frame, late=None, drop=False, before=600, n=40):
+    """Mode, health bits, the last commands and the events of an app whose ``frame`` goes
+    silent (``drop``) or is delivered every tick with a sample ``late`` ticks old, for ``n``
+    ticks after ``before`` healthy ones; then ``n`` healthy ticks again."""
+    app = make_app(codec, CTRL_BRAKE_ON=0.1)
+    b = Bench(app)
+    b.psi = -40
+    b.run(before)
+    if drop:
+        b.drop = {frame}
+    else:
+        b.late = {frame: late}
+    f = b.run(n)
+    during = (app.mode, app.health_bits(), f, list(app.events))
+    b.drop, b.late = set(), {}
+    b.run(n)
+    return during, app.mode
+
+
+@pytest.mark.parametrize("frame, late", [("WHEEL_SPEED", 4), ("BRAKE_PRESS", 4), ("STEER_POS", 4),
+                                         ("WHEEL_NOSE", 4), ("INS", 31)])
+def test_a_late_old_sample_is_stale_as_a_silent_frame(codec, frame, late):
+    # Issue 9: freshness by the sample's own SAMPLE_TICK. Deadlines: HLTH_FAST_TMO 3 ms = 3 ticks,
+    # HLTH_INS_TMO 30 ms = 30 ticks; a sample one tick older than that, arriving on time every
+    # tick, must get exactly the reaction of the frame going silent (mode, HEALTH bits, commands,
+    # events), and control must come back when fresh samples do.
+    silent, back_s = _react(codec, frame, drop=True)
+    stale, back_l = _react(codec, frame, late=late)
+    assert stale[:3] == silent[:3]
+    assert silent[0] != ro.ACTIVE                      # the silence is a reaction at all
+    assert [t for _, t in stale[3]] == [t for _, t in silent[3]]
+    # when: the silent input goes stale one deadline after its last sample (tick 599), the late
+    # one at once (its first sample is already one tick past the deadline)
+    deadline = late - 1
+    assert [k for k, _ in silent[3]][1:] == [599 + deadline + 1 if frame != "INS" else 590 + deadline + 1]
+    assert [k for k, _ in stale[3]][1:] == [600]
+    assert back_s == back_l == ro.ACTIVE
+
+
+@pytest.mark.parametrize("frame, late", [("WHEEL_SPEED", 3), ("INS", 20)])
+def test_a_sample_within_its_deadline_is_fresh(codec, frame, late):
+    (mode, bits, _, _), _ = _react(codec, frame, late=late)
+    assert mode == ro.ACTIVE and bits == 0
+
+
+def test_sample_tick_unwraps_the_low_16_bits():
+    # the latest tick <= now with those low bits: across the 2**16 wrap too (65.536 s at 1 kHz)
+    assert ro.sample_tick(70000, (70000 - 5) & 0xFFFF) == 69995
+    assert ro.sample_tick(65536 + 2, 65535) == 65535
+    assert ro.sample_tick(65536 + 2, 1) == 65537
+    assert ro.sample_tick(100, 100) == 100
+    assert ro.sample_tick(3, 65535) == 0               # before the first tick: the earliest
+    # an age up to 65,535 ticks is read exactly; the deadlines are at most 1 s (HLTH_INS_TMO)
+    assert ro.sample_tick(200000, (200000 - 65535) & 0xFFFF) == 200000 - 65535
+    assert max(p.hi for p in ro.PARAMS if p.name.startswith("HLTH_")) * ro.BASE_HZ < 65536
 
 
 def test_invalid_or_corrupt_pressure_is_safe_too(codec):

@@ -37,12 +37,15 @@ def flight(app, n: int = N):
         wheel = 30000 if 150 <= k < 180 else 36000          # left wheel slips 17 % for 30 ms
         psi = -400 if 200 <= k < 260 else -40                # 2.3 deg heading step
         st_press = 0 if 360 <= k < 363 else 1                # invalid pressures: SAFE
-        frames = [("WHEEL_SPEED", {"STATUS": 1, "W_LEFT": wheel, "W_RIGHT": 36050, "W_NOSE": 36400}),
-                  ("BRAKE_PRESS", {"STATUS": st_press, "P_LEFT": 300, "P_RIGHT": 310}),
-                  ("STEER_POS", {"STATUS": 1, "DELTA_S": meas, "DELTA_R": 0})]
+        t = k & 0xFFFF
+        frames = [("WHEEL_SPEED", {"STATUS": 1, "W_LEFT": wheel, "W_RIGHT": 36050, "SAMPLE_TICK": t}),
+                  ("WHEEL_NOSE", {"STATUS": 1, "W_NOSE": 36400, "SAMPLE_TICK": t}),
+                  ("BRAKE_PRESS", {"STATUS": st_press, "P_LEFT": 300, "P_RIGHT": 310, "SAMPLE_TICK": t}),
+                  ("STEER_POS", {"STATUS": 1, "DELTA_S": meas, "DELTA_R": 0, "SAMPLE_TICK": t})]
         if k % 10 == 0 and not 300 <= k < 340:               # INS lost for 40 ms: DEGRADED
-            frames.append(("INS_NAV", {"STATUS": 1, "PSI": psi, "Y": 120, "R": -3}))
-            frames.append(("INS_VEL", {"STATUS": 1, "VX": 5000 - k, "X": k * 5}))
+            frames.append(("INS_NAV", {"STATUS": 1, "PSI": psi, "R": -3, "SAMPLE_TICK": t}))
+            frames.append(("INS_VEL", {"STATUS": 1, "VX": 5000 - k, "SAMPLE_TICK": t}))
+            frames.append(("INS_POS", {"STATUS": 1, "Y": 120, "X": k * 5, "SAMPLE_TICK": t}))
         # corrupt frames: INS_NAV while the INS is lost anyway (steady), STEER_POS (an event)
         yield k, frames, ("INS_NAV",) if k == 325 else ("STEER_POS",) if k == 390 else ()
 

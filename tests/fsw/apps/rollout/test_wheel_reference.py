@@ -36,6 +36,7 @@ def test_nose_wheel_reading_zero_is_detected_and_ignored():
     # the review's finding: a nose sensor failing to 0 while the frame stays valid. Within the
     # 0.1 s of the up/down counter it is declared failed; the reference stays the INS speed
     ref = SpeedReference(R_MAIN, R_NOSE, fail_time_s=0.1)
+    ref.settle()                                               # the learning is over (brake-on)
     ref.step(counts_w(30.0, R_NOSE), counts_vx(30.0), 1, 1)   # it agreed once
     for _ in range(99):
         ref.step(0, counts_vx(30.0), 1, 1)
@@ -52,6 +53,7 @@ def test_a_lagging_nose_wheel_within_tolerance_is_not_a_failure():
     # decelerating at 5 m/s^2 the free-rolling nose wheel reads ~1.25 m/s fast (0.25 s lag):
     # inside 10 % + 1 m/s above 3 m/s, so not flagged; the INS stays the reference
     ref = SpeedReference(R_MAIN, R_NOSE)
+    ref.settle()
     for v in (45.0, 30.0, 10.0, 3.5):
         for _ in range(500):
             ref.step(counts_w(v + 1.25, R_NOSE), counts_vx(v), 1, 1)
@@ -61,6 +63,7 @@ def test_a_lagging_nose_wheel_within_tolerance_is_not_a_failure():
 def test_a_nose_wheel_not_yet_turning_at_touchdown_is_no_failure():
     # touchdown: the INS says 50 m/s, the nose wheel spins up from 0 over ~1 s
     ref = SpeedReference(R_MAIN, R_NOSE)
+    ref.settle()
     for k in range(1500):
         v_nose = min(50.0, 50.0 * k / 1000)
         ref.step(counts_w(v_nose, R_NOSE), counts_vx(50.0), 1, 1)
@@ -69,6 +72,33 @@ def test_a_nose_wheel_not_yet_turning_at_touchdown_is_no_failure():
     cold = SpeedReference(R_MAIN, R_NOSE)
     cold.step(0, counts_vx(50.0), 1, 1)
     assert cold.step(0, 0, 1, 0) == 0 and cold.valid == 0
+
+
+def test_the_nose_check_judges_only_against_a_learned_radius():
+    # Tyres 12 % small (unloaded radius scale 0.88, the design range's end). Measured in the plant
+    # (rollout_normal, plant.wheel_radius_scale=0.88, free rolling at 2.1 s): main wheels 1.123 x
+    # the nominal V / AS_RE, the nose wheel 1.177 x V / AS_RN (its tyre deflects more). While the
+    # conversion is being learned (touchdown to brake-on) the nose check counts nothing; once
+    # learned and settled the nose agrees with the reference (1.177 / 1.123 = 1.048, inside
+    # 10 % + 2 m/s), and a failed nose sensor is still caught.
+    ref = SpeedReference(R_MAIN, R_NOSE, fail_time_s=0.1)
+    vx = counts_vx(45.0)
+    w_main = round(1.123 * 45.0 / R_MAIN / WHEEL_LSB)
+    w_nose = round(1.177 * 45.0 / R_NOSE / WHEEL_LSB)
+    ref.step(counts_w(45.0, R_NOSE), vx, 1, 1)          # agreed once, at nominal
+    for _ in range(300):                                # 1.12 x: beyond 10 % + 2 m/s of nominal
+        ref.step(w_nose, vx, 1, 1)
+    assert ref.resid > ref.tol_abs + (vx * ref.k_vx * ref.k_tol >> 32)   # it does disagree
+    assert not ref.nose_failed and ref.count == 0
+    for _ in range(300):
+        ref.learn(w_main, w_main, vx)
+    ref.settle()
+    for _ in range(300):
+        ref.step(w_nose, vx, 1, 1)
+    assert not ref.nose_failed and abs(ref.resid) < 0.05 * ref.ref
+    for _ in range(100):
+        ref.step(0, vx, 1, 1)
+    assert ref.nose_failed
 
 
 def test_without_ins_velocity_the_healthy_nose_wheel_is_the_reference():
