@@ -44,12 +44,15 @@ def _sensor_frames(app_name: str, k: int):
         if k % 10 == 0:
             yield "THRUST_AIR", {"STATUS": 1, "THRUST": 100, "QBAR": 3000}
         return
-    yield "WHEEL_SPEED", {"STATUS": 1, "W_LEFT": 36000, "W_RIGHT": 36050, "W_NOSE": 36400}
-    yield "BRAKE_PRESS", {"STATUS": 1, "P_LEFT": 300, "P_RIGHT": 310}
-    yield "STEER_POS", {"STATUS": 1, "DELTA_S": 0, "DELTA_R": 0}
+    t = k & 0xFFFF
+    yield "WHEEL_SPEED", {"STATUS": 1, "W_LEFT": 36000, "W_RIGHT": 36050, "SAMPLE_TICK": t}
+    yield "WHEEL_NOSE", {"STATUS": 1, "W_NOSE": 36400, "SAMPLE_TICK": t}
+    yield "BRAKE_PRESS", {"STATUS": 1, "P_LEFT": 300, "P_RIGHT": 310, "SAMPLE_TICK": t}
+    yield "STEER_POS", {"STATUS": 1, "DELTA_S": 0, "DELTA_R": 0, "SAMPLE_TICK": t}
     if k % 10 == 0:
-        yield "INS_NAV", {"STATUS": 1, "PSI": -40, "Y": 120, "R": -3}
-        yield "INS_VEL", {"STATUS": 1, "VX": 5000, "X": k * 5}
+        yield "INS_NAV", {"STATUS": 1, "PSI": -40, "R": -3, "SAMPLE_TICK": t}
+        yield "INS_VEL", {"STATUS": 1, "VX": 5000, "SAMPLE_TICK": t}
+        yield "INS_POS", {"STATUS": 1, "Y": 120, "X": k // 20, "SAMPLE_TICK": t}
 
 
 def _node(app_name: str):

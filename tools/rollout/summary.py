@@ -27,6 +27,12 @@ Definitions (SI):
   steering monitor declared the axis failed, ``STEER_FAILED_EVENT`` in ``fsw_stats.json``'s
   events), counted only when the failure is still latched at the end of the run
   (``app.axes.steering.failed``); None otherwise, or when the fsw stats are not given.
+* ``failures_declared``: how many failures the flight software declared (its steering-failure
+  and nose-wheel-failure events, ``FAILURE_EVENTS``); ``nose_failure_declared_at_s`` the time of
+  the nose-wheel one. A run with no injected failure must show 0: a monitor that trips on a
+  healthy sensor is a false alarm (and leaves the app DEGRADED). None without the fsw stats.
+* ``fsw_safe_ticks`` / ``fsw_degraded_ticks``: ticks the flight software reported SAFE /
+  DEGRADED (VALVE_CMD.MODE, the ``fsw_mode`` column).
 """
 
 from __future__ import annotations
@@ -40,6 +46,9 @@ LOCK_MIN_SPEED_MPS = 2.0
 WHEEL_RADIUS_M = 0.275  # unloaded rolling radius R_r (Table 4.4)
 #: the event text the rollout fsw logs when its steering monitor declares the axis failed
 STEER_FAILED_EVENT = "steering axis FAILED"
+#: the event text the rollout fsw logs when it declares the nose-wheel speed sensor failed
+NOSE_FAILED_EVENT = "nose-wheel speed FAILED"
+FAILURE_EVENTS = (STEER_FAILED_EVENT, NOSE_FAILED_EVENT)
 
 
 def _episodes(flag: np.ndarray) -> int:
@@ -55,6 +64,15 @@ def _steer_failure_s(fsw_stats: dict | None, dt: float) -> float | None:
         return None
     ticks = [e["tick"] for e in app.get("events", []) if e["text"].startswith(STEER_FAILED_EVENT)]
     return round(ticks[0] * dt, 3) if ticks else None
+
+
+def _failure_ticks(fsw_stats: dict | None, prefix: str | tuple[str, ...]) -> list[int] | None:
+    """Ticks of the fsw's events starting with ``prefix`` (or one of them); None without the
+    fsw stats."""
+    app = (fsw_stats or {}).get("app")
+    if app is None:
+        return None
+    return [e["tick"] for e in app.get("events", []) if e["text"].startswith(prefix)]
 
 
 def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = None) -> dict:
@@ -73,6 +91,8 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     steer_on = (ts["fsw_axes"].astype(int) & 1) == 1
     first_on = np.flatnonzero(steer_on)
     lost = np.flatnonzero(~steer_on[first_on[0]:]) + first_on[0] if len(first_on) else np.array([], int)
+    failures = _failure_ticks(fsw_stats, FAILURE_EVENTS)
+    nose_failed = _failure_ticks(fsw_stats, NOSE_FAILED_EVENT)
     return {
         "sim_time_s": float(t[-1] + dt),
         "max_nose_wheel_deviation_m": round(nose, 4),
@@ -96,6 +116,8 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "max_gust_mps": round(float(np.abs(ts["gust_mps"]).max()), 3),
         "steer_axis_lost_at_s": round(float(t[lost[0]]), 3) if len(lost) else None,
         "steer_failure_detected_at_s": _steer_failure_s(fsw_stats, dt),
+        "failures_declared": None if failures is None else len(failures),
+        "nose_failure_declared_at_s": round(nose_failed[0] * dt, 3) if nose_failed else None,
         "fsw_safe_ticks": int(np.count_nonzero(ts["fsw_mode"] == 3)),
         "fsw_degraded_ticks": int(np.count_nonzero(ts["fsw_mode"] == 2)),
     }
