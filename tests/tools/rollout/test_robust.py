@@ -17,6 +17,7 @@ from plant_sim.rollout.brake import BrakeParams
 from plant_sim.rollout.params import DEFAULT
 from plant_sim.settings import resolve
 from tests.tools.test_run_bench import hil_subprocess, summary
+from tests.tools.rollout.flights import fly
 from tools.rollout.summary import DESIRED_M
 
 
@@ -53,39 +54,36 @@ def test_nominal_factors_are_the_nominal_plant():
     assert vehicle == DEFAULT and brake == BrakeParams()
 
 
-#: every friction x radius x tyre corner at +-10 %, and the zero-torque pressure alone
-CORNERS = [{"plant.brake_friction_scale": f, "plant.wheel_radius_scale": r, "plant.tyre_stiffness_scale": t}
-           for f, r, t in itertools.product((0.9, 1.1), repeat=3)]
-CORNERS += [{"plant.brake_ztp_scale": z} for z in (0.9, 1.1)]
+#: the 2^4 corners of issue 9's +-10 % on the plant's brake (disk friction f, zero-torque pressure
+#: P_ztp), tyre (every Dugoff stiffness) and rolling-radius parameters
+CORNERS = [{"plant.brake_friction_scale": f, "plant.brake_ztp_scale": z, "plant.tyre_stiffness_scale": t,
+            "plant.wheel_radius_scale": r}
+           for f, z, t, r in itertools.product((0.9, 1.1), repeat=4)]
 
 
 @pytest.fixture(scope="module")
-def corner_runs(tmp_path_factory):
-    base = tmp_path_factory.mktemp("robust")
+def corner_runs():
+    # in process (tools.inprocess: bit-exact with two-process runs), two worker processes
+    with concurrent.futures.ProcessPoolExecutor(max_workers=2) as pool:
+        return list(pool.map(_fly_corner, CORNERS))
 
-    def one(i, sets):
-        out = base / f"corner{i}"
-        args = ["run", "rollout_normal", "--out", str(out), "--mavlink", "none", "--no-plots",
-                "--set", "run.duration_s=13"]
-        for k, v in sets.items():
-            args += ["--set", f"{k}={v}"]
-        hil_subprocess(args, timeout=300)
-        return summary(out)
 
-    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
-        return list(pool.map(one, range(len(CORNERS)), CORNERS))
+def _fly_corner(sets):
+    return fly("rollout_normal", **sets)
 
 
 @pytest.mark.slow
 def test_every_corner_stays_in_the_desired_corridor_without_a_lock(corner_runs):
-    # measured: nose wheel 0.16-0.42 m (nominal 0.26), 0 / 0 locks at every corner
+    # Issue 9: every corner must keep the desired corridor, lock no wheel (either count), stop,
+    # and declare no failure (nothing is injected: a declared failure is a false alarm).
+    # Measured (16 corners): nose wheel 0.24-0.33 m, stop 287-366 m, 0 / 0 locks, 0 failures.
     for sets, s in zip(CORNERS, corner_runs):
-        assert s["completed"], sets
         assert s["max_nose_wheel_deviation_m"] < DESIRED_M, sets
         assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0, sets
         # with the rolling radius learned before brake-on (fsw/apps/rollout/wheel_reference.py)
         # every corner stops; before, the +10 % radius corners never did (27 m/s after 60 s)
         assert s["stopped"], sets
+        assert s["failures_declared"] == 0 and s["fsw_degraded_ticks"] == 0 and s["fsw_safe_ticks"] == 0, sets
 
 
 @pytest.mark.slow
