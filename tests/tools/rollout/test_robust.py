@@ -76,7 +76,9 @@ def _fly_corner(sets):
 def test_every_corner_stays_in_the_desired_corridor_without_a_lock(corner_runs):
     # Issue 9: every corner must keep the desired corridor, lock no wheel (either count), stop,
     # and declare no failure (nothing is injected: a declared failure is a false alarm).
-    # Measured (16 corners): nose wheel 0.24-0.33 m, stop 287-366 m, 0 / 0 locks, 0 failures.
+    # Measured (16 corners): nose wheel 0.23-0.32 m, stop 303-338 m, 0 / 0 locks, 0 failures;
+    # 247 s of wall time for all 16 on this shared machine under load (2 workers), about 14 s
+    # at the 7x real time bench/bench_rollout.py measures in process on a quiet one.
     for sets, s in zip(CORNERS, corner_runs):
         assert s["max_nose_wheel_deviation_m"] < DESIRED_M, sets
         assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0, sets
