@@ -10,7 +10,7 @@ The lateral drift while the reference slews grows as V psi0^2 / (2 slew) plus th
 so the desired corridor holds only for small touchdown headings.
 
 Measured (rollout_normal, gust included, in process = two processes bit for bit): nose wheel
-1.96 m at psi0 = 1.5 deg, 3.51 / 3.60 m at -2 / +2 deg, 4.84 / 5.07 m at -2.5 / +2.5 deg,
+2.32 m at psi0 = +-1.5 deg, 3.51 / 3.60 m at -2 / +2 deg, 4.84 / 5.07 m at -2.5 / +2.5 deg,
 6.31 m at -3 deg. Faster slews do not rescue -3 deg: 2 deg/s 4.80 m (rudder 23.6 of 25 deg),
 3 deg/s 3.98 m with the rudder and steering saturated (25 deg, 6 deg), 5 deg/s departs (49 deg of
 heading, 18 m); a 2 deg heading-demand limit changes 4.80 to 4.58 m. Supported envelope:
@@ -43,7 +43,7 @@ def runs():
 @pytest.mark.parametrize("psi0", [1.5, -1.5])
 def test_touchdown_heading_within_the_envelope_keeps_the_desired_corridor(runs, psi0):
     s = runs[psi0]
-    # measured 1.96 m (1.5 deg) with the 1 deg/s reference slew; the corridor is 10 ft
+    # measured 2.32 m at +-1.5 deg with the 1 deg/s reference slew; the corridor is 10 ft (3.05 m)
     assert s["max_nose_wheel_deviation_m"] < DESIRED_M
     assert s["stopped"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
     assert s["failures_declared"] == 0 and s["fsw_degraded_ticks"] == 0
