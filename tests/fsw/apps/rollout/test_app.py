@@ -110,6 +110,22 @@ def test_build_refuses_a_dbc_scale_mismatch(codec):
         ro.build(ro.new_param_table(), None, Wrong(), C)
 
 
+def test_build_checks_every_sensor_frame_and_its_sample_tick(codec):
+    # the contract check covers the split frames: each sensor frame's period and SAMPLE_TICK
+    assert set(ro.SAMPLED_FRAMES) <= set(ro.LAW_PERIODS)
+    for frame in ro.SAMPLED_FRAMES:
+        assert ro.LAW_SCALES[(frame, "SAMPLE_TICK")] == 1.0
+
+    class Wrong:
+        def scale(self, frame, sig):
+            return codec.scale(frame, sig)
+
+        def cycle_time_s(self, frame):
+            return 0.01 if frame == "WHEEL_NOSE" else codec.cycle_time_s(frame)
+    with pytest.raises(ValueError, match="WHEEL_NOSE"):
+        ro.build(ro.new_param_table(), None, Wrong(), C)
+
+
 def test_parameter_refusals():
     t = ro.new_param_table()
     assert "out of range" in t.set("CTRL_SLIP", 0.9)
