@@ -221,15 +221,27 @@ def test_a_sample_within_its_deadline_is_fresh(codec, frame, late):
 
 
 def test_sample_tick_unwraps_the_low_16_bits():
-    # the latest tick <= now with those low bits: across the 2**16 wrap too (65.536 s at 1 kHz)
+    # the tick nearest now with those low bits: across the 2**16 wrap too (65.536 s at 1 kHz)
     assert ro.sample_tick(70000, (70000 - 5) & 0xFFFF) == 69995
     assert ro.sample_tick(65536 + 2, 65535) == 65535
     assert ro.sample_tick(65536 + 2, 1) == 65537
     assert ro.sample_tick(100, 100) == 100
     assert ro.sample_tick(3, 65535) == 0               # before the first tick: the earliest
-    # an age up to 65,535 ticks is read exactly; the deadlines are at most 1 s (HLTH_INS_TMO)
-    assert ro.sample_tick(200000, (200000 - 65535) & 0xFFFF) == 200000 - 65535
-    assert max(p.hi for p in ro.PARAMS if p.name.startswith("HLTH_")) * ro.BASE_HZ < 65536
+    # a plant ahead of the fsw (realtime): a sample 2 ticks ahead is ahead, not 65,534 old
+    assert ro.sample_tick(70000, (70000 + 2) & 0xFFFF) == 70002
+    # ages up to 32,767 ticks are read exactly; the deadlines are at most 1 s (HLTH_INS_TMO)
+    assert ro.sample_tick(200000, (200000 - 32767) & 0xFFFF) == 200000 - 32767
+    assert max(p.hi for p in ro.PARAMS if p.name.startswith("HLTH_")) * ro.BASE_HZ < 32768
+
+
+def test_a_sample_ahead_of_the_fsw_counts_as_taken_now(codec):
+    # realtime: the plant's tick runs ahead of the fsw's; its samples must not read as stale
+    app = make_app(codec)
+    b = Bench(app)
+    b.run(100)
+    b.late = {"WHEEL_SPEED": -2, "INS": -2}
+    b.run(50)
+    assert app.mode == ro.ACTIVE and app.health_bits() == 0
 
 
 def test_invalid_or_corrupt_pressure_is_safe_too(codec):
