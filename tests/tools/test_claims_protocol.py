@@ -248,9 +248,11 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
-def test_rollout_frames_carry_no_sample_tick():
-    # README: "The roll-out frames carry no sample tick yet: their inputs are aged by arrival"
-    # (the ageing by arrival: tests/fsw/test_health_params.py, no tick counts as arrival)
-    rollout = cantools.database.load_file(str(ROOT / "interfaces" / "can" / "rollout.dbc"))
-    assert not [s.name for m in rollout.messages for s in m.signals if "SAMPLE" in s.name]
-    assert DBC.get_message_by_name("RATE_SENSOR").get_signal_by_name("SAMPLE_TICK")
+@pytest.mark.parametrize("app", ["rv_roll", "rollout", "spin", "mrv"])
+def test_every_sensor_frame_carries_a_sample_tick(app):
+    # README (bench protocol, health): every input is aged by its sample's own tick, not by its
+    # arrival (issue 9): each frame the plant sends, but the bench's own TICK, has SAMPLE_TICK
+    db = cantools.database.load_file(str(ROOT / "interfaces" / "can" / f"{app}.dbc"))
+    sensors = [m for m in db.messages if m.senders == ["PLANT"] and m.name != "TICK"]
+    assert sensors
+    assert [m.name for m in sensors if "SAMPLE_TICK" not in [s.name for s in m.signals]] == []
