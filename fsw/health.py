@@ -10,13 +10,29 @@ tick (a corrupt frame is never used and also puts the app in its safe state for 
 A sample's age counts from the tick it was taken at, when its frame says so (``SAMPLE_TICK``,
 passed to :meth:`arrived`): an old sample that arrives late is as stale as it is old. A frame
 without a sample tick counts as taken at the tick it arrived for. A sample tick ahead of the
-current tick (a plant clock running ahead in realtime) counts as taken now.
+current tick (a plant clock running ahead in realtime) counts as taken now. Frames with room
+for only the low 16 bits of the tick are unwrapped by :func:`sample_tick`.
 Counters of stale ticks, stale episodes and corrupt frames are kept for telemetry;
 ``corrupt_now`` says whether a frame failed its check at the last update (the FSW_ACK health
 bit of the apps).
 """
 
 from __future__ import annotations
+
+SAMPLE_MASK = 0xFFFF  #: a 16-bit SAMPLE_TICK holds the low 16 bits of the sample's tick (65.536 s at 1 kHz)
+HALF_WRAP = 0x8000    #: samples up to this many ticks old (or ahead) are told apart
+
+
+def sample_tick(now: int, low: int) -> int:
+    """The full tick a sample stamped ``low`` (its tick's low 16 bits) was taken at, for a frame
+    arriving for tick ``now``: the tick nearest ``now`` with those low bits, at most 32,767
+    ticks before or 32,768 after it (0 at the earliest). A tick after ``now`` is a plant running
+    ahead of the fsw (realtime mode, or ticks the fsw missed): :class:`InputMonitor` counts it
+    as taken now. An age is misread only beyond 32.7 s at 1 kHz; every input deadline of the
+    apps is at most 1 s, and a lockstep run's watchdog ends after 5 s without frames, so every
+    sample older than its deadline is seen as stale. Integer only, allocation-free."""
+    t = now - (((now - low + HALF_WRAP) & SAMPLE_MASK) - HALF_WRAP)
+    return t if t > 0 else 0
 
 
 class InputMonitor:

@@ -115,7 +115,8 @@ class RvRollIO:
             q, _ = self.profile.at_tick(k)
             thrust = max(-32768, min(32767, int(math.floor(self.plant.f / self._thrust_lsb + 0.5))))
             frames.append(("THRUST_AIR", {"STATUS": 1, "THRUST": thrust,
-                                          "QBAR": max(0, min(65535, int(q / self._qbar_lsb + 0.5)))}))
+                                          "QBAR": max(0, min(65535, int(q / self._qbar_lsb + 0.5))),
+                                          "SAMPLE_TICK": k & 0xFFFF}))
         return frames
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:

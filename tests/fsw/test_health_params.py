@@ -311,6 +311,26 @@ def test_rv_roll_app_ages_the_rate_sample_by_its_tick():
     assert app.mode == rv_roll.ACTIVE
 
 
+def test_rv_roll_app_ages_the_thrust_air_sample_by_its_16_bit_tick():
+    """THRUST_AIR carries the low 16 bits of its sample's tick (issue 9: age by the sample, not
+    by arrival): a frame arriving every 10 ticks but sampled 60 ticks earlier is past
+    HLTH_AUX_TMO = 50 ms: HEALTH bit 2 (thrust/air data stale), as for a silent frame; across
+    the 16-bit wrap the same."""
+    app = rv_roll.build(rv_roll.new_param_table(), None, _Codec())
+    fresh, late = [], []
+    for k in range(65536 - 300, 65536 + 300):   # through the wrap of the 16-bit stamp
+        if k % 10 == 0:
+            age = 60 if k >= 65536 else 0
+            app.on_input("THRUST_AIR", {"STATUS": 1, "THRUST": 100, "QBAR": 3000, "SAMPLE_TICK": (k - age) & 0xFFFF})
+        _rate(app, k, k)
+        (late if k >= 65536 else fresh).append(app.health_bits() & 4)
+    assert not any(fresh[60:])        # (the first 50 ms: no THRUST_AIR yet in the window)
+    # the last fresh sample (65530) ages to 9 ticks; from the first late frame (65540, sampled
+    # at 65480) every sample is 60-69 ticks old
+    assert not any(late[:4]) and all(late[4:])
+    assert app.mode == rv_roll.ACTIVE  # thrust/air data feed telemetry only, not the law
+
+
 def test_rv_roll_health_bit_1_on_a_corrupt_rate_frame_and_bit_3_on_an_overrun(monkeypatch):
     app = rv_roll.build(rv_roll.new_param_table(), None, _Codec())
     for k in range(10):

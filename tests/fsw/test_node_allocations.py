@@ -33,7 +33,7 @@ from tests.stepcheck import assert_no_allocation, objects_left_per_call
 #: 3.11): cantools' dicts and key tables and the codec's (name, signals) tuple per sensor frame
 #: (5 on some rollout frames: an int of cantools' no state holds); per TICK cantools' encode
 #: objects and a Message per frame sent, the time stamps, the run digest's tick mark
-CANTOOLS_PATH = {"rv_roll": {"sensor": {5}, "TICK": {10}}, "rollout": {"sensor": {4, 5}, "TICK": {11}}}
+CANTOOLS_PATH = {"rv_roll": {"sensor": {4, 5}, "TICK": {10}}, "rollout": {"sensor": {4, 5}, "TICK": {11}}}
 #: the precompiled path: nothing per sensor frame; per TICK the one float time stamp
 PRECOMPILED = {"rv_roll": {"sensor": {0}, "TICK": {1}}, "rollout": {"sensor": {0}, "TICK": {1}}}
 
@@ -52,7 +52,7 @@ def _sensor_frames(app_name: str, k: int):
     if app_name == "rv_roll":
         yield "RATE_SENSOR", {"STATUS": 1, "ROLL_RATE": 2000 + k % 300, "SAMPLE_TICK": k}
         if k % 10 == 0:
-            yield "THRUST_AIR", {"STATUS": 1, "THRUST": 100, "QBAR": 3000}
+            yield "THRUST_AIR", {"STATUS": 1, "THRUST": 100, "QBAR": 3000, "SAMPLE_TICK": k & 0xFFFF}
         return
     t = k & 0xFFFF
     yield "WHEEL_SPEED", {"STATUS": 1, "W_LEFT": 36000, "W_RIGHT": 36050, "SAMPLE_TICK": t}

@@ -51,7 +51,7 @@ from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED
 from fsw.contract import check_build
 from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
-from fsw.health import InputMonitor
+from fsw.health import SAMPLE_MASK, InputMonitor, sample_tick
 from fsw.params import BOOT, DESIGN, ParamDef, ParamTable
 
 APP = "mrv"
@@ -59,8 +59,6 @@ BASE_HZ = 1000
 FAST_DIV, SLOW_DIV, GUIDANCE_DIV = 5, 10, 50
 MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_IMU, HEALTH_INS, HEALTH_AIR = 1, 2, 4
-SAMPLE_MASK = 0xFFFF      #: SAMPLE_TICK carries the low 16 bits of the sample's tick
-_SAMPLE_HALF = 1 << 15    #: unwrap window: a sample within +-32,768 ticks of now
 ELEVON_FRAC = 16          #: ELEVON_A/B deflections: 2^-16 rad per count
 _ELEVON_SHIFT = DEFL_Q.frac_bits - ELEVON_FRAC
 _NO_FRAMES = ()
@@ -309,8 +307,8 @@ class MrvApp:
         self._locate(tick)
         m, val, pend, smp = self._mons, self.valid, self.pending, self.sample
         for i in _ALL_SLOTS:
-            if pend[i]:   # the sample's full tick: now less its 16-bit age (signed: ahead = now)
-                m[i].arrived(tick - (((tick - smp[i] + _SAMPLE_HALF) & SAMPLE_MASK) - _SAMPLE_HALF))
+            if pend[i]:   # the sample's full tick from its low 16 bits (fsw.health.sample_tick)
+                m[i].arrived(sample_tick(tick, smp[i]))
                 pend[i] = 0
         imu = 1
         for i in _IMU_SLOTS:

@@ -40,7 +40,7 @@ from __future__ import annotations
 from fsw.contract import check_build
 from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
-from fsw.health import InputMonitor
+from fsw.health import InputMonitor, sample_tick
 from fsw.apps.rollout.antiskid import TORQUE_Q, WHEEL_LSB
 from fsw.apps.rollout.brake_pressure import PRESS_FRAC, PRESS_LSB_BAR, SPOOL_LSB_M
 from fsw.apps.rollout.ground_path import OFFSET_LSB_M
@@ -118,8 +118,6 @@ SCENARIO_KEYS = {
 RX_NAMES = ("TICK", "WHEEL_SPEED", "WHEEL_NOSE", "BRAKE_PRESS", "STEER_POS", "INS_NAV", "INS_VEL", "INS_POS")
 #: frames that carry a SAMPLE_TICK (every sensor frame)
 SAMPLED_FRAMES = RX_NAMES[1:]
-SAMPLE_MASK = 0xFFFF  #: SAMPLE_TICK holds the low 16 bits of the sample's tick (65.536 s at 1 kHz)
-HALF_WRAP = 0x8000    #: samples up to this many ticks old (or ahead) are told apart
 
 #: (frame, signal) -> the scale the laws are built for; build() refuses a DBC that differs
 LAW_SCALES = {
@@ -138,18 +136,6 @@ LAW_PERIODS = {"WHEEL_SPEED": 1.0 / BASE_HZ, "WHEEL_NOSE": 1.0 / BASE_HZ, "BRAKE
                "STEER_POS": 1.0 / BASE_HZ, "INS_NAV": GUIDANCE_DIV / BASE_HZ,
                "INS_VEL": GUIDANCE_DIV / BASE_HZ, "INS_POS": GUIDANCE_DIV / BASE_HZ, "VALVE_CMD": 1.0 / BASE_HZ,
                "STEER_CMD": 1.0 / BASE_HZ}
-
-
-def sample_tick(now: int, low: int) -> int:
-    """The full tick a sample stamped ``low`` (its tick's low 16 bits) was taken at, for a frame
-    arriving for tick ``now``: the tick nearest ``now`` with those low bits, at most 32,767
-    ticks before or 32,768 after it (0 at the earliest). A tick after ``now`` is a plant running
-    ahead of the fsw (realtime mode, or ticks the fsw missed): :class:`fsw.health.InputMonitor`
-    counts it as taken now. An age is misread only beyond 32.7 s at 1 kHz; every input deadline
-    is at most 1 s (``HLTH_INS_TMO``), and a lockstep run's watchdog ends after 5 s without
-    frames, so every sample older than its deadline is seen as stale."""
-    t = now - (((now - low + HALF_WRAP) & SAMPLE_MASK) - HALF_WRAP)
-    return t if t > 0 else 0
 
 
 def chain_config(v: dict[str, float]) -> ChainConfig:

@@ -26,7 +26,7 @@ import math
 
 from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
-from fsw.health import InputMonitor
+from fsw.health import InputMonitor, sample_tick
 from fsw.apps.rv_roll.roll_angle import RollAngleIntegrator
 from fsw.apps.rv_roll.switching import RATE_Q, RollSwitchingConfig, RollSwitchingLaw
 from fsw.params import ParamDef, ParamTable
@@ -169,7 +169,7 @@ class RvRollApp:
             self.thrust_raw = signals["THRUST"]
             self.qbar_raw = signals["QBAR"]
             self.impulse_raw += 2 * abs(self.thrust_raw)
-            self.aux_in.arrived()
+            self.aux_in.arrived(sample_tick(self.tick + 1, signals["SAMPLE_TICK"]))  # low 16 bits
 
     def on_corrupt(self, name: str) -> None:
         if name == "RATE_SENSOR":

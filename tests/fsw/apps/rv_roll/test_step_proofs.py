@@ -42,7 +42,7 @@ def flight(n: int):
         if k >= 8 and not 100 <= k < 110:
             frames.append(("RATE_SENSOR", {"ROLL_RATE": p, "STATUS": 0 if 200 <= k < 203 else 1, "SAMPLE_TICK": k}))
         if k % 10 == 0:
-            frames.append(("THRUST_AIR", {"THRUST": -1500 + k % 3000, "QBAR": 30000, "STATUS": 1}))
+            frames.append(("THRUST_AIR", {"THRUST": -1500 + k % 3000, "QBAR": 30000, "STATUS": 1, "SAMPLE_TICK": k & 0xFFFF}))
         yield k, frames, ("RATE_SENSOR",) if k in (107, 300) else ()
 
 
