@@ -9,9 +9,15 @@ pay (it did, on the first tick of every run: the INIT -> ACTIVE notice overran t
 STATUSTEXT therefore reaches the ground station at the next telemetry or heartbeat group
 after its event (within one telemetry period: 50 ms at the default 20 Hz); the event's own tick
 is in the kept log. At most :data:`QUEUED` messages wait; more are counted as ``dropped``.
+
+Deadline misses are said live the same way (:meth:`EventLog.deadlines`, once a second from the
+heartbeat group): the run's count as NAMED_VALUE_FLOAT ``dl_miss`` and, when it grew, a WARNING
+STATUSTEXT with the new misses.
 """
 
 from __future__ import annotations
+
+MAV_SEVERITY_WARNING = 4   #: MAVLink severity of a deadline-miss report
 
 #: events kept per run for the stats (bounded memory over any run)
 KEPT = 1000
@@ -23,13 +29,14 @@ class EventLog:
     """Events of one app: ``events`` (tick, text) kept, STATUSTEXT queued for ``tlm``
     (a :class:`interfaces.mavlink.telemetry.TelemetryLink` or None: nothing queued)."""
 
-    __slots__ = ("events", "queued", "dropped", "tlm")
+    __slots__ = ("events", "queued", "dropped", "tlm", "misses_said")
 
     def __init__(self, tlm) -> None:
         self.events: list[tuple[int, str]] = []
         self.queued: list[tuple[int, str]] = []
         self.dropped = 0
         self.tlm = tlm
+        self.misses_said = 0
 
     def record(self, tick: int, severity: int, text: str) -> None:
         """Keep the event (the first :data:`KEPT`) and queue its STATUSTEXT."""
@@ -45,6 +52,18 @@ class EventLog:
             self.queued.append((severity, text))
         else:
             self.dropped += 1
+
+    def deadlines(self, ms: int, total: int) -> None:
+        """Once a second (heartbeat group): the run's deadline misses so far (``total``: rate
+        groups over budget and cycles over their period) to the ground station, at ``ms`` of
+        the run; a WARNING STATUSTEXT when they grew since the last call."""
+        if self.tlm is None:
+            return
+        self.tlm.named_value_float(ms, "dl_miss", float(total))
+        if total > self.misses_said:
+            self.say(MAV_SEVERITY_WARNING, f"deadline: {total - self.misses_said} misses in the last "
+                                           f"second ({total} since the start)")
+            self.misses_said = total
 
     def flush(self) -> None:
         """Send the queued STATUSTEXT messages, oldest first (from a telemetry group)."""

@@ -47,6 +47,8 @@ class Executive:
 
     groups: list[RateGroup] = field(default_factory=list)
     between_ticks: Callable[[], None] | None = None
+    #: cycles that overran their period, counted by whoever paces them (the node, in realtime)
+    cycle_overruns: int = 0
 
     def __post_init__(self) -> None:
         names = set()
@@ -94,7 +96,13 @@ class Executive:
 
     @property
     def deadline_misses(self) -> int:
+        """Rate-group runs over their budget."""
         return sum(g.misses for g in self.groups)
+
+    @property
+    def misses_total(self) -> int:
+        """Every deadline miss: rate groups over budget and cycles over their period."""
+        return self.deadline_misses + self.cycle_overruns
 
     def stats(self) -> dict:
         return {g.name: g.stats() for g in self.groups}

@@ -208,7 +208,7 @@ def stats(node, app, codec, wall, error, tlm=None, bus_tx_overruns=None) -> dict
         "telemetry": tlm.counters() if tlm is not None else None,
         "bus_tx_overruns": bus_tx_overruns,
         "deadline_misses": app.executive.deadline_misses, "rate_groups": app.executive.stats(),
-        "realtime_overruns": node.realtime_overruns,
+        "realtime_overruns": app.executive.cycle_overruns,
         "realtime_notices": node.realtime_notices,
         "jitter_us": ({"p50": lat[len(lat) // 2], "p99": lat[min(len(lat) - 1, len(lat) * 99 // 100)],
                        "p99.9": lat[min(len(lat) - 1, len(lat) * 999 // 1000)],

@@ -70,7 +70,6 @@ class FswNode:
         self.tick_repeats = 0
         self.stopped = False
         self.realtime_lateness_us = array.array("i")
-        self.realtime_overruns = 0
         self.realtime_notices: list[str] = []
         self._rx_names = set(app.rx_names)
         self._tick_id = codec.frame_id("TICK")
@@ -212,7 +211,7 @@ class FswNode:
             late = time.perf_counter() - target
             self.run_tick(k)
             if time.perf_counter() - target > period:
-                self.realtime_overruns += 1
+                self.app.executive.cycle_overruns += 1
             lateness.append(int(late * 1e6))
             k += 1
             if time.monotonic() - last_heard > self.tick_timeout_s:

@@ -19,6 +19,10 @@ class Recorder:
 
     def __init__(self) -> None:
         self.said: list[tuple[int, str, set[str]]] = []
+        self.named: list[tuple[int, str, float]] = []
+
+    def named_value_float(self, ms: int, name: str, value: float) -> None:
+        self.named.append((ms, name, value))
 
     def statustext(self, severity: int, text: str) -> None:
         callers = {f.function for f in inspect.stack()[1:12]}
@@ -67,3 +71,21 @@ def test_statustext_is_sent_by_telemetry_not_by_the_control_groups(name):
     for _, text, callers in rec.said:
         assert not callers & fast, (text, callers & fast)
         assert callers & {"_telemetry", "_heartbeat"}, (text, callers)
+
+
+def test_deadline_misses_are_said_live_once_a_second():
+    """Issue 15: a deadline miss is visible live: the count as NAMED_VALUE_FLOAT dl_miss at every
+    heartbeat (ticks 0, 1000, 2000 at 1 kHz), a WARNING STATUSTEXT in the second it grew."""
+    run = InProcessRun(scenario.load("rv_roll_const_q", {}))
+    rec = Recorder()
+    run.app.tlm = rec
+    run.app.log.tlm = rec
+    for g in run.app.executive.groups:   # no real overrun on a loaded machine: only the ones made here
+        g.budget_ns = 10**15
+    run.run(max_ticks=500)
+    run.app.executive.groups[0].misses += 3      # the control group over its budget 3 times
+    run.app.executive.cycle_overruns += 2        # and 2 realtime cycles over their period
+    run.run(max_ticks=2001)
+    assert [(ms, v) for ms, name, v in rec.named if name == "dl_miss"] == [(0, 0.0), (1000, 5.0), (2000, 5.0)]
+    warnings = [t for sev, t, _ in rec.said if t.startswith("deadline")]
+    assert warnings == ["deadline: 5 misses in the last second (5 since the start)"]

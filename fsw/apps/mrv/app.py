@@ -362,6 +362,7 @@ class MrvApp:
         if tlm is None:
             return
         self.log.flush()
+        self.log.deadlines(tick * 1000 // BASE_HZ, self.executive.misses_total)
         tlm.heartbeat(MODES[self.mode], self.mode != FAILSAFE, self.mode == FAILSAFE)
         fast = self.executive.groups[2]
         load = fast.last_ns * (BASE_HZ // FAST_DIV) // 1_000_000

@@ -484,6 +484,7 @@ class RolloutApp:
         if tlm is None:
             return
         self.log.flush()
+        self.log.deadlines(tick * 1000 // BASE_HZ, self.executive.misses_total)
         tlm.heartbeat(MODES[self.mode], self.mode in (ACTIVE, DEGRADED), self.mode == SAFE)
         control = self.executive.groups[0]
         load = control.last_ns * BASE_HZ // 1_000_000

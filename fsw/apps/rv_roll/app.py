@@ -233,6 +233,7 @@ class RvRollApp:
         if tlm is None:
             return
         self.log.flush()
+        self.log.deadlines(tick * 1000 // BASE_HZ, self.executive.misses_total)
         tlm.heartbeat(MODES[self.mode], self.mode == ACTIVE, self.mode == FAILSAFE)
         control = self.executive.groups[0]
         load = control.last_ns * BASE_HZ // 1_000_000  # permille of the base period
