@@ -11,13 +11,22 @@ ratio ``T(t) = (A_y + i A_z) / (i A_c)`` to the command ``A_c`` along inertial z
 * ``max_outofplane_frac``: largest ``|Im T|`` after the command; ``overshoot_frac``: largest
   ``Re T`` less 1; ``rise_time_s``: from the command to ``Re T`` >= 0.9 (None if never);
   ``max_fin_deg``: largest body fin deflection ``|dP + i dY|`` (actuator position).
-* ``diverged``: ``|T|`` exceeds :data:`DIVERGED_RATIO` at some time. ``growth_rate_per_s``:
-  least-squares slope of ``ln|T - T_ref|`` (the error envelope; ``T_ref`` = the LTI loop's
-  equilibrium ``(I - A)^-1 B`` when diverged, which exists for an unstable loop too, the final
-  mean otherwise) over the second half of the samples from the command to the end of the linear
-  range (``|A|`` below :data:`LINEAR_G` of the run's aerodynamics, body rates below
-  :data:`LINEAR_RATE`, fins below :data:`LINEAR_FIN_DEG`) where the envelope is above :data:`ENVELOPE_FLOOR`: the growth (or
-  decay) rate of the slowest mode.
+* ``diverged``: ``|T|`` exceeds :data:`DIVERGED_RATIO` at some time. ``growth_rate_per_s``
+  (1/s): the growth (or decay) rate of the mode that dominates the error ``T - T_ref`` at the
+  end of the fit window (``T_ref`` = the LTI loop's equilibrium ``(I - A)^-1 B`` when diverged,
+  which exists for an unstable loop too, the final mean otherwise). The window runs from 50 ms
+  after the command to the end of the linear range (``|A|`` below :data:`LINEAR_G` of the run's
+  aerodynamics, body rates below :data:`LINEAR_RATE`, fins below :data:`LINEAR_FIN_DEG`) or the
+  last sample where ``|T - T_ref|`` is above :data:`ENVELOPE_FLOOR`. The error there is a sum
+  of the closed loop's complex modes (3 for a two-loop, 4 for a three-loop: :data:`MODES`), fitted
+  by the matrix pencil (Hua and Sarkar, IEEE Trans. ASSP 38(5), 1990) on at most
+  :data:`PENCIL_SAMPLES` samples, noise (:data:`SV_FLOOR`) and a forced ripple
+  (:data:`UNDAMPED_PER_S`) left out. A single slope of ``ln|T - T_ref|`` reads a growing mode
+  low while a stable mode of similar size shares the window (3R with Ixx 5 at 20 and 50 Hz:
+  the linear range lasts 0.4 and 0.9 s after the command, the neighbour decays at -5.1 and
+  -3.2 /s; the slope read 14 % and 8 % low, the pencil 1.2 % and 0.6 %). In a run that settles
+  it is the decay of the mode left at the end of the window, which is not the loop's slowest
+  where that one is barely excited (3B at 20 and 50 Hz).
 * ``lti_max_real_per_s``: the growth rate of the sampled (1 kHz, body ZOH) linear closed loop
   for the same settings (``ln(spectral radius) / T``), ``lti_dc_inplane`` / ``lti_dc_outofplane``
   its DC response (None where it is unstable), and ``lti_stable``; ``agrees_with_lti``: stable
@@ -46,6 +55,19 @@ LINEAR_FIN_DEG = 40.0   # fins well inside the 90 deg limit
 LINEAR_G = {"atan": 1.5, "linear": 1.5}
 LINEAR_RATE = 24.0      # rad/s: 75 % of the rate gyros' +-32 rad/s (IMU_RATE)
 ENVELOPE_FLOOR = 2e-3   # above the accelerometer's 2**-11 G quantization at 0.5 G
+#: complex modes of each closed loop (notes section 3): two-loop (v~, w~, d~), three-loop and xi~
+MODES = {"2": 3, "3": 4}
+#: [C] chosen: slower than this (1/s) is a forced ripple (the atan aero's 4P, constant in
+#: amplitude) or what is left of a final mean not quite settled (+0.03 /s in spin_10hz_ixx's
+#: 2B), not a mode of the loop (the slowest of the scenarios' loops, the two-loop at 20 Hz with
+#: Ixx 5, decays at -0.18 /s)
+UNDAMPED_PER_S = 0.1
+#: [C] chosen: modes whose singular value in the pencil is below this fraction of the largest
+#: are not fitted: the accelerometer count and the atan aero's distortion (spin_10hz_ixx's 3R:
+#: 1, 0.099, 0.0041 above it, 7e-4, 6e-4, 4e-4 the noise below)
+SV_FLOOR = 2e-3
+PENCIL_SAMPLES = 400    # [C] chosen: a 200 x 200 pencil (~10 ms); >= 2.5 samples per period of
+                        # every mode still alive after 50 ms in a 1 s window
 DC_TOL = 0.01           # fraction of the command; atan aero and the wire quantization, see the scenarios
 GROWTH_TOL = 0.10       # issue 13: "the bench diverges with the predicted growth rate (within 10 %)"
 
@@ -68,15 +90,38 @@ def lti_prediction(settings: dict) -> dict:
             "lti_dc_outofplane": None if T is None else round(T.imag, 5)}
 
 
-def _growth(t, T, ref, a_abs, a_max, w_abs, fin_deg, i0) -> float | None:
+def dominant_mode(t: np.ndarray, e: np.ndarray, order: int) -> complex | None:
+    """The mode ``s`` (1/s, complex) of the sum of ``order`` complex exponentials fitted to the
+    samples ``e`` at the equally spaced times ``t`` (matrix pencil) that dominates at the last
+    sample (the largest ``|c_j z_j^(N-1)|``) among those with ``|Re s|`` of at least
+    :data:`UNDAMPED_PER_S` (None if there is none)."""
+    step = max(1, len(e) // PENCIL_SAMPLES)
+    y = e[::step]
+    n = len(y)
+    rows = n - n // 2
+    hankel = np.lib.stride_tricks.sliding_window_view(y, n // 2 + 1)[:rows]
+    _, sv, vh = np.linalg.svd(hankel, full_matrices=False)
+    order = min(order, int(np.count_nonzero(sv > SV_FLOOR * sv[0])))
+    v = vh[:order].conj().T
+    z = np.linalg.eigvals(np.linalg.pinv(v[:-1]) @ v[1:])
+    c = np.linalg.lstsq(np.vander(z, n, increasing=True).T, y, rcond=None)[0]
+    modes = np.log(z) / (step * (t[1] - t[0]))
+    size = np.where(np.abs(modes.real) >= UNDAMPED_PER_S, np.abs(c * z ** (n - 1)), -1.0)
+    j = int(np.argmax(size))
+    return None if size[j] < 0 else complex(modes[j])
+
+
+def _growth(t, T, ref, a_abs, a_max, w_abs, fin_deg, i0, order) -> float | None:
     lin = np.flatnonzero((a_abs > a_max) | (w_abs > LINEAR_RATE) | (fin_deg > LINEAR_FIN_DEG))
+    lin = lin[lin >= i0]
     i1 = lin[0] if lin.size else len(t)
-    env = np.abs(T[i0:i1] - ref)
-    keep = np.flatnonzero(env > ENVELOPE_FLOOR)
-    if keep.size < 20:
+    err = T[i0:i1] - ref
+    above = np.flatnonzero(np.abs(err) > ENVELOPE_FLOOR)
+    if above.size < 4 * order:
         return None
-    keep = keep[keep.size // 2:]
-    return float(np.polyfit(t[i0:i1][keep], np.log(env[keep]), 1)[0])
+    n = above[-1] + 1
+    mode = dominant_mode(t[i0:i0 + n], err[:n], order)
+    return None if mode is None else mode.real
 
 
 def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = None) -> dict:
@@ -103,7 +148,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     pred = lti_prediction(settings)
     ref = pred.pop("lti_equilibrium") if diverged else complex(win.mean())
     growth = _growth(t, T, ref, np.abs(a), LINEAR_G[settings["vehicle.aero"]],
-                     np.hypot(ts["q_rad_s"], ts["r_rad_s"]), fin_deg, i0)
+                     np.hypot(ts["q_rad_s"], ts["r_rad_s"]), fin_deg, i0, MODES[topology_name(settings)[0]])
     out = {
         "sim_time_s": float(t[-1] + dt),
         "topology": topology_name(settings),

@@ -66,3 +66,19 @@ def test_rise_and_overshoot_of_a_second_order_step():
     first = t[np.argmax(y >= 0.9)]
     assert s["rise_time_s"] == pytest.approx(first, abs=1e-3)
     assert s["max_outofplane_frac"] == 0.0 and s["topology"] == "2R"
+
+
+def test_growing_mode_beside_a_stable_mode_of_the_same_size():
+    # issue 13 item: 3R with Ixx 5 at 20 Hz. LTI at 1 kHz: +4.233 /s growing beside a mode at
+    # -5.11 /s of nearly the same frequency in the roll-stabilized frame, and one at -9.6 /s;
+    # sizes and phases at the window's start (50 ms after the command) as the bench's fit. The
+    # linear range (|A| < 1.5 G = 3 commands) ends ~0.4 s later. A single slope of ln|T - 1| over
+    # its second half reads 4.56 /s here (8 % high; 3.63 /s on the bench, 14 % low); the fit of
+    # the modes must read the growing one within 2 %.
+    t = np.arange(600) * 1e-3
+    modes = ((0.366 - 0.136j, 4.233 + 5.07j), (-2.754 + 0.49j, -5.11 - 0.2j), (0.841 + 0.494j, -9.6 - 24.3j))
+    T = np.where(t < 0.05, 0.0, 1.0 + sum(c * np.exp(lam * (t - 0.05)) for c, lam in modes))
+    s = S.metrics(_ts(T), _settings(20.0, 3) | {"vehicle.Ixx_kgm2": 5.0})
+    assert s["diverged"] and s["lti_max_real_per_s"] == pytest.approx(4.233, abs=1e-3)
+    assert s["growth_rate_per_s"] == pytest.approx(4.233, rel=0.02)
+    assert s["agrees_with_lti"]
