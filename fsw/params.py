@@ -1,7 +1,9 @@
 """The typed parameter table of a flight app: names, units, ranges, defaults, applied between ticks.
 
 Each parameter has a stable id (at most 16 characters, usable as a MAVLink param id), a type,
-a default, an inclusive range and a unit. :meth:`ParamTable.set` range-checks a value and runs
+a default, an inclusive range and a unit. A parameter with ``choices`` is named: its value is
+the index of one of those names (MAVLink carries the index); :meth:`ParamTable.update` takes
+the name or the index, anything else is refused with the names. :meth:`ParamTable.set` range-checks a value and runs
 the app's cross-checks (e.g. pa < pb < pc < pd) before anything changes; a refused value leaves
 the table untouched and returns the reason. Accepted changes are applied by the app between
 ticks (PX4 ``parameters_updated()`` style): laws never read the table themselves.
@@ -28,7 +30,8 @@ DESIGN = "design"   #: an input of the app's generated coefficient tables (refus
 @dataclass(frozen=True)
 class ParamDef:
     """One parameter: id, default, inclusive range, unit, one-line description, integer or not,
-    and when it may change (:data:`FLIGHT`, :data:`BOOT` or :data:`DESIGN`)."""
+    when it may change (:data:`FLIGHT`, :data:`BOOT` or :data:`DESIGN`), and for a named
+    parameter its ``choices`` (value ``i`` is ``choices[i]``: integer, range 0..len-1)."""
 
     name: str
     default: float
@@ -38,8 +41,11 @@ class ParamDef:
     doc: str
     integer: bool = False
     apply: str = FLIGHT
+    choices: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        if self.choices and not (self.integer and self.lo == 0 and self.hi == len(self.choices) - 1):
+            raise ValueError(f"{self.name}: a named parameter is an integer 0..{len(self.choices) - 1}")
         if self.apply not in (FLIGHT, BOOT, DESIGN):
             raise ValueError(f"{self.name}: apply must be flight, boot or design")
         if not 1 <= len(self.name) <= 16:
@@ -73,6 +79,10 @@ class ParamTable:
     def get(self, name: str) -> float:
         return self._values[name]
 
+    def choice(self, name: str) -> str:
+        """The name of a named parameter's value (``CTRL_TOPO`` 3 -> ``"3R"``)."""
+        return self._defs[name].choices[int(self._values[name])]
+
     def param_type(self, name: str) -> int:
         return MAV_PARAM_TYPE_INT32 if self._defs[name].integer else MAV_PARAM_TYPE_REAL32
 
@@ -105,14 +115,20 @@ class ParamTable:
                         f"tables (set it before the run, e.g. hil run --set; hil design regenerates them)")
             if in_flight and d.apply == BOOT:
                 return f"{name} cannot change in flight: it is read at start-up only"
+            if d.choices and isinstance(value, str) and value.strip() in d.choices:
+                value = d.choices.index(value.strip())
             try:
                 v = float(value)
             except (TypeError, ValueError):
+                if d.choices:
+                    return f"{name}={value!r}: choose one of {', '.join(d.choices)}"
                 return f"{name}: {value!r} is not a number"
             if not math.isfinite(v):
                 return f"{name}: {value!r} is not finite"
             if d.integer and v != int(v):
                 return f"{name}: {value!r} is not an integer"
+            if d.choices and not d.lo <= v <= d.hi:
+                return f"{name}={value!r}: choose one of {', '.join(d.choices)} (or their index 0..{int(d.hi)})"
             if not d.lo <= v <= d.hi:
                 return f"{name}={v:g} out of range [{d.lo:g}, {d.hi:g}] {d.unit}".rstrip()
             new[name] = v

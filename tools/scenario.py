@@ -6,6 +6,15 @@ dotted keys (``vehicle.y0_ft``), ``[criteria]`` (summary key = required bool, or
 and ``[document]`` (what the document reports, shown beside the results). Keys of the app's
 flight parameters (``control.*``, ``telemetry.*``) go to the flight software; all others to the
 plant. Every problem is a one-line :class:`tools.errors.UsageError`.
+
+Keyed criteria: ``[criteria.SETTING.VALUE]`` holds criteria for the runs where the named setting
+``SETTING`` (one with named values: a plant setting's ``choices`` or a flight parameter's
+``ParamDef.choices``; its dotted key, or its last part where that names one setting) has the
+value ``VALUE``, after the file and ``--set``. They are merged over the flat ``[criteria]``
+(a keyed entry replaces the flat one of the same summary key), in file order. E.g. with
+``[criteria.topology.3B]``, ``hil run spin_2hz --set control.topology=3B`` is judged by the
+flat criteria and 3B's. A setting without named values, or a value it does not have, is a
+usage error whatever the run's settings.
 """
 
 from __future__ import annotations
@@ -124,5 +133,35 @@ def load(name: str, overrides: dict | None = None) -> Scenario:
         for pid, key in inverse.items():
             reason = reason.replace(pid, key)
         raise UsageError(reason)
+    named = {s.key: (s.choices, plant[s.key]) for s in plant_module.SETTINGS if s.choices}
+    for key, pid in fsw_module.SCENARIO_KEYS.items():
+        if table.definition(pid).choices:
+            named[key] = (table.definition(pid).choices, table.choice(pid))
+    criteria = _criteria(name, data.get("criteria", {}), named)
     return Scenario(name, data.get("description", ""), app, plant, table.values(),
-                    dict(data.get("criteria", {})), dict(data.get("document", {})), dict(overrides or {}))
+                    criteria, dict(data.get("document", {})), dict(overrides or {}))
+
+
+def _criteria(name: str, raw: dict, named: dict[str, tuple[tuple[str, ...], str]]) -> dict:
+    """The flat criteria of ``raw`` with the keyed tables (``[criteria.SETTING.VALUE]``) that
+    match the run merged over them; ``named``: setting key -> (its value names, the run's)."""
+    if not isinstance(raw, dict):
+        raise UsageError(f"scenario {name}: criteria must be a table like [criteria]")
+    out = {k: v for k, v in raw.items() if not isinstance(v, dict)}
+    for setting, by_value in raw.items():
+        if not isinstance(by_value, dict):
+            continue
+        keys = [k for k in named if k == setting] or [k for k in named if k.rsplit(".", 1)[-1] == setting]
+        if len(keys) != 1:
+            raise UsageError(f"scenario {name}: [criteria.{setting}.VALUE] must name one setting with named "
+                             f"values ({', '.join(sorted(named)) or 'this app has none'})")
+        choices, now = named[keys[0]]
+        for value, table in by_value.items():
+            if value not in choices:
+                raise UsageError(f"scenario {name}: [criteria.{setting}.{value}]: {keys[0]} has no value "
+                                 f"{value!r} (choose one of {', '.join(choices)})")
+            if not isinstance(table, dict) or any(isinstance(v, dict) for v in table.values()):
+                raise UsageError(f"scenario {name}: [criteria.{setting}.{value}] must be a table of "
+                                 f"summary key = bool, number or [lo, hi]")
+        out.update(by_value.get(now, {}))
+    return out

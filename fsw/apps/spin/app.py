@@ -67,9 +67,9 @@ BAM32_RAD = 2.0 * math.pi / 2.0 ** 32
 
 PARAMS = [
     ParamDef("CTRL_TOPO", 3, 0, 3, "", "autopilot: 0 2B, 1 2R, 2 3B, 3 3R (two/three loop, body/roll-stabilized)",
-             integer=True),
+             integer=True, choices=TOPOLOGIES),
     ParamDef("CTRL_GAINS", 0, 0, 1, "", "gain set of the tables: 0 document (printed), 1 design (LQR)",
-             integer=True, apply=DESIGN),
+             integer=True, apply=DESIGN, choices=GAIN_SETS),
     ParamDef("CMD_G", 0.5, -20.0, 20.0, "G", "acceleration command along inertial z (section IX: 0.5 and 5 G)"),
     ParamDef("CMD_T0", 0.0, 0.0, 600.0, "s", "time the command steps on"),
     ParamDef("HLTH_IMU_TMO", 0.003, 0.001, 0.1, "s", "IMU / roll-angle frame deadline"),
@@ -81,8 +81,6 @@ SCENARIO_KEYS = {
     "control.topology": "CTRL_TOPO", "control.gains": "CTRL_GAINS", "control.cmd_g": "CMD_G",
     "control.cmd_t0_s": "CMD_T0", "control.imu_deadline_s": "HLTH_IMU_TMO", "telemetry.rate_hz": "TLM_HZ",
 }
-#: parameters that also take names (a scenario or ``--set`` may say ``control.topology=3R``)
-PARAM_CHOICES = {"CTRL_TOPO": TOPOLOGIES, "CTRL_GAINS": GAIN_SETS}
 
 RX_NAMES = ("TICK", "IMU_ACC", "IMU_RATE", "ROLL")
 
@@ -104,23 +102,8 @@ def check_params(v: dict[str, float]) -> str | None:
     return None
 
 
-class SpinParamTable(ParamTable):
-    """The parameter table, where :data:`PARAM_CHOICES` parameters also take their names
-    (``CTRL_TOPO="3R"`` is ``CTRL_TOPO=3``): the shared scenario code hands string values of
-    fsw keys to :meth:`update` unchanged, and a MAVLink parameter is a number."""
-
-    def update(self, changes: dict[str, float]) -> str | None:
-        mapped = {}
-        for name, value in changes.items():
-            names = PARAM_CHOICES.get(name)
-            if names is not None and isinstance(value, str) and value.strip() in names:
-                value = names.index(value.strip())
-            mapped[name] = value
-        return super().update(mapped)
-
-
 def new_param_table() -> ParamTable:
-    return SpinParamTable(PARAMS, check_params)
+    return ParamTable(PARAMS, check_params)
 
 
 def build(params: ParamTable, telemetry, codec, tables) -> "SpinApp":
