@@ -35,6 +35,7 @@ RUNS = {
     "2hz_3B": ("spin_2hz", ["control.topology=3B"], []),
     "2hz_2R_virtual": ("spin_2hz", ["control.topology=2R"], ["--can", "virtual"]),
     "20hz_3R_linear": ("spin_20hz", ["control.topology=3R", "vehicle.aero=linear"], ["--duration", "3"]),
+    "20hz_ixx_3R": ("spin_20hz_ixx", ["control.topology=3R"], ["--duration", "1.5"]),
     "imu_silence": ("spin_2hz", ["control.topology=3R", "fault.sensor_frame=IMU_ACC",
                                  "fault.silence_from_s=1.0", "fault.silence_for_s=0.2"], []),
 }
@@ -123,6 +124,31 @@ def test_unstable_3r_diverges_at_the_lti_growth_rate(runs):
     assert s["diverged"]
     assert s["growth_rate_per_s"] == pytest.approx(s["lti_max_real_per_s"], rel=0.10)
     assert s["lti_dc_inplane"] is None
+    assert s["criteria_passed"], s["criteria"]
+
+
+def test_3b_is_judged_by_the_3b_windows(runs):
+    # issue 13: criteria per topology ([criteria.topology.3B] of spin_2hz): the run's criteria
+    # hold 3B's final-fraction windows, around the notes' 3B DC (0.7346, 0.4681), away from the
+    # two-loop's (0.9997, 0.0212) that a flat table for the default topology would ask
+    proc, out, s = result(runs, "2hz_3B")
+    for key, (mine, other) in {"final_inplane_frac": (0.7346, 0.9997),
+                               "final_outofplane_frac": (0.4681, 0.0212)}.items():
+        lo, hi = s["criteria"][key]["required"]
+        assert lo <= mine <= hi and not lo <= other <= hi, (key, lo, hi)
+        assert s["criteria"][key]["ok"]
+    assert s["criteria_passed"] and proc.returncode == 0
+
+
+def test_3r_growth_at_20hz_ixx5_agrees_with_the_lti(runs):
+    # issue 13 item 3: 3R, Ixx 5, 20 Hz (atan aero): LTI at 1 kHz +4.233 /s; the bench's fit
+    # within the issue's 10 % (the single log slope read 3.63 /s, 14 % low), judged by the
+    # scenario's 3R table (diverged, growth window, agreement with the LTI)
+    proc, out, s = result(runs, "20hz_ixx_3R")
+    assert s["lti_max_real_per_s"] == pytest.approx(4.233, abs=0.001)
+    assert s["diverged"] and s["growth_rate_per_s"] == pytest.approx(4.233, rel=0.10)
+    assert s["agrees_with_lti"]
+    assert {"diverged", "growth_rate_per_s", "agrees_with_lti"} <= set(s["criteria"])
     assert s["criteria_passed"], s["criteria"]
 
 

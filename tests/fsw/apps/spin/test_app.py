@@ -215,6 +215,65 @@ def test_parameters_in_flight(codec):
     assert "cannot change in flight" in app.params.set("CTRL_GAINS", 1)
 
 
+# -- telemetry ---------------------------------------------------------------------------
+
+class Recorder:
+    """Stands in for the MAVLink link: records the last call of each message."""
+
+    def __init__(self):
+        self.last, self.named, self.text = {}, {}, []
+
+    def register_named_value(self, name):
+        assert len(name) <= 10, name  # NAMED_VALUE_FLOAT.name is char[10]
+
+    def attitude(self, ms, *values):
+        self.last["ATTITUDE"] = values
+
+    def servo_output_raw(self, usec, outputs):
+        self.last["SERVO_OUTPUT_RAW"] = tuple(outputs)
+
+    def named_value_float(self, ms, name, value):
+        self.named[name] = value
+
+    def statustext(self, severity, text):
+        self.text.append(text)
+
+    def heartbeat(self, *a):
+        self.last["HEARTBEAT"] = a
+
+    def sys_status(self, *a):
+        self.last["SYS_STATUS"] = a
+
+    def poll(self):
+        return 0
+
+
+def test_mavlink_attitude_fins_and_the_in_and_out_of_plane_acceleration(codec):
+    # issue 13: ATTITUDE, SERVO_OUTPUT_RAW for the fins, NAMED_VALUE_FLOAT in-plane /
+    # out-of-plane acceleration and topology. At phi = 90 deg the roll-stabilized frame's y is
+    # the body's -z and its z the body's y (x~_stab = exp(i phi) x~_body): in-plane (along the
+    # inertial-z command) = body A_y, out-of-plane (Im of A~ / i) = -A_y,stab = body A_z.
+    table = sp.new_param_table()
+    assert table.update({"CTRL_TOPO": "3B", "TLM_HZ": 50}) is None
+    rec = Recorder()
+    app = sp.build(table, rec, codec, C)
+    f = Feed(app, ay=100, az=-300, q=40, r=-25, bam_per_tick=0)
+    f.phi = lambda k: 1 << 30  # 90 deg
+    frame = f.run(1001)  # telemetry every 20 ticks, heartbeat at tick 1000
+    roll, pitch, yaw, p, q, r = rec.last["ATTITUDE"]
+    assert roll == pytest.approx(math.pi / 2, abs=1e-9) and (pitch, yaw) == (0.0, 0.0)
+    assert q == pytest.approx(40 * RATE_LSB) and r == pytest.approx(-25 * RATE_LSB)
+    assert rec.named["a_inplane"] == pytest.approx(100 * ACC_LSB, abs=1e-8)
+    assert rec.named["a_outplane"] == pytest.approx(-300 * ACC_LSB, abs=1e-8)
+    assert rec.named["topology"] == 2.0 and rec.named["mode"] == sp.ACTIVE
+    # fins: 1500 us centred, 500 us per 90 deg, from the fin commands of the telemetry tick
+    fin_deg = [math.degrees(v * FIN_Q.lsb) for v in (app.dp, app.dy)]
+    assert rec.last["SERVO_OUTPUT_RAW"] == tuple(round(1500 + d * 500 / 90) for d in fin_deg)
+    assert rec.named["dP_deg"] == pytest.approx(fin_deg[0]) and frame["MODE"] == sp.ACTIVE
+    assert rec.last["HEARTBEAT"] == ("ACTIVE", True, False)
+    assert any(t.startswith("ACTIVE: autopilot 3B") for t in rec.text)
+
+
 # -- purity ------------------------------------------------------------------------------
 
 def test_control_task_is_pure_and_allocation_free(codec):
