@@ -62,10 +62,13 @@ MODES = {"2": 3, "3": 4}
 #: 2B), not a mode of the loop (the slowest of the scenarios' loops, the two-loop at 20 Hz with
 #: Ixx 5, decays at -0.18 /s)
 UNDAMPED_PER_S = 0.1
-#: [C] chosen: modes whose singular value in the pencil is below this fraction of the largest
-#: are not fitted: the accelerometer count and the atan aero's distortion (spin_10hz_ixx's 3R:
-#: 1, 0.099, 0.0041 above it, 7e-4, 6e-4, 4e-4 the noise below)
-SV_FLOOR = 2e-3
+#: [C] chosen, by aerodynamics: modes whose singular value in the pencil is below this fraction
+#: of the largest are not fitted: noise, the accelerometer count and with atan aero its
+#: distortion (spin_10hz_ixx's 3R: 1, 0.099, 0.0041 above it, 7e-4, 6e-4, 4e-4 the noise below).
+#: With linear aero a lower floor keeps a growing and a stable mode of nearly the same frequency
+#: apart (3R at 60 Hz, U 70 m/s, Ixx 5: +1.59 and -2.52 /s, 0.06 rad/s apart; at 2e-3 the fit
+#: merged them and read +1.82 /s, at 5e-4 it reads +1.54)
+SV_FLOOR = {"atan": 2e-3, "linear": 5e-4}
 PENCIL_SAMPLES = 400    # [C] chosen: a 200 x 200 pencil (~10 ms); >= 2.5 samples per period of
                         # every mode still alive after 50 ms in a 1 s window
 DC_TOL = 0.01           # fraction of the command; atan aero and the wire quantization, see the scenarios
@@ -90,9 +93,10 @@ def lti_prediction(settings: dict) -> dict:
             "lti_dc_outofplane": None if T is None else round(T.imag, 5)}
 
 
-def dominant_mode(t: np.ndarray, e: np.ndarray, order: int) -> complex | None:
+def dominant_mode(t: np.ndarray, e: np.ndarray, order: int, floor: float) -> complex | None:
     """The mode ``s`` (1/s, complex) of the sum of ``order`` complex exponentials fitted to the
-    samples ``e`` at the equally spaced times ``t`` (matrix pencil) that dominates at the last
+    samples ``e`` at the equally spaced times ``t`` (matrix pencil; at most ``order`` modes, those
+    with a singular value above ``floor`` times the largest) that dominates at the last
     sample (the largest ``|c_j z_j^(N-1)|``) among those with ``|Re s|`` of at least
     :data:`UNDAMPED_PER_S` (None if there is none)."""
     step = max(1, len(e) // PENCIL_SAMPLES)
@@ -101,7 +105,7 @@ def dominant_mode(t: np.ndarray, e: np.ndarray, order: int) -> complex | None:
     rows = n - n // 2
     hankel = np.lib.stride_tricks.sliding_window_view(y, n // 2 + 1)[:rows]
     _, sv, vh = np.linalg.svd(hankel, full_matrices=False)
-    order = min(order, int(np.count_nonzero(sv > SV_FLOOR * sv[0])))
+    order = min(order, int(np.count_nonzero(sv > floor * sv[0])))
     v = vh[:order].conj().T
     z = np.linalg.eigvals(np.linalg.pinv(v[:-1]) @ v[1:])
     c = np.linalg.lstsq(np.vander(z, n, increasing=True).T, y, rcond=None)[0]
@@ -111,8 +115,8 @@ def dominant_mode(t: np.ndarray, e: np.ndarray, order: int) -> complex | None:
     return None if size[j] < 0 else complex(modes[j])
 
 
-def _growth(t, T, ref, a_abs, a_max, w_abs, fin_deg, i0, order) -> float | None:
-    lin = np.flatnonzero((a_abs > a_max) | (w_abs > LINEAR_RATE) | (fin_deg > LINEAR_FIN_DEG))
+def _growth(t, T, ref, a_abs, aero, w_abs, fin_deg, i0, order) -> float | None:
+    lin = np.flatnonzero((a_abs > LINEAR_G[aero]) | (w_abs > LINEAR_RATE) | (fin_deg > LINEAR_FIN_DEG))
     lin = lin[lin >= i0]
     i1 = lin[0] if lin.size else len(t)
     err = T[i0:i1] - ref
@@ -120,7 +124,7 @@ def _growth(t, T, ref, a_abs, a_max, w_abs, fin_deg, i0, order) -> float | None:
     if above.size < 4 * order:
         return None
     n = above[-1] + 1
-    mode = dominant_mode(t[i0:i0 + n], err[:n], order)
+    mode = dominant_mode(t[i0:i0 + n], err[:n], order, SV_FLOOR[aero])
     return None if mode is None else mode.real
 
 
@@ -147,7 +151,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     diverged = bool(np.any(np.abs(T) > DIVERGED_RATIO))
     pred = lti_prediction(settings)
     ref = pred.pop("lti_equilibrium") if diverged else complex(win.mean())
-    growth = _growth(t, T, ref, np.abs(a), LINEAR_G[settings["vehicle.aero"]],
+    growth = _growth(t, T, ref, np.abs(a), settings["vehicle.aero"],
                      np.hypot(ts["q_rad_s"], ts["r_rad_s"]), fin_deg, i0, MODES[topology_name(settings)[0]])
     out = {
         "sim_time_s": float(t[-1] + dt),

@@ -4,9 +4,10 @@ where the sampled LTI loop is stable the run settles to its DC response, where i
 the run diverges at its growth rate (within 10 %). Drawn over U in [40, 70] m/s, Ixx in
 [0, 5] kg m^2, roll rate in [0, 60] Hz and the four topologies; kept to stable loops whose
 slowest mode settles within a few seconds (decay 1.0-3.0 /s) and to unstable loops growing at
-0.5-3.0 /s below 30 Hz of roll (measured there within 2 %; above ~50 Hz the roll-stabilized
-three-loop has a second growing mode that the fit's 1.5 G window cannot separate, and reads
-6-15 % low: tools/spin/summary.py)."""
+0.5-5.0 /s over the whole 0-60 Hz (the fit of the loop's modes in tools/spin/summary.py; the
+single log slope it replaced read the roll-stabilized three-loop 6-15 % low above ~20 Hz with
+Ixx 5, where a stable mode of similar size shares the short linear range, so this proof was
+kept below 30 Hz)."""
 
 from __future__ import annotations
 
@@ -43,7 +44,7 @@ def test_bench_follows_the_lti_prediction(top, hz, U, ixx):
     values = scenarios.load("spin_2hz", {k: str(v) for k, v in sets.items()}).all_settings()
     pred = S.lti_prediction(values)
     rate = pred["lti_max_real_per_s"]
-    assume((pred["lti_stable"] and 1.0 <= -rate <= 3.0) or (not pred["lti_stable"] and hz <= 30.0 and 0.5 <= rate <= 3.0))
+    assume((pred["lti_stable"] and 1.0 <= -rate <= 3.0) or (not pred["lti_stable"] and 0.5 <= rate <= 5.0))
     if pred["lti_stable"]:
         s = fly(sets, min(8.0, 9.0 / abs(rate)))   # 9 time constants of the slowest mode
         assert not s["diverged"]
