@@ -2,8 +2,8 @@
 
 Maps the ``spin`` DBC onto :class:`plant_sim.spin.model.SpinPlant`. Each 1 ms tick it samples
 the accelerometers at the CG (``IMU_ACC``, G), the rate gyros (``IMU_RATE``, rad/s), both
-stamped with the tick's low 16 bits (``SAMPLE_TICK``), and the roll angle as BAM32 with the
-roll rate (``ROLL``); values are quantized by the DBC scales here, as the sensors would, and
+stamped with the tick's low 16 bits (``SAMPLE_TICK``), and the roll angle as BAM32
+with the same tick (``ROLL``); values are quantized by the DBC scales here, as the sensors would, and
 saturate at the signals' ranges. It applies the newest ``FIN_CMD`` (body fins, held over the
 step) and writes one row of ``timeseries.csv`` per tick: the truth before the step, with the
 acceleration both in body axes and in the roll-stabilized (inertial) frame.
@@ -59,7 +59,7 @@ class SpinIO:
         self.frame_faults = frame_fault_values(values)
         sc = codec.scale
         self._a_lsb, self._w_lsb = sc("IMU_ACC", "AY"), sc("IMU_RATE", "Q")
-        self._p_lsb, self._fin_lsb = sc("ROLL", "P"), sc("FIN_CMD", "DP")
+        self._fin_lsb = sc("FIN_CMD", "DP")
         self.dp_cmd = self.dy_cmd = 0.0
         self.fsw_mode = 0
         self.fsw_topology = 0
@@ -76,7 +76,7 @@ class SpinIO:
                              "AZ": _raw(m.az_g, a, -32768, 32767), "SAMPLE_TICK": tick}),
                 ("IMU_RATE", {"STATUS": 1, "Q": _raw(m.q_rad_s, w, -32768, 32767),
                               "R": _raw(m.r_rad_s, w, -32768, 32767), "SAMPLE_TICK": tick}),
-                ("ROLL", {"STATUS": 1, "PHI": m.phi_bam32, "P": _raw(self.plant.P, self._p_lsb, -32768, 32767)}))
+                ("ROLL", {"STATUS": 1, "PHI": m.phi_bam32, "SAMPLE_TICK": tick}))
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
         if name == "FIN_CMD":

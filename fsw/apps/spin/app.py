@@ -2,7 +2,8 @@
 
 Inputs (DBC ``spin``), every base tick (1 kHz): ``IMU_ACC`` (body accelerations A_y, A_z in G,
 2**-11 G per count), ``IMU_RATE`` (body rates Q, R, 2**-10 rad/s per count), both with the
-sample's ``SAMPLE_TICK``, and ``ROLL`` (roll angle phi as BAM32, roll rate P). Output every
+sample's ``SAMPLE_TICK``, and ``ROLL`` (roll angle phi as BAM32, with its SAMPLE_TICK). Each
+input is aged by its sample's tick (:func:`fsw.health.sample_tick`), not by its arrival. Output every
 tick: ``FIN_CMD`` (body fin commands dP, dY at 2**-13 rad per count, mode, topology).
 
 The four autopilots of :mod:`fsw.apps.spin.laws` are built at init; ``control.topology``
@@ -41,7 +42,7 @@ from fsw.apps.spin.laws import ACC_Q, FIN_Q, LAWS, RATE_Q, three_loop_table, two
 from fsw.contract import check_build
 from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
-from fsw.health import InputMonitor
+from fsw.health import InputMonitor, sample_tick
 from fsw.params import DESIGN, ParamDef, ParamTable
 from fsw.trig import cos_q30, sin_q30
 
@@ -57,7 +58,6 @@ HEALTH_ACC, HEALTH_RATE, HEALTH_ROLL = 1, 2, 4
 ACC_WIRE_FRAC = 11   # IMU_ACC.AY/AZ: 2**-11 G per count
 RATE_WIRE_FRAC = 10  # IMU_RATE.Q/R: 2**-10 rad/s per count
 FIN_WIRE_FRAC = 13   # FIN_CMD.DP/DY: 2**-13 rad per count
-P_WIRE_LSB = 2.0 ** -5  # ROLL.P: rad/s per count (telemetry only)
 ACC_LIFT = ACC_Q.frac_bits - ACC_WIRE_FRAC
 RATE_LIFT = RATE_Q.frac_bits - RATE_WIRE_FRAC
 FIN_SH = FIN_Q.frac_bits - FIN_WIRE_FRAC
@@ -89,7 +89,8 @@ RX_NAMES = ("TICK", "IMU_ACC", "IMU_RATE", "ROLL")
 LAW_SCALES = {
     ("IMU_ACC", "AY"): 2.0 ** -ACC_WIRE_FRAC, ("IMU_ACC", "AZ"): 2.0 ** -ACC_WIRE_FRAC,
     ("IMU_RATE", "Q"): 2.0 ** -RATE_WIRE_FRAC, ("IMU_RATE", "R"): 2.0 ** -RATE_WIRE_FRAC,
-    ("ROLL", "PHI"): 1.0, ("ROLL", "P"): P_WIRE_LSB,
+    ("ROLL", "PHI"): 1.0, ("ROLL", "SAMPLE_TICK"): 1.0,
+    ("IMU_ACC", "SAMPLE_TICK"): 1.0, ("IMU_RATE", "SAMPLE_TICK"): 1.0,
     ("FIN_CMD", "DP"): 2.0 ** -FIN_WIRE_FRAC, ("FIN_CMD", "DY"): 2.0 ** -FIN_WIRE_FRAC,
 }
 #: frame -> period the control group assumes (s)
@@ -133,7 +134,7 @@ class SpinApp:
         # raw inputs (wire integers), valid bits and sample ticks
         self.ay = self.az = self.q = self.r = 0
         self.phi = 0
-        self.p = 0
+        self.dphi = 0  # BAM32 counts from the previous roll sample (telemetry's roll rate)
         self.v_acc = self.v_rate = self.v_roll = 0
         self.s_acc = self.s_rate = -1
         self.acc_ok = self.rate_ok = self.roll_ok = 0
@@ -202,11 +203,13 @@ class SpinApp:
             self.q, self.r, self.s_rate = signals["Q"], signals["R"], signals["SAMPLE_TICK"]
             self.v_rate = valid
         elif name == "ROLL":
-            self.phi, self.p = signals["PHI"], signals["P"]
+            phi = signals["PHI"]
+            self.dphi = ((phi - self.phi + 0x80000000) & 0xFFFFFFFF) - 0x80000000
+            self.phi = phi
             self.v_roll = valid
         else:
             return
-        self.monitors[name].arrived()
+        self.monitors[name].arrived(sample_tick(self.tick + 1, signals["SAMPLE_TICK"]))
 
     def on_corrupt(self, name: str) -> None:
         mon = self.monitors.get(name)
@@ -278,7 +281,7 @@ class SpinApp:
         ms = tick * 1000 // BASE_HZ
         rate = 2.0 ** -RATE_WIRE_FRAC
         tlm.attitude(ms, (self.phi * BAM32_RAD + math.pi) % (2 * math.pi) - math.pi, 0.0, 0.0,
-                     self.p * P_WIRE_LSB, self.q * rate, self.r * rate)
+                     self.dphi * BAM32_RAD * BASE_HZ, self.q * rate, self.r * rate)
         fin = FIN_Q.lsb
         dp_deg, dy_deg = math.degrees(self.dp * fin), math.degrees(self.dy * fin)
         # SERVO_OUTPUT_RAW: 1500 us centred, 500 us per 90 deg of fin

@@ -40,6 +40,7 @@ class Feed:
         self.step_bam = bam_per_tick
         self.drop, self.invalid = set(), set()
         self.skew = 0  # added to IMU_RATE's SAMPLE_TICK
+        self.age = 0   # taken from ROLL's SAMPLE_TICK (a late, old roll sample)
 
     def phi(self, k):
         return (k * self.step_bam) & 0xFFFFFFFF
@@ -53,7 +54,7 @@ class Feed:
             a.on_input("IMU_RATE", {"STATUS": v("IMU_RATE"), "Q": self.q, "R": self.r,
                                     "SAMPLE_TICK": (k + self.skew) & 0xFFFF})
         if "ROLL" not in self.drop:
-            a.on_input("ROLL", {"STATUS": v("ROLL"), "PHI": self.phi(k), "P": 0})
+            a.on_input("ROLL", {"STATUS": v("ROLL"), "PHI": self.phi(k), "SAMPLE_TICK": (k - self.age) & 0xFFFF})
         a.executive.run_tick(k)
         self.k += 1
         return dict(a.tx_frames(k))["FIN_CMD"]
@@ -192,6 +193,23 @@ def test_failsafe_on_corrupt_invalid_and_mismatched_samples(codec):
     assert f.tick()["MODE"] == sp.FAILSAFE
     f.skew = 0
     assert f.tick()["MODE"] == sp.ACTIVE
+
+
+def test_a_late_old_roll_sample_is_stale_as_a_silent_one(codec):
+    """Issue 9: inputs are aged by their sample's tick, not by their arrival: ROLL arriving every
+    tick but sampled 4 ticks earlier is past the 3-tick deadline (HLTH_IMU_TMO): FAILSAFE, fins
+    centred, as when it is silent; 3 ticks old is still fresh."""
+    app = make_app(codec, CTRL_TOPO="3R")
+    f = Feed(app)
+    f.run(200)
+    f.age = 3
+    assert f.run(20)["MODE"] == sp.ACTIVE
+    f.age = 4
+    frame = f.run(20)
+    assert app.mode == sp.FAILSAFE and frame["DP"] == 0 and frame["DY"] == 0
+    assert app.health_bits() & sp.HEALTH_ROLL
+    f.age = 0
+    assert f.run(1)["MODE"] == sp.ACTIVE
 
 
 # -- parameters in flight ----------------------------------------------------------------
