@@ -73,6 +73,31 @@ class FloatDeepInTable:
         return self.s
 
 
+class Table(list):
+    """A preallocated table as a list subclass (a project class to the tracer)."""
+
+    __slots__ = ()
+
+
+class FloatInListSubclass:
+    """Float gains in a list subclass: ``value_problem`` checks the elements of exact ``list``
+    and ``tuple`` only; a subclass is "an object of a user class", its elements never looked
+    at, and the subscript result (a float) lives on the stack only."""
+
+    __slots__ = ("tab", "s")
+
+    def __init__(self) -> None:
+        self.tab = Table([0.37, 1.5])
+        self.s = 0
+
+    def step(self, x: int) -> int:
+        if x * self.tab[x & 1] > 10:
+            self.s = x
+        else:
+            self.s = 0
+        return self.s
+
+
 def test_static_check_refuses_floor_division_by_a_variable_in_place():
     # STYLE.md: no division in step. The same code written `acc = acc // self.n` is refused.
     assert step_violations(DivideInPlace.step), "acc //= self.n passed the AST check"
@@ -82,7 +107,8 @@ def test_static_check_refuses_true_division_in_place_on_an_unreached_branch():
     assert step_violations(TrueDivideOnRareBranch.step), "acc /= self.n passed the AST check"
 
 
-@pytest.mark.parametrize("law", [DivideInPlace, TrueDivideOnRareBranch, FloatDeepInTable])
+@pytest.mark.parametrize("law", [DivideInPlace, TrueDivideOnRareBranch, FloatDeepInTable,
+                                 FloatInListSubclass])
 def test_traced_proof_refuses_the_cheat(law):
     obj = law()
     with pytest.raises(AssertionError):
