@@ -4,9 +4,18 @@ Each class below breaks a rule of the style guide ("no division in step (precomp
 reciprocals), no float") in a way that the tracer + AST check of ``assert_traced_pure`` does not
 see today. Each test asserts that the proof refuses the cheat, so each FAILS on the current code
 (reproduced 2026-12-15 on 0bbe9dc).
+
+Measured with ``objects_left_per_call`` (warm-up 1 call, 3 counted): the three float mutants
+leave 1 object per call (the float parked in its free list), so where a step is also under the
+allocation count the float is caught as an allocation, not as a float; ``DivideInPlace`` leaves
+0 and ``TrueDivideOnRareBranch`` 0 on the ticks that do not reach its branch: those two pass
+every proof of tests/stepcheck.py.
 """
 
 from __future__ import annotations
+
+import functools
+import operator
 
 import pytest
 
@@ -98,6 +107,27 @@ class FloatInListSubclass:
         return self.s
 
 
+class FloatViaPartial:
+    """Float arithmetic done by a C callable that is not a builtin function: a
+    ``functools.partial`` held in a slot. The tracer takes any object whose type is not from
+    ``builtins`` as "an object of a user class"; calling it raises no ``c_call`` profile event
+    (only built-in functions do), and the float it returns is compared on the stack."""
+
+    __slots__ = ("scale", "s")
+
+    def __init__(self) -> None:
+        self.scale = functools.partial(operator.mul, 0.37)
+        self.s = 0
+
+    def step(self, x: int) -> int:
+        scale = self.scale
+        if scale(x) > 10:
+            self.s = x
+        else:
+            self.s = 0
+        return self.s
+
+
 def test_static_check_refuses_floor_division_by_a_variable_in_place():
     # STYLE.md: no division in step. The same code written `acc = acc // self.n` is refused.
     assert step_violations(DivideInPlace.step), "acc //= self.n passed the AST check"
@@ -108,7 +138,7 @@ def test_static_check_refuses_true_division_in_place_on_an_unreached_branch():
 
 
 @pytest.mark.parametrize("law", [DivideInPlace, TrueDivideOnRareBranch, FloatDeepInTable,
-                                 FloatInListSubclass])
+                                 FloatInListSubclass, FloatViaPartial])
 def test_traced_proof_refuses_the_cheat(law):
     obj = law()
     with pytest.raises(AssertionError):
