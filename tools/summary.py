@@ -44,15 +44,20 @@ def wire_criterion(summary: dict) -> dict:
     seen no lost frame, integrity (E2E) error, duplicate or tick gap. With injected faults the
     run must show exactly the faults injected: integrity errors = frames corrupted, lost frames
     at most the frames dropped or silenced (the 4-bit alive counter cannot count a silence
-    longer than 15 frames), duplicates = frames duplicated, and no tick gap. A counter that was not reported fails.
+    longer than 15 frames) and, for isolated drops (``fault.drop_every`` >= 2: each a gap of one
+    frame), at least all of them but the last (which no later frame may reveal), duplicates =
+    frames duplicated, and no tick gap. A counter that was not reported fails.
     """
     actual = {k: summary.get(k) for k in WIRE_KEYS}
     injected = summary.get("faults_injected")
     if not isinstance(injected, dict):
         required = {k: 0 for k in WIRE_KEYS}
         return {"required": required, "actual": actual, "ok": False}
-    lost_max = int(injected.get("dropped", 0)) + int(injected.get("silenced", 0))
-    required = {"frames_lost": [0, lost_max] if lost_max else 0,
+    dropped = int(injected.get("dropped", 0))
+    lost_max = dropped + int(injected.get("silenced", 0))
+    isolated = int((summary.get("settings") or {}).get("fault.drop_every", 0) or 0) >= 2
+    lost_min = max(0, dropped - 1) if isolated else 0
+    required = {"frames_lost": [lost_min, lost_max] if lost_max else 0,
                 "integrity_errors": int(injected.get("corrupted", 0)),
                 "duplicates": int(injected.get("duplicated", 0)), "tick_gaps": 0}
     ok = all(v is not None for v in actual.values())
