@@ -14,6 +14,7 @@ import importlib
 import importlib.util
 import pkgutil
 import json
+import signal
 import sys
 import time
 
@@ -161,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     except ProtocolError as exc:
         status, error = 4, str(exc)
     except Terminated as exc:
-        status, error = int(exc.code), "terminated by SIGTERM"
+        status, error = int(exc.code), f"terminated by {signal.Signals(int(exc.code) - 128).name}"
     finally:
         wall = time.monotonic() - t0
         overruns = getattr(bus, "tx_overruns", None)

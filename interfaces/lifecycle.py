@@ -25,11 +25,20 @@ _PARENT_AT_IMPORT = os.getppid()
 
 
 class Terminated(SystemExit):
-    """SIGTERM arrived: the process is being stopped (exit status 128 + 15)."""
+    """SIGTERM or SIGINT arrived: the process is being stopped (exit status 128 + the signal)."""
 
 
 def _on_sigterm(signum, frame) -> None:
+    # once: a second signal (Ctrl-C reaches the supervisor too, which then sends SIGTERM) must
+    # not interrupt the ``finally`` blocks that write the counters; SIGKILL still ends the process
+    # (a Python no-op, not SIG_IGN: CPython raises OSError for a pending signal set to SIG_IGN)
+    signal.signal(signal.SIGTERM, _again)
+    signal.signal(signal.SIGINT, _again)
     raise Terminated(128 + signum)
+
+
+def _again(signum, frame) -> None:
+    """A stop signal after the first: already stopping."""
 
 
 def parent_env() -> dict[str, str]:
@@ -38,9 +47,13 @@ def parent_env() -> dict[str, str]:
 
 
 def die_with_parent() -> None:
-    """SIGTERM -> :class:`Terminated`; on Linux also SIGTERM when the parent dies, and
-    :class:`Terminated` at once if it already has (see the module docstring)."""
+    """SIGTERM and SIGINT -> :class:`Terminated` (Ctrl-C in a terminal sends SIGINT to the whole
+    foreground group: each side then writes its counters as on SIGTERM, no traceback); on Linux
+    also SIGTERM when the parent dies, and :class:`Terminated` at once if it already has (see
+    the module docstring)."""
     signal.signal(signal.SIGTERM, _on_sigterm)
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:   # (a background job ignores it)
+        signal.signal(signal.SIGINT, _on_sigterm)
     if sys.platform.startswith("linux"):
         try:
             libc = ctypes.CDLL(None, use_errno=True)

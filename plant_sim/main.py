@@ -15,6 +15,7 @@ import importlib
 import importlib.util
 import pkgutil
 import json
+import signal
 import sys
 import time
 from pathlib import Path
@@ -108,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         except PeerLost as exc:
             status, error = 3, str(exc)
         except Terminated as exc:
-            status, error = int(exc.code), "terminated by SIGTERM"
+            status, error = int(exc.code), f"terminated by {signal.Signals(int(exc.code) - 128).name}"
         finally:
             wall = time.monotonic() - t0
             overruns = getattr(bus, "tx_overruns", None)
