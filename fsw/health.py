@@ -10,7 +10,10 @@ tick (a corrupt frame is never used and also puts the app in its safe state for 
 A sample's age counts from the tick it was taken at, when its frame says so (``SAMPLE_TICK``,
 passed to :meth:`arrived`): an old sample that arrives late is as stale as it is old. A frame
 without a sample tick counts as taken at the tick it arrived for. A sample tick ahead of the
-current tick (a plant clock running ahead in realtime) counts as taken now. Frames with room
+current tick by at most :data:`AHEAD_TICKS` (a plant clock running ahead in realtime) counts as
+taken now; further ahead it is no sample (a stamp from the future: a frozen or corrupted sensor
+clock, or a 16-bit stamp frozen for half its wrap) and leaves the input as it was: stale once
+its last good sample is older than the deadline. Frames with room
 for only the low 16 bits of the tick are unwrapped by :func:`sample_tick`.
 Counters of stale ticks, stale episodes and corrupt frames are kept for telemetry;
 ``corrupt_now`` says whether a frame failed its check at the last update (the FSW_ACK health
@@ -19,6 +22,9 @@ bit of the apps).
 
 from __future__ import annotations
 
+#: a sample stamped up to this many ticks after the current one counts as taken now (1 s at 1 kHz:
+#: a realtime plant starts and runs a few ticks ahead of the fsw, never this far)
+AHEAD_TICKS = 1000
 SAMPLE_MASK = 0xFFFF  #: a 16-bit SAMPLE_TICK holds the low 16 bits of the sample's tick (65.536 s at 1 kHz)
 HALF_WRAP = 0x8000    #: samples up to this many ticks old (or ahead) are told apart
 
@@ -70,7 +76,10 @@ class InputMonitor:
         """Health of the input at ``tick``; call once per tick before the laws run."""
         if self._new:
             sample = self._sample
-            self.last_tick = tick if sample < 0 or sample > tick else sample
+            if sample < 0 or tick < sample <= tick + AHEAD_TICKS:
+                self.last_tick = tick
+            elif sample <= tick:
+                self.last_tick = sample
             self._new = False
         fresh = self.last_tick >= 0 and tick - self.last_tick <= self.deadline_ticks
         ok = fresh and not self._bad

@@ -36,6 +36,7 @@ list or tuple, and call frames.
 
 from __future__ import annotations
 
+import array
 import ast
 import builtins
 import dis
@@ -93,10 +94,10 @@ def step_violations(func, allow: frozenset[str] | set[str] = frozenset()) -> lis
             if isinstance(node, ast.Tuple) and (isinstance(node.ctx, ast.Store) or id(node) in swapped):
                 continue
             problems.append(f"{where}: {type(node).__name__}")
-        elif isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Div, ast.Pow)):
+        elif isinstance(node, (ast.BinOp, ast.AugAssign)) and isinstance(node.op, (ast.Div, ast.Pow)):
             problems.append(f"{where}: {'true division' if isinstance(node.op, ast.Div) else 'power'}")
-        elif isinstance(node, ast.BinOp) and isinstance(node.op, (ast.FloorDiv, ast.Mod)) \
-                and not isinstance(node.right, ast.Constant) \
+        elif isinstance(node, (ast.BinOp, ast.AugAssign)) and isinstance(node.op, (ast.FloorDiv, ast.Mod)) \
+                and not isinstance(node.right if isinstance(node, ast.BinOp) else node.value, ast.Constant) \
                 and not (isinstance(node.op, ast.Mod) and "modulo" in allow):
             problems.append(f"{where}: division by a variable")
         elif isinstance(node, ast.Call):
@@ -138,6 +139,9 @@ _FLOAT_OPS = frozenset({"/", "/=", "**", "**=", "@", "@="})
 _ALLOWED_C = frozenset({("builtins", "abs"), ("builtins", "len"), ("builtins", "isinstance"),
                         ("time", "perf_counter_ns"), ("time", "monotonic_ns"), ("int", "bit_length")})
 _SCALARS = (int, bool, type(None))
+#: nesting of preallocated lists and tuples whose elements are checked (tables of tables ...)
+_MAX_DEPTH = 8
+_INT_TYPECODES = frozenset("bBhHiIlLqQ")
 _CALLABLES = (types.FunctionType, types.MethodType, types.BuiltinFunctionType, types.ModuleType)
 _UNRESOLVED = object()
 
@@ -174,12 +178,12 @@ class _Tracer:
             return f"{t.__name__} value"     # subclasses too (a class Q(float) threshold)
         if isinstance(v, (str, bytes, bytearray, dict, set, frozenset)) and not (self.extra and isinstance(v, self.extra)):
             return f"{t.__name__} value"     # subclasses of builtins are not objects of ours
-        if t in (list, tuple):
+        if isinstance(v, (list, tuple)):      # subclasses too: their elements are what is read
             key = id(v)
             hit = self._ok_seq.get(key)
             if hit is not None and hit[0] is v and t is tuple:
                 return None if hit[1] else f"{t.__name__} holding a non-integer"
-            if depth > 2:
+            if depth > _MAX_DEPTH:
                 return None
             bad = next((p for p in (self.value_problem(e, depth + 1) for e in v) if p), None)
             self._ok_seq[key] = (v, bad is None)
@@ -190,7 +194,13 @@ class _Tracer:
             return None
         if t.__module__ == "builtins":
             return f"{t.__name__} value"
-        return None  # an object of a user class: its attributes are checked when read
+        if isinstance(v, array.array):
+            return None if v.typecode in _INT_TYPECODES else f"array of {v.typecode!r} (not integer)"
+        if t.__module__.split(".")[0] not in STATE_PACKAGES:
+            # another library's object (functools.partial, a numpy scalar): its calls and
+            # values are C code the tracer does not see
+            return f"{t.__module__}.{t.__qualname__} object"
+        return None  # an object of a project class: its attributes are checked when read
 
     def flag(self, frame, what: str) -> None:
         code = frame.f_code
@@ -257,6 +267,9 @@ class _Tracer:
                     plan[ins.offset] = (i, "flag", f"constant {ins.argval!r}: {p}")
             elif op == "BINARY_OP" and ins.argrepr in _FLOAT_OPS:
                 plan[ins.offset] = (i, "flag", f"operator {ins.argrepr} (not integer)")
+            elif op == "BINARY_OP" and ins.argrepr in ("//", "//=") and not (
+                    i > 0 and seq[i - 1].opname == "LOAD_CONST" and not ins.is_jump_target):
+                plan[ins.offset] = (i, "flag", f"operator {ins.argrepr} by a variable (no division in step)")
             elif op in ("LOAD_ATTR", "LOAD_METHOD") and _is_dunder(ins.argval):
                 # x.__add__(y), self.__class__: a slot wrapper called this way builds a
                 # method-wrapper and is no C call the profiler reports; a step has no use for it

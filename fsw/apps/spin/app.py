@@ -161,6 +161,9 @@ class SpinApp:
             RateGroup("telemetry", self._telemetry, BASE_HZ // int(v["TLM_HZ"]), 0, budget_us=2000),
             RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
         ], between_ticks=self.apply_param_changes)
+        # the frame tx_frames returns: made once here, its values updated in place
+        self._fin_cmd = {"MODE": INIT, "DP": 0, "DY": 0, "TOPOLOGY": 0}
+        self._tx = (("FIN_CMD", self._fin_cmd),)
         params.start_flight()
 
     # -- parameters, applied between ticks ------------------------------------------------
@@ -311,13 +314,20 @@ class SpinApp:
     # -- outputs ----------------------------------------------------------------------------
 
     def tx_frames(self, tick: int):
-        """Frames this app sends after the rate groups of ``tick`` ran (raw integers)."""
+        """Frames this app sends after the rate groups of ``tick`` ran: ``(name, signals)`` pairs
+        of raw integers. The pairs and the dict are the app's own, made at init and updated in
+        place: encode (or copy) them before the next tick."""
         m = FIN_WIRE_MAX
         p = (self.dp + _FIN_H) >> FIN_SH
         y = (self.dy + _FIN_H) >> FIN_SH
         p = m if p > m else (-m if p < -m else p)
         y = m if y > m else (-m if y < -m else y)
-        return (("FIN_CMD", {"MODE": self.mode, "DP": p, "DY": y, "TOPOLOGY": self.topology}),)
+        cmd = self._fin_cmd
+        cmd["MODE"] = self.mode
+        cmd["DP"] = p
+        cmd["DY"] = y
+        cmd["TOPOLOGY"] = self.topology
+        return self._tx
 
     def health_bits(self) -> int:
         return ((0 if self.acc_ok else HEALTH_ACC) | (0 if self.rate_ok else HEALTH_RATE)

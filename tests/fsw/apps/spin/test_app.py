@@ -40,7 +40,7 @@ class Feed:
         self.step_bam = bam_per_tick
         self.drop, self.invalid = set(), set()
         self.skew = 0  # added to IMU_RATE's SAMPLE_TICK
-        self.age = 0   # taken from ROLL's SAMPLE_TICK (a late, old roll sample)
+        self.roll_age = 0   # taken from ROLL's SAMPLE_TICK (a late, old roll sample)
 
     def phi(self, k):
         return (k * self.step_bam) & 0xFFFFFFFF
@@ -54,7 +54,7 @@ class Feed:
             a.on_input("IMU_RATE", {"STATUS": v("IMU_RATE"), "Q": self.q, "R": self.r,
                                     "SAMPLE_TICK": (k + self.skew) & 0xFFFF})
         if "ROLL" not in self.drop:
-            a.on_input("ROLL", {"STATUS": v("ROLL"), "PHI": self.phi(k), "SAMPLE_TICK": (k - self.age) & 0xFFFF})
+            a.on_input("ROLL", {"STATUS": v("ROLL"), "PHI": self.phi(k), "SAMPLE_TICK": (k - self.roll_age) & 0xFFFF})
         a.executive.run_tick(k)
         self.k += 1
         return dict(a.tx_frames(k))["FIN_CMD"]
@@ -202,13 +202,13 @@ def test_a_late_old_roll_sample_is_stale_as_a_silent_one(codec):
     app = make_app(codec, CTRL_TOPO="3R")
     f = Feed(app)
     f.run(200)
-    f.age = 3
+    f.roll_age = 3
     assert f.run(20)["MODE"] == sp.ACTIVE
-    f.age = 4
+    f.roll_age = 4
     frame = f.run(20)
     assert app.mode == sp.FAILSAFE and frame["DP"] == 0 and frame["DY"] == 0
     assert app.health_bits() & sp.HEALTH_ROLL
-    f.age = 0
+    f.roll_age = 0
     assert f.run(1)["MODE"] == sp.ACTIVE
 
 

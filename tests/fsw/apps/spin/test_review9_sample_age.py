@@ -27,7 +27,7 @@ class LateImu(Feed):
         stamp = (k - self.age) & 0xFFFF
         a.on_input("IMU_ACC", {"STATUS": 1, "AY": self.ay, "AZ": self.az, "SAMPLE_TICK": stamp})
         a.on_input("IMU_RATE", {"STATUS": 1, "Q": self.q, "R": self.r, "SAMPLE_TICK": stamp})
-        a.on_input("ROLL", {"STATUS": 1, "PHI": self.phi(k), "P": 0})
+        a.on_input("ROLL", {"STATUS": 1, "PHI": self.phi(k), "SAMPLE_TICK": k & 0xFFFF})  # on time
         a.executive.run_tick(k)
         self.k += 1
         return dict(a.tx_frames(k))["FIN_CMD"]
@@ -36,7 +36,10 @@ class LateImu(Feed):
 def test_an_imu_sample_older_than_its_deadline_is_stale(codec):  # noqa: F811
     app = make_app(codec, CTRL_TOPO="3R")
     f = LateImu(app)
+    f.age = 0                      # on time first: every input seen, ACTIVE (never fresh: INIT)
     f.k = 1000                     # well into the run, so k - 100 is a real earlier tick
+    assert f.run(50)["MODE"] == sp.ACTIVE
+    f.age = 100
     frame = f.run(50)
     assert app.mode != sp.ACTIVE and frame["MODE"] == sp.FAILSAFE, (
         f"IMU samples {LateImu.age} ticks old (deadline {app.mon_acc.deadline_ticks}) flown as fresh")

@@ -23,12 +23,12 @@ def test_spin_per_tick_path_constructs_nothing():
     app = sp.build(sp.new_param_table(), None, codec, C)
     acc = {"STATUS": 1, "AY": 100, "AZ": -300, "SAMPLE_TICK": 0}
     rate = {"STATUS": 1, "Q": 40, "R": -25, "SAMPLE_TICK": 0}
-    roll = {"STATUS": 1, "PHI": 0, "P": 0}
+    roll = {"STATUS": 1, "PHI": 0, "SAMPLE_TICK": 0}
     clock = [0]
 
     def tick():
         k = clock[0]
-        acc["SAMPLE_TICK"] = rate["SAMPLE_TICK"] = k & 0xFFFF
+        acc["SAMPLE_TICK"] = rate["SAMPLE_TICK"] = roll["SAMPLE_TICK"] = k & 0xFFFF
         roll["PHI"] = (k << 24) & 0xFFFFFFFF
         app.on_input("IMU_ACC", acc)
         app.on_input("IMU_RATE", rate)
