@@ -20,8 +20,9 @@ from tools.inprocess import InProcessRun
 
 from tests.tools.test_run_bench import hil_subprocess, summary
 
-#: one whole scenario of each app (rollout_normal runs until the aircraft has stopped)
-WHOLE = ("rv_roll_const_q", "rollout_normal")
+#: one whole scenario of each app (rollout_normal runs until the aircraft has stopped; the
+#: seed 003 one with its IMU silence, FAILSAFE and recovery)
+WHOLE = ("rv_roll_const_q", "rollout_normal", "spin_2hz", "mrv_imu_loss")
 
 
 @pytest.fixture(scope="module")
