@@ -81,6 +81,10 @@ def test_every_corner_stays_in_the_desired_corridor_without_a_lock(corner_runs):
     # at the 7x real time bench/bench_rollout.py measures in process on a quiet one.
     for sets, s in zip(CORNERS, corner_runs):
         assert s["max_nose_wheel_deviation_m"] < DESIRED_M, sets
+        # and what the README reports of them (measured 0.23-0.32 m, 303-338 m; margins
+        # 0.08 m and 12 m): a change that moved any corner out of it is a change to look at
+        assert 0.15 <= s["max_nose_wheel_deviation_m"] <= 0.40, (sets, s["max_nose_wheel_deviation_m"])
+        assert 290.0 <= s["stop_distance_m"] <= 350.0, (sets, s["stop_distance_m"])
         assert s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0, sets
         # with the rolling radius learned before brake-on (fsw/apps/rollout/wheel_reference.py)
         # every corner stops; before, the +10 % radius corners never did (27 m/s after 60 s)
