@@ -49,6 +49,8 @@ EXIT_CRITERIA, EXIT_PROCESS = 1, 3
 RUN_FILES = ("summary.json", "timeseries.csv", "can.log", "telemetry.tlog", "plant_config.json",
              "fsw_stats.json", "plant_stats.json", "fsw.stderr", "plant.stderr", "can_remote.stderr",
              "coefficients.py")
+#: shortest --timeout (s): below it a loaded machine's scheduling delay alone ends runs as lost
+MIN_TIMEOUT_S = 0.1
 
 
 def register(sub) -> None:
@@ -104,8 +106,9 @@ def run(args) -> int:
         if not (args.duration > 0 and math.isfinite(args.duration)):
             raise UsageError(f"--duration {args.duration:g}: must be a positive number of seconds")
         overrides["run.duration_s"] = repr(args.duration)
-    if not (0 < args.timeout <= 3600):
-        raise UsageError(f"--timeout {args.timeout:g}: must be a positive number of seconds, at most 3600")
+    if not (MIN_TIMEOUT_S <= args.timeout <= 3600):
+        raise UsageError(f"--timeout {args.timeout:g}: must be {MIN_TIMEOUT_S:g} to 3600 seconds (a peer "
+                         f"silent this long ends the run; less than a scheduler hiccup would end every run)")
     if args.mavlink_fd is None:
         from interfaces.mavlink.telemetry import check_url
         why = check_url(args.mavlink)

@@ -56,6 +56,8 @@ def _wait_rows(out: Path, proc: subprocess.Popen, rows: int, limit_s: float = 60
     ["--timeout", "-1"],
     ["--timeout", "nan"],
     ["--timeout", "1e300"],
+    ["--timeout", "1e-9"],                        # every run would end as "peer lost"
+    ["--set", "control.switch_dead_time_s=0.0004"],  # less than one tick: would fly as 0
     ["--duration", "inf"],
     ["--duration", "0.001"],                      # one tick: too short to judge anything
     ["--set", "run.duration_s=0.0004"],           # the same through the scenario key

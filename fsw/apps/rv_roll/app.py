@@ -60,6 +60,11 @@ SCENARIO_KEYS = {
 
 def check_params(v: dict[str, float]) -> str | None:
     """Cross-parameter checks: threshold order, representable dead time, telemetry divisor."""
+    ticks = v["CTRL_TSD"] * BASE_HZ
+    if abs(ticks - round(ticks)) > 1e-6:
+        return (f"CTRL_TSD={v['CTRL_TSD']:g} s is not a whole number of {1000 // BASE_HZ} ms base ticks "
+                f"(the delay line runs at the base rate: {math.floor(ticks) / BASE_HZ:g} or "
+                f"{math.ceil(ticks) / BASE_HZ:g} s)")
     try:
         RollSwitchingConfig(v["CTRL_PA"], v["CTRL_PB"], v["CTRL_PC"], v["CTRL_PD"],
                             round(v["CTRL_TSD"] * BASE_HZ))
