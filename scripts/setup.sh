@@ -7,4 +7,6 @@ if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv .venv
 fi
 .venv/bin/python -m pip install --quiet --upgrade pip >/dev/null 2>&1 || true
-.venv/bin/python -m pip install --quiet -e '.[test]'
+.venv/bin/python -m pip install --quiet -e '.[test,gcs]'
+# MAVProxy, headless (the interop test; README "MAVLink 2 signing"): without its GUI/3-D extras
+.venv/bin/python -m pip install --quiet --no-deps 'MAVProxy==1.8.75'
