@@ -3,8 +3,8 @@
 :class:`TelemetryLink` sends the telemetry stream of DESIGN.md (HEARTBEAT, ATTITUDE,
 SYS_STATUS, NAMED_VALUE_FLOAT, STATUSTEXT, SERVO_OUTPUT_RAW / ACTUATOR_OUTPUT_STATUS) over UDP,
 serves the parameter protocol (:mod:`interfaces.mavlink.param_server`), answers COMMAND_LONG
-through a callback, and records everything sent and received to a .tlog
-(:mod:`interfaces.mavlink.tlog`).
+and COMMAND_INT alike (the link's own requests, then a callback), and records everything sent
+and received to a .tlog (:mod:`interfaces.mavlink.tlog`).
 
 Authentication (MAVLink 2 signing, :mod:`interfaces.mavlink.signing`): without a key the link
 is **unauthenticated**: anyone who can send it a datagram can set parameters and send commands.
@@ -82,6 +82,11 @@ UNSIGNED_READ_KINDS = frozenset({"PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "HE
 a ground station's HEARTBEAT. Everything else (PARAM_SET, COMMAND_LONG, COMMAND_INT, any
 message a later handler may act on) must be signed: an allow-list, so a new handler is
 protected by default."""
+
+SETUP_SIGNING_REFUSAL = "SETUP_SIGNING ignored: key comes from key file"
+"""The WARNING STATUSTEXT answering a SETUP_SIGNING that reached the link (signed with the
+current key): the key is provisioned out of band (``hil keygen``, ``--mavlink-key``), never over
+the link; unsigned or wrongly signed, SETUP_SIGNING is dropped like any other packet."""
 
 DEFAULT_SENSORS_PRESENT = (
     mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO
@@ -197,7 +202,8 @@ class TelemetryLink:
     - ``mav_type``: HEARTBEAT.type (MAV_TYPE_GENERIC by default).
     - ``modes``: the app's mode names, in custom_mode order.
     - ``params``: a :class:`ParamTable` to serve, or None (PARAM_* requests are then ignored).
-    - ``on_command``: a :data:`CommandHandler` for COMMAND_LONG, or None (all unsupported).
+    - ``on_command``: a :data:`CommandHandler` for COMMAND_LONG and COMMAND_INT (whose int32
+      x, y come as param5, param6), or None (all unsupported).
     - ``tlog_clock_us``: stamp clock for the tlog (integer us since the epoch; default wall
       clock); change it later with :meth:`set_tlog_clock`.
     - ``sensors_present``, ``sensors_monitored``: SYS_STATUS bitmasks (MAV_SYS_STATUS_SENSOR_*).
@@ -412,8 +418,9 @@ class TelemetryLink:
     def poll(self, max_datagrams: int = MAX_DATAGRAMS_PER_POLL) -> int:
         """Read what has arrived, without blocking, and answer it; return messages handled.
 
-        PARAM_* go to the parameter server, COMMAND_LONG to ``on_command`` (answered with
-        COMMAND_ACK); other messages are only logged and counted. Also streams pending
+        PARAM_* go to the parameter server, COMMAND_LONG and COMMAND_INT to ``on_command``
+        (answered with COMMAND_ACK), SETUP_SIGNING gets :data:`SETUP_SIGNING_REFUSAL`; other
+        messages are only logged and counted. Also streams pending
         PARAM_VALUE of a list request. Malformed input, socket errors and exceptions of a
         handler are counted (the last handler exception kept as text), never raised.
         """
@@ -511,20 +518,30 @@ class TelemetryLink:
                 self.params.handle(msg)
         elif kind == "COMMAND_LONG":
             if self._for_me(msg.target_system, msg.target_component):
-                self._handle_command(msg)
+                self._handle_command(msg, (msg.param1, msg.param2, msg.param3, msg.param4,
+                                           msg.param5, msg.param6, msg.param7))
+        elif kind == "COMMAND_INT":
+            if self._for_me(msg.target_system, msg.target_component):
+                # param5/param6 travel as int32 x/y (the spec's scaled positions); no command
+                # served here reads them, and on_command gets them as they came, as floats
+                self._handle_command(msg, (msg.param1, msg.param2, msg.param3, msg.param4,
+                                           float(msg.x), float(msg.y), msg.z))
+        elif kind == "SETUP_SIGNING":
+            if self._for_me(msg.target_system, msg.target_component):
+                self.statustext(mavlink2.MAV_SEVERITY_WARNING, SETUP_SIGNING_REFUSAL)
 
-    def _handle_command(self, msg: Any) -> None:
+    def _handle_command(self, msg: Any, args: tuple[float, ...]) -> None:
+        """Serve COMMAND_LONG or COMMAND_INT ``msg`` (``args``: its param1..param7); answer
+        COMMAND_ACK, and a WARNING STATUSTEXT when the command is not accepted."""
         cmd = int(msg.command)
-        args = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6,
-                msg.param7)
         reason = ""
         if cmd == mavlink2.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES or (
                 cmd == mavlink2.MAV_CMD_REQUEST_MESSAGE
-                and msg.param1 == mavlink2.MAVLINK_MSG_ID_AUTOPILOT_VERSION):  # a float: NaN is no id
+                and args[0] == mavlink2.MAVLINK_MSG_ID_AUTOPILOT_VERSION):  # a float: NaN is no id
             self._ack(msg, cmd, mavlink2.MAV_RESULT_ACCEPTED)
             self.autopilot_version()
             return
-        if cmd == mavlink2.MAV_CMD_REQUEST_MESSAGE and msg.param1 == \
+        if cmd == mavlink2.MAV_CMD_REQUEST_MESSAGE and args[0] == \
                 mavlink2.MAVLINK_MSG_ID_HEARTBEAT and self._last_mode is not None:
             # A ground station that came up late asks for the mode name of the custom_mode.
             self._ack(msg, cmd, mavlink2.MAV_RESULT_ACCEPTED)
