@@ -18,8 +18,13 @@ with ``udpin`` learns our address from it).
 
 Signing: ``--key FILE`` (or ``$HIL_MAVLINK_KEY_FILE``; the vehicle's 32-byte MAVLink 2 key,
 mode 0600) signs everything the monitor sends, as a vehicle run with ``hil run --mavlink-key``
-requires for parameter writes and commands. The monitor does not authenticate what it
-receives: it shows unsigned telemetry too.
+requires for parameter writes and commands, and authenticates what it receives
+(:class:`VerifiedConnection`, the fsw's own :class:`~interfaces.mavlink.signing.Verifier`
+rules): only packets correctly signed with that key and fresh are shown or answered; the others
+are counted by reason (the live view and ``--once`` show the counts), and a vehicle whose
+HEARTBEATs keep being refused ends ``--once``, ``--list-params`` and ``--set-param`` with the
+reason (no signature: the vehicle has no key; bad signature: not the vehicle's key). Without a
+key the monitor takes everything, signed or not.
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ from typing import Any, TextIO
 from pymavlink.dialects.v20 import common as mavlink2
 
 from interfaces.mavlink.param_server import INTEGER_PARAM_TYPES, check_param_id
-from interfaces.mavlink.signing import KeyFileError, key_path_from, load_key
+from interfaces.mavlink.signing import OK, REASONS, KeyFileError, Verifier, key_path_from, load_key
 from interfaces.mavlink.telemetry import STATUSTEXT_CHUNK, mavutil_v2
 from tools.errors import UsageError
 
@@ -48,6 +53,9 @@ RATE_WINDOW_S = 2.0
 GCS_HEARTBEAT_PERIOD_S = 1.0
 MODE_TEXT = re.compile(r"^mode (\S+) \(custom_mode (\d+)\)$")
 URL_SCHEMES = ("udpin:", "udpout:", "udp:", "tcp:", "tcpin:")
+REFUSED_HEARTBEATS_TO_GIVE_UP = 3
+"""[C] chosen: with --key, this many refused vehicle HEARTBEATs (3 s at the vehicle's 1 Hz) and
+none accepted end a one-shot request with the reason instead of waiting for its timeout."""
 
 Clock = Callable[[], float]
 
@@ -121,6 +129,8 @@ class MonitorState:
     modes: dict[int, str] = field(default_factory=dict)
     arrivals: dict[str, deque] = field(default_factory=dict)
     vehicle: tuple[int, int] | None = None
+    refused: dict[str, int] | None = None
+    """With --key: packets not shown, by reason (:attr:`VerifiedConnection.refused`)."""
     _assembler: StatusTextAssembler = field(default_factory=StatusTextAssembler)
 
     def ingest(self, msg: Any, now: float) -> None:
@@ -213,6 +223,7 @@ class MonitorState:
                 "drop_rate_pct": sys_.drop_rate_comm / 100.0,
             }
         snap["named"] = dict(sorted(self.named.items()))
+        snap["refused"] = {k: v for k, v in (self.refused or {}).items() if v}
         snap["texts"] = [(now - t, sev, text) for t, sev, text in self.texts]
         snap["rates"] = self.rates(now)
         return snap
@@ -242,6 +253,8 @@ def format_line(snap: dict[str, Any]) -> str:
     parts.append(_sys_text(snap["sys_status"]))
     if snap["named"]:
         parts.append(" ".join(f"{k}={v:.6g}" for k, v in snap["named"].items()))
+    if snap.get("refused"):
+        parts.append("refused " + " ".join(f"{k}={v}" for k, v in snap["refused"].items()))
     if snap["rates"]:
         parts.append("Hz " + " ".join(f"{k}={v:.1f}" for k, v in snap["rates"].items()))
     return " | ".join(parts)
@@ -274,15 +287,74 @@ def format_screen(snap: dict[str, Any]) -> str:
             lines.append(f"  {age:6.1f}s ago {sev:<9} {text}")
     if snap["rates"]:
         lines.append("RATES       " + "  ".join(f"{k} {v:.1f}/s" for k, v in snap["rates"].items()))
+    if snap.get("refused"):
+        lines.append("REFUSED     " + "  ".join(f"{k} {v}" for k, v in snap["refused"].items())
+                     + "  (not signed with --key, or not fresh: not shown)")
     return "\n".join(lines)
 
 
-class _Link:
-    """A pymavlink connection plus the GCS heartbeat that makes us known to the vehicle."""
+class VehicleNotAuthentic(Exception):
+    """With --key, the vehicle's HEARTBEATs are refused (the message says why, in one line)."""
 
-    def __init__(self, conn: Any, clock: Clock) -> None:
+
+class VerifiedConnection:
+    """A ground station's pymavlink connection (``conn``) that hands on only packets correctly
+    signed with ``key`` and fresh, by the flight software's own rules
+    (:class:`~interfaces.mavlink.signing.Verifier`: signature first, then the timestamp of its
+    link id / system / component stream); the others are counted in :attr:`refused` by reason
+    and dropped, and a udpin connection forgets a sender it learned only from them. Every other
+    attribute is ``conn``'s. ``clock_s``: Unix seconds (the wall clock, as the signer's)."""
+
+    def __init__(self, conn: Any, key: bytes, clock_s: Clock = time.time) -> None:
+        self.conn = conn
+        self.verifier = Verifier(key, clock_s)
+        self.refused = dict.fromkeys(REASONS[1:], 0)
+        self.refused_vehicle_heartbeats = 0
+        self.last_vehicle_refusal: str | None = None
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.conn, name)
+
+    def recv_msg(self) -> Any:
+        """The next authentic message (or BAD_DATA), or None when nothing more has arrived."""
+        conn = self.conn
+        while True:
+            clients = getattr(conn, "clients", None)
+            known = set(clients) if clients is not None else None
+            msg = conn.recv_msg()
+            if msg is None or msg.get_type() == "BAD_DATA":
+                return msg
+            verdict = self.verifier.check(msg.get_msgbuf())
+            if verdict == OK:
+                return msg
+            self.refused[REASONS[verdict]] += 1
+            if is_vehicle(msg):
+                self.refused_vehicle_heartbeats += 1
+                self.last_vehicle_refusal = REASONS[verdict]
+            if known is not None:
+                conn.clients &= known
+
+
+def _not_authentic_hint(reason: str) -> str:
+    if reason == "unsigned":
+        return ("the vehicle's packets are not signed (it runs without --mavlink-key): "
+                "drop --key, or give the vehicle this key")
+    if reason == "bad_signature":
+        return "the vehicle's packets are not signed with --key FILE: not the vehicle's key"
+    return f"the vehicle's packets are refused ({reason.replace('_', ' ')}): check both clocks"
+
+
+class _Link:
+    """A pymavlink connection plus the GCS heartbeat that makes us known to the vehicle.
+
+    ``strict``: raise :class:`VehicleNotAuthentic` once a :class:`VerifiedConnection` has
+    refused :data:`REFUSED_HEARTBEATS_TO_GIVE_UP` vehicle HEARTBEATs and accepted none."""
+
+    def __init__(self, conn: Any, clock: Clock, strict: bool = False) -> None:
         self.conn = conn
         self.clock = clock
+        self.strict = strict
+        self.heard_vehicle = False
         self._next_hb = 0.0
 
     def gcs_heartbeat(self, force: bool = False) -> None:
@@ -300,6 +372,9 @@ class _Link:
         while True:
             msg = conn.recv_msg()
             if msg is None:
+                if self.strict and not self.heard_vehicle and getattr(
+                        conn, "refused_vehicle_heartbeats", 0) >= REFUSED_HEARTBEATS_TO_GIVE_UP:
+                    raise VehicleNotAuthentic(_not_authentic_hint(conn.last_vehicle_refusal))
                 remaining = until - self.clock()
                 if remaining <= 0:
                     return None
@@ -308,6 +383,7 @@ class _Link:
             if msg.get_type() == "BAD_DATA":
                 continue
             first = state is not None and state.heartbeat is None and is_vehicle(msg)
+            self.heard_vehicle = self.heard_vehicle or is_vehicle(msg)
             if state is not None:
                 state.ingest(msg, self.clock())
             if first:
@@ -327,7 +403,7 @@ class _Link:
 def open_connection(url: str, key: bytes | None = None) -> Any:
     """Open a pymavlink MAVLink 2 connection as a ground station (system 255, component 190);
     with ``key`` (32 bytes) every packet it sends is signed (link id 0, wall-clock timestamp)
-    and received packets are taken signed or not."""
+    and only received packets signed with it are taken (a :class:`VerifiedConnection`)."""
     if not url.startswith(URL_SCHEMES):
         raise UsageError(f"--url {url!r}: expected one of {', '.join(URL_SCHEMES)} "
                          "followed by HOST:PORT")
@@ -337,10 +413,13 @@ def open_connection(url: str, key: bytes | None = None) -> Any:
                                           source_component=mavlink2.MAV_COMP_ID_MISSIONPLANNER)
     except (OSError, ValueError) as exc:
         raise UsageError(f"cannot open {url}: {exc}") from None
-    if key is not None:
-        conn.setup_signing(key, sign_outgoing=True, link_id=0,
-                           allow_unsigned_callback=lambda mav, msg_id: True)
-    return conn
+    if key is None:
+        return conn
+    # pymavlink's own check records a stream's timestamp before checking the signature (see
+    # interfaces.mavlink.signing): it is told to pass everything on, and VerifiedConnection decides.
+    conn.setup_signing(key, sign_outgoing=True, link_id=0,
+                       allow_unsigned_callback=lambda mav, msg_id: True)
+    return VerifiedConnection(conn, key)
 
 
 def load_monitor_key(option: str | None) -> bytes | None:
@@ -360,10 +439,12 @@ def wait_snapshot(conn: Any, timeout: float, clock: Clock = time.monotonic,
     """Read until a vehicle HEARTBEAT and an ATTITUDE have arrived; None after ``timeout`` s.
 
     Then waits up to ``mode_grace_s`` more for the mode-name STATUSTEXT the vehicle sends to a
-    new ground station, so the snapshot can name the mode.
+    new ground station, so the snapshot can name the mode. On a :class:`VerifiedConnection`,
+    :class:`VehicleNotAuthentic` when the vehicle's HEARTBEATs are refused (as in
+    :func:`list_params` and :func:`set_param`).
     """
-    link = _Link(conn, clock)
-    state = MonitorState()
+    link = _Link(conn, clock, strict=True)
+    state = MonitorState(refused=getattr(conn, "refused", None))
     deadline = clock() + timeout
     got = link.pump(state, deadline,
                     stop=lambda m: state.heartbeat is not None and state.attitude is not None)
@@ -380,7 +461,7 @@ def run_live(conn: Any, out: TextIO, tty: bool, duration: float = 0.0,
     """The live view: redraw (``tty``) or print a line every ``refresh_s`` until ``duration``
     seconds have passed (0 = until Ctrl-C). Returns the exit status (0)."""
     link = _Link(conn, clock)
-    state = MonitorState()
+    state = MonitorState(refused=getattr(conn, "refused", None))
     start = clock()
     end = start + duration if duration > 0 else math.inf
     if tty:
@@ -419,7 +500,7 @@ def list_params(conn: Any, timeout: float,
     """Fetch the vehicle's whole parameter list: ``[(id, value, MAV_PARAM_TYPE), ...]`` in
     index order. Re-requests missing indices when the stream pauses; TimeoutError after
     ``timeout`` s without the complete list (or without a vehicle)."""
-    link = _Link(conn, clock)
+    link = _Link(conn, clock, strict=True)
     deadline = clock() + timeout
     hb = _wait_vehicle(link, timeout)
     ts, tc = hb.get_srcSystem(), hb.get_srcComponent()
@@ -513,7 +594,7 @@ def set_param(conn: Any, name: str, value: float, timeout: float,
       :data:`SET_RETRY_S`, and only after :data:`SILENT_REFUSAL_TRIES` sends met by nothing
       but other values is the set reported as refused ("vehicle kept ...").
     """
-    link = _Link(conn, clock)
+    link = _Link(conn, clock, strict=True)
     deadline = clock() + timeout
     hb = _wait_vehicle(link, timeout)
     ts, tc = hb.get_srcSystem(), hb.get_srcComponent()
@@ -610,37 +691,45 @@ def _run(args: argparse.Namespace) -> int:
     assignment = parse_assignment(args.set_param) if args.set_param else None
     conn = open_connection(args.url, load_monitor_key(args.key))
     try:
-        if args.list_params:
-            try:
-                params = list_params(conn, args.timeout)
-            except TimeoutError as exc:
-                print(f"hil monitor: {exc} on {args.url}", file=sys.stderr)
-                return 1
-            for name, value, ptype in params:
-                print(f"{name}={format_param_value(value, ptype)}")
-            return 0
-        if assignment is not None:
-            try:
-                result = set_param(conn, assignment[0], assignment[1], args.timeout)
-            except TimeoutError as exc:
-                print(f"hil monitor: {exc} on {args.url}", file=sys.stderr)
-                return 1
-            if not result.accepted:
-                print(f"hil monitor: {result.message}", file=sys.stderr)
-                return 1
-            print(f"{result.name}={format_param_value(result.value, result.param_type)}")
-            return 0
-        if args.once:
-            state = wait_snapshot(conn, args.timeout)
-            if state is None:
-                print(f"hil monitor: no HEARTBEAT and ATTITUDE on {args.url} within "
-                      f"{args.timeout:g} s", file=sys.stderr)
-                return 1
-            print(format_screen(state.snapshot(time.monotonic())))
-            return 0
-        return run_live(conn, sys.stdout, sys.stdout.isatty(), args.duration)
+        return _serve(args, conn, assignment)
+    except VehicleNotAuthentic as exc:
+        print(f"hil monitor: {exc}", file=sys.stderr)
+        return 1
     finally:
         conn.close()
+
+
+def _serve(args: argparse.Namespace, conn: Any, assignment: tuple[str, float] | None) -> int:
+    """The requested action on an open connection; its exit status."""
+    if args.list_params:
+        try:
+            params = list_params(conn, args.timeout)
+        except TimeoutError as exc:
+            print(f"hil monitor: {exc} on {args.url}", file=sys.stderr)
+            return 1
+        for name, value, ptype in params:
+            print(f"{name}={format_param_value(value, ptype)}")
+        return 0
+    if assignment is not None:
+        try:
+            result = set_param(conn, assignment[0], assignment[1], args.timeout)
+        except TimeoutError as exc:
+            print(f"hil monitor: {exc} on {args.url}", file=sys.stderr)
+            return 1
+        if not result.accepted:
+            print(f"hil monitor: {result.message}", file=sys.stderr)
+            return 1
+        print(f"{result.name}={format_param_value(result.value, result.param_type)}")
+        return 0
+    if args.once:
+        state = wait_snapshot(conn, args.timeout)
+        if state is None:
+            print(f"hil monitor: no HEARTBEAT and ATTITUDE on {args.url} within "
+                  f"{args.timeout:g} s", file=sys.stderr)
+            return 1
+        print(format_screen(state.snapshot(time.monotonic())))
+        return 0
+    return run_live(conn, sys.stdout, sys.stdout.isatty(), args.duration)
 
 
 def register(subparsers: Any) -> None:
@@ -653,8 +742,9 @@ def register(subparsers: Any) -> None:
                    help=f"pymavlink connection string (default {DEFAULT_URL})")
     p.add_argument("--key", default=None, metavar="FILE",
                    help="sign what the monitor sends with this MAVLink 2 key (the vehicle's "
-                        "--mavlink-key; default $HIL_MAVLINK_KEY_FILE): needed to set parameters "
-                        "on a vehicle that has a key")
+                        "--mavlink-key; default $HIL_MAVLINK_KEY_FILE), and show only what is "
+                        "correctly signed with it (the rest is counted): needed to set "
+                        "parameters on a vehicle that has a key")
     p.add_argument("--duration", type=float, default=0.0, metavar="S",
                    help="stop the live view after S seconds (0 = until Ctrl-C)")
     p.add_argument("--timeout", type=float, default=10.0, metavar="S",
