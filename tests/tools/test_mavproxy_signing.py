@@ -8,7 +8,8 @@ loopback (``--master=udpout:`` to the fsw's port):
 - *keyed*: ``signing key PASSPHRASE`` (MAVProxy's ``sha256(passphrase)``), fetches the parameter
   list over the signed link and ``param set CTRL_PD 26``; the fsw must apply it (its
   "parameters applied" STATUSTEXT, the value read back by ``param fetch``, and
-  ``fsw_stats.json``'s final parameter table);
+  ``fsw_stats.json``'s final parameter table); then ``signing setup OTHER`` (a signed
+  SETUP_SIGNING) must be answered "SETUP_SIGNING ignored" and change no key;
 - *keyless* (no signing) and *wrong key* (another passphrase): they cannot read the list (the
   vehicle handles nothing unsigned or wrongly signed), so they are given the parameter's name by
   ``param preload`` and then ``param set CTRL_PD 27``. MAVProxy must give up ("Failed to set")
@@ -130,6 +131,11 @@ def test_mavproxy_with_the_key_sets_a_parameter_and_without_it_cannot(tmp_path):
         assert keyed.wait_for("AP: parameters applied: CTRL_PD", 10), keyed.output()
         keyed.send("param fetch CTRL_PD")
         assert keyed.wait_for("CTRL_PD = 26.0000000", 10), keyed.output()
+        # MAVProxy's "signing setup" sends SETUP_SIGNING (signed: it holds the key now), which
+        # the fsw answers and does not act on (the key comes only from the key file)
+        keyed.send(f"signing setup {WRONG_PASSPHRASE}")
+        assert keyed.wait_for("AP: SETUP_SIGNING ignored: key comes from key file", 10), keyed.output()
+        keyed.send(f"signing key {PASSPHRASE}")  # "signing setup" also took the new key locally
         for attacker in (keyless, wrong):
             attacker.send("param set CTRL_PD 27")
         for attacker in (keyless, wrong):
