@@ -84,9 +84,10 @@ message a later handler may act on) must be signed: an allow-list, so a new hand
 protected by default."""
 
 SETUP_SIGNING_REFUSAL = "SETUP_SIGNING ignored: key comes from key file"
-"""The WARNING STATUSTEXT answering a SETUP_SIGNING that reached the link (signed with the
-current key): the key is provisioned out of band (``hil keygen``, ``--mavlink-key``), never over
-the link; unsigned or wrongly signed, SETUP_SIGNING is dropped like any other packet."""
+"""The WARNING STATUSTEXT answering a SETUP_SIGNING that reached the link (with a key: signed
+with it; without a key: any): the key is provisioned out of band (``hil keygen``,
+``--mavlink-key``), never over the link, which would carry it in plain text; with a key an
+unsigned or wrongly signed SETUP_SIGNING is dropped like any other packet."""
 
 DEFAULT_SENSORS_PRESENT = (
     mavlink2.MAV_SYS_STATUS_SENSOR_3D_GYRO
