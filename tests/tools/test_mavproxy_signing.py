@@ -41,7 +41,8 @@ from interfaces.mavlink.tlog import read_tlog
 from tests.interfaces.test_mavlink_telemetry import LOOPBACK, free_udp_port
 from tests.tools.test_run_bench import ROOT, _env
 
-pytestmark = pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None,
+MAVPROXY = Path(sys.executable).parent / "mavproxy.py"
+pytestmark = pytest.mark.skipif(importlib.util.find_spec("MAVProxy") is None or not MAVPROXY.exists(),
                                 reason="MAVProxy is not installed (scripts/setup.sh installs it)")
 
 PASSPHRASE = "hilbench-mavproxy-interop"
@@ -56,8 +57,7 @@ class MavProxy:
     its stdin; its stdout is collected line by line)."""
 
     def __init__(self, port: int, system: int, cmds: list[str]) -> None:
-        script = Path(sys.executable).parent / "mavproxy.py"
-        argv = [sys.executable, str(script), f"--master=udpout:{LOOPBACK}:{port}", "--no-state",
+        argv = [sys.executable, str(MAVPROXY), f"--master=udpout:{LOOPBACK}:{port}", "--no-state",
                 "--default-modules=signing,param", f"--source-system={system}", "--nowait"]
         for cmd in cmds:
             argv += ["--cmd", cmd]

@@ -145,3 +145,11 @@ def test_once_with_the_key_shows_the_vehicle(tmp_path, capsys):
     assert rc == 0, err
     assert "mode NOMINAL" in out and "ATTITUDE    roll   +5.730 deg" in out
     assert "REFUSED" not in out
+
+
+def test_screen_and_line_show_the_refused_counts():
+    state = mc.MonitorState(refused={"unsigned": 3, "bad_signature": 0, "replayed": 1})
+    snap = state.snapshot(0.0)
+    assert snap["refused"] == {"unsigned": 3, "replayed": 1}
+    assert "REFUSED     unsigned 3  replayed 1  (not signed with --key" in mc.format_screen(snap)
+    assert mc.format_line(snap).endswith("| refused unsigned=3 replayed=1")
