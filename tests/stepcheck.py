@@ -136,7 +136,8 @@ _ALLOWED_OPS = frozenset({
 _FLOAT_OPS = frozenset({"/", "/=", "**", "**=", "@", "@="})
 #: C functions a step may call: int in, int out, no argument tuple built (METH_O/FASTCALL/NOARGS)
 _ALLOWED_C = frozenset({("builtins", "abs"), ("builtins", "len"), ("builtins", "isinstance"),
-                        ("time", "perf_counter_ns"), ("time", "monotonic_ns"), ("int", "bit_length")})
+                        ("time", "perf_counter_ns"), ("time", "monotonic_ns"), ("int", "bit_length"),
+                        ("math", "isqrt")})   # integer square root: int in, int out, exact
 _SCALARS = (int, bool, type(None))
 _CALLABLES = (types.FunctionType, types.MethodType, types.BuiltinFunctionType, types.ModuleType)
 _UNRESOLVED = object()

@@ -32,8 +32,15 @@ conditioning figures come from the fsw's own record. Modes (:mod:`fsw.apps.mrv.m
 INNER (rates to zero) below, GUIDE below 125 kft, FAILSAFE while the IMU is stale or corrupt
 (elevons to the trim of the tables), back to the latched phase when fresh rates return.
 A sample of the IMU (p, q, r) or INS spans two or more 8-byte frames (classic CAN: no room
-for 16 tick bits beside three 16-bit rates); each frame is aged by its own SAMPLE_TICK, and
-the input is usable only while every frame of it is.
+for 16 tick bits beside three 16-bit rates): the body rates (``IMU`` + ``IMU_R``), the body
+velocity and horizontal speed (``INS_U``, ``INS_V``, ``INS_W``, ``INS_VH``), the DCM row
+(``INS_ATT`` + ``INS_C33``) and the vertical channel (``INS_H`` + ``INS_HDOT``). The frames go
+into staging words; once per tick, before the first group runs, a sample whose frames all
+carry the same SAMPLE_TICK is taken whole into the words the laws read, and a sample whose
+halves come from different ticks (a frame lost, or late) is not taken: the laws keep the last
+whole one, which ages by its own tick (a per-sample :class:`~fsw.health.InputMonitor`), and the
+mismatch is counted (``stats()["samples"]``). Each frame is also aged by its own SAMPLE_TICK;
+the input is usable only while every frame of it and its last whole sample are fresh.
 """
 
 from __future__ import annotations
@@ -110,6 +117,14 @@ _IMU_SLOTS = tuple(_SLOT[n] for n in _IMU_FRAMES)
 _INS_SLOTS = tuple(_SLOT[n] for n in _INS_FRAMES)
 _AIR_SLOT = _SLOT["AIR"]
 _ALL_SLOTS = tuple(range(len(SENSOR_FRAMES)))
+#: samples split over frames that must carry one SAMPLE_TICK to be used together
+SAMPLES = (("IMU", _IMU_FRAMES), ("INS_VEL", ("INS_U", "INS_V", "INS_W", "INS_VH")),
+           ("INS_ATT", ("INS_ATT", "INS_C33")), ("INS_VERT", ("INS_H", "INS_HDOT")))
+_SAMPLE_SLOTS = tuple(tuple(_SLOT[n] for n in frames) for _, frames in SAMPLES)
+S_IMU, S_VEL, S_ATT, S_VERT = 0, 1, 2, 3      #: index of each sample in SAMPLES
+_INS_SAMPLES = (S_VEL, S_ATT, S_VERT)
+#: staging words of the split samples (index into MrvApp.staged)
+_P, _Q, _R, _U, _V, _W, _VH, _C31, _C32, _C33, _H, _HDOT = range(12)
 
 #: (frame, signal) -> the scale the laws are built for; build() refuses a DBC that differs
 LAW_SCALES = {
@@ -176,7 +191,10 @@ class MrvApp:
         n = len(SENSOR_FRAMES)
         self.valid = [0] * n      # STATUS bit 0 of each frame's newest sample
         self.sample = [0] * n     # its SAMPLE_TICK (16 bits)
-        self.pending = [0] * n    # 1: a sample arrived since the last fast task
+        self.pending = [0] * n    # 1: a sample arrived since the last intake
+        self.staged = [0] * 12    # the split samples' words as they arrive (_P ... _HDOT)
+        self.staged[_C33] = self.c33
+        self.mismatches = [0] * len(SAMPLES)   # samples refused: halves of different ticks
         self.imu_ok = self.ins_ok = self.air_ok = 0
         self._located = -1
         self.guide_tick = -1
@@ -198,6 +216,10 @@ class MrvApp:
                          for name in SENSOR_FRAMES}
         self.mon_imu = self.monitors["IMU"]
         self._mons = tuple(self.monitors[name] for name in SENSOR_FRAMES)
+        #: the last whole sample of each split input, aged by its own tick
+        self.sample_monitors = {name: InputMonitor(name, imu if name == "IMU" else ins)
+                                for name, _ in SAMPLES}
+        self._smons = tuple(self.sample_monitors[name] for name, _ in SAMPLES)
         self.executive = Executive([
             RateGroup("guidance", self._guidance, GUIDANCE_DIV, 0, budget_us=2000),
             RateGroup("slow", self._slow, SLOW_DIV, 0, budget_us=2000),
@@ -205,6 +227,9 @@ class MrvApp:
             RateGroup("telemetry", self._telemetry, BASE_HZ // int(v["TLM_HZ"]), 0, budget_us=3000),
             RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
         ], between_ticks=self.apply_param_changes)
+        self._elevon_a = {"MODE": 0, "D_R": 0, "D_L": 0}
+        self._elevon_b = {"SAT": 0, "D_T": 0, "D_B": 0}
+        self._tx = (("ELEVON_A", self._elevon_a), ("ELEVON_B", self._elevon_b))
         params.start_flight()
 
     @staticmethod
@@ -234,8 +259,9 @@ class MrvApp:
         if "HLTH_IMU_TMO" in changed:
             for name in _IMU_FRAMES:
                 self.monitors[name].deadline_ticks = self._ticks(v["HLTH_IMU_TMO"])
+            self.sample_monitors["IMU"].deadline_ticks = self._ticks(v["HLTH_IMU_TMO"])
         if "HLTH_INS_TMO" in changed:
-            for name, m in self.monitors.items():
+            for name, m in list(self.monitors.items()) + list(self.sample_monitors.items()):
                 if name not in _IMU_FRAMES:
                     m.deadline_ticks = self._ticks(v["HLTH_INS_TMO"])
         if "TLM_HZ" in changed:
@@ -245,26 +271,31 @@ class MrvApp:
     # -- inputs -----------------------------------------------------------------------------
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
+        """A decoded sensor frame: its words into the staging words (split samples) or the
+        laws' word (AIR), its status and sample tick kept for the next intake."""
+        st = self.staged
         if name == "IMU":
-            self.p, self.q = signals["P"], signals["Q"]
+            st[_P] = signals["P"]
+            st[_Q] = signals["Q"]
         elif name == "IMU_R":
-            self.r = signals["R"]
+            st[_R] = signals["R"]
         elif name == "INS_U":
-            self.u = signals["U"]
+            st[_U] = signals["U"]
         elif name == "INS_V":
-            self.v = signals["V"]
+            st[_V] = signals["V"]
         elif name == "INS_W":
-            self.w = signals["W"]
+            st[_W] = signals["W"]
         elif name == "INS_VH":
-            self.vh = signals["VH"]
+            st[_VH] = signals["VH"]
         elif name == "INS_ATT":
-            self.c31, self.c32 = signals["C31"], signals["C32"]
+            st[_C31] = signals["C31"]
+            st[_C32] = signals["C32"]
         elif name == "INS_C33":
-            self.c33 = signals["C33"]
+            st[_C33] = signals["C33"]
         elif name == "INS_H":
-            self.h = signals["H"]
+            st[_H] = signals["H"]
         elif name == "INS_HDOT":
-            self.hdot = signals["HDOT"]
+            st[_HDOT] = signals["HDOT"]
         elif name == "AIR":
             self.qbar = signals["QBAR"]
         else:
@@ -282,10 +313,58 @@ class MrvApp:
     # -- tasks ------------------------------------------------------------------------------
 
     def _locate(self, tick: int) -> None:
-        """Flow angles and table location once per tick (first group to run)."""
-        if self._located != tick:
-            self._located = tick
-            self.ctrl.locate(self.u, self.v, self.w)
+        """Once per tick (first group to run): the frames that arrived since the last tick
+        are aged by their sample ticks, the split samples whose frames all carry one tick are
+        taken whole, then the flow angles and the table location."""
+        if self._located == tick:
+            return
+        self._located = tick
+        m, pend, smp = self._mons, self.pending, self.sample
+        for i in _ALL_SLOTS:
+            if pend[i]:   # the sample's full tick from its low 16 bits (fsw.health.sample_tick)
+                m[i].arrived(sample_tick(tick, smp[i]))
+        st = self.staged
+        if self._whole(S_IMU, tick):
+            self.p = st[_P]
+            self.q = st[_Q]
+            self.r = st[_R]
+        if self._whole(S_VEL, tick):
+            self.u = st[_U]
+            self.v = st[_V]
+            self.w = st[_W]
+            self.vh = st[_VH]
+        if self._whole(S_ATT, tick):
+            self.c31 = st[_C31]
+            self.c32 = st[_C32]
+            self.c33 = st[_C33]
+        if self._whole(S_VERT, tick):
+            self.h = st[_H]
+            self.hdot = st[_HDOT]
+        for i in _ALL_SLOTS:
+            pend[i] = 0
+        self.ctrl.locate(self.u, self.v, self.w)
+
+    def _whole(self, s: int, tick: int) -> bool:
+        """True when a frame of split sample ``s`` arrived since the last intake and all its
+        frames carry one SAMPLE_TICK (its monitor then told the sample's tick); a new frame
+        whose sample tick differs from its partners' is a mismatch, counted, not taken."""
+        slots = _SAMPLE_SLOTS[s]
+        pend, smp = self.pending, self.sample
+        first = smp[slots[0]]
+        new = 0
+        same = 1
+        for i in slots:
+            if pend[i]:
+                new = 1
+            if smp[i] != first:
+                same = 0
+        if not new:
+            return False
+        if not same:
+            self.mismatches[s] += 1
+            return False
+        self._smons[s].arrived(sample_tick(tick, first))
+        return True
 
     def _guidance(self, tick: int) -> None:
         self._locate(tick)
@@ -305,17 +384,16 @@ class MrvApp:
     def _fast(self, tick: int) -> None:
         self.tick = tick
         self._locate(tick)
-        m, val, pend, smp = self._mons, self.valid, self.pending, self.sample
-        for i in _ALL_SLOTS:
-            if pend[i]:   # the sample's full tick from its low 16 bits (fsw.health.sample_tick)
-                m[i].arrived(sample_tick(tick, smp[i]))
-                pend[i] = 0
-        imu = 1
+        m, val, sm = self._mons, self.valid, self._smons
+        imu = 1 if sm[S_IMU].update(tick) else 0
         for i in _IMU_SLOTS:
             if not (m[i].update(tick) and val[i]):
                 imu = 0
         self.imu_ok = imu
         ins = 1
+        for s in _INS_SAMPLES:
+            if not sm[s].update(tick):
+                ins = 0
         for i in _INS_SLOTS:
             if not (m[i].update(tick) and val[i]):
                 ins = 0
@@ -376,15 +454,24 @@ class MrvApp:
 
     def tx_frames(self, tick: int):
         """ELEVON_A/B with the fast loop's deflections (2^-16 rad), at the fast loop's ticks
-        only (200 Hz: the plant holds the newest command, nothing changes between)."""
-        if tick % FAST_DIV:
+        only (200 Hz: the plant holds the newest command, nothing changes between). The pairs
+        and dicts are the app's own, made at init and updated in place: encode (or copy) them
+        before the next tick."""
+        if tick != self.tick:          # the fast task did not run at this tick
             return _NO_FRAMES
-        d = self.ctrl.fast_loop.d
+        fl = self.ctrl.fast_loop
+        d = fl.d
         s = _ELEVON_SHIFT
         h = 1 << (s - 1)
-        return (("ELEVON_A", {"MODE": self.mode, "D_R": (d[0] + h) >> s, "D_L": (d[1] + h) >> s}),
-                ("ELEVON_B", {"SAT": 1 if self.ctrl.fast_loop.saturated else 0,
-                              "D_T": (d[2] + h) >> s, "D_B": (d[3] + h) >> s}))
+        a = self._elevon_a
+        a["MODE"] = self.mode
+        a["D_R"] = (d[0] + h) >> s
+        a["D_L"] = (d[1] + h) >> s
+        b = self._elevon_b
+        b["SAT"] = 1 if fl.saturated else 0
+        b["D_T"] = (d[2] + h) >> s
+        b["D_B"] = (d[3] + h) >> s
+        return self._tx
 
     def health_bits(self) -> int:
         return ((0 if self.imu_ok else HEALTH_IMU) | (0 if self.ins_ok else HEALTH_INS)
@@ -397,6 +484,9 @@ class MrvApp:
                 "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
                                   "corrupt_frames": m.corrupt_frames}
                            for name, m in self.monitors.items()},
+                "samples": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
+                                   "mismatches": self.mismatches[i]}
+                            for i, (name, m) in enumerate(self.sample_monitors.items())},
                 "saturations": {"elevon_sat_ticks": c.fast_loop.sat_count},
                 "inv_refusals": {"n": c.fast_loop.inv_refusals, "b": c.slow_loop.inv_refusals},
                 "table_clamp_count": c.tables.clamp_count,

@@ -40,16 +40,15 @@ from fsw.apps.mrv.aero_tables import AeroTables
 from fsw.apps.mrv.quotient import ratio
 from fsw.apps.mrv.scales import (ACC_Q, ANGLE_Q, COEF_Q, DCM_IN_FRAC, EARTH_RADIUS_Q1, G_Q16,
                                  H_IN_FRAC, HDOT_IN_FRAC, MASS_FRAC, MASS_SLUG, QBAR_IN_FRAC,
-                                 S_FRAC, S_REF_FT2, VEL_IN_FRAC, rescale, sat)
+                                 S_FRAC, S_REF_FT2, VEL_IN_FRAC, Word, rescale, sat)
 from fsw.apps.mrv.slow_loop import SlowLoop
 from fsw.cordic import Vectoring
-from fsw.fixedpoint import QFormat
 
 QBAR_FLOOR_PSF = 200.0          #: as the fast loop (notes section 3)
 #: the coefficient demand and the unlimited angles: 48-bit words (int64 in C), COEF_Q / ANGLE_Q
 #: fractions, so that a large altitude error at low qbar (125 kft: wh^2 dh ~ 1800 ft/s^2,
 #: a demand of ~90) keeps its direction until the total-angle limit
-DEMAND_Q = QFormat(48, 28)
+DEMAND_Q = Word(48, 28)
 _GF = 30
 _A = ANGLE_Q.frac_bits
 _M_Q = round(MASS_SLUG * 2**MASS_FRAC)

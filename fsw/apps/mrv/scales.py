@@ -15,7 +15,25 @@ from __future__ import annotations
 
 import math
 
+from dataclasses import dataclass, field
+
 from fsw.fixedpoint import QFormat
+
+
+@dataclass(frozen=True)
+class Word(QFormat):
+    """A :class:`~fsw.fixedpoint.QFormat` whose integer bounds are stored at init (``lo``,
+    ``hi``): :func:`sat` reads them as plain attributes in step, where ``QFormat.min_int`` /
+    ``max_int`` are properties that compute them on every store."""
+
+    lo: int = field(init=False, compare=False)
+    hi: int = field(init=False, compare=False)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "lo", self.min_int)
+        object.__setattr__(self, "hi", self.max_int)
+
 
 # --- sensor inputs (raw DBC integers) ------------------------------------------------------
 RATE_IN_FRAC = 12     #: p, q, r: 2^-12 rad/s
@@ -26,16 +44,16 @@ HDOT_IN_FRAC = 4      #: hdot: 2^-4 ft/s
 QBAR_IN_FRAC = 3      #: qbar: 2^-3 psf
 
 # --- internal signals ----------------------------------------------------------------------
-ANGLE_Q = QFormat(32, 28)      #: rad: alpha, beta, phi, their commands, elevon modes u
-RATE_Q = QFormat(32, 24)       #: rad/s: rate commands w_c, desired rates, a(x); 1/s: wn
-TORQUE_Q = QFormat(32, 12)     #: ft lbf: moment demand tau (+-524,288)
-COEF_Q = QFormat(32, 28)       #: dimensionless: moment / force coefficients
-ACC_Q = QFormat(32, 16)        #: ft/s^2: specific forces, guidance accelerations
-DEFL_Q = QFormat(32, 29)       #: rad: elevon deflections (d = 2 dy + dx exactly, section 5)
-NMAT_Q = QFormat(32, 30)       #: N = g_a D^-1 entries (input of the 3x3 inverse)
-NINV_Q = QFormat(32, 29)       #: N^-1 entries
-BMAT_Q = QFormat(32, 28)       #: B(x) of (4-33..4-37)
-BINV_Q = QFormat(32, 27)       #: B^-1 entries
+ANGLE_Q = Word(32, 28)         #: rad: alpha, beta, phi, their commands, elevon modes u
+RATE_Q = Word(32, 24)          #: rad/s: rate commands w_c, desired rates, a(x); 1/s: wn
+TORQUE_Q = Word(32, 12)        #: ft lbf: moment demand tau (+-524,288)
+COEF_Q = Word(32, 28)          #: dimensionless: moment / force coefficients
+ACC_Q = Word(32, 16)           #: ft/s^2: specific forces, guidance accelerations
+DEFL_Q = Word(32, 29)          #: rad: elevon deflections (d = 2 dy + dx exactly, section 5)
+NMAT_Q = Word(32, 30)          #: N = g_a D^-1 entries (input of the 3x3 inverse)
+NINV_Q = Word(32, 29)          #: N^-1 entries
+BMAT_Q = Word(32, 28)          #: B(x) of (4-33..4-37)
+BINV_Q = Word(32, 27)          #: B^-1 entries
 GAIN_FRAC = 30                 #: dimensionless run-time factors (zeta wn dt, 1/(1 + zeta wn dt))
 
 # --- vehicle (notes section 2 [C]) ---------------------------------------------------------
@@ -67,10 +85,10 @@ def rescale(x: int, shift: int) -> int:
     return x
 
 
-def sat(x: int, q: QFormat) -> int:
+def sat(x: int, q: Word) -> int:
     """Saturating store of ``x`` into ``q``."""
-    if x > q.max_int:
-        return q.max_int
-    if x < q.min_int:
-        return q.min_int
+    if x > q.hi:
+        return q.hi
+    if x < q.lo:
+        return q.lo
     return x

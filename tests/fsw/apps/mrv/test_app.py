@@ -211,7 +211,7 @@ def test_sample_at_the_deadline_is_used_and_one_older_is_not(codec):
     # deadline 12 ticks: a sample taken 12 ticks before the fast task is fresh, 13 is stale;
     # the frames arrive at ticks = 0 mod 5, the fast task runs at the same ticks
     for lag, mode in ((12, GUIDE), (13, FAILSAFE)):
-        f, _ = _failsafe_after(codec, lambda f, lag=lag: f.lag.update({"IMU": lag}))
+        f, _ = _failsafe_after(codec, lambda f, lag=lag: f.lag.update({"IMU": lag, "IMU_R": lag}))
         assert f.app.mode == mode, lag
 
 
@@ -230,7 +230,7 @@ def test_sample_tick_unwraps_across_the_16_bit_wrap_and_ahead_counts_as_now(code
     f.run(600)
     assert f.app.mode == GUIDE and f.app.health_bits() == 0
     assert all(m.stale_ticks <= 5 for m in f.app.monitors.values())   # the start-up only
-    f.lag["IMU"] = -3                                # a plant clock ahead (realtime): taken now
+    f.lag.update({"IMU": -3, "IMU_R": -3})           # a plant clock ahead (realtime): taken now
     f.run(30)
     assert f.app.mode == GUIDE
 
@@ -242,3 +242,58 @@ def test_elevon_frames_at_the_fast_loop_ticks_only(codec):
     sent = [bool(f.tick()) for _ in range(20)]
     assert sent == [k % mrv.FAST_DIV == 0 for k in range(20)]
     assert codec.cycle_time_s("ELEVON_A") == codec.cycle_time_s("ELEVON_B") == mrv.FAST_DIV / mrv.BASE_HZ
+
+
+# -- split samples: the halves of one sample carry one tick ----------------------------------
+
+def _skewed_tick(f, frame, old_signals):
+    """One fast-loop tick of ``f`` in which ``frame`` carries the previous sample (its old
+    words and the SAMPLE_TICK of 5 ticks before) while its partners carry this tick's."""
+    k = f.k
+    assert k % 10 == 0
+    f.drop.add(frame)
+    f.app.on_input(frame, {"STATUS": 1, "SAMPLE_TICK": (k - 5) & mrv.SAMPLE_MASK, **old_signals})
+    f.tick()
+    f.drop.discard(frame)
+
+
+def test_imu_halves_of_different_ticks_are_not_used_as_one(codec):
+    # p, q (IMU) of this tick with r (IMU_R) of the tick before: that sample never existed;
+    # the fast loop keeps the last whole one (5 ticks old, within the 12 ms deadline: still
+    # GUIDE), counts the mismatch, and takes the next whole sample (spin: fsw/apps/spin/app.py)
+    f = Feed(_app(codec))
+    f.run(200)
+    a = f.app
+    old = (a.p, a.q, a.r)
+    f.wd.update(p=round(0.3 / S.rate_rad_s), q=round(-0.2 / S.rate_rad_s), r=round(0.1 / S.rate_rad_s))
+    _skewed_tick(f, "IMU_R", {"R": old[2]})
+    assert (a.p, a.q, a.r) == old and a.mode == GUIDE
+    assert a.stats()["samples"]["IMU"]["mismatches"] == 1
+    f.run(5)
+    assert (a.p, a.q, a.r) == (f.wd["p"], f.wd["q"], f.wd["r"])
+
+
+def test_a_persistent_imu_skew_is_a_stale_imu(codec):
+    # IMU_R always one fast tick behind IMU: no whole sample is ever taken again, the last
+    # ages past the 12 ms deadline: FAILSAFE (elevons at trim), back when the halves agree
+    f, _ = _failsafe_after(codec, lambda f: f.lag.update({"IMU_R": 5}))
+    assert f.app.mode == FAILSAFE and f.app.health_bits() == mrv.HEALTH_IMU
+    assert f.app.sample_monitors["IMU"].stale_episodes == 1
+    f.lag.clear()
+    f.run(10)
+    assert f.app.mode == GUIDE
+
+
+def test_dcm_row_halves_of_different_ticks_are_not_used_as_one(codec):
+    # c31, c32 (INS_ATT) of this tick with c33 (INS_C33) of the one before: the slow loop's
+    # phi = atan2(c32, c33) would mix two attitudes; the row is kept whole
+    f = Feed(_app(codec))
+    f.run(200)
+    a = f.app
+    old = (a.c31, a.c32, a.c33)
+    f.wd.update(c32=round(0.5 / S.dcm), c33=round(0.85 / S.dcm))
+    _skewed_tick(f, "INS_C33", {"C33": old[2]})
+    assert (a.c31, a.c32, a.c33) == old
+    assert a.stats()["samples"]["INS_ATT"]["mismatches"] == 1
+    f.run(10)
+    assert (a.c32, a.c33) == (f.wd["c32"], f.wd["c33"])
