@@ -15,19 +15,21 @@ Definitions (ft, s, deg, psf):
   ``alpha_t_max_deg``.
 * ``roll_steps`` / ``beta_steps``: per commanded step of the manoeuvre sequence (times from
   ``manoeuvre.*``): ``t_s``, ``to_deg``, ``t90_s`` (time to 90 % of the step), ``t90_model_s``
-  (3.8897 / wn of the ideal second-order model with zeta = 1, wn by (7-1) reading A at the
-  mean qbar of the step, or ``control.wn_const``), ``overshoot_deg`` (past the command) and the
+  (3.8897 / wn of the ideal second-order model with zeta = 1, the mean over the step of the
+  wn the fsw recorded), ``overshoot_deg`` (past the command) and the
   other axis' excursion.
-* ``phi_track_max_deg``: max |measured - ideal second-order model| of phi from the first
-  roll step, the model driven by the sequence's roll commands; ``beta_track_rms_deg``: rms of
-  the same for beta over the commanded sideslip window (outside it beta_c comes from the
-  guidance and is not logged). Sideslip steps: the +10 and -15 deg commands (then released).
-  ``alpha_track_rms_deg`` / ``alpha_track_max_deg``: rms / max |alpha - ideal model| over the
-  GUIDE window (from the first truth-log sample in GUIDE to the end), the model driven by the
-  alpha_c and wn the fsw recorded at each guidance tick (``fsw_stats.json`` ``app.command_log``
-  of :mod:`fsw.apps.mrv.recorder`; the truth log has only plant state), held between
-  samples, zeta ``control.zeta``, from the measured alpha at the window's start. None without
-  that record (a fsw that did not report) or without GUIDE.
+* Tracking, each against the ideal second-order model driven by the command and wn the fsw
+  recorded at each guidance tick (``fsw_stats.json`` ``app.command_log`` of
+  :mod:`fsw.apps.mrv.recorder`; the truth log has only plant state), held between samples,
+  zeta ``control.zeta``, from the measured angle at the window's start; None without that
+  record (a fsw that did not report) or without the window:
+  ``alpha_track_rms_deg`` / ``alpha_track_max_deg``: rms / max |alpha - model| over the
+  GUIDE window (from the first truth-log sample in GUIDE to the end);
+  ``phi_track_max_deg``: max |phi - model| from the first roll step (the slow roll: from the
+  GUIDE start) to the end, phi and phi_c unwrapped; ``beta_track_rms_deg``: rms |beta - model|
+  over the commanded sideslip window (the +10 and -15 deg commands, until released).
+  The steps' ``t90_model_s`` take the recorded wn too (the schedule of the truth qbar without
+  a record).
 * flat per-kind figures for the criteria: ``roll_t90_ratio_min`` / ``_max`` (t90 over the
   model's), ``roll_overshoot_max_deg``, ``roll_cross_max_deg`` (beta excursion in the roll
   steps), and the same ``beta_*`` for the sideslip steps (``beta_cross_max_deg``: phi);
@@ -47,7 +49,7 @@ import math
 import numpy as np
 
 from fsw.apps.mrv.modes import GUIDE
-from fsw.apps.mrv.sequence import BOTH, ROLL_STEPS_DEG, ROLLS, SIDESLIP_STEPS_DEG, SIDESLIPS
+from fsw.apps.mrv.sequence import BOTH, ROLL_STEPS_DEG, ROLLS, SIDESLIP_STEPS_DEG, SIDESLIPS, SLOW_ROLL
 from tools.mrv.analysis import desired_wn
 from tools.mrv.sim import ideal_model
 
@@ -71,13 +73,6 @@ def _steps(settings: dict) -> tuple[list, list]:
     ts0 = t0 + (3 * dt if kind == BOTH else 0.0)
     slips = [(ts0 + i * dt, v) for i, v in enumerate(SIDESLIP_STEPS_DEG)] if kind in (SIDESLIPS, BOTH) else []
     return rolls, slips
-
-
-def _command(t: np.ndarray, steps: list) -> np.ndarray:
-    c = np.zeros_like(t)
-    for ts, v in steps:
-        c[t >= ts - 1e-9] = v
-    return c
 
 
 def _wn(qbar: np.ndarray, settings: dict) -> np.ndarray:
@@ -109,32 +104,49 @@ def _step_metrics(t, x, other, steps, wn, end_t) -> list[dict]:
     return out
 
 
-def _track(t, x, steps, wn, t_end, stat):
-    """``stat`` of |x - ideal model| from the first step to ``t_end`` (None without steps)."""
-    if not steps:
+def _recorded(t, log, key) -> np.ndarray:
+    """The fsw's recorded ``key`` (``command_log``) at the times ``t``, held between its
+    samples (sample ``i`` is of time ``i * period_s``)."""
+    i = np.minimum((t / log["period_s"] + 1e-9).astype(int), len(log[key]) - 1)
+    return np.asarray(log[key], float)[i]
+
+
+def _model_error(t, x, k, log, key, zeta, unwrap=False) -> np.ndarray | None:
+    """|x - ideal second-order model| (deg) over the samples ``k``, the model driven by the
+    fsw's recorded command ``key`` and wn, from the measured x at the window's start; None
+    without the record or with fewer than two samples. ``unwrap``: angles that may wrap at
+    +-180 deg (roll), command and measurement unwrapped alike."""
+    if not log or not log.get(key) or k.size < 2:
         return None
-    k = (t >= steps[0][0] - 1e-9) & (t <= t_end + 1e-9)
-    if np.count_nonzero(k) < 2:
-        return None
-    xs = np.degrees(np.unwrap(np.radians(x[k])))
-    model = ideal_model(t[k], _command(t[k], steps)[:, None], wn[k], np.array([xs[0]]))
-    return round(float(stat(np.abs(xs - model[:, 0]))), 4)
+    xs, cmd = x[k], _recorded(t[k], log, key)
+    if unwrap:
+        xs = np.degrees(np.unwrap(np.radians(xs)))
+        cmd = np.degrees(np.unwrap(np.radians(cmd)))
+        cmd += 360.0 * np.round((xs[0] - cmd[0]) / 360.0)
+    model = ideal_model(t[k], cmd[:, None], _recorded(t[k], log, "wn_rad_s"), np.array([xs[0]]),
+                        zeta)[:, 0]
+    return np.abs(xs - model)
+
+
+def _rms(e) -> float | None:
+    return None if e is None else round(float(np.sqrt(np.mean(e * e))), 4)
+
+
+def _max(e) -> float | None:
+    return None if e is None else round(float(np.max(e)), 4)
 
 
 def _alpha_track(t, alpha, mode, log, zeta) -> tuple[float | None, float | None]:
     """(rms, max) of |alpha - ideal model| in GUIDE (module docstring), deg."""
-    if not log or not log.get("alpha_c_deg"):
-        return None, None
     guide = np.flatnonzero(mode == GUIDE)
     if guide.size < 2:
         return None, None
-    k = np.arange(guide[0], len(t))
-    i = np.minimum((t[k] / log["period_s"] + 1e-9).astype(int), len(log["alpha_c_deg"]) - 1)
-    cmd = np.asarray(log["alpha_c_deg"], float)[i]
-    wn = np.asarray(log["wn_rad_s"], float)[i]
-    model = ideal_model(t[k], cmd[:, None], wn, np.array([alpha[k[0]]]), zeta)[:, 0]
-    e = np.abs(alpha[k] - model)
-    return round(float(np.sqrt(np.mean(e * e))), 4), round(float(np.max(e)), 4)
+    e = _model_error(t, alpha, np.arange(guide[0], len(t)), log, "alpha_c_deg", zeta)
+    return _rms(e), _max(e)
+
+
+def _window(t, t0, t1) -> np.ndarray:
+    return np.flatnonzero((t >= t0 - 1e-9) & (t <= t1 + 1e-9))
 
 
 def _flat(prefix: str, steps: list[dict]) -> dict:
@@ -172,16 +184,22 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     if slips:
         in_slip = (t >= slips[0][0]) & (t < slips[-1][0] + settings.get("manoeuvre.dt_s", 1.0))
     levelled = (t >= t_level) & ~in_slip if t_level is not None else np.zeros(len(t), bool)
-    wn = _wn(ts["qbar_psf"], settings)
+    app = (fsw_stats or {}).get("app") or {}
+    log = app.get("command_log")
+    zeta = settings.get("control.zeta", 1.0)
+    wn = _recorded(t, log, "wn_rad_s") if log and log.get("wn_rad_s") else _wn(ts["qbar_psf"], settings)
     phi, beta, alpha = ts["phi_deg"], ts["beta_deg"], ts["alpha_deg"]
-    phi_track = _track(t, phi, rolls, wn, float(t[-1]), np.max)
+    guide = np.flatnonzero(ts["fsw_mode"] == GUIDE)
+    phi_t0 = rolls[0][0] if rolls else (
+        float(t[guide[0]]) if int(settings.get("manoeuvre.kind", 0)) == SLOW_ROLL and guide.size else None)
+    phi_track = None if phi_t0 is None else _max(
+        _model_error(t, phi, _window(t, phi_t0, float(t[-1])), log, "phi_c_deg", zeta, unwrap=True))
     slip_end = slips[-1][0] + settings.get("manoeuvre.dt_s", 1.0) if slips else 0.0
-    beta_track = _track(t, beta, slips, wn, slip_end, lambda e: np.sqrt(np.mean(e * e)))
+    beta_track = _rms(_model_error(t, beta, _window(t, slips[0][0], slip_end), log, "beta_c_deg",
+                                   zeta)) if slips else None
     elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
     sat = ts["fsw_sat"] > 0.5
-    app = (fsw_stats or {}).get("app") or {}
-    a_rms, a_max = _alpha_track(t, alpha, ts["fsw_mode"], app.get("command_log"),
-                                settings.get("control.zeta", 1.0))
+    a_rms, a_max = _alpha_track(t, alpha, ts["fsw_mode"], log, zeta)
     roll_steps = _step_metrics(t, phi, beta, rolls, wn, float(t[-1]))
     beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]))
     return {

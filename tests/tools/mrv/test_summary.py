@@ -38,3 +38,59 @@ def test_alpha_track_against_the_recorded_commands():
     # no record (a fsw that did not report) or no GUIDE: no figure, not a clean zero
     assert summary._alpha_track(t, exact, mode, None, 1.0) == (None, None)
     assert summary._alpha_track(t, exact, np.full(t.size, INNER), log, 1.0) == (None, None)
+
+
+def _truth(t, phi, beta, mode):
+    """A truth log (the columns ``metrics`` reads) at level flight, 80 kft, 3400 psf."""
+    z = np.zeros(t.size)
+    return {"t_s": t, "h_ft": z + 80_000.0, "alpha_t_deg": z + 3.0, "qbar_psf": z + 3400.0,
+            "phi_deg": phi, "beta_deg": beta, "alpha_deg": z + 3.0, "d_r_deg": z, "d_l_deg": z,
+            "d_t_deg": z, "d_b_deg": z, "fsw_sat": z, "fsw_mode": mode}
+
+
+def _model(t, k, cmd, wn):
+    out = np.zeros(t.size)
+    out[k] = ideal_model(t[k], cmd[k][:, None], np.full(k.sum(), wn), np.array([0.0]))[:, 0]
+    return out
+
+
+def test_phi_and_beta_track_against_the_recorded_commands_and_wn():
+    # the fsw recorded wn = 4 rad/s (the truth qbar of 3400 psf would give 5.53 by (7-1)) and
+    # commands that are not the sequence's steps (the roll to 60 deg, a sideslip of +6 deg):
+    # a vehicle that follows the ideal model of what the fsw flew tracks with zero error,
+    # whatever the scenario's steps and the truth qbar say (eq 3-17, zeta = 1)
+    t = np.arange(0.0, 9.0, 0.01)
+    n = 181                                    # 9 s of 20 Hz samples
+    ts_log = np.arange(n) * 0.05
+    phi_c = np.where(ts_log >= 0.5, 60.0, 0.0)
+    beta_c = np.where((ts_log >= 0.5) & (ts_log < 4.5), 6.0, 0.0)
+    log = {"period_s": 0.05, "alpha_c_deg": [3.0] * n, "wn_rad_s": [4.0] * n,
+           "phi_c_deg": phi_c.tolist(), "beta_c_deg": beta_c.tolist(), "dropped": 0}
+    i = np.minimum((t / 0.05 + 1e-9).astype(int), n - 1)
+    k = t >= 0.5 - 1e-9
+    phi = _model(t, k, phi_c[i], 4.0)
+    beta = _model(t, k, beta_c[i], 4.0)
+    mode = np.full(t.size, GUIDE)
+    stats = {"app": {"command_log": log}}
+    rolls = {"manoeuvre.kind": 1, "manoeuvre.t0_s": 0.5, "manoeuvre.dt_s": 4.0, "run.duration_s": 9.0}
+    m = summary.metrics(_truth(t, phi, np.zeros(t.size), mode), rolls, stats)
+    assert m["phi_track_max_deg"] == pytest.approx(0.0, abs=1e-3)
+    slips = {**rolls, "manoeuvre.kind": 2}
+    m = summary.metrics(_truth(t, np.zeros(t.size), beta, mode), slips, stats)
+    assert m["beta_track_rms_deg"] == pytest.approx(0.0, abs=1e-3)
+    assert m["beta_steps"][0]["t90_model_s"] == pytest.approx(summary.T90_MODEL / 4.0, abs=1e-3)
+    # a 0.5 deg offset of phi after 2 s is 0.5 deg of tracking error
+    m = summary.metrics(_truth(t, phi + np.where(t >= 2.0, 0.5, 0.0), np.zeros(t.size), mode), rolls, stats)
+    assert m["phi_track_max_deg"] == pytest.approx(0.5, abs=1e-3)
+    # the slow roll: phi_c wraps at 180 deg, tracked from the GUIDE start, unwrapped
+    ramp = np.minimum(ts_log * 60.0, 360.0)
+    wrapped = (ramp + 180.0) % 360.0 - 180.0
+    slow = {**log, "phi_c_deg": wrapped.tolist()}
+    roll = _model(t, t >= 0.0, ramp[i], 4.0)
+    phi_meas = (roll + 180.0) % 360.0 - 180.0
+    m = summary.metrics(_truth(t, phi_meas, np.zeros(t.size), mode),
+                        {"manoeuvre.kind": 4, "run.duration_s": 9.0}, {"app": {"command_log": slow}})
+    assert m["phi_track_max_deg"] == pytest.approx(0.0, abs=1e-3)
+    # no record: no figure
+    m = summary.metrics(_truth(t, phi, np.zeros(t.size), mode), rolls, {"app": {}})
+    assert m["phi_track_max_deg"] is None
