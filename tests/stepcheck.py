@@ -502,11 +502,11 @@ def _empty_free_lists() -> list:
 STATE_PACKAGES = ("fsw", "interfaces", "tests")
 
 
-def _large_ints(roots) -> list[int]:
+def _large_ints(roots, skip=()) -> list[int]:
     """Every distinct int object outside CPython's small-int cache reachable from ``roots``
     through attributes, slots and containers of objects of :data:`STATE_PACKAGES` (not
-    through modules, classes, functions or other libraries' objects)."""
-    seen: set[int] = set()
+    through modules, classes, functions or other libraries' objects, nor into ``skip``)."""
+    seen: set[int] = {id(o) for o in skip}
     found: list[int] = []
     stack = list(roots)
     while stack:
@@ -554,12 +554,14 @@ class CallAllocations:
     sites: dict[str, int] = field(default_factory=dict)
 
 
-def objects_left_per_call(func, calls, roots, warmup=()) -> CallAllocations:
+def objects_left_per_call(func, calls, roots, warmup=(), skip=()) -> CallAllocations:
     """For each ``args`` in ``calls`` (after calling ``func`` on every ``warmup`` args): the
     number of non-int objects that ``func(*args)`` allocated and did not free, measured with
     ``tracemalloc`` with CPython's free lists emptied (see the module docstring). ``roots``
     are the objects holding the step's state (the int objects the call stored there are
-    subtracted: ints are the interpreter's, not the step's)."""
+    subtracted: ints are the interpreter's, not the step's). ``skip``: read-only objects
+    (large coefficient tables) not walked for those ints; an int a call stored in one would
+    count as an object left, so skipping can only make the count stricter."""
     for args in warmup:
         func(*args)
     out = CallAllocations()
@@ -575,7 +577,7 @@ def objects_left_per_call(func, calls, roots, warmup=()) -> CallAllocations:
                 func(*args)
                 snap = tracemalloc.take_snapshot()
                 peak = tracemalloc.get_traced_memory()[1]
-                new_ints = [i for i in _large_ints(roots) if tracemalloc.get_object_traceback(i) is not None]
+                new_ints = [i for i in _large_ints(roots, skip) if tracemalloc.get_object_traceback(i) is not None]
                 int_sites = {}
                 for i in new_ints:
                     f = tracemalloc.get_object_traceback(i)[0]

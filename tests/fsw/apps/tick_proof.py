@@ -89,8 +89,9 @@ def static_problems(trace: StepTrace) -> list[str]:
     return problems
 
 
-def objects_per_tick(app, ticks, signature, warmup=()):
-    """(objects left on steady ticks, on transition ticks, the measurement) for ``ticks``."""
+def objects_per_tick(app, ticks, signature, warmup=(), skip=()):
+    """(objects left on steady ticks, on transition ticks, the measurement) for ``ticks``;
+    ``skip``: read-only tables of the app (:func:`tests.stepcheck.objects_left_per_call`)."""
     sigs = []
 
     def calls():
@@ -99,7 +100,7 @@ def objects_per_tick(app, ticks, signature, warmup=()):
             yield t
 
     got = objects_left_per_call(lambda k, f, c: run_tick_of(app, k, f, c), calls(), [app],
-                                warmup=warmup)
+                                warmup=warmup, skip=skip)
     sigs.append(signature(app))
     steady = [n for n, a, b in zip(got.objects, sigs, sigs[1:]) if a == b]
     moving = [n for n, a, b in zip(got.objects, sigs, sigs[1:]) if a != b]

@@ -77,6 +77,11 @@ def configure_sequence(app, kind, rate_deg_s=0.0):
     app.seq.configure(kind, 100, 50, rate_deg_s, mrv.BASE_HZ)
 
 
+def _tables(app):
+    """The 50 coefficient tables (54,400 ints, read-only in step): not walked per tick."""
+    return tuple(f.table for f in app.ctrl.tables.fields)
+
+
 def signature(app):
     return app.mode
 
@@ -134,7 +139,7 @@ def test_steady_ticks_leave_no_object():
     configure_sequence(app, 3)
     ticks = flight()
     warm = [next(ticks)]
-    steady, moving, got = objects_per_tick(app, ticks, signature, warmup=warm)
+    steady, moving, got = objects_per_tick(app, ticks, signature, warmup=warm, skip=_tables(app))
     assert len(steady) == N - 1 - 6 and sum(steady) == 0, got.sites
     assert len(moving) == 6 and min(moving) > 0      # each mode change leaves its event
 
@@ -152,5 +157,28 @@ def test_slow_roll_first_order_constant_wn_is_proven_too():
     assert not static_problems(rep.steady_trace)
     app = make_app(CTRL_ORDER=1, CTRL_WN_MODE=1)
     configure_sequence(app, 4, rate_deg_s=90.0)
-    steady, moving, got = objects_per_tick(app, ticks[1:], signature, warmup=ticks[:1])
+    steady, moving, got = objects_per_tick(app, ticks[1:], signature, warmup=ticks[:1],
+                                           skip=_tables(app))
     assert sum(steady) == 0, got.sites
+
+
+def test_the_proofs_fail_for_the_old_elevon_frames(monkeypatch):
+    """Both checks catch what they found in this app: ``tx_frames`` building its two frame
+    dicts and the tuple at every fast-loop tick (the code before the frames were made at
+    init)."""
+    monkeypatch.setattr(mrv.MrvApp, "tx_frames", _frames_built_per_tick)
+    app = make_app()
+    rep = trace_ticks(app, flight(60), signature)
+    assert any("BUILD_CONST_KEY_MAP" in v for v in rep.steady_violations)
+    app = make_app()
+    ticks = list(flight(60))
+    steady, _, _ = objects_per_tick(app, ticks[1:], signature, warmup=ticks[:1], skip=_tables(app))
+    assert sum(steady) >= 3 * len([k for k, _, _ in ticks[1:] if k % mrv.FAST_DIV == 0]) - 3
+
+
+def _frames_built_per_tick(self, tick):
+    if tick % mrv.FAST_DIV:
+        return ()
+    d = self.ctrl.fast_loop.d
+    return (("ELEVON_A", {"MODE": self.mode, "D_R": d[0] >> 13, "D_L": d[1] >> 13}),
+            ("ELEVON_B", {"SAT": 0, "D_T": d[2] >> 13, "D_B": d[3] >> 13}))
