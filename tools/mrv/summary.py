@@ -111,11 +111,12 @@ def _recorded(t, log, key) -> np.ndarray:
     return np.asarray(log[key], float)[i]
 
 
-def _model_error(t, x, k, log, key, zeta, unwrap=False) -> np.ndarray | None:
-    """|x - ideal second-order model| (deg) over the samples ``k``, the model driven by the
-    fsw's recorded command ``key`` and wn, from the measured x at the window's start; None
-    without the record or with fewer than two samples. ``unwrap``: angles that may wrap at
-    +-180 deg (roll), command and measurement unwrapped alike."""
+def command_model(t, x, k, log, key, zeta, unwrap=False):
+    """(measured x, recorded command ``key``, ideal second-order model) in deg over the
+    samples ``k``: the model driven by the fsw's recorded command and wn, from the measured x
+    at the window's start; None without the record or with fewer than two samples.
+    ``unwrap``: angles that may wrap at +-180 deg (roll), command and measurement unwrapped
+    alike."""
     if not log or not log.get(key) or k.size < 2:
         return None
     xs, cmd = x[k], _recorded(t[k], log, key)
@@ -125,7 +126,13 @@ def _model_error(t, x, k, log, key, zeta, unwrap=False) -> np.ndarray | None:
         cmd += 360.0 * np.round((xs[0] - cmd[0]) / 360.0)
     model = ideal_model(t[k], cmd[:, None], _recorded(t[k], log, "wn_rad_s"), np.array([xs[0]]),
                         zeta)[:, 0]
-    return np.abs(xs - model)
+    return xs, cmd, model
+
+
+def _model_error(t, x, k, log, key, zeta, unwrap=False) -> np.ndarray | None:
+    """|x - ideal model| (deg) over the samples ``k`` (:func:`command_model`)."""
+    got = command_model(t, x, k, log, key, zeta, unwrap)
+    return None if got is None else np.abs(got[0] - got[2])
 
 
 def _rms(e) -> float | None:
