@@ -422,7 +422,10 @@ class MrvApp:
         c = self.ctrl
         fl = c.flow
         a, rq = ANGLE_Q.lsb, 2.0**-RATE_IN_FRAC
-        tlm.attitude(ms, fl.phi * a, fl.alpha * a, 0.0, self.p * rq, self.q * rq, self.r * rq)
+        # pitch theta = asin(-c31) from the DCM row; no yaw: the INS frames carry only the
+        # third row of C_b^n (no heading), so ATTITUDE.yaw is 0
+        theta = math.asin(max(-1.0, min(1.0, -self.c31 * 2.0**-DCM_IN_FRAC)))
+        tlm.attitude(ms, fl.phi * a, theta, 0.0, self.p * rq, self.q * rq, self.r * rq)
         d = c.fast_loop.d
         lim = math.radians(20.0)
         tlm.servo_output_raw(ms * 1000, [1500 + round(500 * x * DEFL_Q.lsb / lim) for x in d])

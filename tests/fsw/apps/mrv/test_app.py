@@ -297,3 +297,36 @@ def test_dcm_row_halves_of_different_ticks_are_not_used_as_one(codec):
     assert a.stats()["samples"]["INS_ATT"]["mismatches"] == 1
     f.run(10)
     assert (a.c32, a.c33) == (f.wd["c32"], f.wd["c33"])
+
+
+class _Tlm:
+    """A telemetry sink that keeps every ATTITUDE and NAMED_VALUE_FLOAT it is given."""
+
+    def __init__(self):
+        self.att, self.nvf = [], {}
+
+    def attitude(self, ms, roll, pitch, yaw, p, q, r):
+        self.att.append((roll, pitch, yaw, p, q, r))
+
+    def named_value_float(self, ms, name, value):
+        self.nvf[name] = value
+
+    def __getattr__(self, name):
+        return lambda *a, **k: None
+
+
+def test_attitude_telemetry_is_roll_and_pitch_of_the_ins():
+    # ATTITUDE carries the Euler roll phi = atan2(c32, c33) (4-13) and the pitch
+    # theta = asin(-c31) of the INS DCM row (3-2-1 Euler angles; not the angle of attack)
+    p = mrv.new_param_table()
+    tlm = _Tlm()
+    app = mrv.build(p, tlm, E2ECodec(dbc_path(mrv.APP), rx_names=mrv.RX_NAMES), C)
+    f = Feed(app)
+    f.wd.update(words(9000.0, 6 * DEG, 0.0, (0.0, 0.0, 0.0), 20 * DEG, -7 * DEG, 3400.0, 80_000.0,
+                      0.0, 8990.0))
+    f.run(200)
+    roll, pitch, yaw = tlm.att[-1][:3]
+    assert math.degrees(roll) == pytest.approx(20.0, abs=0.01)      # DCM LSB 2^-14: 0.004 deg
+    assert math.degrees(pitch) == pytest.approx(-7.0, abs=0.01)
+    assert yaw == 0.0
+    assert math.degrees(tlm.nvf["alpha"]) == pytest.approx(6.0, abs=0.01)
