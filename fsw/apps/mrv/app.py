@@ -54,7 +54,7 @@ from fsw.apps.mrv.recorder import CommandRecorder
 from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC, NMAT_Q,
                                  QBAR_IN_FRAC, RATE_IN_FRAC, RATE_Q, VEL_IN_FRAC)
 from fsw.apps.mrv.sequence import ManoeuvreSequence
-from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED
+from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED, WN_MAX_RAD_S
 from fsw.contract import check_build
 from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
@@ -77,6 +77,7 @@ PARAMS = [
     ParamDef("CTRL_KR", 30.0, 1.0, 100.0, "rad/s", "yaw-rate loop gain kr"),
     ParamDef("CTRL_WN_MODE", 0, 0, 1, "", "desired-dynamics wn: 0 scheduled on qbar (7-1 reading A), 1 constant (Figure 7-16)", integer=True),
     ParamDef("CTRL_WN_CONST", 3.0, 0.5, 20.0, "rad/s", "wn when constant (section 7: 3.0)"),
+    ParamDef("CTRL_WN_MAX", WN_MAX_RAD_S, 1.0, 30.0, "rad/s", "scheduled wn top W: W sqrt(qbar/1e4) in [W/sqrt(10), W] (7-1 reading A: 3 sqrt(10))"),
     ParamDef("CTRL_ORDER", 2, 1, 2, "", "outer-loop desired dynamics order (2 nominal, 1 Figure 7-15)", integer=True),
     ParamDef("CTRL_ZETA", 1.0, 0.3, 2.0, "", "desired-dynamics damping (section 7: one)"),
     ParamDef("CTRL_LIM", 20.0, 1.0, 30.0, "deg", "elevon command limit (Table 7-1: 20 deg)"),
@@ -84,6 +85,7 @@ PARAMS = [
     ParamDef("GUID_H_CMD", 80000.0, 20000.0, 200000.0, "ft", "commanded altitude (section 7: 80 kft)"),
     ParamDef("GUID_ALPHA_LIM", 10.0, 1.0, 20.0, "deg", "guidance angle-of-attack limit (section 7: 10 deg)"),
     ParamDef("GUID_WH", 0.2, 0.02, 2.0, "rad/s", "guidance altitude-loop frequency [C]"),
+    ParamDef("GUID_ZH", 1.0, 0.3, 2.0, "", "guidance altitude-loop damping [C]"),
     ParamDef("MODE_INNER_H", 250000.0, 50000.0, 400000.0, "ft", "inner loop on at this altitude (section 7: 250 kft)", apply=BOOT),
     ParamDef("MODE_OUTER_H", 125000.0, 30000.0, 400000.0, "ft", "outer loop and guidance on (section 7: 125 kft)", apply=BOOT),
     ParamDef("MAN_KIND", 0, 0, 4, "", "manoeuvres: 0 none, 1 rolls 90/-45/0, 2 sideslips +10/-15/0, 3 both, 4 slow 360 deg roll", integer=True),
@@ -100,6 +102,7 @@ SCENARIO_KEYS = {
     "control.kp": "CTRL_KP", "control.kq": "CTRL_KQ", "control.kr": "CTRL_KR",
     "control.wn_mode": "CTRL_WN_MODE", "control.wn_const": "CTRL_WN_CONST",
     "control.outer_order": "CTRL_ORDER", "control.zeta": "CTRL_ZETA",
+    "control.wn_max": "CTRL_WN_MAX", "guidance.zh": "GUID_ZH",
     "control.elevon_limit_deg": "CTRL_LIM", "control.cg_frac": "CTRL_CG",
     "guidance.h_cmd_ft": "GUID_H_CMD", "guidance.alpha_limit_deg": "GUID_ALPHA_LIM",
     "guidance.wh_rad_s": "GUID_WH", "manoeuvre.kind": "MAN_KIND", "manoeuvre.t0_s": "MAN_T0",
@@ -146,8 +149,8 @@ LAW_PERIODS = {**{f: FAST_DIV / BASE_HZ for f in ("IMU", "IMU_R", "INS_U", "INS_
 
 #: parameters per configure() call
 FAST_PARAMS = frozenset({"CTRL_KP", "CTRL_KQ", "CTRL_KR", "CTRL_LIM"})
-SLOW_PARAMS = frozenset({"CTRL_ZETA", "CTRL_ORDER", "CTRL_WN_MODE", "CTRL_WN_CONST"})
-GUID_PARAMS = frozenset({"GUID_H_CMD", "GUID_WH", "GUID_ALPHA_LIM"})
+SLOW_PARAMS = frozenset({"CTRL_ZETA", "CTRL_ORDER", "CTRL_WN_MODE", "CTRL_WN_CONST", "CTRL_WN_MAX"})
+GUID_PARAMS = frozenset({"GUID_H_CMD", "GUID_WH", "GUID_ZH", "GUID_ALPHA_LIM"})
 MAN_PARAMS = frozenset({"MAN_KIND", "MAN_T0", "MAN_DT", "MAN_ROLL_RATE"})
 
 
@@ -204,8 +207,9 @@ class MrvApp:
                                   v["GUID_H_CMD"], v["CTRL_LIM"], v["MODE_INNER_H"], v["MODE_OUTER_H"],
                                   SLOW_DIV / BASE_HZ, tables)
         self.ctrl.slow_loop.configure(v["CTRL_ZETA"], int(v["CTRL_ORDER"]),
-                                      CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"])
-        self.ctrl.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], 1.0, v["GUID_ALPHA_LIM"])
+                                      CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"],
+                                      v["CTRL_WN_MAX"])
+        self.ctrl.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], v["GUID_ZH"], v["GUID_ALPHA_LIM"])
         self.mode = self.ctrl.modes.mode
         self.mode_changes = 0
         self.recorder = CommandRecorder(GUIDANCE_DIV)
@@ -250,9 +254,10 @@ class MrvApp:
             c.fast_loop.configure((v["CTRL_KP"], v["CTRL_KQ"], v["CTRL_KR"]), v["CTRL_LIM"])
         if changed & SLOW_PARAMS:
             c.slow_loop.configure(v["CTRL_ZETA"], int(v["CTRL_ORDER"]),
-                                  CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"])
+                                  CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"],
+                                  v["CTRL_WN_MAX"])
         if changed & GUID_PARAMS:
-            c.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], 1.0, v["GUID_ALPHA_LIM"])
+            c.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], v["GUID_ZH"], v["GUID_ALPHA_LIM"])
         if changed & MAN_PARAMS:
             self.seq.configure(int(v["MAN_KIND"]), round(v["MAN_T0"] * BASE_HZ),
                                round(v["MAN_DT"] * BASE_HZ), v["MAN_ROLL_RATE"], BASE_HZ)

@@ -69,8 +69,8 @@ _F_SHIFT = QBAR_IN_FRAC + S_OVER_M_FRAC + COEF_Q.frac_bits - ACC_Q.frac_bits
 _G_SHIFT = DCM_IN_FRAC                   # c3j (Q14) * g (Q16) -> Q16
 _NUM_FRAC = VEL_IN_FRAC + ACC_Q.frac_bits        # u (f + c g): Q22
 _DEN_UP = _NUM_FRAC - 2 * VEL_IN_FRAC            # Da (Q12) to the numerator's scale
-#: sqrt(qbar_raw) * 2**20 * _WN_K >> 31 = W sqrt(qbar / 1e4) in RATE_Q (qbar_raw at 2^-3 psf)
-_WN_K = round(WN_MAX_RAD_S * math.sqrt(2.0**-QBAR_IN_FRAC / 1e4) * 2**35)
+#: sqrt(qbar_raw) * 2**20 * W * _WN_K1 >> 55 = W sqrt(qbar / 1e4) in RATE_Q (qbar_raw at 2^-3 psf)
+_WN_K1 = math.sqrt(2.0**-QBAR_IN_FRAC / 1e4) * 2**35
 _WN_ROOT_UP = 40
 _WN_SHIFT = 20 + 35 - _R
 
@@ -79,7 +79,7 @@ class SlowLoop:
     """Exact-kinematics inversion with the desired dynamics; writes the fast loop's w_cmd."""
 
     __slots__ = ("tables", "flow", "fast", "inv", "order", "wn_mode", "wn", "_wn_const",
-                 "_wn_lo", "_wn_hi", "_zeta_dt", "_dt", "_inv_2zeta", "x_cmd", "k", "xdot_des",
+                 "_wn_lo", "_wn_hi", "_wn_k", "_zeta_dt", "_dt", "_inv_2zeta", "x_cmd", "k", "xdot_des",
                  "a", "f", "_xr", "_xs", "_fder", "_fder_shift", "_xref_shift", "_fref_shift")
 
     def __init__(self, tables: AeroTables, flow: FlowAngles, fast: FastLoop,
@@ -87,8 +87,7 @@ class SlowLoop:
                  wn_mode: int = SCHEDULED, wn_const_rad_s: float = 3.0) -> None:
         self.tables, self.flow, self.fast = tables, flow, fast
         self.inv = Inverse3(B_ENTRY_MAX, B_COND_MAX, BMAT_Q, BINV_Q)
-        self._wn_hi = RATE_Q.from_float(WN_MAX_RAD_S)
-        self._wn_lo = RATE_Q.from_float(WN_MAX_RAD_S / math.sqrt(10.0))
+        self._wn_hi = self._wn_lo = self._wn_k = 0
         self._dt = round(dt_s * 2**GAIN_FRAC)
         self.order = order
         self.wn_mode = wn_mode
@@ -115,11 +114,16 @@ class SlowLoop:
         self._xs = [0, 0, 0, 0, 0, 0]
         self.wn = self._wn_lo
 
-    def configure(self, zeta: float, order: int, wn_mode: int, wn_const_rad_s: float) -> None:
-        """Damping, order (1 or 2), wn mode and the constant wn (rad/s); state kept."""
+    def configure(self, zeta: float, order: int, wn_mode: int, wn_const_rad_s: float,
+                  wn_max_rad_s: float = WN_MAX_RAD_S) -> None:
+        """Damping, order (1 or 2), wn mode, the constant wn and the schedule's top W (rad/s:
+        ``W sqrt(qbar / 1e4)`` clipped to [W/sqrt(10), W], (7-1) reading A); state kept."""
         if order not in (1, 2) or wn_mode not in (SCHEDULED, CONSTANT):
             raise ValueError(f"order must be 1 or 2 and wn_mode 0 or 1, got {order}, {wn_mode}")
         self.order, self.wn_mode = order, wn_mode
+        self._wn_hi = RATE_Q.from_float(wn_max_rad_s)
+        self._wn_lo = RATE_Q.from_float(wn_max_rad_s / math.sqrt(10.0))
+        self._wn_k = round(wn_max_rad_s * _WN_K1)
         self._wn_const = RATE_Q.from_float(wn_const_rad_s)
         self._zeta_dt = round(zeta * self._dt)                      # GAIN_FRAC
         self._inv_2zeta = round(2**GAIN_FRAC / (2.0 * zeta))        # GAIN_FRAC
@@ -142,7 +146,7 @@ class SlowLoop:
             return self._wn_const
         q = qbar if qbar > 0 else 0
         root = (math.isqrt(q << (_WN_ROOT_UP + 2)) + 1) >> 1      # round(sqrt(q) 2^20)
-        wn = rescale(root * _WN_K, _WN_SHIFT)
+        wn = rescale(root * self._wn_k, _WN_SHIFT)
         if wn < self._wn_lo:
             return self._wn_lo
         if wn > self._wn_hi:

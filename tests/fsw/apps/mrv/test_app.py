@@ -330,3 +330,22 @@ def test_attitude_telemetry_is_roll_and_pitch_of_the_ins():
     assert math.degrees(pitch) == pytest.approx(-7.0, abs=0.01)
     assert yaw == 0.0
     assert math.degrees(tlm.nvf["alpha"]) == pytest.approx(6.0, abs=0.01)
+
+
+def test_wn_schedule_top_and_guidance_damping_are_parameters(codec):
+    # (7-1) reading A with W = CTRL_WN_MAX: W sqrt(qbar / 1e4) clipped to [W/sqrt(10), W];
+    # section 7's W = 3 sqrt(10) by default; W = 6 rad/s in flight: 6 sqrt(0.4) = 3.795 rad/s
+    # at 4000 psf, 6 at 20,000 psf, 6/sqrt(10) = 1.897 at 50 psf (1 LSB of RATE_Q: 6e-8)
+    f = Feed(_app(codec))
+    f.run(50)
+    sl = f.app.ctrl.slow_loop
+    q = lambda psf: round(psf / S.qbar_psf)  # noqa: E731
+    assert sl.schedule(q(4000.0)) * 2.0**-24 == pytest.approx(3.0 * math.sqrt(10.0) * math.sqrt(0.4), abs=1e-6)
+    assert f.app.params.update({"CTRL_WN_MAX": 6.0, "GUID_ZH": 0.7}) is None
+    f.app.apply_param_changes()
+    assert sl.schedule(q(4000.0)) * 2.0**-24 == pytest.approx(6.0 * math.sqrt(0.4), abs=1e-6)
+    assert sl.schedule(q(20000.0)) * 2.0**-24 == pytest.approx(6.0, abs=1e-6)
+    assert sl.schedule(q(50.0)) * 2.0**-24 == pytest.approx(6.0 / math.sqrt(10.0), abs=1e-6)
+    g = f.app.ctrl.guide
+    assert g._twz == round(2.0 * 0.7 * 0.2 * 2**30)      # 2 zh wh, Q30 (GUID_WH 0.2 rad/s)
+    assert mrv.SCENARIO_KEYS["control.wn_max"] == "CTRL_WN_MAX" and mrv.SCENARIO_KEYS["guidance.zh"] == "GUID_ZH"
