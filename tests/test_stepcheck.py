@@ -4,6 +4,8 @@ in a way the older checks (the AST walk of the step alone, net growth of
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from tests.stepcheck import (assert_no_allocation, assert_no_new_objects, objects_left_per_call,
@@ -228,3 +230,48 @@ def test_tracer_catches_slot_wrappers_and_builtin_methods(method, what):
     method-wrapper call raises no ``c_call`` profile event)."""
     v = trace_calls(getattr(SlotWrapperCalls(), method), INPUTS[:3]).violations
     assert any(what in x for x in v), v
+
+
+class SquareRoots(Clean):
+    """An integer square root (``math.isqrt``: int in, int out, one argument, as the seed 003
+    wn schedule uses) and a float one (``math.sqrt``)."""
+
+    __slots__ = ()
+
+    def int_root(self, x: int) -> int:
+        self.s = math.isqrt(x)
+        return self.s
+
+    def float_root(self, x: int) -> int:
+        self.s = x if math.sqrt(x) > 0 else 0
+        return self.s
+
+
+def test_integer_square_root_is_allowed_and_the_float_one_is_not():
+    assert not trace_calls(SquareRoots().int_root, INPUTS[:5]).violations
+    v = trace_calls(SquareRoots().float_root, INPUTS[:5]).violations
+    assert any("math.sqrt" in x for x in v)
+
+
+class StoresInATable(Clean):
+    """Writes a fresh int into a list of its state every call (a table it should only read)."""
+
+    __slots__ = ("buf",)
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.buf = [0] * 4
+
+    def step(self, x: int) -> int:
+        self.buf[x & 3] = x + 1
+        return 0
+
+
+def test_skipping_a_table_only_makes_the_count_stricter():
+    # objects_left_per_call(..., skip=): the skipped object is not walked for the ints the
+    # call stored, so an int stored there counts as an object left (1 per call) instead of
+    # being subtracted as the state's
+    law = StoresInATable()
+    walked = objects_left_per_call(law.step, INPUTS[20:40], [law], warmup=INPUTS[:20])
+    skipped = objects_left_per_call(law.step, INPUTS[20:40], [law], warmup=INPUTS[:20], skip=(law.buf,))
+    assert walked.objects == [0] * 20 and skipped.objects == [1] * 20
