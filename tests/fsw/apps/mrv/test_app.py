@@ -211,7 +211,7 @@ def test_sample_at_the_deadline_is_used_and_one_older_is_not(codec):
     # deadline 12 ticks: a sample taken 12 ticks before the fast task is fresh, 13 is stale;
     # the frames arrive at ticks = 0 mod 5, the fast task runs at the same ticks
     for lag, mode in ((12, GUIDE), (13, FAILSAFE)):
-        f, _ = _failsafe_after(codec, lambda f, lag=lag: f.lag.update({"IMU": lag}))
+        f, _ = _failsafe_after(codec, lambda f, lag=lag: f.lag.update({"IMU": lag, "IMU_R": lag}))
         assert f.app.mode == mode, lag
 
 
@@ -230,7 +230,7 @@ def test_sample_tick_unwraps_across_the_16_bit_wrap_and_ahead_counts_as_now(code
     f.run(600)
     assert f.app.mode == GUIDE and f.app.health_bits() == 0
     assert all(m.stale_ticks <= 5 for m in f.app.monitors.values())   # the start-up only
-    f.lag["IMU"] = -3                                # a plant clock ahead (realtime): taken now
+    f.lag.update({"IMU": -3, "IMU_R": -3})           # a plant clock ahead (realtime): taken now
     f.run(30)
     assert f.app.mode == GUIDE
 
@@ -242,3 +242,110 @@ def test_elevon_frames_at_the_fast_loop_ticks_only(codec):
     sent = [bool(f.tick()) for _ in range(20)]
     assert sent == [k % mrv.FAST_DIV == 0 for k in range(20)]
     assert codec.cycle_time_s("ELEVON_A") == codec.cycle_time_s("ELEVON_B") == mrv.FAST_DIV / mrv.BASE_HZ
+
+
+# -- split samples: the halves of one sample carry one tick ----------------------------------
+
+def _skewed_tick(f, frame, old_signals):
+    """One fast-loop tick of ``f`` in which ``frame`` carries the previous sample (its old
+    words and the SAMPLE_TICK of 5 ticks before) while its partners carry this tick's."""
+    k = f.k
+    assert k % 10 == 0
+    f.drop.add(frame)
+    f.app.on_input(frame, {"STATUS": 1, "SAMPLE_TICK": (k - 5) & mrv.SAMPLE_MASK, **old_signals})
+    f.tick()
+    f.drop.discard(frame)
+
+
+def test_imu_halves_of_different_ticks_are_not_used_as_one(codec):
+    # p, q (IMU) of this tick with r (IMU_R) of the tick before: that sample never existed;
+    # the fast loop keeps the last whole one (5 ticks old, within the 12 ms deadline: still
+    # GUIDE), counts the mismatch, and takes the next whole sample (spin: fsw/apps/spin/app.py)
+    f = Feed(_app(codec))
+    f.run(200)
+    a = f.app
+    old = (a.p, a.q, a.r)
+    f.wd.update(p=round(0.3 / S.rate_rad_s), q=round(-0.2 / S.rate_rad_s), r=round(0.1 / S.rate_rad_s))
+    _skewed_tick(f, "IMU_R", {"R": old[2]})
+    assert (a.p, a.q, a.r) == old and a.mode == GUIDE
+    assert a.stats()["samples"]["IMU"]["mismatches"] == 1
+    f.run(5)
+    assert (a.p, a.q, a.r) == (f.wd["p"], f.wd["q"], f.wd["r"])
+
+
+def test_a_persistent_imu_skew_is_a_stale_imu(codec):
+    # IMU_R always one fast tick behind IMU: no whole sample is ever taken again, the last
+    # ages past the 12 ms deadline: FAILSAFE (elevons at trim), back when the halves agree
+    f, _ = _failsafe_after(codec, lambda f: f.lag.update({"IMU_R": 5}))
+    assert f.app.mode == FAILSAFE and f.app.health_bits() == mrv.HEALTH_IMU
+    assert f.app.sample_monitors["IMU"].stale_episodes == 1
+    f.lag.clear()
+    f.run(10)
+    assert f.app.mode == GUIDE
+
+
+def test_dcm_row_halves_of_different_ticks_are_not_used_as_one(codec):
+    # c31, c32 (INS_ATT) of this tick with c33 (INS_C33) of the one before: the slow loop's
+    # phi = atan2(c32, c33) would mix two attitudes; the row is kept whole
+    f = Feed(_app(codec))
+    f.run(200)
+    a = f.app
+    old = (a.c31, a.c32, a.c33)
+    f.wd.update(c32=round(0.5 / S.dcm), c33=round(0.85 / S.dcm))
+    _skewed_tick(f, "INS_C33", {"C33": old[2]})
+    assert (a.c31, a.c32, a.c33) == old
+    assert a.stats()["samples"]["INS_ATT"]["mismatches"] == 1
+    f.run(10)
+    assert (a.c32, a.c33) == (f.wd["c32"], f.wd["c33"])
+
+
+class _Tlm:
+    """A telemetry sink that keeps every ATTITUDE and NAMED_VALUE_FLOAT it is given."""
+
+    def __init__(self):
+        self.att, self.nvf = [], {}
+
+    def attitude(self, ms, roll, pitch, yaw, p, q, r):
+        self.att.append((roll, pitch, yaw, p, q, r))
+
+    def named_value_float(self, ms, name, value):
+        self.nvf[name] = value
+
+    def __getattr__(self, name):
+        return lambda *a, **k: None
+
+
+def test_attitude_telemetry_is_roll_and_pitch_of_the_ins():
+    # ATTITUDE carries the Euler roll phi = atan2(c32, c33) (4-13) and the pitch
+    # theta = asin(-c31) of the INS DCM row (3-2-1 Euler angles; not the angle of attack)
+    p = mrv.new_param_table()
+    tlm = _Tlm()
+    app = mrv.build(p, tlm, E2ECodec(dbc_path(mrv.APP), rx_names=mrv.RX_NAMES), C)
+    f = Feed(app)
+    f.wd.update(words(9000.0, 6 * DEG, 0.0, (0.0, 0.0, 0.0), 20 * DEG, -7 * DEG, 3400.0, 80_000.0,
+                      0.0, 8990.0))
+    f.run(200)
+    roll, pitch, yaw = tlm.att[-1][:3]
+    assert math.degrees(roll) == pytest.approx(20.0, abs=0.01)      # DCM LSB 2^-14: 0.004 deg
+    assert math.degrees(pitch) == pytest.approx(-7.0, abs=0.01)
+    assert yaw == 0.0
+    assert math.degrees(tlm.nvf["alpha"]) == pytest.approx(6.0, abs=0.01)
+
+
+def test_wn_schedule_top_and_guidance_damping_are_parameters(codec):
+    # (7-1) reading A with W = CTRL_WN_MAX: W sqrt(qbar / 1e4) clipped to [W/sqrt(10), W];
+    # section 7's W = 3 sqrt(10) by default; W = 6 rad/s in flight: 6 sqrt(0.4) = 3.795 rad/s
+    # at 4000 psf, 6 at 20,000 psf, 6/sqrt(10) = 1.897 at 50 psf (1 LSB of RATE_Q: 6e-8)
+    f = Feed(_app(codec))
+    f.run(50)
+    sl = f.app.ctrl.slow_loop
+    q = lambda psf: round(psf / S.qbar_psf)  # noqa: E731
+    assert sl.schedule(q(4000.0)) * 2.0**-24 == pytest.approx(3.0 * math.sqrt(10.0) * math.sqrt(0.4), abs=1e-6)
+    assert f.app.params.update({"CTRL_WN_MAX": 6.0, "GUID_ZH": 0.7}) is None
+    f.app.apply_param_changes()
+    assert sl.schedule(q(4000.0)) * 2.0**-24 == pytest.approx(6.0 * math.sqrt(0.4), abs=1e-6)
+    assert sl.schedule(q(20000.0)) * 2.0**-24 == pytest.approx(6.0, abs=1e-6)
+    assert sl.schedule(q(50.0)) * 2.0**-24 == pytest.approx(6.0 / math.sqrt(10.0), abs=1e-6)
+    g = f.app.ctrl.guide
+    assert g._twz == round(2.0 * 0.7 * 0.2 * 2**30)      # 2 zh wh, Q30 (GUID_WH 0.2 rad/s)
+    assert mrv.SCENARIO_KEYS["control.wn_max"] == "CTRL_WN_MAX" and mrv.SCENARIO_KEYS["guidance.zh"] == "GUID_ZH"
