@@ -30,3 +30,16 @@ def test_controller_cg_without_trim_is_a_one_line_usage_error(tmp_path, argv):
     lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and "0.7" in lines[0], lines
     assert not (tmp_path / "c70.py").exists()
+
+
+def test_level_start_without_trim_is_a_one_line_usage_error(tmp_path):
+    # plant_sim/mrv/io.py check_settings: "entry.level needs entry.h_ft at or below 150,000 ft";
+    # at 150,000 ft and the scenario's 9,000 ft/s plant_sim.mrv.level finds no level trim
+    # ("no trim at alpha_t=0.78 rad"): before, a traceback (RuntimeError) and exit 1
+    proc = hil_subprocess(["run", "mrv_roll90", "--set", "entry.h_ft=150000", "--set",
+                           "run.duration_s=0.1", "--out", str(tmp_path / "run"), "--can", "virtual",
+                           "--mavlink", "none"], timeout=120)
+    assert "Traceback" not in proc.stderr, proc.stderr[-600:]
+    assert proc.returncode == 2, proc.stderr[-600:]
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, lines
