@@ -1,0 +1,39 @@
+"""Review of issue 13: the summary's LTI prediction with ``control.gains=design`` off the default airframe.
+
+``hil design spin`` has one design parameter, ``CTRL_GAINS``: the LQR tables the fsw flies with
+``control.gains=design`` are always designed for the default airframe (U = 50 m/s; the run's
+coefficient SOURCE says so), while ``tools.spin.summary.lti_prediction`` predicts with
+``design_gains(run's vehicle)``, i.e. gains redesigned for the run's speed, which nobody flies.
+With U = 70 m/s the flown three-loop's K_SS (made for 50 m/s) no longer cancels the turn-rate
+feedback, so the roll-stabilized three-loop settles at 1.0791 of the command (the LTI loop of
+the flown gains) while the summary predicts 1.0 and reports ``agrees_with_lti`` false on a run
+that did exactly what its gains imply. Bench code path in this process (tools.inprocess),
+linear aero (the LTI model is then exact), 2 Hz roll, 3 s (the slowest mode decays at -5.3 /s).
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+
+from tools import scenario as scenarios
+from tools.inprocess import InProcessRun
+from tools.spin import summary as S
+
+DC_TOL = 2e-3  # as tests/tools/spin/test_bench_properties.py: the accelerometer count averaged
+
+
+def test_lti_prediction_is_for_the_gains_the_fsw_flies():
+    sc = scenarios.load("spin_2hz", {"control.topology": "3R", "control.gains": "design",
+                                     "vehicle.U_mps": "70", "vehicle.aero": "linear", "run.duration_s": "3"})
+    buf = io.StringIO()
+    InProcessRun(sc, buf).run()
+    buf.seek(0)
+    d = np.genfromtxt(buf, delimiter=",", names=True)
+    s = S.metrics({n: d[n] for n in d.dtype.names}, sc.all_settings())
+    assert not s["diverged"]
+    assert s["final_inplane_frac"] == pytest.approx(s["lti_dc_inplane"], abs=DC_TOL), \
+        f"flown {s['final_inplane_frac']} vs predicted {s['lti_dc_inplane']}"
+    assert s["agrees_with_lti"]
