@@ -13,26 +13,13 @@ linear aero (the LTI model is then exact), 2 Hz roll, 3 s (the slowest mode deca
 
 from __future__ import annotations
 
-import io
-
-import numpy as np
 import pytest
 
-from tools import scenario as scenarios
-from tools.inprocess import InProcessRun
-from tools.spin import summary as S
-
-DC_TOL = 2e-3  # as tests/tools/spin/test_bench_properties.py: the accelerometer count averaged
+from tests.tools.spin.test_bench_properties import DC_TOL, fly  # the bench proof's own runner and tolerance
 
 
 def test_lti_prediction_is_for_the_gains_the_fsw_flies():
-    sc = scenarios.load("spin_2hz", {"control.topology": "3R", "control.gains": "design",
-                                     "vehicle.U_mps": "70", "vehicle.aero": "linear", "run.duration_s": "3"})
-    buf = io.StringIO()
-    InProcessRun(sc, buf).run()
-    buf.seek(0)
-    d = np.genfromtxt(buf, delimiter=",", names=True)
-    s = S.metrics({n: d[n] for n in d.dtype.names}, sc.all_settings())
+    s = fly({"control.topology": "3R", "control.gains": "design", "vehicle.U_mps": 70.0}, 3.0)
     assert not s["diverged"]
     assert s["final_inplane_frac"] == pytest.approx(s["lti_dc_inplane"], abs=DC_TOL), \
         f"flown {s['final_inplane_frac']} vs predicted {s['lti_dc_inplane']}"
