@@ -71,7 +71,8 @@ PARAMS = [
              integer=True, choices=TOPOLOGIES),
     ParamDef("CTRL_GAINS", 0, 0, 1, "", "gain set of the tables: 0 document (printed), 1 design (LQR)",
              integer=True, apply=DESIGN, choices=GAIN_SETS),
-    ParamDef("CMD_G", 0.5, -20.0, 20.0, "G", "acceleration command along inertial z (section IX: 0.5 and 5 G)"),
+    ParamDef("CMD_G", 0.5, -15.0, 15.0, "G", "acceleration command along inertial z (section IX: 0.5 and 5 G; "
+             "inside the accelerometer's +-16 G and the atan airframe's 16.5 G)"),
     ParamDef("CMD_T0", 0.0, 0.0, 600.0, "s", "time the command steps on"),
     ParamDef("HLTH_IMU_TMO", 0.003, 0.001, 0.1, "s", "IMU / roll-angle frame deadline"),
     ParamDef("TLM_HZ", 50, 1, 100, "Hz", "telemetry stream rate (must divide 1000)", integer=True),

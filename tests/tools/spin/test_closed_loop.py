@@ -29,6 +29,7 @@ from hypothesis import strategies as st
 
 from fsw.apps.spin import laws
 from plant_sim.spin.params import DEFAULT
+from fsw.apps.spin.laws import FIN_Q
 from tools.spin import lti, sim
 from tools.spin.design import design_gains
 
@@ -68,8 +69,13 @@ def check_settles_to_lti_dc(factory, top, hz, U, ixx, cmd):
     growth = lti.discrete_growth_rate(s, g, top)
     assume(growth <= -STABLE_MARGIN)
     duration = min(8.0, 12.0 / -growth)
-    r = sim.run(s, top, g, cmd, duration, law=factory(top, g, s))
-    lim = s.actuator.limit_rad * (1 - 1e-9)
+    law = factory(top, g, s)
+    r = sim.run(s, top, g, cmd, duration, law=law)
+    # the law's own clamp: the fixed-point one sits 1.8e-5 deg under the plant's limit (FIN_Q
+    # rounding), so a filter at the plant's limit never saw a saturated law (2B, 46.1 Hz, U 40,
+    # Ixx 3, 4 G settled saturated: tests/tools/spin/test_review13_linear_range_filter.py)
+    clamp = law.fin_max * FIN_Q.lsb if isinstance(law.fin_max, int) else law.fin_max
+    lim = min(s.actuator.limit_rad, clamp) * (1 - 1e-9)
     assume(np.abs(r.fin_cmd.real).max() < lim and np.abs(r.fin_cmd.imag).max() < lim)  # linear range
     T = lti.dc_gain(s, g, top, discrete=True)
     got = r.steady(0.02)
