@@ -73,7 +73,9 @@ def load_key(path: str) -> bytes:
     a regular file, not owned by this user, open to group or others (any of mode 0o077), or
     not exactly 32 bytes."""
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0))
+        # O_NONBLOCK: opening a FIFO (or a device) must not wait for a writer; it is then
+        # refused below as not a regular file
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
     except OSError as exc:
         raise KeyFileError(f"key file {path}: {exc.strerror or exc}") from None
     try:

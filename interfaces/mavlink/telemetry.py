@@ -14,7 +14,8 @@ it is correctly signed with a fresh timestamp; unsigned ones are accepted only f
 dropped before any handler sees it, counted by reason (``refused`` in :meth:`counters`, total
 ``rx_refused``) and reported by a STATUSTEXT (WARNING) ``dropped N: REASON KIND SYS/COMP``
 (the last one's) at most once per second. With a key a udpin link learns a peer only from an
-accepted packet (an unsigned sender cannot push the ground station out of the peer list).
+accepted packet, and keeps unsigned readers (``unsigned_reads``) apart from the signed peers: an
+unsigned sender cannot push the ground station out of the peer list.
 
 Why not ``mavutil.mavlink_connection``: mavutil chooses MAVLink 1 or 2 from the process-wide
 ``MAVLINK20`` environment variable *when it is first imported* and switches dialect modules
@@ -250,6 +251,7 @@ class TelemetryLink:
         self._connected = False
         self._server = False
         self._peers: list[Any] = []
+        self._signed_peers: set[Any] = set()
         if sock is None:
             kind, host, port = _parse_udp_url(url or DEFAULT_URL)
             sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -461,9 +463,10 @@ class TelemetryLink:
                 if self.tlog is not None:
                     self.tlog.write(msg.get_msgbuf())
                 if self.verifier is not None:
-                    if not self._authentic(msg):
+                    verdict = self._authentic(msg)
+                    if verdict is None:
                         continue
-                    self._learn_peer(addr)
+                    self._learn_peer(addr, signed=verdict == sig.OK)
                 try:
                     self._dispatch(msg)
                 except Exception as exc:
@@ -476,26 +479,36 @@ class TelemetryLink:
             self.params.service()
         return handled
 
-    def _learn_peer(self, addr: Any) -> None:
-        if self._server and addr and addr not in self._peers:
-            if len(self._peers) >= MAX_UDP_PEERS:
-                self._peers.pop(0)
-            self._peers.append(addr)
+    def _learn_peer(self, addr: Any, signed: bool = True) -> None:
+        """A udpin link sends to the peers it heard from: up to :data:`MAX_UDP_PEERS` signed
+        ones (correctly signed packets) and, with ``unsigned_reads``, as many unsigned readers
+        besides, kept apart: an unsigned sender never evicts a signed ground station."""
+        if not (self._server and addr) or addr in self._peers:
+            return
+        group = [p for p in self._peers if (p in self._signed_peers) == signed]
+        if len(group) >= MAX_UDP_PEERS:
+            self._peers.remove(group[0])
+            self._signed_peers.discard(group[0])
+        self._peers.append(addr)
+        if signed:
+            self._signed_peers.add(addr)
 
-    def _authentic(self, msg: Any) -> bool:
-        """With a key: True when ``msg`` may be handled; else count and remember the drop."""
+    def _authentic(self, msg: Any) -> int | None:
+        """With a key: the verdict (``sig.OK``, or ``sig.UNSIGNED`` for an unsigned read that
+        ``unsigned_reads`` lets through) when ``msg`` may be handled, else None after counting
+        and remembering the drop."""
         verdict = self.verifier.check(msg.get_msgbuf())
         if verdict == sig.OK:
-            return True
+            return verdict
         kind = msg.get_type()
         if verdict == sig.UNSIGNED and self.unsigned_reads and kind in UNSIGNED_READ_KINDS:
-            return True
+            return verdict
         reason = sig.REASONS[verdict]
         self.rx_refused += 1
         self.refused_by_reason[reason] += 1
         self._drops_unreported += 1
         self._last_drop = f"{reason.replace('_', ' ')} {kind} {msg.get_srcSystem()}/{msg.get_srcComponent()}"
-        return False
+        return None
 
     def _report_drops(self) -> None:
         if not self._drops_unreported:

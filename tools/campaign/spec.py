@@ -66,6 +66,8 @@ DIST_PARAMS = {  # dist -> (required, optional)
     "list": ({"values"}, set()),
 }
 _TABLES = {"campaign", "run_criteria", "dispersions", "sweep", "classify", "sensitivity"}
+#: most runs one campaign file may ask for (the run list is built in memory)
+MAX_RUNS = 1_000_000
 _CAMPAIGN_KEYS = {"scenario", "description", "runs", "seed", "seed_key", "set", "collect", "criteria",
                   "scenario_criteria"}
 _SWEEP_KEYS = {"name", "grid", "set", "derive", "boundaries", "run_criteria"}
@@ -215,8 +217,8 @@ def _axis(where: str, raw) -> list:
             raise ValueError(f"{where}: expected a list of values or {{ from, to, num }}")
         a, b = _number(f"{where} from", raw["from"]), _number(f"{where} to", raw["to"])
         n = _number(f"{where} num", raw["num"], integer=True)
-        if n < 1:
-            raise ValueError(f"{where}: num must be >= 1")
+        if not 1 <= n <= MAX_RUNS:
+            raise ValueError(f"{where}: num must be 1 to {MAX_RUNS}")
         if n == 1:
             return [float(a)]
         return [float(f"{a + (b - a) * i / (n - 1):.12g}") for i in range(n)]
@@ -275,8 +277,8 @@ def _parse(path: Path, data: dict) -> Campaign:
     if "scenario" not in head:
         raise ValueError("[campaign] needs scenario = NAME (see `hil scenarios`)")
     runs = _number("[campaign] runs", head.get("runs", 1), integer=True)
-    if runs < 1:
-        raise ValueError("[campaign] runs must be >= 1")
+    if not 1 <= runs <= MAX_RUNS:
+        raise ValueError(f"[campaign] runs must be 1 to {MAX_RUNS}")
     seed = _number("[campaign] seed", head.get("seed", 0), integer=True)
     fixed = head.get("set", {})
     if not isinstance(fixed, dict):
@@ -300,6 +302,10 @@ def _parse(path: Path, data: dict) -> Campaign:
     if not isinstance(raw_sweeps, list):
         raise ValueError("sweeps are written [[sweep]] (an array of tables)")
     sweeps = [_sweep(i, s, fixed) for i, s in enumerate(raw_sweeps)]
+    total = sum(math.prod(len(v) for v in s.axes.values()) for s in sweeps) * runs if sweeps else runs
+    if total > MAX_RUNS:
+        raise ValueError(f"the campaign has {total:.3g} runs, more than {MAX_RUNS} (split it, or "
+                         f"fly fewer points: a week of runs on a large cluster)")
     classify = []
     for name, text in (data.get("classify") or {}).items():
         classify.append((name, str(text), expr.parse(text)))
