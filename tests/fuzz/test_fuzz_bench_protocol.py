@@ -164,7 +164,6 @@ def test_fsw_node_acts_on_exactly_the_accepted_ticks(fsw_params, app, data):
     a, b = socket.socketpair(socket.AF_UNIX, socket.SOCK_DGRAM)
     node, bus, tlm = new_fsw(app, fsw_params[app], a)
     line = Wire(app)
-    tx_names = [name for name, _ in node.app.tx_frames(0)]
     expect_ticks = expect_gaps = 0
     prev_tick = None
     stop = False
@@ -211,6 +210,9 @@ def test_fsw_node_acts_on_exactly_the_accepted_ticks(fsw_params, app, data):
             prev_tick = decoded["TICK"]
             stop = stop or bool(decoded["FLAGS"] & 1)
             out = bus.sent[n_sent:]
+            # the frames the app has for this tick (seed 003 sends its elevons at the fast
+            # loop's ticks only), then the ACK
+            tx_names = [name for name, _ in node.app.tx_frames(decoded["TICK"])]
             assert [node.codec.name_of(m.arbitration_id) for m in out] == tx_names + ["FSW_ACK"]
             ack = DBS[app].decode_message(out[-1].arbitration_id, bytes(out[-1].data), scaling=False)
             assert ack["TICK"] == decoded["TICK"]
@@ -278,6 +280,8 @@ def check_plant(model, app: str, events: list[Event]) -> None:
             tick = DBS[app].decode_message(fid, bytes(msg.data), scaling=False)["TICK"]
             if tick == READY_TICK:
                 ready = True
+            elif tick == RESEND_TICK:
+                pass  # a request to send TICK again (answered only while the plant waits): not stale
             elif acked < tick <= sent:
                 acked = tick
             else:
