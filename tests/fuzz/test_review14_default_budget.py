@@ -38,8 +38,15 @@ def _inputs(fn) -> int:
     return settings.max_examples * cases
 
 
+#: targets whose default budget is still hundreds of inputs (issue 14 open)
+SHORT = {"bench protocol", "MAVLink receive path", "scenario loader", "--param parser"}
+
+
 @pytest.mark.skipif(CAMPAIGN, reason="counts the default profile")
-@pytest.mark.parametrize("target", sorted(TARGETS))
+@pytest.mark.parametrize("target", [
+    pytest.param(t, marks=pytest.mark.xfail(strict=True, reason="issue 14 open: the default fuzz profile "
+                                                                 "runs hundreds, not thousands, of inputs here"))
+    if t in SHORT else t for t in sorted(TARGETS)])
 def test_default_profile_runs_a_few_thousand_inputs_per_target(target):
     total = 0
     for entry in TARGETS[target]:

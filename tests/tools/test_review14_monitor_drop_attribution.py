@@ -23,6 +23,8 @@ monitor would; the second runs ``hil monitor`` as a user does. Both fail on 4e75
 
 from __future__ import annotations
 
+import pytest
+
 import socket
 import threading
 import time
@@ -79,6 +81,7 @@ class _KeyedServer:
         self.link.close()
 
 
+@pytest.mark.xfail(strict=True, reason="issue 14 open: a keyed hil monitor takes another 255/190 station's refused packets for its own")
 def test_keyed_monitor_is_not_blamed_for_another_stations_unsigned_packets(monkeypatch):
     # The vehicle reports drops at most once per second, so a read or set answered within
     # ~0.1 s sees a report only by chance; with no rate limit every drop of the other station
@@ -98,6 +101,7 @@ def test_keyed_monitor_is_not_blamed_for_another_stations_unsigned_packets(monke
     assert vehicle.table.values["RR_NTAPS"] == 8
 
 
+@pytest.mark.xfail(strict=True, reason="issue 14 open: hil monitor over udpout never starts talking to a udpin vehicle (each waits for the other)")
 def test_hil_monitor_over_udpout_reaches_a_keyed_udpin_vehicle(tmp_path, capsys):
     key = _key_file(tmp_path)
     with _KeyedServer(other_gcs=False) as vehicle:

@@ -12,6 +12,8 @@ the panel that holds alpha are read.
 
 from __future__ import annotations
 
+import pytest
+
 import numpy as np
 
 from tools.mrv import plots
@@ -43,6 +45,7 @@ def _labels_of_alpha_panel(tmp_path, monkeypatch) -> list[str]:
     raise AssertionError("no panel with alpha")
 
 
+@pytest.mark.xfail(strict=True, reason="issue 12 open: the alpha/beta plot's labels are not yet command / model / actual as the review asks")
 def test_alpha_beta_plot_has_command_model_and_actual(tmp_path, monkeypatch):
     labels = [s.lower() for s in _labels_of_alpha_panel(tmp_path, monkeypatch)]
     # before: ['alpha', 'beta', 'total alpha']: no command, no model

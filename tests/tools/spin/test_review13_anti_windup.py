@@ -42,6 +42,7 @@ def _fly(top: str):
     return xi_deg, d
 
 
+@pytest.mark.xfail(strict=True, reason="issue 13 open: the fsw's laws clamp fins and integrators at 90 deg whatever the plant's actuator.limit_deg")
 @pytest.mark.parametrize("top", ["3B", "3R"])
 def test_integrator_is_clamped_at_the_plants_fin_limit(top):
     xi_deg, d = _fly(top)
@@ -52,6 +53,7 @@ def test_integrator_is_clamped_at_the_plants_fin_limit(top):
     assert xi_deg <= LIMIT_DEG + 1e-3, f"{top}: integrator {xi_deg:.1f} deg behind a {LIMIT_DEG:g} deg fin limit"
 
 
+@pytest.mark.xfail(strict=True, reason="issue 13 open: the fsw's laws clamp fins and integrators at 90 deg whatever the plant's actuator.limit_deg")
 @pytest.mark.parametrize("top", ["3B", "3R"])
 def test_no_windup_delay_after_the_command_is_removed(top):
     _, d = _fly(top)

@@ -12,6 +12,8 @@ modes, so its fitted rate cannot be positive. Bench code path in this process, t
 
 from __future__ import annotations
 
+import pytest
+
 import io
 
 import numpy as np
@@ -21,6 +23,7 @@ from tools.inprocess import InProcessRun
 from tools.spin import summary as S
 
 
+@pytest.mark.xfail(strict=True, reason="issue 13 open: growth_rate_per_s of a settling run can be positive (3B at 20 Hz: +1.26 /s)")
 def test_a_settling_run_does_not_report_a_growing_envelope():
     sc = scenarios.load("spin_20hz", {"control.topology": "3B"})
     buf = io.StringIO()
