@@ -27,6 +27,7 @@ import argparse
 import json
 import math
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -142,7 +143,20 @@ def run(args) -> int:
         except BusSpecError as exc:
             raise UsageError(str(exc)) from None
     out = args.out or _default_out(sc.name)
+    created = not out.exists()
     prepare_out(out, args.force)
+    try:
+        return _run_in(sc, spec, spec_text, managed_remote, args, out)
+    except UsageError:
+        # found once the run directory was made (a design the run's parameters ask for that
+        # cannot be made): leave no directory behind, as for every other usage error
+        if created and out.is_dir():
+            shutil.rmtree(out)
+        raise
+
+
+def _run_in(sc, spec, spec_text, managed_remote, args, out: Path) -> int:
+    """The run itself, in the prepared directory ``out``."""
     if spec is not None and spec.interface == "udp_multicast" and os.environ.get("HIL_NETNS") != "1":
         return _rerun_in_netns(args, spec_text, out)
     before = {p.name for p in out.iterdir()}

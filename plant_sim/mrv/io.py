@@ -61,6 +61,13 @@ def check_settings(values: dict) -> str | None:
     """Cross-setting checks (one line for the user), or None."""
     if values["entry.level"] and values["entry.h_ft"] > 150_000.0:
         return "entry.level needs entry.h_ft at or below 150,000 ft (level flight needs lift)"
+    if values["entry.level"]:
+        try:   # the level start must trim (lift and elevons) at this height and speed
+            plant = MrvPlant(MrvSettings.from_overrides({k: values[k] for k in _SCHEMA_KEYS}), 1e-3)
+            level_flight_state(plant, values["entry.h_ft"], values["entry.v_fps"])
+        except RuntimeError:
+            return (f"entry.level at entry.h_ft={values['entry.h_ft']:g} ft, entry.v_fps="
+                    f"{values['entry.v_fps']:g} ft/s: the vehicle has no level trim there (lower or faster)")
     return None
 
 

@@ -11,6 +11,8 @@ fraction of the length; section 7: 0.69 nominal; the off-nominal runs keep the 6
 
 from __future__ import annotations
 
+from tools.errors import UsageError
+
 from tools.mrv import tables as T
 
 DESIGN_PARAMS = ("CTRL_CG",)
@@ -36,8 +38,12 @@ def generate(design: dict | None = None) -> str:
     from tools.design.codegen import render, tool_version
 
     d = dict(DEFAULTS) if design is None else {k: float(design[k]) for k in DESIGN_PARAMS}
+    try:
+        tables = coefficient_tables(d["CTRL_CG"])
+    except (ValueError, RuntimeError) as exc:   # no trim at this CG: the tables cannot be built
+        raise UsageError(f"control.cg_frac={d['CTRL_CG']:g}: no flight tables at this CG ({exc})") from None
     source = {"aero": f"plant_sim.mrv.aero analytic model at Mach 8, CG {d['CTRL_CG']:g}, no damping",
               "grid": "aT 0..22.5 deg every 1.40625 deg (17), phia every 5.625 deg (64, periodic)",
               "tools": f"tools.mrv.tables v{T.TOOL_VERSION} and tools.design of {tool_version()}"}
     return render("Trim aero tables of the seed 003 controller (Tables 5-1, 5-2 and derived fields).",
-                  "hil design mrv", d, source, coefficient_tables(d["CTRL_CG"]))
+                  "hil design mrv", d, source, tables)

@@ -22,7 +22,6 @@ from tests.tools.test_run_bench import hil_subprocess
     ["run", "mrv_roll90", "--set", "control.cg_frac=0.70", "--out", "{tmp}/run", "--can", "virtual",
      "--mavlink", "none"],
 ])
-@pytest.mark.xfail(strict=True, reason="issue 12 open: a controller CG without trim (0.70) ends in a RuntimeError traceback in hil design / hil run, not a usage error")
 def test_controller_cg_without_trim_is_a_one_line_usage_error(tmp_path, argv):
     proc = hil_subprocess([a.replace("{tmp}", str(tmp_path)) for a in argv], timeout=120)
     # before: exit 1 and "Traceback ... RuntimeError: no trim at alpha_t=0.3436 rad"
@@ -33,7 +32,6 @@ def test_controller_cg_without_trim_is_a_one_line_usage_error(tmp_path, argv):
     assert not (tmp_path / "c70.py").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12 open: a level start check_settings allows but level_flight_state cannot trim ends in a traceback")
 def test_level_start_without_trim_is_a_one_line_usage_error(tmp_path):
     # plant_sim/mrv/io.py check_settings: "entry.level needs entry.h_ft at or below 150,000 ft";
     # at 150,000 ft and the scenario's 9,000 ft/s plant_sim.mrv.level finds no level trim
