@@ -10,6 +10,23 @@ from tools.analyze_cmd import clean_num
 from tools.errors import UsageError
 
 
+def _check_ranges(values: dict[str, float], roll_hz: tuple[float, ...]) -> None:
+    """Each input within the plant's range for it (``plant_sim/spin/params.py`` SETTINGS, what
+    ``hil run --set`` enforces): a zero speed or mass has no LTI model, a negative one no airframe."""
+    from plant_sim.spin.params import SETTINGS
+    from tools.spin import analysis as sa
+
+    ranges = {s.key: s for s in SETTINGS}
+    for key, value in values.items():
+        r = ranges[sa.INPUTS[key][0]]
+        if not r.lo <= value <= r.hi:
+            raise UsageError(f"{key}={value:g}: outside {r.lo:g}..{r.hi:g} {r.unit} (the plant's range)")
+    r = ranges["vehicle.roll_hz"]
+    bad = [hz for hz in roll_hz if not r.lo <= hz <= r.hi]
+    if bad:
+        raise UsageError(f"roll_hz={bad[0]:g}: outside {r.lo:g}..{r.hi:g} Hz (the plant's range)")
+
+
 def _run_spin(args: argparse.Namespace) -> int:
     from tools.spin import analysis as sa
 
@@ -32,6 +49,7 @@ def _run_spin(args: argparse.Namespace) -> int:
                                  f"{', '.join(list(sa.INPUTS) + ['roll_hz', 'gains'])})")
         except ValueError:
             raise UsageError(f"{key}={text!r} is not a number (roll_hz: a comma-separated list)") from None
+    _check_ranges(values, roll_hz)
     try:
         report = sa.analyze(values, roll_hz, gains)
     except ValueError as exc:

@@ -16,7 +16,6 @@ from tools.cli import main as hil
 
 @pytest.mark.parametrize("item", ["U_mps=0", "m_kg=0", "I_kgm2=0",          # ZeroDivisionError today
                                   "U_mps=-50", "Ixx_kgm2=-1", "actuator_hz=-16"])  # accepted today
-@pytest.mark.xfail(strict=True, reason="issue 13 open: hil analyze spin accepts zero or negative airframe inputs (traceback or a report)")
 def test_out_of_range_airframe_is_a_usage_error(item, capsys):
     try:
         rc = hil(["analyze", "spin", "--json", "--set", item, "--set", "roll_hz=2"])
