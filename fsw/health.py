@@ -11,9 +11,11 @@ A sample's age counts from the tick it was taken at, when its frame says so (``S
 passed to :meth:`arrived`): an old sample that arrives late is as stale as it is old. A frame
 without a sample tick counts as taken at the tick it arrived for. A sample tick ahead of the
 current tick by at most :data:`AHEAD_TICKS` (a plant clock running ahead in realtime) counts as
-taken now; further ahead it is no sample (a stamp from the future: a frozen or corrupted sensor
-clock, or a 16-bit stamp frozen for half its wrap) and leaves the input as it was: stale once
-its last good sample is older than the deadline. Frames with room
+taken now; further ahead it is no sample (a stamp from the future: a corrupted sensor clock, or a
+16-bit stamp frozen for half its wrap), and so is a frame repeating the stamp of the last
+sample taken (equal in its low 16 bits: a frozen sensor clock, whose unwrapped stamp would
+otherwise look new again every 65.5 s); both leave the input as it was: stale once its last
+good sample is older than the deadline. Frames with room
 for only the low 16 bits of the tick are unwrapped by :func:`sample_tick`.
 Counters of stale ticks, stale episodes and corrupt frames are kept for telemetry;
 ``corrupt_now`` says whether a frame failed its check at the last update (the FSW_ACK health
@@ -44,7 +46,7 @@ def sample_tick(now: int, low: int) -> int:
 class InputMonitor:
     """Freshness and integrity of one input. Integer tick arithmetic only."""
 
-    __slots__ = ("name", "deadline_ticks", "last_tick", "_new", "_sample", "_bad", "healthy",
+    __slots__ = ("name", "deadline_ticks", "last_tick", "_new", "_sample", "_stamp", "_bad", "healthy",
                  "corrupt_now", "stale_ticks", "stale_episodes", "corrupt_frames")
 
     def __init__(self, name: str, deadline_ticks: int) -> None:
@@ -55,6 +57,7 @@ class InputMonitor:
         self.last_tick = -1
         self._new = False
         self._sample = -1
+        self._stamp = -1   # the newest sample tick taken: a frame with the same stamp is no new sample
         self._bad = False
         self.healthy = False
         self.corrupt_now = False
@@ -76,10 +79,15 @@ class InputMonitor:
         """Health of the input at ``tick``; call once per tick before the laws run."""
         if self._new:
             sample = self._sample
-            if sample < 0 or tick < sample <= tick + AHEAD_TICKS:
+            if sample < 0:
                 self.last_tick = tick
-            elif sample <= tick:
-                self.last_tick = sample
+            elif self._stamp < 0 or (sample - self._stamp) & SAMPLE_MASK:   # a new stamp
+                if sample <= tick:
+                    self.last_tick = sample
+                    self._stamp = sample
+                elif sample <= tick + AHEAD_TICKS:
+                    self.last_tick = tick
+                    self._stamp = sample
             self._new = False
         fresh = self.last_tick >= 0 and tick - self.last_tick <= self.deadline_ticks
         ok = fresh and not self._bad

@@ -466,17 +466,52 @@ def trace_calls(func, calls, extra_types: tuple[type, ...] = (), record: StepTra
     return record
 
 
+def unreached_callees(functions) -> tuple[list, list[str]]:
+    """The functions the given ones call by a plain name or through a module (``helper(x)``,
+    ``mod.helper(x)``) that are not among them, followed transitively (a call on a branch the
+    test input did not reach), and the C functions called through a module that are not on
+    the int-only allow-list (``math.sqrt(x)``). Calls through ``self`` or other objects are not
+    resolved statically: the tracer sees those it reaches."""
+    seen = set(functions)
+    todo, found, c_calls = list(functions), [], []
+    while todo:
+        fn = todo.pop()
+        tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.Call):
+                continue
+            target = None
+            if isinstance(node.func, ast.Name):
+                target = fn.__globals__.get(node.func.id)
+            elif isinstance(node.func, ast.Attribute) and isinstance(node.func.value, ast.Name):
+                mod = fn.__globals__.get(node.func.value.id)
+                if isinstance(mod, types.ModuleType):
+                    target = getattr(mod, node.func.attr, None)
+                    if isinstance(target, types.BuiltinFunctionType) and \
+                            (mod.__name__, node.func.attr) not in _ALLOWED_C:
+                        c_calls.append(f"{fn.__qualname__}: calls C function {mod.__name__}.{node.func.attr}")
+            if isinstance(target, types.FunctionType) and target not in seen:
+                seen.add(target)
+                found.append(target)
+                todo.append(target)
+    return found, c_calls
+
+
 def assert_traced_pure(func, calls, extra_types: tuple[type, ...] = (),
                        static_allow: dict | None = None) -> StepTrace:
-    """No violation in any call, and every function seen passes :func:`step_violations`
-    (``static_allow`` maps a function's qualified name to the relaxations it needs)."""
+    """No violation in any call, and every function seen passes :func:`step_violations`, and
+    so does every function they call by name on branches the calls did not reach
+    (:func:`unreached_callees`; ``static_allow`` maps a function's qualified name to the
+    relaxations it needs)."""
     rec = trace_calls(func, calls, extra_types)
     assert not rec.violations, "step is not integer-only/allocation-free:\n" + "\n".join(
         sorted(set(rec.violations)))
     problems = []
-    for code in rec.lines:
-        fn = function_of(code)
-        allow = (static_allow or {}).get(code.co_qualname, frozenset())
+    seen = [function_of(code) for code in rec.lines]
+    extra, c_calls = unreached_callees(seen)
+    problems += c_calls
+    for fn in seen + extra:
+        allow = (static_allow or {}).get(fn.__qualname__, frozenset())
         problems += step_violations(fn, allow)
     assert not problems, "functions the step called are not pure:\n" + "\n".join(problems)
     return rec

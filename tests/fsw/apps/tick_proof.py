@@ -17,7 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from tests.stepcheck import StepTrace, function_of, objects_left_per_call, step_violations, trace_calls
+from tests.stepcheck import (StepTrace, function_of, objects_left_per_call, step_violations, trace_calls,
+                             unreached_callees)
 
 ON_INPUT_TYPES = (str, dict)
 TX_TYPES = (str, dict, tuple)
@@ -82,10 +83,11 @@ def static_problems(trace: StepTrace) -> list[str]:
     """:func:`step_violations` of every function the steady ticks ran (branches the input did
     not reach included), ground-only tasks and event-guarded functions excepted."""
     problems = []
-    for code in trace.lines:
-        if code.co_name in GROUND_ONLY or code.co_name in EVENT_GUARDED:
-            continue
-        problems += step_violations(function_of(code), STATIC_ALLOW.get(code.co_name, frozenset()))
+    seen = [function_of(code) for code in trace.lines
+            if code.co_name not in GROUND_ONLY and code.co_name not in EVENT_GUARDED]
+    extra, problems = unreached_callees(seen)   # called by name on branches not reached
+    for fn in seen + extra:
+        problems += step_violations(fn, STATIC_ALLOW.get(fn.__name__, frozenset()))
     return problems
 
 
