@@ -21,7 +21,7 @@ import time
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
 from interfaces.can.codec import dbc_path
 from interfaces.can.precompiled import PrecompiledCodec
-from interfaces.lifecycle import Terminated, die_with_parent, peak_rss_kib
+from interfaces.lifecycle import Terminated, die_with_parent, peak_rss_kib, stopping, write_atomically
 
 from fsw.node import FswNode, PeerLost, ProtocolError
 
@@ -164,6 +164,7 @@ def main(argv: list[str] | None = None) -> int:
     except Terminated as exc:
         status, error = int(exc.code), f"terminated by {signal.Signals(int(exc.code) - 128).name}"
     finally:
+        stopping()
         wall = time.monotonic() - t0
         overruns = getattr(bus, "tx_overruns", None)
         bus.shutdown()
@@ -172,8 +173,7 @@ def main(argv: list[str] | None = None) -> int:
             tlm.close()
         result = stats(node, app, codec, wall, error, tlm, overruns)
         if args.stats:
-            with open(args.stats, "w") as fh:
-                json.dump(result, fh, indent=1)
+            write_atomically(args.stats, json.dumps(result, indent=1))
     line = error_counters_line(result)
     if line:
         print(f"fsw: {line}", file=sys.stderr)

@@ -41,6 +41,23 @@ def _again(signum, frame) -> None:
     """A stop signal after the first: already stopping."""
 
 
+def stopping() -> None:
+    """From here on a stop signal changes nothing: call it first in the ``finally`` that
+    writes the counters (a run ending just as Ctrl-C is pressed must still write them)."""
+    if signal.getsignal(signal.SIGTERM) is _on_sigterm:
+        signal.signal(signal.SIGTERM, _again)
+    if signal.getsignal(signal.SIGINT) is _on_sigterm:
+        signal.signal(signal.SIGINT, _again)
+
+
+def write_atomically(path, text: str) -> None:
+    """``path`` holds ``text`` or what it held before, never a part (written beside, renamed)."""
+    tmp = f"{path}.tmp"
+    with open(tmp, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
 def parent_env() -> dict[str, str]:
     """The environment entry a supervisor gives the processes it starts (its own pid)."""
     return {PARENT_PID_ENV: str(os.getpid())}

@@ -25,7 +25,7 @@ from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_
 from interfaces.can.canlog import DEFAULT_NAME as DEFAULT_CAN_LOG, open_can_log
 from interfaces.can.codec import dbc_path
 from interfaces.can.precompiled import PrecompiledCodec
-from interfaces.lifecycle import Terminated, die_with_parent, peak_rss_kib
+from interfaces.lifecycle import Terminated, die_with_parent, peak_rss_kib, stopping, write_atomically
 
 from plant_sim.node import PeerLost, PlantNode
 from plant_sim.settings import SettingError, resolve
@@ -111,13 +111,14 @@ def main(argv: list[str] | None = None) -> int:
         except Terminated as exc:
             status, error = int(exc.code), f"terminated by {signal.Signals(int(exc.code) - 128).name}"
         finally:
+            stopping()
             wall = time.monotonic() - t0
             overruns = getattr(bus, "tx_overruns", None)
             can_log.stop()
             bus.shutdown()
             if args.stats:
-                args.stats.write_text(json.dumps(stats(node, model, codec, wall, error, values, overruns),
-                                                 indent=1))
+                write_atomically(args.stats, json.dumps(stats(node, model, codec, wall, error, values, overruns),
+                                                        indent=1))
     if overruns:
         print(f"plant: bus tx overruns {overruns}", file=sys.stderr)
     if error:  # last: the supervisor reports a failed process by its last stderr line
