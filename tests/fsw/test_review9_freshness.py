@@ -11,19 +11,25 @@ FAILS on 0bbe9dc.
 
 from __future__ import annotations
 
+import pytest
+
 from fsw.health import InputMonitor, sample_tick
 
 
-def test_a_frozen_16_bit_stamp_never_becomes_fresh_again():
+@pytest.mark.parametrize("seconds", [40, 70])
+def test_a_frozen_16_bit_stamp_never_becomes_fresh_again(seconds):
+    """40 s: past half the 16-bit wrap (the stamp reads as far ahead); 70 s: past a whole wrap
+    (it reads as just ahead, within the 1 s a realtime plant may lead: the second review of
+    issue 9 found it fresh again for ~1 s in every 65.5 s until a repeated stamp counted as no
+    new sample)."""
     deadline = 50                                    # HLTH_AUX_TMO default, 50 ms at 1 kHz
     m = InputMonitor("aux", deadline)
     frozen = 1000 & 0xFFFF                           # the sensor's clock stopped at tick 1000
     fresh_after = []
-    for now in range(1000, 1000 + 40_000):           # 40 s of frames, one per tick
+    for now in range(1000, 1000 + seconds * 1000):   # frames every tick, the stamp frozen
         m.arrived(sample_tick(now, frozen))
-        ok = m.update(now)
-        if now > 1000 + deadline and ok:
+        if m.update(now) and now > 1000 + deadline:
             fresh_after.append(now)
-    # the sample is 40 s old at the end: it must never have been fresh past its deadline
+    # the sample is old at the end: it must never have been fresh past its deadline
     assert not fresh_after, (f"a sample frozen at tick 1000 was fresh again from tick "
-                             f"{fresh_after[0]} ({len(fresh_after)} ticks)")
+                             f"{fresh_after[0]} to {fresh_after[-1]} ({len(fresh_after)} ticks)")
