@@ -96,22 +96,23 @@ def test_one_ulp_of_a_plant_setting_reaches_the_plant_process(tmp_path):
 
 
 def test_one_ulp_of_an_fsw_parameter_reaches_the_fsw_process(tmp_path):
-    # control.switch_dead_time_s is flown as round(T_sd * 1000) ticks: 0.0005 gives 0 ticks,
-    # the next double 1 tick. Printed with 6 digits both are "0.0005": only an exact hand-over
-    # to the fsw process makes the two runs differ, as they do in process.
-    a = 0.0005
-    b = math.nextafter(a, 1)
-    assert round(a * 1000) != round(b * 1000) and f"{a:g}" == f"{b:g}"
+    # control.cmd_g (seed 002) is flown as ACC_Q.from_float(G), ties away from zero: 0.5 G plus
+    # half an LSB is the tie (one LSB more), the double below it is not. Printed with 6 digits
+    # both are "0.5": only an exact hand-over to the fsw process makes the two runs differ, as
+    # they do in process. (The switching dead time of seed 000 served here until sub-tick dead
+    # times became usage errors.)
+    from fsw.apps.spin.laws import ACC_Q
+    b = 0.5 + 2.0 ** -(ACC_Q.frac_bits + 1)
+    a = math.nextafter(b, 0.0)
+    assert ACC_Q.from_float(a) != ACC_Q.from_float(b) and f"{a:g}" == f"{b:g}"
     digests = []
     for i, value in enumerate((a, b)):
-        out = tmp_path / f"tsd{i}"
-        proc = hil_subprocess(["run", "rv_roll_const_q", "--duration", "1", "--out", str(out),
-                               "--mavlink", "none", "--no-plots", "--set",
-                               f"control.switch_dead_time_s={value!r}"])
-        assert proc.returncode == 0, proc.stdout + proc.stderr
+        out = tmp_path / f"cmd{i}"
+        proc = hil_subprocess(["run", "spin_2hz", "--duration", "0.3", "--out", str(out),
+                               "--mavlink", "none", "--no-plots", "--set", f"control.cmd_g={value!r}"])
+        assert proc.returncode in (0, 1), proc.stdout + proc.stderr   # (0.3 s: criteria may fail)
         s = summary(out)
-        inproc = _in_process("rv_roll_const_q", {"run.duration_s": "1",
-                                                 "control.switch_dead_time_s": repr(value)})
+        inproc = _in_process("spin_2hz", {"run.duration_s": "0.3", "control.cmd_g": repr(value)})
         assert (s["digest_fsw"], s["digest_plant"]) == inproc[:2]
         digests.append(s["digest_fsw"])
     assert digests[0] != digests[1]
