@@ -1,7 +1,7 @@
 """``hil monitor``: watch a vehicle's MAVLink 2 telemetry, list and set its parameters.
 
 The live view refreshes about 4 times a second with: the last HEARTBEAT (age, mode, armed,
-system status), roll, yaw and their rates, every NAMED_VALUE_FLOAT's latest value, SYS_STATUS,
+system status), roll, pitch, yaw and their rates, every NAMED_VALUE_FLOAT's latest value, SYS_STATUS,
 recent STATUSTEXT lines (long ones reassembled from their chunks) and the receive rate of
 each message type. On a terminal it redraws in place (ANSI); otherwise it prints one line per
 refresh and each STATUSTEXT as it arrives, so it can be piped and tested.
@@ -211,7 +211,7 @@ class MonitorState:
                 "time_boot_ms": att.time_boot_ms,
                 "roll_deg": math.degrees(att.roll), "pitch_deg": math.degrees(att.pitch),
                 "yaw_deg": math.degrees(att.yaw), "rollspeed_dps": math.degrees(att.rollspeed),
-                "yawspeed_dps": math.degrees(att.yawspeed),
+                "yawspeed_dps": math.degrees(att.yawspeed), "pitchspeed_dps": math.degrees(att.pitchspeed),
             }
         sys_ = self.sys_status
         if sys_ is not None:
@@ -249,7 +249,8 @@ def format_line(snap: dict[str, Any]) -> str:
     parts = [_hb_text(snap["heartbeat"])]
     if att is not None:
         parts.append(f"roll {att['roll_deg']:+.2f}deg p {att['rollspeed_dps']:+.2f}deg/s "
-                     f"yaw {att['yaw_deg']:+.3f}deg r {att['yawspeed_dps']:+.3f}deg/s")
+                     f"yaw {att['yaw_deg']:+.3f}deg r {att['yawspeed_dps']:+.3f}deg/s "
+                     f"pitch {att['pitch_deg']:+.2f}deg q {att['pitchspeed_dps']:+.2f}deg/s")
     parts.append(_sys_text(snap["sys_status"]))
     if snap["named"]:
         parts.append(" ".join(f"{k}={v:.6g}" for k, v in snap["named"].items()))
@@ -276,6 +277,8 @@ def format_screen(snap: dict[str, Any]) -> str:
     else:
         lines.append(f"ATTITUDE    roll {att['roll_deg']:+8.3f} deg   rollspeed "
                      f"{att['rollspeed_dps']:+8.3f} deg/s   (t_boot {att['time_boot_ms']} ms)")
+        lines.append(f"            pitch {att['pitch_deg']:+7.3f} deg   pitchspeed "
+                     f"{att['pitchspeed_dps']:+7.3f} deg/s")
         lines.append(f"            yaw  {att['yaw_deg']:+8.3f} deg   yawspeed  "
                      f"{att['yawspeed_dps']:+8.3f} deg/s")
     lines.append(f"SYS_STATUS  {_sys_text(snap['sys_status'])}")

@@ -29,7 +29,6 @@ def _snapshot():
     return state.snapshot(0.1)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12 open: hil monitor does not show pitch and pitch rate")
 def test_screen_and_line_show_pitch_and_pitchspeed():
     snap = _snapshot()
     assert abs(snap["attitude"]["pitch_deg"] + 12.0) < 1e-4
