@@ -131,20 +131,32 @@ def test_refly_of_a_fault_row_matches_hil_run(killed_worker_run, tmp_path):
     assert json.loads((tmp_path / "refly" / "summary.json").read_text())["transport"].endswith("(two processes)")
 
 
-def test_resume_after_killed_campaign_flies_only_the_missing_rows(campaign_file, expected_ids, tmp_path):
-    proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(tmp_path))
-    _wait_rows(tmp_path, 3, proc)
+def test_resume_after_killed_campaign_flies_only_the_missing_rows(tmp_path):
+    # a longer campaign than the module's (8 runs of 2 s finish, in process on a quiet machine,
+    # before the interrupt lands): 40 runs, killed after 3 rows
+    n_runs = 40
+    campaign_file = tmp_path / "long.toml"
+    campaign_file.write_text(CAMPAIGN.replace(f"runs = {RUNS}", f"runs = {n_runs}"))
+    out = tmp_path / "out"
+    listed = _hil("campaign", str(campaign_file), "--dry-run")
+    text, err = listed.communicate(timeout=60)
+    assert listed.returncode == 0, err
+    expected_ids = [line.split()[0] for line in text.splitlines()[2:]]
+    assert len(expected_ids) == n_runs
+    proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(out))
+    _wait_rows(out, 3, proc)
     proc.send_signal(signal.SIGINT)
     proc.communicate(timeout=60)
-    first = {r["run_id"]: r for r in _rows(tmp_path)}
-    assert 3 <= len(first) < RUNS
+    first = {r["run_id"]: r for r in _rows(out)}
+    assert 3 <= len(first) < n_runs
+    tmp_path = out
     again = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(tmp_path))
     _, err = again.communicate(timeout=60)
     assert again.returncode == 2 and "--resume" in err   # an existing table is never overwritten
     resumed = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(tmp_path), "--resume")
     stdout, stderr = resumed.communicate(timeout=120)
-    assert resumed.returncode == 0, stderr
-    assert f"{RUNS - len(first)} runs flown" in stdout and f"{len(first)} already done" in stdout
+    assert resumed.returncode in (0, 1), stderr   # 1: a population criterion of the 40 failed
+    assert f"{n_runs - len(first)} runs flown" in stdout and f"{len(first)} already done" in stdout
     rows = _rows(tmp_path)
     assert sorted(r["run_id"] for r in rows) == sorted(expected_ids)
     for r in rows:  # the rows of the first invocation are untouched
