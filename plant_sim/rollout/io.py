@@ -192,30 +192,49 @@ class RolloutIO:
         self._csv = csv_file
         if csv_file is not None:
             csv_file.write(",".join(COLUMNS) + "\n")
+        # the sensor frames' signals, one dict per frame, rewritten every tick by sensor_frames
+        self._sig_wheel = {"STATUS": 1, "W_LEFT": 0, "W_RIGHT": 0, "SAMPLE_TICK": 0}
+        self._sig_nose = {"STATUS": 1, "SAMPLE_TICK": 0, "W_NOSE": 0}
+        self._sig_press = {"STATUS": 1, "P_LEFT": 0, "P_RIGHT": 0, "SAMPLE_TICK": 0}
+        self._sig_steer = {"STATUS": 1, "DELTA_S": 0, "DELTA_R": 0, "SAMPLE_TICK": 0}
+        self._sig_nav = {"STATUS": 1, "PSI": 0, "R": 0, "SAMPLE_TICK": 0}
+        self._sig_vel = {"STATUS": 1, "VX": 0, "SAMPLE_TICK": 0}
+        self._sig_pos = {"STATUS": 1, "Y": 0, "X": 0, "SAMPLE_TICK": 0}
+        self._frames_fast = (("WHEEL_SPEED", self._sig_wheel), ("WHEEL_NOSE", self._sig_nose),
+                             ("BRAKE_PRESS", self._sig_press), ("STEER_POS", self._sig_steer))
+        self._frames_all = self._frames_fast + (("INS_NAV", self._sig_nav), ("INS_VEL", self._sig_vel),
+                                                ("INS_POS", self._sig_pos))
 
     def sensor_frames(self, k: int):
-        """Frames the sensors put on the bus at tick ``k`` (before the TICK frame)."""
-        m = self.plant.sensors()
+        """Frames the sensors put on the bus at tick ``k`` (before the TICK frame): this model's
+        own list of its own (name, signals) pairs, rewritten every tick (nothing built per tick)."""
+        pl = self.plant
         w, p, a = self._w_lsb, self._p_lsb, self._ang_lsb
         st = k & SAMPLE_MASK
-        frames = [
-            ("WHEEL_SPEED", {"STATUS": 1, "W_LEFT": _raw(m["w_left"], w, 0, 65535),
-                             "W_RIGHT": _raw(m["w_right"], w, 0, 65535), "SAMPLE_TICK": st}),
-            ("WHEEL_NOSE", {"STATUS": 1, "SAMPLE_TICK": st,
-                            "W_NOSE": 0 if k >= self._nose_zero_tick else _raw(m["w_nose"], w, 0, 65535)}),
-            ("BRAKE_PRESS", {"STATUS": 1, "P_LEFT": _raw(m["p_left"], p, 0, 4095),
-                             "P_RIGHT": _raw(m["p_right"], p, 0, 4095), "SAMPLE_TICK": st}),
-            ("STEER_POS", {"STATUS": 1, "DELTA_S": _raw(m["delta_s"], a, -32768, 32767),
-                           "DELTA_R": _raw(m["delta_r"], a, -32768, 32767), "SAMPLE_TICK": st}),
-        ]
-        if k % self._ins_every == 0:
-            frames.append(("INS_NAV", {"STATUS": 1, "PSI": _raw(m["psi"], self._psi_lsb, -32768, 32767),
-                                       "R": _raw(m["r"], self._r_lsb, -32768, 32767), "SAMPLE_TICK": st}))
-            frames.append(("INS_VEL", {"STATUS": 1, "VX": _raw(m["vx"], self._vx_lsb, 0, 65535),
-                                       "SAMPLE_TICK": st}))
-            frames.append(("INS_POS", {"STATUS": 1, "Y": _raw(m["y"], self._y_lsb, -32768, 32767),
-                                       "X": _raw(m["x"], self._x_lsb, 0, 65535), "SAMPLE_TICK": st}))
-        return frames
+        ws, wn, bp, sp = self._sig_wheel, self._sig_nose, self._sig_press, self._sig_steer
+        ws["W_LEFT"] = _raw(pl.omega_left, w, 0, 65535)
+        ws["W_RIGHT"] = _raw(pl.omega_right, w, 0, 65535)
+        ws["SAMPLE_TICK"] = st
+        wn["SAMPLE_TICK"] = st
+        wn["W_NOSE"] = 0 if k >= self._nose_zero_tick else _raw(pl.omega_nose, w, 0, 65535)
+        bp["P_LEFT"] = _raw(pl.p_brake_left_pa, p, 0, 4095)
+        bp["P_RIGHT"] = _raw(pl.p_brake_right_pa, p, 0, 4095)
+        bp["SAMPLE_TICK"] = st
+        sp["DELTA_S"] = _raw(pl.delta_s_rad, a, -32768, 32767)
+        sp["DELTA_R"] = _raw(pl.delta_r_rad, a, -32768, 32767)
+        sp["SAMPLE_TICK"] = st
+        if k % self._ins_every:
+            return self._frames_fast
+        nav, vel, pos = self._sig_nav, self._sig_vel, self._sig_pos
+        nav["PSI"] = _raw(pl.psi_rad, self._psi_lsb, -32768, 32767)
+        nav["R"] = _raw(pl.r_rad_s, self._r_lsb, -32768, 32767)
+        nav["SAMPLE_TICK"] = st
+        vel["VX"] = _raw(pl.vx_mps, self._vx_lsb, 0, 65535)
+        vel["SAMPLE_TICK"] = st
+        pos["Y"] = _raw(pl.y_m, self._y_lsb, -32768, 32767)
+        pos["X"] = _raw(pl.x_m, self._x_lsb, 0, 65535)
+        pos["SAMPLE_TICK"] = st
+        return self._frames_all
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
         if name == "VALVE_CMD":

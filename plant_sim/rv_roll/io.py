@@ -104,20 +104,28 @@ class RvRollIO:
         self.fsw_mode = 0
         self._p_meas = 0
         self._csv = csv_file
+        self._rate_signals = {"STATUS": 1, "ROLL_RATE": 0, "SAMPLE_TICK": 0}
+        self._aux_signals = {"STATUS": 1, "THRUST": 0, "QBAR": 0, "SAMPLE_TICK": 0}
+        self._frames_rate = (("RATE_SENSOR", self._rate_signals),)
+        self._frames_both = (("RATE_SENSOR", self._rate_signals), ("THRUST_AIR", self._aux_signals))
         if csv_file is not None:
             csv_file.write(",".join(COLUMNS) + "\n")
 
     def sensor_frames(self, k: int):
-        """Frames the sensors put on the bus at tick ``k`` (before the TICK frame)."""
+        """Frames the sensors put on the bus at tick ``k`` (before the TICK frame): this model's
+        own list of its own (name, signals) pairs, rewritten every tick (nothing built per tick)."""
         self._p_meas = self.plant.measure()
-        frames = [("RATE_SENSOR", {"STATUS": 1, "ROLL_RATE": self._p_meas, "SAMPLE_TICK": k})]
-        if k % self._aux_every == 0:
-            q, _ = self.profile.at_tick(k)
-            thrust = max(-32768, min(32767, int(math.floor(self.plant.f / self._thrust_lsb + 0.5))))
-            frames.append(("THRUST_AIR", {"STATUS": 1, "THRUST": thrust,
-                                          "QBAR": max(0, min(65535, int(q / self._qbar_lsb + 0.5))),
-                                          "SAMPLE_TICK": k & 0xFFFF}))
-        return frames
+        rate = self._rate_signals
+        rate["ROLL_RATE"] = self._p_meas
+        rate["SAMPLE_TICK"] = k
+        if k % self._aux_every:
+            return self._frames_rate
+        q, _ = self.profile.at_tick(k)
+        aux = self._aux_signals
+        aux["THRUST"] = max(-32768, min(32767, int(math.floor(self.plant.f / self._thrust_lsb + 0.5))))
+        aux["QBAR"] = max(0, min(65535, int(q / self._qbar_lsb + 0.5)))
+        aux["SAMPLE_TICK"] = k & 0xFFFF
+        return self._frames_both
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
         if name == "VALVE_CMD":

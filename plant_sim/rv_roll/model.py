@@ -125,23 +125,55 @@ class RvRollPlant:
         tau = prm.tau_s
         f_cmd = prm.F0_lbf * u
         sin, cos = math.sin, math.cos
-
-        def deriv(p, phi, Phi, th, thd, f):
-            p_dot = (two_rm * f - n_y0 * (c * th * sin(phi) + alpha_t)) / Ix
-            phi_dot = p - psi_dot * cos(th)
-            thdd = m_q * thd + m_th * th - m_th * alpha_t * cos(Phi)
-            f_dot = (f_cmd - f) / tau if tau > 0 else 0.0
-            return p_dot, phi_dot, p, thd, thdd, f_dot, 2.0 * abs(f)
-
+        # RK4, the four evaluations of eqs 6-8 and 35 written out (no per-tick closure, tuple or
+        # list): the same float operations in the same order as one derivative function would
+        # do, so the state is bit-identical to it (the run digests of tests/tools/test_digest.py)
+        m_th_at = m_th * alpha_t
         h = self.dt
-        y = (self.p, self.phi, self.Phi, self.theta, self.theta_dot, self.f if tau > 0 else f_cmd)
-        k1 = deriv(*y)
-        k2 = deriv(*(y[j] + 0.5 * h * k1[j] for j in range(6)))
-        k3 = deriv(*(y[j] + 0.5 * h * k2[j] for j in range(6)))
-        k4 = deriv(*(y[j] + h * k3[j] for j in range(6)))
-        new = [y[j] + h / 6.0 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]) for j in range(6)]
-        self.impulse += h / 6.0 * (k1[6] + 2.0 * (k2[6] + k3[6]) + k4[6])
-        self.p, self.phi, self.Phi, self.theta, self.theta_dot, self.f = new
+        hh = 0.5 * h
+        p0, phi0, Phi0, th0, thd0 = self.p, self.phi, self.Phi, self.theta, self.theta_dot
+        f0 = self.f if tau > 0 else f_cmd
+        # k1 at y
+        a1 = (two_rm * f0 - n_y0 * (c * th0 * sin(phi0) + alpha_t)) / Ix
+        b1 = p0 - psi_dot * cos(th0)
+        d1 = m_q * thd0 + m_th * th0 - m_th_at * cos(Phi0)
+        e1 = (f_cmd - f0) / tau if tau > 0 else 0.0
+        g1 = 2.0 * abs(f0)
+        # k2 at y + h/2 k1
+        p, phi, Phi, th, thd, f = (p0 + hh * a1, phi0 + hh * b1, Phi0 + hh * p0, th0 + hh * thd0,
+                                   thd0 + hh * d1, f0 + hh * e1)
+        a2 = (two_rm * f - n_y0 * (c * th * sin(phi) + alpha_t)) / Ix
+        b2 = p - psi_dot * cos(th)
+        c2, t2 = p, thd
+        d2 = m_q * thd + m_th * th - m_th_at * cos(Phi)
+        e2 = (f_cmd - f) / tau if tau > 0 else 0.0
+        g2 = 2.0 * abs(f)
+        # k3 at y + h/2 k2
+        p, phi, Phi, th, thd, f = (p0 + hh * a2, phi0 + hh * b2, Phi0 + hh * c2, th0 + hh * t2,
+                                   thd0 + hh * d2, f0 + hh * e2)
+        a3 = (two_rm * f - n_y0 * (c * th * sin(phi) + alpha_t)) / Ix
+        b3 = p - psi_dot * cos(th)
+        c3, t3 = p, thd
+        d3 = m_q * thd + m_th * th - m_th_at * cos(Phi)
+        e3 = (f_cmd - f) / tau if tau > 0 else 0.0
+        g3 = 2.0 * abs(f)
+        # k4 at y + h k3
+        p, phi, Phi, th, thd, f = (p0 + h * a3, phi0 + h * b3, Phi0 + h * c3, th0 + h * t3,
+                                   thd0 + h * d3, f0 + h * e3)
+        a4 = (two_rm * f - n_y0 * (c * th * sin(phi) + alpha_t)) / Ix
+        b4 = p - psi_dot * cos(th)
+        c4, t4 = p, thd
+        d4 = m_q * thd + m_th * th - m_th_at * cos(Phi)
+        e4 = (f_cmd - f) / tau if tau > 0 else 0.0
+        g4 = 2.0 * abs(f)
+        h6 = h / 6.0
+        self.p = p0 + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+        self.phi = phi0 + h6 * (b1 + 2.0 * (b2 + b3) + b4)
+        self.Phi = Phi0 + h6 * (p0 + 2.0 * (c2 + c3) + c4)
+        self.theta = th0 + h6 * (thd0 + 2.0 * (t2 + t3) + t4)
+        self.theta_dot = thd0 + h6 * (d1 + 2.0 * (d2 + d3) + d4)
+        self.f = f0 + h6 * (e1 + 2.0 * (e2 + e3) + e4)
+        self.impulse += h6 * (g1 + 2.0 * (g2 + g3) + g4)
         if tau <= 0:
             self.f = f_cmd
         self.psi_dot = psi_dot
