@@ -45,46 +45,70 @@ class InProcessRun:
 
     def run(self, max_ticks: int | None = None) -> int:
         """Run until the model finishes (or until ``max_ticks`` ticks have run in all); returns
-        the number of ticks run so far. A later call goes on where this one stopped."""
+        the number of ticks run so far. A later call goes on where this one stopped.
+
+        Without faults set (``faults.active`` false) :class:`FrameFaults` passes every frame
+        through unchanged, so the loop encodes the sensor frames itself and skips it (the
+        digests are the same either way: ``tests/tools/test_inprocess_faults.py``)."""
         app, model = self.app, self.model
         enc_f, dec_p = self.fsw_codec.encode, self.plant_codec.decode
         n = model.n_ticks if max_ticks is None else min(model.n_ticks, max_ticks)
-        dig_f, dig_p = self.digest_fsw, self.digest_plant
-        to_fsw = self._to_fsw
+        dig_p_frame = self.digest_plant.frame
+        dig_f_frame, dig_f_tick = self.digest_fsw.frame, self.digest_fsw.tick
+        dig_p_state = self.digest_plant.state
+        to_fsw = self._deliver()
         faults, command = self.faults, self.faults.command
+        plain = not faults.active
+        enc_p = self.plant_codec.encode
+        sensor_frames, run_tick, tx_frames = model.sensor_frames, app.executive.run_tick, app.tx_frames
+        on_input, advance, state = model.on_input, model.advance, model.digest_state
+        period = app.period_s
         for k in range(self.ticks, n):
             last = model.finished  # as PlantNode: the tick after the model finished carries STOP
-            stamp = k * app.period_s
-            for name, signals in model.sensor_frames(k):
-                for msg in faults.sensor_frames(name, signals, k, stamp):
+            stamp = k * period
+            if plain:
+                for name, signals in sensor_frames(k):
+                    msg = enc_p(name, signals, stamp)
+                    dig_p_frame(msg.arbitration_id, msg.data)
                     to_fsw(msg)
-            for msg in faults.tick_frames(k, stamp):
-                to_fsw(msg)
-            app.executive.run_tick(k)
-            dig_f.tick(k)
-            for name, signals in app.tx_frames(k):
+            else:
+                for name, signals in sensor_frames(k):
+                    for msg in faults.sensor_frames(name, signals, k, stamp):
+                        dig_p_frame(msg.arbitration_id, msg.data)
+                        to_fsw(msg)
+                for msg in faults.tick_frames(k, stamp):
+                    dig_p_frame(msg.arbitration_id, msg.data)
+                    to_fsw(msg)
+            run_tick(k)
+            dig_f_tick(k)
+            for name, signals in tx_frames(k):
                 msg = enc_f(name, signals, stamp)
-                dig_f.frame(msg.arbitration_id, msg.data)
+                dig_f_frame(msg.arbitration_id, msg.data)
                 decoded = dec_p(msg)
                 if decoded is not None:
-                    dig_p.frame(msg.arbitration_id, msg.data)
-                    model.on_input(decoded[0], command(decoded[0], decoded[1], k))
-            model.advance(k)
-            dig_p.state(model.digest_state())
+                    dig_p_frame(msg.arbitration_id, msg.data)
+                    on_input(decoded[0], decoded[1] if plain else command(decoded[0], decoded[1], k))
+            advance(k)
+            dig_p_state(state())
             self.ticks += 1
             if last:
                 break
         return self.ticks
 
-    def _to_fsw(self, msg) -> None:
-        """A plant frame onto the (absent) bus: the plant's digest, then the fsw's decoder."""
-        self.digest_plant.frame(msg.arbitration_id, msg.data)
-        codec = self.fsw_codec
-        decoded = codec.decode(msg)
-        if decoded is not None:
-            self.digest_fsw.frame(msg.arbitration_id, msg.data)
-            self.app.on_input(*decoded)
-        elif codec.last_error in _BAD:
-            name = codec.name_of(msg.arbitration_id)
-            if name in self.app.rx_names:
-                self.app.on_corrupt(name)
+    def _deliver(self):
+        """The function that puts a plant frame (already in the plant's digest) into the fsw's
+        decoder, its digest and the app, as :class:`fsw.node.FswNode` does."""
+        codec, app = self.fsw_codec, self.app
+        decode, dig_frame, on_input = codec.decode, self.digest_fsw.frame, app.on_input
+        rx_names = app.rx_names
+
+        def to_fsw(msg) -> None:
+            decoded = decode(msg)
+            if decoded is not None:
+                dig_frame(msg.arbitration_id, msg.data)
+                on_input(decoded[0], decoded[1])
+            elif codec.last_error in _BAD:
+                name = codec.name_of(msg.arbitration_id)
+                if name in rx_names:
+                    app.on_corrupt(name)
+        return to_fsw

@@ -25,6 +25,7 @@ import struct
 from array import array
 
 _FRAME = struct.Struct("<IB")   # arbitration id, payload length
+_FRAME8 = struct.Struct("<IB8s")  # the same bytes, then an 8-byte payload: one update per frame
 _TICK = struct.Struct("<BQ")    # marker 0xFF, tick number
 _TICK_MARK = 0xFF
 
@@ -42,8 +43,11 @@ class RunDigest:
 
     def frame(self, arbitration_id: int, data) -> None:
         """A data frame sent or received (raw payload bytes)."""
-        self._h.update(_FRAME.pack(arbitration_id, len(data)))
-        self._h.update(data)
+        if len(data) == 8:  # every frame of the catalogs: header and payload hashed in one call
+            self._h.update(_FRAME8.pack(arbitration_id, 8, data))
+        else:
+            self._h.update(_FRAME.pack(arbitration_id, len(data)))
+            self._h.update(data)
         self.frames += 1
 
     def tick(self, tick: int) -> None:
