@@ -48,6 +48,8 @@ SETTINGS = [
 
 COLUMNS = ("t_s", "p_rad_s", "p_meas_rad_s", "u_cmd", "u", "thrust_lbf", "q_psf", "V_fps",
            "psi_dot_rad_s", "theta_rad", "phi_rad", "impulse_lbf_s", "aero_torque_lbft", "mode")
+#: one truth-log row (printf-style: half the cost of the same f-string, the same text)
+_ROW = '%.4f,%.9g,%.9g,%s,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s\n'
 
 
 def make_profile(values: dict, dt_s: float):
@@ -143,8 +145,6 @@ class RvRollIO:
         q, V = self.profile.at_tick(k)
         pl = self.plant
         if self._csv is not None:
-            self._csv.write(
-                f"{k * self.dt:.4f},{pl.p:.9g},{self._p_meas * 2.0 ** -7:.9g},{self.u_cmd},{pl.u_applied},"
-                f"{pl.f:.9g},{q:.9g},{V:.9g},{pl.psi_dot:.9g},{pl.theta:.9g},{pl.phi:.9g},"
-                f"{pl.impulse:.9g},{pl.aero_roll_torque(q):.9g},{self.fsw_mode}\n")
+            self._csv.write(_ROW % (k * self.dt, pl.p, self._p_meas * 2.0 ** -7, self.u_cmd, pl.u_applied,
+                pl.f, q, V, pl.psi_dot, pl.theta, pl.phi, pl.impulse, pl.aero_roll_torque(q), self.fsw_mode))
         pl.step(self.u_cmd, q, V)
