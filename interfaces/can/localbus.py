@@ -83,6 +83,11 @@ def parse_datagram(datagram: bytes, channel: str | None = None) -> can.Message |
         return None
     stamp, arb_id, flags, dlc = _HEADER.unpack_from(datagram)
     data = datagram[_HEADER.size:]
+    if not flags:  # the common frame (classic, 11-bit, data): the same checks, fewer steps
+        if arb_id >> 11 or dlc != len(data) or dlc > 8 or not math.isfinite(stamp):
+            return None
+        return can.Message(timestamp=stamp, arbitration_id=arb_id, is_extended_id=False, dlc=dlc,
+                           data=data, channel=channel)
     ext, rtr, fd = bool(flags & _FLAG_EXT), bool(flags & _FLAG_RTR), bool(flags & _FLAG_FD)
     if flags > 15 or not math.isfinite(stamp) or arb_id >> (29 if ext else 11):
         return None
@@ -138,9 +143,10 @@ class LocalBus(can.BusABC):
         self._sock.bind(str(self._path))
         os.chmod(self._path, 0o600)  # only this user may send to it (the directory is 0700)
         self._lossy = send_timeout <= 0
-        self._sock.settimeout(None if self._lossy else send_timeout)
-        if self._lossy:
-            self._sock.setblocking(False)
+        self._send_timeout = send_timeout
+        # non-blocking always: a socket timeout would make CPython poll() before every sendto and
+        # recv (two syscalls more per frame); the waits are done here (_wait_send, _recv_internal)
+        self._sock.setblocking(False)
         self.tx_overruns = 0
         self.rx_malformed = 0  # datagrams dropped by parse_datagram
         self._rlist = (self._sock,)
@@ -171,14 +177,15 @@ class LocalBus(can.BusABC):
         gone = None
         for peer in self._peers:
             try:
-                self._sock.sendto(datagram, peer)
+                try:
+                    self._sock.sendto(datagram, peer)
+                except BlockingIOError:
+                    if self._lossy:
+                        self.tx_overruns += 1
+                        continue
+                    self._wait_send(datagram, peer)
             except (FileNotFoundError, ConnectionRefusedError):
                 gone = peer  # the peer process has ended: forget it
-            except (socket.timeout, BlockingIOError) as exc:
-                if self._lossy:
-                    self.tx_overruns += 1
-                    continue
-                raise can.CanOperationError(f"localbus: peer {peer} not reading (queue full)") from exc
         if gone is not None:
             self._peers.remove(gone)
             try:
@@ -188,12 +195,37 @@ class LocalBus(can.BusABC):
         if self._own:
             self._sock.sendto(datagram, str(self._path))
 
+    def _wait_send(self, datagram: bytes, peer: str) -> None:
+        """Flow control: retry a datagram to a full peer queue until it is taken, for at most
+        ``send_timeout`` s (then :class:`can.CanOperationError`). Retried at once for the first
+        millisecond (a lockstep peer drains its queue within microseconds), then every 0.1 ms: a
+        queue being drained does not wake select() on an unconnected datagram socket."""
+        start = time.monotonic()
+        spin_until, deadline = start + 1e-3, start + self._send_timeout
+        while True:
+            now = time.monotonic()
+            if now > deadline:
+                raise can.CanOperationError(f"localbus: peer {peer} not reading (queue full)")
+            if now > spin_until:
+                time.sleep(1e-4)
+            try:
+                self._sock.sendto(datagram, peer)
+                return
+            except BlockingIOError:
+                pass
+
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
-        # select(): microsecond timeouts (epoll and poll round up to whole milliseconds)
-        ready, _, _ = select.select(self._rlist, (), (), None if timeout is None else max(0.0, timeout))
-        if not ready:
-            return None, False
-        datagram = self._sock.recv(_MAX_DATAGRAM + 1)  # one byte more shows an oversized one
+        try:  # a frame already queued: one syscall
+            datagram = self._sock.recv(_MAX_DATAGRAM + 1)  # one byte more shows an oversized one
+        except BlockingIOError:
+            # select(): microsecond timeouts (epoll and poll round up to whole milliseconds)
+            ready, _, _ = select.select(self._rlist, (), (), None if timeout is None else max(0.0, timeout))
+            if not ready:
+                return None, False
+            try:
+                datagram = self._sock.recv(_MAX_DATAGRAM + 1)
+            except BlockingIOError:
+                return None, False
         msg = parse_datagram(datagram, self._channel_name)
         if msg is None:
             self.rx_malformed += 1
