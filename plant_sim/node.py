@@ -90,6 +90,7 @@ class PlantNode:
         self._tick_signals = {"FLAGS": 0, "TICK": 0, "BASE_US": self.base_us}  # TICK's, rewritten per tick
         self.faults = FrameFaults(model.frame_faults, codec, period_s)
         self.faults_injected = self.faults.injected
+        self._faulty = self.faults.active
 
     # -- frames -------------------------------------------------------------------------
 
@@ -106,11 +107,16 @@ class PlantNode:
         """Sensor frames of tick ``k``, then TICK(k)."""
         stamp = k * self.period_s
         faults = self.faults
-        for name, signals in self.model.sensor_frames(k):
-            for msg in faults.sensor_frames(name, signals, k, stamp):
+        if self._faulty:
+            for name, signals in self.model.sensor_frames(k):
+                for msg in faults.sensor_frames(name, signals, k, stamp):
+                    self._send_data(msg)
+            for msg in faults.tick_frames(k, stamp):
                 self._send_data(msg)
-        for msg in faults.tick_frames(k, stamp):
-            self._send_data(msg)
+        else:  # FrameFaults would pass every frame through unchanged
+            encode, send = self.codec.encode, self._send_data
+            for name, signals in self.model.sensor_frames(k):
+                send(encode(name, signals, stamp))
         last = self._last = k == self.model.n_ticks - 1 or self.model.finished
         self._k = k
         self._send_tick()
@@ -139,7 +145,7 @@ class PlantNode:
         name, signals = decoded
         if name != "FSW_ACK":
             self.digest.frame(msg.arbitration_id, msg.data)
-            self.model.on_input(name, self.faults.command(name, signals, self._k))
+            self.model.on_input(name, self.faults.command(name, signals, self._k) if self._faulty else signals)
             return
         tick = signals["TICK"]
         if tick == READY_TICK:

@@ -195,6 +195,23 @@ class LocalBus(can.BusABC):
         if self._own:
             self._sock.sendto(datagram, str(self._path))
 
+    def recv(self, timeout: float | None = None) -> can.Message | None:
+        """:meth:`can.BusABC.recv` (the same timeout and filters) without its debug-log call per
+        frame: the next frame, or None after ``timeout`` s."""
+        if self._filters:
+            return super().recv(timeout)
+        start = time.monotonic()
+        left = timeout
+        while True:
+            bad = self.rx_malformed
+            msg = self._recv_internal(left)[0]
+            if msg is not None or (timeout is not None and self.rx_malformed == bad):
+                return msg  # a frame, or the wait timed out
+            if timeout is not None:  # a malformed datagram was dropped: wait on for the rest
+                left = timeout - (time.monotonic() - start)
+                if left <= 0:
+                    return None
+
     def _wait_send(self, datagram: bytes, peer: str) -> None:
         """Flow control: retry a datagram to a full peer queue until it is taken, for at most
         ``send_timeout`` s (then :class:`can.CanOperationError`). Retried at once for the first
