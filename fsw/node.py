@@ -34,7 +34,7 @@ import can
 
 from interfaces.can.codec import E2ECodec
 from interfaces.can.digest import RunDigest
-from interfaces.can.pacing import enter_realtime, leave_realtime, recv_timeout
+from interfaces.can.pacing import enter_realtime, leave_realtime, recv_lockstep, recv_timeout
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK asking the plant to send its current TICK again
@@ -165,7 +165,7 @@ class FswNode:
             if self.last_tick < 0 and time.monotonic() > deadline:
                 raise PeerLost(f"no TICK from the plant within {self.start_timeout_s:g} s of start")
         while not self.stopped:
-            msg = self.bus.recv(self.tick_timeout_s)
+            msg = recv_lockstep(self.bus, self.tick_timeout_s)
             if msg is None:
                 raise PeerLost(f"plant silent for {self.tick_timeout_s:g} s after tick {self.last_tick}")
             self.handle(msg)

@@ -38,7 +38,7 @@ import can
 from interfaces.can.codec import E2ECodec
 from interfaces.can.digest import RunDigest
 from plant_sim.faults import FrameFaults
-from interfaces.can.pacing import enter_realtime, leave_realtime, recv_timeout
+from interfaces.can.pacing import enter_realtime, leave_realtime, recv_lockstep, recv_timeout
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK: the fsw dropped a corrupt TICK, send it again
@@ -187,13 +187,13 @@ class PlantNode:
 
     def run_lockstep(self, progress=None) -> None:
         self.wait_ready()
-        recv, handle, timeout = self.bus.recv, self.handle, self.ack_timeout_s
+        bus, handle, timeout = self.bus, self.handle, self.ack_timeout_s
         t0 = time.perf_counter()
         for k in range(self.model.n_ticks):
             self.begin_tick(k)
             self._waiting = True
             while self.acked < k:
-                msg = recv(timeout)
+                msg = recv_lockstep(bus, timeout)
                 if msg is None:
                     raise PeerLost(f"flight software did not acknowledge tick {k} within {timeout:g} s")
                 handle(msg)

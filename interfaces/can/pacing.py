@@ -15,13 +15,38 @@ from __future__ import annotations
 
 import gc
 import os
+import time
 
 SPIN_S = 100e-6  #: the last part of each period is spent polling, not sleeping
+#: lockstep: how long a node polls for the peer's next frame before it sleeps in the kernel
+#: (see :func:`recv_lockstep`); the peer's answer takes some tens of microseconds
+LOCKSTEP_POLL_S = 200e-6
 
 
 def recv_timeout(left_s: float) -> float:
     """Timeout for ``bus.recv`` with ``left_s`` to the deadline: sleep to SPIN_S before it, then poll."""
     return left_s - SPIN_S if left_s > SPIN_S else 0.0
+
+
+def recv_lockstep(bus, timeout_s: float, poll_s: float = LOCKSTEP_POLL_S):
+    """The next frame for a lockstep wait (None after ``timeout_s``): polled without blocking,
+    yielding the CPU between polls, for ``poll_s``, then waited for in the kernel.
+
+    Why: a datagram to a process asleep in select() wakes it, and on a loaded machine the
+    kernel often runs the woken receiver at once on the sender's CPU, so each frame of a tick
+    costs the sender a context-switch pair inside its sendto() (the plant's sendto took 72 us
+    on average, measured with cProfile in a 2-process run). A receiver that is polling is not
+    asleep: the sender's frames go into its queue without a wake-up."""
+    msg = bus.recv(0.0)
+    if msg is not None:
+        return msg
+    until = time.perf_counter() + poll_s
+    while time.perf_counter() < until:
+        os.sched_yield()
+        msg = bus.recv(0.0)
+        if msg is not None:
+            return msg
+    return bus.recv(timeout_s)
 
 
 def enter_realtime(cpu: int | None = None, rt_priority: int | None = None) -> list[str]:
