@@ -8,7 +8,10 @@ taken, or for a tick not sent yet) is counted as a stale ack and ignored;
 an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
 
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
-ACK; a tick whose ACK has not arrived by the next tick counts as an ack miss.
+ACK; a tick whose ACK has not arrived by the next tick counts as an ack miss. Each miss is
+then told apart: ``ack_late`` counts ACKs that did come, after that deadline; ``ack_skipped``
+the ticks never acknowledged because the fsw's next ACK was for a newer tick (it never saw
+that TICK, or saw two TICKs within one of its cycles and answers the newest only).
 
 Resynchronisation (lockstep): an FSW_ACK that fails its E2E check while the plant waits for
 ACK(k) (``ack_corrupt``), or the fsw's FSW_ACK(RESEND_TICK) (it dropped a corrupt TICK), makes
@@ -69,6 +72,8 @@ class PlantNode:
         self.ready = False
         self.stale_acks = 0
         self.ack_misses = 0
+        self.ack_late = 0  # realtime: ACKs taken after their deadline (the next tick's start)
+        self.ack_skipped = 0  # realtime: ticks whose ACK never came (a newer one was acked)
         self.ack_corrupt = 0
         self.tick_resends = 0
         self.digest = RunDigest()
@@ -157,6 +162,10 @@ class PlantNode:
         if tick <= self.acked or tick > self._k:
             self.stale_acks += 1
             return
+        if self._flags & FLAG_REALTIME:
+            if tick < self._k:  # on time only while its tick is the newest sent (before tick + 1 began)
+                self.ack_late += 1
+            self.ack_skipped += tick - self.acked - 1
         self.acked = tick
         if signals["HEALTH"]:
             self.fsw_health_ticks += 1

@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import gc
+import math
 import os
 import time
 
@@ -47,6 +48,16 @@ def recv_lockstep(bus, timeout_s: float, poll_s: float = LOCKSTEP_POLL_S):
         if msg is not None:
             return msg
     return bus.recv(timeout_s)
+
+
+def first_cycle_s(tick_seen_s: float, now_s: float, period_s: float, phase: float) -> float:
+    """Time (s, ``time.perf_counter``) of a realtime node's first cycle: ``phase`` of a period
+    after a tick of the peer's clock (one was seen at ``tick_seen_s``), the first such moment at
+    or after ``now_s``. Both sides read the same monotonic clock, so the offset holds all run."""
+    t0 = tick_seen_s + phase * period_s
+    if t0 < now_s:
+        t0 += math.ceil((now_s - t0) / period_s) * period_s
+    return t0
 
 
 def enter_realtime(cpu: int | None = None, rt_priority: int | None = None) -> list[str]:
