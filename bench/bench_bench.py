@@ -14,8 +14,9 @@
    two-process lockstep ticks/s over localbus against the bare echo rate measured just before
    it, x real time at 1 kHz, and in process (tools.inprocess, the campaign path) x real time for
    rv_roll (``rv_roll_const_q``) and the roll-out (``rollout_normal``).
-3. Realtime mode (this tree): fsw cycle lateness p50/p99/p99.9/max (us), deadline misses and
-   plant ACK misses, without and with ``--rt-priority 50``, idle and beside one busy process
+3. Realtime mode (each tree, case by case): fsw cycle lateness p50/p99/p99.9/max (us), deadline
+   misses and plant ACK misses (late / never acknowledged) and the frames the lossy realtime bus
+   dropped, without and with ``--rt-priority 50``, idle and beside one busy process
    (``--rt-seconds``, 5 s each by default).
 """
 
@@ -24,6 +25,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -139,44 +141,61 @@ def in_process(tree: Path, scenario: str) -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def ratios(trees: list[tuple[str, Path]]) -> None:
-    print("\nlockstep and in-process rates (one run, trees one after the other):")
+def ratios(trees: list[tuple[str, Path]], rounds: int) -> None:
+    """Each figure ``rounds`` times, the trees alternating within a round (so that both meet the
+    same load); printed per round, then the median of the rounds per tree."""
+    print(f"\nlockstep and in-process rates ({rounds} rounds, trees alternating; 2-proc: 10 s of rv_roll_const_q):")
     print(f"  {'tree':28s} {'2-proc ticks/s':>15s} {'echo rt/s':>10s} {'ratio':>6s} {'x real time':>12s} "
           f"{'in-proc rv_roll':>16s} {'in-proc rollout':>16s}")
-    for label, tree in trees:
-        tps, echo = two_process(tree)
-        rv = in_process(tree, "rv_roll_const_q")
-        ro = in_process(tree, "rollout_normal")
-        print(f"  {label:28s} {tps:15.0f} {echo:10.0f} {tps / echo:6.2f} {tps / 1000:11.1f}x "
+    rows: dict[str, list[tuple[float, ...]]] = {label: [] for label, _ in trees}
+    for _ in range(rounds):
+        for label, tree in trees:
+            tps, echo = two_process(tree)
+            rv = in_process(tree, "rv_roll_const_q")
+            ro = in_process(tree, "rollout_normal")
+            rows[label].append((tps, echo, tps / echo, rv, ro))
+            print(f"  {label:28s} {tps:15.0f} {echo:10.0f} {tps / echo:6.2f} {tps / 1000:11.1f}x "
+                  f"{rv:15.1f}x {ro:15.1f}x", flush=True)
+    for label, values in rows.items():
+        tps, echo, ratio, rv, ro = (statistics.median(v) for v in zip(*values))
+        print(f"  {'median ' + label:28s} {tps:15.0f} {echo:10.0f} {ratio:6.2f} {tps / 1000:11.1f}x "
               f"{rv:15.1f}x {ro:15.1f}x")
 
 
-def realtime(seconds: float) -> None:
-    """The same realtime run without and with SCHED_FIFO, idle and beside one busy process."""
-    print(f"\nrealtime 1 kHz, {seconds:g} s each (rv_roll_const_q; with SCHED_FIFO the fsw and plant are pinned to CPUs 0 and 1):")
-    print(f"  {'case':34s} {'p50':>6s} {'p99':>6s} {'p99.9':>7s} {'max':>7s} {'misses':>12s} {'ack misses':>11s}")
+def realtime(seconds: float, trees: list[tuple[str, Path]]) -> None:
+    """The same realtime run without and with SCHED_FIFO, idle and beside one busy process, for
+    each tree in turn (case by case, so both trees meet about the same load)."""
+    print(f"\nrealtime 1 kHz, {seconds:g} s each (rv_roll_const_q; with SCHED_FIFO the fsw and plant are pinned to CPUs 0 and 1);")
+    print("  ack misses: late = the ACK came after the plant's next tick, skipped = never came (a newer tick")
+    print("  was acked); overruns: frames the plant's lossy realtime bus dropped on a full fsw queue")
+    print(f"  {'case':34s} {'tree':10s} {'p50':>6s} {'p99':>6s} {'p99.9':>7s} {'max':>7s} {'misses':>12s} "
+          f"{'ack misses':>11s} {'late':>6s} {'skipped':>8s} {'overruns':>9s}")
     for label, prio, load in (("normal priority", None, False), ("SCHED_FIFO 50", 50, False),
                               ("normal priority + 1 busy process", None, True),
                               ("SCHED_FIFO 50 + 1 busy process", 50, True)):
-        busy = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if load else None
-        try:
-            with tempfile.TemporaryDirectory() as tmp:
-                cmd = [sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--out", tmp, "--mavlink", "none",
-                       "--no-plots", "--mode", "realtime", "--duration", str(seconds),
-                       *(["--rt-priority", str(prio)] if prio else [])]
-                proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-                if proc.returncode not in (0, 1):
-                    raise SystemExit(f"run failed: {proc.stdout}{proc.stderr}")
-                s = json.loads((Path(tmp) / "summary.json").read_text())
-                f = json.loads((Path(tmp) / "fsw_stats.json").read_text())
-        finally:
-            if busy is not None:
-                busy.kill()
-                busy.wait()
-        j = f["jitter_us"]
-        note = " (refused: " + "; ".join(f["realtime_notices"]) + ")" if f.get("realtime_notices") else ""
-        print(f"  {label:34s} {j['p50']:6d} {j['p99']:6d} {j['p99.9']:7d} {j['max']:7d} "
-              f"{s['deadline_misses']:5d}/{j['cycles']:<6d} {s['ack_misses']:11d}{note}")
+        for tree_label, tree in trees:
+            busy = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if load else None
+            try:
+                with tempfile.TemporaryDirectory() as tmp:
+                    cmd = [sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--out", tmp, "--mavlink", "none",
+                           "--no-plots", "--mode", "realtime", "--duration", str(seconds),
+                           *(["--rt-priority", str(prio)] if prio else [])]
+                    proc = subprocess.run(cmd, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)),
+                                          capture_output=True, text=True)
+                    if proc.returncode not in (0, 1):
+                        raise SystemExit(f"run failed: {proc.stdout}{proc.stderr}")
+                    s = json.loads((Path(tmp) / "summary.json").read_text())
+                    f = json.loads((Path(tmp) / "fsw_stats.json").read_text())
+                    p = json.loads((Path(tmp) / "plant_stats.json").read_text())
+            finally:
+                if busy is not None:
+                    busy.kill()
+                    busy.wait()
+            j = f["jitter_us"]
+            note = " (refused: " + "; ".join(f["realtime_notices"]) + ")" if f.get("realtime_notices") else ""
+            print(f"  {label:34s} {tree_label.split()[0]:10s} {j['p50']:6d} {j['p99']:6d} {j['p99.9']:7d} {j['max']:7d} "
+                  f"{s['deadline_misses']:5d}/{j['cycles']:<6d} {s['ack_misses']:11d} {p.get('ack_late', '-')!s:>6s} "
+                  f"{p.get('ack_skipped', '-')!s:>8s} {p.get('bus_tx_overruns', '-')!s:>9s}{note}", flush=True)
 
 
 def main() -> None:
@@ -184,6 +203,7 @@ def main() -> None:
     parser.add_argument("--before", metavar="REV", help="also measure the tree of this git revision (e.g. main)")
     parser.add_argument("--no-realtime", action="store_true", help="skip the realtime runs")
     parser.add_argument("--rt-seconds", type=float, default=5.0, help="length of each realtime run (default 5)")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds of the rate figures (default 3)")
     parser.add_argument("--stages-only", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--tree", help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -201,9 +221,9 @@ def main() -> None:
             sys.stdout.flush()
             subprocess.run([sys.executable, __file__, "--stages-only", "--tree", str(tree)], cwd=tree,
                            env=dict(os.environ, PYTHONPATH=str(tree)), check=True)
-        ratios(trees)
-    if not args.no_realtime:
-        realtime(args.rt_seconds)
+        ratios(trees, args.rounds)
+        if not args.no_realtime:
+            realtime(args.rt_seconds, trees)
 
 
 if __name__ == "__main__":
