@@ -21,7 +21,7 @@ import time
 SPIN_S = 100e-6  #: the last part of each period is spent polling, not sleeping
 #: lockstep: how long a node polls for the peer's next frame before it sleeps in the kernel
 #: (see :func:`recv_lockstep`); the peer's answer takes some tens of microseconds
-LOCKSTEP_POLL_S = 200e-6
+LOCKSTEP_POLL_S = 100e-6
 
 
 def recv_timeout(left_s: float) -> float:
