@@ -23,8 +23,9 @@ over every data frame sent and received and every tick run (see
 Realtime: the node runs the rate groups on its own monotonic clock at the base rate, with
 whatever input frames have arrived, acknowledging the newest TICK it has seen; it records
 the lateness of every cycle (jitter) and counts cycles that overran their period. Its cycles
-are placed half a period after the plant's ticks (:data:`RT_PHASE`, from the arrival of the
-first TICK): a cycle then runs with the TICK and sensor frames of the tick just begun, and its
+are placed half a period after the plant's ticks (:data:`RT_PHASE`; the plant's tick grid
+from the earliest of the first :data:`PHASE_PROBE_TICKS` TICK arrivals timed after start-up,
+:func:`interfaces.can.pacing.tick_grid_s`): a cycle then runs with the TICK and sensor frames of the tick just begun, and its
 ACK reaches the plant before the plant's next tick. (With the cycle started at an arbitrary
 moment, a cycle that began just before the TICK arrived answered it one cycle late, a whole
 run long: the plant's ACK misses.)
@@ -39,7 +40,8 @@ import can
 
 from interfaces.can.codec import E2ECodec
 from interfaces.can.digest import RunDigest
-from interfaces.can.pacing import enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, recv_timeout
+from interfaces.can.pacing import (enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, recv_timeout,
+                                   tick_grid_s)
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK asking the plant to send its current TICK again
@@ -47,6 +49,7 @@ FLAG_STOP, FLAG_REALTIME = 1, 2
 FLUSH_PERIOD_S = 0.1  #: logs are flushed at least this often, in simulated time
 STOP_LINGER_S = 0.05  #: after STOP, lockstep: answer re-sent TICKs until the bus is quiet this long
 RT_PHASE = 0.5  #: realtime: fsw cycles start this fraction of a period after the plant's ticks
+PHASE_PROBE_TICKS = 10  #: realtime: TICK arrivals timed (after start-up) to find the plant's tick grid
 
 
 class PeerLost(RuntimeError):
@@ -185,21 +188,37 @@ class FswNode:
         permitted, its GC frozen and off (:mod:`interfaces.can.pacing`; refusals in
         :attr:`realtime_notices`)."""
         deadline = time.monotonic() + self.start_timeout_s
-        first_tick_at = 0.0
         while self.last_tick < 0:  # wait for the plant's clock to start
             self.announce()
             msg = self.bus.recv(0.1)
             if msg is not None:
-                first_tick_at = time.perf_counter()
                 self.handle(msg, run_on_tick=False)
             if time.monotonic() > deadline:
                 raise PeerLost(f"no TICK from the plant within {self.start_timeout_s:g} s of start")
         self.realtime_notices = enter_realtime(cpu, rt_priority)
-        t0 = first_cycle_s(first_tick_at, time.perf_counter(), self.app.period_s, RT_PHASE)
+        period = self.app.period_s
+        grid = tick_grid_s(self._tick_arrivals(PHASE_PROBE_TICKS, PHASE_PROBE_TICKS * 2 * period), period)
+        t0 = first_cycle_s(grid, time.perf_counter(), period, RT_PHASE)
         try:
             self._realtime_loop(max_ticks, t0)
         finally:
             leave_realtime()
+
+    def _tick_arrivals(self, n: int, limit_s: float) -> list[float]:
+        """Arrival times (``perf_counter``) of the next ``n`` TICKs, or of those within ``limit_s``
+        (the frames are handled as in the loop, no cycle is run)."""
+        out: list[float] = []
+        until = time.perf_counter() + limit_s
+        while len(out) < n and (left := until - time.perf_counter()) > 0:
+            msg = self.bus.recv(left)
+            if msg is None:
+                continue
+            seen = time.perf_counter()
+            before = self.last_tick
+            self.handle(msg, run_on_tick=False)
+            if self.last_tick != before:
+                out.append(seen)
+        return out
 
     def _realtime_loop(self, max_ticks: int, t0: float) -> None:
         period = self.app.period_s
