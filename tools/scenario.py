@@ -5,7 +5,8 @@ A scenario file has ``description``, ``app``, tables of settings (``[vehicle]``,
 dotted keys (``vehicle.y0_ft``), ``[criteria]`` (summary key = required bool, or ``[lo, hi]``)
 and ``[document]`` (what the document reports, shown beside the results). Keys of the app's
 flight parameters (``control.*``, ``telemetry.*``) go to the flight software; all others to the
-plant. Every problem is a one-line :class:`tools.errors.UsageError`.
+plant, and those the app's ``PLANT_KEYS`` names (e.g. a fin limit) to the flight software too.
+Every problem is a one-line :class:`tools.errors.UsageError`.
 
 Keyed criteria: ``[criteria.SETTING.VALUE]`` holds criteria for the runs where the named setting
 ``SETTING`` (one with named values: a plant setting's ``choices`` or a flight parameter's
@@ -132,6 +133,8 @@ def load(name: str, overrides: dict | None = None) -> Scenario:
     why = check(plant) if check is not None else None
     if why:
         raise UsageError(why)
+    for key, pid in getattr(fsw_module, "PLANT_KEYS", {}).items():
+        fsw_changes[pid] = plant[key]   # a plant setting the flight software is given too
     table = fsw_module.new_param_table()
     reason = table.update(fsw_changes) if fsw_changes else None
     if reason:

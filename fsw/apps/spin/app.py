@@ -43,7 +43,7 @@ from fsw.contract import check_build
 from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
 from fsw.health import InputMonitor, sample_tick
-from fsw.params import DESIGN, ParamDef, ParamTable
+from fsw.params import BOOT, DESIGN, ParamDef, ParamTable
 from fsw.trig import cos_q30, sin_q30
 
 APP = "spin"
@@ -73,6 +73,9 @@ PARAMS = [
              integer=True, apply=DESIGN, choices=GAIN_SETS),
     ParamDef("CMD_G", 0.5, -15.0, 15.0, "G", "acceleration command along inertial z (section IX: 0.5 and 5 G; "
              "inside the accelerometer's +-16 G and the atan airframe's 16.5 G)"),
+    ParamDef("CTRL_FIN_LIM", 90.0, 1.0, 180.0, "deg", "body fin limit of the laws' clamp and the three-loop "
+             "integrators' anti-windup: the plant's actuator.limit_deg (same range), given by the same scenario key",
+             apply=BOOT),
     ParamDef("CMD_T0", 0.0, 0.0, 600.0, "s", "time the command steps on"),
     ParamDef("HLTH_IMU_TMO", 0.003, 0.001, 0.1, "s", "IMU / roll-angle frame deadline"),
     ParamDef("TLM_HZ", 50, 1, 100, "Hz", "telemetry stream rate (must divide 1000)", integer=True),
@@ -83,6 +86,10 @@ SCENARIO_KEYS = {
     "control.topology": "CTRL_TOPO", "control.gains": "CTRL_GAINS", "control.cmd_g": "CMD_G",
     "control.cmd_t0_s": "CMD_T0", "control.imu_deadline_s": "HLTH_IMU_TMO", "telemetry.rate_hz": "TLM_HZ",
 }
+
+#: plant settings (scenario keys) the flight software is given too, as these parameters: the
+#: actuator's limit is the laws' fin limit, so the two cannot disagree in a scenario run
+PLANT_KEYS = {"actuator.limit_deg": "CTRL_FIN_LIM"}
 
 RX_NAMES = ("TICK", "IMU_ACC", "IMU_RATE", "ROLL")
 
@@ -143,8 +150,9 @@ class SpinApp:
         self.azc = self.ayc = 0  # inertial command, Q11.20 G
         self.dp = self.dy = 0    # fin commands sent, Q11.20 rad
         two, three = two_loop_table(tables), three_loop_table(tables)
-        self.laws = tuple(LAWS[name](two if name[0] == "2" else three) for name in TOPOLOGIES)
         v = params.values()
+        self.fin_max = FIN_Q.from_float(math.radians(v["CTRL_FIN_LIM"]))  # laws' clamp, Q11.20 rad
+        self.laws = tuple(LAWS[name](two if name[0] == "2" else three, self.fin_max) for name in TOPOLOGIES)
         self.topology = int(v["CTRL_TOPO"])
         self.law = self.laws[self.topology]
         self._set_command(v)
