@@ -28,7 +28,7 @@ ratio ``T(t) = (A_y + i A_z) / (i A_c)`` to the command ``A_c`` along inertial z
   it is the decay of the mode left at the end of the window, which is not the loop's slowest
   where that one is barely excited (3B at 20 and 50 Hz).
 * ``lti_max_real_per_s``: the growth rate of the sampled (1 kHz, body ZOH) linear closed loop
-  for the same settings (``ln(spectral radius) / T``), ``lti_dc_inplane`` / ``lti_dc_outofplane``
+  for the same settings and the gains the fsw flies (:mod:`tools.spin.flown`) (``ln(spectral radius) / T``), ``lti_dc_inplane`` / ``lti_dc_outofplane``
   its DC response (None where it is unstable), and ``lti_stable``; ``agrees_with_lti``: stable
   prediction -> not diverged and both final fractions within :data:`DC_TOL` of the DC
   prediction; unstable -> diverged with the growth rate within :data:`GROWTH_TOL` of it.
@@ -42,7 +42,7 @@ import numpy as np
 
 from plant_sim.spin.params import from_values
 from tools.spin import lti
-from tools.spin.design import GAIN_SOURCES, gains
+from tools.spin.flown import flown_gains
 
 TOPOLOGIES = ("2B", "2R", "3B", "3R")
 FINAL_FRACTION = 0.25
@@ -79,10 +79,12 @@ def topology_name(settings: dict) -> str:
     return TOPOLOGIES[int(settings["control.topology"])]
 
 
-def lti_prediction(settings: dict) -> dict:
-    """The sampled LTI loop's growth rate and DC response for the run's settings."""
+def lti_prediction(settings: dict, fsw_stats: dict | None = None) -> dict:
+    """The sampled LTI loop's growth rate and DC response for the run's settings, with the gains
+    the fsw flies (:func:`tools.spin.flown.flown_gains`: those its stats report, else those of
+    the tables it loads for these settings)."""
     s = from_values({k: settings[k] for k in settings if k.split(".", 1)[0] in ("vehicle", "actuator")})
-    g = gains(GAIN_SOURCES[int(settings["control.gains"])], s.vehicle)
+    g = flown_gains(settings, fsw_stats)
     top = topology_name(settings)
     rate = lti.discrete_growth_rate(s, g, top)
     stable = rate < 0.0
@@ -149,7 +151,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     after = T[int(np.searchsorted(t, t0)):]
     above = np.flatnonzero(after.real >= 0.9)
     diverged = bool(np.any(np.abs(T) > DIVERGED_RATIO))
-    pred = lti_prediction(settings)
+    pred = lti_prediction(settings, fsw_stats)
     ref = pred.pop("lti_equilibrium") if diverged else complex(win.mean())
     growth = _growth(t, T, ref, np.abs(a), settings["vehicle.aero"],
                      np.hypot(ts["q_rad_s"], ts["r_rad_s"]), fin_deg, i0, MODES[topology_name(settings)[0]])

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 
-from fsw.apps.spin.laws import ACC_Q, FIN_Q, LAWS, RATE_Q, three_loop_table, two_loop_table
+from fsw.apps.spin.laws import ACC_Q, FIN_Q, GAIN_NAMES, LAWS, RATE_Q, three_loop_table, two_loop_table
 from fsw.contract import check_build
 from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
@@ -345,6 +345,7 @@ class SpinApp:
     def stats(self) -> dict:
         return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
                 "topology": TOPOLOGIES[self.topology],
+                "gains": {name: list(getattr(self.tables, name)) for name in GAIN_NAMES},  # flown: (value, frac)
                 **self.log.stats(),
                 "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
                                   "corrupt_frames": m.corrupt_frames}

@@ -87,6 +87,11 @@ class ThreeLoopTable:
     k_q: Gain  # rad/(rad/s)
 
 
+#: the gain names of a coefficient module (what :func:`two_loop_table`, :func:`three_loop_table` read)
+GAIN_NAMES = ("TWO_LOOP_K_SS", "TWO_LOOP_K_A", "TWO_LOOP_K_Q", "THREE_LOOP_K_SS", "THREE_LOOP_K_IA_T",
+              "THREE_LOOP_K_THETA_T", "THREE_LOOP_K_Q")
+
+
 def _gain(tables, name: str) -> Gain:
     value, frac = getattr(tables, name)
     return Gain(value, frac)
