@@ -6,7 +6,8 @@ checked-in ``fsw/apps/APP/coefficients.py`` (plain integers, with the design par
 sources and tool version they came from). ``--check`` compares that file with a fresh design
 (exit 1 and the first differing line when they differ); ``--set`` designs for other design
 parameters (by scenario key or fsw parameter id) and ``--out`` writes elsewhere (for
-``python -m fsw.main --coefficients FILE``).
+``python -m fsw.main --coefficients FILE``). An app whose design has weights or poles to
+choose (spin) takes ``--lqr LOOP=Q,R`` and ``--poles LOOP=P1,P2,...``.
 """
 
 from __future__ import annotations
@@ -29,6 +30,10 @@ def register(sub) -> None:
                    help="a design parameter, e.g. control.heading_rolloff_hz=20 or HDG_ROLLOFF=20")
     p.add_argument("--out", type=Path, default=None, metavar="FILE",
                    help="write here instead of fsw/apps/APP/coefficients.py")
+    p.add_argument("--lqr", action="append", default=[], metavar="LOOP=Q,R",
+                   help="LQR weights of one loop (spin: two=1,16.681 or three=1,0.29185, the notes' weights)")
+    p.add_argument("--poles", action="append", default=[], metavar="LOOP=P1,P2,...",
+                   help="closed-loop poles of one loop, 1/s (spin: two=-8.9+10.4j,-8.9-10.4j)")
     p.set_defaults(func=run)
 
 
@@ -51,10 +56,17 @@ def run(args) -> int:
     design = coefficients.design_module(args.app)
     if design is None:
         raise UsageError(f"app {args.app} has no designed tables (its laws take parameters only)")
-    if args.check and (args.set or args.out):
-        raise UsageError("--check compares the checked-in tables; it takes no --set or --out")
-    values = _design_values(args.app, parse_sets(args.set), design.DESIGN_PARAMS)
-    text = design.generate(values)
+    if args.check and (args.set or args.out or args.lqr or args.poles):
+        raise UsageError("--check compares the checked-in tables; it takes no --set, --out, --lqr or --poles")
+    sets = parse_sets(args.set)
+    values = _design_values(args.app, sets, design.DESIGN_PARAMS)
+    options = {}
+    if args.lqr or args.poles:
+        if not hasattr(design, "design_options"):
+            raise UsageError(f"app {args.app} takes no --lqr or --poles (its design has no weights or poles to choose)")
+        explicit = {apps.get(args.app).fsw.SCENARIO_KEYS.get(k, k) for k in sets}
+        values, options = design.design_options(values, explicit, args.lqr, args.poles)
+    text = design.generate(values, **options)
     path = args.out or coefficients.checked_in_path(args.app)
     if args.check:
         old = path.read_text() if path.exists() else ""

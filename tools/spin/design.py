@@ -26,7 +26,12 @@ closed-loop characteristic polynomials are
 ``hil design spin [--set control.gains=document|design] [--check]`` writes (or checks)
 :mod:`fsw.apps.spin.coefficients` through :func:`generate`: the integer gains of the one gain set
 the design parameter ``CTRL_GAINS`` selects (0 document, 1 design; see
-:data:`DESIGN_PARAMS`).
+:data:`DESIGN_PARAMS`). The design set is the two LQR designs with the notes' weights unless
+``--lqr LOOP=Q_A,R`` (``J = int(Q_A A^2 + R u^2)``, ``u`` the fin (two-loop) or the fin rate
+(three-loop); only ``R/Q_A``, the notes' rho, matters) or ``--poles LOOP=P1,P2[,P3]``
+(closed-loop poles in 1/s, complex as ``-5+10j``, conjugate pairs, left half-plane) chooses
+otherwise for ``LOOP`` = ``two`` or ``three`` (:func:`design_options`); the file's SOURCE
+records the choice as the command that remakes it.
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from plant_sim.spin.params import DEFAULT, DT_S, G_MPS2, VehicleSettings
+from tools.errors import UsageError
 from tools.spin.gains import Gains
 from tools.spin.small_linalg import care
 
@@ -129,10 +135,13 @@ def place_three_loop(v: VehicleSettings, poles) -> tuple[float, float, float, fl
     return _three_loop_from_state_gains(v, k_alpha, k_q, k_delta)
 
 
-def design_gains(v: VehicleSettings = DEFAULT.vehicle, rho2: float = RHO2, rho3: float = RHO3) -> Gains:
-    """All gains from the two LQR designs on airframe ``v`` (K_SS from their formulas)."""
-    K_A, K_q2, K_SS2, _ = lqr_two_loop(v, rho2)
-    K_IA, K_theta, K_q3, K_SS3, _ = lqr_three_loop(v, rho3)
+def design_gains(v: VehicleSettings = DEFAULT.vehicle, rho2: float = RHO2, rho3: float = RHO3,
+                 two_poles=None, three_poles=None) -> Gains:
+    """All gains from the two LQR designs on airframe ``v`` (K_SS from their formulas), or for
+    a loop whose closed-loop poles are given, by pole placement."""
+    K_A, K_q2, K_SS2 = lqr_two_loop(v, rho2)[:3] if two_poles is None else place_two_loop(v, two_poles)
+    K_IA, K_theta, K_q3, K_SS3 = (lqr_three_loop(v, rho3)[:4] if three_poles is None
+                                  else place_three_loop(v, three_poles))
     return Gains(K_A, K_q2, K_SS2, K_IA, K_theta, K_q3, K_SS3, source="design")
 
 
@@ -178,6 +187,81 @@ def airframe_from_printed_gains(U_mps: float = 50.0, m_kg: float = 46.0, I_kgm2:
                 M_delta_nm_rad=float(x[2] * I_kgm2), rho2=math.exp(x[3]), rho3=math.exp(x[4]))
 
 
+# --- design choices of ``hil design spin`` ---------------------------------------------------
+
+LOOPS = {"two": 2, "three": 3}  #: --lqr / --poles loop name -> number of closed-loop poles
+
+
+def _loop_item(option: str, item: str) -> tuple[str, list[str]]:
+    loop, sep, rest = item.partition("=")
+    if not sep or loop.strip() not in LOOPS or not rest.strip():
+        raise UsageError(f"{option} {item!r}: expected LOOP=Q_A,R with LOOP two or three (e.g. {option} two=1,16.681)"
+                         if option == "--lqr" else
+                         f"{option} {item!r}: expected LOOP=P1,P2[,P3] with LOOP two or three (e.g. {option} two=-9+10j,-9-10j)")
+    return loop.strip(), [x.strip() for x in rest.split(",")]
+
+
+def _lqr_item(item: str) -> tuple[str, float]:
+    """``"two=Q_A,R"`` -> ``("two", R / Q_A)`` (the notes' rho)."""
+    loop, parts = _loop_item("--lqr", item)
+    try:
+        q_a, r = (float(x) for x in parts)
+    except ValueError:
+        raise UsageError(f"--lqr {item!r}: expected two numbers Q_A,R (weights of A^2 and of the "
+                         f"{'fin' if loop == 'two' else 'fin rate'} squared)") from None
+    if not (math.isfinite(q_a) and math.isfinite(r) and q_a > 0.0 and r > 0.0):
+        raise UsageError(f"--lqr {item!r}: both weights must be positive and finite")
+    return loop, r / q_a
+
+
+def _poles_item(item: str) -> tuple[str, tuple[complex, ...]]:
+    """``"two=-9+10j,-9-10j"`` -> ``("two", poles)`` (1/s), checked: count, conjugates, left half-plane."""
+    loop, parts = _loop_item("--poles", item)
+    try:
+        poles = tuple(complex(x.replace(" ", "").replace("i", "j")) for x in parts)
+    except ValueError:
+        raise UsageError(f"--poles {item!r}: a pole is a number in 1/s, complex as -5+10j") from None
+    if len(poles) != LOOPS[loop]:
+        raise UsageError(f"--poles {item!r}: the {loop}-loop has {LOOPS[loop]} closed-loop poles, not {len(poles)}")
+    if not all(math.isfinite(p.real) and math.isfinite(p.imag) for p in poles):
+        raise UsageError(f"--poles {item!r}: poles must be finite")
+    if any(p.real >= 0.0 for p in poles):
+        raise UsageError(f"--poles {item!r}: every pole must be in the left half-plane (Re < 0): "
+                         f"an autopilot with a pole at Re >= 0 does not settle")
+    def order(p):
+        return p.real, p.imag
+    if sorted(poles, key=order) != sorted((p.conjugate() for p in poles), key=order):
+        raise UsageError(f"--poles {item!r}: complex poles come in conjugate pairs (the gains are real)")
+    return loop, poles
+
+
+def design_options(values: dict[str, float], explicit: set[str], lqr: list[str], poles: list[str]):
+    """``hil design spin --lqr ... --poles ...``: the design values (``CTRL_GAINS`` = design)
+    and the keyword arguments of :func:`generate`; bad input is a :class:`UsageError`.
+    ``explicit``: the design parameters the user set (``--set``)."""
+    if "CTRL_GAINS" in explicit and values["CTRL_GAINS"] != 1.0:
+        raise UsageError("--lqr and --poles design the gains: they need control.gains=design, not document")
+    by_loop: dict[str, tuple[str, object]] = {}
+    for option, items, parse in (("--lqr", lqr, _lqr_item), ("--poles", poles, _poles_item)):
+        for item in items:
+            loop, value = parse(item)
+            if loop in by_loop:
+                raise UsageError(f"the {loop}-loop is given twice (one --lqr or --poles per loop)")
+            by_loop[loop] = (option, value)
+    options = {(f"rho{LOOPS[loop]}" if option == "--lqr" else f"{loop}_poles"): value
+               for loop, (option, value) in by_loop.items()}
+    return {**values, "CTRL_GAINS": 1.0}, options
+
+
+def _command(rho2, rho3, two_poles, three_poles) -> str:
+    """The ``hil design spin`` options that remake a design (for the file's SOURCE)."""
+    def poles(ps):
+        return ",".join(repr(p.real) if p.imag == 0.0 else f"{p.real!r}{p.imag:+}j" for p in ps)
+    parts = [f"--poles two={poles(two_poles)}" if two_poles is not None else f"--lqr two=1,{rho2!r}",
+             f"--poles three={poles(three_poles)}" if three_poles is not None else f"--lqr three=1,{rho3!r}"]
+    return "hil design spin " + " ".join(parts)
+
+
 # --- integer tables ------------------------------------------------------------------------
 
 def quantize(x: float) -> tuple[int, int]:
@@ -206,24 +290,29 @@ DESIGN_PARAMS = ("CTRL_GAINS",)
 GAIN_SOURCES = ("document", "design")
 
 
-def generate(design: dict | None = None, dt: float = DT_S) -> str:
+def generate(design: dict | None = None, dt: float = DT_S, rho2: float = RHO2, rho3: float = RHO3,
+             two_poles=None, three_poles=None) -> str:
     """The text of :mod:`fsw.apps.spin.coefficients` for ``design`` (``{"CTRL_GAINS": 0 | 1}``;
-    default: the document gains) on the default airframe, at the base tick ``dt``."""
+    default: the document gains) on the default airframe, at the base tick ``dt``; the design
+    set with the LQR weights ``rho2``, ``rho3`` or, for a loop, its closed-loop poles (1/s)."""
     from tools.design.codegen import render, tool_version
 
     code = 0.0 if design is None else float(design["CTRL_GAINS"])
     if code not in (0.0, 1.0):
         raise ValueError(f"CTRL_GAINS={code:g}: 0 (document) or 1 (design)")
     source_name = GAIN_SOURCES[int(code)]
-    g = gains(source_name)
+    chosen = (rho2, rho3, two_poles, three_poles) != (RHO2, RHO3, None, None)
+    if chosen and source_name == "document":
+        raise ValueError("LQR weights and poles choose the design gains, not the document's")
     v = DEFAULT.vehicle
+    g = design_gains(v, rho2, rho3, two_poles, three_poles) if chosen else gains(source_name)
     table = integer_table(g, dt)
     names = {"2L_K_SS": "TWO_LOOP_K_SS", "2L_K_A": "TWO_LOOP_K_A", "2L_K_Q": "TWO_LOOP_K_Q",
              "3L_K_SS": "THREE_LOOP_K_SS", "3L_K_IA_T": "THREE_LOOP_K_IA_T",
              "3L_K_THETA_T": "THREE_LOOP_K_THETA_T", "3L_K_Q": "THREE_LOOP_K_Q"}
     how = ("the printed gains (section VIII); two-loop K_SS from its formula, K_IA from the "
            f"three-loop LQR (rho3 = {RHO3!r})" if source_name == "document" else
-           f"both LQR designs (rho2 = {RHO2!r}, rho3 = {RHO3!r})")
+           f"{_command(rho2, rho3, two_poles, three_poles)} (LQR: rho = R/Q_A; poles in 1/s)")
     source = {
         "gains": f"{source_name}: {how}; K_A={g.K_A!r} K_q2={g.K_q2!r} K_SS2={g.K_SS2!r} "
                  f"K_IA={g.K_IA!r} K_theta={g.K_theta!r} K_q3={g.K_q3!r} K_SS3={g.K_SS3!r}",
