@@ -24,9 +24,12 @@ ratio ``T(t) = (A_y + i A_z) / (i A_c)`` to the command ``A_c`` along inertial z
   (:data:`UNDAMPED_PER_S`) left out. A single slope of ``ln|T - T_ref|`` reads a growing mode
   low while a stable mode of similar size shares the window (3R with Ixx 5 at 20 and 50 Hz:
   the linear range lasts 0.4 and 0.9 s after the command, the neighbour decays at -5.1 and
-  -3.2 /s; the slope read 14 % and 8 % low, the pencil 1.2 % and 0.6 %). In a run that settles
-  it is the decay of the mode left at the end of the window, which is not the loop's slowest
-  where that one is barely excited (3B at 20 and 50 Hz).
+  -3.2 /s; the slope read 14 % and 8 % low, the pencil 1.2 % and 0.6 %). Only modes the data
+  show at the end of the window count (:data:`SUPPORT`): a fitted mode much larger there than
+  the error itself is cancelled by another, a fit artefact. In a run that settles it is the
+  decay of a mode of the loop left at the end of the window, negative, which is not the loop's
+  slowest where that one is barely excited (3B at 20 and 50 Hz: the LTI's -0.116 and
+  -0.036 /s, under one accelerometer count there).
 * ``lti_max_real_per_s``: the growth rate of the sampled (1 kHz, body ZOH) linear closed loop
   for the same settings and the gains the fsw flies (:mod:`tools.spin.flown`) (``ln(spectral radius) / T``), ``lti_dc_inplane`` / ``lti_dc_outofplane``
   its DC response (None where it is unstable), and ``lti_stable``; ``agrees_with_lti``: stable
@@ -69,6 +72,12 @@ UNDAMPED_PER_S = 0.1
 #: apart (3R at 60 Hz, U 70 m/s, Ixx 5: +1.59 and -2.52 /s, 0.06 rad/s apart; at 2e-3 the fit
 #: merged them and read +1.82 /s, at 5e-4 it reads +1.54)
 SV_FLOOR = {"atan": 2e-3, "linear": 5e-4}
+#: [C] chosen: a fitted mode sized at the end of the window at more than SUPPORT times the largest
+#: error over its last 1/SUPPORT_TAIL is not in the data there (it cancels another fitted mode: in
+#: spin_20hz's 3B a +1.26 /s mode at 0.017 of the command against a 0.0023 error; the three
+#: modes the data show, -0.114, -2.84, -4.47 /s, are the LTI loop's -0.116, -2.835, -4.497)
+SUPPORT = 2.0
+SUPPORT_TAIL = 20
 PENCIL_SAMPLES = 400    # [C] chosen: a 200 x 200 pencil (~10 ms); >= 2.5 samples per period of
                         # every mode still alive after 50 ms in a 1 s window
 DC_TOL = 0.01           # fraction of the command; atan aero and the wire quantization, see the scenarios
@@ -100,7 +109,8 @@ def dominant_mode(t: np.ndarray, e: np.ndarray, order: int, floor: float) -> com
     samples ``e`` at the equally spaced times ``t`` (matrix pencil; at most ``order`` modes, those
     with a singular value above ``floor`` times the largest) that dominates at the last
     sample (the largest ``|c_j z_j^(N-1)|``) among those with ``|Re s|`` of at least
-    :data:`UNDAMPED_PER_S` (None if there is none)."""
+    :data:`UNDAMPED_PER_S` and a size there the data show (at most :data:`SUPPORT` times the
+    largest ``|e|`` over the last 1/:data:`SUPPORT_TAIL` of the samples), None if there is none."""
     step = max(1, len(e) // PENCIL_SAMPLES)
     y = e[::step]
     n = len(y)
@@ -112,7 +122,9 @@ def dominant_mode(t: np.ndarray, e: np.ndarray, order: int, floor: float) -> com
     z = np.linalg.eigvals(np.linalg.pinv(v[:-1]) @ v[1:])
     c = np.linalg.lstsq(np.vander(z, n, increasing=True).T, y, rcond=None)[0]
     modes = np.log(z) / (step * (t[1] - t[0]))
-    size = np.where(np.abs(modes.real) >= UNDAMPED_PER_S, np.abs(c * z ** (n - 1)), -1.0)
+    end = np.abs(c * z ** (n - 1))
+    seen = end <= SUPPORT * np.abs(y[-max(1, n // SUPPORT_TAIL):]).max()   # the data show it at the end
+    size = np.where((np.abs(modes.real) >= UNDAMPED_PER_S) & seen, end, -1.0)
     j = int(np.argmax(size))
     return None if size[j] < 0 else complex(modes[j])
 
