@@ -31,7 +31,8 @@ def register(sub) -> None:
     p.add_argument("--out", type=Path, default=None, metavar="FILE",
                    help="write here instead of fsw/apps/APP/coefficients.py")
     p.add_argument("--lqr", action="append", default=[], metavar="LOOP=Q,R",
-                   help="LQR weights of one loop (spin: two=1,16.681 or three=1,0.29185, the notes' weights)")
+                   help="LQR weights of one loop, J = int(Q A^2 + R u^2), u the fin (two-loop) or the fin rate "
+                        "(three-loop) (spin: two=1,16.681 or three=1,0.29185, the notes' weights)")
     p.add_argument("--poles", action="append", default=[], metavar="LOOP=P1,P2,...",
                    help="closed-loop poles of one loop, 1/s (spin: two=-8.9+10.4j,-8.9-10.4j)")
     p.set_defaults(func=run)
