@@ -11,6 +11,9 @@ The four autopilots of :mod:`fsw.apps.spin.laws` are built at init; ``control.to
 (the newly selected law goes on from its own held state: zero integrators if it never flew).
 sin and cos of the BAM32 roll angle come from :mod:`fsw.trig` (Q2.30). The command is
 ``control.cmd_g`` G along the inertial (roll-stabilized) z axis from ``control.cmd_t0_s``.
+The laws' fin limit (their clamp and the three-loop integrators' anti-windup) is
+``CTRL_FIN_LIM``, read at start-up; a scenario sets it from the plant's ``actuator.limit_deg``
+(:data:`PLANT_KEYS`).
 
 Rate groups (base 1 kHz):
 

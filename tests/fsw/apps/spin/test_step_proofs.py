@@ -25,9 +25,9 @@ N = 420           # ticks of the proof flight
 BAM_PER_TICK = 2 * (1 << 32) // 1000 // 1   # 2 Hz of roll: 2 turns per 1000 ticks
 
 
-def make_app(topology: str):
+def make_app(topology: str, fin_lim_deg: float = 90.0):
     table = sp.new_param_table()
-    assert table.update({"CTRL_TOPO": topology, "CMD_T0": 0.05}) is None
+    assert table.update({"CTRL_TOPO": topology, "CMD_T0": 0.05, "CTRL_FIN_LIM": fin_lim_deg}) is None
     return sp.build(table, None, E2ECodec(dbc_path(sp.APP), rx_names=sp.RX_NAMES), C)
 
 
@@ -79,4 +79,23 @@ def test_steady_ticks_leave_no_object(topology):
     ticks = list(flight(N))
     steady, moving, got = objects_per_tick(app, ticks[1:], signature, warmup=ticks[:1])
     assert len(moving) == 9 and len(steady) == N - 1 - 9
+    assert sum(steady) == 0, got.sites
+
+
+@pytest.mark.parametrize("topology", ["2B", "3R"])
+def test_ticks_at_the_fin_limit_are_integer_only_and_construct_nothing(topology):
+    # CTRL_FIN_LIM 1 deg: the 0.5 G command needs more fin than that (the two-loop's K_A alone
+    # asks ~0.1 rad), so the clamps and the three-loop's anti-windup act on the steady ticks
+    app = make_app(topology, 1.0)
+    rep = trace_ticks(app, flight(N), signature)
+    assert not rep.steady_violations, "\n".join(sorted(set(rep.steady_violations)))
+    assert not static_problems(rep.steady_trace)
+    law = app.law
+    assert law.fin_max == round(0.017453292519943295 * 2 ** 20)      # 1 deg in Q11.20 rad
+    assert max(abs(law.dp), abs(law.dy)) == law.fin_max                # flown at the clamp
+    if topology[0] == "3":
+        assert max(abs(law.xp), abs(law.xy)) == law.xi_max            # the integrator held at it
+    app = make_app(topology, 1.0)
+    ticks = list(flight(N))
+    steady, _, got = objects_per_tick(app, ticks[1:], signature, warmup=ticks[:1])
     assert sum(steady) == 0, got.sites
