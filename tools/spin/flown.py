@@ -4,7 +4,7 @@ A run's fsw builds its laws from one coefficient module: the checked-in
 ``fsw.apps.spin.coefficients`` when its ``DESIGN`` fits the run's design parameters, else tables
 generated for the run (:func:`tools.coefficients.module_for`, the choice both the in-process and
 the two-process bench make). The app reports the tables it built with (``fsw_stats.json``
-``gains``: name -> ``[value, frac]``); :func:`flown_gains` turns those back into real gains
+``app.gains``: name -> ``[value, frac]``); :func:`flown_gains` turns those back into real gains
 (``value * 2**-frac``; the integrator gains per tick divided by the tick), the gains the LTI
 prediction of a run must use.
 """
@@ -34,9 +34,10 @@ def gains_of_tables(tables: dict[str, tuple[int, int]], dt_s: float = DT_S) -> G
 
 
 def flown_gains(settings: dict, fsw_stats: dict | None = None) -> Gains:
-    """The gains a run's fsw flew: those it reported (``fsw_stats["gains"]``), else those of the
-    tables it loads for ``settings`` (:func:`loaded_tables`)."""
-    reported = (fsw_stats or {}).get("gains")
+    """The gains a run's fsw flew: those it reported (``fsw_stats.json``, as :mod:`fsw.main`
+    writes it: ``fsw_stats["app"]["gains"]``), else those of the tables it loads for
+    ``settings`` (:func:`loaded_tables`)."""
+    reported = (fsw_stats or {}).get("app", {}).get("gains")
     if reported:
         return gains_of_tables({k: tuple(v) for k, v in reported.items()})
     module = loaded_tables(settings)

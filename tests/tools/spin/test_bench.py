@@ -10,11 +10,14 @@ per module, two at a time in background threads; the assertions wait for them.
 from __future__ import annotations
 
 import concurrent.futures
+import json
 import math
 
 import numpy as np
 import pytest
 
+from fsw.apps.spin import coefficients as C
+from fsw.apps.spin.laws import GAIN_NAMES
 from tests.tools.test_run_bench import hil_subprocess, summary
 
 SUMMARY_KEYS = ("completed", "criteria_passed", "topology", "roll_hz", "final_inplane_frac",
@@ -85,6 +88,10 @@ def test_contract(runs):
     assert s["rise_time_s"] == pytest.approx(0.278, abs=0.005)
     assert s["max_fin_deg"] == pytest.approx(4.0, abs=0.2)
     assert s["max_outofplane_frac"] == 0.0
+    # the fsw process reports the tables it flies (the summary's LTI prediction reads them:
+    # tools/spin/flown.py); here the checked-in ones
+    reported = json.loads((out / "fsw_stats.json").read_text())["app"]["gains"]
+    assert reported == {n: list(getattr(C, n)) for n in GAIN_NAMES}
 
 
 #: notes section 3, DC response at 1 kHz, Ixx 0, 2 Hz roll: (in-plane, out-of-plane)

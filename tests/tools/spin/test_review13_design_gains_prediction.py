@@ -55,6 +55,8 @@ def test_the_flown_gains_are_the_loaded_tables_not_a_redesign():
     stats = app.stats()
     assert stats["gains"] == {n: list(getattr(C, n)) for n in GAIN_NAMES}
     doc = design.document_gains()
-    reported = flown_gains(values, stats)       # the document tables, whatever the settings say
+    # as fsw.main writes fsw_stats.json ("app": app.stats()); the document tables, whatever the
+    # settings say
+    reported = flown_gains(values, {"app": stats})
     for f in _FIELDS:
         assert getattr(reported, f) == pytest.approx(getattr(doc, f), rel=2 ** -29), f
