@@ -214,6 +214,10 @@ def _lqr_item(item: str) -> tuple[str, float]:
     return loop, r / q_a
 
 
+def _re_im(p: complex) -> tuple[float, float]:
+    return p.real, p.imag
+
+
 def _poles_item(item: str) -> tuple[str, tuple[complex, ...]]:
     """``"two=-9+10j,-9-10j"`` -> ``("two", poles)`` (1/s), checked: count, conjugates, left half-plane."""
     loop, parts = _loop_item("--poles", item)
@@ -228,9 +232,7 @@ def _poles_item(item: str) -> tuple[str, tuple[complex, ...]]:
     if any(p.real >= 0.0 for p in poles):
         raise UsageError(f"--poles {item!r}: every pole must be in the left half-plane (Re < 0): "
                          f"an autopilot with a pole at Re >= 0 does not settle")
-    def order(p):
-        return p.real, p.imag
-    if sorted(poles, key=order) != sorted((p.conjugate() for p in poles), key=order):
+    if sorted(poles, key=_re_im) != sorted((p.conjugate() for p in poles), key=_re_im):
         raise UsageError(f"--poles {item!r}: complex poles come in conjugate pairs (the gains are real)")
     return loop, poles
 
@@ -301,11 +303,10 @@ def generate(design: dict | None = None, dt: float = DT_S, rho2: float = RHO2, r
     if code not in (0.0, 1.0):
         raise ValueError(f"CTRL_GAINS={code:g}: 0 (document) or 1 (design)")
     source_name = GAIN_SOURCES[int(code)]
-    chosen = (rho2, rho3, two_poles, three_poles) != (RHO2, RHO3, None, None)
-    if chosen and source_name == "document":
+    if source_name == "document" and (rho2, rho3, two_poles, three_poles) != (RHO2, RHO3, None, None):
         raise ValueError("LQR weights and poles choose the design gains, not the document's")
     v = DEFAULT.vehicle
-    g = design_gains(v, rho2, rho3, two_poles, three_poles) if chosen else gains(source_name)
+    g = document_gains() if source_name == "document" else design_gains(v, rho2, rho3, two_poles, three_poles)
     table = integer_table(g, dt)
     names = {"2L_K_SS": "TWO_LOOP_K_SS", "2L_K_A": "TWO_LOOP_K_A", "2L_K_Q": "TWO_LOOP_K_Q",
              "3L_K_SS": "THREE_LOOP_K_SS", "3L_K_IA_T": "THREE_LOOP_K_IA_T",
