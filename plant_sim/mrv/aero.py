@@ -53,7 +53,6 @@ moment, the deflected elevons less the undeflected ones). Damping is never scale
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from plant_sim.mrv.params import GEOMETRY, MACH_REF, SHIELDING, Geometry, ShieldingParams, pitot_cp_max
 
@@ -122,30 +121,25 @@ def cone_damping_integrals(geom: Geometry, cg_station_ft: float) -> tuple[float,
     return i1, i2
 
 
-@dataclass(frozen=True)
-class _Plate:
-    x: float  # centroid, body axes, ft (x from the CG, forward positive)
-    y: float
-    z: float
-    area_frac: float  # A / S_ref
-    n0y: float  # undeflected normal (0, n0y, n0z)
-    n0z: float
-    er_y: float  # radial direction of the plate's roll position (0, er_y, er_z)
-    er_z: float
-    elevon: int  # index into (d_r, d_l, d_t, d_b), -1 for a strake
-
-
 class AeroModel:
     """Force and moment coefficients of the vehicle about a CG at ``cg_frac`` of the length.
 
     ``mach`` sets Cp_max and the piston-theory slope 4/M (8: the document's tables);
     ``damping`` adds the rotation terms (plant: True; the flight model (4-4): False);
     ``scale_*`` are the multiplicative model errors described in the module docstring.
+
+    The eight plates sit at four roll positions (a strake and the elevon behind it at each,
+    sharing the position's shielding). The right / left positions have normals +z and lie on
+    the y axis; turned 90 deg about x (``y' = -z, z' = y``) the top / bottom positions are such
+    a pair too, with their own elevons. :meth:`_pair` is that pair in its own axes, and
+    :meth:`coefficients` (four calls per 1 ms RK4 step of the plant) calls it twice: once in
+    body axes, once in the turned ones, and turns the second result back. Moments are summed
+    in ft and divided by L_ref once.
     """
 
     __slots__ = ("geom", "shield", "cg_station_ft", "mach", "cp_max", "piston", "damping",
-                 "scale_cn", "scale_cm", "scale_ctrl", "_plates", "_cone_arm", "_cone_i1",
-                 "_cone_i2", "_lref")
+                 "scale_cn", "scale_cm", "scale_ctrl", "_plate", "_cone_arm", "_cone_i1",
+                 "_cone_i2", "_cone_kf", "_cone_km", "_lref")
 
     def __init__(self, cg_frac: float = 0.69, mach: float = MACH_REF, damping: bool = False,
                  scale_cn: float = 1.0, scale_cm: float = 1.0, scale_ctrl: float = 1.0,
@@ -163,34 +157,75 @@ class AeroModel:
         self._lref = geom.l_ref_ft
         self._cone_arm = self.cg_station_ft - geom.cone_cp_station_ft
         self._cone_i1, self._cone_i2 = cone_damping_integrals(geom, self.cg_station_ft)
+        c2 = math.cos(geom.cone_half_angle_rad) ** 2
+        self._cone_kf = -self.cp_max * c2 * self._cone_i1   # cone damping force per (rate / V)
+        self._cone_km = -self.cp_max * c2 * self._cone_i2   # and moment (ft) per (rate / V)
         s_ref = geom.s_ref_ft2
-        plates = []
-        for kind, (station, radius), area in (
-            ("strake", geom.strake_centroid, geom.strake_area_ft2),
-            ("elevon", geom.elevon_centroid, geom.elevon_area_ft2),
-        ):
-            for k, psi in enumerate(ELEVON_PSI):
-                er_y, er_z = round(math.cos(psi), 15), round(math.sin(psi), 15)
-                horizontal = abs(er_y) > 0.5  # right / left: normal +z; top / bottom: +y
-                plates.append(_Plate(
-                    x=self.cg_station_ft - station, y=radius * er_y, z=radius * er_z,
-                    area_frac=area / s_ref, n0y=0.0 if horizontal else 1.0,
-                    n0z=1.0 if horizontal else 0.0, er_y=er_y, er_z=er_z,
-                    elevon=k if kind == "elevon" else -1))
-        self._plates = tuple(plates)
+        (s_station, s_radius), (e_station, e_radius) = geom.strake_centroid, geom.elevon_centroid
+        # strake, then elevon: centroid station from the CG (ft, forward positive), centroid
+        # radius (ft), piston slope times area (4/M) A / S_ref; the same at every roll position
+        self._plate = (self.cg_station_ft - s_station, s_radius, self.piston * geom.strake_area_ft2 / s_ref,
+                       self.cg_station_ft - e_station, e_radius, self.piston * geom.elevon_area_ft2 / s_ref)
 
     @property
     def cone_cm_q(self) -> float:
         """Cone pitch damping per (q L_ref / 2V), strip theory: -0.192 at 69 %."""
-        c = math.cos(self.geom.cone_half_angle_rad) ** 2
-        return -2.0 * self.cp_max * c * self._cone_i2 / self._lref**2
+        return 2.0 * self._cone_km / self._lref**2
 
     @property
     def plate_cm_q(self) -> float:
         """Plates' pitch damping per (q L_ref / 2V): -2 sum (4/M)(A/S)(x_k / L)^2 over the
         four horizontal plates (-0.066 at 69 %)."""
-        return -2.0 * sum(self.piston * pl.area_frac * (pl.x / self._lref) ** 2
-                          for pl in self._plates if pl.n0z == 1.0)
+        xs, _, ks, xe, _, ke = self._plate
+        return -4.0 * (ks * xs * xs + ke * xe * xe) / self._lref**2
+
+    def _pair(self, ux: float, uz: float, ey: float, depth: float, p: float, q: float,
+              r: float, d_plus: float, d_minus: float) -> tuple:
+        """The strakes and elevons at +y (elevon ``d_plus``) and -y (``d_minus``), normals +z,
+        in axes where they are so: unit velocity x and z components ``ux``, ``uz``, cross-flow
+        direction y component ``ey`` (0 without cross flow), shielding ``depth``, rates (rad/s),
+        deflections (rad). Returns (fz, mx, my) of the undeflected plates, (fx, fz, mx, my, mz)
+        of the control increment and (fx, fz, mx, my, mz) of the damping times V (ft/s); forces
+        per qbar S_ref, moments per qbar S_ref in ft (horizontal plates carry no y force, and
+        undeflected ones no x force nor z moment)."""
+        xs, rs, ks0, xe, re, ke0 = self._plate
+        fz0 = mx0 = my0 = 0.0
+        fxc = fzc = mxc = myc = mzc = 0.0
+        fxd = fzd = mxd = myd = mzd = 0.0
+        damping = self.damping
+        for side, d in ((1.0, d_plus), (-1.0, d_minus)):
+            lee = -side * ey
+            sigma = 1.0 - depth * lee * lee if lee > 0.0 else 1.0
+            ks, ke = -sigma * ks0, -sigma * ke0
+            ys, ye = side * rs, side * re
+            # undeflected: incidence uz, force along +z at (x, y, 0)
+            fs, fe = ks * uz, ke * uz
+            fz0 += fs + fe
+            mx0 += ys * fs + ye * fe
+            my0 -= xs * fs + xe * fe
+            # deflected elevon, normal (sin d, 0, cos d)
+            sd, cd = math.sin(d), math.cos(d)
+            f1 = ke * (sd * ux + cd * uz)
+            gx, gz = f1 * sd, f1 * cd - fe
+            fxc += gx
+            fzc += gz
+            mxc += ye * gz
+            myc -= xe * gz
+            mzc -= ye * gx
+            if damping:
+                # velocity of the centroid from rotation, omega x r, along the normal
+                fd = ks * (p * ys - q * xs)
+                fzd += fd
+                mxd += ys * fd
+                myd -= xs * fd
+                fd = ke * ((p * ye - q * xe) * cd - r * ye * sd)
+                hx, hz = fd * sd, fd * cd
+                fxd += hx
+                fzd += hz
+                mxd += ye * hz
+                myd -= xe * hz
+                mzd -= ye * hx
+        return fz0, mx0, my0, fxc, fzc, mxc, myc, mzc, fxd, fzd, mxd, myd, mzd
 
     def coefficients(self, u: float, v: float, w: float, p: float, q: float, r: float,
                      d_r: float, d_l: float, d_t: float, d_b: float
@@ -205,76 +240,47 @@ class AeroModel:
         cn_c, ca_c = cone_coefficients(alpha_t, geom.cone_half_angle_rad, self.cp_max)
         if cross > 0.0:
             ey, ez = uy / cross, uz / cross
+            sy, sz = ey, ez
         else:
             ey, ez = 0.0, 1.0
-        fx0 = -(ca_c + geom.ca0)
-        fy0 = -cn_c * ey
-        fz0 = -cn_c * ez
-        arm = self._cone_arm / self._lref
-        mx0, my0, mz0 = 0.0, -arm * fz0, arm * fy0
-        onset = shielding_onset(alpha_t, geom.cone_half_angle_rad, self.shield)
-        depth = self.shield.depth * onset
-        deflections = (d_r, d_l, d_t, d_b)
-        # control increment (elevons deflected less undeflected) and damping, accumulated
-        fxc = fyc = fzc = mxc = myc = mzc = 0.0
-        fxd = fyd = fzd = mxd = myd = mzd = 0.0
-        damping = self.damping
-        lref = self._lref
-        for pl in self._plates:
-            lee = -(pl.er_y * ey + pl.er_z * ez) if cross > 0.0 else 0.0
-            sigma = 1.0 - depth * lee * lee if lee > 0.0 else 1.0
-            k = -sigma * self.piston * pl.area_frac
-            # undeflected plate
-            eta0 = pl.n0y * uy + pl.n0z * uz
-            f0 = k * eta0
-            fy, fz = f0 * pl.n0y, f0 * pl.n0z
-            fy0 += fy
-            fz0 += fz
-            mx0 += (pl.y * fz - pl.z * fy) / lref
-            my0 += (-pl.x * fz) / lref
-            mz0 += (pl.x * fy) / lref
-            if pl.elevon >= 0:
-                d = deflections[pl.elevon]
-                sd, cd = math.sin(d), math.cos(d)
-                nx, ny, nz = sd, cd * pl.n0y, cd * pl.n0z
-                f1 = k * (nx * ux + ny * uy + nz * uz)
-                gx, gy, gz = f1 * nx, f1 * ny - fy, f1 * nz - fz
-                fxc += gx
-                fyc += gy
-                fzc += gz
-                mxc += (pl.y * gz - pl.z * gy) / lref
-                myc += (pl.z * gx - pl.x * gz) / lref
-                mzc += (pl.x * gy - pl.y * gx) / lref
-            else:
-                nx, ny, nz = 0.0, pl.n0y, pl.n0z
-            if damping:
-                # velocity of the centroid from rotation, omega x r, along the normal
-                vx = q * pl.z - r * pl.y
-                vy = r * pl.x - p * pl.z
-                vz = p * pl.y - q * pl.x
-                fd = k * (vx * nx + vy * ny + vz * nz) / speed
-                hx, hy, hz = fd * nx, fd * ny, fd * nz
-                fxd += hx
-                fyd += hy
-                fzd += hz
-                mxd += (pl.y * hz - pl.z * hy) / lref
-                myd += (pl.z * hx - pl.x * hz) / lref
-                mzd += (pl.x * hy - pl.y * hx) / lref
-        if damping:
-            c2 = math.cos(geom.cone_half_angle_rad) ** 2
-            kf = -self.cp_max * c2 * self._cone_i1 / speed
+            sy = sz = 0.0          # no cross flow: no leeward side
+        depth = self.shield.depth * shielding_onset(alpha_t, geom.cone_half_angle_rad, self.shield)
+        # right / left in body axes; top / bottom in the turned axes (y' = -z, z' = y: the
+        # rates q' = -r, r' = q), their results turned back (y = z', z = -y')
+        (fz0, mx0, my0, fxc, fzc, mxc, myc, mzc,
+         fxd, fzd, mxd, myd, mzd) = self._pair(ux, uz, sy, depth, p, q, r, d_r, d_l)
+        (fy0, tmx0, mz0, txc, fyc, tmxc, tmzc, tmyc,
+         txd, fyd, tmxd, tmzd, tmyd) = self._pair(ux, uy, -sz, depth, p, -r, q, d_t, d_b)
+        mx0 += tmx0
+        fxc += txc
+        mxc += tmxc
+        myc += tmyc
+        mzc -= tmzc
+        fxd += txd
+        mxd += tmxd
+        myd += tmyd
+        mzd -= tmzd
+        mz0 = -mz0
+        # the cone's transverse force at its centre of pressure
+        arm = self._cone_arm
+        fy0 -= cn_c * ey
+        fz0 -= cn_c * ez
+        my0 += arm * cn_c * ez
+        mz0 -= arm * cn_c * ey
+        if self.damping:
+            kf, km = self._cone_kf, self._cone_km
             fyd += kf * r
             fzd -= kf * q
-            km = -self.cp_max * c2 * self._cone_i2 / (lref * speed)
             myd += km * q
             mzd += km * r
         scn, scm, sct = self.scale_cn, self.scale_cm, self.scale_ctrl
-        return (fx0 + sct * fxc + fxd,
-                scn * fy0 + sct * fyc + fyd,
-                scn * fz0 + sct * fzc + fzd,
-                scm * mx0 + sct * mxc + mxd,
-                scm * my0 + sct * myc + myd,
-                scm * mz0 + sct * mzc + mzd)
+        inv_v, inv_l = 1.0 / speed, 1.0 / self._lref
+        return (-(ca_c + geom.ca0) + sct * fxc + inv_v * fxd,
+                scn * fy0 + sct * fyc + inv_v * fyd,
+                scn * fz0 + sct * fzc + inv_v * fzd,
+                inv_l * (scm * mx0 + sct * mxc + inv_v * mxd),
+                inv_l * (scm * my0 + sct * myc + inv_v * myd),
+                inv_l * (scm * mz0 + sct * mzc + inv_v * mzd))
 
     def static(self, alpha_t: float, phi_a: float, d_r: float = 0.0, d_l: float = 0.0,
                d_t: float = 0.0, d_b: float = 0.0) -> tuple[float, float, float, float, float, float]:

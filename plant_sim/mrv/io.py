@@ -102,7 +102,13 @@ class MrvIO:
         self.finished = False
         self.diverged = False
         self.frame_faults = frame_fault_values(values)
-        self._every = {f: max(1, round(codec.cycle_time_s(f) / dt_s)) for f in SENSOR_FRAMES}
+        every = {f: max(1, round(codec.cycle_time_s(f) / dt_s)) for f in SENSOR_FRAMES}
+        # frames due at tick k: _due[k % len(_due)] (one entry per tick of the common period)
+        cycle = math.lcm(*every.values())
+        self._due = tuple(tuple((f, FRAME_SIGNALS[f]) for f in SENSOR_FRAMES if k % every[f] == 0)
+                          for k in range(cycle))
+        self._truth_tick = -1   # the tick of _truth: sensors and log of one tick share it
+        self._truth = None
         for f, sigs in FRAME_SIGNALS.items():
             for sig, out in sigs:
                 if not math.isclose(codec.scale(f, sig), self.sensors.lsb(out), rel_tol=1e-12):
@@ -118,17 +124,24 @@ class MrvIO:
 
     def sensor_frames(self, k: int):
         """Frames the sensors put on the bus at tick ``k`` (before the TICK frame)."""
-        due = [f for f in SENSOR_FRAMES if k % self._every[f] == 0]
+        due = self._due[k % len(self._due)]
         if not due:
             return []
-        raw = self.sensors.measure(self.plant.truth())
+        raw = self.sensors.measure(self._truth_at(k))
         frames = []
-        for f in due:
+        for f, signals in due:
             sig = {"STATUS": 1, "SAMPLE_TICK": k & SAMPLE_MASK}
-            for name, out in FRAME_SIGNALS[f]:
+            for name, out in signals:
                 sig[name] = raw[out]
             frames.append((f, sig))
         return frames
+
+    def _truth_at(self, k: int):
+        """The plant's truth at tick ``k`` (before its step), computed once per tick."""
+        if self._truth_tick != k:
+            self._truth = self.plant.truth()
+            self._truth_tick = k
+        return self._truth
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
         lsb = self._cmd_lsb
@@ -154,7 +167,7 @@ class MrvIO:
         if k % LOG_EVERY:
             pl.step(self.cmd)
             return
-        t = pl.truth()
+        t = self._truth_at(k)
         if self._csv is not None:
             d = math.degrees
             e = t.elevon_rad

@@ -214,8 +214,10 @@ class MrvPlant:
         n, e, d = ned_axes(x, yy, z)
         rows = (n, e, d)
         # C_b^n = C_I^n C_b^I: row i of C_I^n is the i-th NED axis in inertial components
-        c_bn = tuple(tuple(sum(rows[i][k] * c_bi[k][j] for k in range(3)) for j in range(3))
-                     for i in range(3))
+        # (0.0 + ...: a zero product sum is +0.0, as sum() gives, so atan2 keeps its quadrant)
+        c0, c1, c2 = c_bi
+        c_bn = tuple((0.0 + a * c0[0] + b * c1[0] + c * c2[0], 0.0 + a * c0[1] + b * c1[1] + c * c2[1],
+                      0.0 + a * c0[2] + b * c1[2] + c * c2[2]) for a, b, c in rows)
         u = c_bi[0][0] * vx + c_bi[1][0] * vy + c_bi[2][0] * vz
         v = c_bi[0][1] * vx + c_bi[1][1] * vy + c_bi[2][1] * vz
         w = c_bi[0][2] * vx + c_bi[1][2] * vy + c_bi[2][2] * vz

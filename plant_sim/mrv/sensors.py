@@ -46,6 +46,10 @@ class Sensors:
         self.scales = scales
         self.sigma = sigma
         self._rng = np.random.default_rng(seed)
+        # per output: (name, Truth attribute or None, C_b^n row, col, LSB, noise attribute)
+        self._plan = tuple((name, None if isinstance(src, tuple) else src,
+                            *(src if isinstance(src, tuple) else (0, 0)),
+                            getattr(scales, scale), noise) for name, src, scale, noise in SIGNALS)
 
     def lsb(self, name: str) -> float:
         """LSB (physical units per count) of output ``name``."""
@@ -57,15 +61,13 @@ class Sensors:
     def measure(self, truth: Truth) -> dict[str, int]:
         """Raw integer outputs, one per :data:`SIGNALS` name."""
         out = {}
-        for name, source, scale, noise in SIGNALS:
-            if isinstance(source, tuple):
-                value = truth.c_bn[source[0]][source[1]]
-            else:
-                value = getattr(truth, source)
+        c_bn = truth.c_bn
+        for name, attr, row, col, lsb, noise in self._plan:
+            value = c_bn[row][col] if attr is None else getattr(truth, attr)
             if self.noise:
                 sd = value * self.sigma.qbar_frac if noise is None else getattr(self.sigma, noise)
                 value += float(self._rng.normal(0.0, abs(sd)))
-            raw = round(value / getattr(self.scales, scale))
+            raw = round(value / lsb)
             out[name] = max(-_I32 - 1, min(_I32, raw))
         return out
 
