@@ -30,14 +30,16 @@ def _command_log(out: Path) -> dict | None:
 
 
 def _with_command(t, x, name, log, key, zeta, guide, unwrap=False) -> list:
-    """Lines of ``x``: actual, and over the GUIDE window the fsw's command and its model."""
-    lines = [(x, name, "-")]
+    """Lines of ``x``, labelled "``name`` actual" (flown), and over the GUIDE window
+    "``name`` command" (the fsw's record) and "``name`` model" (the ideal second-order model
+    of that command, Figures 7-7/7-8); without the record the actual only."""
+    lines = [(x, f"{name} actual", "-")]
     got = None if guide.size < 2 else command_model(t, x, guide, log, key, zeta, unwrap)
     if got is not None:
         _, cmd, model = got
         if unwrap:       # back into (-180, 180] beside the measured angle
             cmd, model = (cmd + 180.0) % 360.0 - 180.0, (model + 180.0) % 360.0 - 180.0
-        lines += [(_pad(t, guide, cmd), f"{name}_c", "k--"), (_pad(t, guide, model), f"{name} model", ":")]
+        lines += [(_pad(t, guide, cmd), f"{name} command", "k--"), (_pad(t, guide, model), f"{name} model", ":")]
     return lines
 
 
