@@ -52,11 +52,12 @@ DESIGN = LoopDesign()
 DEG = math.pi / 180.0
 
 
-def desired_wn(qbar_psf: float, w_max: float = DESIGN.wn_max) -> float:
-    """Long-period natural frequency of (7-1), reading A: W sqrt(qbar / 1e4) clipped to
-    [W / sqrt(10), W], rad/s (3 below 1000 psf, 3 sqrt(qbar / 1000) between, 9.487 above
-    10,000 psf for W = 3 sqrt(10))."""
-    return min(max(w_max * math.sqrt(max(qbar_psf, 0.0) / 1e4), w_max / math.sqrt(10.0)), w_max)
+def desired_wn(qbar_psf: float, w_max: float = DESIGN.wn_max, q_lo: float = 1000.0,
+               q_hi: float = 10_000.0) -> float:
+    """Long-period natural frequency of (7-1), reading A: W sqrt(qbar / Q_hi) clipped to
+    [W sqrt(Q_lo / Q_hi), W], rad/s (3 below 1000 psf, 3 sqrt(qbar / 1000) between, 9.487
+    above 10,000 psf for W = 3 sqrt(10) and the break points Q_lo, Q_hi = 1000, 10,000 psf)."""
+    return min(max(w_max * math.sqrt(max(qbar_psf, 0.0) / q_hi), w_max / math.sqrt(q_hi / q_lo)), w_max)
 
 
 def servo_tf(wn_hz: float, zeta: float) -> control.TransferFunction:

@@ -47,6 +47,8 @@ class ControllerConfig:
 
     k_rate: float = DESIGN.k_rate  # kp = kq = kr, rad/s (analysis: 57 deg inner PM at 20 Hz)
     wn_max: float = DESIGN.wn_max  # (7-1) reading A
+    wn_qbar_lo: float = 1000.0     # its break points, psf
+    wn_qbar_hi: float = 10_000.0
     zeta: float = DESIGN.zeta  # section 7: damping constant one
     outer_order: int = 2  # 2: second-order desired dynamics (nominal); 1: Figure 7-15
     constant_wn: float = 0.0  # > 0: wn held at this value (Figure 7-16: 3.0)
@@ -189,7 +191,7 @@ class DIReference:
         x = np.array(euler_alpha_beta(m))
         err = self.x_cmd - x
         err[0] = math.remainder(err[0], 2.0 * math.pi)
-        self.wn = c.constant_wn if c.constant_wn > 0.0 else desired_wn(m.qbar_psf, c.wn_max)
+        self.wn = c.constant_wn if c.constant_wn > 0.0 else desired_wn(m.qbar_psf, c.wn_max, c.wn_qbar_lo, c.wn_qbar_hi)
         wn = self.wn
         if c.outer_order == 2:
             a_k = c.zeta * wn * dt_s

@@ -78,7 +78,10 @@ def _steps(settings: dict) -> tuple[list, list]:
 def _wn(qbar: np.ndarray, settings: dict) -> np.ndarray:
     if int(settings.get("control.wn_mode", 0)) == 1:
         return np.full_like(qbar, settings.get("control.wn_const", 3.0))
-    return np.array([desired_wn(q) for q in qbar])
+    w, lo, hi = (settings.get(k, d) for k, d in (("control.wn_max", 3.0 * math.sqrt(10.0)),
+                                                 ("control.wn_qbar_lo_psf", 1000.0),
+                                                 ("control.wn_qbar_hi_psf", 10_000.0)))
+    return np.array([desired_wn(q, w, lo, hi) for q in qbar])
 
 
 def _step_metrics(t, x, other, steps, wn, end_t) -> list[dict]:

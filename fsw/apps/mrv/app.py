@@ -54,7 +54,7 @@ from fsw.apps.mrv.recorder import CommandRecorder
 from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC, NMAT_Q,
                                  QBAR_IN_FRAC, RATE_IN_FRAC, RATE_Q, VEL_IN_FRAC)
 from fsw.apps.mrv.sequence import ManoeuvreSequence
-from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED, WN_MAX_RAD_S
+from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED, WN_MAX_RAD_S, WN_QBAR_HI_PSF, WN_QBAR_LO_PSF
 from fsw.contract import check_build
 from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
@@ -78,7 +78,9 @@ PARAMS = [
     ParamDef("CTRL_WN_MODE", 0, 0, 1, "", "desired-dynamics wn: 0 scheduled on qbar (7-1 reading A), 1 constant (Figure 7-16)", integer=True,
              choices=("scheduled", "constant")),
     ParamDef("CTRL_WN_CONST", 3.0, 0.5, 20.0, "rad/s", "wn when constant (section 7: 3.0)"),
-    ParamDef("CTRL_WN_MAX", WN_MAX_RAD_S, 1.0, 30.0, "rad/s", "scheduled wn top W: W sqrt(qbar/1e4) in [W/sqrt(10), W] (7-1 reading A: 3 sqrt(10))"),
+    ParamDef("CTRL_WN_MAX", WN_MAX_RAD_S, 1.0, 30.0, "rad/s", "scheduled wn top W: W sqrt(qbar/CTRL_WN_QHI) in [W sqrt(CTRL_WN_QLO/CTRL_WN_QHI), W] (7-1 reading A: 3 sqrt(10))"),
+    ParamDef("CTRL_WN_QLO", WN_QBAR_LO_PSF, 10.0, 50_000.0, "psf", "scheduled wn: lower break point, wn constant below (7-1 reading A: 1000)"),
+    ParamDef("CTRL_WN_QHI", WN_QBAR_HI_PSF, 100.0, 100_000.0, "psf", "scheduled wn: upper break point, wn = W above (7-1 reading A: 10,000)"),
     ParamDef("CTRL_ORDER", 2, 1, 2, "", "outer-loop desired dynamics order (2 nominal, 1 Figure 7-15)", integer=True),
     ParamDef("CTRL_ZETA", 1.0, 0.3, 2.0, "", "desired-dynamics damping (section 7: one)"),
     ParamDef("CTRL_LIM", 20.0, 1.0, 30.0, "deg", "elevon command limit (Table 7-1: 20 deg)"),
@@ -104,6 +106,7 @@ SCENARIO_KEYS = {
     "control.wn_mode": "CTRL_WN_MODE", "control.wn_const": "CTRL_WN_CONST",
     "control.outer_order": "CTRL_ORDER", "control.zeta": "CTRL_ZETA",
     "control.wn_max": "CTRL_WN_MAX", "guidance.zh": "GUID_ZH",
+    "control.wn_qbar_lo_psf": "CTRL_WN_QLO", "control.wn_qbar_hi_psf": "CTRL_WN_QHI",
     "control.elevon_limit_deg": "CTRL_LIM", "control.cg_frac": "CTRL_CG",
     "guidance.h_cmd_ft": "GUID_H_CMD", "guidance.alpha_limit_deg": "GUID_ALPHA_LIM",
     "guidance.wh_rad_s": "GUID_WH", "manoeuvre.kind": "MAN_KIND", "manoeuvre.t0_s": "MAN_T0",
@@ -150,17 +153,22 @@ LAW_PERIODS = {**{f: FAST_DIV / BASE_HZ for f in ("IMU", "IMU_R", "INS_U", "INS_
 
 #: parameters per configure() call
 FAST_PARAMS = frozenset({"CTRL_KP", "CTRL_KQ", "CTRL_KR", "CTRL_LIM"})
-SLOW_PARAMS = frozenset({"CTRL_ZETA", "CTRL_ORDER", "CTRL_WN_MODE", "CTRL_WN_CONST", "CTRL_WN_MAX"})
+SLOW_PARAMS = frozenset({"CTRL_ZETA", "CTRL_ORDER", "CTRL_WN_MODE", "CTRL_WN_CONST", "CTRL_WN_MAX",
+                         "CTRL_WN_QLO", "CTRL_WN_QHI"})
 GUID_PARAMS = frozenset({"GUID_H_CMD", "GUID_WH", "GUID_ZH", "GUID_ALPHA_LIM"})
 MAN_PARAMS = frozenset({"MAN_KIND", "MAN_T0", "MAN_DT", "MAN_ROLL_RATE"})
 
 
 def check_params(v: dict[str, float]) -> str | None:
-    """Cross-parameter checks: telemetry divisor, phase altitudes in order."""
+    """Cross-parameter checks: telemetry divisor, phase altitudes in order, wn break points
+    in order."""
     if BASE_HZ % int(v["TLM_HZ"]):
         return f"TLM_HZ={v['TLM_HZ']:g} must divide the base rate {BASE_HZ} Hz"
     if v["MODE_OUTER_H"] > v["MODE_INNER_H"]:
         return "MODE_OUTER_H must not be above MODE_INNER_H (the inner loop comes on first)"
+    if v["CTRL_WN_QLO"] >= v["CTRL_WN_QHI"]:
+        return (f"CTRL_WN_QLO={v['CTRL_WN_QLO']:g} psf must be below CTRL_WN_QHI={v['CTRL_WN_QHI']:g} psf "
+                "(the wn schedule's break points, 7-1)")
     return None
 
 
@@ -209,7 +217,7 @@ class MrvApp:
                                   SLOW_DIV / BASE_HZ, tables)
         self.ctrl.slow_loop.configure(v["CTRL_ZETA"], int(v["CTRL_ORDER"]),
                                       CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"],
-                                      v["CTRL_WN_MAX"])
+                                      v["CTRL_WN_MAX"], v["CTRL_WN_QLO"], v["CTRL_WN_QHI"])
         self.ctrl.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], v["GUID_ZH"], v["GUID_ALPHA_LIM"])
         self.mode = self.ctrl.modes.mode
         self.mode_changes = 0
@@ -256,7 +264,7 @@ class MrvApp:
         if changed & SLOW_PARAMS:
             c.slow_loop.configure(v["CTRL_ZETA"], int(v["CTRL_ORDER"]),
                                   CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"],
-                                  v["CTRL_WN_MAX"])
+                                  v["CTRL_WN_MAX"], v["CTRL_WN_QLO"], v["CTRL_WN_QHI"])
         if changed & GUID_PARAMS:
             c.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], v["GUID_ZH"], v["GUID_ALPHA_LIM"])
         if changed & MAN_PARAMS:

@@ -23,8 +23,9 @@ Desired dynamics, the same wn and zeta on the three axes (4-39/4-40):
   low-frequency lag).
 
 ``e = x_c - x``, the roll error wrapped into [-pi, pi). wn (RATE_Q, 1/s) by (7-1) reading A,
-``W sqrt(qbar / 1e4)`` clipped to [W/sqrt(10), W], W = 3 sqrt(10) (3 below 1000 psf,
-9.487 above 10,000 psf), or held constant (Figure 7-16); the square root by ``math.isqrt``
+``W sqrt(qbar / Q_hi)`` clipped to [W sqrt(Q_lo / Q_hi), W] with the break points Q_lo = 1000
+and Q_hi = 10,000 psf and W = 3 sqrt(10) (3 below 1000 psf, 9.487 above 10,000 psf; W, Q_lo
+and Q_hi are parameters), or held constant (Figure 7-16); the square root by ``math.isqrt``
 (integer).
 
 Error bound against ``tools.mrv.reference.DIReference.slow`` (same tables, same commands and
@@ -55,6 +56,8 @@ from fsw.mat3 import Inverse3
 from fsw.recip import recip
 
 WN_MAX_RAD_S = 3.0 * math.sqrt(10.0)    #: (7-1) reading A: 3 sqrt(10) above 10,000 psf
+WN_QBAR_LO_PSF = 1000.0                  #: (7-1) reading A: wn constant (W / sqrt(10)) below
+WN_QBAR_HI_PSF = 10_000.0                #: and constant (W) above
 B_ENTRY_MAX = 2.0
 B_COND_MAX = 288.0                       #: guard: |det B| >= 18 * 8 / 288 = 0.5
 SCHEDULED, CONSTANT = 0, 1               #: wn modes
@@ -69,8 +72,8 @@ _F_SHIFT = QBAR_IN_FRAC + S_OVER_M_FRAC + COEF_Q.frac_bits - ACC_Q.frac_bits
 _G_SHIFT = DCM_IN_FRAC                   # c3j (Q14) * g (Q16) -> Q16
 _NUM_FRAC = VEL_IN_FRAC + ACC_Q.frac_bits        # u (f + c g): Q22
 _DEN_UP = _NUM_FRAC - 2 * VEL_IN_FRAC            # Da (Q12) to the numerator's scale
-#: sqrt(qbar_raw) * 2**20 * W * _WN_K1 >> 55 = W sqrt(qbar / 1e4) in RATE_Q (qbar_raw at 2^-3 psf)
-_WN_K1 = math.sqrt(2.0**-QBAR_IN_FRAC / 1e4) * 2**35
+#: sqrt(qbar_raw) * 2**20 * _wn_k >> 55 = W sqrt(qbar / Q_hi) in RATE_Q (qbar_raw at 2^-3 psf),
+#: _wn_k = W sqrt(2^-3 / Q_hi) 2^35 < 2^36 (W <= 30 rad/s, Q_hi >= 100 psf): a product < 2^72
 _WN_ROOT_UP = 40
 _WN_SHIFT = 20 + 35 - _R
 
@@ -115,15 +118,19 @@ class SlowLoop:
         self.wn = self._wn_lo
 
     def configure(self, zeta: float, order: int, wn_mode: int, wn_const_rad_s: float,
-                  wn_max_rad_s: float = WN_MAX_RAD_S) -> None:
-        """Damping, order (1 or 2), wn mode, the constant wn and the schedule's top W (rad/s:
-        ``W sqrt(qbar / 1e4)`` clipped to [W/sqrt(10), W], (7-1) reading A); state kept."""
+                  wn_max_rad_s: float = WN_MAX_RAD_S, qbar_lo_psf: float = WN_QBAR_LO_PSF,
+                  qbar_hi_psf: float = WN_QBAR_HI_PSF) -> None:
+        """Damping, order (1 or 2), wn mode, the constant wn, the schedule's top W (rad/s) and
+        break points Q_lo < Q_hi (psf): ``W sqrt(qbar / Q_hi)`` clipped to
+        [W sqrt(Q_lo / Q_hi), W], (7-1) reading A; state kept."""
         if order not in (1, 2) or wn_mode not in (SCHEDULED, CONSTANT):
             raise ValueError(f"order must be 1 or 2 and wn_mode 0 or 1, got {order}, {wn_mode}")
+        if not 0.0 < qbar_lo_psf < qbar_hi_psf:
+            raise ValueError(f"the wn break points must be 0 < Q_lo < Q_hi, got {qbar_lo_psf:g}, {qbar_hi_psf:g} psf")
         self.order, self.wn_mode = order, wn_mode
         self._wn_hi = RATE_Q.from_float(wn_max_rad_s)
-        self._wn_lo = RATE_Q.from_float(wn_max_rad_s / math.sqrt(10.0))
-        self._wn_k = round(wn_max_rad_s * _WN_K1)
+        self._wn_lo = RATE_Q.from_float(wn_max_rad_s / math.sqrt(qbar_hi_psf / qbar_lo_psf))
+        self._wn_k = round(wn_max_rad_s * (math.sqrt(2.0**-QBAR_IN_FRAC / qbar_hi_psf) * 2**35))
         self._wn_const = RATE_Q.from_float(wn_const_rad_s)
         self._zeta_dt = round(zeta * self._dt)                      # GAIN_FRAC
         self._inv_2zeta = round(2**GAIN_FRAC / (2.0 * zeta))        # GAIN_FRAC
@@ -141,7 +148,8 @@ class SlowLoop:
         k[2] = 0
 
     def schedule(self, qbar: int) -> int:
-        """wn (RATE_Q) from qbar (2^-3 psf) by (7-1) reading A, or the constant."""
+        """wn (RATE_Q) from qbar (2^-3 psf) by (7-1) reading A (:meth:`configure`), or the
+        constant."""
         if self.wn_mode == CONSTANT:
             return self._wn_const
         q = qbar if qbar > 0 else 0

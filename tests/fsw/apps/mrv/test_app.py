@@ -349,3 +349,39 @@ def test_wn_schedule_top_and_guidance_damping_are_parameters(codec):
     g = f.app.ctrl.guide
     assert g._twz == round(2.0 * 0.7 * 0.2 * 2**30)      # 2 zh wh, Q30 (GUID_WH 0.2 rad/s)
     assert mrv.SCENARIO_KEYS["control.wn_max"] == "CTRL_WN_MAX" and mrv.SCENARIO_KEYS["guidance.zh"] == "GUID_ZH"
+
+
+def test_wn_schedule_break_points_are_parameters(codec):
+    # (7-1) reading A with break points Q_lo, Q_hi (CTRL_WN_QLO / CTRL_WN_QHI):
+    # W sqrt(qbar / Q_hi) clipped to [W sqrt(Q_lo / Q_hi), W]. Defaults 1000 / 10,000 psf:
+    # the document's 3 rad/s below 1000 psf and 3 sqrt(4000 / 1000) = 6 rad/s at 4000 psf.
+    # Moved in flight to 2000 / 8000 psf (W = 3 sqrt(10) = 9.487): W / 2 = 4.743 below 2000,
+    # W sqrt(4000 / 8000) = 6.708 at 4000, W above 8000 psf (1 LSB of RATE_Q: 6e-8 rad/s).
+    # Before: no such parameters (the break points were constants of slow_loop.py).
+    f = Feed(_app(codec))
+    f.run(50)
+    sl = f.app.ctrl.slow_loop
+    q = lambda psf: round(psf / S.qbar_psf)  # noqa: E731
+    wn = lambda psf: sl.schedule(q(psf)) * 2.0**-24  # noqa: E731
+    w = 3.0 * math.sqrt(10.0)
+    assert wn(500.0) == pytest.approx(3.0, abs=1e-6) and wn(4000.0) == pytest.approx(6.0, abs=1e-6)
+    assert f.app.params.update({"CTRL_WN_QLO": 2000.0, "CTRL_WN_QHI": 8000.0}) is None
+    f.app.apply_param_changes()
+    assert wn(1000.0) == pytest.approx(w / 2.0, abs=1e-6)
+    assert wn(4000.0) == pytest.approx(w * math.sqrt(0.5), abs=1e-6)
+    assert wn(9000.0) == pytest.approx(w, abs=1e-6)
+    assert mrv.SCENARIO_KEYS["control.wn_qbar_lo_psf"] == "CTRL_WN_QLO"
+    assert mrv.SCENARIO_KEYS["control.wn_qbar_hi_psf"] == "CTRL_WN_QHI"
+
+
+@pytest.mark.parametrize("changes, words", [
+    ({"CTRL_WN_QLO": 10_000.0, "CTRL_WN_QHI": 5000.0}, ("CTRL_WN_QLO", "below", "CTRL_WN_QHI")),
+    ({"CTRL_WN_QLO": 10_000.0}, ("CTRL_WN_QLO", "below")),          # equal to the default Q_hi
+    ({"CTRL_WN_QHI": 50.0}, ("CTRL_WN_QHI",)),                      # under its 100 psf minimum
+    ({"CTRL_WN_QLO": 0.0}, ("CTRL_WN_QLO",)),                       # under its 10 psf minimum
+])
+def test_wn_break_points_out_of_order_or_range_are_refused(codec, changes, words):
+    p = mrv.new_param_table()
+    why = p.update(changes)
+    assert why is not None and all(w in why for w in words), why
+    assert p.values()["CTRL_WN_QLO"] == 1000.0 and p.values()["CTRL_WN_QHI"] == 10_000.0  # unchanged
