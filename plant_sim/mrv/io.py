@@ -34,7 +34,7 @@ FRAME_SIGNALS = {
     "IMU": (("P", "p_rad_s"), ("Q", "q_rad_s")), "IMU_R": (("R", "r_rad_s"),),
     "INS_U": (("U", "u_fps"),), "INS_V": (("V", "v_fps"),), "INS_W": (("W", "w_fps"),),
     "INS_VH": (("VH", "vh_fps"),),
-    "INS_ATT": (("C31", "c31"), ("C32", "c32")), "INS_C33": (("C33", "c33"),),
+    "INS_ATT": (("C31", "c31"), ("C32", "c32")), "INS_C33": (("C33", "c33"), ("PSI", "psi")),
     "INS_H": (("H", "h_ft"),), "INS_HDOT": (("HDOT", "hdot_fps"),),
     "AIR": (("QBAR", "qbar_psf"),),
 }

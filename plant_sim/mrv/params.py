@@ -176,7 +176,8 @@ class SensorScales:
 
     Chosen so that each quantisation is far below what the loops resolve: rate 2^-12 rad/s
     (0.014 deg/s), body velocity 2^-6 ft/s, direction cosines 2^-14, altitude 0.5 ft, vertical
-    speed 2^-4 ft/s, dynamic pressure 2^-3 psf. Ranges: the integers are signed 32 bit.
+    speed 2^-4 ft/s, dynamic pressure 2^-3 psf, heading 2^-16 turn (0.0055 deg). Ranges: the
+    integers are signed 32 bit, the heading 16 bit unsigned (wrapped).
     """
 
     rate_rad_s: float = 2.0**-12
@@ -185,6 +186,7 @@ class SensorScales:
     h_ft: float = 0.5
     hdot_fps: float = 2.0**-4
     qbar_psf: float = 2.0**-3
+    heading_rad: float = 2.0 * math.pi / 65536.0   #: BAM16: the heading wraps at 2 pi
 
 
 @dataclass(frozen=True)

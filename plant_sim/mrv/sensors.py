@@ -32,7 +32,10 @@ SIGNALS = (
     ("hdot_fps", "hdot_fps", "hdot_fps", "hdot_fps"),
     ("vh_fps", "vh_fps", "vel_fps", "vel_fps"),
     ("qbar_psf", "qbar_psf", "qbar_psf", None),
+    ("psi", "psi_rad", "heading_rad", "dcm"),
 )
+#: outputs that wrap (modulus of the raw integer): the heading, a 16-bit angle in [0, 2 pi)
+WRAPPED = {"psi": 1 << 16}
 
 _I32 = 2**31 - 1
 
@@ -46,10 +49,12 @@ class Sensors:
         self.scales = scales
         self.sigma = sigma
         self._rng = np.random.default_rng(seed)
-        # per output: (name, Truth attribute or None, C_b^n row, col, LSB, noise attribute)
+        # per output: (name, Truth attribute or None, C_b^n row, col, LSB, noise attribute,
+        # modulus of a wrapping output or 0)
         self._plan = tuple((name, None if isinstance(src, tuple) else src,
                             *(src if isinstance(src, tuple) else (0, 0)),
-                            getattr(scales, scale), noise) for name, src, scale, noise in SIGNALS)
+                            getattr(scales, scale), noise, WRAPPED.get(name, 0))
+                           for name, src, scale, noise in SIGNALS)
 
     def lsb(self, name: str) -> float:
         """LSB (physical units per count) of output ``name``."""
@@ -62,13 +67,13 @@ class Sensors:
         """Raw integer outputs, one per :data:`SIGNALS` name."""
         out = {}
         c_bn = truth.c_bn
-        for name, attr, row, col, lsb, noise in self._plan:
+        for name, attr, row, col, lsb, noise, modulus in self._plan:
             value = c_bn[row][col] if attr is None else getattr(truth, attr)
             if self.noise:
                 sd = value * self.sigma.qbar_frac if noise is None else getattr(self.sigma, noise)
                 value += float(self._rng.normal(0.0, abs(sd)))
             raw = round(value / lsb)
-            out[name] = max(-_I32 - 1, min(_I32, raw))
+            out[name] = raw % modulus if modulus else max(-_I32 - 1, min(_I32, raw))
         return out
 
     def decode(self, raw: dict[str, int]) -> dict[str, float]:

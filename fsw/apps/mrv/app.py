@@ -3,7 +3,7 @@ frames to the fixed-point chain (:class:`fsw.apps.mrv.controller.MrvController`)
 
 Inputs (DBC ``mrv``): ``IMU`` (p, q), ``IMU_R`` (r), ``INS_U``, ``INS_V``, ``INS_W`` (body
 velocity), ``INS_VH`` (horizontal speed) and ``AIR`` (qbar) every 5th base tick (200 Hz);
-``INS_ATT`` (c31, c32), ``INS_C33``, ``INS_H`` and ``INS_HDOT`` every 10th (100 Hz). Every
+``INS_ATT`` (c31, c32), ``INS_C33`` (c33, heading), ``INS_H`` and ``INS_HDOT`` every 10th (100 Hz). Every
 sensor frame carries the low 16 bits of the tick its sample was taken at (``SAMPLE_TICK``);
 each input is aged by that tick, not by its arrival (:mod:`fsw.health`): a sample that arrives
 late is as stale as it is old, and a late IMU sample older than the deadline is FAILSAFE
@@ -67,6 +67,9 @@ FAST_DIV, SLOW_DIV, GUIDANCE_DIV = 5, 10, 50
 MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_IMU, HEALTH_INS, HEALTH_AIR = 1, 2, 4
 ELEVON_FRAC = 16          #: ELEVON_A/B deflections: 2^-16 rad per count
+HEADING_BITS = 16         #: INS_C33.PSI: heading, 2^-16 turn per count (BAM16, unsigned)
+_HEADING_LSB = 2.0 * math.pi / (1 << HEADING_BITS)   #: rad per count (telemetry only)
+_HEADING_HALF = 1 << (HEADING_BITS - 1)
 _ELEVON_SHIFT = DEFL_Q.frac_bits - ELEVON_FRAC
 _NO_FRAMES = ()
 _DET_LSB = 2.0 ** (-3 * NMAT_Q.frac_bits)   #: det N of fsw.mat3 (three NMAT_Q factors)
@@ -131,7 +134,7 @@ _SAMPLE_SLOTS = tuple(tuple(_SLOT[n] for n in frames) for _, frames in SAMPLES)
 S_IMU, S_VEL, S_ATT, S_VERT = 0, 1, 2, 3      #: index of each sample in SAMPLES
 _INS_SAMPLES = (S_VEL, S_ATT, S_VERT)
 #: staging words of the split samples (index into MrvApp.staged)
-_P, _Q, _R, _U, _V, _W, _VH, _C31, _C32, _C33, _H, _HDOT = range(12)
+_P, _Q, _R, _U, _V, _W, _VH, _C31, _C32, _C33, _PSI, _H, _HDOT = range(13)
 
 #: (frame, signal) -> the scale the laws are built for; build() refuses a DBC that differs
 LAW_SCALES = {
@@ -139,7 +142,7 @@ LAW_SCALES = {
     ("INS_U", "U"): 2.0**-VEL_IN_FRAC, ("INS_V", "V"): 2.0**-VEL_IN_FRAC,
     ("INS_W", "W"): 2.0**-VEL_IN_FRAC, ("INS_VH", "VH"): 2.0**-VEL_IN_FRAC,
     ("INS_ATT", "C31"): 2.0**-DCM_IN_FRAC, ("INS_ATT", "C32"): 2.0**-DCM_IN_FRAC,
-    ("INS_C33", "C33"): 2.0**-DCM_IN_FRAC, ("INS_H", "H"): 2.0**-H_IN_FRAC,
+    ("INS_C33", "C33"): 2.0**-DCM_IN_FRAC, ("INS_C33", "PSI"): _HEADING_LSB, ("INS_H", "H"): 2.0**-H_IN_FRAC,
     ("INS_HDOT", "HDOT"): 2.0**-HDOT_IN_FRAC, ("AIR", "QBAR"): 2.0**-QBAR_IN_FRAC,
     ("ELEVON_A", "D_R"): 2.0**-ELEVON_FRAC, ("ELEVON_A", "D_L"): 2.0**-ELEVON_FRAC,
     ("ELEVON_B", "D_T"): 2.0**-ELEVON_FRAC, ("ELEVON_B", "D_B"): 2.0**-ELEVON_FRAC,
@@ -199,12 +202,13 @@ class MrvApp:
         self.p = self.q = self.r = 0
         self.u = self.v = self.w = self.vh = 0
         self.c31, self.c32, self.c33 = 0, 0, 1 << DCM_IN_FRAC
+        self.psi = 0              # INS heading, BAM16 (telemetry only)
         self.h = self.hdot = self.qbar = 0
         n = len(SENSOR_FRAMES)
         self.valid = [0] * n      # STATUS bit 0 of each frame's newest sample
         self.sample = [0] * n     # its SAMPLE_TICK (16 bits)
         self.pending = [0] * n    # 1: a sample arrived since the last intake
-        self.staged = [0] * 12    # the split samples' words as they arrive (_P ... _HDOT)
+        self.staged = [0] * 13    # the split samples' words as they arrive (_P ... _HDOT)
         self.staged[_C33] = self.c33
         self.mismatches = [0] * len(SAMPLES)   # samples refused: halves of different ticks
         self.imu_ok = self.ins_ok = self.air_ok = 0
@@ -306,6 +310,7 @@ class MrvApp:
             st[_C32] = signals["C32"]
         elif name == "INS_C33":
             st[_C33] = signals["C33"]
+            st[_PSI] = signals["PSI"]
         elif name == "INS_H":
             st[_H] = signals["H"]
         elif name == "INS_HDOT":
@@ -351,6 +356,7 @@ class MrvApp:
             self.c31 = st[_C31]
             self.c32 = st[_C32]
             self.c33 = st[_C33]
+            self.psi = st[_PSI]
         if self._whole(S_VERT, tick):
             self.h = st[_H]
             self.hdot = st[_HDOT]
@@ -436,10 +442,11 @@ class MrvApp:
         c = self.ctrl
         fl = c.flow
         a, rq = ANGLE_Q.lsb, 2.0**-RATE_IN_FRAC
-        # pitch theta = asin(-c31) from the DCM row; no yaw: the INS frames carry only the
-        # third row of C_b^n (no heading), so ATTITUDE.yaw is 0
+        # pitch theta = asin(-c31) from the DCM row; yaw the INS heading, into [-pi, pi)
         theta = math.asin(max(-1.0, min(1.0, -self.c31 * 2.0**-DCM_IN_FRAC)))
-        tlm.attitude(ms, fl.phi * a, theta, 0.0, self.p * rq, self.q * rq, self.r * rq)
+        psi = self.psi
+        yaw = (psi - 2 * _HEADING_HALF if psi >= _HEADING_HALF else psi) * _HEADING_LSB
+        tlm.attitude(ms, fl.phi * a, theta, yaw, self.p * rq, self.q * rq, self.r * rq)
         d = c.fast_loop.d
         lim = math.radians(20.0)
         tlm.servo_output_raw(ms * 1000, [1500 + round(500 * x * DEFL_Q.lsb / lim) for x in d])

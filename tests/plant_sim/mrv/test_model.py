@@ -214,3 +214,17 @@ def test_settings_keys_and_refusals():
         MrvSettings.from_overrides({"vehicle.cg_frac": 0.9})
     with pytest.raises(SettingError):
         MrvSettings.from_overrides({"vehicle.mass": 1.0})
+
+
+@pytest.mark.parametrize("heading_deg", [90.0, 250.0, 359.999])
+def test_heading_output_is_a_wrapped_bam16(heading_deg):
+    # INS_C33.PSI: the heading psi = atan2(c21, c11) of C_b^n as a 16-bit angle in [0, 2 pi),
+    # 2^-16 turn per count; the entry flies east (90 deg: 16384 counts); 250 deg (truth psi
+    # -110 deg) is 45,511 counts; 359.999 deg rounds to 65536 and wraps to 0
+    plant = MrvPlant()
+    plant.state = MrvPlant.initial_state(300_000.0, 12_500.0, math.radians(-15.0), math.radians(heading_deg))
+    truth = plant.truth()
+    raw = Sensors(noise=False).measure(truth)["psi"]
+    assert raw == round(heading_deg / 360.0 * 65536) % 65536
+    assert 0 <= raw < 65536
+    assert math.degrees(truth.psi_rad) % 360.0 == pytest.approx(heading_deg, abs=1e-9)

@@ -52,7 +52,7 @@ class Feed:
                        ("INS_U", {"U": w["u"]}), ("INS_V", {"V": w["v"]}), ("INS_W", {"W": w["w"]}),
                        ("INS_VH", {"VH": w["vh"]}), ("AIR", {"QBAR": w["qbar"]})]
         if k % 10 == 0:
-            frames += [("INS_ATT", {"C31": w["c31"], "C32": w["c32"]}), ("INS_C33", {"C33": w["c33"]}),
+            frames += [("INS_ATT", {"C31": w["c31"], "C32": w["c32"]}), ("INS_C33", {"C33": w["c33"], "PSI": w.get("psi", 0)}),
                        ("INS_H", {"H": w["h"]}), ("INS_HDOT", {"HDOT": w["hdot"]})]
         for name, sig in frames:
             if name not in self.drop:
@@ -292,7 +292,7 @@ def test_dcm_row_halves_of_different_ticks_are_not_used_as_one(codec):
     a = f.app
     old = (a.c31, a.c32, a.c33)
     f.wd.update(c32=round(0.5 / S.dcm), c33=round(0.85 / S.dcm))
-    _skewed_tick(f, "INS_C33", {"C33": old[2]})
+    _skewed_tick(f, "INS_C33", {"C33": old[2], "PSI": 0})
     assert (a.c31, a.c32, a.c33) == old
     assert a.stats()["samples"]["INS_ATT"]["mismatches"] == 1
     f.run(10)
@@ -318,17 +318,21 @@ class _Tlm:
 def test_attitude_telemetry_is_roll_and_pitch_of_the_ins():
     # ATTITUDE carries the Euler roll phi = atan2(c32, c33) (4-13) and the pitch
     # theta = asin(-c31) of the INS DCM row (3-2-1 Euler angles; not the angle of attack)
+    # and the yaw of the INS heading (INS_C33.PSI, BAM16: 0.0055 deg per count) in
+    # [-180, 180) deg as MAVLink has it: 250 deg is sent as -110 deg (before: yaw 0 always)
     p = mrv.new_param_table()
     tlm = _Tlm()
     app = mrv.build(p, tlm, E2ECodec(dbc_path(mrv.APP), rx_names=mrv.RX_NAMES), C)
     f = Feed(app)
     f.wd.update(words(9000.0, 6 * DEG, 0.0, (0.0, 0.0, 0.0), 20 * DEG, -7 * DEG, 3400.0, 80_000.0,
                       0.0, 8990.0))
-    f.run(200)
-    roll, pitch, yaw = tlm.att[-1][:3]
-    assert math.degrees(roll) == pytest.approx(20.0, abs=0.01)      # DCM LSB 2^-14: 0.004 deg
-    assert math.degrees(pitch) == pytest.approx(-7.0, abs=0.01)
-    assert yaw == 0.0
+    for heading, yaw_deg in ((30.0, 30.0), (250.0, -110.0)):
+        f.wd["psi"] = round(heading / 360.0 * 65536)
+        f.run(200)
+        roll, pitch, yaw = tlm.att[-1][:3]
+        assert math.degrees(roll) == pytest.approx(20.0, abs=0.01)      # DCM LSB 2^-14: 0.004 deg
+        assert math.degrees(pitch) == pytest.approx(-7.0, abs=0.01)
+        assert math.degrees(yaw) == pytest.approx(yaw_deg, abs=0.003)   # half a BAM16 count
     assert math.degrees(tlm.nvf["alpha"]) == pytest.approx(6.0, abs=0.01)
 
 

@@ -64,7 +64,7 @@ def flight(n: int = N):
         if k % 10 == 0:
             frames.append(("INS_ATT", {"STATUS": 0 if k == 250 else 1, "C31": w["c31"],
                                        "C32": w["c32"], "SAMPLE_TICK": t}))
-            frames.append(("INS_C33", {"STATUS": 1, "C33": w["c33"], "SAMPLE_TICK": t}))
+            frames.append(("INS_C33", {"STATUS": 1, "C33": w["c33"], "PSI": (k * 997) & 0xFFFF, "SAMPLE_TICK": t}))
             if not 460 <= k < 510:                            # altitude lost 50 ms: held
                 frames.append(("INS_H", {"STATUS": 1, "H": w["h"], "SAMPLE_TICK": t}))
             frames.append(("INS_HDOT", {"STATUS": 1, "HDOT": w["hdot"], "SAMPLE_TICK": t}))
