@@ -4,9 +4,11 @@ What the controller of the document reads (section 4.2 and 5): body rates p, q, 
 velocity u, v, w and the direction cosines c31, c32, c33 of C_b^n (strapdown INS: "the
 transformation is naturally computed by strapdown inertial navigation systems"); altitude,
 vertical speed and horizontal speed (INS, for the guidance); dynamic pressure (air data, for
-the qbar S L of (5-6) and the schedule (7-1)). Each output is ``round(value / LSB)`` with the
-LSB of :class:`~plant_sim.mrv.params.SensorScales`, saturated to signed 32 bit; white noise of
-:class:`~plant_sim.mrv.params.SensorNoise` is added first when enabled (seeded numpy
+the qbar S L of (5-6) and the schedule (7-1)); and the INS heading psi (telemetry only: no law
+reads it). Each output is ``round(value / LSB)`` with the LSB of
+:class:`~plant_sim.mrv.params.SensorScales`, saturated to signed 32 bit (the heading wrapped
+to 16 bits instead: [0, 2 pi)); white noise of :class:`~plant_sim.mrv.params.SensorNoise` is
+added first when enabled (seeded numpy
 generator, so a run is repeatable).
 """
 
