@@ -10,8 +10,8 @@ first two-process run: ``plant_sim/mrv/scenarios/mrv_nominal.toml``), plus the t
 figures the README quotes against the float reference (``python -m tools.mrv.sim entry``:
 h_min 68,473 ft, qbar_max 10,081 psf, level at 88.8 s).
 
-CI cost: one run, about 25-35 s of CPU in this process (``bench/bench_mrv.py --sim-s 230``),
-more wall time on a loaded machine.
+CI cost: one run, 39-46 s of CPU for this module (pytest's start-up included; measured at load
+8-12 on the 2-core machine, where it took 3-6 min of wall time).
 """
 
 from __future__ import annotations
