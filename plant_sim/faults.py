@@ -39,14 +39,30 @@ One fault of ``fault.kind`` over the window [``fault.from_s``, ``fault.from_s + 
               (id 0x7FF, in no catalog: dropped as unknown); both counted as ``corrupted``
 ``duplicate`` every ``fault.every``-th frame sent twice, same bytes (``duplicated``; the
               receiver drops the copy on its repeated alive counter)
+``noise``     a noise burst: a normal random value of standard deviation ``fault.noise`` (the
+              signal's DBC unit, ``fault.seed``) added to every frame's signal, rounded to the
+              nearest count and saturated at the DBC range (``altered``)
+``loss``      every frame of the window lost with probability ``fault.loss_pct`` % (``fault.seed``);
+              its alive counter still advances, so the receiver counts the gap (``dropped``)
+``reorder``   every ``fault.every``-th frame of the window held back ``fault.ticks`` ticks (at
+              least 1) while the frames after it pass: it arrives after the frame of the tick
+              ``fault.ticks`` later, out of order (``reordered``). Profile 2's 4-bit alive
+              counter has no sequence window: the receiver takes the late frame as a new one (a
+              counter step of 16 - ``fault.ticks``) and counts the three jumps around it (2, then
+              16 - ticks, then ticks + 1) as 16 lost frames per late frame, isolated late frames
+              of 1..14 ticks (``fault.every`` > ``fault.ticks`` + 1)
 ``hardover``  the command signal ``fault.actuator`` replaced by the DBC limit of its raw range
               (``fault.hardover = max | min``) in every frame of it the plant receives in the
               window: the actuator is driven to its stop whatever the flight software commands
+``actuator_stuck``  the command signal ``fault.actuator`` keeps, at the plant, the raw value of
+              the first frame of it received in the window (``overridden``)
+``runaway``   the command signal ``fault.actuator`` ramps away from the raw value of the first
+              frame of the window at ``fault.runaway_per_s`` (its DBC unit per second, rounded to
+              the nearest count, saturated at the DBC range), whatever is commanded (``overridden``)
 
 Frames still held back when the run ends are never sent. ``injected`` counts every injected
-fault (the plant's ``faults_injected`` of ``summary.json``). No fsw restart: the lockstep
-protocol takes the fsw's ready announcement only before tick 0 and the supervisor of
-``hil run`` does not relaunch a process, so a restarted fsw cannot rejoin a run (README).
+fault (the plant's ``faults_injected`` of ``summary.json``). One kind per run. No fsw restart here
+(README, "Fault kinds and fault campaigns").
 """
 
 from __future__ import annotations
@@ -61,8 +77,10 @@ from e2e.p02 import e2e_p02_check
 from interfaces.can.codec import dbc_path
 from plant_sim.settings import Setting
 
-KINDS = ("none", "stuck", "bias", "drift", "delay", "jitter", "bitflip", "babble", "duplicate", "hardover")
-SIGNAL_KINDS = ("stuck", "bias", "drift")  #: faults on the signal's value, before encoding
+KINDS = ("none", "stuck", "bias", "drift", "noise", "delay", "jitter", "loss", "reorder", "bitflip", "babble",
+         "duplicate", "hardover", "actuator_stuck", "runaway")
+SIGNAL_KINDS = ("stuck", "bias", "drift", "noise")  #: faults on the signal's value, before encoding
+ACTUATOR_KINDS = ("hardover", "actuator_stuck", "runaway")  #: faults on a received command
 FOREIGN_ID = 0x7FF  #: the ``foreign`` babbling id: in no DBC of this project
 MAX_FLIP_BITS = 3   #: CRC-8H2F detects every error of up to 3 bits in an 8-byte frame (HD 4)
 _NOT_DATA = ("CRC", "ALIVE")
@@ -98,8 +116,12 @@ def frame_fault_settings(app: str, sensor_frames: tuple[str, ...], actuator_fram
                 doc="FRAME.SIGNAL the sensor and wire faults apply to (its frame for the wire faults)"),
         Setting("fault.bias", 0.0, -1e9, 1e9, "", "bias: added to the signal, in its DBC unit"),
         Setting("fault.drift_per_s", 0.0, -1e9, 1e9, "", "drift: ramp added to the signal, its DBC unit per second"),
-        Setting("fault.ticks", 0, 0, 10**5, "", "delay: ticks each frame is held; jitter: the largest hold", integer=True),
-        Setting("fault.every", 1, 1, 10**6, "", "bitflip, duplicate: every Nth frame in the window", integer=True),
+        Setting("fault.noise", 0.0, 0.0, 1e9, "", "noise: standard deviation added to the signal, in its DBC unit"),
+        Setting("fault.ticks", 0, 0, 10**5, "",
+                "delay: ticks each frame is held; jitter: the largest hold; reorder: ticks a frame is overtaken by",
+                integer=True),
+        Setting("fault.loss_pct", 0.0, 0.0, 100.0, "%", "loss: chance of each frame in the window being lost"),
+        Setting("fault.every", 1, 1, 10**6, "", "bitflip, duplicate, reorder: every Nth frame in the window", integer=True),
         Setting("fault.bits", 1, 1, MAX_FLIP_BITS, "", "bitflip: bits flipped per frame", integer=True),
         Setting("fault.e2e", "keep", choices=("keep", "recompute"),
                 doc="bitflip: keep = on the wire (E2E catches it), recompute = in the sensor (passes E2E)"),
@@ -107,9 +129,10 @@ def frame_fault_settings(app: str, sensor_frames: tuple[str, ...], actuator_fram
                 doc="babble: the frame's own id (bad CRC) or id 0x7FF (unknown)"),
         Setting("fault.babble_count", 1, 1, 100, "", "babble: extra frames per tick", integer=True),
         Setting("fault.actuator", default_actuator, choices=_data_signals(app, actuator_frames),
-                doc="hardover: FRAME.SIGNAL of the command driven to its limit"),
+                doc="hardover, actuator_stuck, runaway: FRAME.SIGNAL of the command overridden at the plant"),
         Setting("fault.hardover", "max", choices=("max", "min"), doc="hardover: which end of the DBC range"),
-        Setting("fault.seed", 0, 0, 2**31 - 1, "", "jitter, bitflip, babble: random seed", integer=True),
+        Setting("fault.runaway_per_s", 0.0, -1e9, 1e9, "", "runaway: rate of the command's ramp, its DBC unit per second"),
+        Setting("fault.seed", 0, 0, 2**31 - 1, "", "jitter, noise, loss, bitflip, babble: random seed", integer=True),
     ]
 
 
@@ -146,7 +169,7 @@ class FrameFaults:
         self._drop_every = faults["fault.drop_every"]
         self._count = 0
         self.injected = {"silenced": 0, "corrupted": 0, "dropped": 0, "altered": 0, "delayed": 0,
-                         "duplicated": 0, "hardover": 0}
+                         "duplicated": 0, "hardover": 0, "reordered": 0, "overridden": 0}
         self.legacy = start >= 0 or bool(self._corrupt_every) or bool(self._drop_every)
         from_s = faults["fault.from_s"]
         self.kind = faults["fault.kind"] if from_s >= 0 else "none"
@@ -154,7 +177,7 @@ class FrameFaults:
         self._k1 = round((from_s + faults["fault.for_s"]) / period_s)
         self.period_s = period_s
         self.target, self.signal = faults["fault.signal"].split(".")
-        if self.kind == "hardover":
+        if self.kind in ACTUATOR_KINDS:
             self.target, self.signal = faults["fault.actuator"].split(".")
         sig = codec.db.get_message_by_name(self.target).get_signal_by_name(self.signal)
         self._lo, self._hi = raw_range(sig)
@@ -169,9 +192,14 @@ class FrameFaults:
         self._babble_own = faults["fault.babble_id"] == "own"
         self._babble_count = faults["fault.babble_count"]
         self._hard = self._hi if faults["fault.hardover"] == "max" else self._lo
+        self._noise = faults["fault.noise"]
+        self._loss = faults["fault.loss_pct"] / 100.0
+        self._overtake = max(1, self._ticks)  # reorder: ticks a held frame is overtaken by
+        self._runaway_counts = faults["fault.runaway_per_s"] * period_s / self._scale  # per tick
         self._rng = random.Random(faults["fault.seed"])
         self._stuck: int | None = None
-        self._held: list[tuple[int, can.Message]] = []
+        self._held: list[tuple[int, can.Message]] = []  # delay / jitter: a FIFO
+        self._late: list[tuple[int, can.Message]] = []  # reorder: frames the later ones overtake
         self._release = -1
         self._n = 0  # frames of the target in the window
         message = codec.db.get_message_by_name(self.target)
@@ -202,7 +230,7 @@ class FrameFaults:
         if window and self.kind in SIGNAL_KINDS:
             self._alter_value(signals, k)
         flip_here = False
-        if window and self.kind in ("bitflip", "duplicate"):
+        if window and self.kind in ("bitflip", "duplicate", "reorder"):
             self._n += 1
             flip_here = self._n % self._every == 0
             if flip_here and self.kind == "bitflip" and self._recompute:
@@ -233,6 +261,13 @@ class FrameFaults:
                 self.injected["delayed"] += 1
             self._held.append((self._release, _copy(msg)))
             return ()
+        if kind == "loss" and self._rng.random() < self._loss:
+            self.injected["dropped"] += 1
+            return ()
+        if flip_here and kind == "reorder":
+            self.injected["reordered"] += 1
+            self._late.append((k + self._overtake, _copy(msg)))
+            return ()
         if flip_here and kind == "bitflip" and not self._recompute:
             for bit in self._rng.sample(range(8 * len(msg.data)), self._bits):
                 msg.data[bit >> 3] ^= 1 << (bit & 7)
@@ -250,6 +285,8 @@ class FrameFaults:
             new = self._stuck
         elif self.kind == "bias":
             new = self._sat(raw + round(self._bias / self._scale))
+        elif self.kind == "noise":
+            new = self._sat(raw + round(self._rng.gauss(0.0, self._noise) / self._scale))
         else:
             new = self._sat(raw + round(self._drift * (k - self._k0) * self.period_s / self._scale))
         signals[self.signal] = new
@@ -267,11 +304,13 @@ class FrameFaults:
 
     def tick_frames(self, k: int, stamp: float) -> tuple[can.Message, ...] | list[can.Message]:
         """Frames to send at tick ``k`` after its sensor frames: held frames now due, babble."""
-        if not self._held and (self.kind != "babble" or not self._in_window(k)):
+        if not self._held and not self._late and (self.kind != "babble" or not self._in_window(k)):
             return ()
         out = []
         while self._held and self._held[0][0] <= k:
             out.append(self._held.pop(0)[1])
+        while self._late and self._late[0][0] <= k:
+            out.append(self._late.pop(0)[1])
         if self.kind == "babble" and self._in_window(k):
             for _ in range(self._babble_count):
                 out.append(self._babble(stamp))
@@ -291,9 +330,19 @@ class FrameFaults:
 
     def command(self, name: str, signals: dict, k: int) -> dict:
         """A received command frame's signals as the actuator sees them at tick ``k``."""
-        if self.kind == "hardover" and name == self.target and self._in_window(k):
+        if name != self.target or self.kind not in ACTUATOR_KINDS or not self._in_window(k):
+            return signals
+        if self.kind == "hardover":
             signals[self.signal] = self._hard
             self.injected["hardover"] += 1
+            return signals
+        if self._stuck is None:
+            self._stuck = signals[self.signal]
+        if self.kind == "actuator_stuck":
+            signals[self.signal] = self._stuck
+        else:
+            signals[self.signal] = self._sat(self._stuck + round(self._runaway_counts * (k - self._k0)))
+        self.injected["overridden"] += 1
         return signals
 
 

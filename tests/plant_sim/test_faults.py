@@ -102,6 +102,104 @@ def test_jitter_holds_each_frame_0_to_n_ticks_in_order_without_loss(seed):
     assert again == [k for k, _ in frames]  # the seed makes it reproducible
 
 
+def test_noise_burst_has_the_standard_deviation_asked_in_the_dbc_unit_and_is_zero_mean():
+    # sd 0.5 rad/s at 128 counts per rad/s: 64 counts. Over 2000 frames the sample sd of a normal
+    # is within 5 % of 64 (its relative standard error is 1/sqrt(2 n) = 1.6 %: 3 sigma) and the
+    # mean within 3 sd/sqrt(n) = 4.3 counts of 0; nothing outside the window, frames all intact
+    kw = {"fault.from_s": 0.1, "fault.for_s": 2.0, "fault.kind": "noise", "fault.noise": 0.5, "fault.seed": 3}
+    f = faults_of(**kw)
+    arrivals, rx = fly(f, n=2200, rate=lambda k: 0)
+    got = {k: s["ROLL_RATE"] for k, s in good(arrivals)}
+    burst = [got[k] for k in range(100, 2100)]
+    mean = sum(burst) / len(burst)
+    sd = (sum((x - mean) ** 2 for x in burst) / (len(burst) - 1)) ** 0.5
+    assert abs(sd - 64.0) < 0.05 * 64.0 and abs(mean) < 4.3
+    assert all(got[k] == 0 for k in (*range(100), *range(2100, 2200)))
+    assert f.injected["altered"] == 2000 and rx.counters().ok == 2200
+    assert {k: s["ROLL_RATE"] for k, s in good(fly(faults_of(**kw), n=2200, rate=lambda k: 0)[0])} == got  # seeded
+
+
+def test_noise_saturates_at_the_dbc_range():
+    # sd 1000 rad/s = 128000 counts about a value at the top (32767): about half the draws
+    # would exceed the DBC range [-256|255.99] rad/s; every one is clamped to it, none wraps
+    f = faults_of(**WINDOW, **{"fault.kind": "noise", "fault.noise": 1000.0})
+    got = [s["ROLL_RATE"] for k, s in good(fly(f, rate=lambda k: 32767)[0]) if K0 <= k < K1]
+    assert len(got) == K1 - K0 and got.count(32767) > 10 and got.count(-32768) > 10
+    assert all(-32768 <= x <= 32767 for x in got)
+
+
+@pytest.mark.parametrize("pct", [10.0, 50.0])
+def test_loss_drops_that_share_of_the_windows_frames_and_the_receiver_counts_each(pct):
+    # 2000 frames in the window: the count lost is binomial(2000, p); 4 sd of it is
+    # 4 sqrt(2000 p (1 - p)) = 54 (p = 0.1) or 89 (p = 0.5) frames. Isolated and short runs of
+    # losses (< 16 in a row: (1/2)^16 per frame at 50 %) are all seen by the 4-bit alive counter.
+    f = faults_of(**{"fault.from_s": 0.1, "fault.for_s": 2.0, "fault.kind": "loss", "fault.loss_pct": pct,
+                     "fault.seed": 5})
+    arrivals, rx = fly(f, n=2200)
+    seen = [s["SAMPLE_TICK"] for _, s in good(arrivals)]
+    lost = 2000 - sum(1 for j in seen if 100 <= j < 2100)
+    p = pct / 100
+    assert abs(lost - 2000 * p) < 4 * (2000 * p * (1 - p)) ** 0.5
+    assert f.injected["dropped"] == lost == rx.counters().lost
+    assert [j for j in seen if not 100 <= j < 2100] == [*range(100), *range(2100, 2200)]
+    assert seen == sorted(seen)  # lost, never reordered
+
+
+def test_loss_of_0_and_100_percent():
+    none = faults_of(**WINDOW, **{"fault.kind": "loss", "fault.loss_pct": 0.0})
+    assert len(good(fly(none)[0])) == 250 and none.injected["dropped"] == 0
+    every = faults_of(**WINDOW, **{"fault.kind": "loss", "fault.loss_pct": 100.0})
+    assert [s["SAMPLE_TICK"] for _, s in good(fly(every)[0])] == [*range(K0), *range(K1, 250)]
+    assert every.injected["dropped"] == K1 - K0
+
+
+@pytest.mark.parametrize("ticks", [1, 3])
+def test_reorder_delivers_every_nth_frame_after_the_frames_of_n_later_ticks(ticks):
+    # every 5th frame of the window (the 5th, 10th, ...: ticks 104, 109, ..., 149) held `ticks`
+    # ticks while the others pass: it arrives at tick j + ticks, after that tick's own frame
+    f = faults_of(**WINDOW, **{"fault.kind": "reorder", "fault.every": 5, "fault.ticks": ticks})
+    arrivals, rx = fly(f)
+    order = [s["SAMPLE_TICK"] for _, s in good(arrivals)]
+    at = {s["SAMPLE_TICK"]: k for k, s in good(arrivals)}
+    late = list(range(K0 + 4, K1, 5))
+    assert sorted(order) == list(range(250))                     # none lost, none repeated
+    assert all(at[j] == j + ticks for j in late) and all(at[j] == j for j in set(range(250)) - set(late))
+    for j in late:                                               # right after the frame of j + ticks
+        assert order.index(j) == order.index(j + ticks) + 1
+    assert f.injected["reordered"] == len(late) == 10
+    # E2E profile 2 cannot tell a late frame from a loss: the counter steps 2, 16 - ticks, ticks + 1
+    # around each, i.e. 1 + (15 - ticks) + ticks = 16 frames counted lost, and the late frame is taken
+    assert rx.counters().lost == 16 * len(late) and rx.counters().ok == 250
+
+
+@pytest.mark.parametrize("app, actuator, values, want", [
+    # VALVE [-1|1]: stuck at the first value of the window (-1 at tick K0) whatever follows
+    ("rv_roll", "VALVE_CMD.VALVE", lambda k: -1 if k % 3 == 1 else 1, -1),  # K0 = 100: -1
+    ("rollout", "STEER_CMD.DELTA_S", lambda k: k, K0),
+])
+def test_actuator_stuck_keeps_the_first_command_of_the_window_at_the_plant(app, actuator, values, want):
+    f = faults_of(app, **WINDOW, **{"fault.kind": "actuator_stuck", "fault.actuator": actuator})
+    frame, signal = actuator.split(".")
+    seen = [f.command(frame, {signal: values(k), "MODE": 1}, k)[signal] for k in range(250)]
+    assert seen[K0:K1] == [want] * (K1 - K0)
+    assert seen[:K0] + seen[K1:] == [values(k) for k in (*range(K0), *range(K1, 250))]
+    assert f.injected["overridden"] == K1 - K0
+
+
+def test_runaway_ramps_the_command_from_its_window_start_value_and_saturates():
+    # STEER_CMD.DELTA_S: 1e-4 rad per count, range [-3.2768|3.2767] rad. 2 rad/s = 2 mrad a tick
+    # = 20 counts a tick from the command at the onset (500 counts), whatever is commanded
+    # after (here 0); 20 counts a tick reaches 32767 after ceil(32267 / 20) = 1614 ticks
+    kw = {"fault.kind": "runaway", "fault.actuator": "STEER_CMD.DELTA_S", "fault.runaway_per_s": 2.0}
+    f = faults_of("rollout", **{"fault.from_s": 0.1, "fault.for_s": 2.0}, **kw)
+    seen = [f.command("STEER_CMD", {"DELTA_S": 500 if k == K0 else 0}, k)["DELTA_S"] for k in range(2200)]
+    assert seen[K0 - 1] == 0 and seen[K0] == 500 and seen[K0 + 1] == 520 and seen[K0 + 100] == 2500
+    assert seen[K0 + 1613] == 32760 and seen[K0 + 1614] == 32767 and set(seen[K0 + 1614:2100]) == {32767}
+    assert seen[2100:] == [0] * 100 and f.injected["overridden"] == 2000
+    down = faults_of("rollout", **WINDOW, **{**kw, "fault.runaway_per_s": -0.5})  # -5 counts a tick
+    assert [down.command("STEER_CMD", {"DELTA_S": 7}, k)["DELTA_S"] for k in (K0, K0 + 1, K1 - 1)] == [7, 2, -238]
+
+
 def test_bitflips_on_the_wire_are_all_caught_by_e2e():
     # CRC-8H2F (AUTOSAR E2E profile 2) has Hamming distance 4 over 8-byte frames: every pattern
     # of up to 3 flipped bits is detected. 3 bits in every frame over 2 s: 2000 of 2000 caught.
