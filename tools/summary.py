@@ -43,7 +43,7 @@ def wire_criterion(summary: dict) -> dict:
     Without injected frame faults (the plant's ``faults_injected`` all 0) both sides must have
     seen no lost frame, integrity (E2E) error, duplicate or tick gap. With injected faults the
     run must show exactly the faults injected: integrity errors = frames corrupted, lost frames
-    at most the frames dropped or silenced (the 4-bit alive counter cannot count a silence
+    at most the frames dropped or silenced, plus 16 per frame reordered (the 4-bit alive counter cannot count a silence
     longer than 15 frames) and, for isolated drops (``fault.drop_every`` >= 2: each a gap of one
     frame), at least all of them but the last (which no later frame may reveal), duplicates =
     frames duplicated, and no tick gap. A counter that was not reported fails.
@@ -54,7 +54,8 @@ def wire_criterion(summary: dict) -> dict:
         required = {k: 0 for k in WIRE_KEYS}
         return {"required": required, "actual": actual, "ok": False}
     dropped = int(injected.get("dropped", 0))
-    lost_max = dropped + int(injected.get("silenced", 0))
+    # a frame overtaken (fault.kind = reorder) is counted as 16 lost frames (plant_sim/faults.py)
+    lost_max = dropped + int(injected.get("silenced", 0)) + 16 * int(injected.get("reordered", 0))
     isolated = int((summary.get("settings") or {}).get("fault.drop_every", 0) or 0) >= 2
     lost_min = max(0, dropped - 1) if isolated else 0
     required = {"frames_lost": [lost_min, lost_max] if lost_max else 0,

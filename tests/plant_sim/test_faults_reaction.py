@@ -51,11 +51,35 @@ def test_rv_roll_delay_beyond_the_deadline_is_stale_5_ms_after_onset():
     ("bias", {"fault.bias": 20.0}, "altered", 200),
     ("drift", {"fault.drift_per_s": 100.0}, "altered", 200),
     ("bitflip", {"fault.e2e": "recompute", "fault.bits": 3}, "altered", 200),
+    ("noise", {"fault.noise": 5.0}, "altered", 200),
+    ("reorder", {"fault.every": 10, "fault.ticks": 1}, "reordered", 20),  # 1 ms late: within the deadline
+    ("actuator_stuck", {}, "overridden", 200),
+    ("runaway", {"fault.runaway_per_s": 10.0}, "overridden", 200),
 ])
 def test_rv_roll_no_reaction_to_faults_that_leave_the_input_fresh_and_intact(kind, extra, counter, least):
     run, _ = flight(**RV, **{"fault.kind": kind, **extra})
     assert changes(run) == []
     assert least <= run.faults.injected[counter] <= 200  # the fault was there, in the 200-tick window
+
+
+def test_rv_roll_total_frame_loss_is_stale_5_ms_after_onset_like_a_silence():
+    # every frame of [200, 400) lost: the last sample is tick 199, stale at 205 (HLTH_RATE_TMO
+    # = 5 ms); the first frame after the window is fresh. The 4-bit alive counter cannot count
+    # 200 losses (200 mod 16 = 8 counted): the monitor's freshness is what sees them
+    run, _ = flight(**RV, **{"fault.kind": "loss", "fault.loss_pct": 100.0})
+    assert changes(run) == [(205, "FAILSAFE"), (400, "ACTIVE")]
+    assert run.faults.injected["dropped"] == 200 and run.fsw_codec.counters().lost == 200 % 16
+
+
+def test_rv_roll_a_frame_overtaken_beyond_the_deadline_is_taken_as_the_newest_and_is_stale():
+    # every 10th frame of [200, 400) (ticks 209, 219, ..., 399) arrives 7 ticks late, after the
+    # frame of tick j + 7: its 7-tick-old SAMPLE_TICK (> HLTH_RATE_TMO = 5 ms) replaces the newer
+    # sample, so the monitor reads stale at j + 7 and fresh again at the next frame. E2E profile 2
+    # counts 16 lost frames around each late one (plant_sim/faults.py) and detects no reordering
+    run, _ = flight(**RV, **{"fault.kind": "reorder", "fault.every": 10, "fault.ticks": 7})
+    want = [e for j in range(209, 400, 10) for e in ((j + 7, "FAILSAFE"), (j + 8, "ACTIVE"))]
+    assert changes(run) == want
+    assert run.faults.injected["reordered"] == 20 and run.fsw_codec.counters().lost == 16 * 20
 
 
 def test_rv_roll_wire_bitflips_failsafe_for_exactly_the_tick_of_each_corrupt_frame():
@@ -101,6 +125,21 @@ def test_rollout_babble_on_wheel_speeds_releases_the_brakes_and_a_steering_hardo
     (k_fail, what), *rest = [(k, t) for k, t in run.app.events[1:]]
     assert what.startswith("steering axis FAILED") and 500 <= k_fail <= 600
     assert [t.split(":")[0] for _, t in rest] == ["DEGRADED"]
+
+
+def test_rollout_steering_runaway_is_detected_and_a_stuck_steering_is_not():
+    # the nose-wheel command ramping away at 0.5 rad/s from its value at the onset (0.2 s): the
+    # steering monitor's model and the measured angle part by more than STR_FAIL_TOL for
+    # STR_FAIL_TIME = 0.3 s: failed, latched (DEGRADED) 0.3 s at the earliest after the onset
+    base = {"run.duration_s": 1.0, "fault.from_s": 0.2, "fault.for_s": 0.8, "fault.actuator": "STEER_CMD.DELTA_S"}
+    run, _ = flight("rollout_normal", **base, **{"fault.kind": "runaway", "fault.runaway_per_s": 0.5})
+    (k_fail, what), *rest = [(k, t) for k, t in run.app.events[1:]]
+    assert what.startswith("steering axis FAILED") and 500 <= k_fail <= 700
+    assert [t.split(":")[0] for _, t in rest] == ["DEGRADED"]
+    # stuck where it was at 0.2 s: the nominal roll-out commands little steering after it, the
+    # model and the measured angle stay within the tolerance: not detected (a limit of the monitor)
+    run, _ = flight("rollout_normal", **base, **{"fault.kind": "actuator_stuck"})
+    assert changes(run) == [] and run.faults.injected["overridden"] == 800
 
 
 def test_mrv_imu_babble_is_corrupt_and_a_delay_is_stale_by_its_sample_tick():

@@ -4,8 +4,9 @@
 fault row flown by the campaign in its worker (no bus) and the same settings flown by
 ``hil run`` (plant and fsw processes over localbus) must agree bit for bit: the fsw's digest
 (every frame it accepted, every tick it ran) and the plant's (every frame it sent or accepted,
-its float64 state each tick), with the same fault counts. One fault on the wire's timing
-(jitter, with the legacy drop fault beside it), one on the command side (hard-over). Before
+its float64 state each tick), with the same fault counts. Faults on the wire's timing
+(jitter, with the legacy drop fault beside it; frames out of order) and on the command side
+(hard-over, runaway). Before
 ``tools.inprocess`` applied faults, its digests were those of the unfaulted run.
 """
 
@@ -24,6 +25,8 @@ BASE = {"run.duration_s": "0.5", "fault.from_s": "0.2", "fault.for_s": "0.15"}
 ROWS = {
     "jitter_and_drop": {"fault.kind": "jitter", "fault.ticks": "7", "fault.seed": "3", "fault.drop_every": "9"},
     "hardover": {"fault.kind": "hardover", "fault.hardover": "min"},
+    "reorder": {"fault.kind": "reorder", "fault.every": "5", "fault.ticks": "2"},
+    "runaway": {"fault.kind": "runaway", "fault.runaway_per_s": "20"},
 }
 
 
