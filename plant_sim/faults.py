@@ -61,8 +61,16 @@ One fault of ``fault.kind`` over the window [``fault.from_s``, ``fault.from_s + 
               the nearest count, saturated at the DBC range), whatever is commanded (``overridden``)
 
 Frames still held back when the run ends are never sent. ``injected`` counts every injected
-fault (the plant's ``faults_injected`` of ``summary.json``). One kind per run. No fsw restart here
-(README, "Fault kinds and fault campaigns").
+fault (the plant's ``faults_injected`` of ``summary.json``). One kind per run.
+
+fsw restart (besides any kind): ``fault.fsw_restart_s`` >= 0 kills the flight software after it
+has run the ticks before ``restart_tick`` and starts a new one; for ``down_ticks``
+(``fault.fsw_down_s``) the plant runs on with no fsw (its sensors keep sampling and their alive
+counters advance, nothing is heard; the actuators hold their last command), then waits for the
+new fsw's ready announcement and goes on at ``rejoin_tick`` (a new stream: the plant's receive
+counters resynchronise). The plant node (:class:`plant_sim.node.PlantNode`, with ``hil run``'s
+supervisor doing the kill and the relaunch) and :class:`tools.inprocess.InProcessRun` (a new app)
+do the same, tick for tick.
 """
 
 from __future__ import annotations
@@ -133,6 +141,9 @@ def frame_fault_settings(app: str, sensor_frames: tuple[str, ...], actuator_fram
         Setting("fault.hardover", "max", choices=("max", "min"), doc="hardover: which end of the DBC range"),
         Setting("fault.runaway_per_s", 0.0, -1e9, 1e9, "", "runaway: rate of the command's ramp, its DBC unit per second"),
         Setting("fault.seed", 0, 0, 2**31 - 1, "", "jitter, noise, loss, bitflip, babble: random seed", integer=True),
+        Setting("fault.fsw_restart_s", -1.0, -1.0, h, "s",
+                "the fsw process is killed before this tick and a new one started (-1: never; hil run, two processes)"),
+        Setting("fault.fsw_down_s", 0.0, 0.0, h, "s", "fsw restart: ticks without an fsw (the actuators hold their last command)"),
     ]
 
 
@@ -169,7 +180,7 @@ class FrameFaults:
         self._drop_every = faults["fault.drop_every"]
         self._count = 0
         self.injected = {"silenced": 0, "corrupted": 0, "dropped": 0, "altered": 0, "delayed": 0,
-                         "duplicated": 0, "hardover": 0, "reordered": 0, "overridden": 0}
+                         "duplicated": 0, "hardover": 0, "reordered": 0, "overridden": 0, "fsw_restarts": 0}
         self.legacy = start >= 0 or bool(self._corrupt_every) or bool(self._drop_every)
         from_s = faults["fault.from_s"]
         self.kind = faults["fault.kind"] if from_s >= 0 else "none"
@@ -207,6 +218,10 @@ class FrameFaults:
         self._target_id = message.frame_id
         self._length_bytes = message.length
         self._on = self.legacy or self.kind != "none"
+        restart = faults["fault.fsw_restart_s"]
+        self.restart_tick = round(restart / period_s) if restart >= 0 else -1  #: -1: no fsw restart
+        self.down_ticks = round(faults["fault.fsw_down_s"] / period_s) if restart >= 0 else 0
+        self.rejoin_tick = self.restart_tick + self.down_ticks  #: the new fsw's first tick
 
     @property
     def active(self) -> bool:

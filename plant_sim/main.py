@@ -97,7 +97,8 @@ def main(argv: list[str] | None = None) -> int:
         model, codec = build(args.model, values, csv_file)
         can_log = open_can_log(args.can_log or args.out / DEFAULT_CAN_LOG)
         node = PlantNode(model, codec, bus, BASE_PERIOD_S, can_log, args.ack_timeout,
-                         flush=logs_flusher(csv_file, can_log))
+                         flush=logs_flusher(csv_file, can_log),
+                         on_restart=lambda k: print(f"restart {k}", flush=True))  # to hil run's supervisor
         progress = (lambda k: print(f"tick {k} {model.n_ticks}", flush=True)) if args.progress else None
         try:
             if args.mode == "lockstep":
@@ -151,7 +152,7 @@ def stats(node, model, codec, wall, error, values, bus_tx_overruns=None) -> dict
             "ack_corrupt": node.ack_corrupt, "tick_resends": node.tick_resends,
             "digest": node.digest.summary(), "bus_tx_overruns": bus_tx_overruns,
             "fsw_exec_us_max": node.fsw_exec_us_max, "fsw_health_ticks": node.fsw_health_ticks,
-            "faults_injected": node.faults_injected,
+            "faults_injected": node.faults_injected, "fsw_rejoins": node.fsw_rejoins,
             "peak_rss_kib": peak_rss_kib(),
             "settings": values}
 

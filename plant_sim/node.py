@@ -15,6 +15,17 @@ ACK(k) (``ack_corrupt``), or the fsw's FSW_ACK(RESEND_TICK) (it dropped a corrup
 the plant send TICK(k) again at once (``tick_resends``); the fsw answers a repeated TICK with its
 ACK without running the tick twice. The watchdog is only for a peer that has gone silent.
 
+fsw restart (lockstep, ``fault.fsw_restart_s``, :mod:`plant_sim.faults`): before tick
+``restart_tick`` the node calls ``on_restart(k)`` (``hil run``'s supervisor kills the fsw and
+starts a new one), runs the ``down_ticks`` with no fsw (sensor frames made but not sent, the
+model holding its last command), then forgets the fsw's alive counters and waits for the new
+fsw's READY, and goes on with the sensor frames and TICK of ``rejoin_tick`` (``fsw_rejoins``).
+A READY that arrives while the node waits for ACK(k), after an ACK of the fsw that joined
+last (a running fsw never announces again: an fsw that restarted on its own) is a rejoin too: the counters resynchronise and TICK(k) is sent again (the new fsw runs tick k on
+whatever inputs it has, i.e. none: its start-up mode decides); the READY itself was decoded
+against the old fsw's alive counter, so its jump is counted as lost FSW_ACKs (up to 15).
+``hil run`` restarts the fsw only when planned.
+
 Every ``flush_every`` ticks (100 ms of simulated time) ``flush()`` is called, so a killed run
 leaves its truth log and CAN log complete up to then. A :class:`RunDigest` is kept over every
 data frame sent and received and the model's float64 state after every tick
@@ -56,7 +67,7 @@ class PlantNode:
 
     def __init__(self, model, codec: E2ECodec, bus: can.BusABC, period_s: float,
                  can_log: can.Listener | None = None, ack_timeout_s: float = 5.0,
-                 start_timeout_s: float = 30.0, flush=None) -> None:
+                 start_timeout_s: float = 30.0, flush=None, on_restart=None) -> None:
         self.model = model
         self.codec = codec
         self.bus = bus
@@ -90,6 +101,9 @@ class PlantNode:
         self._tick_signals = {"FLAGS": 0, "TICK": 0, "BASE_US": self.base_us}  # TICK's, rewritten per tick
         self.faults = FrameFaults(model.frame_faults, codec, period_s)
         self.faults_injected = self.faults.injected
+        self.on_restart = on_restart  #: called with k before a planned fsw restart at tick k
+        self.fsw_rejoins = 0
+        self._running = False  # an ACK has been taken from the fsw since it (re)joined
 
     # -- frames -------------------------------------------------------------------------
 
@@ -143,6 +157,11 @@ class PlantNode:
             return
         tick = signals["TICK"]
         if tick == READY_TICK:
+            # a running fsw never announces again: after an ACK of it, a READY is a new process
+            # (before one, it is an announcement still in flight from the fsw just joined)
+            if self._running and self._waiting and self.acked < self._k:
+                self._rejoin()
+                self._send_tick()
             self.ready = True
             return
         if tick == RESEND_TICK:
@@ -152,9 +171,35 @@ class PlantNode:
             self.stale_acks += 1
             return
         self.acked = tick
+        self._running = True
         if signals["HEALTH"]:
             self.fsw_health_ticks += 1
         self.fsw_exec_us_max = max(self.fsw_exec_us_max, signals["EXEC_US"])
+
+    def _rejoin(self) -> None:
+        self.fsw_rejoins += 1
+        self._running = False
+        self.codec.resync_rx()
+
+    def _restart_fsw(self, k: int) -> int:
+        """The planned fsw restart at tick ``k`` (module docstring); returns the rejoin tick."""
+        if self.on_restart is None:
+            raise PeerLost("fault.fsw_restart_s: nobody to restart the flight software (hil run, two processes)")
+        self.on_restart(k)
+        faults = self.faults
+        for j in range(k, faults.rejoin_tick):  # no fsw: the sensors sample, nobody hears
+            for name, signals in self.model.sensor_frames(j):
+                faults.sensor_frames(name, signals, j, j * self.period_s)
+            faults.tick_frames(j, j * self.period_s)
+            self._last = j == self.model.n_ticks - 1 or self.model.finished
+            if self.finish_tick(j):
+                return -1
+        self.faults_injected["fsw_restarts"] += 1
+        self.ready = False
+        self.acked = faults.rejoin_tick - 1
+        self._rejoin()
+        self.wait_ready()
+        return faults.rejoin_tick
 
     def finish_tick(self, k: int) -> bool:
         """Integrate over tick ``k``; True when it was the run's last tick."""
@@ -183,7 +228,13 @@ class PlantNode:
         self.wait_ready()
         recv, handle, timeout = self.bus.recv, self.handle, self.ack_timeout_s
         t0 = time.perf_counter()
-        for k in range(self.model.n_ticks):
+        restart = self.faults.restart_tick
+        k = 0
+        while k < self.model.n_ticks:
+            if k == restart:
+                k = self._restart_fsw(k)
+                if k < 0:
+                    break
             self.begin_tick(k)
             self._waiting = True
             while self.acked < k:
@@ -198,6 +249,7 @@ class PlantNode:
                 progress(k)
             if last:
                 break
+            k += 1
 
     def run_realtime(self, progress=None, cpu: int | None = None, rt_priority: int | None = None) -> None:
         """The wall-clock loop; after start-up pinned to ``cpu`` at SCHED_FIFO ``rt_priority``

@@ -12,7 +12,9 @@ the returned app before :meth:`InProcessRun.run`.
 
 ``digest_fsw`` and ``digest_plant`` are fed exactly as the nodes of a bus run feed theirs (see
 :mod:`interfaces.can.digest`), so an in-process run and a two-process run of the same scenario
-have the same digests when they computed the same thing, bit for bit.
+have the same digests when they computed the same thing, bit for bit. A planned fsw restart
+(``fault.fsw_restart_s``) is flown as the plant node and ``hil run`` fly it: no fsw over the down
+ticks, then a new app (its own digest, as a new process has) from the rejoin tick.
 """
 
 from __future__ import annotations
@@ -31,17 +33,42 @@ class InProcessRun:
     def __init__(self, scenario, csv_file=None) -> None:
         from tools import apps
 
-        module = apps.get(scenario.app).fsw
-        table = module.new_param_table()
-        table.update(scenario.fsw_params)
         from tools import coefficients
-        tables = coefficients.module_for(scenario.app, scenario.fsw_params)
-        self.app, self.fsw_codec = fsw_main.build(scenario.app, table, None, tables)
+
+        module = apps.get(scenario.app).fsw
+        self._scenario = scenario
+        self._tables = coefficients.module_for(scenario.app, scenario.fsw_params)
+        self._new_param_table = module.new_param_table
+        self._new_fsw()
         self.model, self.plant_codec = plant_main.build(scenario.app, scenario.plant, csv_file)
         self.faults = FrameFaults(self.model.frame_faults, self.plant_codec, self.app.period_s)
         self.ticks = 0
-        self.digest_fsw = RunDigest()
+        self.fsw_rejoins = 0
         self.digest_plant = RunDigest()
+
+    def _new_fsw(self) -> None:
+        """A flight software as a new fsw process starts: app, codec and digest made afresh."""
+        table = self._new_param_table()
+        table.update(self._scenario.fsw_params)
+        self.app, self.fsw_codec = fsw_main.build(self._scenario.app, table, None, self._tables)
+        self.digest_fsw = RunDigest()
+
+    def _fsw_down(self, k: int) -> None:
+        """Tick ``k`` of a planned fsw restart's down time: the sensors sample, nobody hears."""
+        model, faults = self.model, self.faults
+        for name, signals in model.sensor_frames(k):
+            faults.sensor_frames(name, signals, k, k * self.app.period_s)
+        faults.tick_frames(k, k * self.app.period_s)
+        model.advance(k)
+        self.digest_plant.state(model.digest_state())
+        self.ticks += 1
+
+    def _rejoin(self) -> None:
+        """The new fsw joins (:meth:`plant_sim.node.PlantNode._restart_fsw`)."""
+        self._new_fsw()
+        self.plant_codec.resync_rx()
+        self.fsw_rejoins += 1
+        self.faults.injected["fsw_restarts"] += 1
 
     def run(self, max_ticks: int | None = None) -> int:
         """Run until the model finishes (or until ``max_ticks`` ticks have run in all); returns
@@ -52,8 +79,17 @@ class InProcessRun:
         dig_f, dig_p = self.digest_fsw, self.digest_plant
         to_fsw = self._to_fsw
         faults, command = self.faults, self.faults.command
+        restart, rejoin = faults.restart_tick, faults.rejoin_tick
         for k in range(self.ticks, n):
             last = model.finished  # as PlantNode: the tick after the model finished carries STOP
+            if restart <= k <= rejoin and restart >= 0:  # fault.fsw_restart_s (plant_sim.faults)
+                if k < rejoin:
+                    self._fsw_down(k)
+                    if last:
+                        break
+                    continue
+                self._rejoin()
+                app, enc_f, dig_f = self.app, self.fsw_codec.encode, self.digest_fsw
             stamp = k * app.period_s
             for name, signals in model.sensor_frames(k):
                 for msg in faults.sensor_frames(name, signals, k, stamp):

@@ -142,6 +142,9 @@ def run(args) -> int:
             open_bus(spec).shutdown()
         except BusSpecError as exc:
             raise UsageError(str(exc)) from None
+    if sc.plant.get("fault.fsw_restart_s", -1.0) >= 0 and (args.mode != "lockstep" or
+                                                          (spec is not None and not spec.multiprocess)):
+        raise UsageError("fault.fsw_restart_s: only in lockstep over two processes (a restart is a new fsw process)")
     out = args.out or _default_out(sc.name)
     created = not out.exists()
     prepare_out(out, args.force)
@@ -369,9 +372,13 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
         env[ALLOW_REMOTE_HOST_ENV] = "1"
     for stale in ("fsw_stats.json", "plant_stats.json"):
         (out / stale).unlink(missing_ok=True)
+    restarted = 0
     with open(out / "fsw.stderr", "w") as fsw_err, open(out / "plant.stderr", "w") as plant_err:
-        fsw = subprocess.Popen(fsw_cmd, stdout=subprocess.DEVNULL, stderr=fsw_err, env=env,
-                               pass_fds=(args.mavlink_fd,) if args.mavlink_fd is not None else ())
+        def start_fsw(cmd):
+            return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=fsw_err, env=env,
+                                    pass_fds=(args.mavlink_fd,) if args.mavlink_fd is not None else ())
+
+        fsw = start_fsw(fsw_cmd)
         plant = subprocess.Popen(plant_cmd, stdout=subprocess.PIPE, stderr=plant_err, env=env, text=True)
         progress = _Progress()
         reader = threading.Thread(target=progress.follow, args=(plant.stdout,), daemon=True)
@@ -379,6 +386,10 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
         failure = None
         try:
             while True:
+                if progress.restarts > restarted:  # fault.fsw_restart_s: the plant asks, before that tick
+                    restarted += 1
+                    _kill(fsw)
+                    fsw = start_fsw(_restarted_cmd(fsw_cmd, out, restarted))
                 p_rc, f_rc = plant.poll(), fsw.poll()
                 if p_rc is not None:
                     if p_rc != 0:
@@ -404,6 +415,20 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
             reader.join(1)
             progress.done()
     return failure
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    """The fault of ``fault.fsw_restart_s``: the process dies at once (SIGKILL), as in a crash."""
+    proc.kill()
+    proc.wait()
+
+
+def _restarted_cmd(cmd: list[str], out: Path, n: int) -> list[str]:
+    """The fsw's command line for its ``n``-th restart: its telemetry in ``telemetry-restartN.tlog``
+    (the first process's log is kept)."""
+    cmd = list(cmd)
+    cmd[cmd.index("--tlog") + 1] = str(out / f"telemetry-restart{n}.tlog")
+    return cmd
 
 
 def _waited_out(proc: subprocess.Popen, timeout: float) -> bool:
@@ -437,6 +462,7 @@ class _Progress:
 
     def __init__(self) -> None:
         self.tick = 0
+        self.restarts = 0  #: 'restart K' lines: the plant asks for an fsw restart
         self._tty = sys.stderr.isatty()
         self._quarter = 0
         self._t0 = time.monotonic()
@@ -446,6 +472,8 @@ class _Progress:
             parts = line.split()
             if len(parts) == 3 and parts[0] == "tick":
                 self.update(int(parts[1]), int(parts[2]))
+            elif len(parts) == 2 and parts[0] == "restart":
+                self.restarts += 1
 
     def update(self, k: int, n: int) -> None:
         self.tick = k

@@ -183,6 +183,13 @@ class E2ECodec:
         self.last_error = None
         return state.message.name, signals
 
+    def resync_rx(self) -> None:
+        """Forget the alive counters received so far (a peer restarted: its counters start anew,
+        no gap is counted against the first frame of each id after this). Counters are kept."""
+        for state in self._by_name.values():
+            state.rx_alive = -1
+            state.rx_bad_since_good = 0
+
     def name_of(self, frame_id: int) -> str | None:
         """Catalog name of ``frame_id``, or None."""
         state = self._by_id.get(frame_id)
