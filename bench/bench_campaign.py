@@ -9,6 +9,11 @@ N runs per worker are timed through :func:`tools.campaign.engine.run`, results.p
 included. Scaling ratio = rate(2 workers) / (2 rate(1 worker)). The engine's overhead per run
 is the wall time per row of a null task (nothing flown, the same submit / as_completed / table
 append path) on 1 worker, against the mean wall time of a 10 s run.
+
+``--bare``: the machine's own ceiling first, in the same minute: the same in-process runs in 1
+and then 2 plain processes (no Dask, no scheduler, no table), started together after a warm-up
+run each; its ratio is what any engine could reach here, so the engine's own share of a
+shortfall is (engine ratio) / (bare ratio).
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from __future__ import annotations
 import argparse
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -47,13 +53,50 @@ def _timed(client, c, rows, out: Path, mode: str, task=execute.fly) -> tuple[flo
     return outcome.wall_s, [r["wall_s"] for r in read(out)]
 
 
+def _bare_worker(runs: int, barrier, results) -> None:
+    from tools import scenario
+    from tools.inprocess import InProcessRun
+
+    def one():
+        InProcessRun(scenario.load("rv_roll_const_q", {"run.duration_s": "10.0"})).run()
+
+    one()  # warm-up: imports, first-run costs
+    barrier.wait()
+    for _ in range(runs):
+        one()
+    results.put(time.perf_counter())
+
+
+def _bare_rate(processes: int, runs: int) -> float:
+    """Runs per second of ``processes`` plain processes flying ``runs`` 10 s runs each at once."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("spawn")
+    barrier, results = ctx.Barrier(processes + 1), ctx.Queue()
+    procs = [ctx.Process(target=_bare_worker, args=(runs, barrier, results)) for _ in range(processes)]
+    for p in procs:
+        p.start()
+    barrier.wait()
+    t0 = time.perf_counter()
+    ends = [results.get() for _ in procs]
+    for p in procs:
+        p.join()
+    return processes * runs / (max(ends) - t0)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=4, help="timed runs per worker (default 4)")
     ap.add_argument("--nulls", type=int, default=200, help="null tasks for the engine overhead (default 200)")
     ap.add_argument("--bus", action="store_true", help="runs as hil run over localbus instead of in process")
+    ap.add_argument("--bare", action="store_true",
+                    help="first measure 1 and 2 plain processes (no Dask) flying the same runs: the machine's ceiling")
     args = ap.parse_args()
     mode = "bus" if args.bus else "inprocess"
+    if args.bare:
+        bare = {n: _bare_rate(n, args.runs) for n in (1, 2)}
+        print(f"bare processes, in process: 1: {bare[1]:.3f} runs/s, 2: {bare[2]:.3f} runs/s; "
+              f"scaling {bare[2] / (2 * bare[1]):.3f} of linear (the machine's ceiling)", flush=True)
     rates = {}
     run_walls = []
     with tempfile.TemporaryDirectory() as tmp_text:

@@ -3,7 +3,8 @@
 The plant logs the mode the flight software sent with its command frame at every logged tick
 (``mode`` or ``fsw_mode`` of ``timeseries.csv``: every tick, every 10 ms for mrv). For a run
 whose ``fault.kind`` is set with ``fault.from_s >= 0`` (window [from, from + for)), or else
-whose frame silence is set (window [silence_from, silence_from + silence_for)):
+whose frame silence is set (window [silence_from, silence_from + silence_for)), or else whose
+fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
 
 * ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) appears at or after the onset;
 * ``fault_detect_ms``: from the onset to the first such row (-1 when none);
@@ -43,6 +44,9 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...]) -> dict
     elif settings.get("fault.silence_from_s", -1.0) >= 0:
         t_on = settings["fault.silence_from_s"]
         t_off = t_on + settings["fault.silence_for_s"]
+    elif settings.get("fault.fsw_restart_s", -1.0) >= 0:
+        t_on = settings["fault.fsw_restart_s"]
+        t_off = t_on + settings["fault.fsw_down_s"]
     else:
         return {}
     mode = _mode_column(ts)
