@@ -7,7 +7,9 @@ Definitions (SI):
   ``within_desired`` when the nose wheel stays within 10 ft (3.048 m), ``within_adequate``
   within 25 ft (7.62 m).
 * ``final_heading_deg``: heading from the centre line at the last sample.
-* ``stopped``: the ground speed fell below ``run.v_stop_mps`` (chapter 5: 1 m/s);
+* ``stopped``: the ground speed fell below ``run.v_stop_mps`` (chapter 5: 1 m/s), as far as the
+  truth log's 5 decimals tell (a speed logged as exactly ``v_stop`` may be just below it, and the
+  plant ends the run only below it: ``V_LOG_HALF_LSB_MPS``);
   ``stop_distance_m`` / ``stop_time_s``: distance along the runway and time from touchdown
   to that instant (None when the run did not stop).
 * Slip ratios of the main wheels count from brake-on (``control.brake_on_s``, chapter 5:
@@ -44,6 +46,7 @@ ADEQUATE_M = 25 * 0.3048
 LOCK_SLIP = 0.95
 LOCK_MIN_SPEED_MPS = 2.0
 WHEEL_RADIUS_M = 0.275  # unloaded rolling radius R_r (Table 4.4)
+V_LOG_HALF_LSB_MPS = 0.5e-5  #: half the last digit of v_mps in the truth log (plant_sim/rollout/io.py: %.5f)
 #: the event text the rollout fsw logs when its steering monitor declares the axis failed
 STEER_FAILED_EVENT = "steering axis FAILED"
 #: the event text the rollout fsw logs when it declares the nose-wheel speed sensor failed
@@ -84,7 +87,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     window = (t >= settings.get("control.brake_on_s", 0.0) - 0.5 * dt) & (v > LOCK_MIN_SPEED_MPS)
     locks = _episodes(window & (sl > LOCK_SLIP)) + _episodes(window & (sr > LOCK_SLIP))
     v_stop = settings["run.v_stop_mps"]
-    below = np.flatnonzero(v < v_stop)
+    below = np.flatnonzero(v < v_stop + V_LOG_HALF_LSB_MPS)
     stopped = bool(len(below))
     i_stop = below[0] if stopped else len(t) - 1
     nose = float(np.abs(ts["nose_y_m"]).max())

@@ -119,3 +119,15 @@ def test_steering_failure_window_is_tight():
     c = scenarios.load("rollout_no_steering").criteria
     lo, hi = c["steer_failure_detected_at_s"]
     assert hi - lo <= 0.2 + 1e-9 and lo > 1.0 + 0.3  # fails at 1 s, 0.3 s persistence
+
+
+def test_a_stop_logged_as_exactly_the_stop_speed_is_a_stop():
+    # found by the dispersion campaign (run 469a8f76f5e07816 of campaigns/rollout_dispersions.toml):
+    # the plant ended the run below 1 m/s, its last row's speed (a true 0.999996 or so) printed
+    # with 5 decimals as 1.00000, and the summary said "not stopped". A speed logged 1.00001 is
+    # above the stop speed whatever the rounding: not a stop.
+    n = 8000
+    v = np.linspace(50.0, 1.0, n)
+    m = metrics(_log(n, v_mps=v), SETTINGS)
+    assert m["stopped"] and m["stop_time_s"] == pytest.approx((n - 1) * DT)
+    assert not metrics(_log(n, v_mps=np.linspace(50.0, 1.00001, n)), SETTINGS)["stopped"]
