@@ -234,13 +234,14 @@ def _sensitivity(c: Campaign, rows: list[dict], keys: list[str]) -> list[str]:
     if not inputs or len(rows) < 3:
         return []
     lines = ["## Sensitivity", "", "Spearman rank correlation of each collected key with each dispersed setting "
-             "(|rho| ranked; p the two-sided p-value of rho = 0).", "",
-             "| collected key | rank | setting | rho | p | runs |", "|---|---|---|---|---|---|"]
+             "x or its distance from its median abs(x - median) (the larger; |rho| ranked; p the two-sided "
+             "p-value of rho = 0).", "",
+             "| collected key | rank | setting | of | rho | p | runs |", "|---|---|---|---|---|---|---|"]
     rank, last = 0, None
     for e in sensitivity.spearman(rows, inputs, keys):
         rank = rank + 1 if e["output"] == last else 1
         last = e["output"]
-        lines.append(f"| {e['output']} | {rank} | {e['input']} | {e['rho']:+.3f} | {e['p']:.2g} | {e['n']} |")
+        lines.append(f"| {e['output']} | {rank} | {e['input']} | {e['form']} | {e['rho']:+.3f} | {e['p']:.2g} | {e['n']} |")
     lines.append("")
     if c.sobol:
         from tools.campaign.runlist import sobol_problem

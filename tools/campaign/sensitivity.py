@@ -1,7 +1,11 @@
 """Which dispersed settings drive each collected key: Spearman rank correlation, Sobol' indices.
 
 Spearman's rho (scipy.stats.spearmanr) needs no design and is robust to monotone nonlinearity;
-it is computed over the runs that have both values. Sobol' first-order (S1) and total (ST)
+it is computed over the runs that have both values, of the setting itself and of its distance
+from its median, ``abs(x - median)``, and the larger of the two is ranked: an effect even in the
+setting (a touchdown crab to either side) has a signed rho near 0 and would be ranked last
+(the roll-out dispersion campaign: signed rho -0.11, ``abs(x - median)`` +0.81, for the touchdown
+heading against the nose-wheel excursion). Sobol' first-order (S1) and total (ST)
 indices (SALib, Saltelli/Jansen estimators) need the campaign sampled for them
 (``[sensitivity] method = "sobol"``: the rows are SALib's design, in its order) and every run of
 that design to have a value; otherwise they are not computed, and the report says why.
@@ -22,8 +26,9 @@ def _numeric(values: list) -> np.ndarray | None:
 
 
 def spearman(rows: list[dict], inputs: list[str], outputs: list[str]) -> list[dict]:
-    """One entry per (output, input) with rho, its p-value and the number of runs used,
-    sorted by output and then by |rho| descending."""
+    """One entry per (output, input) with rho, its p-value, the number of runs used and the
+    form it is of (``x`` or ``abs(x - median)``, whichever has the larger |rho|), sorted by output
+    and then by |rho| descending."""
     out = []
     for key in outputs:
         y = _numeric([r.get(key) for r in rows])
@@ -36,8 +41,16 @@ def spearman(rows: list[dict], inputs: list[str], outputs: list[str]) -> list[di
             ok = ~(np.isnan(x) | np.isnan(y))
             if ok.sum() < 3 or np.ptp(x[ok]) == 0 or np.ptp(y[ok]) == 0:
                 continue
-            rho, p = sps.spearmanr(x[ok], y[ok])
-            out.append({"output": key, "input": name, "rho": float(rho), "p": float(p), "n": int(ok.sum())})
+            xs = x[ok]
+            rho, p = sps.spearmanr(xs, y[ok])
+            form = "x"
+            even = np.abs(xs - np.median(xs))
+            if np.ptp(even) > 0:
+                rho_even, p_even = sps.spearmanr(even, y[ok])
+                if abs(rho_even) > abs(rho):
+                    rho, p, form = rho_even, p_even, "abs(x - median)"
+            out.append({"output": key, "input": name, "rho": float(rho), "p": float(p), "n": int(ok.sum()),
+                        "form": form})
     out.sort(key=lambda e: (e["output"], -abs(e["rho"])))
     return out
 

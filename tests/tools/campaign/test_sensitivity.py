@@ -57,3 +57,13 @@ def test_spearman_ranks_the_driving_input_first(tmp_path):
     ranked = sensitivity.spearman(rows, ["vehicle.y0_ft", "thruster.F0_lbf"], ["y"])
     assert ranked[0]["input"] == "thruster.F0_lbf" and ranked[0]["rho"] == pytest.approx(1.0)
     assert abs(ranked[1]["rho"]) < 0.1
+
+
+def test_spearman_sees_an_effect_even_in_the_setting(tmp_path):
+    # y = |u1 - 1/2|: a deviation either way matters (a touchdown crab left or right). The signed
+    # rho of u1 is near 0 (the rank correlation of an even function over a symmetric sample);
+    # |u1 - median| orders y exactly: rho = 1, ranked first
+    c, rows = _rows(tmp_path, lambda u1, u2: abs(u1 - 0.5) + 0.01 * u2)
+    ranked = sensitivity.spearman(rows, ["vehicle.y0_ft", "thruster.F0_lbf"], ["y"])
+    assert ranked[0]["input"] == "vehicle.y0_ft" and ranked[0]["form"] == "abs(x - median)"
+    assert ranked[0]["rho"] > 0.95 and ranked[1]["form"] == "x"
