@@ -10,9 +10,9 @@ included. Scaling ratio = rate(2 workers) / (2 rate(1 worker)). The engine's ove
 is the wall time per row of a null task (nothing flown, the same submit / as_completed / table
 append path) on 1 worker, against the mean wall time of a 10 s run.
 
-``--bare``: the machine's own ceiling first, in the same minute: the same in-process runs in 1
-and then 2 plain processes (no Dask, no scheduler, no table), started together after a warm-up
-run each; its ratio is what any engine could reach here, so the engine's own share of a
+``--bare``: the machine's own ceiling first, in the same minute: the same rows through the same
+task (:func:`tools.campaign.execute.fly`) in 1 and then 2 plain processes (no Dask, no
+scheduler, no table), started together after a warm-up row each; its ratio is what any engine could reach here, so the engine's own share of a
 shortfall is (engine ratio) / (bare ratio).
 """
 
@@ -53,27 +53,28 @@ def _timed(client, c, rows, out: Path, mode: str, task=execute.fly) -> tuple[flo
     return outcome.wall_s, [r["wall_s"] for r in read(out)]
 
 
-def _bare_worker(runs: int, barrier, results) -> None:
-    from tools import scenario
-    from tools.inprocess import InProcessRun
+def _bare_worker(tasks: list, runs_dir: str, barrier, results) -> None:
+    from tools.campaign import execute
 
-    def one():
-        InProcessRun(scenario.load("rv_roll_const_q", {"run.duration_s": "10.0"})).run()
-
-    one()  # warm-up: imports, first-run costs
+    execute.fly(tasks[0], "inprocess", {}, runs_dir, False, True)  # warm-up: imports, first-run costs
     barrier.wait()
-    for _ in range(runs):
-        one()
+    for task in tasks[1:]:
+        execute.fly(task, "inprocess", {}, runs_dir, False, True)
     results.put(time.perf_counter())
 
 
-def _bare_rate(processes: int, runs: int) -> float:
-    """Runs per second of ``processes`` plain processes flying ``runs`` 10 s runs each at once."""
+def _bare_rate(tmp: Path, processes: int, runs: int) -> float:
+    """Runs per second of ``processes`` plain processes flying ``runs`` rows each at once, each
+    row through the campaign's own task (:func:`tools.campaign.execute.fly`: truth log, summary,
+    criteria), without Dask or the results table."""
     import multiprocessing
 
+    c, rows = _campaign(tmp, processes * (runs + 1), seed=400 + processes)
     ctx = multiprocessing.get_context("spawn")
     barrier, results = ctx.Barrier(processes + 1), ctx.Queue()
-    procs = [ctx.Process(target=_bare_worker, args=(runs, barrier, results)) for _ in range(processes)]
+    tasks = [r.as_task() for r in rows]
+    procs = [ctx.Process(target=_bare_worker, args=(tasks[i::processes], str(tmp / f"bare{processes}"), barrier,
+                                                    results)) for i in range(processes)]
     for p in procs:
         p.start()
     barrier.wait()
@@ -94,7 +95,8 @@ def main() -> int:
     args = ap.parse_args()
     mode = "bus" if args.bus else "inprocess"
     if args.bare:
-        bare = {n: _bare_rate(n, args.runs) for n in (1, 2)}
+        with tempfile.TemporaryDirectory() as tmp_text:
+            bare = {n: _bare_rate(Path(tmp_text), n, args.runs) for n in (1, 2)}
         print(f"bare processes, in process: 1: {bare[1]:.3f} runs/s, 2: {bare[2]:.3f} runs/s; "
               f"scaling {bare[2] / (2 * bare[1]):.3f} of linear (the machine's ceiling)", flush=True)
     rates = {}
