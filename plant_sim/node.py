@@ -21,10 +21,11 @@ starts a new one), runs the ``down_ticks`` with no fsw (sensor frames made but n
 model holding its last command), then forgets the fsw's alive counters and waits for the new
 fsw's READY, and goes on with the sensor frames and TICK of ``rejoin_tick`` (``fsw_rejoins``).
 A READY that arrives while the node waits for ACK(k), after an ACK of the fsw that joined
-last (a running fsw never announces again: an fsw that restarted on its own) is a rejoin too: the counters resynchronise and TICK(k) is sent again (the new fsw runs tick k on
-whatever inputs it has, i.e. none: its start-up mode decides); the READY itself was decoded
-against the old fsw's alive counter, so its jump is counted as lost FSW_ACKs (up to 15).
-``hil run`` restarts the fsw only when planned.
+last (a running fsw never announces again: an fsw that restarted on its own), is a rejoin too:
+the counters resynchronise and TICK(k) is sent again (the new fsw runs tick k on whatever
+inputs it has, i.e. none: its start-up mode decides); the READY itself was decoded against the
+old fsw's alive counter, so its jump is counted as lost FSW_ACKs (up to 15). ``hil run``
+restarts the fsw only when planned.
 
 Every ``flush_every`` ticks (100 ms of simulated time) ``flush()`` is called, so a killed run
 leaves its truth log and CAN log complete up to then. A :class:`RunDigest` is kept over every

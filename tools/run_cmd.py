@@ -49,7 +49,7 @@ EXIT_CRITERIA, EXIT_PROCESS = 1, 3
 #: the files a run writes into its directory, besides the PNG plots (``--force`` deletes these)
 RUN_FILES = ("summary.json", "timeseries.csv", "can.log", "telemetry.tlog", "plant_config.json",
              "fsw_stats.json", "plant_stats.json", "fsw.stderr", "plant.stderr", "can_remote.stderr",
-             "coefficients.py")
+             "coefficients.py", "telemetry-restart1.tlog")
 #: shortest --timeout (s): below it a loaded machine's scheduling delay alone ends runs as lost
 MIN_TIMEOUT_S = 0.1
 
