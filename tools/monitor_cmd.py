@@ -300,6 +300,13 @@ class VehicleNotAuthentic(Exception):
     """With --key, the vehicle's HEARTBEATs are refused (the message says why, in one line)."""
 
 
+VEHICLE_START_SLACK_S = 2.0
+"""[C] chosen: a keyed monitor takes a vehicle stream whose first timestamp is up to 2 s
+older than the monitor's start (the vehicle's signing clock runs a few ms behind the wall clock
+between its polls, and its datagrams may wait in our socket); older ones are refused as stale,
+as the fsw refuses any new stream older than its own start (a replay from an earlier run)."""
+
+
 class VerifiedConnection:
     """A ground station's pymavlink connection (``conn``) that hands on only packets correctly
     signed with ``key`` and fresh, by the flight software's own rules
@@ -310,7 +317,7 @@ class VerifiedConnection:
 
     def __init__(self, conn: Any, key: bytes, clock_s: Clock = time.time) -> None:
         self.conn = conn
-        self.verifier = Verifier(key, clock_s)
+        self.verifier = Verifier(key, clock_s, start_slack_s=VEHICLE_START_SLACK_S)
         self.refused = dict.fromkeys(REASONS[1:], 0)
         self.refused_vehicle_heartbeats = 0
         self.last_vehicle_refusal: str | None = None
@@ -321,6 +328,9 @@ class VerifiedConnection:
     def recv_msg(self) -> Any:
         """The next authentic message (or BAD_DATA), or None when nothing more has arrived."""
         conn = self.conn
+        # our own signing timestamps follow the wall clock (pymavlink adds only 1 per packet):
+        # a vehicle started after us takes no stream older than its start
+        self.verifier.sync_clock(conn.mav.signing)
         while True:
             clients = getattr(conn, "clients", None)
             known = set(clients) if clients is not None else None

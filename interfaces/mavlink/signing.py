@@ -15,9 +15,14 @@ A signed packet ends in a 13-byte block: link id (1 byte), timestamp (6 bytes, l
   with a far-future timestamp would lock the real ground station out as "replayed". Here the
   order is: signed at all, signature right, timestamp not beyond ``now + MAX_FUTURE_S``; then
   for a stream (link id, system id, component id) already seen the timestamp must be newer than
-  its last one (else *replayed*), for a new stream at most ``NEW_STREAM_WINDOW_S`` old (else
-  *stale*, the spec's one-minute rule). Only a packet that passes every check updates the
-  stream's timestamp.
+  its last one (else *replayed*), for a new stream at most ``NEW_STREAM_WINDOW_S`` old (the
+  spec's one-minute rule) *and* not older than this verifier's creation, i.e. the start of the
+  process that checks (else *stale*). The second rule is ours: the spec's window alone lets a
+  packet captured in one run be replayed to a new fsw started within a minute, because a new
+  process knows no stream. A ground station whose clock runs behind ours is refused until its
+  timestamps pass our start (pymavlink ground stations, MAVProxy among them, move their
+  timestamp up to the newest one they receive from us). Only a packet that passes every check
+  updates the stream's timestamp.
 """
 
 from __future__ import annotations
@@ -121,16 +126,22 @@ class Verifier:
     ``clock_s`` gives Unix seconds (the wall clock by default; signing timestamps are wall-clock
     time, also in lockstep runs). ``streams`` holds the last accepted timestamp per
     (link id, system id, component id); entries are only made by correctly signed packets.
+    ``start_ticks``: the signing timestamp of the verifier's creation less ``start_slack_s``
+    seconds; no new stream is accepted with a timestamp before it (module docstring). The fsw
+    takes no slack; a ground station reading a vehicle that signed its last packets a moment
+    before the station started may take some (``hil monitor``).
     """
 
-    __slots__ = ("key", "clock_s", "streams")
+    __slots__ = ("key", "clock_s", "streams", "start_ticks")
 
-    def __init__(self, key: bytes, clock_s: Callable[[], float] = time.time) -> None:
+    def __init__(self, key: bytes, clock_s: Callable[[], float] = time.time,
+                 start_slack_s: float = 0.0) -> None:
         if len(key) != KEY_LEN:
             raise ValueError(f"a MAVLink 2 key is {KEY_LEN} bytes, got {len(key)}")
         self.key = bytes(key)
         self.clock_s = clock_s
         self.streams: dict[tuple[int, int, int], int] = {}
+        self.start_ticks = now_ticks(clock_s) - int(start_slack_s * TICKS_PER_S)
 
     def check(self, packet: bytes) -> int:
         """One of OK, UNSIGNED, BAD_SIGNATURE, REPLAYED, STALE, FUTURE for one whole packet
@@ -151,7 +162,7 @@ class Verifier:
         if last is not None:
             if stamp <= last:
                 return REPLAYED
-        elif stamp < now - NEW_STREAM_WINDOW_S * TICKS_PER_S:
+        elif stamp < now - NEW_STREAM_WINDOW_S * TICKS_PER_S or stamp < self.start_ticks:
             return STALE
         self.streams[stream] = stamp
         return OK

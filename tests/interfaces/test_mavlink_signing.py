@@ -150,6 +150,37 @@ def test_replayed_packet_is_refused(signed_vehicle):
     assert "replayed PARAM_SET" in _warnings(answers)[0]
 
 
+def test_packet_captured_in_one_fsw_run_is_refused_by_the_next_one():
+    # Issue 14: replays refused across fsw processes too. A process's whole signing state is
+    # its link's Verifier (nothing is shared or persisted), so "a new fsw process" is a new
+    # keyed link made after the capture, both on the real wall clock. The spec's rule alone
+    # (a new stream at most one minute old) accepted the capture in the second run: the new
+    # link knows no stream. Failed before the start-time rule (signing.Verifier.start_ticks).
+    first = FakeTable()
+    link, peer, parser = pair_link(params=first, signing_key=KEY)
+    try:
+        captured = param_set(packer(KEY, time.time), 2.5)  # the attacker records it on the wire
+        _exchange(link, peer, parser, captured)
+        assert first.values["RR_KP"] == 2.5  # accepted by the run it was made for
+    finally:
+        link.close()
+        peer.close()
+    time.sleep(0.01)  # the next run starts (well within the spec's 60 s window)
+    second = FakeTable()
+    link, peer, parser = pair_link(params=second, signing_key=KEY)
+    try:
+        answers = _exchange(link, peer, parser, captured)
+        assert second.values["RR_KP"] == 1.5 and second.set_calls == []  # unchanged, never reached
+        assert link.rx_refused == 1 and link.refused_by_reason["stale_timestamp"] == 1
+        assert "stale timestamp PARAM_SET 255/190" in _warnings(answers)[0]
+        # a ground station signing at the wall clock is taken by the new run
+        _exchange(link, peer, parser, param_set(packer(KEY, time.time), 3.0))
+        assert second.values["RR_KP"] == 3.0
+    finally:
+        link.close()
+        peer.close()
+
+
 def test_older_timestamp_on_a_known_stream_is_a_replay(signed_vehicle):
     link, peer, parser, table, wall = signed_vehicle
     _exchange(link, peer, parser, param_set(packer(KEY, wall), 2.5))

@@ -46,8 +46,10 @@ def test_attacks_during_a_signed_run_are_refused_counted_and_change_nothing(tmp_
     wall = __import__("time").time
 
     def attacker() -> None:
-        replayer = packer(key, wall, link_id=6)
         # a correctly signed read, captured: accepted once, then every re-send is a replay
+        # (stamped 30 s ahead: a new stream older than the fsw's start would be stale, and the
+        # fsw starts after this thread)
+        replayer = packer(key, wall, link_id=6, offset_s=30.0)
         captured = bytes(replayer.param_request_read_encode(1, 1, b"CTRL_PD", -1).pack(replayer))
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
             while not stop.wait(0.02):
