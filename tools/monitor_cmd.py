@@ -385,6 +385,9 @@ class _Link:
         while True:
             msg = conn.recv_msg()
             if msg is None:
+                # we speak first (as a ground station does): a udpin vehicle sends only to
+                # peers it has heard, so a monitor waiting for it would wait for ever
+                self.gcs_heartbeat()
                 if self.strict and not self.heard_vehicle and getattr(
                         conn, "refused_vehicle_heartbeats", 0) >= REFUSED_HEARTBEATS_TO_GIVE_UP:
                     raise VehicleNotAuthentic(_not_authentic_hint(conn.last_vehicle_refusal))
@@ -566,16 +569,48 @@ value (and no refusal text), the vehicle is taken to have refused silently. One 
 PARAM_VALUE proves nothing: it may answer a read (ours, repeated, or another ground station's)."""
 
 
+def _local_address(conn: Any) -> tuple[str, int] | None:
+    """Our UDP socket's (IP, port), as the vehicle names its sender in drop reports (IP
+    0.0.0.0 when bound to any address), or None when the connection has no UDP socket."""
+    sock = getattr(getattr(conn, "conn", conn), "port", None)
+    try:
+        ip, port = sock.getsockname()[:2]
+    except (AttributeError, OSError, TypeError, ValueError):
+        return None
+    return str(ip), int(port)
+
+
+def _is_sender(named: str, mine: tuple[str, int] | None) -> bool:
+    """Whether the ``IP:PORT`` of a drop report is our socket ``mine`` (any IP matches a socket
+    bound to 0.0.0.0); True when we cannot tell (no address of ours)."""
+    if mine is None:
+        return True
+    ip, _, port = named.rpartition(":")
+    return port == str(mine[1]) and mine[0] in (ip, "0.0.0.0")
+
+
 def _dropped_ours(texts: list, conn: Any, kinds: tuple[str, ...]) -> str | None:
-    """The reason in a vehicle's "dropped N: REASON KIND SYS/COMP" text about a packet of ours
-    which means that our ``kinds`` are dropped too: a packet of ``kinds``; or any of ours with a
-    bad signature (one key signs all we send); or, for ``kinds`` that include PARAM_SET (never
-    taken unsigned), any of ours dropped unsigned."""
+    """The reason in a vehicle's "dropped N: REASON KIND SYS/COMP [from IP:PORT]" text about a
+    packet of ours which means that our ``kinds`` are dropped too: a packet of ``kinds``; or
+    any of ours with a bad signature (one key signs all we send); or, for ``kinds`` that include
+    PARAM_SET (never taken unsigned), any of ours dropped unsigned.
+
+    Ours: naming our system/component and, when the report names the sender's address, our
+    socket's (other ground stations share 255/190); never an unsigned drop when we sign
+    everything we send (a :class:`VerifiedConnection`)."""
     me = f"{conn.mav.srcSystem}/{conn.mav.srcComponent}"
+    mine = _local_address(conn)
+    signing = isinstance(conn, VerifiedConnection)
     for _, _, text in texts:
         words = text.split()
+        if len(words) >= 6 and words[-2] == "from":
+            if not _is_sender(words[-1], mine):
+                continue
+            words = words[:-2]
         if len(words) >= 4 and words[0] == "dropped" and words[-1] == me:
             reason = " ".join(words[2:-2])
+            if reason == "unsigned" and signing:
+                continue
             if words[-2] in kinds or reason == "bad signature" or (
                     reason == "unsigned" and "PARAM_SET" in kinds):
                 return reason

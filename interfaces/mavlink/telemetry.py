@@ -12,8 +12,11 @@ With ``signing_key`` every packet sent is signed, and a received packet is handl
 it is correctly signed with a fresh timestamp; unsigned ones are accepted only for the kinds in
 :data:`UNSIGNED_READ_KINDS` and only when ``unsigned_reads`` is set. Every other packet is
 dropped before any handler sees it, counted by reason (``refused`` in :meth:`counters`, total
-``rx_refused``) and reported by a STATUSTEXT (WARNING) ``dropped N: REASON KIND SYS/COMP``
-(the last one's) at most once per second. With a key a udpin link learns a peer only from an
+``rx_refused``) and by sender address (``refused_by_source``), and reported at most once per
+second by one STATUSTEXT (WARNING) per sender, ``dropped N: REASON KIND SYS/COMP from
+IP:PORT`` (its last drop; no ``from`` on a socket without sender addresses): ground stations
+that share system/component ids (255/190 is MAVProxy's, QGroundControl's and ``hil
+monitor``'s) can each tell their own drops from the others'. With a key a udpin link learns a peer only from an
 accepted packet, and keeps unsigned readers (``unsigned_reads``) apart from the signed peers: an
 unsigned sender cannot push the ground station out of the peer list.
 
@@ -77,7 +80,12 @@ STATUSTEXT_MAX_CHUNKS = 8
 MAX_UDP_PEERS = 8
 MAX_DATAGRAMS_PER_POLL = 64
 DROP_REPORT_PERIOD_S = 1.0
-"""At most one STATUSTEXT about dropped (unauthenticated) packets per second."""
+"""At most one STATUSTEXT about dropped (unauthenticated) packets per sender per second."""
+MAX_DROP_SOURCES = 8
+"""[C] chosen: drops are counted and reported for up to 8 sender addresses (as many as
+:data:`MAX_UDP_PEERS`); drops from further senders go under ``other`` (no address), so a
+flood from many ports cannot grow the tables or the reports."""
+OTHER_SOURCE = "other"
 UNSIGNED_READ_KINDS = frozenset({"PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "HEARTBEAT"})
 """With a key and ``unsigned_reads``, the only messages accepted unsigned: parameter reads and
 a ground station's HEARTBEAT. Everything else (PARAM_SET, COMMAND_LONG, COMMAND_INT, any
@@ -137,6 +145,16 @@ def statustext_chunks(text: str) -> list[bytes]:
     if len(chunks[-1]) == STATUSTEXT_CHUNK and len(chunks) < STATUSTEXT_MAX_CHUNKS:
         chunks.append(b"")
     return chunks
+
+
+def _source_name(addr: Any) -> str:
+    """A datagram sender's address as named in drop reports: ``IP:PORT`` for UDP, the path
+    of a named Unix socket, "" when the socket gives none (a socketpair)."""
+    if isinstance(addr, tuple) and len(addr) >= 2:
+        return f"{addr[0]}:{addr[1]}"
+    if isinstance(addr, bytes):
+        addr = addr.decode("utf-8", "replace")
+    return str(addr) if addr else ""
 
 
 def _parse_udp_url(url: str) -> tuple[str, str, int]:
@@ -306,8 +324,8 @@ class TelemetryLink:
         self.unsigned_reads = bool(unsigned_reads)
         self.rx_refused = 0
         self.refused_by_reason = dict.fromkeys(sig.REASONS[1:], 0)
-        self._drops_unreported = 0
-        self._last_drop = ""
+        self.refused_by_source: dict[str, int] = {}
+        self._drops_unreported: dict[str, list] = {}  # source -> [count, last drop's text]
         self._last_drop_report = -math.inf
         if self.verifier is not None:
             signer = self.mav.signing
@@ -372,6 +390,7 @@ class TelemetryLink:
                 "rx_bad": self.rx_bad, "rx_errors": self.rx_errors,
                 "signed": self.verifier is not None, "rx_refused": self.rx_refused,
                 "refused": dict(self.refused_by_reason),
+                "refused_by_source": dict(self.refused_by_source),
                 "handler_errors": self.handler_errors, "last_handler_error": self.last_handler_error,
                 "tlog_records": self.tlog.records if self.tlog is not None else None,
                 "tlog_errors": self.tlog.errors if self.tlog is not None else None}
@@ -463,7 +482,7 @@ class TelemetryLink:
                 if self.tlog is not None:
                     self.tlog.write(msg.get_msgbuf())
                 if self.verifier is not None:
-                    verdict = self._authentic(msg)
+                    verdict = self._authentic(msg, addr)
                     if verdict is None:
                         continue
                     self._learn_peer(addr, signed=verdict == sig.OK)
@@ -493,10 +512,10 @@ class TelemetryLink:
         if signed:
             self._signed_peers.add(addr)
 
-    def _authentic(self, msg: Any) -> int | None:
+    def _authentic(self, msg: Any, addr: Any) -> int | None:
         """With a key: the verdict (``sig.OK``, or ``sig.UNSIGNED`` for an unsigned read that
-        ``unsigned_reads`` lets through) when ``msg`` may be handled, else None after counting
-        and remembering the drop."""
+        ``unsigned_reads`` lets through) when ``msg`` (from ``addr``) may be handled, else None
+        after counting and remembering the drop."""
         verdict = self.verifier.check(msg.get_msgbuf())
         if verdict == sig.OK:
             return verdict
@@ -506,8 +525,17 @@ class TelemetryLink:
         reason = sig.REASONS[verdict]
         self.rx_refused += 1
         self.refused_by_reason[reason] += 1
-        self._drops_unreported += 1
-        self._last_drop = f"{reason.replace('_', ' ')} {kind} {msg.get_srcSystem()}/{msg.get_srcComponent()}"
+        source = _source_name(addr)
+        if source not in self.refused_by_source and len(self.refused_by_source) >= MAX_DROP_SOURCES:
+            source = OTHER_SOURCE
+        self.refused_by_source[source] = self.refused_by_source.get(source, 0) + 1
+        text = f"{reason.replace('_', ' ')} {kind} {msg.get_srcSystem()}/{msg.get_srcComponent()}"
+        pending = self._drops_unreported.get(source)
+        if pending is None:
+            self._drops_unreported[source] = [1, text]
+        else:
+            pending[0] += 1
+            pending[1] = text
         return None
 
     def _report_drops(self) -> None:
@@ -517,9 +545,10 @@ class TelemetryLink:
         if 0.0 <= now - self._last_drop_report < DROP_REPORT_PERIOD_S:
             return  # (a clock stepped backwards reports at once)
         self._last_drop_report = now
-        n, self._drops_unreported = self._drops_unreported, 0
-        self.statustext(mavlink2.MAV_SEVERITY_WARNING,
-                        f"dropped {n}: {self._last_drop}")
+        pending, self._drops_unreported = self._drops_unreported, {}
+        for source, (n, text) in pending.items():
+            sender = f" from {source}" if source not in ("", OTHER_SOURCE) else ""
+            self.statustext(mavlink2.MAV_SEVERITY_WARNING, f"dropped {n}: {text}{sender}")
 
     def _for_me(self, target_system: int, target_component: int) -> bool:
         return (target_system in (0, self.system_id)

@@ -33,7 +33,7 @@ from interfaces.mavlink import telemetry
 from interfaces.mavlink.telemetry import TelemetryLink
 from tests.interfaces.test_mavlink_param_server import FakeTable
 from tests.interfaces.test_mavlink_signing import packer
-from tests.interfaces.test_mavlink_telemetry import LOOPBACK
+from tests.interfaces.test_mavlink_telemetry import LOOPBACK, drain
 from tests.tools.test_monitor_cmd import SIGN_KEY, _key_file
 from tools import monitor_cmd
 from tools.cli import main
@@ -81,7 +81,6 @@ class _KeyedServer:
         self.link.close()
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14 open: a keyed hil monitor takes another 255/190 station's refused packets for its own")
 def test_keyed_monitor_is_not_blamed_for_another_stations_unsigned_packets(monkeypatch):
     # The vehicle reports drops at most once per second, so a read or set answered within
     # ~0.1 s sees a report only by chance; with no rate limit every drop of the other station
@@ -101,7 +100,6 @@ def test_keyed_monitor_is_not_blamed_for_another_stations_unsigned_packets(monke
     assert vehicle.table.values["RR_NTAPS"] == 8
 
 
-@pytest.mark.xfail(strict=True, reason="issue 14 open: hil monitor over udpout never starts talking to a udpin vehicle (each waits for the other)")
 def test_hil_monitor_over_udpout_reaches_a_keyed_udpin_vehicle(tmp_path, capsys):
     key = _key_file(tmp_path)
     with _KeyedServer(other_gcs=False) as vehicle:
@@ -110,3 +108,36 @@ def test_hil_monitor_over_udpout_reaches_a_keyed_udpin_vehicle(tmp_path, capsys)
     out, err = capsys.readouterr()
     assert rc == 0 and out.strip() == "RR_NTAPS=8", err
     assert vehicle.table.values["RR_NTAPS"] == 8
+
+
+def test_the_vehicle_reports_drops_per_sender_address():
+    # Two unsigned ground stations with the same ids (255/190, QGroundControl's and MAVProxy's
+    # defaults) each get their own report, naming their address, and are counted apart; a
+    # signed station (the peer that hears the reports) is named in none. Failed before: one
+    # report per second naming the last drop's 255/190 only, and no count per sender.
+    link = TelemetryLink(f"udpin:{LOOPBACK}:0", system_id=1, component_id=1, params=FakeTable(),
+                         signing_key=SIGN_KEY)
+    vehicle = (LOOPBACK, link.local_address[1])
+    socks = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(3)]
+    try:
+        for s in socks:
+            s.bind((LOOPBACK, 0))
+        listener, a, b = socks
+        signed, unsigned = packer(SIGN_KEY, time.time), packer(None, time.time)
+        listener.sendto(bytes(signed.heartbeat_encode(6, 8, 0, 0, 4).pack(signed)), vehicle)
+        for s in (a, b, a):
+            s.sendto(bytes(unsigned.param_set_encode(1, 1, b"RR_KP", 9.0, 9).pack(unsigned)), vehicle)
+        time.sleep(0.05)
+        link.poll()
+        texts = [t for t in map(monitor_cmd.StatusTextAssembler().feed,  # 2 chunks each
+                                [m for m in drain(listener, packer(None, time.time))
+                                 if m.get_type() == "STATUSTEXT"]) if t is not None]
+        name = {s: f"{LOOPBACK}:{s.getsockname()[1]}" for s in socks}
+        assert sorted(texts) == sorted([f"dropped 2: unsigned PARAM_SET 255/190 from {name[a]}",
+                                        f"dropped 1: unsigned PARAM_SET 255/190 from {name[b]}"])
+        assert link.counters()["refused_by_source"] == {name[a]: 2, name[b]: 1}
+        assert link.rx_refused == 3
+    finally:
+        for s in socks:
+            s.close()
+        link.close()
