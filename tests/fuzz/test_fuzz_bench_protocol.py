@@ -25,14 +25,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import functools
+import random
 import socket
 from typing import NamedTuple
+from unittest import mock
 
 import can
 import pytest
 from hypothesis import given, strategies as st
 
-from fsw import main as fsw_main
+from fsw import lookup, main as fsw_main
 from fsw.node import RESEND_TICK, FswNode, ProtocolError, READY_TICK
 from interfaces.mavlink.telemetry import TelemetryLink
 from plant_sim import main as plant_main
@@ -60,13 +63,6 @@ def senders_frames(app: str, sender: str) -> list[str]:
     return [m.name for m in DBS[app].messages if sender in m.senders]
 
 
-def signals_of(app: str, name: str):
-    """Any in-range raw values for the signals of ``name`` (CRC and ALIVE are the codec's)."""
-    message = DBS[app].get_message_by_name(name)
-    return st.fixed_dictionaries({s.name: st.integers(*raw_declared_range(s))
-                                  for s in message.signals if s.name not in ("CRC", "ALIVE")})
-
-
 class Event(NamedTuple):
     """One frame on the wire. ``kind``: "frame" (made by the listened-to side's codec),
     "foreign" (a frame only the other side listens to), "repeat" (frame number ``arg`` of the
@@ -84,27 +80,48 @@ class Event(NamedTuple):
     begin: bool = False
 
 
-ticks = st.tuples(st.just("abs"), st.integers(0, 30) | st.integers(0, 2**32 - 1) | st.just(READY_TICK)) \
-    | st.tuples(st.just("rel"), st.integers(-2, 3))
+def _raw_value(r: random.Random, lo: int, hi: int) -> int:
+    """A raw value in [lo, hi]: an end of the range a quarter of the time each, else any."""
+    pick = r.random()
+    return lo if pick < 0.25 else hi if pick < 0.5 else r.randint(lo, hi)
 
 
-@st.composite
-def wire(draw, app: str, own: str, other: str, special: str):
+def _tick(r: random.Random) -> tuple:
+    """("abs", n) with n small, any 32-bit or READY_TICK; or ("rel", -2..3)."""
+    pick = r.randrange(4)
+    if pick == 0:
+        return ("abs", r.randint(0, 30))
+    if pick == 1:
+        return ("abs", r.choice((0, 2**32 - 1, r.randint(0, 2**32 - 1))))
+    if pick == 2:
+        return ("abs", READY_TICK)
+    return ("rel", r.randint(-2, 3))
+
+
+@functools.cache  # one strategy per node kind and app
+def wire(app: str, own: str, other: str, special: str):
     """Events a node of ``own`` side may receive; ``special`` is the protocol frame it reacts
-    to (TICK for the fsw, FSW_ACK for the plant), drawn more often."""
+    to (TICK for the fsw, FSW_ACK for the plant), drawn as often as each other kind.
+
+    Each event is made from one drawn integer (a seed): hypothesis draws up to 25 integers per
+    input instead of ~15 values per event, which made the drawing, not the node, the cost of
+    an input (issue 14: thousands of inputs per target in the default profile). Hypothesis
+    still shrinks a failing input: fewer events, smaller seeds."""
     mine = senders_frames(app, other)       # frames this node listens to
     foreign = senders_frames(app, own)      # frames only the other side listens to
-    kinds = st.one_of(
-        st.tuples(st.just("frame"), st.just(special)), st.tuples(st.just("frame"), st.sampled_from(mine)),
-        st.tuples(st.just("foreign"), st.sampled_from(foreign)), st.tuples(st.just("repeat"), st.none()),
-        st.tuples(st.just("damaged"), st.sampled_from(mine)))
-    out = []
-    for _ in range(draw(st.integers(0, 25))):
-        kind, name = draw(kinds)
-        out.append(Event(kind, name, draw(signals_of(app, name)) if name else None,
-                         draw(st.integers(0, 63)), draw(ticks),
-                         draw(st.none() | st.integers(1, 65535)), draw(st.booleans())))
-    return out
+    ranges = {name: [(sg.name, *raw_declared_range(sg)) for sg in DBS[app].get_message_by_name(name).signals
+                     if sg.name not in ("CRC", "ALIVE")] for name in {special, *mine, *foreign}}
+
+    def event(seed: int) -> Event:
+        r = random.Random(seed)
+        kind = r.randrange(5)
+        kind, name = (("frame", special), ("frame", r.choice(mine)), ("foreign", r.choice(foreign)),
+                      ("repeat", None), ("damaged", r.choice(mine)))[kind]
+        signals = {n: _raw_value(r, lo, hi) for n, lo, hi in ranges[name]} if name else None
+        return Event(kind, name, signals, r.randint(0, 63), _tick(r),
+                     None if r.random() < 0.5 else _raw_value(r, 1, 65535), r.random() < 0.5)
+
+    return st.lists(st.integers(0, 2**64 - 1).map(event), max_size=25)
 
 
 class Wire:
@@ -145,19 +162,35 @@ def fsw_params():
     return {app: scenario.load(SCENARIO[app]).fsw_params for app in APPS}
 
 
+_CHECKED_TABLES: dict[tuple, tuple] = {}
+
+
+def _checked_once(table, size, value_q):
+    """``fsw.lookup._checked_table`` run once per constant table (seed 003's 500 aero tables
+    take ~50 ms to check per app built); a fresh list each time, as the real one returns."""
+    key = (id(table), size, value_q)
+    hit = _CHECKED_TABLES.get(key)
+    if hit is None or hit[0] is not table:
+        hit = _CHECKED_TABLES[key] = (table, _check_table(table, size, value_q))
+    return list(hit[1])
+
+
+_check_table = lookup._checked_table
+
+
 def new_fsw(app: str, params: dict, sock: socket.socket):
     module = fsw_main.app_module(app)
     table = module.new_param_table()
     assert table.update(params) is None
     tlm = TelemetryLink.from_socket_fd(sock.detach(), modes=module.MODES, params=table)
-    with parsed_dbcs():
+    with parsed_dbcs(), mock.patch.object(lookup, "_checked_table", _checked_once):
         the_app, codec = fsw_main.build(app, table, tlm)
     bus = RecordingBus()
     return FswNode(the_app, codec, bus), bus, tlm
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(60)
+@fuzz_settings(250)
 @given(data=st.data())
 def test_fsw_node_acts_on_exactly_the_accepted_ticks(fsw_params, app, data):
     events = data.draw(wire(app, "FSW", "PLANT", "TICK"))
@@ -243,7 +276,7 @@ ACK_FROM_THE_FUTURE = [Event("frame", "FSW_ACK", {"HEALTH": 0, "TICK": 0, "EXEC_
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(60)
+@fuzz_settings(250)
 @given(data=st.data())
 def test_plant_node_takes_only_new_acks_of_ticks_it_sent(models, app, data):
     check_plant(models[app], app, data.draw(wire(app, "PLANT", "FSW", "FSW_ACK")))

@@ -19,6 +19,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import math
 
@@ -55,11 +56,13 @@ SCALARS = st.one_of(NUMBERS, st.booleans(), st.text(st.characters(codec="utf-8",
 VALUES = st.one_of(SCALARS, st.lists(SCALARS, max_size=3))
 
 
+@functools.cache  # one strategy per app, built once (not per input)
 def app_keys(app: str) -> list[str]:
     row = apps.get(app)
     return sorted([s.key for s in row.plant.SETTINGS] + list(row.fsw.SCENARIO_KEYS))
 
 
+@functools.cache  # one strategy per app, built once (not per input)
 def setting_values(app: str):
     """Values for the app's keys: inside their range or choices, at the edges, or anything."""
     row = apps.get(app)
@@ -78,6 +81,7 @@ def setting_values(app: str):
     return out
 
 
+@functools.cache  # one strategy per app, built once (not per input)
 def clean_values(app: str):
     """In-range values only (or the choices offered)."""
     row = apps.get(app)
@@ -199,6 +203,7 @@ def test_parse_sets_splits_at_the_first_equals_or_refuses(items):
 
 # -- python -m fsw.main --param ----------------------------------------------------------------
 
+@functools.cache  # one strategy per app, built once (not per input)
 def fsw_param_items(app: str):
     module = fsw_main.app_module(app)
     defs = module.PARAMS
