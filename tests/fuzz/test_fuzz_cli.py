@@ -162,7 +162,7 @@ def scenario_dirs(tmp_path_factory):
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(100, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@fuzz_settings(500, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_scenario_loader_takes_any_toml_and_sets(scenario_dirs, monkeypatch, app, data):
     path = scenario_dirs[app]
@@ -248,12 +248,20 @@ def fsw_params_valid(app: str, items: list[str]) -> bool:
     return all(values[d.name] == design.get(d.name) for d in defs.values() if d.apply == "design")
 
 
+_FSW_PARSER = functools.cache(fsw_main._parser)
+_FSW_TABLES = functools.cache(fsw_main.load_coefficients)
+
+
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(80, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@fuzz_settings(500, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_fsw_main_param_accepts_exactly_the_valid_ones(monkeypatch, app, data):
     items = data.draw(fsw_param_items(app), label="params")
     monkeypatch.setattr(fsw_main, "die_with_parent", lambda: None)
+    # made once, not per input (argparse builds its parser in ~5 ms; the tables are a module):
+    # the same parser and tables fsw.main would make, so --param takes the same path
+    monkeypatch.setattr(fsw_main, "_parser", _FSW_PARSER)
+    monkeypatch.setattr(fsw_main, "load_coefficients", _FSW_TABLES)
     err = io.StringIO()
     argv = ["--app", app, "--can", "nosuchbus:x", "--mavlink", "none"] + [f"--param={i}" for i in items]
     with bounded(), contextlib.redirect_stderr(err):

@@ -19,6 +19,7 @@ one COMMAND_ACK; undecodable datagrams are counted in ``rx_bad``.
 
 from __future__ import annotations
 
+import functools
 import math
 import socket
 import struct
@@ -40,6 +41,7 @@ INT_RANGES = {"int8_t": (-2**7, 2**7 - 1), "uint8_t": (0, 2**8 - 1), "int16_t": 
 FLOAT = st.floats(width=32) | st.sampled_from([math.nan, math.inf, -math.inf, 0.0, 1e38, -1e38])
 
 
+@functools.cache  # strategies built once: flatmap draws them per input
 def field_values(cls):
     """Any values for every field of message class ``cls`` (arrays as lists, chars as bytes)."""
     fields = {}
@@ -57,11 +59,13 @@ def field_values(cls):
     return st.fixed_dictionaries(fields).map(lambda kw: cls(**kw))
 
 
+@functools.cache  # strategies built once: flatmap draws them per input
 def targets():
     """Mostly this vehicle (1) or broadcast (0), sometimes anyone."""
     return st.one_of(st.just(1), st.just(1), st.just(0), st.integers(0, 255))
 
 
+@functools.cache  # strategies built once: flatmap draws them per input
 def param_id_variants(name: str):
     """The id ``name`` and near misses: padded to 16 characters (no NUL), lower case, its last
     character non-ASCII, any 16 ASCII characters, any bytes."""
@@ -72,6 +76,7 @@ def param_id_variants(name: str):
         st.binary(max_size=16))
 
 
+@functools.cache  # strategies built once: flatmap draws them per input
 def param_values(d):
     """Values for parameter ``d``: inside its range (float32, integral), or any float32."""
     integral = (st.integers(math.ceil(d.lo), math.floor(d.hi)).map(float),) if math.ceil(d.lo) <= d.hi else ()
@@ -239,7 +244,7 @@ REQUEST_NAN = pack(mavlink2.MAVLink_command_long_message(1, 1, 512, 0, math.nan,
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(150)
+@fuzz_settings(350)
 @given(datagrams=st.lists(DATAGRAMS, min_size=1, max_size=4))
 @example(datagrams=[PARAM_EXT_ACK])
 @example(datagrams=[REQUEST_NAN])
@@ -275,7 +280,7 @@ def udp_vehicles():
 
 
 @pytest.mark.parametrize("app", APPS)
-@fuzz_settings(80)
+@fuzz_settings(100)
 @given(datagram=DATAGRAMS)
 def test_any_datagram_over_udp_loopback(udp_vehicles, app, datagram):
     v = udp_vehicles[app]

@@ -131,7 +131,7 @@ def signed_vehicle() -> tuple[Vehicle, socket.socket]:
     return v, b
 
 
-@fuzz_settings(150)
+@fuzz_settings(200)
 @given(datagrams=st.lists(DATAGRAM, min_size=1, max_size=6))
 def test_signed_link_handles_only_authentic_fresh_packets(datagrams):
     v, ground_sock = signed_vehicle()
