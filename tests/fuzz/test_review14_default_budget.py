@@ -26,6 +26,7 @@ TARGETS = {  # target of the issue: the fuzz modules that feed it
     "localbus datagram parser": ["test_fuzz_localbus"],
     "MAVLink receive path": ["test_fuzz_mavlink", "test_fuzz_mavlink_signed"],
     "scenario loader": [("test_fuzz_cli", "test_scenario_loader_takes_any_toml_and_sets")],
+    "campaign loader": ["test_fuzz_campaign"],
     "--param parser": [("test_fuzz_cli", "test_fsw_main_param_accepts_exactly_the_valid_ones")],
 }
 
@@ -38,15 +39,8 @@ def _inputs(fn) -> int:
     return settings.max_examples * cases
 
 
-#: targets whose default budget is still hundreds of inputs (issue 14 open)
-SHORT = {"bench protocol", "MAVLink receive path", "scenario loader", "--param parser"}
-
-
 @pytest.mark.skipif(CAMPAIGN, reason="counts the default profile")
-@pytest.mark.parametrize("target", [
-    pytest.param(t, marks=pytest.mark.xfail(strict=True, reason="issue 14 open: the default fuzz profile "
-                                                                 "runs hundreds, not thousands, of inputs here"))
-    if t in SHORT else t for t in sorted(TARGETS)])
+@pytest.mark.parametrize("target", sorted(TARGETS))
 def test_default_profile_runs_a_few_thousand_inputs_per_target(target):
     total = 0
     for entry in TARGETS[target]:

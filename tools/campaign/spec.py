@@ -240,7 +240,10 @@ def _sweep(i: int, raw, campaign_fixed: dict) -> Sweep:
         raise ValueError(f"{where}: set must be a table")
     fixed = {k: _scalar(f"{where} set {k}", v) for k, v in fixed.items()}
     derive = {}
-    for key, text in (raw.get("derive") or {}).items():
+    raw_derive = raw.get("derive", {})
+    if not isinstance(raw_derive, dict):
+        raise ValueError(f"{where}: derive must be a table of KEY = \"expression\"")
+    for key, text in raw_derive.items():
         if "." not in key:
             raise ValueError(f"{where}: derive {key!r} must name a setting (a dotted key)")
         tree = expr.parse(text)
@@ -331,6 +334,8 @@ def _parse(path: Path, data: dict) -> Campaign:
             raise ValueError(f"key {sorted(twice)[0]!r} is varied twice (by sweep {s.name} and a "
                              "dispersion, or as an axis and a derive)")
     varied = disp_keys | {k for s in sweeps for k in (*s.axes, *s.derive)}
+    if head.get("seed_key") is not None and not isinstance(head["seed_key"], str):
+        raise ValueError(f"[campaign] seed_key must be a setting's name, got {head['seed_key']!r}")
     if head.get("seed_key") is not None and head["seed_key"] in varied | set(fixed):
         raise ValueError(f"[campaign] seed_key {head['seed_key']!r} is also set or varied")
     return Campaign(path, path.stem, str(head.get("description", "")), str(head["scenario"]), runs, seed,
