@@ -30,8 +30,8 @@ from tools.campaign import spec
 from tools.errors import UsageError
 
 BOUND_S = 3.0
-"""[C] chosen: a valid file loads in under a millisecond here; a grid of MAX_RUNS points (the
-largest the loader builds) takes about 1 s on the shared machine."""
+"""[C] chosen: a file of the generator below loads in milliseconds here (its largest grid axis
+has 1000 points); refusing a size needs no work at all."""
 
 KEYS = ["vehicle.y0_ft", "vehicle.alpha_t_rad", "thruster.F0_lbf", "control.pa", "control.pc",
         "run.duration_s", "sensor.seed", "runway.condition", "band"]
@@ -127,7 +127,10 @@ def _axis(r: Rand):
         return r.choice([[0.002, 0.005], {"from": -1.0, "to": 1.0, "num": r.randint(1, 7)}, ["a", 2]])
     if r.random() < 0.5:
         return [_scalar(r) for _ in range(r.randrange(5))]
-    axis = {"from": _number(r), "to": _number(r), "num": r.choice([1, 2, 3, 5, 0, -1, 2.5, 10**6, 10**9, 10**12])}
+    # num: small, just over MAX_RUNS, far over; not MAX_RUNS itself, a legal grid the loader
+    # builds in 1.5 s (that is work in proportion to a legal size, not a hang; drawn in a few
+    # per cent of the inputs it would be most of this target's time)
+    axis = {"from": _number(r), "to": _number(r), "num": r.choice([1, 2, 3, 5, 0, -1, 2.5, 1000, 10**6 + 1, 10**9, 10**12])}
     if r.random() < 0.1:
         axis.pop(r.choice(list(axis)))
     return axis
