@@ -26,6 +26,7 @@ import pytest
 from hypothesis import event, example, given, strategies as st
 
 from tests.fuzz.budget import bounded, fuzz_settings
+from tests.fuzz.test_fuzz_cli import toml_value as toml
 from tools.campaign import spec
 from tools.errors import UsageError
 
@@ -67,21 +68,6 @@ def _value(r: random.Random, depth: int = 0):
     if pick == 1 and depth < 2:
         return {r.choice(KEYS + ["x"]): _value(r, depth + 1) for _ in range(r.randrange(3))}
     return _scalar(r)
-
-
-def toml(v) -> str:
-    """``v`` written as TOML (inline tables for dicts; TOML's nan/inf spellings)."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf") if math.isinf(v) else repr(v)
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, list):
-        return "[" + ", ".join(toml(x) for x in v) + "]"
-    return "{ " + ", ".join(f"{toml(k)} = {toml(x)}" for k, x in v.items()) + " }"
 
 
 class Rand(random.Random):

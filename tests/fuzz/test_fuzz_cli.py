@@ -37,7 +37,7 @@ NUMBERS = st.one_of(st.integers(-10**6, 10**6), st.floats(), st.sampled_from([0,
 
 
 def toml_value(v) -> str:
-    """``v`` written as TOML (floats with TOML's own nan/inf spellings)."""
+    """``v`` written as TOML (floats with TOML's own nan/inf spellings, dicts as inline tables)."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
@@ -48,6 +48,8 @@ def toml_value(v) -> str:
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(v, list):
         return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{toml_value(k)} = {toml_value(x)}" for k, x in v.items()) + " }"
     raise TypeError(v)
 
 
