@@ -79,5 +79,7 @@ def test_attacks_during_a_signed_run_are_refused_counted_and_change_nothing(tmp_
         assert refused[reason] >= 1, refused
     assert refused["bad_signature"] >= 2  # bit flip and wrong key
     assert s["telemetry"]["rx_refused"] == sum(refused.values())
+    # every drop is also counted by sender: the attacker's one socket
+    assert list(s["telemetry"]["refused_by_source"].values()) == [s["telemetry"]["rx_refused"]]
     assert "telemetry rx refused" in proc.stdout
 
