@@ -22,6 +22,7 @@ import contextlib
 import functools
 import io
 import math
+import random
 
 import pytest
 from hypothesis import HealthCheck, event, example, given, strategies as st
@@ -53,9 +54,6 @@ def toml_value(v) -> str:
     raise TypeError(v)
 
 
-SCALARS = st.one_of(NUMBERS, st.booleans(), st.text(st.characters(codec="utf-8", exclude_categories=("Cs", "Cc")),
-                                                    max_size=12))
-VALUES = st.one_of(SCALARS, st.lists(SCALARS, max_size=3))
 
 
 @functools.cache  # one strategy per app, built once (not per input)
@@ -64,68 +62,104 @@ def app_keys(app: str) -> list[str]:
     return sorted([s.key for s in row.plant.SETTINGS] + list(row.fsw.SCENARIO_KEYS))
 
 
-@functools.cache  # one strategy per app, built once (not per input)
-def setting_values(app: str):
-    """Values for the app's keys: inside their range or choices, at the edges, or anything."""
+FLOATS = [0.0, -0.0, 0.5, 1e300, -1e300, 5e-324, 1.7976931348623157e308, math.nan, math.inf, -math.inf]
+TEXTS = ["", "a", "dry", "x" * 12, "\u00e9", "\u65e5\u672c", "1e3", "nan", "true", " ", "a=b", "\\", '"']
+LETTERS = "abcdefghijklmnopqrstuvwxyz_"
+
+
+def _number(r: random.Random):
+    """Any number: an integer within 10^6, any float (NaN, infinities, subnormal), or a few."""
+    pick = r.randrange(3)
+    if pick == 0:
+        return r.randint(-10**6, 10**6)
+    if pick == 1:
+        return r.choice(FLOATS) if r.random() < 0.5 else r.uniform(-1.0, 1.0) * 10.0 ** r.randint(-300, 300)
+    return r.choice([0, 1, -1, 0.5, 1e300])
+
+
+def _scalar(r: random.Random):
+    pick = r.randrange(3)
+    if pick == 0:
+        return _number(r)
+    if pick == 1:
+        return r.random() < 0.5
+    return r.choice(TEXTS) if r.random() < 0.5 else "".join(
+        chr(r.choice([r.randint(32, 126), r.randint(160, 0xD7FF)])) for _ in range(r.randint(0, 12)))
+
+
+def _value(r: random.Random):
+    """Any TOML value: a scalar, or a list of up to 3."""
+    return _scalar(r) if r.random() < 0.5 else [_scalar(r) for _ in range(r.randint(0, 3))]
+
+
+@functools.cache  # once per app, not per input
+def value_specs(app: str) -> dict:
+    """Per key of the app: ("choices", choices) or (kind, lo, hi, edges) with kind "int" or
+    "float" and edges the values a file may well hold (the plant setting's default and limits;
+    the flight parameter's default, twice as likely)."""
     row = apps.get(app)
     out = {}
     for s in row.plant.SETTINGS:
         if s.choices:
-            out[s.key] = st.one_of(st.sampled_from(s.choices), st.sampled_from(s.choices), VALUES)
+            out[s.key] = ("choices", tuple(s.choices))
         else:
             lo, hi = max(s.lo, -1e9), min(s.hi, 1e9)
-            in_range = st.integers(math.ceil(lo), math.floor(hi)) if s.integer else st.floats(lo, hi)
-            out[s.key] = st.one_of(in_range, in_range, in_range, st.sampled_from([s.default, s.lo, s.hi]), VALUES)
+            lo, hi = (math.ceil(lo), math.floor(hi)) if s.integer else (lo, hi)
+            out[s.key] = ("int" if s.integer else "float", lo, hi, (s.default, s.lo, s.hi))
     for key, pid in row.fsw.SCENARIO_KEYS.items():
         d = row.fsw.new_param_table().definition(pid)
-        in_range = st.integers(math.ceil(d.lo), math.floor(d.hi)) if d.integer else st.floats(d.lo, d.hi)
-        out[key] = st.one_of(in_range, in_range, st.just(d.default), st.just(d.default), VALUES)
+        lo, hi = (math.ceil(d.lo), math.floor(d.hi)) if d.integer else (d.lo, d.hi)
+        out[key] = ("int" if d.integer else "float", lo, hi, (d.default, d.default))
     return out
 
 
-@functools.cache  # one strategy per app, built once (not per input)
-def clean_values(app: str):
-    """In-range values only (or the choices offered)."""
-    row = apps.get(app)
-    out = {}
-    for s in row.plant.SETTINGS:
-        if s.choices:
-            out[s.key] = st.sampled_from(s.choices)
-        else:
-            lo, hi = max(s.lo, -1e9), min(s.hi, 1e9)
-            out[s.key] = st.integers(math.ceil(lo), math.floor(hi)) if s.integer else st.floats(lo, hi)
-    for key, pid in row.fsw.SCENARIO_KEYS.items():
-        d = row.fsw.new_param_table().definition(pid)
-        out[key] = st.integers(math.ceil(d.lo), math.floor(d.hi)) if d.integer else st.floats(d.lo, d.hi)
-    return out
+def _setting(r: random.Random, spec: tuple, clean: bool):
+    """A value for one key: inside its range or choices (an end of the range one time in ten),
+    else (not ``clean``) one of its edges or anything."""
+    if spec[0] == "choices":
+        return r.choice(spec[1]) if clean or r.random() < 2 / 3 else _value(r)
+    kind, lo, hi, edges = spec
+    pick = r.random()
+    if not clean and pick < 0.4:
+        return r.choice(edges) if pick < 0.2 else _value(r)
+    if r.random() < 0.1:
+        return r.choice((lo, hi))
+    return r.randint(lo, hi) if kind == "int" else r.uniform(lo, hi)
 
 
-@st.composite
-def scenario_text(draw, app: str):
-    """A scenario file: mostly the app's sections and keys, sometimes anything, or garbage."""
-    if draw(st.integers(0, 9)) == 0:
-        return draw(st.text(max_size=200))
-    clean = draw(st.booleans())  # half the files: known keys, in-range values, nothing else wrong
-    values = setting_values(app) if not clean else clean_values(app)
+def scenario_text(app: str, seed: int) -> str:
+    """The scenario file of ``seed``: mostly the app's sections and keys, sometimes anything, or
+    garbage. One drawn seed per file, not ~20 drawn values: the drawing was most of an input's
+    cost (issue 14: thousands of inputs per target by default)."""
+    r = random.Random(seed)
+    if r.randrange(10) == 0:
+        return "".join(chr(r.randint(1, 0xD7FF)) if r.random() < 0.3 else r.choice("[]=\"\n .a1#{},")
+                       for _ in range(r.randint(0, 200)))
+    clean = r.random() < 0.5  # half the files: known keys, in-range values, nothing else wrong
+    specs = value_specs(app)
     keys = app_keys(app)
-    known = st.sampled_from(keys)
-    chosen = draw(st.lists(known if clean else st.one_of(
-        known, known, known, st.from_regex(r"[a-z]{1,6}\.[a-z_]{1,8}", fullmatch=True)), max_size=6, unique=True))
+    chosen: list[str] = []
+    for _ in range(r.randint(0, 6)):
+        key = r.choice(keys) if clean or r.random() < 0.75 else (
+            "".join(r.choice(LETTERS[:-1]) for _ in range(r.randint(1, 6))) + "."
+            + "".join(r.choice(LETTERS) for _ in range(r.randint(1, 8))))
+        if key not in chosen:
+            chosen.append(key)
     tables: dict[str, list[str]] = {}
     for key in chosen:
         section, _, name = key.partition(".")
-        value = draw(values[key]) if key in values else draw(VALUES)
+        value = _setting(r, specs[key], clean) if key in specs else _value(r)
         tables.setdefault(section, []).append(f"{name} = {toml_value(value)}")
-    lines = [f"description = {toml_value(draw(st.text(max_size=20)))}"]
-    if draw(st.booleans()):
-        lines.append(f"app = {toml_value(app if clean else draw(st.sampled_from(APPS + ('nosuch',))))}")
-    if not clean and draw(st.integers(0, 4)) == 0:
-        lines.append(f"run = {toml_value(draw(VALUES))}")          # a value where a table belongs
+    lines = [f"description = {toml_value(r.choice(TEXTS))}"]
+    if r.random() < 0.5:
+        lines.append(f"app = {toml_value(app if clean else r.choice(APPS + ('nosuch',)))}")
+    if not clean and r.randrange(5) == 0:
+        lines.append(f"run = {toml_value(_value(r))}")          # a value where a table belongs
     for section, body in tables.items():
         lines.append(f"[{section}]")
         lines.extend(body)
-    if draw(st.booleans()):
-        lines += ["[criteria]", f"k = {toml_value(draw(VALUES))}"]
+    if r.random() < 0.5:
+        lines += ["[criteria]", f"k = {toml_value(_value(r))}"]
     return "\n".join(lines) + "\n"
 
 
@@ -168,7 +202,7 @@ def scenario_dirs(tmp_path_factory):
 @given(data=st.data())
 def test_scenario_loader_takes_any_toml_and_sets(scenario_dirs, monkeypatch, app, data):
     path = scenario_dirs[app]
-    path.write_text(data.draw(scenario_text(app), label="toml"))
+    path.write_text(scenario_text(app, data.draw(st.integers(0, 2**64 - 1), label="seed")))
     sets = data.draw(st.just([]) | st.lists(st.one_of(
         st.tuples(st.sampled_from(app_keys(app)), st.text(max_size=10) | NUMBERS.map(str)).map("=".join),
         st.text(max_size=20)), max_size=3), label="sets")
