@@ -12,7 +12,9 @@ the returned app before :meth:`InProcessRun.run`.
 
 ``digest_fsw`` and ``digest_plant`` are fed exactly as the nodes of a bus run feed theirs (see
 :mod:`interfaces.can.digest`), so an in-process run and a two-process run of the same scenario
-have the same digests when they computed the same thing, bit for bit.
+have the same digests when they computed the same thing, bit for bit. A planned fsw restart
+(``fault.fsw_restart_s``) is flown as the plant node and ``hil run`` fly it: no fsw over the down
+ticks, then a new app (its own digest, as a new process has) from the rejoin tick.
 """
 
 from __future__ import annotations
@@ -31,17 +33,42 @@ class InProcessRun:
     def __init__(self, scenario, csv_file=None) -> None:
         from tools import apps
 
-        module = apps.get(scenario.app).fsw
-        table = module.new_param_table()
-        table.update(scenario.fsw_params)
         from tools import coefficients
-        tables = coefficients.module_for(scenario.app, scenario.fsw_params)
-        self.app, self.fsw_codec = fsw_main.build(scenario.app, table, None, tables)
+
+        module = apps.get(scenario.app).fsw
+        self._scenario = scenario
+        self._tables = coefficients.module_for(scenario.app, scenario.fsw_params)
+        self._new_param_table = module.new_param_table
+        self._new_fsw()
         self.model, self.plant_codec = plant_main.build(scenario.app, scenario.plant, csv_file)
         self.faults = FrameFaults(self.model.frame_faults, self.plant_codec, self.app.period_s)
         self.ticks = 0
-        self.digest_fsw = RunDigest()
+        self.fsw_rejoins = 0
         self.digest_plant = RunDigest()
+
+    def _new_fsw(self) -> None:
+        """A flight software as a new fsw process starts: app, codec and digest made afresh."""
+        table = self._new_param_table()
+        table.update(self._scenario.fsw_params)
+        self.app, self.fsw_codec = fsw_main.build(self._scenario.app, table, None, self._tables)
+        self.digest_fsw = RunDigest()
+
+    def _fsw_down(self, k: int) -> None:
+        """Tick ``k`` of a planned fsw restart's down time: the sensors sample, nobody hears."""
+        model, faults = self.model, self.faults
+        for name, signals in model.sensor_frames(k):
+            faults.sensor_frames(name, signals, k, k * self.app.period_s)
+        faults.tick_frames(k, k * self.app.period_s)
+        model.advance(k)
+        self.digest_plant.state(model.digest_state())
+        self.ticks += 1
+
+    def _rejoin(self) -> None:
+        """The new fsw joins (:meth:`plant_sim.node.PlantNode._restart_fsw`)."""
+        self._new_fsw()
+        self.plant_codec.resync_rx()
+        self.fsw_rejoins += 1
+        self.faults.injected["fsw_restarts"] += 1
 
     def run(self, max_ticks: int | None = None) -> int:
         """Run until the model finishes (or until ``max_ticks`` ticks have run in all); returns
@@ -50,21 +77,25 @@ class InProcessRun:
         Without faults set (``faults.active`` false) :class:`FrameFaults` passes every frame
         through unchanged, so the loop encodes the sensor frames itself and skips it (the
         digests are the same either way: ``tests/tools/test_inprocess_faults.py``)."""
-        app, model = self.app, self.model
-        enc_f, dec_p = self.fsw_codec.encode, self.plant_codec.decode
+        model = self.model
+        dec_p, enc_p = self.plant_codec.decode, self.plant_codec.encode
         n = model.n_ticks if max_ticks is None else min(model.n_ticks, max_ticks)
-        dig_p_frame = self.digest_plant.frame
-        dig_f_frame, dig_f_tick = self.digest_fsw.frame, self.digest_fsw.tick
-        dig_p_state = self.digest_plant.state
-        to_fsw = self._deliver()
+        dig_p_frame, dig_p_state = self.digest_plant.frame, self.digest_plant.state
         faults, command = self.faults, self.faults.command
         plain = not faults.active
-        enc_p = self.plant_codec.encode
-        sensor_frames, run_tick, tx_frames = model.sensor_frames, app.executive.run_tick, app.tx_frames
-        on_input, advance, state = model.on_input, model.advance, model.digest_state
-        period = app.period_s
+        sensor_frames, on_input, advance, state = model.sensor_frames, model.on_input, model.advance, model.digest_state
+        restart, rejoin = faults.restart_tick, faults.rejoin_tick
+        period, run_tick, tx_frames, enc_f, dig_f_frame, dig_f_tick, to_fsw = self._fsw_side()
         for k in range(self.ticks, n):
             last = model.finished  # as PlantNode: the tick after the model finished carries STOP
+            if restart <= k <= rejoin and restart >= 0:  # fault.fsw_restart_s (plant_sim.faults)
+                if k < rejoin:
+                    self._fsw_down(k)
+                    if last:
+                        break
+                    continue
+                self._rejoin()
+                period, run_tick, tx_frames, enc_f, dig_f_frame, dig_f_tick, to_fsw = self._fsw_side()
             stamp = k * period
             if plain:
                 for name, signals in sensor_frames(k):
@@ -95,20 +126,22 @@ class InProcessRun:
                 break
         return self.ticks
 
-    def _deliver(self):
-        """The function that puts a plant frame (already in the plant's digest) into the fsw's
-        decoder, its digest and the app, as :class:`fsw.node.FswNode` does."""
-        codec, app = self.fsw_codec, self.app
-        decode, dig_frame, on_input = codec.decode, self.digest_fsw.frame, app.on_input
-        rx_names = app.rx_names
+    def _fsw_side(self) -> tuple:
+        """The current fsw's callables for the loop (bound again after a rejoin): period, run_tick,
+        tx_frames, encode, its digest's frame and tick, and the delivery of a plant frame."""
+        app, codec, digest = self.app, self.fsw_codec, self.digest_fsw
+        decode, on_input, rx_names = codec.decode, app.on_input, app.rx_names
 
         def to_fsw(msg) -> None:
+            """A plant frame (already in the plant's digest) into the fsw's decoder, its digest
+            and the app, as :class:`fsw.node.FswNode` does."""
             decoded = decode(msg)
             if decoded is not None:
-                dig_frame(msg.arbitration_id, msg.data)
+                digest.frame(msg.arbitration_id, msg.data)
                 on_input(decoded[0], decoded[1])
             elif codec.last_error in _BAD:
                 name = codec.name_of(msg.arbitration_id)
                 if name in rx_names:
                     app.on_corrupt(name)
-        return to_fsw
+        return (app.period_s, app.executive.run_tick, app.tx_frames, codec.encode, digest.frame, digest.tick,
+                to_fsw)

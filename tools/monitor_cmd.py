@@ -300,6 +300,13 @@ class VehicleNotAuthentic(Exception):
     """With --key, the vehicle's HEARTBEATs are refused (the message says why, in one line)."""
 
 
+VEHICLE_START_SLACK_S = 2.0
+"""[C] chosen: a keyed monitor takes a vehicle stream whose first timestamp is up to 2 s
+older than the monitor's start (the vehicle's signing clock runs a few ms behind the wall clock
+between its polls, and its datagrams may wait in our socket); older ones are refused as stale,
+as the fsw refuses any new stream older than its own start (a replay from an earlier run)."""
+
+
 class VerifiedConnection:
     """A ground station's pymavlink connection (``conn``) that hands on only packets correctly
     signed with ``key`` and fresh, by the flight software's own rules
@@ -310,7 +317,7 @@ class VerifiedConnection:
 
     def __init__(self, conn: Any, key: bytes, clock_s: Clock = time.time) -> None:
         self.conn = conn
-        self.verifier = Verifier(key, clock_s)
+        self.verifier = Verifier(key, clock_s, start_slack_s=VEHICLE_START_SLACK_S)
         self.refused = dict.fromkeys(REASONS[1:], 0)
         self.refused_vehicle_heartbeats = 0
         self.last_vehicle_refusal: str | None = None
@@ -321,6 +328,9 @@ class VerifiedConnection:
     def recv_msg(self) -> Any:
         """The next authentic message (or BAD_DATA), or None when nothing more has arrived."""
         conn = self.conn
+        # our own signing timestamps follow the wall clock (pymavlink adds only 1 per packet):
+        # a vehicle started after us takes no stream older than its start
+        self.verifier.sync_clock(conn.mav.signing)
         while True:
             clients = getattr(conn, "clients", None)
             known = set(clients) if clients is not None else None
@@ -375,6 +385,9 @@ class _Link:
         while True:
             msg = conn.recv_msg()
             if msg is None:
+                # we speak first (as a ground station does): a udpin vehicle sends only to
+                # peers it has heard, so a monitor waiting for it would wait for ever
+                self.gcs_heartbeat()
                 if self.strict and not self.heard_vehicle and getattr(
                         conn, "refused_vehicle_heartbeats", 0) >= REFUSED_HEARTBEATS_TO_GIVE_UP:
                     raise VehicleNotAuthentic(_not_authentic_hint(conn.last_vehicle_refusal))
@@ -556,16 +569,48 @@ value (and no refusal text), the vehicle is taken to have refused silently. One 
 PARAM_VALUE proves nothing: it may answer a read (ours, repeated, or another ground station's)."""
 
 
+def _local_address(conn: Any) -> tuple[str, int] | None:
+    """Our UDP socket's (IP, port), as the vehicle names its sender in drop reports (IP
+    0.0.0.0 when bound to any address), or None when the connection has no UDP socket."""
+    sock = getattr(getattr(conn, "conn", conn), "port", None)
+    try:
+        ip, port = sock.getsockname()[:2]
+    except (AttributeError, OSError, TypeError, ValueError):
+        return None
+    return str(ip), int(port)
+
+
+def _is_sender(named: str, mine: tuple[str, int] | None) -> bool:
+    """Whether the ``IP:PORT`` of a drop report is our socket ``mine`` (any IP matches a socket
+    bound to 0.0.0.0); True when we cannot tell (no address of ours)."""
+    if mine is None:
+        return True
+    ip, _, port = named.rpartition(":")
+    return port == str(mine[1]) and mine[0] in (ip, "0.0.0.0")
+
+
 def _dropped_ours(texts: list, conn: Any, kinds: tuple[str, ...]) -> str | None:
-    """The reason in a vehicle's "dropped N: REASON KIND SYS/COMP" text about a packet of ours
-    which means that our ``kinds`` are dropped too: a packet of ``kinds``; or any of ours with a
-    bad signature (one key signs all we send); or, for ``kinds`` that include PARAM_SET (never
-    taken unsigned), any of ours dropped unsigned."""
+    """The reason in a vehicle's "dropped N: REASON KIND SYS/COMP [from IP:PORT]" text about a
+    packet of ours which means that our ``kinds`` are dropped too: a packet of ``kinds``; or
+    any of ours with a bad signature (one key signs all we send); or, for ``kinds`` that include
+    PARAM_SET (never taken unsigned), any of ours dropped unsigned.
+
+    Ours: naming our system/component and, when the report names the sender's address, our
+    socket's (other ground stations share 255/190); never an unsigned drop when we sign
+    everything we send (a :class:`VerifiedConnection`)."""
     me = f"{conn.mav.srcSystem}/{conn.mav.srcComponent}"
+    mine = _local_address(conn)
+    signing = isinstance(conn, VerifiedConnection)
     for _, _, text in texts:
         words = text.split()
+        if len(words) >= 6 and words[-2] == "from":
+            if not _is_sender(words[-1], mine):
+                continue
+            words = words[:-2]
         if len(words) >= 4 and words[0] == "dropped" and words[-1] == me:
             reason = " ".join(words[2:-2])
+            if reason == "unsigned" and signing:
+                continue
             if words[-2] in kinds or reason == "bad signature" or (
                     reason == "unsigned" and "PARAM_SET" in kinds):
                 return reason

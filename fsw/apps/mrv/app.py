@@ -3,7 +3,7 @@ frames to the fixed-point chain (:class:`fsw.apps.mrv.controller.MrvController`)
 
 Inputs (DBC ``mrv``): ``IMU`` (p, q), ``IMU_R`` (r), ``INS_U``, ``INS_V``, ``INS_W`` (body
 velocity), ``INS_VH`` (horizontal speed) and ``AIR`` (qbar) every 5th base tick (200 Hz);
-``INS_ATT`` (c31, c32), ``INS_C33``, ``INS_H`` and ``INS_HDOT`` every 10th (100 Hz). Every
+``INS_ATT`` (c31, c32), ``INS_C33`` (c33, heading), ``INS_H`` and ``INS_HDOT`` every 10th (100 Hz). Every
 sensor frame carries the low 16 bits of the tick its sample was taken at (``SAMPLE_TICK``);
 each input is aged by that tick, not by its arrival (:mod:`fsw.health`): a sample that arrives
 late is as stale as it is old, and a late IMU sample older than the deadline is FAILSAFE
@@ -54,7 +54,7 @@ from fsw.apps.mrv.recorder import CommandRecorder
 from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC, NMAT_Q,
                                  QBAR_IN_FRAC, RATE_IN_FRAC, RATE_Q, VEL_IN_FRAC)
 from fsw.apps.mrv.sequence import ManoeuvreSequence
-from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED, WN_MAX_RAD_S
+from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED, WN_MAX_RAD_S, WN_QBAR_HI_PSF, WN_QBAR_LO_PSF
 from fsw.contract import check_build
 from fsw.events import EventLog
 from fsw.executive import Executive, RateGroup
@@ -67,6 +67,9 @@ FAST_DIV, SLOW_DIV, GUIDANCE_DIV = 5, 10, 50
 MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_IMU, HEALTH_INS, HEALTH_AIR = 1, 2, 4
 ELEVON_FRAC = 16          #: ELEVON_A/B deflections: 2^-16 rad per count
+HEADING_BITS = 16         #: INS_C33.PSI: heading, 2^-16 turn per count (BAM16, unsigned)
+_HEADING_LSB = 2.0 * math.pi / (1 << HEADING_BITS)   #: rad per count (telemetry only)
+_HEADING_HALF = 1 << (HEADING_BITS - 1)
 _ELEVON_SHIFT = DEFL_Q.frac_bits - ELEVON_FRAC
 _NO_FRAMES = ()
 _DET_LSB = 2.0 ** (-3 * NMAT_Q.frac_bits)   #: det N of fsw.mat3 (three NMAT_Q factors)
@@ -78,7 +81,9 @@ PARAMS = [
     ParamDef("CTRL_WN_MODE", 0, 0, 1, "", "desired-dynamics wn: 0 scheduled on qbar (7-1 reading A), 1 constant (Figure 7-16)", integer=True,
              choices=("scheduled", "constant")),
     ParamDef("CTRL_WN_CONST", 3.0, 0.5, 20.0, "rad/s", "wn when constant (section 7: 3.0)"),
-    ParamDef("CTRL_WN_MAX", WN_MAX_RAD_S, 1.0, 30.0, "rad/s", "scheduled wn top W: W sqrt(qbar/1e4) in [W/sqrt(10), W] (7-1 reading A: 3 sqrt(10))"),
+    ParamDef("CTRL_WN_MAX", WN_MAX_RAD_S, 1.0, 30.0, "rad/s", "scheduled wn top W: W sqrt(qbar/CTRL_WN_QHI) in [W sqrt(CTRL_WN_QLO/CTRL_WN_QHI), W] (7-1 reading A: 3 sqrt(10))"),
+    ParamDef("CTRL_WN_QLO", WN_QBAR_LO_PSF, 10.0, 50_000.0, "psf", "scheduled wn: lower break point, wn constant below (7-1 reading A: 1000)"),
+    ParamDef("CTRL_WN_QHI", WN_QBAR_HI_PSF, 100.0, 100_000.0, "psf", "scheduled wn: upper break point, wn = W above (7-1 reading A: 10,000)"),
     ParamDef("CTRL_ORDER", 2, 1, 2, "", "outer-loop desired dynamics order (2 nominal, 1 Figure 7-15)", integer=True),
     ParamDef("CTRL_ZETA", 1.0, 0.3, 2.0, "", "desired-dynamics damping (section 7: one)"),
     ParamDef("CTRL_LIM", 20.0, 1.0, 30.0, "deg", "elevon command limit (Table 7-1: 20 deg)"),
@@ -104,6 +109,7 @@ SCENARIO_KEYS = {
     "control.wn_mode": "CTRL_WN_MODE", "control.wn_const": "CTRL_WN_CONST",
     "control.outer_order": "CTRL_ORDER", "control.zeta": "CTRL_ZETA",
     "control.wn_max": "CTRL_WN_MAX", "guidance.zh": "GUID_ZH",
+    "control.wn_qbar_lo_psf": "CTRL_WN_QLO", "control.wn_qbar_hi_psf": "CTRL_WN_QHI",
     "control.elevon_limit_deg": "CTRL_LIM", "control.cg_frac": "CTRL_CG",
     "guidance.h_cmd_ft": "GUID_H_CMD", "guidance.alpha_limit_deg": "GUID_ALPHA_LIM",
     "guidance.wh_rad_s": "GUID_WH", "manoeuvre.kind": "MAN_KIND", "manoeuvre.t0_s": "MAN_T0",
@@ -128,7 +134,7 @@ _SAMPLE_SLOTS = tuple(tuple(_SLOT[n] for n in frames) for _, frames in SAMPLES)
 S_IMU, S_VEL, S_ATT, S_VERT = 0, 1, 2, 3      #: index of each sample in SAMPLES
 _INS_SAMPLES = (S_VEL, S_ATT, S_VERT)
 #: staging words of the split samples (index into MrvApp.staged)
-_P, _Q, _R, _U, _V, _W, _VH, _C31, _C32, _C33, _H, _HDOT = range(12)
+_P, _Q, _R, _U, _V, _W, _VH, _C31, _C32, _C33, _PSI, _H, _HDOT = range(13)
 
 #: (frame, signal) -> the scale the laws are built for; build() refuses a DBC that differs
 LAW_SCALES = {
@@ -136,7 +142,7 @@ LAW_SCALES = {
     ("INS_U", "U"): 2.0**-VEL_IN_FRAC, ("INS_V", "V"): 2.0**-VEL_IN_FRAC,
     ("INS_W", "W"): 2.0**-VEL_IN_FRAC, ("INS_VH", "VH"): 2.0**-VEL_IN_FRAC,
     ("INS_ATT", "C31"): 2.0**-DCM_IN_FRAC, ("INS_ATT", "C32"): 2.0**-DCM_IN_FRAC,
-    ("INS_C33", "C33"): 2.0**-DCM_IN_FRAC, ("INS_H", "H"): 2.0**-H_IN_FRAC,
+    ("INS_C33", "C33"): 2.0**-DCM_IN_FRAC, ("INS_C33", "PSI"): _HEADING_LSB, ("INS_H", "H"): 2.0**-H_IN_FRAC,
     ("INS_HDOT", "HDOT"): 2.0**-HDOT_IN_FRAC, ("AIR", "QBAR"): 2.0**-QBAR_IN_FRAC,
     ("ELEVON_A", "D_R"): 2.0**-ELEVON_FRAC, ("ELEVON_A", "D_L"): 2.0**-ELEVON_FRAC,
     ("ELEVON_B", "D_T"): 2.0**-ELEVON_FRAC, ("ELEVON_B", "D_B"): 2.0**-ELEVON_FRAC,
@@ -150,17 +156,22 @@ LAW_PERIODS = {**{f: FAST_DIV / BASE_HZ for f in ("IMU", "IMU_R", "INS_U", "INS_
 
 #: parameters per configure() call
 FAST_PARAMS = frozenset({"CTRL_KP", "CTRL_KQ", "CTRL_KR", "CTRL_LIM"})
-SLOW_PARAMS = frozenset({"CTRL_ZETA", "CTRL_ORDER", "CTRL_WN_MODE", "CTRL_WN_CONST", "CTRL_WN_MAX"})
+SLOW_PARAMS = frozenset({"CTRL_ZETA", "CTRL_ORDER", "CTRL_WN_MODE", "CTRL_WN_CONST", "CTRL_WN_MAX",
+                         "CTRL_WN_QLO", "CTRL_WN_QHI"})
 GUID_PARAMS = frozenset({"GUID_H_CMD", "GUID_WH", "GUID_ZH", "GUID_ALPHA_LIM"})
 MAN_PARAMS = frozenset({"MAN_KIND", "MAN_T0", "MAN_DT", "MAN_ROLL_RATE"})
 
 
 def check_params(v: dict[str, float]) -> str | None:
-    """Cross-parameter checks: telemetry divisor, phase altitudes in order."""
+    """Cross-parameter checks: telemetry divisor, phase altitudes in order, wn break points
+    in order."""
     if BASE_HZ % int(v["TLM_HZ"]):
         return f"TLM_HZ={v['TLM_HZ']:g} must divide the base rate {BASE_HZ} Hz"
     if v["MODE_OUTER_H"] > v["MODE_INNER_H"]:
         return "MODE_OUTER_H must not be above MODE_INNER_H (the inner loop comes on first)"
+    if v["CTRL_WN_QLO"] >= v["CTRL_WN_QHI"]:
+        return (f"CTRL_WN_QLO={v['CTRL_WN_QLO']:g} psf must be below CTRL_WN_QHI={v['CTRL_WN_QHI']:g} psf "
+                "(the wn schedule's break points, 7-1)")
     return None
 
 
@@ -191,12 +202,13 @@ class MrvApp:
         self.p = self.q = self.r = 0
         self.u = self.v = self.w = self.vh = 0
         self.c31, self.c32, self.c33 = 0, 0, 1 << DCM_IN_FRAC
+        self.psi = 0              # INS heading, BAM16 (telemetry only)
         self.h = self.hdot = self.qbar = 0
         n = len(SENSOR_FRAMES)
         self.valid = [0] * n      # STATUS bit 0 of each frame's newest sample
         self.sample = [0] * n     # its SAMPLE_TICK (16 bits)
         self.pending = [0] * n    # 1: a sample arrived since the last intake
-        self.staged = [0] * 12    # the split samples' words as they arrive (_P ... _HDOT)
+        self.staged = [0] * 13    # the split samples' words as they arrive (_P ... _HDOT)
         self.staged[_C33] = self.c33
         self.mismatches = [0] * len(SAMPLES)   # samples refused: halves of different ticks
         self.imu_ok = self.ins_ok = self.air_ok = 0
@@ -209,7 +221,7 @@ class MrvApp:
                                   SLOW_DIV / BASE_HZ, tables)
         self.ctrl.slow_loop.configure(v["CTRL_ZETA"], int(v["CTRL_ORDER"]),
                                       CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"],
-                                      v["CTRL_WN_MAX"])
+                                      v["CTRL_WN_MAX"], v["CTRL_WN_QLO"], v["CTRL_WN_QHI"])
         self.ctrl.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], v["GUID_ZH"], v["GUID_ALPHA_LIM"])
         self.mode = self.ctrl.modes.mode
         self.mode_changes = 0
@@ -256,7 +268,7 @@ class MrvApp:
         if changed & SLOW_PARAMS:
             c.slow_loop.configure(v["CTRL_ZETA"], int(v["CTRL_ORDER"]),
                                   CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"],
-                                  v["CTRL_WN_MAX"])
+                                  v["CTRL_WN_MAX"], v["CTRL_WN_QLO"], v["CTRL_WN_QHI"])
         if changed & GUID_PARAMS:
             c.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], v["GUID_ZH"], v["GUID_ALPHA_LIM"])
         if changed & MAN_PARAMS:
@@ -298,6 +310,7 @@ class MrvApp:
             st[_C32] = signals["C32"]
         elif name == "INS_C33":
             st[_C33] = signals["C33"]
+            st[_PSI] = signals["PSI"]
         elif name == "INS_H":
             st[_H] = signals["H"]
         elif name == "INS_HDOT":
@@ -343,6 +356,7 @@ class MrvApp:
             self.c31 = st[_C31]
             self.c32 = st[_C32]
             self.c33 = st[_C33]
+            self.psi = st[_PSI]
         if self._whole(S_VERT, tick):
             self.h = st[_H]
             self.hdot = st[_HDOT]
@@ -428,10 +442,11 @@ class MrvApp:
         c = self.ctrl
         fl = c.flow
         a, rq = ANGLE_Q.lsb, 2.0**-RATE_IN_FRAC
-        # pitch theta = asin(-c31) from the DCM row; no yaw: the INS frames carry only the
-        # third row of C_b^n (no heading), so ATTITUDE.yaw is 0
+        # pitch theta = asin(-c31) from the DCM row; yaw the INS heading, into [-pi, pi)
         theta = math.asin(max(-1.0, min(1.0, -self.c31 * 2.0**-DCM_IN_FRAC)))
-        tlm.attitude(ms, fl.phi * a, theta, 0.0, self.p * rq, self.q * rq, self.r * rq)
+        psi = self.psi
+        yaw = (psi - 2 * _HEADING_HALF if psi >= _HEADING_HALF else psi) * _HEADING_LSB
+        tlm.attitude(ms, fl.phi * a, theta, yaw, self.p * rq, self.q * rq, self.r * rq)
         d = c.fast_loop.d
         lim = math.radians(20.0)
         tlm.servo_output_raw(ms * 1000, [1500 + round(500 * x * DEFL_Q.lsb / lim) for x in d])

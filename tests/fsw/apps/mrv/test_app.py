@@ -52,7 +52,7 @@ class Feed:
                        ("INS_U", {"U": w["u"]}), ("INS_V", {"V": w["v"]}), ("INS_W", {"W": w["w"]}),
                        ("INS_VH", {"VH": w["vh"]}), ("AIR", {"QBAR": w["qbar"]})]
         if k % 10 == 0:
-            frames += [("INS_ATT", {"C31": w["c31"], "C32": w["c32"]}), ("INS_C33", {"C33": w["c33"]}),
+            frames += [("INS_ATT", {"C31": w["c31"], "C32": w["c32"]}), ("INS_C33", {"C33": w["c33"], "PSI": w.get("psi", 0)}),
                        ("INS_H", {"H": w["h"]}), ("INS_HDOT", {"HDOT": w["hdot"]})]
         for name, sig in frames:
             if name not in self.drop:
@@ -292,7 +292,7 @@ def test_dcm_row_halves_of_different_ticks_are_not_used_as_one(codec):
     a = f.app
     old = (a.c31, a.c32, a.c33)
     f.wd.update(c32=round(0.5 / S.dcm), c33=round(0.85 / S.dcm))
-    _skewed_tick(f, "INS_C33", {"C33": old[2]})
+    _skewed_tick(f, "INS_C33", {"C33": old[2], "PSI": 0})
     assert (a.c31, a.c32, a.c33) == old
     assert a.stats()["samples"]["INS_ATT"]["mismatches"] == 1
     f.run(10)
@@ -318,17 +318,21 @@ class _Tlm:
 def test_attitude_telemetry_is_roll_and_pitch_of_the_ins():
     # ATTITUDE carries the Euler roll phi = atan2(c32, c33) (4-13) and the pitch
     # theta = asin(-c31) of the INS DCM row (3-2-1 Euler angles; not the angle of attack)
+    # and the yaw of the INS heading (INS_C33.PSI, BAM16: 0.0055 deg per count) in
+    # [-180, 180) deg as MAVLink has it: 250 deg is sent as -110 deg (before: yaw 0 always)
     p = mrv.new_param_table()
     tlm = _Tlm()
     app = mrv.build(p, tlm, E2ECodec(dbc_path(mrv.APP), rx_names=mrv.RX_NAMES), C)
     f = Feed(app)
     f.wd.update(words(9000.0, 6 * DEG, 0.0, (0.0, 0.0, 0.0), 20 * DEG, -7 * DEG, 3400.0, 80_000.0,
                       0.0, 8990.0))
-    f.run(200)
-    roll, pitch, yaw = tlm.att[-1][:3]
-    assert math.degrees(roll) == pytest.approx(20.0, abs=0.01)      # DCM LSB 2^-14: 0.004 deg
-    assert math.degrees(pitch) == pytest.approx(-7.0, abs=0.01)
-    assert yaw == 0.0
+    for heading, yaw_deg in ((30.0, 30.0), (250.0, -110.0)):
+        f.wd["psi"] = round(heading / 360.0 * 65536)
+        f.run(200)
+        roll, pitch, yaw = tlm.att[-1][:3]
+        assert math.degrees(roll) == pytest.approx(20.0, abs=0.01)      # DCM LSB 2^-14: 0.004 deg
+        assert math.degrees(pitch) == pytest.approx(-7.0, abs=0.01)
+        assert math.degrees(yaw) == pytest.approx(yaw_deg, abs=0.003)   # half a BAM16 count
     assert math.degrees(tlm.nvf["alpha"]) == pytest.approx(6.0, abs=0.01)
 
 
@@ -349,3 +353,39 @@ def test_wn_schedule_top_and_guidance_damping_are_parameters(codec):
     g = f.app.ctrl.guide
     assert g._twz == round(2.0 * 0.7 * 0.2 * 2**30)      # 2 zh wh, Q30 (GUID_WH 0.2 rad/s)
     assert mrv.SCENARIO_KEYS["control.wn_max"] == "CTRL_WN_MAX" and mrv.SCENARIO_KEYS["guidance.zh"] == "GUID_ZH"
+
+
+def test_wn_schedule_break_points_are_parameters(codec):
+    # (7-1) reading A with break points Q_lo, Q_hi (CTRL_WN_QLO / CTRL_WN_QHI):
+    # W sqrt(qbar / Q_hi) clipped to [W sqrt(Q_lo / Q_hi), W]. Defaults 1000 / 10,000 psf:
+    # the document's 3 rad/s below 1000 psf and 3 sqrt(4000 / 1000) = 6 rad/s at 4000 psf.
+    # Moved in flight to 2000 / 8000 psf (W = 3 sqrt(10) = 9.487): W / 2 = 4.743 below 2000,
+    # W sqrt(4000 / 8000) = 6.708 at 4000, W above 8000 psf (1 LSB of RATE_Q: 6e-8 rad/s).
+    # Before: no such parameters (the break points were constants of slow_loop.py).
+    f = Feed(_app(codec))
+    f.run(50)
+    sl = f.app.ctrl.slow_loop
+    q = lambda psf: round(psf / S.qbar_psf)  # noqa: E731
+    wn = lambda psf: sl.schedule(q(psf)) * 2.0**-24  # noqa: E731
+    w = 3.0 * math.sqrt(10.0)
+    assert wn(500.0) == pytest.approx(3.0, abs=1e-6) and wn(4000.0) == pytest.approx(6.0, abs=1e-6)
+    assert f.app.params.update({"CTRL_WN_QLO": 2000.0, "CTRL_WN_QHI": 8000.0}) is None
+    f.app.apply_param_changes()
+    assert wn(1000.0) == pytest.approx(w / 2.0, abs=1e-6)
+    assert wn(4000.0) == pytest.approx(w * math.sqrt(0.5), abs=1e-6)
+    assert wn(9000.0) == pytest.approx(w, abs=1e-6)
+    assert mrv.SCENARIO_KEYS["control.wn_qbar_lo_psf"] == "CTRL_WN_QLO"
+    assert mrv.SCENARIO_KEYS["control.wn_qbar_hi_psf"] == "CTRL_WN_QHI"
+
+
+@pytest.mark.parametrize("changes, words", [
+    ({"CTRL_WN_QLO": 10_000.0, "CTRL_WN_QHI": 5000.0}, ("CTRL_WN_QLO", "below", "CTRL_WN_QHI")),
+    ({"CTRL_WN_QLO": 10_000.0}, ("CTRL_WN_QLO", "below")),          # equal to the default Q_hi
+    ({"CTRL_WN_QHI": 50.0}, ("CTRL_WN_QHI",)),                      # under its 100 psf minimum
+    ({"CTRL_WN_QLO": 0.0}, ("CTRL_WN_QLO",)),                       # under its 10 psf minimum
+])
+def test_wn_break_points_out_of_order_or_range_are_refused(codec, changes, words):
+    p = mrv.new_param_table()
+    why = p.update(changes)
+    assert why is not None and all(w in why for w in words), why
+    assert p.values()["CTRL_WN_QLO"] == 1000.0 and p.values()["CTRL_WN_QHI"] == 10_000.0  # unchanged
