@@ -6,11 +6,11 @@
 # The venv is made once per set of pins (and Python version) under $HIL_PINS_CACHE (default
 # ~/.cache/hilbench) and reused while the pins stay the same; HIL_PINS_FRESH=1 makes a throwaway
 # one instead. Used by .ci/run before the full suite; bounded by HIL_PINS_TIMEOUT seconds
-# (default 600; making the venv takes about 2 min here, a run with it made 1-2 min).
+# (default 1200; making the venv takes about 2 min here, a run with it made 3-10 min, more under load).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
-LIMIT=${HIL_PINS_TIMEOUT:-600}
+LIMIT=${HIL_PINS_TIMEOUT:-1200}
 work=$(mktemp -d "${TMPDIR:-/tmp}/hil-lowest-pins.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 
