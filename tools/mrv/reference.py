@@ -6,7 +6,8 @@ Structure (document sections 4-5, design notes section 1):
 * **fast loop** (body rates, 200 Hz, (4-9..4-12) with the trim form (4-5/4-6)):
   ``tau = I K (w_c - w) + w x I w``, ``v = D^-1 N^-1 tau / (qbar_eff S L)`` with the table's
   ``g_a = N D`` (5-6), ``u = u0 + v``, ``u0 = (ddatk_ref, daatk_ref, dasds_ref)``, allocation
-  (5-4/5-5) ``d_r,l = dy +- dx/2``, ``d_t,b = dz +- dx/2``, clipped at +-20 deg;
+  (5-4/5-5) ``d_r,l = dy +- dx/2``, ``d_t,b = dz +- dx/2``, saturated at +-20 deg keeping
+  (5-2): pitch and yaw modes clipped first, the roll mode at what is left;
   ``qbar_eff = max(qbar, 200 psf)`` (notes section 3);
 * **slow loop** (phi, alpha, beta, 100 Hz): the exact kinematics (4-33..4-37)
   ``[phi', alpha', beta'] = a(x) + B(x) w`` with the forces from the tables
@@ -241,10 +242,13 @@ class DIReference:
         v = np.array([tab[k] for k in self._i_rg]) * np.linalg.solve(n, tau) / qsl
         self.u = np.array([tab[k] for k in self._i_u0]) + v
         dx, dy, dz = self.u
-        d = np.array([dy + 0.5 * dx, dy - 0.5 * dx, dz + 0.5 * dx, dz - 0.5 * dx])
         lim = c.elevon_limit_rad
-        self.saturated = bool(np.any(np.abs(d) > lim))
-        self.elevons = np.clip(d, -lim, lim)
+        # (5-2) kept in saturation: pitch and yaw modes first, roll at what is left
+        # (fsw.apps.mrv.fast_loop: the same priority)
+        y, z = _clip(dy, lim), _clip(dz, lim)
+        half = _clip(0.5 * dx, lim - max(abs(y), abs(z)))
+        self.saturated = y != dy or z != dz or half != 0.5 * dx
+        self.elevons = np.array([y + half, y - half, z + half, z - half])
         return self.elevons
 
 

@@ -14,7 +14,9 @@ Definitions (ft, s, deg, psf):
 * ``qbar_max_psf``, ``alpha_max_deg`` (|alpha| after the outer loop is on),
   ``alpha_t_max_deg``.
 * ``roll_steps`` / ``beta_steps``: per commanded step of the manoeuvre sequence (times from
-  ``manoeuvre.*``): ``t_s``, ``to_deg``, ``t90_s`` (time to 90 % of the step), ``t90_model_s``
+  ``manoeuvre.*``), each over the window to the next manoeuvre step (the last roll step of
+  kind 3 to the first sideslip; the last sideslip to its release; the last step of a kind 1
+  run to the end of the run): ``t_s``, ``to_deg``, ``t90_s`` (time to 90 % of the step), ``t90_model_s``
   (3.8897 / wn of the ideal second-order model with zeta = 1, the mean over the step of the
   wn the fsw recorded), ``overshoot_deg`` (past the command) and the
   other axis' excursion.
@@ -35,7 +37,8 @@ Definitions (ft, s, deg, psf):
   steps), and the same ``beta_*`` for the sideslip steps (``beta_cross_max_deg``: phi);
   None without steps.
 * ``elevon_max_abs_deg``: largest |deflection|; ``elevon_sat_fraction``: fraction of samples
-  with the fsw's SAT flag; ``elevon_sat_longest_s``: longest such episode.
+  with the fsw's SAT flag or a servo at the plant's position limit (``actuator.limit_deg``);
+  ``elevon_sat_longest_s``: longest such episode.
 * ``inv_refusals`` (N and B inversions refused by the conditioning guard) and
   ``table_clamp_count`` (total alpha beyond the tables) and ``inv_det_min`` (the smallest
   det of N = g_a D^-1 the fast loop inverted, notes: [1.000, 1.008] over the envelope) from
@@ -208,9 +211,14 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     beta_track = _rms(_model_error(t, beta, _window(t, slips[0][0], slip_end), log, "beta_c_deg",
                                    zeta)) if slips else None
     elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
-    sat = ts["fsw_sat"] > 0.5
+    # saturated: the fsw clipped a command (its SAT flag) or a servo sits at the plant's
+    # position limit (plant_sim.mrv.actuators clips to exactly the limit; the log's 1e-5 deg)
+    lim = settings.get("actuator.limit_deg", 20.0)
+    sat = (ts["fsw_sat"] > 0.5) | (np.abs(elev) >= lim - 1e-5).any(axis=1)
     a_rms, a_max = _alpha_track(t, alpha, ts["fsw_mode"], log, zeta)
-    roll_steps = _step_metrics(t, phi, beta, rolls, wn, float(t[-1]))
+    # each step ends where the next manoeuvre step begins: the last roll step of kind 3 at
+    # the first sideslip, not at the end of the run
+    roll_steps = _step_metrics(t, phi, beta, rolls, wn, slips[0][0] if slips else float(t[-1]))
     beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]))
     return {
         **_flat("roll", roll_steps), **_flat("beta", beta_steps),

@@ -86,7 +86,8 @@ PARAMS = [
     ParamDef("CTRL_WN_QHI", WN_QBAR_HI_PSF, 100.0, 100_000.0, "psf", "scheduled wn: upper break point, wn = W above (7-1 reading A: 10,000)"),
     ParamDef("CTRL_ORDER", 2, 1, 2, "", "outer-loop desired dynamics order (2 nominal, 1 Figure 7-15)", integer=True),
     ParamDef("CTRL_ZETA", 1.0, 0.3, 2.0, "", "desired-dynamics damping (section 7: one)"),
-    ParamDef("CTRL_LIM", 20.0, 1.0, 30.0, "deg", "elevon command limit (Table 7-1: 20 deg)"),
+    ParamDef("CTRL_LIM", 20.0, 1.0, 45.0, "deg", "elevon command limit (Table 7-1: 20 deg); in a scenario run the plant's "
+             "actuator.limit_deg (same range), given by the same key (PLANT_KEYS)"),
     ParamDef("CTRL_CG", 0.69, 0.60, 0.75, "", "controller CG of the trim tables, fraction of the length (section 7: 69 %)", apply=DESIGN),
     ParamDef("GUID_H_CMD", 80000.0, 20000.0, 200000.0, "ft", "commanded altitude (section 7: 80 kft)"),
     ParamDef("GUID_ALPHA_LIM", 10.0, 1.0, 20.0, "deg", "guidance angle-of-attack limit (section 7: 10 deg)"),
@@ -110,13 +111,17 @@ SCENARIO_KEYS = {
     "control.outer_order": "CTRL_ORDER", "control.zeta": "CTRL_ZETA",
     "control.wn_max": "CTRL_WN_MAX", "guidance.zh": "GUID_ZH",
     "control.wn_qbar_lo_psf": "CTRL_WN_QLO", "control.wn_qbar_hi_psf": "CTRL_WN_QHI",
-    "control.elevon_limit_deg": "CTRL_LIM", "control.cg_frac": "CTRL_CG",
+    "control.cg_frac": "CTRL_CG",
     "guidance.h_cmd_ft": "GUID_H_CMD", "guidance.alpha_limit_deg": "GUID_ALPHA_LIM",
     "guidance.wh_rad_s": "GUID_WH", "manoeuvre.kind": "MAN_KIND", "manoeuvre.t0_s": "MAN_T0",
     "manoeuvre.dt_s": "MAN_DT", "manoeuvre.roll_rate_deg_s": "MAN_ROLL_RATE",
     "control.imu_deadline_s": "HLTH_IMU_TMO", "control.ins_deadline_s": "HLTH_INS_TMO",
     "telemetry.rate_hz": "TLM_HZ",
 }
+
+#: plant settings (scenario keys) the flight software is given too, as these parameters: the
+#: servos' position limit is the allocation's clip, so the two cannot disagree in a scenario run
+PLANT_KEYS = {"actuator.limit_deg": "CTRL_LIM"}
 
 _IMU_FRAMES = ("IMU", "IMU_R")
 _INS_FRAMES = ("INS_U", "INS_V", "INS_W", "INS_VH", "INS_ATT", "INS_C33", "INS_H", "INS_HDOT")
@@ -448,8 +453,8 @@ class MrvApp:
         yaw = (psi - 2 * _HEADING_HALF if psi >= _HEADING_HALF else psi) * _HEADING_LSB
         tlm.attitude(ms, fl.phi * a, theta, yaw, self.p * rq, self.q * rq, self.r * rq)
         d = c.fast_loop.d
-        lim = math.radians(20.0)
-        tlm.servo_output_raw(ms * 1000, [1500 + round(500 * x * DEFL_Q.lsb / lim) for x in d])
+        lim = c.fast_loop.limit          # CTRL_LIM in DEFL_Q: +-500 us is the full limit
+        tlm.servo_output_raw(ms * 1000, [1500 + round(500 * x / lim) for x in d])
         for name, value in (("alpha", fl.alpha * a), ("beta", fl.beta * a), ("phi", fl.phi * a),
                             ("alpha_c", c.slow_loop.x_cmd[1] * a), ("beta_c", c.slow_loop.x_cmd[2] * a),
                             ("phi_c", c.slow_loop.x_cmd[0] * a),

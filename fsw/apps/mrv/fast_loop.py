@@ -15,8 +15,18 @@ elevons and ``d_r - d_l = d_t - d_b`` (5-2):
     d_r = dy + dx/2,  d_l = dy - dx/2,  d_t = dz + dx/2,  d_b = dz - dx/2
 
 computed exactly as ``2 dy +- dx`` in DEFL_Q (one more fractional bit than u), so the modes
-(5-3) come back exactly from the deflections; each deflection is then clipped at the limit
-(Table 7-1: 20 deg), a clipped step counted in :attr:`FastLoop.sat_count`. The 3x3 inverse of
+(5-3) come back exactly from the deflections. Saturation (Table 7-1: 20 deg, ``CTRL_LIM``)
+keeps (5-2) by a priority in mode space, not by clipping each elevon on its own (which
+makes d_r - d_l differ from d_t - d_b, two different rolls): the pitch mode dy and the yaw
+mode dz (each alone in its pair, carrying the trim u0 of a statically neutral to unstable
+airframe and the guidance's lift) are clipped at the limit first, then the roll mode dx,
+common to both pairs, at what the fuller pair leaves, ``|dx/2| <= lim - max(|dy|, |dz|)``.
+Roll yields first because an axisymmetric vehicle has no static roll moment to fight: a
+roll-rate shortfall only slows the bank, while a pitch or yaw shortfall lets alpha or beta
+diverge (70 % CG: trim alone takes up to 12-20 deg). Uniform scaling of (dx, dy, dz)
+(direction-preserving) would also keep (5-2) but scale the trim part with it, and needs a
+reciprocal per tick. Unsaturated, the deflections are the same integers as plain (5-5);
+a clipped step is counted in :attr:`FastLoop.sat_count`. ``u`` keeps the unclipped modes. The 3x3 inverse of
 N is :class:`fsw.mat3.Inverse3` (entries |n_ij| <= 1, condition guard kappa <= 36, i.e.
 |det N| >= 0.5; the design tool already refuses |1 - det N| > 0.25); a refused inverse keeps
 the last good one, counted in :attr:`inv_refusals`.
@@ -107,6 +117,11 @@ class FastLoop:
         self._lim = DEFL_Q.from_float(math.radians(limit_deg))
 
     @property
+    def limit(self) -> int:
+        """The deflection limit (DEFL_Q counts)."""
+        return self._lim
+
+    @property
     def inv_refusals(self) -> int:
         """N inversions refused by the conditioning guard (last good inverse kept)."""
         return self.inv.refusals
@@ -174,21 +189,39 @@ class FastLoop:
             self.det_min = inv.det
 
     def _allocate(self) -> None:
+        """(5-4/5-5) with (5-2) kept in saturation, by priority (module docstring): pitch
+        and yaw modes clipped at the limit, the roll mode at what is left of each pair."""
         dx, dy, dz = self.u
-        d = self.d
-        d[0] = (dy << 1) + dx
-        d[1] = (dy << 1) - dx
-        d[2] = (dz << 1) + dx
-        d[3] = (dz << 1) - dx
         lim = self._lim
+        y = dy << 1                  # the pitch mode daatk in DEFL_Q
+        z = dz << 1                  # the yaw mode dasds
         clipped = False
-        for i in _FOUR:
-            if d[i] > lim:
-                d[i] = lim
-                clipped = True
-            elif d[i] < -lim:
-                d[i] = -lim
-                clipped = True
+        if y > lim:
+            y = lim
+            clipped = True
+        elif y < -lim:
+            y = -lim
+            clipped = True
+        if z > lim:
+            z = lim
+            clipped = True
+        elif z < -lim:
+            z = -lim
+            clipped = True
+        ay = y if y >= 0 else -y
+        az = z if z >= 0 else -z
+        room = lim - (ay if ay > az else az)     # roll left to the fuller pair, >= 0
+        if dx > room:
+            dx = room
+            clipped = True
+        elif dx < -room:
+            dx = -room
+            clipped = True
+        d = self.d
+        d[0] = y + dx
+        d[1] = y - dx
+        d[2] = z + dx
+        d[3] = z - dx
         self.saturated = clipped
         if clipped:
             self.sat_count += 1
