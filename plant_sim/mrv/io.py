@@ -5,7 +5,10 @@ Maps the ``mrv`` DBC onto :class:`plant_sim.mrv.model.MrvPlant` (one RK4 step pe
 tick). Every ``GenMsgCycleTime`` of each sensor frame (IMU, IMU_R, INS_U, INS_V, INS_W, INS_VH,
 AIR: 5 ms; INS_ATT, INS_C33, INS_H, INS_HDOT: 10 ms), stamped with the low 16 bits of the tick
 (``SAMPLE_TICK``: the fsw ages each input by its sample's tick, not by its arrival), the sensors (:class:`plant_sim.mrv.sensors.Sensors`, quantised to the LSBs of
-``SensorScales`` = the DBC scales, optional seeded noise) go on the bus. The newest
+``SensorScales`` = the DBC scales, optional seeded noise) go on the bus, each signal clamped
+to its DBC range (a sensor past its full scale reads full scale, as a real gyro does; e.g.
+the body rates at +-8 rad/s): the clamped samples are counted per output
+(:attr:`MrvIO.sensor_clamps`) and, in total so far, in the truth log's ``sensor_clamps``. The newest
 ``ELEVON_A`` / ``ELEVON_B`` commands drive the four servos over the following step. One row of
 ``timeseries.csv`` per ``LOG_EVERY`` ticks (truth before the step). The run ends after
 ``run.duration_s``, or at the first logged tick (10 ms) below ``run.h_floor_ft`` or beyond
@@ -13,7 +16,9 @@ AIR: 5 ms; INS_ATT, INS_C33, INS_H, INS_HDOT: 10 ms), stamped with the low 16 bi
 
 ``entry.level = 1`` starts trimmed in level flight at ``entry.h_ft`` / ``entry.v_fps``
 (wings level, the trim elevons of the plant's own aero; :mod:`plant_sim.mrv.level`)
-for the short level-flight manoeuvres; 0 (default) is the section 7 entry.
+for the short level-flight manoeuvres, and needs ``entry.gamma_deg = 0`` (the level
+scenarios set it; any other flight path is refused, not ignored); 0 (default) is the
+section 7 entry.
 """
 
 from __future__ import annotations
@@ -43,7 +48,7 @@ SAMPLE_MASK = 0xFFFF  #: SAMPLE_TICK: the low 16 bits of the tick the sample was
 LOG_EVERY = 10   #: truth log every 10 ms
 
 SETTINGS = list(SCHEMA) + [
-    Setting("entry.level", 0, 0, 1, "", "1: trimmed level start at entry.h_ft / entry.v_fps (short manoeuvre runs)",
+    Setting("entry.level", 0, 0, 1, "", "1: trimmed level start at entry.h_ft / entry.v_fps, entry.gamma_deg = 0 (short manoeuvre runs)",
             integer=True),
     Setting("run.h_floor_ft", 20_000.0, 0.0, 200_000.0, "ft", "the run ends below this altitude (loss of control)"),
     Setting("run.alpha_t_max_deg", 40.0, 10.0, 180.0, "deg", "the run ends beyond this total angle of attack (loss of control)"),
@@ -54,11 +59,14 @@ _SCHEMA_KEYS = tuple(s.key for s in SCHEMA)
 COLUMNS = ("t_s", "h_ft", "v_fps", "mach", "qbar_psf", "gamma_deg", "alpha_t_deg", "alpha_deg",
            "beta_deg", "phi_deg", "theta_deg", "psi_deg", "p_deg_s", "q_deg_s", "r_deg_s",
            "d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg", "d_r_cmd_deg", "d_l_cmd_deg",
-           "d_t_cmd_deg", "d_b_cmd_deg", "fsw_mode", "fsw_sat")
+           "d_t_cmd_deg", "d_b_cmd_deg", "fsw_mode", "fsw_sat", "sensor_clamps")
 
 
 def check_settings(values: dict) -> str | None:
     """Cross-setting checks (one line for the user), or None."""
+    if values["entry.level"] and values["entry.gamma_deg"] != 0.0:
+        return (f"entry.level = 1 starts in level flight: entry.gamma_deg must be 0, got "
+                f"{values['entry.gamma_deg']:g} (a start on a flight path is the entry, entry.level = 0)")
     if values["entry.level"] and values["entry.h_ft"] > 150_000.0:
         return "entry.level needs entry.h_ft at or below 150,000 ft (level flight needs lift)"
     if values["entry.level"]:
@@ -69,6 +77,20 @@ def check_settings(values: dict) -> str | None:
             return (f"entry.level at entry.h_ft={values['entry.h_ft']:g} ft, entry.v_fps="
                     f"{values['entry.v_fps']:g} ft/s: the vehicle has no level trim there (lower or faster)")
     return None
+
+
+def _raw_range(codec, frame: str, signal: str) -> tuple[int, int]:
+    """(lo, hi) raw counts of ``frame.signal`` in the DBC: its bit field narrowed to its
+    [minimum|maximum] (all offsets are 0; the limits rounded to counts, as
+    :mod:`interfaces.can.codec` does)."""
+    sig = codec.db.get_message_by_name(frame).get_signal_by_name(signal)
+    lo = -(1 << (sig.length - 1)) if sig.is_signed else 0
+    hi = (1 << (sig.length - sig.is_signed)) - 1
+    if sig.minimum is not None:
+        lo = max(lo, round(sig.minimum / sig.scale))   # as the codec's decoder checks
+    if sig.maximum is not None:
+        hi = min(hi, round(sig.maximum / sig.scale))
+    return lo, hi
 
 
 def build(values: dict, period_s: float, csv_file, codec) -> "MrvIO":
@@ -113,6 +135,12 @@ class MrvIO:
             for sig, out in sigs:
                 if not math.isclose(codec.scale(f, sig), self.sensors.lsb(out), rel_tol=1e-12):
                     raise ValueError(f"DBC scale of {f}.{sig} differs from the sensor LSB of {out}")
+        #: output -> (raw lo, raw hi) of its DBC signal: a sensor reads full scale beyond it
+        self._range = {out: _raw_range(codec, f, sig) for f, sigs in FRAME_SIGNALS.items()
+                       for sig, out in sigs}
+        #: output -> samples clamped at full scale (a sample of a frame counts once)
+        self.sensor_clamps = {out: 0 for out in self._range}
+        self._clamps_total = 0
         self._cmd_lsb = codec.scale("ELEVON_A", "D_R")
         self._h_floor = values["run.h_floor_ft"]
         self._at_max = math.radians(values["run.alpha_t_max_deg"])
@@ -132,7 +160,13 @@ class MrvIO:
         for f, signals in due:
             sig = {"STATUS": 1, "SAMPLE_TICK": k & SAMPLE_MASK}
             for name, out in signals:
-                sig[name] = raw[out]
+                value = raw[out]
+                lo, hi = self._range[out]
+                if not lo <= value <= hi:     # as a real gyro past its full scale: clamped, counted
+                    value = hi if value > hi else lo
+                    self.sensor_clamps[out] += 1
+                    self._clamps_total += 1
+                sig[name] = value
             frames.append((f, sig))
         return frames
 
@@ -178,7 +212,7 @@ class MrvIO:
                 f"{d(t.phi_rad):.5f},{d(t.theta_rad):.5f},{d(t.psi_rad):.5f},{d(t.p_rad_s):.5f},"
                 f"{d(t.q_rad_s):.5f},{d(t.r_rad_s):.5f},{d(e[0]):.5f},{d(e[1]):.5f},{d(e[2]):.5f},"
                 f"{d(e[3]):.5f},{d(c[0]):.5f},{d(c[1]):.5f},{d(c[2]):.5f},{d(c[3]):.5f},"
-                f"{self.fsw_mode},{self.fsw_sat}\n")
+                f"{self.fsw_mode},{self.fsw_sat},{self._clamps_total}\n")
         if t.h_ft < self._h_floor or t.alpha_t_rad > self._at_max:
             self.diverged = True
             self.finished = True

@@ -7,7 +7,8 @@ vertical speed and horizontal speed (INS, for the guidance); dynamic pressure (a
 the qbar S L of (5-6) and the schedule (7-1)); and the INS heading psi (telemetry only: no law
 reads it). Each output is ``round(value / LSB)`` with the LSB of
 :class:`~plant_sim.mrv.params.SensorScales`, saturated to signed 32 bit (the heading wrapped
-to 16 bits instead: [0, 2 pi)); white noise of :class:`~plant_sim.mrv.params.SensorNoise` is
+to 16 bits instead: [0, 2 pi)); the bench then clamps each to its DBC range, full scale
+(:mod:`plant_sim.mrv.io`); white noise of :class:`~plant_sim.mrv.params.SensorNoise` is
 added first when enabled (seeded numpy
 generator, so a run is repeatable).
 """

@@ -42,7 +42,8 @@ Definitions (ft, s, deg, psf):
 * ``inv_refusals`` (N and B inversions refused by the conditioning guard) and
   ``table_clamp_count`` (total alpha beyond the tables) and ``inv_det_min`` (the smallest
   det of N = g_a D^-1 the fast loop inverted, notes: [1.000, 1.008] over the envelope) from
-  ``fsw_stats.json``.
+  ``fsw_stats.json``; ``sensor_clamp_count``: sensor samples the plant clamped at their DBC
+  full scale (a rate past +-8 rad/s: :mod:`plant_sim.mrv.io`), to the last truth-log row.
 """
 
 from __future__ import annotations
@@ -244,6 +245,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "inv_det_min": app.get("inv_det_min"),
         "inv_refusals": app.get("inv_refusals"),
         "table_clamp_count": app.get("table_clamp_count"),
+        "sensor_clamp_count": int(ts["sensor_clamps"][-1]) if "sensor_clamps" in ts else None,
         "fsw_failsafe_samples": int(np.count_nonzero(ts["fsw_mode"] == 3)),
         "final_mode": int(ts["fsw_mode"][-1]),
     }

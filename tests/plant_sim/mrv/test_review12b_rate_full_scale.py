@@ -24,7 +24,9 @@ FULL = 2**15 - 1           #: 16-bit signed field: +7.99976 rad/s at 2^-12
 
 
 def test_rates_beyond_full_scale_read_full_scale():
-    values = resolve(SETTINGS, {"entry.level": "1", "entry.h_ft": "80000", "entry.v_fps": "9000"})
+    # (a level start needs entry.gamma_deg = 0: test_review12b_level_entry_keys)
+    values = resolve(SETTINGS, {"entry.level": "1", "entry.h_ft": "80000", "entry.v_fps": "9000",
+                                "entry.gamma_deg": "0"})
     model, codec = plant_main.build("mrv", values, None)
     model.plant.state[10:13] = [9.0, -9.0, 0.5]      # p, q, r (rad/s)
     model._truth_tick = -1
