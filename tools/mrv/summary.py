@@ -58,6 +58,7 @@ from tools.mrv.analysis import desired_wn
 from tools.mrv.sim import ideal_model
 
 LEVEL_BAND_FT = 600.0    #: notes section 4: altitude error <= 600 ft after levelling
+SAT_TOL_DEG = math.degrees(2.0**-16)   #: ELEVON_A/B LSB (interfaces/can/mrv.dbc), deg
 T90_MODEL = 3.8897       #: 90 % rise time of wn^2/(s + wn)^2, in units of 1/wn
 
 
@@ -213,9 +214,10 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
                                    zeta)) if slips else None
     elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
     # saturated: the fsw clipped a command (its SAT flag) or a servo sits at the plant's
-    # position limit (plant_sim.mrv.actuators clips to exactly the limit; the log's 1e-5 deg)
+    # position limit, within one command LSB (the fsw's clip at CTRL_LIM reaches the servo
+    # rounded to the ELEVON_A/B wire's 2^-16 rad)
     lim = settings.get("actuator.limit_deg", 20.0)
-    sat = (ts["fsw_sat"] > 0.5) | (np.abs(elev) >= lim - 1e-5).any(axis=1)
+    sat = (ts["fsw_sat"] > 0.5) | (np.abs(elev) >= lim - SAT_TOL_DEG).any(axis=1)
     a_rms, a_max = _alpha_track(t, alpha, ts["fsw_mode"], log, zeta)
     # each step ends where the next manoeuvre step begins: the last roll step of kind 3 at
     # the first sideslip, not at the end of the run

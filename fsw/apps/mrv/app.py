@@ -29,8 +29,14 @@ first group that runs. Each guidance tick the outer loop's commands and wn go in
 :class:`fsw.apps.mrv.recorder.CommandRecorder` (``stats()["command_log"]``), and the fast
 loop keeps the smallest det N it inverted (``inv_det_min``): the summary's tracking and
 conditioning figures come from the fsw's own record. Modes (:mod:`fsw.apps.mrv.modes`): COAST above 250 kft (elevons 0),
-INNER (rates to zero) below, GUIDE below 125 kft, FAILSAFE while the IMU is stale or corrupt
-(elevons to the trim of the tables), back to the latched phase when fresh rates return.
+INNER (rates to zero) below, GUIDE below 125 kft, INNER again while the INS or air data is
+stale in GUIDE (the slow loop cannot see phi, alpha, beta: body rates held at zero, an
+event), FAILSAFE while the IMU is stale or corrupt (elevons to the trim of the tables), back
+to the latched phase when fresh rates return. Inputs, health and mode are taken once per
+tick, before the first group runs, so guidance and slow loop fly the mode of their tick; the
+first command of GUIDE comes from the first whole sample in GUIDE (the guidance runs then,
+if that is not a guidance tick), never the zeros of before: a level start in GUIDE is
+commanded its trim alpha from tick 0.
 A sample of the IMU (p, q, r) or INS spans two or more 8-byte frames (classic CAN: no room
 for 16 tick bits beside three 16-bit rates): the body rates (``IMU`` + ``IMU_R``), the body
 velocity and horizontal speed (``INS_U``, ``INS_V``, ``INS_W``, ``INS_VH``), the DCM row
@@ -49,7 +55,7 @@ import math
 
 from fsw.apps.mrv.controller import MrvController
 from fsw.apps.mrv.fast_loop import DET_NONE
-from fsw.apps.mrv.modes import FAILSAFE, GUIDE, MODES
+from fsw.apps.mrv.modes import FAILSAFE, GUIDE, INNER, MODES
 from fsw.apps.mrv.recorder import CommandRecorder
 from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC, NMAT_Q,
                                  QBAR_IN_FRAC, RATE_IN_FRAC, RATE_Q, VEL_IN_FRAC)
@@ -72,6 +78,11 @@ _HEADING_LSB = 2.0 * math.pi / (1 << HEADING_BITS)   #: rad per count (telemetry
 _HEADING_HALF = 1 << (HEADING_BITS - 1)
 _ELEVON_SHIFT = DEFL_Q.frac_bits - ELEVON_FRAC
 _NO_FRAMES = ()
+_MODE_TEXT = ("COAST: elevons at zero above the inner-loop altitude",
+              "INNER: body-rate loop on (rates to zero)",
+              "GUIDE: outer loop and guidance on",
+              "FAILSAFE: IMU stale or corrupt, elevons to trim")
+_INS_STALE_TEXT = "INNER: INS or air data stale in GUIDE, outer loop off, body rates held at zero"
 _DET_LSB = 2.0 ** (-3 * NMAT_Q.frac_bits)   #: det N of fsw.mat3 (three NMAT_Q factors)
 
 PARAMS = [
@@ -219,6 +230,7 @@ class MrvApp:
         self.imu_ok = self.ins_ok = self.air_ok = 0
         self._located = -1
         self.guide_tick = -1
+        self.commanded = 0        # 1 once the guidance has written the outer loop's commands
         v = params.values()
         self.ctrl = MrvController((v["CTRL_KP"], v["CTRL_KQ"], v["CTRL_KR"]), int(v["CTRL_ORDER"]),
                                   CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"],
@@ -367,7 +379,29 @@ class MrvApp:
             self.hdot = st[_HDOT]
         for i in _ALL_SLOTS:
             pend[i] = 0
+        self._health(tick)
+        mode = self.ctrl.mode_step(self.h, self.imu_ok == 1, self.ins_ok == 1 and self.air_ok == 1)
+        if mode != self.mode:
+            self._announce(mode, tick)
         self.ctrl.locate(self.u, self.v, self.w)
+
+    def _health(self, tick: int) -> None:
+        """Freshness of the IMU, INS and air data at ``tick`` (frames and whole samples)."""
+        m, val, sm = self._mons, self.valid, self._smons
+        imu = 1 if sm[S_IMU].update(tick) else 0
+        for i in _IMU_SLOTS:
+            if not (m[i].update(tick) and val[i]):
+                imu = 0
+        self.imu_ok = imu
+        ins = 1
+        for s in _INS_SAMPLES:
+            if not sm[s].update(tick):
+                ins = 0
+        for i in _INS_SLOTS:
+            if not (m[i].update(tick) and val[i]):
+                ins = 0
+        self.ins_ok = ins
+        self.air_ok = 1 if (m[_AIR_SLOT].update(tick) and val[_AIR_SLOT]) else 0
 
     def _whole(self, s: int, tick: int) -> bool:
         """True when a frame of split sample ``s`` arrived since the last intake and all its
@@ -393,50 +427,39 @@ class MrvApp:
 
     def _guidance(self, tick: int) -> None:
         self._locate(tick)
+        self._command(tick)
+        sl = self.ctrl.slow_loop
+        self.recorder.record(sl.x_cmd, sl.wn)
+
+    def _command(self, tick: int) -> None:
+        """The manoeuvre sequence and, in GUIDE with the INS and air data fresh, the guidance:
+        the outer loop's commands x_cmd."""
         if self.guide_tick < 0 and self.mode == GUIDE:
             self.guide_tick = tick
         self.seq.step(tick, self.guide_tick, self.ctrl)
-        if self.ins_ok and self.air_ok:
+        if self.mode == GUIDE and self.ins_ok and self.air_ok:
             self.ctrl.guidance(self.h, self.hdot, self.vh, self.c32, self.c33, self.qbar)
-        sl = self.ctrl.slow_loop
-        self.recorder.record(sl.x_cmd, sl.wn)
+            self.commanded = 1
 
     def _slow(self, tick: int) -> None:
         self._locate(tick)
         if self.ins_ok and self.air_ok:
+            if not self.commanded:   # GUIDE began after the last guidance tick: the commands
+                self._command(tick)  # from this whole sample, not the zeros of before
             self.ctrl.slow(self.u, self.v, self.w, self.c31, self.c32, self.c33, self.qbar)
 
     def _fast(self, tick: int) -> None:
         self.tick = tick
         self._locate(tick)
-        m, val, sm = self._mons, self.valid, self._smons
-        imu = 1 if sm[S_IMU].update(tick) else 0
-        for i in _IMU_SLOTS:
-            if not (m[i].update(tick) and val[i]):
-                imu = 0
-        self.imu_ok = imu
-        ins = 1
-        for s in _INS_SAMPLES:
-            if not sm[s].update(tick):
-                ins = 0
-        for i in _INS_SLOTS:
-            if not (m[i].update(tick) and val[i]):
-                ins = 0
-        self.ins_ok = ins
-        self.air_ok = 1 if (m[_AIR_SLOT].update(tick) and val[_AIR_SLOT]) else 0
-        mode = self.ctrl.fast(self.p, self.q, self.r, self.qbar, self.h, self.imu_ok == 1,
-                              self.ins_ok == 1)
-        if mode != self.mode:
-            self._announce(mode, tick)
+        self.ctrl.fast_at_mode(self.p, self.q, self.r, self.qbar)
 
     def _announce(self, mode: int, tick: int) -> None:
         self.mode = mode
         self.mode_changes += 1
-        text = {0: "COAST: elevons at zero above the inner-loop altitude",
-                1: "INNER: body-rate loop on (rates to zero)",
-                2: "GUIDE: outer loop and guidance on",
-                3: "FAILSAFE: IMU stale or corrupt, elevons to trim"}[mode]
-        self.log.record(tick, MAV_SEVERITY_WARNING if mode == FAILSAFE else MAV_SEVERITY_NOTICE, text)
+        stale = mode == INNER and self.ctrl.modes.phase == GUIDE
+        text = _INS_STALE_TEXT if stale else _MODE_TEXT[mode]
+        self.log.record(tick, MAV_SEVERITY_WARNING if (mode == FAILSAFE or stale) else MAV_SEVERITY_NOTICE,
+                        text)
 
     def _telemetry(self, tick: int) -> None:
         tlm = self.tlm

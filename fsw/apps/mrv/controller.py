@@ -4,7 +4,9 @@ slow loop, guidance and the mode logic, with one method per rate group. The app
 tests feed it the plant's quantised sensor outputs.
 
 Rate groups (notes section 3 [C]): :meth:`locate` once per tick first (flow angles, table
-location), :meth:`fast` 200 Hz (mode, rate loop and allocation, or trim / zero by mode), :meth:`slow` 100 Hz (exact-kinematics
+location), :meth:`fast` 200 Hz (mode, rate loop and allocation, or trim / zero by mode; the
+app steps the mode once per tick before its groups, :meth:`mode_step`, then
+:meth:`fast_at_mode`), :meth:`slow` 100 Hz (exact-kinematics
 inversion with the desired dynamics), :meth:`guidance` 20 Hz (altitude hold). Inputs are the
 sensor words of ``interfaces/can/mrv.dbc`` (LSBs in :mod:`fsw.apps.mrv.scales`); outputs the
 four elevon deflections ``fast.d`` (DEFL_Q, 2^-29 rad).
@@ -54,8 +56,24 @@ class MrvController:
 
     def fast(self, p: int, q: int, r: int, qbar: int, h: int, imu_fresh: bool,
              ins_fresh: bool) -> int:
-        """Mode and elevons (``fast_loop.d``) at the located flow; returns the mode."""
+        """Mode (:meth:`mode_step`) and elevons (:meth:`fast_at_mode`); returns the mode."""
+        self.mode_step(h, imu_fresh, ins_fresh)
+        return self.fast_at_mode(p, q, r, qbar)
+
+    def mode_step(self, h: int, imu_fresh: bool, ins_fresh: bool) -> int:
+        """The mode at this tick (:class:`~fsw.apps.mrv.modes.ModeLogic`; ``ins_fresh``: INS
+        and air data); entering GUIDE from INNER (the first time, or a fresh INS after a
+        stale one) starts the desired dynamics from zero. Returns the mode."""
+        before = self.modes.mode
         mode = self.modes.step(h, imu_fresh, ins_fresh)
+        if mode == GUIDE and before == INNER:
+            self.slow_loop.reset()
+        return mode
+
+    def fast_at_mode(self, p: int, q: int, r: int, qbar: int) -> int:
+        """Elevons (``fast_loop.d``) at the located flow in the current mode: zero (COAST),
+        trim (FAILSAFE), rates to zero (INNER) or to the slow loop's commands (GUIDE)."""
+        mode = self.modes.mode
         fl = self.fast_loop
         if mode == COAST:
             fl.zero()

@@ -5,6 +5,13 @@
   body rates at zero (w_c = 0);
 * GUIDE: from the first altitude at or below the outer-loop altitude (section 7: 125 kft,
   latched), guidance, slow and fast loops;
+* GUIDE with the INS (or air data) stale: INNER, the rate loop holds the body rates at zero
+  (outer loop and guidance off) until a fresh sample returns. Blind to phi, alpha and beta,
+  the slow loop's last rate commands would keep rotating the vehicle (a 90 deg roll's
+  185 deg/s for as long as the INS is silent); rates held at zero stop it within the rate
+  loop's 1/k (33 ms) and keep the attitude it had, the safe state of an airframe that is
+  about neutrally stable in pitch and yaw. Back in GUIDE the desired-dynamics state starts
+  from zero (the rates were held at zero) and the held commands resume;
 * FAILSAFE: while the IMU (body rates) is stale, the elevons go to the trim of the tables at
   the last flow condition (u = u0); the latched phase resumes when fresh rates return.
 
@@ -33,13 +40,16 @@ class ModeLogic:
         self.transitions = 0
 
     def step(self, h: int, imu_fresh: bool, ins_fresh: bool) -> int:
-        """Advance the latches on a fresh altitude and return the mode."""
+        """Advance the latches on a fresh altitude and return the mode; ``ins_fresh``: the
+        INS and air-data inputs of the outer loop are fresh."""
         if ins_fresh:
             if self.phase == COAST and h <= self._h_inner:
                 self.phase = INNER
             if self.phase == INNER and h <= self._h_outer:
                 self.phase = GUIDE
         mode = self.phase if imu_fresh else FAILSAFE
+        if mode == GUIDE and not ins_fresh:
+            mode = INNER
         if mode != self.mode:
             self.transitions += 1
             self.mode = mode

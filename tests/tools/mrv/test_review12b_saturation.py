@@ -18,8 +18,10 @@ servos limited to 3 deg.
 from __future__ import annotations
 
 import io
+import math
 
 import numpy as np
+import pytest
 
 from tools import scenario as scenarios
 from tools.inprocess import InProcessRun
@@ -27,6 +29,7 @@ from tools.mrv.summary import metrics
 from tools.summary import load_timeseries
 
 LIMIT_DEG = 3.0
+WIRE_LSB_DEG = math.degrees(2.0**-16)   #: ELEVON_A/B deflection LSB (interfaces/can/mrv.dbc)
 
 
 def test_elevons_at_the_plant_limit_count_as_saturated():
@@ -39,8 +42,10 @@ def test_elevons_at_the_plant_limit_count_as_saturated():
     elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
     # the truth log's 10 ms samples with some servo at its position limit (plant_sim.mrv.
     # actuators clips the deflection to exactly the limit)
-    pinned = float(np.mean((np.abs(elev) >= LIMIT_DEG - 1e-6).any(axis=1)))
-    assert s["elevon_max_abs_deg"] == LIMIT_DEG
+    # (with CTRL_LIM given the plant's limit, the fsw clips the commands at it and the servos
+    # stop there within one ELEVON_A/B wire LSB, 2^-16 rad: 2.99964 deg for 3 deg)
+    pinned = float(np.mean((np.abs(elev) >= LIMIT_DEG - WIRE_LSB_DEG).any(axis=1)))
+    assert s["elevon_max_abs_deg"] == pytest.approx(LIMIT_DEG, abs=WIRE_LSB_DEG)
     assert pinned > 0.02                 # the check below is not vacuous: pinned in the roll
     # every pinned sample is a saturated one (the fsw may count more: a command beyond the
     # limit before the servo gets there); on the code reviewed: 0.0

@@ -194,6 +194,7 @@ def test_steps_are_integer_only():
     for f in (FastLoop.step, FastLoop.trim_step, FastLoop.zero, FastLoop._allocate,
               FastLoop._invert_n, FastLoop._u0, SlowLoop.step, SlowLoop._force, SlowLoop.schedule,
               Guidance.step, FlowAngles.euler, FlowAngles.locate_flow, MrvController.fast, MrvController.locate,
+              MrvController.mode_step, MrvController.fast_at_mode,
               MrvController.slow, MrvController.guidance, CommandRecorder.record):
         assert_step_source_is_pure(f)
 

@@ -68,7 +68,9 @@ def flight(n: int = N):
             if not 460 <= k < 510:                            # altitude lost 50 ms: held
                 frames.append(("INS_H", {"STATUS": 1, "H": w["h"], "SAMPLE_TICK": t}))
             frames.append(("INS_HDOT", {"STATUS": 1, "HDOT": w["hdot"], "SAMPLE_TICK": t}))
-        corrupt = ("INS_C33",) if k == 350 else ("IMU_R",) if k == 650 else ()
+        # INS_C33 corrupt at 350 (INNER: INS stale in GUIDE) and again at 355, in INNER
+        # already: a steady tick that handles a corrupt frame
+        corrupt = ("INS_C33",) if k in (350, 355) else ("IMU_R",) if k == 650 else ()
         yield k, frames, corrupt
 
 
@@ -91,15 +93,22 @@ def test_steady_ticks_are_integer_only_and_construct_nothing():
     configure_sequence(app, 3)
     rep = trace_ticks(app, flight(), signature)
     assert not rep.steady_violations, "\n".join(sorted(set(rep.steady_violations)))
-    # COAST > INNER > GUIDE; IMU silent > FAILSAFE > GUIDE; corrupt IMU_R: FAILSAFE > GUIDE;
+    # COAST > INNER > GUIDE; INS_ATT invalid (tick 250): INNER > GUIDE (rates held at zero
+    # while the INS is stale in GUIDE); IMU silent > FAILSAFE > GUIDE; corrupt INS_C33:
+    # INNER > GUIDE; altitude lost 50 ms: INNER > GUIDE; corrupt IMU_R: FAILSAFE > GUIDE;
     # the mismatched IMU halves: the fast task holds the last whole sample (no transition)
-    assert rep.transitions == app.mode_changes == 6, [e[1][:8] for e in app.events]
-    assert rep.steady == N - 6
+    want = ["INNER", "GUIDE", "INNER", "GUIDE", "FAILSAFE", "GUIDE", "INNER", "GUIDE", "INNER",
+            "GUIDE", "FAILSAFE", "GUIDE"]
+    assert [e[1].split(":")[0] for e in app.events] == want
+    assert rep.transitions == app.mode_changes == 12
+    assert rep.steady == N - 12
     assert rep.transition_violations > 0                # the STATUSTEXT of each mode change
     seen = rep.steady_trace.functions
     for name in ("MrvApp.on_input", "MrvApp.on_corrupt", "MrvApp._fast", "MrvApp._slow",
                  "MrvApp._guidance", "MrvApp.tx_frames", "MrvApp.health_bits",
-                 "Executive.run_tick", "MrvController.fast", "MrvController.slow",
+                 "MrvApp._health", "MrvApp._command", "MrvController.mode_step",
+                 "MrvController.fast_at_mode",
+                 "Executive.run_tick", "MrvController.slow",
                  "MrvController.guidance", "MrvController.locate", "FastLoop.step",
                  "FastLoop.trim_step", "FastLoop.zero", "SlowLoop.step", "SlowLoop.schedule",
                  "Guidance.step", "ManoeuvreSequence.step", "CommandRecorder.record",
@@ -126,7 +135,7 @@ def test_flight_reaches_every_mode_and_limit():
     assert c.fast_loop.sat_count > 0 and c.tables.clamp_count > 0
     assert limited > 0 and slip > 0 and roll > 0
     ins = app.monitors["INS_H"]
-    assert ins.stale_episodes == 1 and app.monitors["INS_C33"].corrupt_frames == 1
+    assert ins.stale_episodes == 1 and app.monitors["INS_C33"].corrupt_frames == 2
     assert app.monitors["IMU"].stale_episodes == 1 and app.monitors["IMU_R"].corrupt_frames == 1
     samples = app.stats()["samples"]
     # IMU_R alone during the 20 ms IMU silence (ticks 300, 305, 310, 315) and the halves of
@@ -140,8 +149,8 @@ def test_steady_ticks_leave_no_object():
     ticks = flight()
     warm = [next(ticks)]
     steady, moving, got = objects_per_tick(app, ticks, signature, warmup=warm, skip=_tables(app))
-    assert len(steady) == N - 1 - 6 and sum(steady) == 0, got.sites
-    assert len(moving) == 6 and min(moving) > 0      # each mode change leaves its event
+    assert len(steady) == N - 1 - 12 and sum(steady) == 0, got.sites
+    assert len(moving) == 12 and min(moving) > 0     # each mode change leaves its event
 
 
 def test_slow_roll_first_order_constant_wn_is_proven_too():
