@@ -30,6 +30,8 @@ def register(sub) -> None:
                    help="a design parameter, e.g. control.heading_rolloff_hz=20 or HDG_ROLLOFF=20")
     p.add_argument("--out", type=Path, default=None, metavar="FILE",
                    help="write here instead of fsw/apps/APP/coefficients.py")
+    p.add_argument("--cg", type=float, default=None, metavar="FRAC",
+                   help="mrv: the controller's CG of the trim tables, fraction of the length (alias of --set control.cg_frac=FRAC)")
     p.add_argument("--lqr", action="append", default=[], metavar="LOOP=Q,R",
                    help="LQR weights of one loop, J = int(Q A^2 + R u^2), u the fin (two-loop) or the fin rate "
                         "(three-loop) (spin: two=1,16.681 or three=1,0.29185, the notes' weights)")
@@ -57,8 +59,12 @@ def run(args) -> int:
     design = coefficients.design_module(args.app)
     if design is None:
         raise UsageError(f"app {args.app} has no designed tables (its laws take parameters only)")
+    if args.cg is not None:   # the issue's `hil design mrv --cg`: one design parameter by name
+        if "CTRL_CG" not in design.DESIGN_PARAMS:
+            raise UsageError(f"app {args.app} takes no --cg (its tables do not depend on a CG)")
+        args.set = [*args.set, f"control.cg_frac={args.cg!r}"]
     if args.check and (args.set or args.out or args.lqr or args.poles):
-        raise UsageError("--check compares the checked-in tables; it takes no --set, --out, --lqr or --poles")
+        raise UsageError("--check compares the checked-in tables; it takes no --set, --cg, --out, --lqr or --poles")
     sets = parse_sets(args.set)
     values = _design_values(args.app, sets, design.DESIGN_PARAMS)
     options = {}

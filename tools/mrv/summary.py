@@ -39,10 +39,12 @@ Definitions (ft, s, deg, psf):
 * ``elevon_max_abs_deg``: largest |deflection|; ``elevon_sat_fraction``: fraction of samples
   with the fsw's SAT flag or a servo at the plant's position limit (``actuator.limit_deg``);
   ``elevon_sat_longest_s``: longest such episode.
-* ``inv_refusals`` (N and B inversions refused by the conditioning guard) and
-  ``table_clamp_count`` (total alpha beyond the tables) and ``inv_det_min`` (the smallest
-  det of N = g_a D^-1 the fast loop inverted, notes: [1.000, 1.008] over the envelope) from
-  ``fsw_stats.json``; ``sensor_clamp_count``: sensor samples the plant clamped at their DBC
+* ``inv_refusals`` (N and B inversions refused by the conditioning guard, per matrix) and
+  their sum ``inv_refusal_count``, ``table_clamp_count`` (total alpha beyond the tables),
+  ``inv_det_min`` / ``inv_det_max`` (the smallest / largest det of N = g_a D^-1 the fast
+  loop inverted, notes: [1.000, 1.008] over the envelope; the minimum is 1 at aero roll 0,
+  which every flight passes, the maximum tells how far into the off-diagonal coupling of
+  aero roll 45 deg the flight went) from ``fsw_stats.json``; ``sensor_clamp_count``: sensor samples the plant clamped at their DBC
   full scale (a rate past +-8 rad/s: :mod:`plant_sim.mrv.io`), to the last truth-log row.
 """
 
@@ -245,7 +247,10 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "elevon_sat_fraction": round(float(np.mean(sat)), 5),
         "elevon_sat_longest_s": round(_longest(sat, dt), 3),
         "inv_det_min": app.get("inv_det_min"),
+        "inv_det_max": app.get("inv_det_max"),
         "inv_refusals": app.get("inv_refusals"),
+        "inv_refusal_count": (None if not app.get("inv_refusals")
+                              else int(sum(app["inv_refusals"].values()))),
         "table_clamp_count": app.get("table_clamp_count"),
         "sensor_clamp_count": int(ts["sensor_clamps"][-1]) if "sensor_clamps" in ts else None,
         "fsw_failsafe_samples": int(np.count_nonzero(ts["fsw_mode"] == 3)),

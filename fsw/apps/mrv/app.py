@@ -27,7 +27,7 @@ heartbeat  1000     HEARTBEAT, SYS_STATUS, parameter and command service
 The flow condition (aT, phia) and the tables' location are computed once per tick by the
 first group that runs. Each guidance tick the outer loop's commands and wn go into a
 :class:`fsw.apps.mrv.recorder.CommandRecorder` (``stats()["command_log"]``), and the fast
-loop keeps the smallest det N it inverted (``inv_det_min``): the summary's tracking and
+loop keeps the smallest and largest det N it inverted (``inv_det_min`` / ``_max``): the summary's tracking and
 conditioning figures come from the fsw's own record. Modes (:mod:`fsw.apps.mrv.modes`): COAST above 250 kft (elevons 0),
 INNER (rates to zero) below, GUIDE below 125 kft, INNER again while the INS or air data is
 stale in GUIDE (the slow loop cannot see phi, alpha, beta: body rates held at zero, an
@@ -54,7 +54,7 @@ from __future__ import annotations
 import math
 
 from fsw.apps.mrv.controller import MrvController
-from fsw.apps.mrv.fast_loop import DET_NONE
+from fsw.apps.mrv.fast_loop import DET_MAX_NONE, DET_NONE
 from fsw.apps.mrv.modes import FAILSAFE, GUIDE, INNER, MODES
 from fsw.apps.mrv.recorder import CommandRecorder
 from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC, NMAT_Q,
@@ -543,6 +543,7 @@ class MrvApp:
                 "inv_refusals": {"n": c.fast_loop.inv_refusals, "b": c.slow_loop.inv_refusals},
                 "table_clamp_count": c.tables.clamp_count,
                 "inv_det_min": None if c.fast_loop.det_min == DET_NONE else c.fast_loop.det_min * _DET_LSB,
+                "inv_det_max": None if c.fast_loop.det_max == DET_MAX_NONE else c.fast_loop.det_max * _DET_LSB,
                 "command_log": self.recorder.export(BASE_HZ),
                 "timing": self.executive.stats(),
                 "params": self.params.values()}

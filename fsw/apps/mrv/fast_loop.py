@@ -62,6 +62,7 @@ QBAR_FLOOR_PSF = 200.0    #: notes section 3: qbar_eff = max(qbar, 200 psf)
 N_ENTRY_MAX = 1.0         #: |n_ij| <= 0.63 in the tables, unit diagonal
 N_COND_MAX = 36.0         #: guard: |det N| >= 18 / 36 = 0.5
 DET_NONE = 1 << (3 * NMAT_Q.frac_bits + 4)   #: det_min before any inversion (det 16: above any N)
+DET_MAX_NONE = -DET_NONE                     #: det_max before any inversion
 _ONE_N = 1 << NMAT_Q.frac_bits
 _E_SHIFT = RATE_Q.frac_bits - RATE_IN_FRAC                  # sensor rate -> RATE_Q
 _TAU_SHIFT = INERTIA_FRAC + RATE_Q.frac_bits - TORQUE_Q.frac_bits   # Q8 * Q24 -> TORQUE_Q
@@ -78,7 +79,7 @@ class FastLoop:
     """Rate loop and elevon allocation. ``step`` reads the tables at the located point."""
 
     __slots__ = ("tables", "ik", "_i_yz", "_i_zx", "_i_xy", "_floor", "_lim", "inv", "w_cmd",
-                 "tau", "c", "u", "d", "saturated", "sat_count", "det_min", "_nidx", "_n_shift",
+                 "tau", "c", "u", "d", "saturated", "sat_count", "det_min", "det_max", "_nidx", "_n_shift",
                  "_rg_shift", "_u0_shift")
 
     def __init__(self, tables: AeroTables, k_rad_s=(30.0, 30.0, 30.0),
@@ -109,6 +110,7 @@ class FastLoop:
         self.saturated = False
         self.sat_count = 0
         self.det_min = DET_NONE      # smallest det N inverted so far (NMAT_Q cubed)
+        self.det_max = DET_MAX_NONE  # largest
 
     def configure(self, k_rad_s, limit_deg: float) -> None:
         """Rate gains kp, kq, kr (rad/s) and the deflection limit (deg); state kept."""
@@ -187,6 +189,8 @@ class FastLoop:
         inv.invert()
         if inv.det < self.det_min:
             self.det_min = inv.det
+        if inv.det > self.det_max:
+            self.det_max = inv.det
 
     def _allocate(self) -> None:
         """(5-4/5-5) with (5-2) kept in saturation, by priority (module docstring): pitch

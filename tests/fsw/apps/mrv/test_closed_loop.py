@@ -2,8 +2,11 @@
 6-DOF plant, the same quantised sensor words (``plant_sim.mrv.sensors``), the level-flight
 roll manoeuvre of section 7 from a trimmed start at 80 kft (``tools.mrv.sim``), 5 ms ticks
 (fast every tick, slow every 2nd, guidance every 10th). Bounds: trajectory (phi, alpha,
-beta) within 0.05 deg and elevon deflections within 0.05 deg of the float run over the whole
-manoeuvre, both following the ideal second-order model within the float's own figures."""
+beta) within 0.007 deg and elevon deflections within 0.05 deg of the float run over the whole
+manoeuvre: twice what was measured (phi 0.0035, alpha 0.0028, beta 0.0003 deg; elevons
+0.025 deg), the margin for the float reference's platform arithmetic (numpy solve and trig),
+not for the fixed-point chain, which is deterministic; the roll itself reaches 90 % of the
+step within 1.3 x the model's rise time."""
 
 from __future__ import annotations
 
@@ -77,8 +80,8 @@ def fly(fixed: bool, steps=((0.5, 90.0),), duration_s: float = 3.5):
 def test_fixed_point_chain_flies_the_roll_like_the_float_reference():
     xf, df = fly(True)
     xr, dr = fly(False)
-    assert np.degrees(np.max(np.abs(xf - xr))) <= 0.05
-    assert np.degrees(np.max(np.abs(df - dr))) <= 0.05
+    assert np.degrees(np.max(np.abs(xf - xr))) <= 0.007      # measured 0.0035 (phi)
+    assert np.degrees(np.max(np.abs(df - dr))) <= 0.05       # measured 0.025
     # and the roll happened: 90 % of the 90 deg step within 1.3 x the model's 3.89 / wn
     reach = np.nonzero(np.degrees(xf[:, 0]) >= 81.0)[0]
     assert reach.size and (reach[0] * TICK_S - 0.5) <= 1.3 * 3.89 / (3 * math.sqrt(10)) + 0.2

@@ -16,7 +16,7 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from fsw.apps.mrv.controller import MrvController
-from fsw.apps.mrv.fast_loop import DET_NONE, FastLoop
+from fsw.apps.mrv.fast_loop import DET_MAX_NONE, DET_NONE, FastLoop
 from fsw.apps.mrv.flow import FlowAngles
 from fsw.apps.mrv.guidance import Guidance
 from fsw.apps.mrv.modes import GUIDE
@@ -248,6 +248,7 @@ def test_det_n_kept_by_the_fast_loop_is_the_float_determinant(wd):
     c = _fresh()
     fl = c.fast_loop
     fl.det_min = DET_NONE
+    fl.det_max = DET_MAX_NONE
     c.locate(wd["u"], wd["v"], wd["w"])
     c.fast(wd["p"], wd["q"], wd["r"], wd["qbar"], wd["h"], True, True)
     ref = DIReference()
@@ -260,3 +261,4 @@ def test_det_n_kept_by_the_fast_loop_is_the_float_determinant(wd):
     # 1e-6: the tables are located on a BAM16 grid of the flow angles (9.6e-5 rad), the
     # off-diagonals move by up to ~0.05 /rad, and each enters det N times another (<= 0.06)
     assert abs(fl.det_min * 2.0 ** (-3 * NMAT_Q.frac_bits) - np.linalg.det(n)) <= 1e-6
+    assert fl.det_max == fl.det_min                     # one inversion: inv_det_max the same det
