@@ -10,7 +10,11 @@ Definitions (ft, s, deg, psf):
   ``MODE_OUTER_H`` = 125 kft; the whole run for a level start); ``t_level_s``: the time from
   which |h - h_cmd| stays below 600 ft up to the first manoeuvre (None if never);
   ``alt_err_max_ft``: largest |h - h_cmd| after ``t_level_s`` outside the sideslip steps (the
-  notes' "after levelling, outside sideslip steps"); ``alt_err_final_ft``: at the end.
+  notes' "after levelling, outside sideslip steps"). In an entry that figure is the band edge
+  itself (the first sample from which the error stays under 600 ft is 599.x ft away): what it
+  can catch is a later excursion past 600 ft; ``alt_err_manoeuvre_max_ft``, the same from the
+  first manoeuvre step on (None without steps), is what the manoeuvres cost;
+  ``alt_err_final_ft``: at the end.
 * ``qbar_max_psf``, ``alpha_max_deg`` (|alpha| after the outer loop is on),
   ``alpha_t_max_deg``.
 * ``roll_steps`` / ``beta_steps``: per commanded step of the manoeuvre sequence (times from
@@ -201,6 +205,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     if slips:
         in_slip = (t >= slips[0][0]) & (t < slips[-1][0] + settings.get("manoeuvre.dt_s", 1.0))
     levelled = (t >= t_level) & ~in_slip if t_level is not None else np.zeros(len(t), bool)
+    man = levelled & (t >= first_man - 1e-9)
     app = (fsw_stats or {}).get("app") or {}
     log = app.get("command_log")
     zeta = settings.get("control.zeta", 1.0)
@@ -233,6 +238,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "h_min_ft": round(float(np.min(h[after])), 1),
         "t_level_s": t_level,
         "alt_err_max_ft": round(float(np.max(err[levelled])), 1) if levelled.any() else None,
+        "alt_err_manoeuvre_max_ft": (round(float(np.max(err[man])), 1) if man.any() else None),
         "alt_err_final_ft": round(float(err[-1]), 1),
         "qbar_max_psf": round(float(np.max(ts["qbar_psf"])), 1),
         "alpha_max_deg": round(float(np.max(np.abs(alpha[after]))), 4),

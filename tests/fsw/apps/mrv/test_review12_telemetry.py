@@ -66,3 +66,22 @@ def test_attitude_pitch_is_the_euler_pitch_not_alpha(codec, phi_deg):
     assert math.degrees(roll) == pytest.approx(phi_deg, abs=TOL_DEG)
     # before: pitch = alpha = 3 deg at phi 0 (and alpha's own value when rolled), not -12 deg
     assert math.degrees(pitch) == pytest.approx(-12.0, abs=TOL_DEG)
+
+
+@pytest.mark.parametrize("lim_deg", [20.0, 5.0])
+def test_servo_output_raw_spans_the_elevon_limit(codec, lim_deg):
+    # SERVO_OUTPUT_RAW (MAVLink common.xml: microseconds): 1500 +- 500 us is +- the elevon
+    # limit CTRL_LIM (Table 7-1: 20 deg; any other the scenario gives, PLANT_KEYS), so a
+    # servo at its limit reads 1000 / 2000 us whatever the limit. Before, the scale was a
+    # hard-coded 20 deg: a 5 deg limit read 1625 us at the limit.
+    tlm = _Recorder()
+    table = mrv.new_param_table()
+    assert table.update({"CTRL_LIM": lim_deg}) is None
+    app = mrv.build(table, tlm, codec, C)
+    f = Feed(app)
+    f.run(200)
+    fl = app.ctrl.fast_loop
+    fl.d[:] = [fl.limit, -fl.limit, fl.limit // 2, 0]
+    app._telemetry(200)
+    _, us = tlm.last("servo_output_raw")
+    assert list(us) == [2000, 1000, 1750, 1500]
