@@ -197,35 +197,20 @@ class FastLoop:
         and yaw modes clipped at the limit, the roll mode at what is left of each pair."""
         dx, dy, dz = self.u
         lim = self._lim
-        y = dy << 1                  # the pitch mode daatk in DEFL_Q
-        z = dz << 1                  # the yaw mode dasds
-        clipped = False
-        if y > lim:
-            y = lim
-            clipped = True
-        elif y < -lim:
-            y = -lim
-            clipped = True
-        if z > lim:
-            z = lim
-            clipped = True
-        elif z < -lim:
-            z = -lim
-            clipped = True
+        y2 = dy << 1                 # the pitch mode daatk in DEFL_Q
+        z2 = dz << 1                 # the yaw mode dasds
+        y = lim if y2 > lim else (-lim if y2 < -lim else y2)
+        z = lim if z2 > lim else (-lim if z2 < -lim else z2)
         ay = y if y >= 0 else -y
         az = z if z >= 0 else -z
         room = lim - (ay if ay > az else az)     # roll left to the fuller pair, >= 0
-        if dx > room:
-            dx = room
-            clipped = True
-        elif dx < -room:
-            dx = -room
-            clipped = True
+        x = room if dx > room else (-room if dx < -room else dx)
+        clipped = y != y2 or z != z2 or x != dx
         d = self.d
-        d[0] = y + dx
-        d[1] = y - dx
-        d[2] = z + dx
-        d[3] = z - dx
+        d[0] = y + x
+        d[1] = y - x
+        d[2] = z + x
+        d[3] = z - x
         self.saturated = clipped
         if clipped:
             self.sat_count += 1
