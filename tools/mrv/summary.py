@@ -10,11 +10,17 @@ Definitions (ft, s, deg, psf):
   ``MODE_OUTER_H`` = 125 kft; the whole run for a level start); ``t_level_s``: the time from
   which |h - h_cmd| stays below 600 ft up to the first manoeuvre (None if never);
   ``alt_err_max_ft``: largest |h - h_cmd| after ``t_level_s`` outside the sideslip steps (the
-  notes' "after levelling, outside sideslip steps"); ``alt_err_final_ft``: at the end.
+  notes' "after levelling, outside sideslip steps"). In an entry that figure is the band edge
+  itself (the first sample from which the error stays under 600 ft is 599.x ft away): what it
+  can catch is a later excursion past 600 ft; ``alt_err_manoeuvre_max_ft``, the same from the
+  first manoeuvre step on (None without steps), is what the manoeuvres cost;
+  ``alt_err_final_ft``: at the end.
 * ``qbar_max_psf``, ``alpha_max_deg`` (|alpha| after the outer loop is on),
   ``alpha_t_max_deg``.
 * ``roll_steps`` / ``beta_steps``: per commanded step of the manoeuvre sequence (times from
-  ``manoeuvre.*``): ``t_s``, ``to_deg``, ``t90_s`` (time to 90 % of the step), ``t90_model_s``
+  ``manoeuvre.*``), each over the window to the next manoeuvre step (the last roll step of
+  kind 3 to the first sideslip; the last sideslip to its release; the last step of a kind 1
+  run to the end of the run): ``t_s``, ``to_deg``, ``t90_s`` (time to 90 % of the step), ``t90_model_s``
   (3.8897 / wn of the ideal second-order model with zeta = 1, the mean over the step of the
   wn the fsw recorded), ``overshoot_deg`` (past the command) and the
   other axis' excursion.
@@ -35,11 +41,15 @@ Definitions (ft, s, deg, psf):
   steps), and the same ``beta_*`` for the sideslip steps (``beta_cross_max_deg``: phi);
   None without steps.
 * ``elevon_max_abs_deg``: largest |deflection|; ``elevon_sat_fraction``: fraction of samples
-  with the fsw's SAT flag; ``elevon_sat_longest_s``: longest such episode.
-* ``inv_refusals`` (N and B inversions refused by the conditioning guard) and
-  ``table_clamp_count`` (total alpha beyond the tables) and ``inv_det_min`` (the smallest
-  det of N = g_a D^-1 the fast loop inverted, notes: [1.000, 1.008] over the envelope) from
-  ``fsw_stats.json``.
+  with the fsw's SAT flag or a servo at the plant's position limit (``actuator.limit_deg``);
+  ``elevon_sat_longest_s``: longest such episode.
+* ``inv_refusals`` (N and B inversions refused by the conditioning guard, per matrix) and
+  their sum ``inv_refusal_count``, ``table_clamp_count`` (total alpha beyond the tables),
+  ``inv_det_min`` / ``inv_det_max`` (the smallest / largest det of N = g_a D^-1 the fast
+  loop inverted, notes: [1.000, 1.008] over the envelope; the minimum is 1 at aero roll 0,
+  which every flight passes, the maximum tells how far into the off-diagonal coupling of
+  aero roll 45 deg the flight went) from ``fsw_stats.json``; ``sensor_clamp_count``: sensor samples the plant clamped at their DBC
+  full scale (a rate past +-8 rad/s: :mod:`plant_sim.mrv.io`), to the last truth-log row.
 """
 
 from __future__ import annotations
@@ -54,6 +64,7 @@ from tools.mrv.analysis import desired_wn
 from tools.mrv.sim import ideal_model
 
 LEVEL_BAND_FT = 600.0    #: notes section 4: altitude error <= 600 ft after levelling
+SAT_TOL_DEG = math.degrees(2.0**-16)   #: ELEVON_A/B LSB (interfaces/can/mrv.dbc), deg
 T90_MODEL = 3.8897       #: 90 % rise time of wn^2/(s + wn)^2, in units of 1/wn
 
 
@@ -194,6 +205,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     if slips:
         in_slip = (t >= slips[0][0]) & (t < slips[-1][0] + settings.get("manoeuvre.dt_s", 1.0))
     levelled = (t >= t_level) & ~in_slip if t_level is not None else np.zeros(len(t), bool)
+    man = levelled & (t >= first_man - 1e-9)
     app = (fsw_stats or {}).get("app") or {}
     log = app.get("command_log")
     zeta = settings.get("control.zeta", 1.0)
@@ -208,9 +220,15 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     beta_track = _rms(_model_error(t, beta, _window(t, slips[0][0], slip_end), log, "beta_c_deg",
                                    zeta)) if slips else None
     elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
-    sat = ts["fsw_sat"] > 0.5
+    # saturated: the fsw clipped a command (its SAT flag) or a servo sits at the plant's
+    # position limit, within one command LSB (the fsw's clip at CTRL_LIM reaches the servo
+    # rounded to the ELEVON_A/B wire's 2^-16 rad)
+    lim = settings.get("actuator.limit_deg", 20.0)
+    sat = (ts["fsw_sat"] > 0.5) | (np.abs(elev) >= lim - SAT_TOL_DEG).any(axis=1)
     a_rms, a_max = _alpha_track(t, alpha, ts["fsw_mode"], log, zeta)
-    roll_steps = _step_metrics(t, phi, beta, rolls, wn, float(t[-1]))
+    # each step ends where the next manoeuvre step begins: the last roll step of kind 3 at
+    # the first sideslip, not at the end of the run
+    roll_steps = _step_metrics(t, phi, beta, rolls, wn, slips[0][0] if slips else float(t[-1]))
     beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]))
     return {
         **_flat("roll", roll_steps), **_flat("beta", beta_steps),
@@ -220,6 +238,7 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "h_min_ft": round(float(np.min(h[after])), 1),
         "t_level_s": t_level,
         "alt_err_max_ft": round(float(np.max(err[levelled])), 1) if levelled.any() else None,
+        "alt_err_manoeuvre_max_ft": (round(float(np.max(err[man])), 1) if man.any() else None),
         "alt_err_final_ft": round(float(err[-1]), 1),
         "qbar_max_psf": round(float(np.max(ts["qbar_psf"])), 1),
         "alpha_max_deg": round(float(np.max(np.abs(alpha[after]))), 4),
@@ -234,8 +253,12 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
         "elevon_sat_fraction": round(float(np.mean(sat)), 5),
         "elevon_sat_longest_s": round(_longest(sat, dt), 3),
         "inv_det_min": app.get("inv_det_min"),
+        "inv_det_max": app.get("inv_det_max"),
         "inv_refusals": app.get("inv_refusals"),
+        "inv_refusal_count": (None if not app.get("inv_refusals")
+                              else int(sum(app["inv_refusals"].values()))),
         "table_clamp_count": app.get("table_clamp_count"),
+        "sensor_clamp_count": int(ts["sensor_clamps"][-1]) if "sensor_clamps" in ts else None,
         "fsw_failsafe_samples": int(np.count_nonzero(ts["fsw_mode"] == 3)),
         "final_mode": int(ts["fsw_mode"][-1]),
     }

@@ -27,10 +27,16 @@ heartbeat  1000     HEARTBEAT, SYS_STATUS, parameter and command service
 The flow condition (aT, phia) and the tables' location are computed once per tick by the
 first group that runs. Each guidance tick the outer loop's commands and wn go into a
 :class:`fsw.apps.mrv.recorder.CommandRecorder` (``stats()["command_log"]``), and the fast
-loop keeps the smallest det N it inverted (``inv_det_min``): the summary's tracking and
+loop keeps the smallest and largest det N it inverted (``inv_det_min`` / ``_max``): the summary's tracking and
 conditioning figures come from the fsw's own record. Modes (:mod:`fsw.apps.mrv.modes`): COAST above 250 kft (elevons 0),
-INNER (rates to zero) below, GUIDE below 125 kft, FAILSAFE while the IMU is stale or corrupt
-(elevons to the trim of the tables), back to the latched phase when fresh rates return.
+INNER (rates to zero) below, GUIDE below 125 kft, INNER again while the INS or air data is
+stale in GUIDE (the slow loop cannot see phi, alpha, beta: body rates held at zero, an
+event), FAILSAFE while the IMU is stale or corrupt (elevons to the trim of the tables), back
+to the latched phase when fresh rates return. Inputs, health and mode are taken once per
+tick, before the first group runs, so guidance and slow loop fly the mode of their tick; the
+first command of GUIDE comes from the first whole sample in GUIDE (the guidance runs then,
+if that is not a guidance tick), never the zeros of before: a level start in GUIDE is
+commanded its trim alpha from tick 0.
 A sample of the IMU (p, q, r) or INS spans two or more 8-byte frames (classic CAN: no room
 for 16 tick bits beside three 16-bit rates): the body rates (``IMU`` + ``IMU_R``), the body
 velocity and horizontal speed (``INS_U``, ``INS_V``, ``INS_W``, ``INS_VH``), the DCM row
@@ -48,8 +54,8 @@ from __future__ import annotations
 import math
 
 from fsw.apps.mrv.controller import MrvController
-from fsw.apps.mrv.fast_loop import DET_NONE
-from fsw.apps.mrv.modes import FAILSAFE, GUIDE, MODES
+from fsw.apps.mrv.fast_loop import DET_MAX_NONE, DET_NONE
+from fsw.apps.mrv.modes import FAILSAFE, GUIDE, INNER, MODES
 from fsw.apps.mrv.recorder import CommandRecorder
 from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC, NMAT_Q,
                                  QBAR_IN_FRAC, RATE_IN_FRAC, RATE_Q, VEL_IN_FRAC)
@@ -72,6 +78,11 @@ _HEADING_LSB = 2.0 * math.pi / (1 << HEADING_BITS)   #: rad per count (telemetry
 _HEADING_HALF = 1 << (HEADING_BITS - 1)
 _ELEVON_SHIFT = DEFL_Q.frac_bits - ELEVON_FRAC
 _NO_FRAMES = ()
+_MODE_TEXT = ("COAST: elevons at zero above the inner-loop altitude",
+              "INNER: body-rate loop on (rates to zero)",
+              "GUIDE: outer loop and guidance on",
+              "FAILSAFE: IMU stale or corrupt, elevons to trim")
+_INS_STALE_TEXT = "INNER: INS or air data stale in GUIDE, outer loop off, body rates held at zero"
 _DET_LSB = 2.0 ** (-3 * NMAT_Q.frac_bits)   #: det N of fsw.mat3 (three NMAT_Q factors)
 
 PARAMS = [
@@ -86,7 +97,8 @@ PARAMS = [
     ParamDef("CTRL_WN_QHI", WN_QBAR_HI_PSF, 100.0, 100_000.0, "psf", "scheduled wn: upper break point, wn = W above (7-1 reading A: 10,000)"),
     ParamDef("CTRL_ORDER", 2, 1, 2, "", "outer-loop desired dynamics order (2 nominal, 1 Figure 7-15)", integer=True),
     ParamDef("CTRL_ZETA", 1.0, 0.3, 2.0, "", "desired-dynamics damping (section 7: one)"),
-    ParamDef("CTRL_LIM", 20.0, 1.0, 30.0, "deg", "elevon command limit (Table 7-1: 20 deg)"),
+    ParamDef("CTRL_LIM", 20.0, 1.0, 45.0, "deg", "elevon command limit (Table 7-1: 20 deg); in a scenario run the plant's "
+             "actuator.limit_deg (same range), given by the same key (PLANT_KEYS)"),
     ParamDef("CTRL_CG", 0.69, 0.60, 0.75, "", "controller CG of the trim tables, fraction of the length (section 7: 69 %)", apply=DESIGN),
     ParamDef("GUID_H_CMD", 80000.0, 20000.0, 200000.0, "ft", "commanded altitude (section 7: 80 kft)"),
     ParamDef("GUID_ALPHA_LIM", 10.0, 1.0, 20.0, "deg", "guidance angle-of-attack limit (section 7: 10 deg)"),
@@ -110,13 +122,17 @@ SCENARIO_KEYS = {
     "control.outer_order": "CTRL_ORDER", "control.zeta": "CTRL_ZETA",
     "control.wn_max": "CTRL_WN_MAX", "guidance.zh": "GUID_ZH",
     "control.wn_qbar_lo_psf": "CTRL_WN_QLO", "control.wn_qbar_hi_psf": "CTRL_WN_QHI",
-    "control.elevon_limit_deg": "CTRL_LIM", "control.cg_frac": "CTRL_CG",
+    "control.cg_frac": "CTRL_CG",
     "guidance.h_cmd_ft": "GUID_H_CMD", "guidance.alpha_limit_deg": "GUID_ALPHA_LIM",
     "guidance.wh_rad_s": "GUID_WH", "manoeuvre.kind": "MAN_KIND", "manoeuvre.t0_s": "MAN_T0",
     "manoeuvre.dt_s": "MAN_DT", "manoeuvre.roll_rate_deg_s": "MAN_ROLL_RATE",
     "control.imu_deadline_s": "HLTH_IMU_TMO", "control.ins_deadline_s": "HLTH_INS_TMO",
     "telemetry.rate_hz": "TLM_HZ",
 }
+
+#: plant settings (scenario keys) the flight software is given too, as these parameters: the
+#: servos' position limit is the allocation's clip, so the two cannot disagree in a scenario run
+PLANT_KEYS = {"actuator.limit_deg": "CTRL_LIM"}
 
 _IMU_FRAMES = ("IMU", "IMU_R")
 _INS_FRAMES = ("INS_U", "INS_V", "INS_W", "INS_VH", "INS_ATT", "INS_C33", "INS_H", "INS_HDOT")
@@ -214,6 +230,7 @@ class MrvApp:
         self.imu_ok = self.ins_ok = self.air_ok = 0
         self._located = -1
         self.guide_tick = -1
+        self.commanded = 0        # 1 once the guidance has written the outer loop's commands
         v = params.values()
         self.ctrl = MrvController((v["CTRL_KP"], v["CTRL_KQ"], v["CTRL_KR"]), int(v["CTRL_ORDER"]),
                                   CONSTANT if v["CTRL_WN_MODE"] else SCHEDULED, v["CTRL_WN_CONST"],
@@ -362,7 +379,29 @@ class MrvApp:
             self.hdot = st[_HDOT]
         for i in _ALL_SLOTS:
             pend[i] = 0
+        self._health(tick)
+        mode = self.ctrl.mode_step(self.h, self.imu_ok == 1, self.ins_ok == 1 and self.air_ok == 1)
+        if mode != self.mode:
+            self._announce(mode, tick)
         self.ctrl.locate(self.u, self.v, self.w)
+
+    def _health(self, tick: int) -> None:
+        """Freshness of the IMU, INS and air data at ``tick`` (frames and whole samples)."""
+        m, val, sm = self._mons, self.valid, self._smons
+        imu = 1 if sm[S_IMU].update(tick) else 0
+        for i in _IMU_SLOTS:
+            if not (m[i].update(tick) and val[i]):
+                imu = 0
+        self.imu_ok = imu
+        ins = 1
+        for s in _INS_SAMPLES:
+            if not sm[s].update(tick):
+                ins = 0
+        for i in _INS_SLOTS:
+            if not (m[i].update(tick) and val[i]):
+                ins = 0
+        self.ins_ok = ins
+        self.air_ok = 1 if (m[_AIR_SLOT].update(tick) and val[_AIR_SLOT]) else 0
 
     def _whole(self, s: int, tick: int) -> bool:
         """True when a frame of split sample ``s`` arrived since the last intake and all its
@@ -388,50 +427,39 @@ class MrvApp:
 
     def _guidance(self, tick: int) -> None:
         self._locate(tick)
+        self._command(tick)
+        sl = self.ctrl.slow_loop
+        self.recorder.record(sl.x_cmd, sl.wn)
+
+    def _command(self, tick: int) -> None:
+        """The manoeuvre sequence and, in GUIDE with the INS and air data fresh, the guidance:
+        the outer loop's commands x_cmd."""
         if self.guide_tick < 0 and self.mode == GUIDE:
             self.guide_tick = tick
         self.seq.step(tick, self.guide_tick, self.ctrl)
-        if self.ins_ok and self.air_ok:
+        if self.mode == GUIDE and self.ins_ok and self.air_ok:
             self.ctrl.guidance(self.h, self.hdot, self.vh, self.c32, self.c33, self.qbar)
-        sl = self.ctrl.slow_loop
-        self.recorder.record(sl.x_cmd, sl.wn)
+            self.commanded = 1
 
     def _slow(self, tick: int) -> None:
         self._locate(tick)
         if self.ins_ok and self.air_ok:
+            if not self.commanded:   # GUIDE began after the last guidance tick: the commands
+                self._command(tick)  # from this whole sample, not the zeros of before
             self.ctrl.slow(self.u, self.v, self.w, self.c31, self.c32, self.c33, self.qbar)
 
     def _fast(self, tick: int) -> None:
         self.tick = tick
         self._locate(tick)
-        m, val, sm = self._mons, self.valid, self._smons
-        imu = 1 if sm[S_IMU].update(tick) else 0
-        for i in _IMU_SLOTS:
-            if not (m[i].update(tick) and val[i]):
-                imu = 0
-        self.imu_ok = imu
-        ins = 1
-        for s in _INS_SAMPLES:
-            if not sm[s].update(tick):
-                ins = 0
-        for i in _INS_SLOTS:
-            if not (m[i].update(tick) and val[i]):
-                ins = 0
-        self.ins_ok = ins
-        self.air_ok = 1 if (m[_AIR_SLOT].update(tick) and val[_AIR_SLOT]) else 0
-        mode = self.ctrl.fast(self.p, self.q, self.r, self.qbar, self.h, self.imu_ok == 1,
-                              self.ins_ok == 1)
-        if mode != self.mode:
-            self._announce(mode, tick)
+        self.ctrl.fast_at_mode(self.p, self.q, self.r, self.qbar)
 
     def _announce(self, mode: int, tick: int) -> None:
         self.mode = mode
         self.mode_changes += 1
-        text = {0: "COAST: elevons at zero above the inner-loop altitude",
-                1: "INNER: body-rate loop on (rates to zero)",
-                2: "GUIDE: outer loop and guidance on",
-                3: "FAILSAFE: IMU stale or corrupt, elevons to trim"}[mode]
-        self.log.record(tick, MAV_SEVERITY_WARNING if mode == FAILSAFE else MAV_SEVERITY_NOTICE, text)
+        stale = mode == INNER and self.ctrl.modes.phase == GUIDE
+        text = _INS_STALE_TEXT if stale else _MODE_TEXT[mode]
+        self.log.record(tick, MAV_SEVERITY_WARNING if (mode == FAILSAFE or stale) else MAV_SEVERITY_NOTICE,
+                        text)
 
     def _telemetry(self, tick: int) -> None:
         tlm = self.tlm
@@ -448,8 +476,8 @@ class MrvApp:
         yaw = (psi - 2 * _HEADING_HALF if psi >= _HEADING_HALF else psi) * _HEADING_LSB
         tlm.attitude(ms, fl.phi * a, theta, yaw, self.p * rq, self.q * rq, self.r * rq)
         d = c.fast_loop.d
-        lim = math.radians(20.0)
-        tlm.servo_output_raw(ms * 1000, [1500 + round(500 * x * DEFL_Q.lsb / lim) for x in d])
+        lim = c.fast_loop.limit          # CTRL_LIM in DEFL_Q: +-500 us is the full limit
+        tlm.servo_output_raw(ms * 1000, [1500 + round(500 * x / lim) for x in d])
         for name, value in (("alpha", fl.alpha * a), ("beta", fl.beta * a), ("phi", fl.phi * a),
                             ("alpha_c", c.slow_loop.x_cmd[1] * a), ("beta_c", c.slow_loop.x_cmd[2] * a),
                             ("phi_c", c.slow_loop.x_cmd[0] * a),
@@ -515,6 +543,7 @@ class MrvApp:
                 "inv_refusals": {"n": c.fast_loop.inv_refusals, "b": c.slow_loop.inv_refusals},
                 "table_clamp_count": c.tables.clamp_count,
                 "inv_det_min": None if c.fast_loop.det_min == DET_NONE else c.fast_loop.det_min * _DET_LSB,
+                "inv_det_max": None if c.fast_loop.det_max == DET_MAX_NONE else c.fast_loop.det_max * _DET_LSB,
                 "command_log": self.recorder.export(BASE_HZ),
                 "timing": self.executive.stats(),
                 "params": self.params.values()}

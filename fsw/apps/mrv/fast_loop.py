@@ -15,8 +15,18 @@ elevons and ``d_r - d_l = d_t - d_b`` (5-2):
     d_r = dy + dx/2,  d_l = dy - dx/2,  d_t = dz + dx/2,  d_b = dz - dx/2
 
 computed exactly as ``2 dy +- dx`` in DEFL_Q (one more fractional bit than u), so the modes
-(5-3) come back exactly from the deflections; each deflection is then clipped at the limit
-(Table 7-1: 20 deg), a clipped step counted in :attr:`FastLoop.sat_count`. The 3x3 inverse of
+(5-3) come back exactly from the deflections. Saturation (Table 7-1: 20 deg, ``CTRL_LIM``)
+keeps (5-2) by a priority in mode space, not by clipping each elevon on its own (which
+makes d_r - d_l differ from d_t - d_b, two different rolls): the pitch mode dy and the yaw
+mode dz (each alone in its pair, carrying the trim u0 of a statically neutral to unstable
+airframe and the guidance's lift) are clipped at the limit first, then the roll mode dx,
+common to both pairs, at what the fuller pair leaves, ``|dx/2| <= lim - max(|dy|, |dz|)``.
+Roll yields first because an axisymmetric vehicle has no static roll moment to fight: a
+roll-rate shortfall only slows the bank, while a pitch or yaw shortfall lets alpha or beta
+diverge (70 % CG: trim alone takes up to 12-20 deg). Uniform scaling of (dx, dy, dz)
+(direction-preserving) would also keep (5-2) but scale the trim part with it, and needs a
+reciprocal per tick. Unsaturated, the deflections are the same integers as plain (5-5);
+a clipped step is counted in :attr:`FastLoop.sat_count`. ``u`` keeps the unclipped modes. The 3x3 inverse of
 N is :class:`fsw.mat3.Inverse3` (entries |n_ij| <= 1, condition guard kappa <= 36, i.e.
 |det N| >= 0.5; the design tool already refuses |1 - det N| > 0.25); a refused inverse keeps
 the last good one, counted in :attr:`inv_refusals`.
@@ -52,6 +62,7 @@ QBAR_FLOOR_PSF = 200.0    #: notes section 3: qbar_eff = max(qbar, 200 psf)
 N_ENTRY_MAX = 1.0         #: |n_ij| <= 0.63 in the tables, unit diagonal
 N_COND_MAX = 36.0         #: guard: |det N| >= 18 / 36 = 0.5
 DET_NONE = 1 << (3 * NMAT_Q.frac_bits + 4)   #: det_min before any inversion (det 16: above any N)
+DET_MAX_NONE = -DET_NONE                     #: det_max before any inversion
 _ONE_N = 1 << NMAT_Q.frac_bits
 _E_SHIFT = RATE_Q.frac_bits - RATE_IN_FRAC                  # sensor rate -> RATE_Q
 _TAU_SHIFT = INERTIA_FRAC + RATE_Q.frac_bits - TORQUE_Q.frac_bits   # Q8 * Q24 -> TORQUE_Q
@@ -68,7 +79,7 @@ class FastLoop:
     """Rate loop and elevon allocation. ``step`` reads the tables at the located point."""
 
     __slots__ = ("tables", "ik", "_i_yz", "_i_zx", "_i_xy", "_floor", "_lim", "inv", "w_cmd",
-                 "tau", "c", "u", "d", "saturated", "sat_count", "det_min", "_nidx", "_n_shift",
+                 "tau", "c", "u", "d", "saturated", "sat_count", "det_min", "det_max", "_nidx", "_n_shift",
                  "_rg_shift", "_u0_shift")
 
     def __init__(self, tables: AeroTables, k_rad_s=(30.0, 30.0, 30.0),
@@ -99,12 +110,18 @@ class FastLoop:
         self.saturated = False
         self.sat_count = 0
         self.det_min = DET_NONE      # smallest det N inverted so far (NMAT_Q cubed)
+        self.det_max = DET_MAX_NONE  # largest
 
     def configure(self, k_rad_s, limit_deg: float) -> None:
         """Rate gains kp, kq, kr (rad/s) and the deflection limit (deg); state kept."""
         for i in range(3):
             self.ik[i] = round(INERTIA_SLUG_FT2[i] * k_rad_s[i] * 2**INERTIA_FRAC)
         self._lim = DEFL_Q.from_float(math.radians(limit_deg))
+
+    @property
+    def limit(self) -> int:
+        """The deflection limit (DEFL_Q counts)."""
+        return self._lim
 
     @property
     def inv_refusals(self) -> int:
@@ -172,23 +189,28 @@ class FastLoop:
         inv.invert()
         if inv.det < self.det_min:
             self.det_min = inv.det
+        if inv.det > self.det_max:
+            self.det_max = inv.det
 
     def _allocate(self) -> None:
+        """(5-4/5-5) with (5-2) kept in saturation, by priority (module docstring): pitch
+        and yaw modes clipped at the limit, the roll mode at what is left of each pair."""
         dx, dy, dz = self.u
-        d = self.d
-        d[0] = (dy << 1) + dx
-        d[1] = (dy << 1) - dx
-        d[2] = (dz << 1) + dx
-        d[3] = (dz << 1) - dx
         lim = self._lim
-        clipped = False
-        for i in _FOUR:
-            if d[i] > lim:
-                d[i] = lim
-                clipped = True
-            elif d[i] < -lim:
-                d[i] = -lim
-                clipped = True
+        y2 = dy << 1                 # the pitch mode daatk in DEFL_Q
+        z2 = dz << 1                 # the yaw mode dasds
+        y = lim if y2 > lim else (-lim if y2 < -lim else y2)
+        z = lim if z2 > lim else (-lim if z2 < -lim else z2)
+        ay = y if y >= 0 else -y
+        az = z if z >= 0 else -z
+        room = lim - (ay if ay > az else az)     # roll left to the fuller pair, >= 0
+        x = room if dx > room else (-room if dx < -room else dx)
+        clipped = y != y2 or z != z2 or x != dx
+        d = self.d
+        d[0] = y + x
+        d[1] = y - x
+        d[2] = z + x
+        d[3] = z - x
         self.saturated = clipped
         if clipped:
             self.sat_count += 1
