@@ -91,6 +91,7 @@ PARAMS = [
              apply=DESIGN),
     ParamDef("GP_CMD_TAU", 0.05, 0.0, 0.5, "s", "lag of the heading command (0: none)"),
     ParamDef("GP_PSI_SLEW", 0.0175, 0.001, 1.0, "rad/s", "fastest change of the heading reference (bumpless from the measured heading)"),
+    ParamDef("GP_PSI_WN", 2.0, 0.1, 50.0, "rad/s", "natural frequency of the heading reference model"),
     ParamDef("GP_PSI_LIM", 0.01745, 0.001, 0.2, "rad", "ground-path heading command limit (4.2)"),
     ParamDef("STR_FAIL_TOL", 0.0175, 0.002, 0.5, "rad", "steering monitor: model-vs-measured tolerance"),
     ParamDef("STR_RATE", 0.2269, 0.01, 5.0, "rad/s", "steering actuator slew limit (monitor model, Fig 4.18)"),
@@ -110,7 +111,7 @@ SCENARIO_KEYS = {
     "control.brake_friction_faces": "BRK_NFACES", "control.zero_torque_pressure_bar": "BRK_PZTP",
     "control.heading_rolloff_hz": "HDG_ROLLOFF", "control.steer_limit_rad": "STR_LIM",
     "control.rudder_limit_rad": "RUD_LIM", "control.diff_torque_limit_nm": "DIFF_LIM",
-    "control.psi_cmd_limit_rad": "GP_PSI_LIM", "control.psi_cmd_tau_s": "GP_CMD_TAU", "control.psi_slew_rad_s": "GP_PSI_SLEW", "control.steer_fail_tol_rad": "STR_FAIL_TOL",
+    "control.psi_cmd_limit_rad": "GP_PSI_LIM", "control.psi_cmd_tau_s": "GP_CMD_TAU", "control.psi_slew_rad_s": "GP_PSI_SLEW", "control.psi_ref_wn_rad_s": "GP_PSI_WN", "control.steer_fail_tol_rad": "STR_FAIL_TOL",
     "control.steer_fail_time_s": "STR_FAIL_TIME", "control.fast_deadline_s": "HLTH_FAST_TMO",
     "control.ins_deadline_s": "HLTH_INS_TMO", "telemetry.rate_hz": "TLM_HZ",
 }
@@ -144,12 +145,13 @@ def chain_config(v: dict[str, float]) -> ChainConfig:
                        as_rise_nm_s=v["AS_RISE"],
                        t_max_nm=v["BRK_TMAX"], n_faces=int(v["BRK_NFACES"]),
                        pztp_bar=v["BRK_PZTP"], psi_limit_rad=v["GP_PSI_LIM"],
-                       psi_cmd_tau_s=v["GP_CMD_TAU"], psi_slew_rad_s=v["GP_PSI_SLEW"])
+                       psi_cmd_tau_s=v["GP_CMD_TAU"], psi_slew_rad_s=v["GP_PSI_SLEW"],
+                       psi_ref_wn_rad_s=v["GP_PSI_WN"])
 
 
 #: the parameters the law chain is configured from (see :func:`chain_config`)
 CHAIN_PARAMS = frozenset({"CTRL_SLIP", "AS_KP", "AS_KI", "AS_RISE", "BRK_TMAX", "BRK_NFACES", "BRK_PZTP",
-                          "GP_PSI_LIM", "GP_CMD_TAU", "GP_PSI_SLEW"})
+                          "GP_PSI_LIM", "GP_CMD_TAU", "GP_PSI_SLEW", "GP_PSI_WN"})
 
 
 def check_params(v: dict[str, float]) -> str | None:

@@ -9,19 +9,23 @@ attributes):
 * :meth:`RolloutChain.step_control` (1 kHz): heading (three axes), antiskid and torque split,
   torque -> pressure map, the two pressure loops.
 
-The heading reference the three axes follow moves at most ``psi_slew_rad_s`` (1 deg/s) and
-starts, when the axes engage (touchdown, or the INS back after a loss), at the measured heading
-(bumpless); the slew is a whole number of PSI_FINE counts per tick (45: 0.0176 rad/s), so the
-reference stays an exact integer ramp. Why: the model-inversion controllers are improper (one
-more zero than poles, kept by the 200 Hz roll-off), so a reference moving at a rate r asks
-for about K r of command through their derivative action: the rudder's K = -12.74 reaches its
-25 deg limit at 2 deg/s. A touchdown heading of 1.5 deg (found by the dispersion campaign) was
-a step, and a lateral offset of 0.2 m (found by the review) makes the ground path move the
-reference at its own bandwidth: both saturated every axis against the rate-limited actuators
-and grew into a heading swing of 14-28 deg. At 1 deg/s a 2 m offset converges with 1.2 deg of
-heading and a 1.5 deg heading costs 2.3 m of nose-wheel excursion; the chapter-5 cases are
-unchanged within a centimetre (the slew is inactive there but for the gust's few tenths of a
-second).
+The heading reference the three axes follow is the ground path's command, moving at most
+``psi_slew_rad_s`` (1 deg/s; a whole number of PSI_FINE counts per tick, 45: 0.0176 rad/s, so
+it stays an exact integer ramp), plus an engagement transition: when the axes engage
+(touchdown, or the INS back after a loss) the reference starts at the measured heading
+(bumpless) and the difference to the command decays as the free response of a critically
+damped second-order model at ``psi_ref_wn_rad_s`` (2 rad/s;
+:class:`fsw.apps.rollout.heading_reference.HeadingReferenceModel`), whose rate starts at zero and
+never steps. Why: the model-inversion controllers are improper (one more zero than poles, kept
+by the 200 Hz roll-off), so a reference moving at a rate r asks for about K r of command through
+their derivative action (the rudder's K = -12.74 reaches its 25 deg limit at 2 deg/s), and a
+step (a touchdown heading of 1.5 deg, found by the dispersion campaign) or the ground path
+moving the reference at its own bandwidth (a 0.2 m offset, found by the review) saturated every
+axis and grew into a 14-28 deg swing: the command keeps its slew. The touchdown heading used to
+be slewed out at 1 deg/s too, while the vehicle drifted (3 deg: 6.3 m of nose-wheel excursion);
+through the transition model it costs 4.5 m, 2 deg 3.0-3.1 m, 1.5 deg 2.0 m
+(``tests/tools/rollout/test_touchdown_heading.py``). A flight with no heading error at
+engagement (the chapter-5 cases) is unchanged bit for bit: the transition starts and stays at 0.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ from fsw.apps.rollout.antiskid import AntiskidBrakes
 from fsw.apps.rollout.brake_pressure import PressureLoop, TorqueToPressure, spool_to_wire
 from fsw.apps.rollout.ground_path import GroundPath
 from fsw.apps.rollout.heading import PSI_FINE_LSB_RAD, HeadingControl
+from fsw.apps.rollout.heading_reference import HeadingReferenceModel
 from fsw.filters import RateLimiter
 from fsw.apps.rollout.heading_estimate import CommandLag, CommandRamp
 
@@ -53,15 +58,17 @@ class ChainConfig:
     guidance_div: int = 10          # control ticks per guidance tick (Table 4.1: 1 kHz / 100 Hz)
     psi_cmd_tau_s: float = 0.05     # lag of the heading reference (fsw.apps.rollout.heading_estimate)
     psi_slew_rad_s: float = 0.0175  # fastest change of the heading reference (1 deg/s)
+    psi_ref_wn_rad_s: float = 2.0   # natural frequency of the engagement transition model
 
 
 _PI_FINE = round(math.pi / PSI_FINE_LSB_RAD)
+_TRANSITION_RATE = _PI_FINE  # counts/s: a store bound of the transition model only (pi rad/s)
 
 
 class RolloutChain:
     """Fixed-point chain; see the module docstring for the contract."""
 
-    __slots__ = ("config", "guidance", "ramp", "lag", "slew", "engaged", "heading", "antiskid", "map", "press_l", "press_r",
+    __slots__ = ("config", "guidance", "ramp", "lag", "slew", "transition", "engaged", "heading", "antiskid", "map", "press_l", "press_r",
                  "psi_cmd", "dc", "t_left", "t_right", "p_dem_left", "p_dem_right",
                  "xv_left", "xv_right", "delta_s", "delta_r")
 
@@ -74,6 +81,7 @@ class RolloutChain:
         self.ramp = CommandRamp(c.guidance_div)
         self.lag = CommandLag(c.psi_cmd_tau_s, 1e-3)
         self.slew = RateLimiter(c.psi_slew_rad_s / PSI_FINE_LSB_RAD, 1e-3, -_PI_FINE, _PI_FINE, frac=0)
+        self.transition = HeadingReferenceModel(c.psi_ref_wn_rad_s, _TRANSITION_RATE, 1e-3, -_PI_FINE, _PI_FINE)
         self.engaged = 0
         self.heading = HeadingControl(tables.HEADING_STEERING, tables.HEADING_BRAKE, tables.HEADING_RUDDER)
         self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm,
@@ -93,6 +101,7 @@ class RolloutChain:
         self.guidance.configure(c.psi_limit_rad)
         self.lag.configure(c.psi_cmd_tau_s, 1e-3)
         self.slew.configure(c.psi_slew_rad_s / PSI_FINE_LSB_RAD, 1e-3, -_PI_FINE, _PI_FINE)
+        self.transition.configure(c.psi_ref_wn_rad_s, _TRANSITION_RATE, 1e-3, -_PI_FINE, _PI_FINE)
         self.antiskid.configure(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm, c.as_rise_nm_s)
         self.map.configure(c.n_faces, c.pztp_bar)
         self.press_l.configure(c.pztp_bar)
@@ -128,9 +137,17 @@ class RolloutChain:
         hd = self.heading
         ref = self.lag.step(self.ramp.step())
         if axes and not self.engaged:
-            self.slew.reset(psi)       # bumpless: the reference starts at the measured heading
+            # bumpless: the reference starts at the measured heading, the difference from the
+            # command decaying through the transition model
+            self.slew.reset(ref)
+            self.transition.reset(psi - ref)
         self.engaged = 1 if axes else 0
-        hd.step(self.slew.step(ref), psi, axes)
+        r = self.slew.step(ref) + self.transition.step(0)
+        if r > _PI_FINE:
+            r = _PI_FINE
+        elif r < -_PI_FINE:
+            r = -_PI_FINE
+        hd.step(r, psi, axes)
         self.delta_s = hd.delta_s
         self.delta_r = hd.delta_r
         self.dc = hd.dc

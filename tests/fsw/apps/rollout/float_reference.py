@@ -102,6 +102,9 @@ class FloatRolloutChain:
         # the flight slew moves whole PSI_FINE counts per tick: the same exact step here
         self.slew_step = max(1, round(config.psi_slew_rad_s * 1e-3 / PSI_FINE_LSB_RAD)) * PSI_FINE_LSB_RAD
         self.psi_slew, self.engaged = 0.0, 0
+        # engagement transition: the same semi-implicit Euler model, unquantized (rad, rad/tick)
+        w = config.psi_ref_wn_rad_s * 1e-3
+        self.tr_k1, self.tr_k2, self.tr_x, self.tr_v = w * w, 2.0 * w, 0.0, 0.0
         self.p_dem_left = self.p_dem_right = 0.0
         self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0
         self.n_sat = 0
@@ -157,10 +160,16 @@ class FloatRolloutChain:
                             else self.psi_ref + self.ramp_slope)
         self.psi_lag += (self.psi_ref - self.psi_lag) * self.lag_a
         if axes and not self.engaged:
-            self.psi_slew = psi * PSI_FINE_LSB_RAD   # bumpless engagement, as the flight chain
+            # bumpless engagement, as the flight chain: the slew starts at the command, the
+            # difference to the measured heading decays through the transition model
+            self.psi_slew = self.psi_lag
+            self.tr_x, self.tr_v = psi * PSI_FINE_LSB_RAD - self.psi_lag, 0.0
         self.engaged = 1 if axes else 0
         self.psi_slew += max(-self.slew_step, min(self.slew_step, self.psi_lag - self.psi_slew))
-        e = max(-math.pi, min(math.pi, self.psi_slew - psi * PSI_FINE_LSB_RAD))
+        self.tr_v += -self.tr_k1 * self.tr_x - self.tr_k2 * self.tr_v
+        self.tr_x += self.tr_v
+        ref = max(-math.pi, min(math.pi, self.psi_slew + self.tr_x))
+        e = max(-math.pi, min(math.pi, ref - psi * PSI_FINE_LSB_RAD))
         d_s = self._axis(self.steer, axes & AXIS_STEER, e)
         d_c = self._axis(self.brake, axes & AXIS_DIFF, e)
         d_r = self._axis(self.rudder, axes & AXIS_RUDDER, e)

@@ -332,17 +332,24 @@ def test_float_chain_swap(codec):
     assert isinstance(fl_app.chain, FloatRolloutChain)
     for b in (fx, fl):
         b.psi = -40
-    slewing = 0
+    transition = []
     for _ in range(1500):
-        before = fx.app.chain.slew.limit_count
         a, c = fx.tick(), fl.tick()
-        slewing = slewing or fx.app.chain.slew.limit_count > before
+        transition.append(fx.app.chain.transition.value)
         # same inputs (the stand-in actuator answers each from its own command): steering to
-        # 3 LSB (1e-4 rad; 2 LSB of the kernel, 1 of the actuator echo rounding), also while the
-        # heading reference slews from the measured heading (whole counts per tick in both)
-        assert abs(a["STEER_CMD"]["DELTA_S"] - c["STEER_CMD"]["DELTA_S"]) <= 3
-    # the slew ran at the start only: 4.0e-3 rad (40 INS counts) at 45 counts a tick is 228 ticks
-    assert slewing and fx.app.chain.slew.limit_count < 300
+        # 3 LSB (1e-4 rad; 2 LSB of the kernel, 1 of the actuator echo rounding) plus, while the
+        # transition moves the reference by fractions of a PSI_FINE count per tick, its rounding
+        # to the count (the controllers' input word): each count it steps kicks the steering
+        # command by the controller's high-frequency gain, about 7 LSB for one tick (0.04 deg,
+        # filtered out by the 20 / 135 rad/s actuator; the float twin is unquantized).
+        # Measured 9 LSB (rudder 40 LSB, 0.23 deg)
+        assert abs(a["STEER_CMD"]["DELTA_S"] - c["STEER_CMD"]["DELTA_S"]) <= 10
+    # the transition started at the measured heading's difference from the command (-40 INS
+    # counts, -10240 PSI_FINE counts) and decays as (1 + wn t) e^(-wn t) at wn = 2 rad/s
+    start = next(i for i, v in enumerate(transition) if v)
+    left = transition[-1] / -10240
+    t = (len(transition) - start) * 1e-3
+    assert abs(left - (1 + 2 * t) * math.exp(-2 * t)) < 0.01
     assert fl_app.stats()["mode"] == "ACTIVE"
 
 

@@ -338,8 +338,10 @@ def test_float_reference_has_the_chain_interface():
                  "t_left", "t_right", "p_dem_left", "p_dem_right", "xv_left", "xv_right",
                  "delta_s", "delta_r"):
         assert hasattr(fx, name) and hasattr(fl, name)
-    # same inputs, same wire outputs over 3 s (centre line: psi_cmd = 0 exactly in both, so
-    # only the kernels' quantization differs): steering to 2 LSB as the single controller; the
+    # same inputs, same wire outputs over 3 s (centre line: psi_cmd = 0 exactly in both, and the
+    # axes engage on the centre line, so the engagement transition stays 0 (its own float bound:
+    # test_heading_reference.py); the heading then steps on the measurement side, and only the
+    # kernels' quantization differs): steering to 2 LSB as the single controller; the
     # rudder to 5 LSB (0.5 mrad; the README's "2 LSB" holds for steering and the spools only):
     # its gain is 4.4x steering's (12.74 against 2.92), and with the 200 Hz roll-off the
     # quantized cascade's coefficient error (Q2.30) acting on the integrated error grows with
@@ -348,7 +350,8 @@ def test_float_reference_has_the_chain_interface():
         for ch in (fx, fl):
             if k % 10 == 0:
                 ch.step_guidance(0)
-            ch.step_control(20 << PSI_FINE_BITS, 36000, 35800, 36400, 320, 330, 1 if k > 500 else 0, 7, 1, 1)
+            ch.step_control((20 << PSI_FINE_BITS) if k >= 100 else 0, 36000, 35800, 36400, 320, 330,
+                            1 if k > 500 else 0, 7, 1, 1)
         assert abs(fx.delta_s - fl.delta_s) <= 2 and abs(fx.delta_r - fl.delta_r) <= 5
         # spools: the measured pressure is frozen here (open loop), so the pressure integrators
         # accumulate the sub-count differences of the demand (torque map and antiskid rounding,

@@ -67,7 +67,8 @@ def test_steady_ticks_are_integer_only_and_construct_nothing():
                  "RolloutApp._guidance", "RolloutApp._health", "RolloutApp.tx_frames",
                  "RolloutApp.health_bits", "Executive.run_tick", "RolloutChain.step_control",
                  "RolloutChain.step_guidance", "RolloutChain.reset_guidance",
-                 "HeadingEstimator.step", "HeadingEstimator.reset", "SpeedReference.step",
+                 "HeadingEstimator.step", "HeadingEstimator.reset", "HeadingReferenceModel.step",
+                 "SpeedReference.step",
                  "TouchdownDetector.step", "SteeringMonitor.step", "InputMonitor.update"):
         assert name in seen, name
     assert len(seen) >= 30                                   # the law chain, kernels included
