@@ -1,20 +1,24 @@
-"""The supported touchdown-heading envelope of the roll-out (issue 9, item 4), in process.
+"""The supported touchdown-heading envelope of the roll-out (issue 9, item 4; issue 11), in process.
 
 The thesis flies no touchdown heading error (chapter 5: "the other not mentioned variables are
 set to zero"); its one statement about the heading demand is section 4.2's: Psi_i must not
 reach amplitudes above 1 deg *combined with* frequencies above 3 rad/s, or the rate-limited
-actuators saturate. We slew the heading reference at 1 deg/s from the measured heading
-(``GP_PSI_SLEW``) because the model-inversion heading controllers are improper: each asks K
-times the reference's rate (the rudder's -12.74 reaches its 25 deg command limit at 2 deg/s).
-The lateral drift while the reference slews grows as V psi0^2 / (2 slew) plus the loop's lag,
-so the desired corridor holds only for small touchdown headings.
+actuators saturate. The model-inversion heading controllers are improper: each asks K times the
+reference's rate (the rudder's -12.74 reaches its 25 deg command limit at 2 deg/s), so the
+reference cannot step from the measured heading to the command. The difference decays through a
+critically damped second-order model at 2 rad/s (``GP_PSI_WN``,
+``fsw.apps.rollout.heading_reference``; it used to be slewed at 1 deg/s, which drifted by
+V psi0^2 / (2 slew) plus the loop's lag).
 
-Measured (rollout_normal, gust included, in process = two processes bit for bit): nose wheel
-2.32 m at psi0 = +-1.5 deg, 3.51 / 3.60 m at -2 / +2 deg, 4.84 / 5.07 m at -2.5 / +2.5 deg,
-6.31 m at -3 deg. Faster slews do not rescue -3 deg: 2 deg/s 4.80 m (rudder 23.6 of 25 deg),
-3 deg/s 3.98 m with the rudder and steering saturated (25 deg, 6 deg), 5 deg/s departs (49 deg of
-heading, 18 m); a 2 deg heading-demand limit changes 4.80 to 4.58 m. Supported envelope:
-|psi0| <= 1.5 deg in the desired corridor, 3 deg in the adequate one.
+Measured (rollout_normal, gust included, in process = two processes bit for bit; before, with
+the 1 deg/s slew, in brackets): nose wheel 2.04 m at +-1.5 deg (2.32), 2.48 m at +-1.75 deg (2.90),
+3.00 / 3.07 m at -2 / +2 deg (3.51 / 3.60), 4.46 / 4.67 m at -3 / +3 deg (6.31 at -3). From 1.75
+deg on the rudder and the steering reach their limits (25 deg, the 6 deg travel): what is left is
+the airframe's, not the reference's. The track lags the heading (the ground path's 0.68 rad/s
+pole: 1.5 s) and with the chapter-5 touchdown (main wheels not turning) the sliding main tyres
+carry no side force for 1.4 s: at -3 deg the vehicle is 2.45 m off at 1 s with the heading
+already back at +0.3 deg, its track still at -2.7 deg. Supported envelope: |psi0| <= 1.75 deg in
+the desired corridor, 3 deg in the adequate one.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ import pytest
 from tests.tools.rollout.flights import fly
 from tools.rollout.summary import ADEQUATE_M, DESIRED_M
 
-HEADINGS = (1.5, -1.5, -3.0)
+HEADINGS = (1.75, -1.75, 2.0, -3.0)
 
 
 def _fly(psi0):
@@ -40,19 +44,32 @@ def runs():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("psi0", [1.5, -1.5])
+@pytest.mark.parametrize("psi0", [1.75, -1.75])
 def test_touchdown_heading_within_the_envelope_keeps_the_desired_corridor(runs, psi0):
     s = runs[psi0]
-    # measured 2.32 m at +-1.5 deg with the 1 deg/s reference slew; the corridor is 10 ft (3.05 m)
+    # measured 2.48 m at +-1.75 deg through the 2 rad/s transition (the 1 deg/s slew: 2.90 m,
+    # inside too, so this claim alone does not tell the laws apart; the two tests below do); the
+    # corridor is 10 ft (3.05 m)
     assert s["max_nose_wheel_deviation_m"] < DESIRED_M
     assert s["stopped"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
     assert s["failures_declared"] == 0 and s["fsw_degraded_ticks"] == 0
+    # the transition does not overshoot the touchdown heading (a step of the reference swung the
+    # heading to 28 deg, a prefilter inside the ground-path loop to 10-20 deg)
+    assert abs(s["max_heading_deg"]) <= abs(psi0) + 0.05
+
+
+@pytest.mark.slow
+def test_two_degrees_is_the_edge_of_the_desired_corridor(runs):
+    # the edge of the claim, stated as measured (3.07 m at +2 deg, 3.00 at -2): if the law is
+    # improved so that 2 deg holds the desired corridor, this fails and the envelope must be widened
+    s = runs[2.0]
+    assert DESIRED_M < s["max_nose_wheel_deviation_m"] < DESIRED_M + 0.2
+    assert s["stopped"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
 
 
 @pytest.mark.slow
 def test_three_degrees_is_outside_the_desired_envelope_but_adequate(runs):
-    # the edge of the claim, stated as measured (6.31 m): if the law is improved so that 3 deg
-    # holds the desired corridor, this fails and the README's envelope must be widened
+    # measured 4.46 m (6.31 with the 1 deg/s slew, which this bound would have failed: < 5 m)
     s = runs[-3.0]
-    assert DESIRED_M < s["max_nose_wheel_deviation_m"] < ADEQUATE_M
+    assert DESIRED_M < s["max_nose_wheel_deviation_m"] < 5.0
     assert s["stopped"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
