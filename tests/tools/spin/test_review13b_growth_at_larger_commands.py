@@ -53,3 +53,28 @@ def test_unstable_3r_reads_the_lti_growth_rate_at_a_2g_command():
     assert s["growth_rate_per_s"] == pytest.approx(s["lti_max_real_per_s"], rel=0.10), \
         f"growth_rate_per_s {s['growth_rate_per_s']} /s at 2 G (LTI {s['lti_max_real_per_s']} /s)"
     assert s["agrees_with_lti"]
+
+
+def test_a_settling_3r_at_5g_reads_the_decay_of_a_mode_of_the_loop():
+    # README seed 002: "In runs that settle the value is the decay of a mode of the loop,
+    # negative, left at the end of the window". spin_2hz_5g (Figs 22-23), 3R, linear aero (the
+    # loop is then linear: the LTI modes are its modes): the sampled loop's eigenvalues have real
+    # parts -5.45, -5.84, -11.06 and -79.3 /s; the summary reads -1.47 /s, slower than the slowest
+    # mode of the loop (at 0.5 G the same run reads -5.44 /s). Cause as above: at 5 G the fit
+    # window (|A| < 1.5 G) holds a few ms of the rise.
+    from plant_sim.spin.params import from_values
+    from tools.spin import lti
+    from tools.spin.flown import flown_gains
+
+    sc = scenarios.load("spin_2hz_5g", {"control.topology": "3R", "vehicle.aero": "linear"})
+    buf = io.StringIO()
+    InProcessRun(sc, buf).run()
+    buf.seek(0)
+    d = np.genfromtxt(buf, delimiter=",", names=True)
+    v = sc.all_settings()
+    s = S.metrics({n: d[n] for n in d.dtype.names}, v)
+    assert s["lti_stable"] and not s["diverged"] and s["agrees_with_lti"]   # it did settle
+    tree = from_values({k: v[k] for k in v if k.split(".", 1)[0] in ("vehicle", "actuator")})
+    rates = lti.eigenvalues(tree, flown_gains(v), "3R", discrete=True).real
+    # as tests/tools/spin/test_review13_growth_of_a_settling_run.py: within 2 % of one of them
+    assert np.min(np.abs(rates - s["growth_rate_per_s"]) / np.abs(rates)) <= 0.02, (s["growth_rate_per_s"], rates)
