@@ -286,6 +286,25 @@ def integer_table(g: Gains, dt: float = DT_S) -> dict[str, tuple[int, int, float
     return {k: (*quantize(x), x) for k, x in reals.items()}
 
 
+def flight_refusal(tables: dict[str, tuple[int, int]]) -> str | None:
+    """Why the four flight laws (:data:`fsw.apps.spin.laws.LAWS`) refuse the integer gain tables
+    ``name -> (value, frac)`` (the names of :data:`fsw.apps.spin.laws.GAIN_NAMES`), None if they
+    all build: a gain too large for the laws' rounding shifts is refused at design time rather
+    than by the fsw at start-up."""
+    from types import SimpleNamespace
+
+    from fsw.apps.spin.laws import LAWS, three_loop_table, two_loop_table
+
+    module = SimpleNamespace(**tables)
+    two, three = two_loop_table(module), three_loop_table(module)
+    for name, law in LAWS.items():
+        try:
+            law(two if name[0] == "2" else three)
+        except ValueError as exc:
+            return f"{name}: {exc}"
+    return None
+
+
 #: fsw parameter ids the generated tables depend on (``apply=DESIGN`` in the app's PARAMS)
 DESIGN_PARAMS = ("CTRL_GAINS",)
 #: CTRL_GAINS value -> gain source of :func:`gains`
@@ -325,5 +344,10 @@ def generate(design: dict | None = None, dt: float = DT_S, rho2: float = RHO2, r
         "tools": f"tools.spin.design v{GENERATOR_VERSION} (LQR: Hamiltonian CARE) of {tool_version()}",
     }
     tables = {names[k]: (value, frac) for k, (value, frac, _) in table.items()}
+    refusal = flight_refusal(tables)
+    if refusal:
+        raise UsageError(f"{_command(rho2, rho3, two_poles, three_poles)}: gains K_A={g.K_A:.4g} K_q2={g.K_q2:.4g} "
+                         f"K_IA={g.K_IA:.4g} K_theta={g.K_theta:.4g} K_q3={g.K_q3:.4g} do not fit the flight "
+                         f"laws' integer tables ({refusal}); choose slower poles or a larger weight R")
     return render("Gain tables of the spin autopilots (seed 002): the two- and three-loop gains in integers.",
                   "hil design spin", {"CTRL_GAINS": code}, source, tables)
