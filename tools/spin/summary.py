@@ -6,8 +6,14 @@ ratio ``T(t) = (A_y + i A_z) / (i A_c)`` to the command ``A_c`` along inertial z
 
 * ``final_inplane_frac`` / ``final_outofplane_frac``: means of ``Re T`` / ``Im T`` over the
   final window (the last :data:`FINAL_FRACTION` of the run); ``ripple_pp_frac``: peak-to-peak
-  of ``Re T`` there, ``ripple_freq_hz`` its dominant frequency (FFT of the de-meaned window,
-  None below :data:`RIPPLE_FLOOR`).
+  of ``Re T`` there; ``ripple_freq_hz`` (Hz) the frequency of the sine that, with a quadratic
+  for the mean still settling, fits ``Re T`` best over the settled part of the last
+  :data:`RIPPLE_FRACTION` of the run (from where ``Re T`` last departs from the final mean by
+  more than the peak-to-peak; at least the final window) (:func:`ripple_sine`: the peak of the
+  16x zero-padded spectrum refined by least squares, so not limited to the 1/T bins of an
+  FFT), None below :data:`RIPPLE_FLOOR`, when the
+  sine explains less than :data:`RIPPLE_EXPLAINED` of what the quadratic leaves (no periodic
+  ripple: a drift, noise) or when the window holds fewer than :data:`RIPPLE_MIN_PERIODS` of it.
 * ``max_outofplane_frac``: largest ``|Im T|`` after the command; ``overshoot_frac``: largest
   ``Re T`` less 1; ``rise_time_s``: from the command to ``Re T`` >= 0.9 (None if never);
   ``max_fin_deg``: largest body fin deflection ``|dP + i dY|`` (actuator position).
@@ -15,9 +21,12 @@ ratio ``T(t) = (A_y + i A_z) / (i A_c)`` to the command ``A_c`` along inertial z
   (1/s): the growth (or decay) rate of the mode that dominates the error ``T - T_ref`` at the
   end of the fit window (``T_ref`` = the LTI loop's equilibrium ``(I - A)^-1 B`` when diverged,
   which exists for an unstable loop too, the final mean otherwise). The window runs from 50 ms
-  after the command to the end of the linear range (``|A|`` below :data:`LINEAR_G` of the run's
-  aerodynamics, body rates below :data:`LINEAR_RATE`, fins below :data:`LINEAR_FIN_DEG`) or the
-  last sample where ``|T - T_ref|`` is above :data:`ENVELOPE_FLOOR`. The error there is a sum
+  after the command to the end of the linear range (``|T|`` below :data:`LINEAR_FRAC`, ``|A|``
+  below :data:`LINEAR_ACC_G`, body rates below :data:`LINEAR_RATE`, fins below
+  :data:`LINEAR_FIN_DEG`) or the last sample where ``|T - T_ref|`` is above :data:`ENVELOPE_FLOOR` (in a run that settles, or
+  above the peak-to-peak of the ripple's sine where that is larger: a forced ripple is not a
+  mode of the loop; at 5 G with atan aero it is 96 x the 0.5 G one and the fit read it as
+  +0.11 /s in 3R). The error there is a sum
   of the closed loop's complex modes (3 for a two-loop, 4 for a three-loop: :data:`MODES`), fitted
   by the matrix pencil (Hua and Sarkar, IEEE Trans. ASSP 38(5), 1990) on at most
   :data:`PENCIL_SAMPLES` samples, noise (:data:`SV_FLOOR`) and a forced ripple
@@ -50,12 +59,31 @@ from tools.spin.flown import flown_gains
 TOPOLOGIES = ("2B", "2R", "3B", "3R")
 FINAL_FRACTION = 0.25
 RIPPLE_FLOOR = 1e-5
+#: [C] chosen: the ripple's frequency is read over the last 70 % of the run: from 1.5 s of
+#: spin_0p2hz's 5 s, after the slowest transient there (3B, -5.4 /s) has decayed under its
+#: 1.3-2.6e-4 ripple, 2.8 periods of its 4P (0.8 Hz); over the final quarter (1.25 s, one
+#: period) the fit reads 2.0-2.2 Hz noise
+RIPPLE_FRACTION = 0.7
+#: [C] chosen: a sine explaining less than this fraction of the variance the quadratic leaves is
+#: not a ripple (spin_0p2hz's 4P explains 0.46-0.60 of it, the accelerometer's 2**-11 G count
+#: most of the rest)
+RIPPLE_EXPLAINED = 0.3
+#: [C] chosen: periods of the ripple the window must hold: with fewer a sine and the quadratic
+#: trade off (a settling mean reads as a slow "ripple"); 1.5 keeps spin_0p2hz's 3.5 s window
+#: able to read a 0.5 Hz ripple (and so to reject it from the 4P window)
+RIPPLE_MIN_PERIODS = 1.5
+RIPPLE_PAD = 16         # zero padding of the candidate's spectrum: bins of 1/(16 T)
 DIVERGED_RATIO = 3.0
 LINEAR_FIN_DEG = 40.0   # fins well inside the 90 deg limit
-#: end of the growth fit, G: atan(x) within 0.8 % of x for alpha < 0.16 rad (1.5 G on the default
-#: airframe). With linear aero the loop is linear further out, but a longer window lets a second
-#: growing mode into the fit (3R above ~50 Hz read up to 100 % low with 12 G): 1.5 G for both
-LINEAR_G = {"atan": 1.5, "linear": 1.5}
+#: end of the growth fit, as a multiple of the command (``|T|``): 1.5 G at the scenarios' 0.5 G,
+#: where atan(x) is within 0.8 % of x (alpha < 0.16 rad on the default airframe). Relative, not a
+#: level in G: a linear loop's error is the command times the same sum of modes (superposition),
+#: so the window in ``T`` must not depend on the command's size (an absolute 1.5 G held only the
+#: first ms of a 2 G step and read 3R at 20 Hz at -3.69 /s against the LTI's +1.65). Not longer
+#: for linear aero either: a longer window lets a second growing mode into the fit (3R above
+#: ~50 Hz read up to 100 % low with 12 G).
+LINEAR_FRAC = 3.0
+LINEAR_ACC_G = 12.0     # G: 75 % of the accelerometers' +-16 G (IMU_ACC), where the wire clips
 LINEAR_RATE = 24.0      # rad/s: 75 % of the rate gyros' +-32 rad/s (IMU_RATE)
 ENVELOPE_FLOOR = 2e-3   # above the accelerometer's 2**-11 G quantization at 0.5 G
 #: complex modes of each closed loop (notes section 3): two-loop (v~, w~, d~), three-loop and xi~
@@ -129,12 +157,46 @@ def dominant_mode(t: np.ndarray, e: np.ndarray, order: int, floor: float) -> com
     return None if size[j] < 0 else complex(modes[j])
 
 
-def _growth(t, T, ref, a_abs, aero, w_abs, fin_deg, i0, order) -> float | None:
-    lin = np.flatnonzero((a_abs > LINEAR_G[aero]) | (w_abs > LINEAR_RATE) | (fin_deg > LINEAR_FIN_DEG))
+def _sine_fit(t: np.ndarray, x: np.ndarray, f_hz: float) -> tuple[np.ndarray, float]:
+    """Residual of ``x`` after the least-squares fit of a quadratic in ``t`` and a sine at
+    ``f_hz``, and the sine's amplitude."""
+    w, tt = 2.0 * np.pi * f_hz, t - t.mean()
+    basis = np.column_stack([np.ones_like(tt), tt, tt * tt, np.cos(w * tt), np.sin(w * tt)])
+    c = np.linalg.lstsq(basis, x, rcond=None)[0]
+    return x - basis @ c, float(np.hypot(c[3], c[4]))
+
+
+def ripple_sine(t: np.ndarray, x: np.ndarray) -> tuple[float, float] | None:
+    """The frequency (Hz) and amplitude (units of ``x``) of the sine that best fits ``x``
+    (sampled at the equally spaced times ``t``) beside a quadratic: the largest peak of the zero-padded spectrum of what the quadratic
+    leaves, refined by minimising the residual of the joint fit within one padded bin of it; None
+    if the sine explains less than :data:`RIPPLE_EXPLAINED` of that variance or the window holds
+    fewer than :data:`RIPPLE_MIN_PERIODS` of its periods."""
+    from scipy.optimize import minimize_scalar
+
+    tt = t - t.mean()
+    trend = np.column_stack([np.ones_like(tt), tt, tt * tt])
+    rest = x - trend @ np.linalg.lstsq(trend, x, rcond=None)[0]
+    n, dt = len(x), float(t[1] - t[0])
+    spec = np.abs(np.fft.rfft(rest, RIPPLE_PAD * n))
+    k = int(np.argmax(spec[1:])) + 1
+    bin_hz = 1.0 / (RIPPLE_PAD * n * dt)    # of the padded spectrum: the refinement stays in the peak's lobe
+    f0 = k * bin_hz
+    fit = minimize_scalar(lambda f: float(np.sum(_sine_fit(t, x, f)[0] ** 2)), method="bounded",
+                          bounds=(max(f0 - bin_hz, 0.5 * bin_hz), f0 + bin_hz), options={"xatol": 1e-5})
+    explained = 1.0 - fit.fun / float(np.sum(rest ** 2))
+    if explained < RIPPLE_EXPLAINED or fit.x * n * dt < RIPPLE_MIN_PERIODS:
+        return None
+    return float(fit.x), _sine_fit(t, x, float(fit.x))[1]
+
+
+def _growth(t, T, ref, a_abs, aero, w_abs, fin_deg, i0, order, floor) -> float | None:
+    lin = np.flatnonzero((np.abs(T) > LINEAR_FRAC) | (a_abs > LINEAR_ACC_G) | (w_abs > LINEAR_RATE)
+                         | (fin_deg > LINEAR_FIN_DEG))
     lin = lin[lin >= i0]
     i1 = lin[0] if lin.size else len(t)
     err = T[i0:i1] - ref
-    above = np.flatnonzero(np.abs(err) > ENVELOPE_FLOOR)
+    above = np.flatnonzero(np.abs(err) > floor)
     if above.size < 4 * order:
         return None
     n = above[-1] + 1
@@ -155,18 +217,22 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     win = T[-n_final:]
     inpl, outpl = win.real, win.imag
     pp = float(np.ptp(inpl))
-    freq = None
+    freq, amp = None, 0.0
+    unsettled = np.flatnonzero(np.abs(T.real - inpl.mean()) > pp)   # the mean's transient, above the ripple
+    start = min(max(len(t) - int(round(RIPPLE_FRACTION * len(t))), unsettled[-1] + 1 if unsettled.size else 0),
+                len(t) - n_final)
     if pp > RIPPLE_FLOOR and n_final >= 8:
-        spec = np.abs(np.fft.rfft(inpl - inpl.mean()))
-        k = int(np.argmax(spec[1:])) + 1
-        freq = round(k / (n_final * dt), 3)
+        sine = ripple_sine(t[start:], T[start:].real)
+        if sine is not None:
+            freq, amp = round(sine[0], 3), sine[1]
     after = T[int(np.searchsorted(t, t0)):]
     above = np.flatnonzero(after.real >= 0.9)
     diverged = bool(np.any(np.abs(T) > DIVERGED_RATIO))
     pred = lti_prediction(settings, fsw_stats)
     ref = pred.pop("lti_equilibrium") if diverged else complex(win.mean())
     growth = _growth(t, T, ref, np.abs(a), settings["vehicle.aero"],
-                     np.hypot(ts["q_rad_s"], ts["r_rad_s"]), fin_deg, i0, MODES[topology_name(settings)[0]])
+                     np.hypot(ts["q_rad_s"], ts["r_rad_s"]), fin_deg, i0, MODES[topology_name(settings)[0]],
+                     ENVELOPE_FLOOR if diverged else max(ENVELOPE_FLOOR, 2.0 * amp))  # the ripple's peak-to-peak
     out = {
         "sim_time_s": float(t[-1] + dt),
         "topology": topology_name(settings),
