@@ -151,8 +151,10 @@ def test_laws_table_names_the_four_topologies():
        es=st.integers(-512, 512), ec=st.integers(-512, 512))
 def test_2b_and_2r_agree_with_a_table_trig_error(ticks, cmd, es, ec):
     # The flight sin/cos kernel (notes section 2: error <= 2**-21 = 512 LSB of Q2.30) makes the
-    # rotation non-orthogonal by |c^2 + s^2 - 1| <= 2**-20: 2R's fins are 2B's times that, so
-    # they stay within 2 LSB (1/2 + 1/2 rounding + 2**-20 * 2**20) while |fin| <= 1 rad.
+    # rotation non-orthogonal by |n - 1| = |c^2 + s^2 - 1| <= 2**-20. 2R's rotation in and out
+    # multiplies the measurement terms (not the fin) by n: per axis |2R - 2B| <= 1 + |n - 1| M
+    # / LSB, M = K_A |A| + K_q |w| (derived in test_review13b_2b_2r_with_the_flight_trig.py).
+    # With |A|, |w| <= 2.5 here M <= 0.96 rad: within 2 LSB (over the sensors' range: 7).
     g = document_gains()
     b, r = fixed_law("2B", g, 1.0), fixed_law("2R", g, 1.0)
     ayc, azc = ACC_Q.from_float(cmd[0]), ACC_Q.from_float(cmd[1])
