@@ -9,6 +9,8 @@ them the real values of the fixed-point laws' integer inputs.
 
 from __future__ import annotations
 
+import math
+
 from tools.spin.gains import Gains
 
 
@@ -74,6 +76,9 @@ class ThreeLoopStabilizedRef(_RefLaw):
         ez, ey = g.K_SS3 * azc - azh, ayh - g.K_SS3 * ayc
         self.xp = _sat(self.xp + g.K_IA * T * ez + g.K_theta * T * qh, self.fin_max)
         self.xy = _sat(self.xy + g.K_IA * T * ey + g.K_theta * T * rh, self.fin_max)
+        size = math.hypot(self.xp, self.xy)
+        if size > self.fin_max:  # anti-windup by magnitude (fsw.apps.spin.laws.ThreeLoopStabilized)
+            self.xp, self.xy = self.xp * self.fin_max / size, self.xy * self.fin_max / size
         ph, yh = self.xp + g.K_q3 * qh, self.xy + g.K_q3 * rh
         self.dp = _sat(cs * ph + sn * yh, self.fin_max)
         self.dy = _sat(cs * yh - sn * ph, self.fin_max)

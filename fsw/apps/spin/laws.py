@@ -14,8 +14,9 @@ the body fin commands into ``self.dp`` and ``self.dy``. With ``c = cos(phi)``, `
 * two-loop: ``dP = K_A e_z + K_q q``, ``dY = K_A e_y + K_q r``;
 * three-loop: ``xi_P[k] = sat(xi_P[k-1] + (K_IA T) e_z + (K_theta T) q)``, ``dP = xi_P[k] + K_q q``
   (likewise Y); ``xi`` is clamped at the fin limit (anti-windup: the integrator alone can hold
-  a fin at its limit, no further); body laws integrate body-axis errors, stabilized laws
-  stabilized-frame errors;
+  a fin at its limit, no further): per axis in 3B (body axes, the fins' own square), by
+  magnitude in 3R (a stabilized-frame vector the roll turns: :class:`ThreeLoopStabilized`);
+  body laws integrate body-axis errors, stabilized laws stabilized-frame errors;
 * the body fin commands saturate at the fin limit ``fin_max``.
 
 Scaling and overflow: the signals and their formats are the constants below (one place).
@@ -245,13 +246,33 @@ class ThreeLoopBody(_ThreeLoop):
         self.dy = m if y > m else (-m if y < -m else y)
 
 
-class ThreeLoopStabilized(_ThreeLoop):
-    """3R: three-loop in the roll-stabilized frame; the integrators hold stabilized-frame fins."""
+_ONE = 1 << _TRIG  # 1.0 in Q30 (the radial clamp's ratio and scale)
+_INV_SH = 100  # |xi|^2 (Q80) times the Q(30 + _INV_SH - 80) reciprocal of xi_max^2 -> Q30
+_NEWTON = 6  # inverse-sqrt Newton steps from 1 for a ratio <= 2: relative error < 1e-12
 
-    __slots__ = ()
+
+class ThreeLoopStabilized(_ThreeLoop):
+    """3R: three-loop in the roll-stabilized frame; the integrators hold stabilized-frame fins.
+
+    Anti-windup by magnitude: the integrator vector ``(xi_P, xi_Y)`` is a stabilized-frame fin
+    that reaches the body fins rotated by the roll angle, ``dP = c xi_P + s xi_Y``, so a per-axis
+    clamp (a square in the rotating frame) lets ``|xi|`` reach sqrt(2) x the limit, which the
+    body fins (each clamped at the limit) cannot deliver at 45 deg of roll. The circle
+    ``|xi| <= xi_max`` is the largest set the integrator alone maps inside the body fins' square
+    at every roll angle; scaling radially onto it keeps the direction of the manoeuvre. After
+    the per-axis clamp (``|xi|^2 <= 2 xi_max^2``) the step scales ``xi`` by ``y ~ xi_max/|xi|``
+    from ``r = |xi|^2 / xi_max^2`` (Q30, by the init's reciprocal ``inv_xm2``) with
+    :data:`_NEWTON` inverse-square-root Newton steps ``y <- y (3 - r y^2) / 2`` from 1 (no
+    division, no sqrt), less 2 LSB of Q30 so that ``|xi| <= xi_max`` after the rounding.
+    """
+
+    __slots__ = ("xi_max2", "inv_xm2", "inv_h")
 
     def __init__(self, table: ThreeLoopTable = THREE_LOOP, fin_max: int = FIN_MAX_DEFAULT) -> None:
         super().__init__(table, fin_max, ACC_Q.frac_bits, ROT_FRAC)
+        self.xi_max2 = self.xi_max * self.xi_max
+        self.inv_xm2 = ((1 << (_TRIG + _INV_SH)) + self.xi_max2 // 2) // self.xi_max2
+        self.inv_h = 1 << (_INV_SH - 1)
 
     def step(self, ay: int, az: int, q: int, r: int, ayc: int, azc: int, sn: int, cs: int) -> None:
         h = _ROT_H
@@ -266,6 +287,18 @@ class ThreeLoopStabilized(_ThreeLoop):
         xy = self.xy + ((self.kia * ey + self.hia) >> self.shia) + ((self.kth * rh + self.hth) >> self.shth)
         xp = xm if xp > xm else (-xm if xp < -xm else xp)
         xy = xm if xy > xm else (-xm if xy < -xm else xy)
+        xx = xp * xp + xy * xy
+        if xx > self.xi_max2:  # outside the circle: scale onto it (see the class docstring)
+            r = (xx * self.inv_xm2 + self.inv_h) >> _INV_SH  # |xi|^2 / xi_max^2, Q30
+            y = _ONE
+            n = _NEWTON
+            while n:
+                y2 = (y * y + (_ONE >> 1)) >> _TRIG
+                y = (y * (3 * _ONE - ((r * y2 + (_ONE >> 1)) >> _TRIG)) + _ONE) >> (_TRIG + 1)
+                n -= 1
+            y -= 2
+            xp = (xp * y + (_ONE >> 1)) >> _TRIG
+            xy = (xy * y + (_ONE >> 1)) >> _TRIG
         self.xp = xp
         self.xy = xy
         ph = xp + ((self.kq * qh + self.hq) >> self.shq)

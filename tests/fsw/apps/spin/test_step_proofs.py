@@ -11,6 +11,8 @@ ticks may build their STATUSTEXT, every other tick builds nothing. Telemetry is 
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from fsw.apps.spin import app as sp
@@ -92,9 +94,13 @@ def test_ticks_at_the_fin_limit_are_integer_only_and_construct_nothing(topology)
     assert not static_problems(rep.steady_trace)
     law = app.law
     assert law.fin_max == round(0.017453292519943295 * 2 ** 20)      # 1 deg in Q11.20 rad
-    assert max(abs(law.dp), abs(law.dy)) == law.fin_max                # flown at the clamp
-    if topology[0] == "3":
-        assert max(abs(law.xp), abs(law.xy)) == law.xi_max            # the integrator held at it
+    if topology[0] == "2":
+        assert max(abs(law.dp), abs(law.dy)) == law.fin_max            # flown at the clamp
+    else:
+        # the integrator held on the circle |xi| = xi_max (3R's magnitude clamp, laws.py: its
+        # radial branch ran on the steady ticks), the fins inside the clamp
+        assert law.xi_max * (1 - 2.0 ** -28) <= math.hypot(law.xp, law.xy) <= law.xi_max
+        assert max(abs(law.dp), abs(law.dy)) <= law.fin_max
     app = make_app(topology, 1.0)
     ticks = list(flight(N))
     steady, _, got = objects_per_tick(app, ticks[1:], signature, warmup=ticks[:1])
