@@ -17,7 +17,14 @@ sample taken (equal in its low 16 bits: a frozen sensor clock, whose unwrapped s
 otherwise look new again every 65.5 s); both leave the input as it was: stale once its last
 good sample is older than the deadline. Frames with room
 for only the low 16 bits of the tick are unwrapped by :func:`sample_tick`.
-Counters of stale ticks, stale episodes and corrupt frames are kept for telemetry;
+
+Order: before it stores a frame's values the app asks :meth:`InputMonitor.accept`, which refuses a
+sample older than, or the same as, the newest sample it accepted for that input (a frame
+overtaken on the wire, a repeated stamp): its values are not stored, the input's freshness is
+not touched, and it is counted (``out_of_order``). A stamp further ahead than
+:data:`AHEAD_TICKS` is let through as before but does not become the newest (it would
+otherwise refuse every good sample after it).
+Counters of stale ticks, stale episodes, corrupt and out-of-order frames are kept for telemetry;
 ``corrupt_now`` says whether a frame failed its check at the last update (the FSW_ACK health
 bit of the apps).
 """
@@ -47,7 +54,7 @@ class InputMonitor:
     """Freshness and integrity of one input. Integer tick arithmetic only."""
 
     __slots__ = ("name", "deadline_ticks", "last_tick", "_new", "_sample", "_stamp", "_bad", "healthy",
-                 "corrupt_now", "stale_ticks", "stale_episodes", "corrupt_frames")
+                 "corrupt_now", "stale_ticks", "stale_episodes", "corrupt_frames", "_newest", "out_of_order")
 
     def __init__(self, name: str, deadline_ticks: int) -> None:
         if deadline_ticks < 1:
@@ -64,6 +71,24 @@ class InputMonitor:
         self.stale_ticks = 0
         self.stale_episodes = 0
         self.corrupt_frames = 0
+        self._newest = -1  # the newest sample tick accepted (full tick), -1 before the first
+        self.out_of_order = 0
+
+    def accept(self, sample_tick: int, now: int) -> bool:
+        """True when a frame whose sample was taken at ``sample_tick`` (full tick; -1: the
+        frame does not say) may be stored for tick ``now``: it is newer than every sample
+        accepted so far. False, and counted in ``out_of_order``, when it is older or the same
+        (equal low 16 bits: a repeated stamp); the caller then drops the frame and does not
+        call :meth:`arrived`. Integer only, allocation-free."""
+        newest = self._newest
+        if sample_tick < 0:
+            return True
+        if newest >= 0 and (sample_tick <= newest or not (sample_tick - newest) & SAMPLE_MASK):
+            self.out_of_order += 1
+            return False
+        if sample_tick <= now + AHEAD_TICKS:
+            self._newest = sample_tick
+        return True
 
     def arrived(self, sample_tick: int = -1) -> None:
         """A good frame arrived; ``sample_tick``: the tick its sample was taken at, or -1 when

@@ -290,7 +290,11 @@ class MrvApp:
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
         """A decoded sensor frame: its words into the staging words (split samples) or the
-        laws' word (AIR), its status and sample tick kept for the next intake."""
+        laws' word (AIR), its status and sample tick kept for the next intake; a frame older
+        than its input's newest sample is dropped (counted by the monitor)."""
+        mon = self.monitors.get(name)
+        if mon is not None and not mon.accept(sample_tick(self.tick + 1, signals["SAMPLE_TICK"]), self.tick + 1):
+            return
         st = self.staged
         if name == "IMU":
             st[_P] = signals["P"]
@@ -506,7 +510,7 @@ class MrvApp:
         return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
                 **self.log.stats(),
                 "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
-                                  "corrupt_frames": m.corrupt_frames}
+                                  "corrupt_frames": m.corrupt_frames, "out_of_order": m.out_of_order}
                            for name, m in self.monitors.items()},
                 "samples": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
                                    "mismatches": self.mismatches[i]}

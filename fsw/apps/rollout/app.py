@@ -288,7 +288,14 @@ class RolloutApp:
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
         """A decoded frame (raw integers): stored for the next control tick, its sample aged
-        from its ``SAMPLE_TICK``; builds nothing."""
+        from its ``SAMPLE_TICK``; builds nothing. A sample older than its input's newest is
+        dropped (out of order, counted by the monitor)."""
+        mon = self.monitors.get(name)
+        if mon is None:
+            return
+        t = sample_tick(self.tick + 1, signals["SAMPLE_TICK"])
+        if not mon.accept(t, self.tick + 1):
+            return
         valid = signals.get("STATUS", 0) & 1
         if name == "WHEEL_SPEED":
             self.w_left, self.w_right = signals["W_LEFT"], signals["W_RIGHT"]
@@ -314,7 +321,7 @@ class RolloutApp:
             self.v_pos = valid
         else:
             return
-        self.monitors[name].arrived(sample_tick(self.tick + 1, signals["SAMPLE_TICK"]))
+        mon.arrived(t)
 
     def on_corrupt(self, name: str) -> None:
         mon = self.monitors.get(name)
@@ -528,7 +535,7 @@ class RolloutApp:
                          "diff_brakes": {"enabled": bool(self.axes_enabled & AXIS_DIFF),
                                          "active": bool(self.axes & AXIS_DIFF)}},
                 "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
-                                  "corrupt_frames": m.corrupt_frames}
+                                  "corrupt_frames": m.corrupt_frames, "out_of_order": m.out_of_order}
                            for name, m in self.monitors.items()},
                 "saturations": ch.saturations(),
                 "timing": self.executive.stats(),

@@ -167,10 +167,14 @@ class RvRollApp:
     def on_input(self, name: str, signals: dict[str, int]) -> None:
         """A decoded frame (raw integers): stored for the next control tick; builds nothing."""
         if name == "RATE_SENSOR":
+            if not self.rate_in.accept(signals["SAMPLE_TICK"], self.tick + 1):
+                return  # older than the newest sample taken: out of order, not stored
             self.p_raw = signals["ROLL_RATE"]
             self.rate_valid = signals["STATUS"] & 1 != 0
             self.rate_in.arrived(signals["SAMPLE_TICK"])  # aged from when it was sampled
         elif name == "THRUST_AIR":
+            if not self.aux_in.accept(sample_tick(self.tick + 1, signals["SAMPLE_TICK"]), self.tick + 1):
+                return
             self.thrust_raw = signals["THRUST"]
             self.qbar_raw = signals["QBAR"]
             self.impulse_raw += 2 * abs(self.thrust_raw)
@@ -276,5 +280,6 @@ class RvRollApp:
                 "rate_stale_episodes": self.rate_in.stale_episodes,
                 "rate_corrupt_frames": self.rate_in.corrupt_frames,
                 "aux_stale_ticks": self.aux_in.stale_ticks,
+                "out_of_order": {m.name: m.out_of_order for m in (self.rate_in, self.aux_in)},
                 "impulse_estimate_lbf_s": self.impulse_raw * self._impulse_lsb,
                 "params": self.params.values()}

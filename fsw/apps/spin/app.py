@@ -210,6 +210,12 @@ class SpinApp:
     # -- inputs -----------------------------------------------------------------------------
 
     def on_input(self, name: str, signals: dict[str, int]) -> None:
+        mon = self.monitors.get(name)
+        if mon is None:
+            return
+        t = sample_tick(self.tick + 1, signals["SAMPLE_TICK"])
+        if not mon.accept(t, self.tick + 1):
+            return  # older than the input's newest sample: out of order, not stored
         valid = signals.get("STATUS", 0) & 1
         if name == "IMU_ACC":
             self.ay, self.az, self.s_acc = signals["AY"], signals["AZ"], signals["SAMPLE_TICK"]
@@ -224,7 +230,7 @@ class SpinApp:
             self.v_roll = valid
         else:
             return
-        self.monitors[name].arrived(sample_tick(self.tick + 1, signals["SAMPLE_TICK"]))
+        mon.arrived(t)
 
     def on_corrupt(self, name: str) -> None:
         mon = self.monitors.get(name)
@@ -351,7 +357,7 @@ class SpinApp:
                 "gains": {name: list(getattr(self.tables, name)) for name in GAIN_NAMES},  # flown: (value, frac)
                 **self.log.stats(),
                 "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
-                                  "corrupt_frames": m.corrupt_frames}
+                                  "corrupt_frames": m.corrupt_frames, "out_of_order": m.out_of_order}
                            for name, m in self.monitors.items()},
                 "sample_mismatches": self.sample_mismatches,
                 "timing": self.executive.stats(),

@@ -104,7 +104,8 @@ def test_steady_ticks_are_integer_only_and_construct_nothing():
                  "FastLoop.trim_step", "FastLoop.zero", "SlowLoop.step", "SlowLoop.schedule",
                  "Guidance.step", "ManoeuvreSequence.step", "CommandRecorder.record",
                  "ModeLogic.step", "Inverse3.invert", "Vectoring.step", "InputMonitor.update",
-                 "InputMonitor.arrived", "InputMonitor.corrupt", "sample_tick", "ratio", "recip"):
+                 "InputMonitor.arrived", "InputMonitor.corrupt", "InputMonitor.accept", "sample_tick", "ratio",
+                 "recip"):
         assert name in seen, name
     assert not static_problems(rep.steady_trace)
 

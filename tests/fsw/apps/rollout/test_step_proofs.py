@@ -68,7 +68,8 @@ def test_steady_ticks_are_integer_only_and_construct_nothing():
                  "RolloutApp.health_bits", "Executive.run_tick", "RolloutChain.step_control",
                  "RolloutChain.step_guidance", "RolloutChain.reset_guidance",
                  "HeadingEstimator.step", "HeadingEstimator.reset", "SpeedReference.step",
-                 "TouchdownDetector.step", "SteeringMonitor.step", "InputMonitor.update"):
+                 "TouchdownDetector.step", "SteeringMonitor.step", "InputMonitor.update",
+                 "InputMonitor.accept"):
         assert name in seen, name
     assert len(seen) >= 30                                   # the law chain, kernels included
     assert not static_problems(rep.steady_trace)

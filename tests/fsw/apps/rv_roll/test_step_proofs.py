@@ -64,7 +64,7 @@ def test_steady_ticks_are_integer_only_and_construct_nothing():
     for f in (rv.RvRollApp.on_input, rv.RvRollApp.on_corrupt, rv.RvRollApp._control,
               rv.RvRollApp.tx_frames, rv.RvRollApp.health_bits, rv.RvRollApp.apply_param_changes,
               Executive.run_tick, RollSwitchingLaw.step, RollAngleIntegrator.step,
-              InputMonitor.update, InputMonitor.arrived, InputMonitor.corrupt):
+              InputMonitor.update, InputMonitor.arrived, InputMonitor.corrupt, InputMonitor.accept):
         assert f.__qualname__ in seen
     assert {e[1].split(":")[0] for e in app.events} == {"FAILSAFE", "ACTIVE"}
     assert not static_problems(rep.steady_trace)

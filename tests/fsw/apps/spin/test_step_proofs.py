@@ -4,8 +4,8 @@ Every call of the tick (``on_input``, ``on_corrupt``, the executive's ``run_tick
 control task and the selected autopilot, ``tx_frames``, ``health_bits``) runs under the tracer
 of :mod:`tests.stepcheck` over a flight of each topology that goes INIT -> ACTIVE, flies the
 0.5 G command with the roll angle turning at 2 Hz, loses the IMU (silent: FAILSAFE), gets a
-corrupt rate frame, an invalid roll frame and two IMU halves from different ticks, and recovers
-each time; the same flight is measured with ``tracemalloc``. Mode changes are events: those
+corrupt rate frame, an invalid roll frame, an IMU rate frame older than the newest (out of
+order: refused on a steady tick) and two IMU halves from different ticks, and recovers each time; the same flight is measured with ``tracemalloc``. Mode changes are events: those
 ticks may build their STATUSTEXT, every other tick builds nothing. Telemetry is off.
 """
 
@@ -35,12 +35,16 @@ def flight(n: int):
     """(tick, frames, corrupt): every input from tick 2 (INIT before), the IMU silent at
     150-159 (stale past the 3-tick deadline; a corrupt IMU_RATE at 155, already in FAILSAFE: a
     steady tick), a corrupt IMU_RATE at 250, ROLL invalid at 300,
-    IMU_RATE stamped 5 ticks off IMU_ACC at 350 (a mismatched sample)."""
+    IMU_RATE stamped 5 ticks before the newest at 350 (out of order: refused, no mode change),
+    IMU_ACC stamped 4 ticks ahead at 380 (a mismatched sample: FAILSAFE; the ACC frames of
+    381-384 are then older than it, refused, and ACC goes stale at 384 for one tick: FAILSAFE
+    again, back at 385)."""
     for k in range(n):
         t = k & 0xFFFF
         frames = []
         if k >= 2 and not 150 <= k < 160:
-            frames.append(("IMU_ACC", {"STATUS": 1, "AY": 40 + k % 7, "AZ": -300 + k % 11, "SAMPLE_TICK": t}))
+            frames.append(("IMU_ACC", {"STATUS": 1, "AY": 40 + k % 7, "AZ": -300 + k % 11,
+                                       "SAMPLE_TICK": (k + 4) & 0xFFFF if k == 380 else t}))
             frames.append(("IMU_RATE", {"STATUS": 1, "Q": 20 - k % 5, "R": -25 + k % 3,
                                         "SAMPLE_TICK": (k - 5) & 0xFFFF if k == 350 else t}))
         if k >= 2:
@@ -59,15 +63,17 @@ def test_steady_ticks_are_integer_only_and_construct_nothing(topology):
     rep = trace_ticks(app, flight(N), signature)
     assert not rep.steady_violations, "\n".join(sorted(set(rep.steady_violations)))
     # INIT -> ACTIVE, then FAILSAFE and back for the silence, the corrupt frame, the invalid
-    # roll and the mismatched sample: 1 + 4 x 2 mode changes
-    assert rep.transitions == app.mode_changes == 9
+    # roll, twice for the sample ahead (mismatch, then ACC stale): 1 + 3 x 2 + 4 mode changes;
+    # none for the out-of-order rate frame (refused: fsw.health.InputMonitor.accept)
+    assert rep.transitions == app.mode_changes == 11
+    assert app.mon_rate.out_of_order == 1 and app.mon_acc.out_of_order == 4 and app.sample_mismatches == 1
     assert rep.transition_violations > 0               # the tracer sees the STATUSTEXT being built
     seen = rep.steady_trace.functions
     law = type(app.law)
     assert law is LAWS[topology]
     for f in (sp.SpinApp.on_input, sp.SpinApp.on_corrupt, sp.SpinApp._control, sp.SpinApp.tx_frames,
               sp.SpinApp.health_bits, sp.SpinApp.apply_param_changes, Executive.run_tick, law.step,
-              InputMonitor.update, InputMonitor.arrived, InputMonitor.corrupt):
+              InputMonitor.update, InputMonitor.arrived, InputMonitor.corrupt, InputMonitor.accept):
         assert f.__qualname__ in seen, f.__qualname__
     assert not static_problems(rep.steady_trace)
     assert app.law.dp != 0 or app.law.dy != 0          # the autopilot flew the command
@@ -78,7 +84,7 @@ def test_steady_ticks_leave_no_object(topology):
     app = make_app(topology)
     ticks = list(flight(N))
     steady, moving, got = objects_per_tick(app, ticks[1:], signature, warmup=ticks[:1])
-    assert len(moving) == 9 and len(steady) == N - 1 - 9
+    assert len(moving) == 11 and len(steady) == N - 1 - 11
     assert sum(steady) == 0, got.sites
 
 
