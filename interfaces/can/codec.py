@@ -14,7 +14,22 @@ the alive counter, incremented modulo 16 per transmission of that frame. On rece
 with a bad CRC, a wrong length or an unknown id is counted and dropped; a counter jump is
 counted as lost frames, less the frames of that id dropped as bad since the last good one (a
 corrupt frame is counted once, as an integrity error, not again as lost), a repeated counter
-as a duplicate (dropped). A frame that passes the check but carries a signal outside the range
+as a duplicate (dropped).
+
+Sequence window (AUTOSAR E2E profile 2's MaxDeltaCounter): a counter step of 1 is in sequence,
+2..:data:`MAX_DELTA` is a new frame after step - 1 lost ones, and a step beyond :data:`MAX_DELTA`
+(a counter 1..15 - :data:`MAX_DELTA` behind the last one taken) is out of sequence. An
+out-of-sequence frame whose counter is one the receiver skipped (and counted lost) since it
+last passed that counter is a late frame, overtaken on the wire: it is dropped and counted
+``out_of_order``, its frame no longer counted lost, and the last counter is not moved (unless
+it follows the late frame dropped just before it: then the stream has moved on, and it is
+taken; :func:`late_frame`). Any
+other out-of-sequence frame cannot be a late frame of this stream: it is a new frame after a
+burst of MAX_DELTA or more lost ones, which the 4-bit counter cannot tell apart, and is taken
+as before (AUTOSAR reports WRONGSEQUENCE there and resynchronises to it, losing that frame;
+taking it loses none). Counters skipped in a gap that also held a dropped bad frame are not
+marked (their late frames are taken as new: the apps refuse their older SAMPLE_TICK).
+A frame that passes the check but carries a signal outside the range
 its DBC declares (a 2-bit field holding -2 where [-1|1] is declared, BASE_US = 0) is counted as
 malformed and dropped too; a dropped frame's alive counter is not taken.
 :meth:`E2ECodec.decode` never raises for anything that arrives on the wire.
@@ -30,6 +45,13 @@ import cantools
 from e2e.p02 import e2e_p02_check, e2e_p02_protect
 
 DBC_DIR = Path(__file__).resolve().parent
+#: largest alive-counter step taken as "in sequence, step - 1 frames lost" (AUTOSAR E2E P2's
+#: MaxDeltaCounter): [C] chosen 8, half of the counter's 15 nonzero steps, so both a loss burst
+#: of up to 7 frames and a frame overtaken by up to 7 later ones are told apart from the
+#: counter; at one frame per tick that is 7 ms, beyond every 1 kHz input deadline of the apps
+#: (rv_roll 5 ms, spin 3 ms), so a longer burst is an outage their monitors see anyway, and the
+#: fault campaigns' 7-tick reordering is recognised
+MAX_DELTA = 8
 
 
 def dbc_path(app: str) -> Path:
@@ -46,6 +68,7 @@ class RxCounters:
     lost: int = 0
     duplicates: int = 0
     malformed: int = 0
+    out_of_order: int = 0   #: late frames (behind the last counter taken, one it had skipped): dropped
 
     def add(self, other: "RxCounters") -> None:
         self.ok += other.ok
@@ -53,6 +76,7 @@ class RxCounters:
         self.lost += other.lost
         self.duplicates += other.duplicates
         self.malformed += other.malformed
+        self.out_of_order += other.out_of_order
 
     @property
     def integrity_errors(self) -> int:
@@ -68,9 +92,44 @@ class _FrameState:
     tx_alive: int = 0
     rx_alive: int = -1
     rx_bad_since_good: int = 0  # frames of this id dropped as bad since the last good one
+    rx_skipped: int = 0  # bit c: counter c was skipped (counted lost) and not received since
+    rx_refused: int = -1  # counter of the late frame dropped last, -1 once a frame is taken
     rx: RxCounters = field(default_factory=RxCounters)
     #: (signal, raw lo, raw hi) of the signals whose DBC range is narrower than their bit field
     limits: tuple[tuple[str, int, int], ...] = ()
+
+
+def skipped_after(skipped: int, last: int, step: int, bad: int) -> int:
+    """The skipped-counter mask after a frame ``step`` (>= 2) counters after ``last`` was taken:
+    the bits of the counters stepped over (last + 1 .. last + step) cleared, those of the
+    step - 1 skipped ones set when no bad frame was dropped in the gap (``bad`` = 0: each of
+    them was counted lost)."""
+    r = ((1 << step) - 1) << ((last + 1) & 0xF)
+    r = (r | r >> 16) & 0xFFFF
+    skipped &= ~r
+    if not bad:
+        skipped |= r & ~(1 << ((last + step) & 0xF))
+    return skipped
+
+
+def late_frame(codec: "E2ECodec", state: "_FrameState", alive: int) -> bool:
+    """An out-of-sequence frame whose counter ``alive`` was skipped (and counted lost): True
+    when it is dropped as a late frame (counted out of order, no longer lost; the last counter
+    taken stays), False when it follows the frame refused just before it (two in a row in
+    sequence with each other: the stream has moved on, e.g. after a frame overtaken by more
+    than 15 - MAX_DELTA was taken as new): that one is counted lost instead, and this one is
+    taken as the next frame."""
+    refused = state.rx_refused
+    if refused >= 0 and (alive - refused) & 0xF == 1:
+        state.rx.out_of_order -= 1
+        state.rx.lost += 1
+        return False
+    state.rx_skipped &= ~(1 << alive)
+    state.rx_refused = alive
+    state.rx.lost -= 1
+    state.rx.out_of_order += 1
+    codec.last_error = "out_of_order"
+    return True
 
 
 def _raw_limits(message) -> tuple[tuple[str, int, int], ...]:
@@ -115,7 +174,7 @@ class E2ECodec:
         self._rx_ids = frozenset(self._by_name[n].message.frame_id for n in names)
         self.unknown_ids = 0
         #: why the last :meth:`decode` returned None: "unknown", "ignored", "malformed", "crc",
-        #: "duplicate"; None after a good frame
+        #: "duplicate", "out_of_order"; None after a good frame
         self.last_error: str | None = None
 
     def frame_id(self, name: str) -> int:
@@ -166,6 +225,10 @@ class E2ECodec:
                 rx.duplicates += 1
                 self.last_error = "duplicate"
                 return None
+            if step > MAX_DELTA and state.rx_skipped >> alive & 1:
+                if late_frame(self, state, alive):
+                    return None
+                step = 1
         try:
             signals = state.message.decode(bytes(data), scaling=False, decode_choices=False)
         except Exception:  # cantools raises several types for undecodable payloads
@@ -177,6 +240,11 @@ class E2ECodec:
             self.last_error = "malformed"
             return None
         rx.lost += max(0, step - 1 - state.rx_bad_since_good)
+        if step > 1:
+            state.rx_skipped = skipped_after(state.rx_skipped, state.rx_alive, step, state.rx_bad_since_good)
+        else:
+            state.rx_skipped &= ~(1 << alive)
+        state.rx_refused = -1
         state.rx_alive = alive
         state.rx_bad_since_good = 0
         rx.ok += 1
@@ -189,6 +257,8 @@ class E2ECodec:
         for state in self._by_name.values():
             state.rx_alive = -1
             state.rx_bad_since_good = 0
+            state.rx_skipped = 0
+            state.rx_refused = -1
 
     def name_of(self, frame_id: int) -> str | None:
         """Catalog name of ``frame_id``, or None."""

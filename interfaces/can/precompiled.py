@@ -12,7 +12,7 @@ signedness of every signal, the raw range it declares) and compiles them:
   :class:`can.Message` (``struct.pack_into``). A value outside its bit field raises
   :class:`OverflowError`, as cantools does (``strict=False``);
 * ``decode``: the received bytes as one int, the same CRC recomputed and compared with byte 0,
-  the alive counter checked, then each signal shifted out (sign-extended without a branch), its
+  the alive counter checked (duplicate, late frame: :data:`~interfaces.can.codec.MAX_DELTA`), then each signal shifted out (sign-extended without a branch), its
   declared range checked (the codec's malformed-frame rule), and only then stored into the
   frame's own dict of signals.
 
@@ -39,7 +39,7 @@ from pathlib import Path
 
 import can
 
-from interfaces.can.codec import E2ECodec, _FrameState
+from interfaces.can.codec import MAX_DELTA, E2ECodec, _FrameState, late_frame, skipped_after
 
 _U64 = struct.Struct("<Q")
 _POLY = 0x2F  # CRC-8H2F, AUTOSAR E2E profile 2
@@ -156,7 +156,11 @@ def _source(state: _FrameState, listened: bool) -> str:
             "        if step == 0:",
             "            rx.duplicates += 1",
             "            codec.last_error = 'duplicate'",
-            "            return None"]
+            "            return None",
+            f"        if step > {MAX_DELTA} and st.rx_skipped >> alive & 1:",
+            "            if late_frame(codec, st, alive):",
+            "                return None",
+            "            step = 1"]
     for i, s in enumerate(data):
         mask = (1 << s.length) - 1
         dec.append(f"    x{i} = (v >> {s.start}) & {mask:#x}")
@@ -172,6 +176,11 @@ def _source(state: _FrameState, listened: bool) -> str:
     dec += ["    lost = step - 1 - st.rx_bad_since_good",
             "    if lost > 0:",
             "        rx.lost += lost",
+            "    if step > 1:",
+            "        st.rx_skipped = skipped_after(st.rx_skipped, st.rx_alive, step, st.rx_bad_since_good)",
+            "    else:",
+            "        st.rx_skipped &= ~(1 << alive)",
+            "    st.rx_refused = -1",
             "    st.rx_alive = alive",
             "    st.rx_bad_since_good = 0",
             "    rx.ok += 1",
@@ -198,7 +207,8 @@ class _Compiled:
         namespace = {"st": state, "rx": state.rx, "m": msg, "out": self.signals, "codec": codec,
                      "decoded": (message.name, self.signals), "malformed": malformed,
                      "p0": _PAIR[0], "p1": _PAIR[1], "p2": _PAIR[2], "tail": _tail_table(state.data_ids),
-                     "pack_into": _U64.pack_into, "from_bytes": int.from_bytes}
+                     "pack_into": _U64.pack_into, "from_bytes": int.from_bytes,
+                     "late_frame": late_frame, "skipped_after": skipped_after}
         self.source = _source(state, listened)
         exec(compile(self.source, f"<precompiled {message.name}>", "exec"), namespace)  # noqa: S102
         self.encode = namespace["encode"]

@@ -206,11 +206,12 @@ def test_a_late_old_sample_is_stale_as_a_silent_frame(codec, frame, late):
     assert stale[:3] == silent[:3]
     assert silent[0] != ro.ACTIVE                      # the silence is a reaction at all
     assert [t for _, t in stale[3]] == [t for _, t in silent[3]]
-    # when: the silent input goes stale one deadline after its last sample (tick 599), the late
-    # one at once (its first sample is already one tick past the deadline)
+    # when: the silent input goes stale one deadline after its last sample (tick 599); so does
+    # the late one: its first late samples are older than the newest taken (599) and refused
+    # (out of order, fsw.health.InputMonitor.accept), the later ones are past the deadline
     deadline = late - 1
     assert [k for k, _ in silent[3]][1:] == [599 + deadline + 1 if frame != "INS" else 590 + deadline + 1]
-    assert [k for k, _ in stale[3]][1:] == [600]
+    assert [k for k, _ in stale[3]][1:] == [k for k, _ in silent[3]][1:]
     assert back_s == back_l == ro.ACTIVE
 
 
