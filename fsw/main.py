@@ -203,7 +203,7 @@ def stats(node, app, codec, wall, error, tlm=None, bus_tx_overruns=None) -> dict
     return {
         "ticks": node.ticks, "tick_gaps": node.tick_gaps, "error": error, "wall_time_s": round(wall, 3),
         "rx_ok": rx.ok, "crc_errors": rx.crc_errors, "malformed": rx.malformed,
-        "frames_lost": rx.lost, "duplicates": rx.duplicates,
+        "frames_lost": rx.lost, "duplicates": rx.duplicates, "out_of_order": rx.out_of_order,
         "tick_corrupt": node.tick_corrupt, "tick_repeats": node.tick_repeats,
         "digest": node.digest.summary(),
         "telemetry": tlm.counters() if tlm is not None else None,

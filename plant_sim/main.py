@@ -148,6 +148,7 @@ def stats(node, model, codec, wall, error, values, bus_tx_overruns=None) -> dict
             "error": error, "wall_time_s": round(wall, 3), "loop_wall_s": round(node.loop_s, 4),
             "ticks_per_s": round(node.ticks / node.loop_s, 1) if node.loop_s > 0 else None, "rx_ok": rx.ok, "crc_errors": rx.crc_errors,
             "malformed": rx.malformed, "frames_lost": rx.lost, "duplicates": rx.duplicates,
+            "out_of_order": rx.out_of_order,
             "stale_acks": node.stale_acks, "ack_misses": node.ack_misses,
             "ack_late": node.ack_late, "ack_skipped": node.ack_skipped,
             "ack_corrupt": node.ack_corrupt, "tick_resends": node.tick_resends,

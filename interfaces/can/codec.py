@@ -115,12 +115,13 @@ def skipped_after(skipped: int, last: int, step: int, bad: int) -> int:
 def late_frame(codec: "E2ECodec", state: "_FrameState", alive: int) -> bool:
     """An out-of-sequence frame whose counter ``alive`` was skipped (and counted lost): True
     when it is dropped as a late frame (counted out of order, no longer lost; the last counter
-    taken stays), False when it follows the frame refused just before it (two in a row in
-    sequence with each other: the stream has moved on, e.g. after a frame overtaken by more
-    than 15 - MAX_DELTA was taken as new): that one is counted lost instead, and this one is
-    taken as the next frame."""
+    taken stays), False when it is 1..MAX_DELTA ahead of the frame dropped just before it (two
+    in a row in sequence with each other: the stream has moved on past the last counter taken,
+    after a loss burst of MAX_DELTA or more, or a frame overtaken by more than 15 - MAX_DELTA
+    taken as new): that one is counted lost instead of out of order, and this one is taken with
+    its counter step from the last one taken (the gap counted lost, modulo 16)."""
     refused = state.rx_refused
-    if refused >= 0 and (alive - refused) & 0xF == 1:
+    if refused >= 0 and (alive - refused) & 0xF <= MAX_DELTA:   # never 0: the refused bit is clear
         state.rx.out_of_order -= 1
         state.rx.lost += 1
         return False
@@ -228,7 +229,6 @@ class E2ECodec:
             if step > MAX_DELTA and state.rx_skipped >> alive & 1:
                 if late_frame(self, state, alive):
                     return None
-                step = 1
         try:
             signals = state.message.decode(bytes(data), scaling=False, decode_choices=False)
         except Exception:  # cantools raises several types for undecodable payloads

@@ -159,8 +159,7 @@ def _source(state: _FrameState, listened: bool) -> str:
             "            return None",
             f"        if step > {MAX_DELTA} and st.rx_skipped >> alive & 1:",
             "            if late_frame(codec, st, alive):",
-            "                return None",
-            "            step = 1"]
+            "                return None"]
     for i, s in enumerate(data):
         mask = (1 << s.length) - 1
         dec.append(f"    x{i} = (v >> {s.start}) & {mask:#x}")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pytest
 
-from interfaces.can.codec import E2ECodec, dbc_path
+from interfaces.can.codec import MAX_DELTA, E2ECodec, dbc_path
 from plant_sim.faults import FAULT_KEYS, FOREIGN_ID, FrameFaults, frame_fault_values
 from plant_sim.main import model_module, model_names
 from plant_sim.settings import SettingError, resolve
@@ -131,16 +131,26 @@ def test_noise_saturates_at_the_dbc_range():
 @pytest.mark.parametrize("pct", [10.0, 50.0])
 def test_loss_drops_that_share_of_the_windows_frames_and_the_receiver_counts_each(pct):
     # 2000 frames in the window: the count lost is binomial(2000, p); 4 sd of it is
-    # 4 sqrt(2000 p (1 - p)) = 54 (p = 0.1) or 89 (p = 0.5) frames. Isolated and short runs of
-    # losses (< 16 in a row: (1/2)^16 per frame at 50 %) are all seen by the 4-bit alive counter.
+    # 4 sqrt(2000 p (1 - p)) = 54 (p = 0.1) or 89 (p = 0.5) frames. Runs of fewer than MAX_DELTA
+    # = 8 losses in a row are all seen by the 4-bit alive counter (a step of 2..8); a longer run
+    # (p^8 per frame: 4e-3 at 50 %, 1e-8 at 10 %) may put the next frame's counter on one skipped
+    # just before the run, which the E2E sequence window reads as a late frame and drops
+    # (interfaces/can/codec.py): only after such a run, and then counted lost
     f = faults_of(**{"fault.from_s": 0.1, "fault.for_s": 2.0, "fault.kind": "loss", "fault.loss_pct": pct,
                      "fault.seed": 5})
     arrivals, rx = fly(f, n=2200)
     seen = [s["SAMPLE_TICK"] for _, s in good(arrivals)]
-    lost = 2000 - sum(1 for j in seen if 100 <= j < 2100)
+    refused = [k for k, s, _ in arrivals if s == "out_of_order"]   # the frame of tick k (one per tick)
+    lost = 2000 - sum(1 for j in seen if 100 <= j < 2100) - len(refused)
     p = pct / 100
     assert abs(lost - 2000 * p) < 4 * (2000 * p * (1 - p)) ** 0.5
-    assert f.injected["dropped"] == lost == rx.counters().lost
+    assert f.injected["dropped"] == lost
+    arrived = set(seen) | set(refused)
+    for k in refused:
+        assert all(j not in arrived for j in range(k - MAX_DELTA, k))   # after a run of >= 8 lost
+    assert lost <= rx.counters().lost <= lost + len(refused)
+    if pct == 10.0:
+        assert refused == [] and rx.counters().lost == lost
     assert [j for j in seen if not 100 <= j < 2100] == [*range(100), *range(2100, 2200)]
     assert seen == sorted(seen)  # lost, never reordered
 
@@ -159,17 +169,22 @@ def test_reorder_delivers_every_nth_frame_after_the_frames_of_n_later_ticks(tick
     # ticks while the others pass: it arrives at tick j + ticks, after that tick's own frame
     f = faults_of(**WINDOW, **{"fault.kind": "reorder", "fault.every": 5, "fault.ticks": ticks})
     arrivals, rx = fly(f)
-    order = [s["SAMPLE_TICK"] for _, s in good(arrivals)]
-    at = {s["SAMPLE_TICK"]: k for k, s in good(arrivals)}
     late = list(range(K0 + 4, K1, 5))
-    assert sorted(order) == list(range(250))                     # none lost, none repeated
-    assert all(at[j] == j + ticks for j in late) and all(at[j] == j for j in set(range(250)) - set(late))
-    for j in late:                                               # right after the frame of j + ticks
-        assert order.index(j) == order.index(j + ticks) + 1
+    # the receiver's E2E sequence window drops each late frame (its alive counter `ticks` behind
+    # the last one taken, a skipped one: interfaces/can/codec.py), so the arrivals show the
+    # late frame as "out_of_order" at its arrival tick, right after the frame of j + ticks
+    rate = [(k, s) for k, s, fid in arrivals if fid == rx.frame_id("RATE_SENSOR")]
+    order = [s["SAMPLE_TICK"] for _, s in rate if isinstance(s, dict)]
+    at = {s["SAMPLE_TICK"]: k for k, s in rate if isinstance(s, dict)}
+    dropped = [(i, k) for i, (k, s) in enumerate(rate) if s == "out_of_order"]
+    assert order == sorted(set(range(250)) - set(late))          # the others in order, none lost
+    assert all(at[j] == j for j in order)
+    assert [k for _, k in dropped] == [j + ticks for j in late]  # each arriving `ticks` late
+    assert all(rate[i - 1][1]["SAMPLE_TICK"] == k for i, k in dropped)   # right after that tick's frame
     assert f.injected["reordered"] == len(late) == 10
-    # E2E profile 2 cannot tell a late frame from a loss: the counter steps 2, 16 - ticks, ticks + 1
-    # around each, i.e. 1 + (15 - ticks) + ticks = 16 frames counted lost, and the late frame is taken
-    assert rx.counters().lost == 16 * len(late) and rx.counters().ok == 250
+    # counted as out of order, not lost (before the window: 16 lost per late frame, each taken)
+    c = rx.counters()
+    assert (c.out_of_order, c.lost, c.ok) == (len(late), 0, 250 - len(late))
 
 
 @pytest.mark.parametrize("app, actuator, values, want", [

@@ -71,15 +71,28 @@ def test_rv_roll_total_frame_loss_is_stale_5_ms_after_onset_like_a_silence():
     assert run.faults.injected["dropped"] == 200 and run.fsw_codec.counters().lost == 200 % 16
 
 
-def test_rv_roll_a_frame_overtaken_beyond_the_deadline_is_taken_as_the_newest_and_is_stale():
+def test_rv_roll_a_frame_overtaken_by_7_is_dropped_by_the_e2e_check_as_out_of_order():
     # every 10th frame of [200, 400) (ticks 209, 219, ..., 399) arrives 7 ticks late, after the
-    # frame of tick j + 7: its 7-tick-old SAMPLE_TICK (> HLTH_RATE_TMO = 5 ms) replaces the newer
-    # sample, so the monitor reads stale at j + 7 and fresh again at the next frame. E2E profile 2
-    # counts 16 lost frames around each late one (plant_sim/faults.py) and detects no reordering
+    # frame of tick j + 7: its alive counter is 7 behind the last one taken (a step of 9 >
+    # MAX_DELTA = 8) and was skipped when frame j + 1 arrived: dropped as a late frame, not
+    # counted lost (interfaces/can/codec.py). The newer samples keep the roll rate fresh: no
+    # FAILSAFE (before the sequence window and InputMonitor.accept: a one-tick FAILSAFE at each
+    # j + 7, its 7-tick-old SAMPLE_TICK past HLTH_RATE_TMO = 5 ms, and 16 frames counted lost)
     run, _ = flight(**RV, **{"fault.kind": "reorder", "fault.every": 10, "fault.ticks": 7})
-    want = [e for j in range(209, 400, 10) for e in ((j + 7, "FAILSAFE"), (j + 8, "ACTIVE"))]
-    assert changes(run) == want
-    assert run.faults.injected["reordered"] == 20 and run.fsw_codec.counters().lost == 16 * 20
+    assert changes(run) == []
+    c = run.fsw_codec.counters()
+    assert run.faults.injected["reordered"] == 20 == c.out_of_order and c.lost == 0
+
+
+def test_rv_roll_a_frame_overtaken_beyond_the_e2e_window_is_refused_by_the_monitor():
+    # 9 ticks late: 9 behind = a counter step of 7 <= MAX_DELTA, which profile 2's 4-bit counter
+    # reads as a new frame after 6 lost (codec docstring); the fsw's monitor refuses its
+    # SAMPLE_TICK, older than the newest taken (fsw.health.InputMonitor.accept): values not
+    # stored, freshness untouched, counted; no FAILSAFE (it was one at each late frame before)
+    run, _ = flight(**RV, **{"fault.kind": "reorder", "fault.every": 10, "fault.ticks": 9})
+    assert changes(run) == []
+    assert run.faults.injected["reordered"] == 20 == run.app.rate_in.out_of_order
+    assert run.app.stats()["out_of_order"] == {"roll rate": 20, "thrust/air data": 0}
 
 
 def test_rv_roll_wire_bitflips_failsafe_for_exactly_the_tick_of_each_corrupt_frame():

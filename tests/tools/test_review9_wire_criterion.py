@@ -16,7 +16,7 @@ from tools.summary import wire_criterion
 
 def _summary(frames_lost: int) -> dict:
     # the fields of that run's summary.json that wire_criterion reads
-    return {"frames_lost": frames_lost, "integrity_errors": 0, "duplicates": 0, "tick_gaps": 0,
+    return {"frames_lost": frames_lost, "integrity_errors": 0, "duplicates": 0, "out_of_order": 0, "tick_gaps": 0,
             "faults_injected": {"silenced": 0, "corrupted": 0, "dropped": 50, "altered": 0, "delayed": 0,
                                 "duplicated": 0, "hardover": 0},
             "settings": {"fault.drop_every": 10, "fault.sensor_frame": "RATE_SENSOR"}}

@@ -263,10 +263,10 @@ def test_sum_counters_is_null_when_a_side_is_missing():
 
 
 def test_wire_criterion():
-    clean = {"frames_lost": 0, "integrity_errors": 0, "duplicates": 0, "tick_gaps": 0,
+    clean = {"frames_lost": 0, "integrity_errors": 0, "duplicates": 0, "out_of_order": 0, "tick_gaps": 0,
              "faults_injected": {"silenced": 0, "corrupted": 0, "dropped": 0}}
     assert wire_criterion(clean)["ok"]
-    for key in ("frames_lost", "integrity_errors", "duplicates", "tick_gaps"):
+    for key in ("frames_lost", "integrity_errors", "duplicates", "out_of_order", "tick_gaps"):
         assert not wire_criterion({**clean, key: 1})["ok"], key
         assert not wire_criterion({**clean, key: None})["ok"], key
     assert not wire_criterion({**clean, "faults_injected": None})["ok"]

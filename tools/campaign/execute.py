@@ -78,6 +78,7 @@ def in_process_summary(sc, csv_file) -> dict:
     summary.update({"ticks": run.ticks, "frames_lost": rx_p.lost + rx_f.lost,
                     "integrity_errors": rx_p.integrity_errors + rx_f.integrity_errors,
                     "duplicates": rx_p.duplicates + rx_f.duplicates,
+                    "out_of_order": rx_p.out_of_order + rx_f.out_of_order,
                     "deadline_misses": run.app.executive.deadline_misses,
                     "faults_injected": dict(run.faults.injected)})
     return summary
