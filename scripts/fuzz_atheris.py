@@ -78,10 +78,10 @@ def codec_target(data: bytes) -> None:
     msg = can.Message(arbitration_id=arb_id, is_extended_id=ext, is_remote_frame=bool(flags & 1),
                       is_error_frame=bool(flags & 2), is_fd=bool(flags & 4), data=payload)
     c0 = codec.counters()
-    before = (c0.ok, c0.crc_errors, c0.malformed, c0.duplicates)
+    before = (c0.ok, c0.crc_errors, c0.malformed, c0.duplicates, c0.out_of_order)
     out = codec.decode(msg)
     c1 = codec.counters()
-    moved = sum(b - a for a, b in zip(before, (c1.ok, c1.crc_errors, c1.malformed, c1.duplicates)))
+    moved = sum(b - a for a, b in zip(before, (c1.ok, c1.crc_errors, c1.malformed, c1.duplicates, c1.out_of_order)))
     assert moved == 1, (msg, codec.last_error)
     if out is not None:
         name, signals = out

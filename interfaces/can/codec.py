@@ -118,12 +118,11 @@ def late_frame(codec: "E2ECodec", state: "_FrameState", alive: int) -> bool:
     taken stays), False when it is 1..MAX_DELTA ahead of the frame dropped just before it (two
     in a row in sequence with each other: the stream has moved on past the last counter taken,
     after a loss burst of MAX_DELTA or more, or a frame overtaken by more than 15 - MAX_DELTA
-    taken as new): that one is counted lost instead of out of order, and this one is taken with
-    its counter step from the last one taken (the gap counted lost, modulo 16)."""
+    taken as new): this one is then taken with its counter step from the last one taken, the
+    gap counted lost but for the frame dropped, which stays counted out of order (every frame
+    in one bin)."""
     refused = state.rx_refused
     if refused >= 0 and (alive - refused) & 0xF <= MAX_DELTA:   # never 0: the refused bit is clear
-        state.rx.out_of_order -= 1
-        state.rx.lost += 1
         return False
     state.rx_skipped &= ~(1 << alive)
     state.rx_refused = alive

@@ -269,6 +269,27 @@ def test_sample_from_ahead_counts_as_now_and_no_tick_as_arrival():
     assert m.update(60) and m.last_tick == 60
 
 
+def test_accept_refuses_a_sample_older_than_or_the_same_as_the_newest():
+    # goal: a frame overtaken on the wire (its sample older than the newest taken) or repeating
+    # the newest stamp is refused and counted; freshness stays that of the newest sample
+    m = InputMonitor("rate", 5)
+    assert m.accept(10, 10)
+    m.arrived(10)
+    assert m.update(10)
+    assert not m.accept(8, 11) and not m.accept(10, 11)    # older; the same
+    assert m.accept(12, 12) and not m.accept(11, 12)        # newer, then one older than it (same tick)
+    assert m.out_of_order == 3
+    assert not m.accept(12 + 0x10000, 70000)   # the same low 16 bits 65.5 s on: a frozen stamp
+    assert m.out_of_order == 4
+
+
+def test_accept_lets_frames_without_a_stamp_and_stamps_from_the_future_through():
+    m = InputMonitor("rate", 5)
+    assert m.accept(-1, 0) and m.accept(-1, 0)             # no sample tick: nothing to order by
+    assert m.accept(5000, 100)                               # beyond AHEAD_TICKS: not the newest
+    assert m.accept(101, 101) and m.out_of_order == 0        # so good samples after it are taken
+
+
 def test_corrupt_now_flag_follows_the_tick():
     m = InputMonitor("rate", 5)
     m.arrived()
@@ -303,11 +324,21 @@ def test_rv_roll_app_ages_the_rate_sample_by_its_tick():
     for k in range(20):
         _rate(app, k, k)
     assert app.mode == rv_roll.ACTIVE
-    # the deadline is HLTH_RATE_TMO = 5 ms = 5 ticks: a sample 6 ticks old, arriving fresh
-    _rate(app, 20, 14)
-    assert app.mode == rv_roll.FAILSAFE and app.u == 0
-    assert app.health_bits() & 1
-    _rate(app, 21, 21)
+    # the deadline is HLTH_RATE_TMO = 5 ms = 5 ticks. A sample 6 ticks old, older than the newest
+    # taken (19): refused (fsw.health.InputMonitor.accept), its value not stored; before the fix
+    # it was taken as the newest: FAILSAFE at once although a newer sample was in hand
+    _rate(app, 20, 14, raw=-18 * 128)
+    assert app.mode == rv_roll.ACTIVE and app.rate_in.out_of_order == 1 and app.p_raw == 18 * 128
+    # the stream delayed by 6 ticks from then on: samples 15..19 refused (19 is the same as the
+    # newest), 20.. taken but 6 old: stale at tick 25 = 19 + 6, as if the frame had gone silent
+    for k in range(21, 25):
+        _rate(app, k, k - 6)
+    assert app.mode == rv_roll.ACTIVE
+    for k in range(25, 30):
+        _rate(app, k, k - 6)
+        assert app.mode == rv_roll.FAILSAFE and app.u == 0 and app.health_bits() & 1
+    assert app.rate_in.out_of_order == 6
+    _rate(app, 30, 30)
     assert app.mode == rv_roll.ACTIVE
 
 
@@ -315,7 +346,8 @@ def test_rv_roll_app_ages_the_thrust_air_sample_by_its_16_bit_tick():
     """THRUST_AIR carries the low 16 bits of its sample's tick (issue 9: age by the sample, not
     by arrival): a frame arriving every 10 ticks but sampled 60 ticks earlier is past
     HLTH_AUX_TMO = 50 ms: HEALTH bit 2 (thrust/air data stale), as for a silent frame; across
-    the 16-bit wrap the same."""
+    the 16-bit wrap the same. The first late frames' samples (65480 .. 65530) are older than or
+    the same as the newest taken (65530): refused, out of order (fsw.health.InputMonitor.accept)."""
     app = rv_roll.build(rv_roll.new_param_table(), None, _Codec())
     fresh, late = [], []
     for k in range(65536 - 300, 65536 + 300):   # through the wrap of the 16-bit stamp
@@ -325,9 +357,10 @@ def test_rv_roll_app_ages_the_thrust_air_sample_by_its_16_bit_tick():
         _rate(app, k, k)
         (late if k >= 65536 else fresh).append(app.health_bits() & 4)
     assert not any(fresh[60:])        # (the first 50 ms: no THRUST_AIR yet in the window)
-    # the last fresh sample (65530) ages to 9 ticks; from the first late frame (65540, sampled
-    # at 65480) every sample is 60-69 ticks old
-    assert not any(late[:4]) and all(late[4:])
+    # the last fresh sample (65530) is stale from 65581 (51 ticks old) on, as if silent; the
+    # frames taken from 65600 on (sampled 65540 ..) are 60-69 ticks old
+    assert not any(late[:45]) and all(late[45:])
+    assert app.aux_in.out_of_order == 6
     assert app.mode == rv_roll.ACTIVE  # thrust/air data feed telemetry only, not the law
 
 

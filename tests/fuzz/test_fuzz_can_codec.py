@@ -88,7 +88,7 @@ def test_any_frame_sequence_is_checked_counted_and_dropped_without_state(app, rx
             ignored += full.last_error == "ignored"
     c = full.counters()
     # every frame in exactly one bin (unknown ids are in c.malformed, see counters())
-    assert c.ok + c.crc_errors + c.malformed + c.duplicates + ignored == len(seq)
+    assert c.ok + c.crc_errors + c.malformed + c.duplicates + c.out_of_order + ignored == len(seq)
     accepted = [(m, g) for m, g in zip(seq, got) if g is not None]
     assert c.ok == len(accepted)
     for msg, (name, signals) in accepted:

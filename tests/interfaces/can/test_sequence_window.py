@@ -81,7 +81,8 @@ def test_a_frame_overtaken_beyond_the_window_costs_one_frame_not_a_cascade():
     msgs = frames(40)
     results = [rx.decode(m) for m in overtaken(msgs, 10, 8)]
     assert sum(r is None for r in results) == 1 and results[19] is None
-    assert rx.counters(NAME).out_of_order == 0   # the dropped one was not late after all
+    c = rx.counters(NAME)
+    assert c.out_of_order == 1 and c.ok == 39   # every frame in one bin
 
 
 def test_resync_forgets_the_skipped_counters():
