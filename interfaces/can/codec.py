@@ -27,8 +27,9 @@ taken; :func:`late_frame`). Any
 other out-of-sequence frame cannot be a late frame of this stream: it is a new frame after a
 burst of MAX_DELTA or more lost ones, which the 4-bit counter cannot tell apart, and is taken
 as before (AUTOSAR reports WRONGSEQUENCE there and resynchronises to it, losing that frame;
-taking it loses none). Counters skipped in a gap that also held a dropped bad frame are not
-marked (their late frames are taken as new: the apps refuse their older SAMPLE_TICK).
+taking it loses none). Which frames are taken does not depend on the bad frames dropped in
+between; a late frame whose gap also held a bad frame is not taken off the lost count (which
+of the gap's frames were counted lost is not known).
 A frame that passes the check but carries a signal outside the range
 its DBC declares (a 2-bit field holding -2 where [-1|1] is declared, BASE_US = 0) is counted as
 malformed and dropped too; a dropped frame's alive counter is not taken.
@@ -92,7 +93,8 @@ class _FrameState:
     tx_alive: int = 0
     rx_alive: int = -1
     rx_bad_since_good: int = 0  # frames of this id dropped as bad since the last good one
-    rx_skipped: int = 0  # bit c: counter c was skipped (counted lost) and not received since
+    rx_skipped: int = 0  # bit c: counter c was skipped and not received since
+    rx_counted: int = 0  # bit c: ... and counted lost (no bad frame dropped in its gap)
     rx_refused: int = -1  # counter of the late frame dropped last, -1 once a frame is taken
     rx: RxCounters = field(default_factory=RxCounters)
     #: (signal, raw lo, raw hi) of the signals whose DBC range is narrower than their bit field
@@ -100,10 +102,10 @@ class _FrameState:
 
 
 def skipped_after(skipped: int, last: int, step: int, bad: int) -> int:
-    """The skipped-counter mask after a frame ``step`` (>= 2) counters after ``last`` was taken:
+    """A skipped-counter mask after a frame ``step`` (>= 2) counters after ``last`` was taken:
     the bits of the counters stepped over (last + 1 .. last + step) cleared, those of the
-    step - 1 skipped ones set when no bad frame was dropped in the gap (``bad`` = 0: each of
-    them was counted lost)."""
+    step - 1 skipped ones set unless ``bad`` (for the counted-lost mask: a bad frame dropped in
+    the gap, so which of them were counted lost is not known)."""
     r = ((1 << step) - 1) << ((last + 1) & 0xF)
     r = (r | r >> 16) & 0xFFFF
     skipped &= ~r
@@ -113,8 +115,8 @@ def skipped_after(skipped: int, last: int, step: int, bad: int) -> int:
 
 
 def late_frame(codec: "E2ECodec", state: "_FrameState", alive: int) -> bool:
-    """An out-of-sequence frame whose counter ``alive`` was skipped (and counted lost): True
-    when it is dropped as a late frame (counted out of order, no longer lost; the last counter
+    """An out-of-sequence frame whose counter ``alive`` was skipped: True when it is dropped as
+    a late frame (counted out of order, no longer lost if it was counted lost; the last counter
     taken stays), False when it is 1..MAX_DELTA ahead of the frame dropped just before it (two
     in a row in sequence with each other: the stream has moved on past the last counter taken,
     after a loss burst of MAX_DELTA or more, or a frame overtaken by more than 15 - MAX_DELTA
@@ -124,9 +126,10 @@ def late_frame(codec: "E2ECodec", state: "_FrameState", alive: int) -> bool:
     refused = state.rx_refused
     if refused >= 0 and (alive - refused) & 0xF <= MAX_DELTA:   # never 0: the refused bit is clear
         return False
+    state.rx.lost -= state.rx_counted >> alive & 1
     state.rx_skipped &= ~(1 << alive)
+    state.rx_counted &= ~(1 << alive)
     state.rx_refused = alive
-    state.rx.lost -= 1
     state.rx.out_of_order += 1
     codec.last_error = "out_of_order"
     return True
@@ -240,9 +243,11 @@ class E2ECodec:
             return None
         rx.lost += max(0, step - 1 - state.rx_bad_since_good)
         if step > 1:
-            state.rx_skipped = skipped_after(state.rx_skipped, state.rx_alive, step, state.rx_bad_since_good)
+            state.rx_skipped = skipped_after(state.rx_skipped, state.rx_alive, step, 0)
+            state.rx_counted = skipped_after(state.rx_counted, state.rx_alive, step, state.rx_bad_since_good)
         else:
             state.rx_skipped &= ~(1 << alive)
+            state.rx_counted &= ~(1 << alive)
         state.rx_refused = -1
         state.rx_alive = alive
         state.rx_bad_since_good = 0
@@ -256,7 +261,7 @@ class E2ECodec:
         for state in self._by_name.values():
             state.rx_alive = -1
             state.rx_bad_since_good = 0
-            state.rx_skipped = 0
+            state.rx_skipped = state.rx_counted = 0
             state.rx_refused = -1
 
     def name_of(self, frame_id: int) -> str | None:

@@ -81,10 +81,12 @@ def test_any_frame_sequence_is_checked_counted_and_dropped_without_state(app, rx
     seq = data.draw(st.lists(st.one_of(frames(app), valid_crc_frames(app)), max_size=30))
     full = new_codec(app, rx_names)
     got = []
+    late = []
     ignored = 0
     with bounded():
         for msg in seq:
             got.append(full.decode(msg))
+            late.append(full.last_error == "out_of_order")
             ignored += full.last_error == "ignored"
     c = full.counters()
     # every frame in exactly one bin (unknown ids are in c.malformed, see counters())
@@ -96,11 +98,13 @@ def test_any_frame_sequence_is_checked_counted_and_dropped_without_state(app, rx
         assert name == message.name and len(msg.data) == message.length
         assert in_declared_range(message, signals), signals
         assert signals == message.decode(bytes(msg.data), scaling=False, decode_choices=False)
-    # a receiver that saw only the accepted frames decodes them identically; its gaps are the
+    # a receiver that saw only the accepted frames and those dropped as late (good frames: the
+    # sequence window keeps state of them) decodes them identically; its gaps are the
     # same less the frames this one dropped as bad in between (a corrupt frame is counted once,
     # as an integrity error, not again as lost: interfaces/can/codec.py)
     clean = new_codec(app, rx_names)
-    assert replay(clean, [m for m, _ in accepted]) == [g for _, g in accepted]
+    kept = [(m, g) for m, g, x in zip(seq, got, late) if g is not None or x]
+    assert replay(clean, [m for m, _ in kept]) == [g for _, g in kept]
     assert c.lost <= clean.counters().lost <= c.lost + c.crc_errors + c.malformed
 
 

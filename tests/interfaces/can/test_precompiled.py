@@ -36,7 +36,7 @@ def fresh(*codecs):
         codec.last_error = None
         for state in codec._by_name.values():
             state.tx_alive, state.rx_alive, state.rx_bad_since_good = 0, -1, 0
-            state.rx_skipped, state.rx_refused = 0, -1
+            state.rx_skipped, state.rx_counted, state.rx_refused = 0, 0, -1
             for f in ("ok", "crc_errors", "lost", "duplicates", "malformed", "out_of_order"):
                 setattr(state.rx, f, 0)
     return codecs
