@@ -11,6 +11,7 @@ result, ``last_error`` and counter for every arrival order (hypothesis).
 
 from __future__ import annotations
 
+import can
 import pytest
 from hypothesis import given, settings, strategies as st
 
@@ -38,6 +39,13 @@ def overtaken(msgs, i: int, by: int):
     late = order.pop(i)
     order.insert(i + by, late)
     return order
+
+
+def corrupt(m):
+    """A copy of ``m`` with a payload bit flipped: fails the CRC (Hamming distance 4)."""
+    data = bytearray(m.data)
+    data[3] ^= 0x10
+    return can.Message(arbitration_id=m.arbitration_id, data=data, is_extended_id=False)
 
 
 @pytest.mark.parametrize("codec_type", [E2ECodec, PrecompiledCodec])
@@ -97,10 +105,11 @@ def test_resync_forgets_the_skipped_counters():
 
 @settings(max_examples=60, deadline=None)
 @given(moves=st.lists(st.tuples(st.integers(0, 39), st.integers(1, 20)), max_size=4),
-       drops=st.sets(st.integers(0, 39), max_size=8), dups=st.sets(st.integers(0, 39), max_size=3))
-def test_both_paths_agree_over_every_arrival_order(moves, drops, dups):
+       drops=st.sets(st.integers(0, 39), max_size=8), dups=st.sets(st.integers(0, 39), max_size=3),
+       flips=st.sets(st.integers(0, 39), max_size=3))
+def test_both_paths_agree_over_every_arrival_order(moves, drops, dups, flips):
     ref, pre = fresh(*PAIRS[APP])
-    msgs = [m for k, m in enumerate(frames(40)) if k not in drops]
+    msgs = [corrupt(m) if k in flips else m for k, m in enumerate(frames(40)) if k not in drops]
     msgs = [x for k, m in enumerate(msgs) for x in ((m, m) if k in dups else (m,))]
     for i, by in moves:
         if i < len(msgs):
@@ -113,7 +122,7 @@ def test_both_paths_agree_over_every_arrival_order(moves, drops, dups):
     assert ref.counters(NAME) == pre.counters(NAME)
     c = ref.counters(NAME)
     assert c.lost >= 0 and c.out_of_order >= 0
-    if not moves:   # in order: nothing late, every drop between the first and the last frame
+    if not moves and not flips:   # in order: nothing late, every drop between the first and the last frame
         # sent seen (a gap of at most 8 here, so never a multiple of 16)
         first, last = min(set(range(40)) - drops), max(set(range(40)) - drops)
         assert c.out_of_order == 0 and c.lost == sum(1 for k in drops if first < k < last)
