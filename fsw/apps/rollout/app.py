@@ -319,8 +319,6 @@ class RolloutApp:
         elif name == "INS_POS":
             self.y, self.x = signals["Y"], signals["X"]
             self.v_pos = valid
-        else:
-            return
         mon.arrived(t)
 
     def on_corrupt(self, name: str) -> None:

@@ -228,8 +228,6 @@ class SpinApp:
             self.dphi = ((phi - self.phi + 0x80000000) & 0xFFFFFFFF) - 0x80000000
             self.phi = phi
             self.v_roll = valid
-        else:
-            return
         mon.arrived(t)
 
     def on_corrupt(self, name: str) -> None:
