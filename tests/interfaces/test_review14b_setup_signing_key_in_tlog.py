@@ -14,6 +14,11 @@ tests/tools/test_review14b_keygen_advice.py). With the fsw's own key the leak is
 another key (MAVProxy's ``signing setup OTHER`` sends the key it is about to use) it is that
 ground station's key.
 
+End to end (e150bc4): ``hil run rv_roll_const_q --duration 3 --mavlink udpin:127.0.0.1:14777
+--mavlink-key K --out run1`` and 12 unsigned SETUP_SIGNING(K) from pymavlink: all 12 refused
+and counted (``refused.unsigned`` 12), and ``run1/telemetry.tlog`` (0644, in a 0755 directory)
+holds the key 12 times.
+
 Property: after a SETUP_SIGNING carrying the fsw's key, signed or not, the key's bytes are in
 no file readable by group or others. Fails on e150bc4 (both cases: the key is in a 0644 tlog).
 """
@@ -55,7 +60,7 @@ def test_setup_signing_key_is_not_left_readable_in_the_tlog(tmp_path, signed):
         assert link.rx_packets == 1
         link.flush()
         mode = stat.S_IMODE(os.stat(tlog).st_mode)
-        leaked = KEY in tlog.read_bytes()
+        leaked = KEY.rstrip(b"\0") in tlog.read_bytes()  # MAVLink 2 drops trailing zero bytes
         assert not (leaked and mode & 0o044), (
             f"the secret key is in {tlog.name}, mode {mode:04o}")
     finally:
