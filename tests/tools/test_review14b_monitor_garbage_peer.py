@@ -3,13 +3,14 @@ datagram as a peer, and sends it its signed writes.
 
 README: "a udpin monitor does not take their sender as a peer" (of refused packets);
 ``VerifiedConnection.recv_msg`` forgets a sender pymavlink's ``mavudp.recv`` added to
-``conn.clients`` only when the packet was decoded and refused: a datagram pymavlink reads as
-BAD_DATA is returned before that (``if msg is None or msg.get_type() == "BAD_DATA": return
-msg``), so its sender stays a client, and pymavlink's udpin ``write`` sends every packet to
+``conn.clients`` only when the packet was decoded and refused: a datagram from which pymavlink
+decodes nothing (``recv_msg`` None) or BAD_DATA is returned before that (``if msg is None or
+msg.get_type() == "BAD_DATA": return msg``), so its sender stays a client, and pymavlink's udpin ``write`` sends every packet to
 every client: the attacker receives the monitor's signed PARAM_SET / COMMAND_LONG (capturing
 fresh signed writes the vehicle may not have seen yet) without any key, by sending one byte.
 tests/tools/test_monitor_verify.py checks only decodable packets. Fails on e150bc4 (the
-sender of b"\\x00garbage" is in ``conn.clients`` and receives the GCS HEARTBEAT).
+sender of b"\\x00garbage" is in ``conn.clients`` and receives the GCS HEARTBEAT); passes with ``conn.clients &= known`` on that
+return too (tried locally with tests/tools/test_monitor_verify.py: 12 passed; not committed).
 """
 
 from __future__ import annotations
