@@ -1,12 +1,14 @@
 """``hil keygen FILE``: write a MAVLink 2 signing key (32 bytes, mode 0600) for ``hil run
 --mavlink-key FILE`` and ``hil monitor --key FILE``.
 
-The key is ``sha256(passphrase)``, the derivation MAVProxy's ``signing setup PASSPHRASE`` and
-QGroundControl's signing key field use, so the same passphrase entered there gives the same key.
+The key is ``sha256(passphrase)``, the derivation MAVProxy's ``signing key PASSPHRASE`` and
+QGroundControl's signing key field use, so the same passphrase entered there gives the same key
+(not MAVProxy's ``signing setup``: it sends the key over the link in SETUP_SIGNING, in clear).
 By default a random passphrase (24 random bytes, URL-safe base64: 192 bits) is drawn and printed
 once on stdout: it is not stored anywhere, so copy it now into the ground station, or keep it
 as you keep the key. ``--passphrase-stdin`` reads the passphrase from the first line of stdin
-instead (never from the command line, where other users could read it in the process list).
+instead (never from the command line, where other users could read it in the process list);
+it must be ASCII, as MAVProxy encodes it.
 An existing FILE is never overwritten.
 """
 
@@ -29,7 +31,7 @@ def register(sub) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("file", help="the key file to create (must not exist)")
     p.add_argument("--passphrase-stdin", action="store_true",
-                   help=f"derive the key from a passphrase (at least {MIN_PASSPHRASE_LEN} "
+                   help=f"derive the key from an ASCII passphrase (at least {MIN_PASSPHRASE_LEN} "
                         "characters) read from the first line of stdin instead of a random one")
     p.set_defaults(func=run)
 
@@ -40,6 +42,9 @@ def run(args) -> int:
         if len(passphrase) < MIN_PASSPHRASE_LEN:
             raise UsageError(f"--passphrase-stdin: the passphrase has {len(passphrase)} characters, "
                              f"at least {MIN_PASSPHRASE_LEN} are needed")
+        if not passphrase.isascii():
+            raise UsageError("--passphrase-stdin: the passphrase must be ASCII (MAVProxy encodes "
+                             "it as ASCII, so it could not be given the same key)")
     else:
         passphrase = secrets.token_urlsafe(24)
     try:
@@ -50,7 +55,7 @@ def run(args) -> int:
         raise UsageError(f"{args.file}: cannot create it: {exc.strerror or exc}") from None
     print(f"wrote {args.file} (mode 0600)", file=sys.stderr)
     if not args.passphrase_stdin:
-        print("passphrase for MAVProxy 'signing setup' / QGroundControl (shown once, not stored):",
+        print("passphrase for MAVProxy 'signing key' / QGroundControl (shown once, not stored):",
               file=sys.stderr)
         print(passphrase)
     return 0

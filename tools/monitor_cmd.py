@@ -65,7 +65,12 @@ def _enum_name(enum: str, value: int, prefix: str) -> str:
     return entry.name.removeprefix(prefix) if entry is not None else str(value)
 
 
+FLOAT32_MAX = struct.unpack("<f", b"\xff\xff\x7f\x7f")[0]
+"""The largest finite IEEE 754 binary32 (3.4028235e38): PARAM_SET's param_value is one."""
+
+
 def _float32(value: float) -> float:
+    """``value`` rounded to float32 (as a PARAM_SET carries it); OverflowError beyond it."""
     return struct.unpack("<f", struct.pack("<f", value))[0]
 
 
@@ -312,7 +317,8 @@ class VerifiedConnection:
     signed with ``key`` and fresh, by the flight software's own rules
     (:class:`~interfaces.mavlink.signing.Verifier`: signature first, then the timestamp of its
     link id / system / component stream); the others are counted in :attr:`refused` by reason
-    and dropped, and a udpin connection forgets a sender it learned only from them. Every other
+    and dropped, and a udpin connection forgets a sender it learned only from them or from a
+    datagram that held nothing decodable (pymavlink learns every sender). Every other
     attribute is ``conn``'s. ``clock_s``: Unix seconds (the wall clock, as the signer's)."""
 
     def __init__(self, conn: Any, key: bytes, clock_s: Clock = time.time) -> None:
@@ -335,17 +341,18 @@ class VerifiedConnection:
             clients = getattr(conn, "clients", None)
             known = set(clients) if clients is not None else None
             msg = conn.recv_msg()
+            if msg is not None and msg.get_type() != "BAD_DATA":
+                verdict = self.verifier.check(msg.get_msgbuf())
+                if verdict == OK:
+                    return msg
+                self.refused[REASONS[verdict]] += 1
+                if is_vehicle(msg):
+                    self.refused_vehicle_heartbeats += 1
+                    self.last_vehicle_refusal = REASONS[verdict]
+            if known is not None:  # a sender is learned from an accepted packet only
+                conn.clients &= known
             if msg is None or msg.get_type() == "BAD_DATA":
                 return msg
-            verdict = self.verifier.check(msg.get_msgbuf())
-            if verdict == OK:
-                return msg
-            self.refused[REASONS[verdict]] += 1
-            if is_vehicle(msg):
-                self.refused_vehicle_heartbeats += 1
-                self.last_vehicle_refusal = REASONS[verdict]
-            if known is not None:
-                conn.clients &= known
 
 
 def _not_authentic_hint(reason: str) -> str:
@@ -728,6 +735,11 @@ def parse_assignment(text: str) -> tuple[str, float]:
         raise UsageError(f"--set-param {text!r}: {value_s!r} is not a number") from None
     if not math.isfinite(value):
         raise UsageError(f"--set-param {text!r}: value must be finite")
+    try:
+        _float32(value)
+    except OverflowError:  # PARAM_SET carries a float32 (IEEE 754 binary32)
+        raise UsageError(f"--set-param {text!r}: beyond the float32 a PARAM_SET carries "
+                         f"(|value| <= {FLOAT32_MAX:.8g})") from None
     return name, value
 
 

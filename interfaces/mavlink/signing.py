@@ -68,8 +68,9 @@ def now_ticks(clock_s: Callable[[], float] = time.time) -> int:
 
 
 def passphrase_key(passphrase: str) -> bytes:
-    """The 32-byte key MAVProxy (``signing setup PASSPHRASE``) and QGroundControl derive from a
-    passphrase: ``sha256(passphrase as UTF-8)``."""
+    """The 32-byte key MAVProxy (``signing key PASSPHRASE``) and QGroundControl derive from a
+    passphrase: ``sha256(passphrase as UTF-8)`` (the same bytes as MAVProxy's ASCII for the
+    ASCII passphrases ``hil keygen`` takes)."""
     return hashlib.sha256(passphrase.encode("utf-8")).digest()
 
 

@@ -16,9 +16,21 @@ dropped before any handler sees it, counted by reason (``refused`` in :meth:`cou
 second by one STATUSTEXT (WARNING) per sender, ``dropped N: REASON KIND SYS/COMP from
 IP:PORT`` (its last drop; no ``from`` on a socket without sender addresses): ground stations
 that share system/component ids (255/190 is MAVProxy's, QGroundControl's and ``hil
-monitor``'s) can each tell their own drops from the others'. With a key a udpin link learns a peer only from an
-accepted packet, and keeps unsigned readers (``unsigned_reads``) apart from the signed peers: an
-unsigned sender cannot push the ground station out of the peer list.
+monitor``'s) can each tell their own drops from the others'. A udpin link learns a peer only from a decoded,
+accepted packet (never from an undecodable datagram, nor from a refused packet), and keeps
+unsigned readers (``unsigned_reads``) apart from the signed peers: an unsigned sender cannot
+push the ground station out of the peer list. A packet carrying the vehicle's own system id is
+dropped before anything else (counted in ``rx_own_system_id``): it is our own packet reflected
+back (signed with our key, on a stream we never receive, it would otherwise authenticate) or a
+second vehicle with our id; neither is a ground station.
+
+Work per :meth:`TelemetryLink.poll` is bounded by packets (:data:`MAX_PACKETS_PER_POLL`) and
+bytes (:data:`MAX_BYTES_PER_POLL`) as well as datagrams, so a flood cannot stall the rate group
+that polls; what is cut off unread is counted (``rx_unread_bytes``).
+
+The .tlog is created mode 0600 (:mod:`interfaces.mavlink.tlog`) and records refused packets too
+(the record of an attack), but a received SETUP_SIGNING is logged with its ``secret_key``
+zeroed: it carries a key in clear.
 
 Why not ``mavutil.mavlink_connection``: mavutil chooses MAVLink 1 or 2 from the process-wide
 ``MAVLINK20`` environment variable *when it is first imported* and switches dialect modules
@@ -79,6 +91,15 @@ STATUSTEXT_MAX_CHUNKS = 8
 """Texts longer than 8 chunks (400 bytes) are truncated."""
 MAX_UDP_PEERS = 8
 MAX_DATAGRAMS_PER_POLL = 64
+MAX_PACKETS_PER_POLL = 64
+"""[C] chosen: one :meth:`TelemetryLink.poll` parses at most 64 packets (BAD_DATA fragments
+included); what is left of a datagram then is not parsed, and counted (``rx_unread_bytes``).
+Ground stations send a few packets a second; a flood packed in 65 kB datagrams (3,095
+HEARTBEATs each) would otherwise be parsed whole in the heartbeat group (135 ms measured,
+``tests/interfaces/test_review14b_flood_poll.py``)."""
+MAX_BYTES_PER_POLL = 16_384
+"""[C] chosen: one poll hands at most 16 kB to the parser (64 packets of 256 bytes); the rest of
+a bigger datagram is counted in ``rx_unread_bytes``, not parsed."""
 DROP_REPORT_PERIOD_S = 1.0
 """At most one STATUSTEXT about dropped (unauthenticated) packets per sender per second."""
 MAX_DROP_SOURCES = 8
@@ -145,6 +166,30 @@ def statustext_chunks(text: str) -> list[bytes]:
     if len(chunks[-1]) == STATUSTEXT_CHUNK and len(chunks) < STATUSTEXT_MAX_CHUNKS:
         chunks.append(b"")
     return chunks
+
+
+_SETUP_SIGNING_KEY_AT = 10
+"""SETUP_SIGNING's payload: initial_timestamp (8 bytes), target system and component, then
+``secret_key[32]`` from byte 10 (the dialect's wire order)."""
+
+
+def _loggable(msg: Any) -> bytes:
+    """The bytes of a received ``msg`` to write to the tlog: the packet as it came, except a
+    SETUP_SIGNING's ``secret_key``, zeroed (its CRC made again; a signature then no longer
+    verifies): a key in clear is kept out of every file."""
+    buf = msg.get_msgbuf()
+    if msg.get_type() != "SETUP_SIGNING":
+        return buf
+    header = mavlink2.HEADER_LEN_V2 if buf[0] == mavlink2.PROTOCOL_MARKER_V2 else mavlink2.HEADER_LEN_V1
+    end = header + buf[1]
+    out = bytearray(buf)
+    start = header + _SETUP_SIGNING_KEY_AT
+    if end > start:
+        out[start:end] = bytes(end - start)
+    crc = mavlink2.x25crc(out[1:end])
+    crc.accumulate(bytes((msg.crc_extra,)))
+    out[end:end + 2] = crc.crc.to_bytes(2, "little")
+    return bytes(out)
 
 
 def _source_name(addr: Any) -> str:
@@ -237,7 +282,8 @@ class TelemetryLink:
     Counters (ints, e.g. for SYS_STATUS.errors_comm): ``tx_packets``, ``tx_errors``,
     ``rx_packets``, ``rx_bad`` (undecodable input), ``rx_errors`` (socket errors),
     ``rx_refused`` (with a key: decoded but not authentic or not fresh; by reason in
-    ``refused_by_reason``),
+    ``refused_by_reason``), ``rx_own_system_id`` (decoded packets carrying our own system id,
+    dropped), ``rx_unread_bytes`` (bytes of datagrams left unparsed by the per-poll bounds),
     ``handler_errors`` (an exception raised while handling a good message, its text in
     ``last_handler_error``); all of them, with the tlog's, in :meth:`counters`.
     """
@@ -307,6 +353,9 @@ class TelemetryLink:
         self.rx_packets = 0
         self.rx_bad = 0
         self.rx_errors = 0
+        self.rx_own_system_id = 0
+        self.rx_unread_bytes = 0
+        self.unsigned_list_restarts_ignored = 0
         self.handler_errors = 0
         self.last_handler_error: str | None = None
         self.last_tx_error = 0
@@ -388,6 +437,8 @@ class TelemetryLink:
         return {"tx_packets": self.tx_packets, "tx_errors": self.tx_errors,
                 "last_tx_errno": self.last_tx_error, "rx_packets": self.rx_packets,
                 "rx_bad": self.rx_bad, "rx_errors": self.rx_errors,
+                "rx_own_system_id": self.rx_own_system_id, "rx_unread_bytes": self.rx_unread_bytes,
+                "unsigned_list_restarts_ignored": self.unsigned_list_restarts_ignored,
                 "signed": self.verifier is not None, "rx_refused": self.rx_refused,
                 "refused": dict(self.refused_by_reason),
                 "refused_by_source": dict(self.refused_by_source),
@@ -437,18 +488,27 @@ class TelemetryLink:
             self.tx_errors += 1
             self.last_tx_error = exc.errno or 0
 
-    def poll(self, max_datagrams: int = MAX_DATAGRAMS_PER_POLL) -> int:
+    def poll(self, max_datagrams: int = MAX_DATAGRAMS_PER_POLL,
+             max_packets: int = MAX_PACKETS_PER_POLL, max_bytes: int = MAX_BYTES_PER_POLL) -> int:
         """Read what has arrived, without blocking, and answer it; return messages handled.
 
         PARAM_* go to the parameter server, COMMAND_LONG and COMMAND_INT to ``on_command``
         (answered with COMMAND_ACK), SETUP_SIGNING gets :data:`SETUP_SIGNING_REFUSAL`; other
         messages are only logged and counted. Also streams pending
         PARAM_VALUE of a list request. Malformed input, socket errors and exceptions of a
-        handler are counted (the last handler exception kept as text), never raised.
+        handler are counted (the last handler exception kept as text), never raised. At most
+        ``max_datagrams`` datagrams, ``max_packets`` parsed packets and ``max_bytes`` bytes
+        parsed per call; the unparsed rest of a datagram cut by those bounds is counted in
+        ``rx_unread_bytes``, datagrams not yet read wait in the socket for the next call.
         """
         handled = 0
+        packets = max_packets
+        room = max_bytes
         sock = self._sock
+        mav = self._rx
         for _ in range(max_datagrams):
+            if packets <= 0 or room <= 0:
+                break
             try:
                 data, addr = sock.recvfrom(65535)
             except (BlockingIOError, InterruptedError):
@@ -458,45 +518,61 @@ class TelemetryLink:
                     break
                 self.rx_errors += 1  # e.g. ECONNREFUSED reported by ICMP
                 continue
-            if self.verifier is None:
-                self._learn_peer(addr)
-            mav = self._rx
+            if len(data) > room:
+                self.rx_unread_bytes += len(data) - room
+                data = data[:room]
+            room -= len(data)
             try:
-                msgs = mav.parse_buffer(data) or ()
+                msg = mav.parse_char(data)
+                while msg is not None:
+                    packets -= 1
+                    handled += self._receive(msg, addr)
+                    if packets <= 0:
+                        break
+                    msg = mav.parse_char(b"")
             except Exception:  # pymavlink raising on garbage must not reach the rate group
-                msgs = ()
                 self.rx_bad += 1
-            if mav.buf_len():
+            left = mav.buf_len()
+            if left:
                 # Datagrams carry whole packets: a truncated one must not swallow the next
                 # datagram, so the parser starts afresh on every datagram.
-                self.rx_bad += 1
+                if packets <= 0:
+                    self.rx_unread_bytes += left
+                else:
+                    self.rx_bad += 1
                 mav.buf = bytearray()
                 mav.buf_index = 0
                 mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
-            for msg in msgs:
-                if msg.get_type() == "BAD_DATA":
-                    self.rx_bad += 1
-                    continue
-                self.rx_packets += 1
-                self.last_rx_monotonic = time.monotonic()
-                if self.tlog is not None:
-                    self.tlog.write(msg.get_msgbuf())
-                if self.verifier is not None:
-                    verdict = self._authentic(msg, addr)
-                    if verdict is None:
-                        continue
-                    self._learn_peer(addr, signed=verdict == sig.OK)
-                try:
-                    self._dispatch(msg)
-                except Exception as exc:
-                    self._handler_failed(exc)
-                handled += 1
         if self.verifier is not None:
             self._report_drops()
             self.verifier.sync_clock(self.mav.signing)
         if self.params is not None and self.params.pending:
             self.params.service()
         return handled
+
+    def _receive(self, msg: Any, addr: Any) -> int:
+        """Count, log, check and handle one parsed message from ``addr``; 1 if handled."""
+        if msg.get_type() == "BAD_DATA":
+            self.rx_bad += 1
+            return 0
+        self.rx_packets += 1
+        self.last_rx_monotonic = time.monotonic()
+        if self.tlog is not None:
+            self.tlog.write(_loggable(msg))
+        if msg.get_srcSystem() == self.system_id:
+            self.rx_own_system_id += 1  # our own packet reflected, or another vehicle with our id
+            return 0
+        verdict = sig.OK
+        if self.verifier is not None:
+            verdict = self._authentic(msg, addr)
+            if verdict is None:
+                return 0
+        self._learn_peer(addr, signed=verdict == sig.OK)
+        try:
+            self._dispatch(msg, verdict)
+        except Exception as exc:
+            self._handler_failed(exc)
+        return 1
 
     def _learn_peer(self, addr: Any, signed: bool = True) -> None:
         """A udpin link sends to the peers it heard from: up to :data:`MAX_UDP_PEERS` signed
@@ -554,10 +630,16 @@ class TelemetryLink:
         return (target_system in (0, self.system_id)
                 and target_component in (0, self.component_id))
 
-    def _dispatch(self, msg: Any) -> None:
+    def _dispatch(self, msg: Any, verdict: int = sig.OK) -> None:
+        """Hand ``msg`` to its handler; ``verdict``: ``sig.UNSIGNED`` for an unsigned read
+        that ``unsigned_reads`` let through (``sig.OK`` otherwise, and without a key)."""
         kind = msg.get_type()
         if kind in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
             if self.params is not None and self._for_me(msg.target_system, msg.target_component):
+                if kind == "PARAM_REQUEST_LIST" and verdict == sig.UNSIGNED and self.params.pending:
+                    # an unsigned reader must not restart (and so starve) a list in progress
+                    self.unsigned_list_restarts_ignored += 1
+                    return
                 self.params.handle(msg)
         elif kind == "COMMAND_LONG":
             if self._for_me(msg.target_system, msg.target_component):

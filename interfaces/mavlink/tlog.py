@@ -18,6 +18,7 @@ went on, or came off, the wire.
 
 from __future__ import annotations
 
+import os
 import struct
 import time
 from collections.abc import Callable
@@ -52,10 +53,16 @@ def sim_clock_us(sim_time_s: Callable[[], float], epoch_us: int | None = None) -
     return clock
 
 
+TLOG_MODE = 0o600
+"""A .tlog holds every packet of the link, those an attacker sent included: readable by its
+owner only (a world-readable log hands local users the signed packets to replay)."""
+
+
 class TlogWriter:
     """Appends time-stamped MAVLink packets to a .tlog file.
 
-    ``path`` is opened for writing (truncated) unless ``append`` is true. ``clock_us`` returns
+    ``path`` is opened for writing (truncated) unless ``append`` is true, and is made mode 0600
+    (:data:`TLOG_MODE`) whatever the umask, an existing file included. ``clock_us`` returns
     the stamp in microseconds since the epoch (default :func:`wall_clock_us`); it can be
     swapped at any time with :meth:`set_clock`. Writes go to a buffered file: call
     :meth:`flush` now and then (the telemetry link does it about once a second from ``poll``)
@@ -67,7 +74,14 @@ class TlogWriter:
 
     def __init__(self, path: str, clock_us: ClockUs | None = None, append: bool = False) -> None:
         self.path = str(path)
-        self._file: BinaryIO | None = open(self.path, "ab" if append else "wb")  # noqa: SIM115
+        flags = os.O_WRONLY | os.O_CREAT | (os.O_APPEND if append else os.O_TRUNC)
+        fd = os.open(self.path, flags, TLOG_MODE)
+        try:
+            os.fchmod(fd, TLOG_MODE)  # whatever the umask, and an existing file too
+            self._file: BinaryIO | None = os.fdopen(fd, "ab" if append else "wb")
+        except BaseException:
+            os.close(fd)
+            raise
         self._clock: ClockUs = clock_us or wall_clock_us
         self.records = 0
         self.errors = 0
