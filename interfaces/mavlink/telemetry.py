@@ -421,6 +421,11 @@ class TelemetryLink:
         """The socket's own address (e.g. ``('127.0.0.1', port)``)."""
         return self._sock.getsockname()
 
+    @property
+    def peers(self) -> tuple:
+        """The addresses a udpin link sends to, oldest learned first (a copy)."""
+        return tuple(self._peers)
+
     def set_tlog_clock(self, clock_us: ClockUs | None) -> None:
         """Stamp tlog records with ``clock_us()`` (integer us since the epoch); None = wall."""
         if self.tlog is not None:
@@ -568,8 +573,13 @@ class TelemetryLink:
             if verdict is None:
                 return 0
         self._learn_peer(addr, signed=verdict == sig.OK)
+        if verdict == sig.UNSIGNED and msg.get_type() == "PARAM_REQUEST_LIST" \
+                and self.params is not None and self.params.pending:
+            # an unsigned reader must not restart (and so starve) a list being streamed
+            self.unsigned_list_restarts_ignored += 1
+            return 0
         try:
-            self._dispatch(msg, verdict)
+            self._dispatch(msg)
         except Exception as exc:
             self._handler_failed(exc)
         return 1
@@ -630,16 +640,10 @@ class TelemetryLink:
         return (target_system in (0, self.system_id)
                 and target_component in (0, self.component_id))
 
-    def _dispatch(self, msg: Any, verdict: int = sig.OK) -> None:
-        """Hand ``msg`` to its handler; ``verdict``: ``sig.UNSIGNED`` for an unsigned read
-        that ``unsigned_reads`` let through (``sig.OK`` otherwise, and without a key)."""
+    def _dispatch(self, msg: Any) -> None:
         kind = msg.get_type()
         if kind in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
             if self.params is not None and self._for_me(msg.target_system, msg.target_component):
-                if kind == "PARAM_REQUEST_LIST" and verdict == sig.UNSIGNED and self.params.pending:
-                    # an unsigned reader must not restart (and so starve) a list in progress
-                    self.unsigned_list_restarts_ignored += 1
-                    return
                 self.params.handle(msg)
         elif kind == "COMMAND_LONG":
             if self._for_me(msg.target_system, msg.target_component):

@@ -14,7 +14,8 @@ within the bound; a PARAM_SET for this vehicle is counted once, accepted exactly
 contract allows it (value stored = the float32 sent, inside its range) and answered with
 PARAM_VALUE (after a STATUSTEXT when refused); every other input leaves the table unchanged;
 a well-formed packet is never counted as bad; every COMMAND_LONG for this vehicle gets exactly
-one COMMAND_ACK; undecodable datagrams are counted in ``rx_bad``.
+one COMMAND_ACK; a packet carrying the vehicle's own system id (drawn often) is counted in
+``rx_own_system_id`` and handled by nothing; undecodable datagrams are counted in ``rx_bad``.
 """
 
 from __future__ import annotations
@@ -103,7 +104,7 @@ def packets():
     any_message = st.sampled_from(classes).flatmap(field_values)
     any_param = st.sampled_from([c for c in classes if c.msgname.startswith("PARAM_")]).flatmap(field_values)
     message = st.one_of(param_set, param_set, param_set, param_read, command, any_message, any_param)
-    source = st.tuples(st.integers(0, 255), st.integers(0, 255))
+    source = st.tuples(st.sampled_from([255, VEHICLE[0]]) | st.integers(0, 255), st.integers(0, 255))
     return st.builds(pack, message, source)
 
 
@@ -200,7 +201,7 @@ def check_datagram(v: Vehicle, datagram: bytes, send) -> None:
     server, link = v.link.params, v.link
     values = v.table.values()
     counts = (server.sets_accepted, server.sets_refused)
-    bad = link.rx_bad
+    bad, own = link.rx_bad, link.rx_own_system_id
     v.answers()  # nothing left over from an earlier input
     send(datagram)
     with bounded():
@@ -209,8 +210,13 @@ def check_datagram(v: Vehicle, datagram: bytes, send) -> None:
     expected_values = dict(values)
     accepted = refused = 0
     acks_expected = []
+    own_expected = 0
     for msg in contents(datagram):
         kind = msg.get_type()
+        if msg.get_srcSystem() == VEHICLE[0]:  # our own system id: a reflection, dropped
+            own_expected += 1
+            event("own system id")
+            continue
         if kind == "PARAM_SET" and for_me(msg):
             if v.accepts(msg.param_id, msg.param_value, expected_values):
                 expected_values[msg.param_id] = msg.param_value
@@ -229,6 +235,7 @@ def check_datagram(v: Vehicle, datagram: bytes, send) -> None:
     assert (server.sets_accepted, server.sets_refused) == (counts[0] + accepted, counts[1] + refused)
     acks = [m.command for m in answers if m.get_type() == "COMMAND_ACK"]
     assert acks == acks_expected
+    assert link.rx_own_system_id == own + own_expected
     found = contents(datagram)
     if found and len(b"".join(m.get_msgbuf() for m in found)) == len(datagram):
         assert link.rx_bad == bad  # nothing but well-formed packets: nothing is bad
