@@ -97,9 +97,11 @@ included); what is left of a datagram then is not parsed, and counted (``rx_unre
 Ground stations send a few packets a second; a flood packed in 65 kB datagrams (3,095
 HEARTBEATs each) would otherwise be parsed whole in the heartbeat group (135 ms measured,
 ``tests/interfaces/test_review14b_flood_poll.py``)."""
-MAX_BYTES_PER_POLL = 16_384
-"""[C] chosen: one poll hands at most 16 kB to the parser (64 packets of 256 bytes); the rest of
-a bigger datagram is counted in ``rx_unread_bytes``, not parsed."""
+MAX_BYTES_PER_POLL = 8192
+"""[C] chosen: one poll hands at most 8 kB to the parser (64 packets of 128 bytes; a signed
+PARAM_SET is 48); the rest of a bigger datagram is counted in ``rx_unread_bytes``, not parsed.
+pymavlink skips garbage byte by byte in Python (~0.14 us a byte measured here): 8 kB of it cost
+1-3 ms."""
 DROP_REPORT_PERIOD_S = 1.0
 """At most one STATUSTEXT about dropped (unauthenticated) packets per sender per second."""
 MAX_DROP_SOURCES = 8
@@ -523,7 +525,8 @@ class TelemetryLink:
                     break
                 self.rx_errors += 1  # e.g. ECONNREFUSED reported by ICMP
                 continue
-            if len(data) > room:
+            cut = len(data) > room
+            if cut:
                 self.rx_unread_bytes += len(data) - room
                 data = data[:room]
             room -= len(data)
@@ -541,7 +544,7 @@ class TelemetryLink:
             if left:
                 # Datagrams carry whole packets: a truncated one must not swallow the next
                 # datagram, so the parser starts afresh on every datagram.
-                if packets <= 0:
+                if packets <= 0 or cut:  # cut off by a bound, not malformed
                     self.rx_unread_bytes += left
                 else:
                     self.rx_bad += 1
