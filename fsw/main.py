@@ -93,15 +93,17 @@ def _parser() -> argparse.ArgumentParser:
 def _telemetry(args, module, params, app_tick):
     if args.mavlink == "none" and args.mavlink_fd is None:
         return None
-    from interfaces.mavlink.signing import key_path_from, load_key
+    from interfaces.mavlink.signing import UNSIGNED_READS_WITHOUT_KEY, load_key_option
     from interfaces.mavlink.telemetry import TelemetryLink
     start_us = int(time.time() * 1e6)
     clock = (lambda: start_us + app_tick() * 1000) if args.mode == "lockstep" else None
     kwargs = dict(tlog_path=args.tlog, modes=module.MODES, params=params, tlog_clock_us=clock)
-    key_path = key_path_from(getattr(args, "mavlink_key", None))
-    if key_path:  # KeyFileError is a ValueError: one line, exit 2
-        kwargs.update(signing_key=load_key(key_path),
-                      unsigned_reads=bool(getattr(args, "mavlink_unsigned_reads", False)))
+    key = load_key_option(getattr(args, "mavlink_key", None), "--mavlink-key")  # a ValueError
+    unsigned_reads = bool(getattr(args, "mavlink_unsigned_reads", False))
+    if unsigned_reads and key is None:
+        raise ValueError(UNSIGNED_READS_WITHOUT_KEY)  # one line, exit 2
+    if key is not None:
+        kwargs.update(signing_key=key, unsigned_reads=unsigned_reads)
     if args.mavlink_fd is not None:
         return TelemetryLink.from_socket_fd(args.mavlink_fd, **kwargs)
     return TelemetryLink(args.mavlink, **kwargs)

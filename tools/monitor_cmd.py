@@ -43,7 +43,7 @@ from typing import Any, TextIO
 from pymavlink.dialects.v20 import common as mavlink2
 
 from interfaces.mavlink.param_server import INTEGER_PARAM_TYPES, check_param_id
-from interfaces.mavlink.signing import OK, REASONS, KeyFileError, Verifier, key_path_from, load_key
+from interfaces.mavlink.signing import OK, REASONS, KeyFileError, Verifier, load_key_option
 from interfaces.mavlink.telemetry import STATUSTEXT_CHUNK, mavutil_v2
 from tools.errors import UsageError
 
@@ -448,13 +448,10 @@ def open_connection(url: str, key: bytes | None = None) -> Any:
 def load_monitor_key(option: str | None) -> bytes | None:
     """The signing key of ``--key`` (else $HIL_MAVLINK_KEY_FILE), or None; UsageError for a
     key file that cannot be used."""
-    path = key_path_from(option)
-    if not path:
-        return None
     try:
-        return load_key(path)
+        return load_key_option(option, "--key")
     except KeyFileError as exc:
-        raise UsageError(f"--key: {exc}") from None
+        raise UsageError(str(exc)) from None
 
 
 def wait_snapshot(conn: Any, timeout: float, clock: Clock = time.monotonic,

@@ -117,6 +117,9 @@ def run(args) -> int:
             raise UsageError(f"--mavlink: {why}")
         _check_udpin_free(args.mavlink)
     args.mavlink_key = _key_file(args.mavlink_key)
+    if args.mavlink_unsigned_reads and not args.mavlink_key:
+        from interfaces.mavlink.signing import UNSIGNED_READS_WITHOUT_KEY
+        raise UsageError(UNSIGNED_READS_WITHOUT_KEY)
     if args.rt_priority is not None:
         if args.mode != "realtime":
             raise UsageError("--rt-priority: only with --mode realtime")
@@ -193,14 +196,12 @@ def _run_in(sc, spec, spec_text, managed_remote, args, out: Path) -> int:
 def _key_file(option: str | None) -> str | None:
     """The signing key file of this run (``--mavlink-key`` or $HIL_MAVLINK_KEY_FILE), checked
     now (UsageError, one line), or None."""
-    from interfaces.mavlink.signing import KeyFileError, key_path_from, load_key
-    path = key_path_from(option)
-    if path:
-        try:
-            load_key(path)
-        except KeyFileError as exc:
-            raise UsageError(f"--mavlink-key: {exc}") from None
-    return path
+    from interfaces.mavlink.signing import KeyFileError, key_path_from, load_key_option
+    try:
+        load_key_option(option, "--mavlink-key")
+    except KeyFileError as exc:
+        raise UsageError(str(exc)) from None
+    return key_path_from(option)
 
 
 def _key_args(args) -> list[str]:

@@ -53,6 +53,10 @@ IFLAG_SIGNED = 0x01
 V2_MARKER = 0xFD
 V2_HEADER_LEN = 10
 
+UNSIGNED_READS_WITHOUT_KEY = ("--mavlink-unsigned-reads: only with a key (--mavlink-key FILE or "
+                              "$HIL_MAVLINK_KEY_FILE); without one every packet is taken anyway")
+"""The usage error of ``--mavlink-unsigned-reads`` without a key (``hil run`` and the fsw)."""
+
 OK, UNSIGNED, BAD_SIGNATURE, REPLAYED, STALE, FUTURE = range(6)
 REASONS = ("ok", "unsigned", "bad_signature", "replayed", "stale_timestamp", "future_timestamp")
 """Names of the :meth:`Verifier.check` outcomes, as counted in the link's counters."""
@@ -119,6 +123,20 @@ def key_path_from(option: str | None) -> str | None:
     """The key file to use: ``option`` (``--mavlink-key``), else ``$HIL_MAVLINK_KEY_FILE``,
     else None (no signing)."""
     return option or os.environ.get(KEY_ENV) or None
+
+
+def load_key_option(option: str | None, flag: str) -> bytes | None:
+    """The key of ``option`` (the command's ``flag``, e.g. ``--mavlink-key``), else of the file
+    named by ``$HIL_MAVLINK_KEY_FILE``, else None; :class:`KeyFileError` starting with what
+    named the file (``flag`` or the variable), so a user who did not type the path learns why
+    it was read."""
+    path = key_path_from(option)
+    if not path:
+        return None
+    try:
+        return load_key(path)
+    except KeyFileError as exc:
+        raise KeyFileError(f"{flag if option else KEY_ENV}: {exc}") from None
 
 
 class Verifier:

@@ -2,7 +2,7 @@
 
 A key file holds exactly the 32-byte secret key (MAVLink 2 signing spec: ``secret_key[32]``),
 is owned by the user and open to nobody else. The key of a passphrase is its SHA-256, as
-MAVProxy's ``signing setup`` and QGroundControl compute it; checked against the FIPS 180-2
+MAVProxy's ``signing key`` and QGroundControl compute it; checked against the FIPS 180-2
 test vectors, not against hashlib.
 """
 
