@@ -108,3 +108,54 @@ def test_writer_errors_are_counted_not_raised(tmp_path):
     log.close()
     log.write(b"\xfd")  # after close: ignored
     assert log.records == 0
+
+
+@pytest.mark.parametrize("append", [False, True])
+def test_tlog_is_private_whatever_the_umask_and_an_existing_file_too(tmp_path, append):
+    # issue 14, review 14b: the tlog records every packet received, those an attacker sent
+    # included, and was created with the umask (0644 under 022): mode 0600 now, as a key file
+    import os
+    import stat
+    path = tmp_path / "run.tlog"
+    path.write_bytes(b"")
+    path.chmod(0o644)  # left by an earlier run
+    old = os.umask(0)
+    try:
+        TlogWriter(str(path), append=append).close()
+        TlogWriter(str(tmp_path / "new.tlog")).close()
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(os.stat(path).st_mode) == 0o600
+    assert stat.S_IMODE(os.stat(tmp_path / "new.tlog").st_mode) == 0o600
+
+
+@pytest.mark.parametrize("keyed", [False, True], ids=["no_key", "key_refused_unsigned"])
+def test_a_received_setup_signing_is_logged_with_its_key_zeroed(tmp_path, keyed):
+    # issue 14, review 14b: SETUP_SIGNING carries a key in clear; the tlog keeps the packet (the
+    # record of what came) but not the key. Oracle: pymavlink's log reader (a valid CRC) and the
+    # key's bytes searched in the file (MAVLink 2 drops trailing zero bytes of a payload).
+    import socket
+    from tests.interfaces.test_mavlink_signing import KEY, FakeWall, packer
+    wall = FakeWall()
+    path = tmp_path / "run.tlog"
+    link = TelemetryLink(f"udpin:{LOOPBACK}:0", tlog_path=str(path), signing_clock_s=wall,
+                         signing_key=KEY if keyed else None)
+    gcs = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        mav = packer(None, wall)
+        gcs.sendto(bytes(mav.setup_signing_encode(1, 1, list(KEY), 12345).pack(mav)),
+                   (LOOPBACK, link.local_address[1]))
+        deadline = time.monotonic() + 2
+        while link.rx_packets == 0 and time.monotonic() < deadline:
+            link.poll()
+            time.sleep(0.002)
+        assert link.rx_refused == (1 if keyed else 0)
+    finally:
+        gcs.close()
+        link.close()
+    assert KEY.rstrip(b"\0") not in path.read_bytes()
+    logged = [m for _, m in read_tlog(str(path)) if m.get_type() == "SETUP_SIGNING"]
+    assert len(logged) == 1
+    msg = logged[0]
+    assert (msg.target_system, msg.target_component, msg.initial_timestamp) == (1, 1, 12345)
+    assert list(msg.secret_key) == [0] * 32 and msg.get_srcSystem() == 255

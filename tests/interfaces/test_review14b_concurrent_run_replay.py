@@ -16,6 +16,11 @@ which no ground station addressed, ``rx_refused`` 0.
 A fix is either technical (a per-run system id or link key) or a stated limitation (one key
 per concurrently running fsw, the tlog private): if the latter, make this a strict xfail
 naming the README sentence.
+
+Decision (h-sec4): a documented limitation, this test a strict xfail. A per-run system id would
+need every ground station told which id each run has, and a broadcast (target 0) write would
+still reach both; the tlog that handed the attacker the packet is now private (mode 0600,
+tests/interfaces/test_review14b_setup_signing_key_in_tlog.py).
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from __future__ import annotations
 import socket
 import time
 
+import pytest
 from pymavlink.dialects.v20 import common as mavlink2
 
 from fsw import main as fsw_main
@@ -48,6 +54,11 @@ def _deliver(link: TelemetryLink, datagram: bytes, sender: socket.socket) -> Non
     assert link.rx_packets == n + 1
 
 
+@pytest.mark.xfail(strict=True, reason=(
+    "documented limitation (README, MAVLink 2 signing: 'One key per vehicle'): the signing "
+    "spec's streams are per (link id, system id, component id) of the sender, so two fsw runs "
+    "with one key and the same ids cannot tell a packet meant for the other; give each "
+    "concurrently running vehicle its own key"))
 def test_a_packet_captured_from_one_run_is_refused_by_a_concurrent_run_with_the_same_key():
     wall = FakeWall()
     run_a, table_a = _vehicle(wall)
