@@ -721,7 +721,8 @@ def _errors_line(s: dict) -> str | None:
     """One line with every non-zero telemetry and bus error counter of the run, or None."""
     tlm = s.get("telemetry") or {}
     parts = [f"telemetry {key.replace('_', ' ')} {tlm[key]}"
-             for key in ("tx_errors", "rx_bad", "rx_errors", "rx_refused", "handler_errors", "tlog_errors")
+             for key in ("tx_errors", "rx_bad", "rx_errors", "rx_refused", "rx_own_system_id",
+                         "rx_unread_bytes", "handler_errors", "tlog_errors")
              if tlm.get(key)]
     if tlm.get("last_handler_error"):
         parts.append(f"last handler error: {tlm['last_handler_error']}")

@@ -24,7 +24,7 @@ TARGETS = {  # target of the issue: the fuzz modules that feed it
     "bench protocol": ["test_fuzz_bench_protocol"],
     "CAN frame codecs": ["test_fuzz_can_codec"],
     "localbus datagram parser": ["test_fuzz_localbus"],
-    "MAVLink receive path": ["test_fuzz_mavlink", "test_fuzz_mavlink_signed"],
+    "MAVLink receive path": ["test_fuzz_mavlink", "test_fuzz_mavlink_signed", "test_fuzz_mavlink_udpin"],
     "scenario loader": [("test_fuzz_cli", "test_scenario_loader_takes_any_toml_and_sets")],
     "campaign loader": ["test_fuzz_campaign"],
     "--param parser": [("test_fuzz_cli", "test_fsw_main_param_accepts_exactly_the_valid_ones")],

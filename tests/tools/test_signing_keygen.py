@@ -125,7 +125,7 @@ def test_hil_run_checks_the_environment_key_before_starting(tmp_path, capsys, mo
                  "--mavlink", "none"]) == 2
     assert not (tmp_path / "o").exists()  # refused before anything was made
     assert capsys.readouterr().err.strip().splitlines() == [
-        f"hil: error: --mavlink-key: key file {path}: mode 0644 lets group or others at it; run: chmod 600 {path}"]
+        f"hil: error: {sig.KEY_ENV}: key file {path}: mode 0644 lets group or others at it; run: chmod 600 {path}"]
 
 
 def test_fsw_process_refuses_a_bad_key_in_one_line(tmp_path):
