@@ -44,7 +44,7 @@ Transports (URLs as in mavutil):
 
 - ``udpout:HOST:PORT`` (default ``udpout:127.0.0.1:14550``): send to HOST:PORT from an
   ephemeral port; replies come back to that port.
-- ``udpin:HOST:PORT``: bind HOST:PORT and send to every peer heard from (up to 8).
+- ``udpin:HOST:PORT``: bind HOST:PORT and send to every peer learned (up to 8; see above).
 - :meth:`TelemetryLink.from_socket_fd`: an already-open datagram socket (UDP, or a Unix
   datagram socketpair), e.g. created outside a private network namespace and inherited.
 
