@@ -117,6 +117,9 @@ def run(args) -> int:
             raise UsageError(f"--mavlink: {why}")
         _check_udpin_free(args.mavlink)
     args.mavlink_key = _key_file(args.mavlink_key)
+    if args.mavlink_unsigned_reads and not args.mavlink_key:
+        from interfaces.mavlink.signing import UNSIGNED_READS_WITHOUT_KEY
+        raise UsageError(UNSIGNED_READS_WITHOUT_KEY)
     if args.rt_priority is not None:
         if args.mode != "realtime":
             raise UsageError("--rt-priority: only with --mode realtime")
@@ -193,14 +196,12 @@ def _run_in(sc, spec, spec_text, managed_remote, args, out: Path) -> int:
 def _key_file(option: str | None) -> str | None:
     """The signing key file of this run (``--mavlink-key`` or $HIL_MAVLINK_KEY_FILE), checked
     now (UsageError, one line), or None."""
-    from interfaces.mavlink.signing import KeyFileError, key_path_from, load_key
-    path = key_path_from(option)
-    if path:
-        try:
-            load_key(path)
-        except KeyFileError as exc:
-            raise UsageError(f"--mavlink-key: {exc}") from None
-    return path
+    from interfaces.mavlink.signing import KeyFileError, key_path_from, load_key_option
+    try:
+        load_key_option(option, "--mavlink-key")
+    except KeyFileError as exc:
+        raise UsageError(str(exc)) from None
+    return key_path_from(option)
 
 
 def _key_args(args) -> list[str]:
@@ -722,7 +723,8 @@ def _errors_line(s: dict) -> str | None:
     """One line with every non-zero telemetry and bus error counter of the run, or None."""
     tlm = s.get("telemetry") or {}
     parts = [f"telemetry {key.replace('_', ' ')} {tlm[key]}"
-             for key in ("tx_errors", "rx_bad", "rx_errors", "rx_refused", "handler_errors", "tlog_errors")
+             for key in ("tx_errors", "rx_bad", "rx_errors", "rx_refused", "rx_own_system_id",
+                         "rx_unread_bytes", "handler_errors", "tlog_errors")
              if tlm.get(key)]
     if tlm.get("last_handler_error"):
         parts.append(f"last handler error: {tlm['last_handler_error']}")

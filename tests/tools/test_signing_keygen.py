@@ -2,7 +2,7 @@
 
 A key file holds exactly the 32-byte secret key (MAVLink 2 signing spec: ``secret_key[32]``),
 is owned by the user and open to nobody else. The key of a passphrase is its SHA-256, as
-MAVProxy's ``signing setup`` and QGroundControl compute it; checked against the FIPS 180-2
+MAVProxy's ``signing key`` and QGroundControl compute it; checked against the FIPS 180-2
 test vectors, not against hashlib.
 """
 
@@ -125,7 +125,7 @@ def test_hil_run_checks_the_environment_key_before_starting(tmp_path, capsys, mo
                  "--mavlink", "none"]) == 2
     assert not (tmp_path / "o").exists()  # refused before anything was made
     assert capsys.readouterr().err.strip().splitlines() == [
-        f"hil: error: --mavlink-key: key file {path}: mode 0644 lets group or others at it; run: chmod 600 {path}"]
+        f"hil: error: {sig.KEY_ENV}: key file {path}: mode 0644 lets group or others at it; run: chmod 600 {path}"]
 
 
 def test_fsw_process_refuses_a_bad_key_in_one_line(tmp_path):
