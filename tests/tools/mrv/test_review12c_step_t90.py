@@ -11,7 +11,8 @@ st["t90_s"] is not None]``), so the criterion reads the other steps only and pas
 moment error's low-frequency gain 1/(1 - 2 zeta Delta/(k wn)) is below 1, README seed 003 proof
 (b)) holds beta at 8.86 deg for the +10 deg command over the whole 4 s window (5.7 x the model's
 t90 of 0.70 s): that step's t90 is beyond 5.7 x the model's, yet ``beta_t90_ratio_min`` and
-``_max`` both read 1.085 (the -15 deg step alone) and pass [0.8, 1.3].
+``_max`` both read the -15 deg step alone (1.085 in the scenario's 10 s, 1.096 in the 6 s
+flown here) and pass [0.8, 1.3]. (The roll steps are summarised the same way.)
 
 In process (``tools.inprocess``), 6 s of the scenario (the -15 deg step at 4.5 s reaches its
 90 % at 5.28 s); about 3 s of CPU.
