@@ -14,11 +14,24 @@ from plant_sim.mrv.model import MrvPlant, dcm_to_quat, quat_to_dcm
 from plant_sim.mrv.params import EARTH_RADIUS_FT, GEOMETRY, MASS, MU_EARTH_FT3_S2
 from plant_sim.mrv.trim import deflections, trim
 
+ALPHA_MAX_DEG = 22.5   #: the controller's aero tables end there (fsw/apps/mrv/coefficients.py grid)
+LIFT_TOL = 1e-6        #: [C] converged: |lift - need| below this fraction of need (trimmed starts: ~1e-15)
+
+
+def _lift(aero: AeroModel, qs: float, alpha: float, d) -> float:
+    """Lift (lbf, up) at alpha (rad) with the elevons ``d`` (rad): -(Z cos alpha - X sin alpha)."""
+    cx, _, cz = aero.static(alpha, 0.0, *d)[:3]
+    return -qs * (cz * math.cos(alpha) - cx * math.sin(alpha))
+
 
 def level_flight_state(plant: MrvPlant, h_ft: float, v_fps: float) -> tuple[list[float], tuple]:
     """Trimmed level flight at (h, V), wings level, heading east: the angle of attack whose
     normal force balances weight less centrifugal relief (plant aero, trim elevons) and the
-    elevon angles of that trim."""
+    elevon angles of that trim.
+
+    Raises RuntimeError when there is none: the pitch trim fails, the lift iteration does not
+    converge (``LIFT_TOL``), or it ends outside 0 < alpha <= ``ALPHA_MAX_DEG`` (below orbital
+    speed a level trim needs positive lift)."""
     aero = AeroModel(plant.settings.vehicle_cg_frac, mach=plant.settings.aero_mach,
                      scale_cn=plant.settings.aero_scale_cn, scale_cm=plant.settings.aero_scale_cm,
                      scale_ctrl=plant.settings.aero_scale_ctrl)
@@ -27,10 +40,12 @@ def level_flight_state(plant: MrvPlant, h_ft: float, v_fps: float) -> tuple[list
     qs = 0.5 * density_slug_ft3(h_ft) * v_fps**2 * GEOMETRY.s_ref_ft2
     alpha = 0.0
     for _ in range(20):  # fixed point on the nearly linear lift, slope CN_alpha(0) = 2.47 /rad
-        cx, _, cz = aero.static(alpha, 0.0, *deflections(*trim(aero, alpha, 0.0)))[:3]
-        lift = -qs * (cz * math.cos(alpha) - cx * math.sin(alpha))
-        alpha += (need - lift) / (qs * 2.47)
+        alpha += (need - _lift(aero, qs, alpha, deflections(*trim(aero, alpha, 0.0)))) / (qs * 2.47)
     d = deflections(*trim(aero, alpha, 0.0))
+    miss = abs(need - _lift(aero, qs, alpha, d))
+    if not (miss <= LIFT_TOL * abs(need) and 0.0 < alpha <= math.radians(ALPHA_MAX_DEG)):
+        raise RuntimeError(f"no level trim at h={h_ft:g} ft, V={v_fps:g} ft/s: alpha "
+                           f"{math.degrees(alpha):.2f} deg, lift short by {miss:.3g} lbf")
     y = MrvPlant.initial_state(h_ft, v_fps, 0.0)
     # pitch the body up by alpha about its y axis, velocity unchanged
     c = np.array(quat_to_dcm(*y[6:10]))

@@ -1,6 +1,6 @@
 """PNG plots of a seed 003 run, as the document's section 7 figures: altitude, velocity and
 Mach, dynamic pressure, alpha and beta (actual, the fsw's command, the ideal second-order
-model of that command: Figures 7-7/7-8) and total alpha, Euler angles (phi with its command
+model of that command, of ``control.outer_order``: Figures 7-7/7-8) and total alpha, Euler angles (phi with its command
 and model), body rates, elevons with their limits, and wn of (7-1). Commands and wn are the
 fsw's own record (``fsw_stats.json`` beside the plots, ``app.command_log``); without it the
 commands are left out and wn is the schedule at the truth qbar."""
@@ -29,12 +29,13 @@ def _command_log(out: Path) -> dict | None:
         return None
 
 
-def _with_command(t, x, name, log, key, zeta, guide, unwrap=False) -> list:
+def _with_command(t, x, name, log, key, zeta, guide, unwrap=False, order=2) -> list:
     """Lines of ``x``, labelled "``name`` actual" (flown), and over the GUIDE window
-    "``name`` command" (the fsw's record) and "``name`` model" (the ideal second-order model
-    of that command, Figures 7-7/7-8); without the record the actual only."""
+    "``name`` command" (the fsw's record) and "``name`` model" (the ideal model of that
+    command, the desired dynamics of ``control.outer_order`` = ``order``: Figures 7-7/7-8,
+    7-15 for the first order); without the record the actual only."""
     lines = [(x, f"{name} actual", "-")]
-    got = None if guide.size < 2 else command_model(t, x, guide, log, key, zeta, unwrap)
+    got = None if guide.size < 2 else command_model(t, x, guide, log, key, zeta, unwrap, order)
     if got is not None:
         _, cmd, model = got
         if unwrap:       # back into (-180, 180] beside the measured angle
@@ -64,12 +65,13 @@ def run_plots(ts: dict[str, np.ndarray], settings: dict, out_dir, title: str) ->
     paths.append(save(fig, out / "trajectory.png"))
     log = _command_log(out)
     zeta = settings.get("control.zeta", 1.0)
+    order = int(settings.get("control.outer_order", 2))
     guide = np.flatnonzero(ts["fsw_mode"] == GUIDE)
     fig, ax = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
-    panel(ax[0], t, _with_command(t, ts["alpha_deg"], "alpha", log, "alpha_c_deg", zeta, guide)
+    panel(ax[0], t, _with_command(t, ts["alpha_deg"], "alpha", log, "alpha_c_deg", zeta, guide, order=order)
           + [(ts["alpha_t_deg"], "total alpha", ":")], "alpha (deg)")
-    panel(ax[1], t, _with_command(t, ts["beta_deg"], "beta", log, "beta_c_deg", zeta, guide), "beta (deg)")
-    panel(ax[2], t, _with_command(t, ts["phi_deg"], "phi", log, "phi_c_deg", zeta, guide, unwrap=True)
+    panel(ax[1], t, _with_command(t, ts["beta_deg"], "beta", log, "beta_c_deg", zeta, guide, order=order), "beta (deg)")
+    panel(ax[2], t, _with_command(t, ts["phi_deg"], "phi", log, "phi_c_deg", zeta, guide, unwrap=True, order=order)
           + [(ts["theta_deg"], "theta", "-")], "Euler (deg)")
     panel(ax[3], t, [(ts["p_deg_s"], "p", "-"), (ts["q_deg_s"], "q", "-"), (ts["r_deg_s"], "r", "-")],
            "rates (deg/s)")

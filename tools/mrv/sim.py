@@ -8,11 +8,12 @@ entry. Rates [C] (notes section 3): 5 ms tick, fast loop every tick, slow loop e
 guidance every 10th; the plant integrates 5 RK4 substeps of 1 ms per tick with the elevon
 command of the tick held (as the lockstep bench applies it).
 
-Tracking is measured against the ideal second-order model the inversion substitutes for the
-vehicle, ``x'' = -2 zeta wn x' + wn^2 (x_c - x)`` per axis, driven by the logged commands and
-wn (RK4 at the tick), from the measured initial state. Step metrics: t90 (time to 90 % of a
-step, against the model's 3.89 / wn for zeta = 1), overshoot past the command and the other
-axes' excursions during the step.
+Tracking is measured against the ideal model the inversion substitutes for the vehicle, the
+desired dynamics of ``outer_order``: second order ``x'' = -2 zeta wn x' + wn^2 (x_c - x)`` per
+axis (first order ``x' = wn / (2 zeta) (x_c - x)``), driven by the logged commands and wn (RK4
+at the tick), from the measured initial state. Step metrics: t90 (time to 90 % of a step,
+against the model's, :func:`model_t90_s`: 3.89 / wn for the second order with zeta = 1),
+overshoot past the command and the other axes' excursions during the step.
 """
 
 from __future__ import annotations
@@ -78,15 +79,30 @@ class RunResult:
     metrics: dict = field(default_factory=dict)
 
 
+T90_MODEL = 3.8897       #: 90 % rise time of wn^2/(s + wn)^2 (order 2, zeta = 1), in units of 1/wn
+
+
+def model_t90_s(wn: float, zeta: float = 1.0, order: int = 2) -> float:
+    """90 % rise time (s) of :func:`ideal_model`'s step response at wn (rad/s): order 1
+    ln(10) 2 zeta / wn (exact); order 2 ``T90_MODEL`` / wn (exact for zeta = 1, the nominal)."""
+    return math.log(10.0) * 2.0 * zeta / wn if order == 1 else T90_MODEL / wn
+
+
 def ideal_model(t: np.ndarray, x_cmd: np.ndarray, wn: np.ndarray, x0: np.ndarray,
-                zeta: float = 1.0) -> np.ndarray:
-    """x'' = -2 zeta wn x' + wn^2 (x_c - x), commands and wn held per sample, RK4."""
+                zeta: float = 1.0, order: int = 2) -> np.ndarray:
+    """The desired dynamics of ``control.outer_order``, commands and wn held per sample:
+    order 2 (3-18) x'' = -2 zeta wn x' + wn^2 (x_c - x) by RK4; order 1 (Figure 7-15, the fsw's
+    ``[x']_des = wn / (2 zeta) e``) x' = wn / (2 zeta) (x_c - x), exact per sample."""
     out = np.empty_like(x_cmd)
     x, xd = x0.astype(float).copy(), np.zeros_like(x0, dtype=float)
     out[0] = x
     for k in range(len(t) - 1):
         h = t[k + 1] - t[k]
         c, w = x_cmd[k], wn[k]
+        if order == 1:
+            x = c + (x - c) * np.exp(-w / (2.0 * zeta) * h)
+            out[k + 1] = x
+            continue
 
         def f(x_, xd_):
             return xd_, -2.0 * zeta * w * xd_ + w * w * (c - x_)
@@ -149,13 +165,13 @@ def run(scenario: Scenario | str, settings: MrvSettings | None = None,
         if k < n - 1:
             for _ in range(SUBSTEPS):
                 plant.step(cmd)
-    model = ideal_model(t, log_c, log_wn, log_x[0], config.zeta)
+    model = ideal_model(t, log_c, log_wn, log_x[0], config.zeta, config.outer_order)
     res = RunResult(t, log_x, log_c, model, log_wn, log_h, log_q, log_d, log_sat)
-    res.metrics = metrics(res, sc)
+    res.metrics = metrics(res, sc, config)
     return res
 
 
-def metrics(res: RunResult, sc: Scenario) -> dict:
+def metrics(res: RunResult, sc: Scenario, config: ControllerConfig = ControllerConfig()) -> dict:
     """Tracking against the ideal model (rms, max, deg), per-step t90 / overshoot / cross-axis
     excursion (deg), elevon saturation and altitude excursion."""
     err = np.degrees(res.x - res.x_model)
@@ -181,7 +197,7 @@ def metrics(res: RunResult, sc: Scenario) -> dict:
                      for a in others}
         out["steps"].append({
             "t_s": s.t_s, "axis": ("phi", "alpha", "beta")[s.axis], "from_deg": float(start),
-            "to_deg": target, "t90_s": t90, "t90_model_s": 3.8897 / wn, "wn_rad_s": wn,
+            "to_deg": target, "t90_s": t90, "t90_model_s": model_t90_s(wn, config.zeta, config.outer_order), "wn_rad_s": wn,
             "overshoot_deg": float(max(0.0, np.max((x - target) * math.copysign(1.0, span)))),
             "excursion_deg": {("phi", "alpha", "beta")[a]: v for a, v in excursion.items()}})
     return out
@@ -262,7 +278,8 @@ def run_entry(settings: MrvSettings | None = None, config: ControllerConfig = Co
     xm = np.full((t.size, 3), np.nan)
     x_meas, x_cmd = log[:, 4:7].copy(), log[:, 7:10].copy()
     x_meas[:, 0], x_cmd[:, 0] = np.unwrap(x_meas[:, 0]), np.unwrap(x_cmd[:, 0])
-    xm[k0:] = ideal_model(t[k0:], x_cmd[k0:], log[k0:, 15], x_meas[k0], config.zeta)
+    xm[k0:] = ideal_model(t[k0:], x_cmd[k0:], log[k0:, 15], x_meas[k0], config.zeta,
+                          config.outer_order)
     err = np.degrees((x_meas - xm)[k0:])
     pull = before_steps[k0:]
     return {

@@ -20,11 +20,14 @@ Definitions (ft, s, deg, psf):
 * ``roll_steps`` / ``beta_steps``: per commanded step of the manoeuvre sequence (times from
   ``manoeuvre.*``), each over the window to the next manoeuvre step (the last roll step of
   kind 3 to the first sideslip; the last sideslip to its release; the last step of a kind 1
-  run to the end of the run): ``t_s``, ``to_deg``, ``t90_s`` (time to 90 % of the step), ``t90_model_s``
-  (3.8897 / wn of the ideal second-order model with zeta = 1, the mean over the step of the
-  wn the fsw recorded), ``overshoot_deg`` (past the command) and the
-  other axis' excursion.
-* Tracking, each against the ideal second-order model driven by the command and wn the fsw
+  run to the end of the run): ``t_s``, ``to_deg``, ``window_s`` (that window's length),
+  ``t90_s`` (time to 90 % of the step; None if not reached in the window), ``t90_model_s``
+  (the model's, :func:`tools.mrv.sim.model_t90_s` at the mean over the step of the wn the
+  fsw recorded: 3.8897 / wn for the second order with zeta = 1, ln(10) 2 zeta / wn for
+  ``control.outer_order`` = 1), ``overshoot_deg`` (past the command) and the other axis'
+  excursion.
+* Tracking, each against the ideal model (the desired dynamics of ``control.outer_order``:
+  second order, or the first order of Figure 7-15) driven by the command and wn the fsw
   recorded at each guidance tick (``fsw_stats.json`` ``app.command_log`` of
   :mod:`fsw.apps.mrv.recorder`; the truth log has only plant state), held between samples,
   zeta ``control.zeta``, from the measured angle at the window's start; None without that
@@ -37,7 +40,11 @@ Definitions (ft, s, deg, psf):
   The steps' ``t90_model_s`` take the recorded wn too (the schedule of the truth qbar without
   a record).
 * flat per-kind figures for the criteria: ``roll_t90_ratio_min`` / ``_max`` (t90 over the
-  model's), ``roll_overshoot_max_deg``, ``roll_cross_max_deg`` (beta excursion in the roll
+  model's; a step that did not reach 90 % in a window longer than 1.3 x its model t90, the
+  notes' band top, counts with its lower bound ``window_s / t90_model_s`` > 1.3, so the
+  ``_max`` criterion fails; one whose window is shorter is unknown: left out of both and
+  counted in ``roll_t90_unknown_count``, and with no step known both figures are None, which
+  fails any criterion on them), ``roll_overshoot_max_deg``, ``roll_cross_max_deg`` (beta excursion in the roll
   steps), and the same ``beta_*`` for the sideslip steps (``beta_cross_max_deg``: phi);
   None without steps.
 * ``elevon_max_abs_deg``: largest |deflection|; ``elevon_sat_fraction``: fraction of samples
@@ -61,11 +68,11 @@ import numpy as np
 from fsw.apps.mrv.modes import GUIDE
 from fsw.apps.mrv.sequence import BOTH, ROLL_STEPS_DEG, ROLLS, SIDESLIP_STEPS_DEG, SIDESLIPS, SLOW_ROLL
 from tools.mrv.analysis import desired_wn
-from tools.mrv.sim import ideal_model
+from tools.mrv.sim import T90_MODEL, ideal_model, model_t90_s  # noqa: F401 (T90_MODEL: tests)
 
 LEVEL_BAND_FT = 600.0    #: notes section 4: altitude error <= 600 ft after levelling
 SAT_TOL_DEG = math.degrees(2.0**-16)   #: ELEVON_A/B LSB (interfaces/can/mrv.dbc), deg
-T90_MODEL = 3.8897       #: 90 % rise time of wn^2/(s + wn)^2, in units of 1/wn
+T90_RATIO_TOP = 1.3      #: notes section 4: "t90 within 0.8-1.3 x model"
 
 
 def _longest(flag: np.ndarray, dt: float) -> float:
@@ -95,7 +102,7 @@ def _wn(qbar: np.ndarray, settings: dict) -> np.ndarray:
     return np.array([desired_wn(q, w, lo, hi) for q in qbar])
 
 
-def _step_metrics(t, x, other, steps, wn, end_t) -> list[dict]:
+def _step_metrics(t, x, other, steps, wn, end_t, zeta=1.0, order=2) -> list[dict]:
     out = []
     ends = [s[0] for s in steps[1:]] + [end_t]
     for (ts, to), te in zip(steps, ends):
@@ -110,9 +117,9 @@ def _step_metrics(t, x, other, steps, wn, end_t) -> list[dict]:
         frac = (xs - start) / span
         reach = np.flatnonzero(frac >= 0.9)
         w = float(np.mean(wn[k]))
-        out.append({"t_s": float(ts), "to_deg": float(to),
+        out.append({"t_s": float(ts), "to_deg": float(to), "window_s": round(float(te - ts), 4),
                     "t90_s": round(float(t[k][reach[0]] - ts), 4) if reach.size else None,
-                    "t90_model_s": round(T90_MODEL / w, 4),
+                    "t90_model_s": round(model_t90_s(w, zeta, order), 4),
                     "overshoot_deg": round(float(max(0.0, np.max((xs - to) * math.copysign(1.0, span)))), 4),
                     "cross_excursion_deg": round(float(np.max(np.abs(other[k] - other[k][0]))), 4)})
     return out
@@ -125,10 +132,11 @@ def _recorded(t, log, key) -> np.ndarray:
     return np.asarray(log[key], float)[i]
 
 
-def command_model(t, x, k, log, key, zeta, unwrap=False):
-    """(measured x, recorded command ``key``, ideal second-order model) in deg over the
-    samples ``k``: the model driven by the fsw's recorded command and wn, from the measured x
-    at the window's start; None without the record or with fewer than two samples.
+def command_model(t, x, k, log, key, zeta, unwrap=False, order=2):
+    """(measured x, recorded command ``key``, ideal model) in deg over the samples ``k``: the
+    model (:func:`tools.mrv.sim.ideal_model` of ``order``, ``control.outer_order``) driven by
+    the fsw's recorded command and wn, from the measured x at the window's start; None without
+    the record or with fewer than two samples.
     ``unwrap``: angles that may wrap at +-180 deg (roll), command and measurement unwrapped
     alike."""
     if not log or not log.get(key) or k.size < 2:
@@ -139,13 +147,13 @@ def command_model(t, x, k, log, key, zeta, unwrap=False):
         cmd = np.degrees(np.unwrap(np.radians(cmd)))
         cmd += 360.0 * np.round((xs[0] - cmd[0]) / 360.0)
     model = ideal_model(t[k], cmd[:, None], _recorded(t[k], log, "wn_rad_s"), np.array([xs[0]]),
-                        zeta)[:, 0]
+                        zeta, order)[:, 0]
     return xs, cmd, model
 
 
-def _model_error(t, x, k, log, key, zeta, unwrap=False) -> np.ndarray | None:
+def _model_error(t, x, k, log, key, zeta, unwrap=False, order=2) -> np.ndarray | None:
     """|x - ideal model| (deg) over the samples ``k`` (:func:`command_model`)."""
-    got = command_model(t, x, k, log, key, zeta, unwrap)
+    got = command_model(t, x, k, log, key, zeta, unwrap, order)
     return None if got is None else np.abs(got[0] - got[2])
 
 
@@ -157,12 +165,12 @@ def _max(e) -> float | None:
     return None if e is None else round(float(np.max(e)), 4)
 
 
-def _alpha_track(t, alpha, mode, log, zeta) -> tuple[float | None, float | None]:
+def _alpha_track(t, alpha, mode, log, zeta, order) -> tuple[float | None, float | None]:
     """(rms, max) of |alpha - ideal model| in GUIDE (module docstring), deg."""
     guide = np.flatnonzero(mode == GUIDE)
     if guide.size < 2:
         return None, None
-    e = _model_error(t, alpha, np.arange(guide[0], len(t)), log, "alpha_c_deg", zeta)
+    e = _model_error(t, alpha, np.arange(guide[0], len(t)), log, "alpha_c_deg", zeta, order=order)
     return _rms(e), _max(e)
 
 
@@ -170,10 +178,22 @@ def _window(t, t0, t1) -> np.ndarray:
     return np.flatnonzero((t >= t0 - 1e-9) & (t <= t1 + 1e-9))
 
 
+def _t90_ratio(st: dict) -> float | None:
+    """t90 over the model's; for a step short of 90 % the lower bound window / model t90 when
+    that is past ``T90_RATIO_TOP`` (the step fails the band whatever its true t90), else None
+    (unknown: the window ended before the step was late)."""
+    if st["t90_s"] is not None:
+        return st["t90_s"] / st["t90_model_s"]
+    bound = st["window_s"] / st["t90_model_s"]
+    return bound if bound > T90_RATIO_TOP else None
+
+
 def _flat(prefix: str, steps: list[dict]) -> dict:
-    ratios = [st["t90_s"] / st["t90_model_s"] for st in steps if st["t90_s"] is not None]
+    got = [_t90_ratio(st) for st in steps]
+    ratios = [r for r in got if r is not None]
     return {f"{prefix}_t90_ratio_min": round(min(ratios), 4) if ratios else None,
             f"{prefix}_t90_ratio_max": round(max(ratios), 4) if ratios else None,
+            f"{prefix}_t90_unknown_count": len(got) - len(ratios),
             f"{prefix}_overshoot_max_deg": max((st["overshoot_deg"] for st in steps), default=None),
             f"{prefix}_cross_max_deg": max((st["cross_excursion_deg"] for st in steps), default=None)}
 
@@ -209,27 +229,29 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     app = (fsw_stats or {}).get("app") or {}
     log = app.get("command_log")
     zeta = settings.get("control.zeta", 1.0)
+    order = int(settings.get("control.outer_order", 2))
     wn = _recorded(t, log, "wn_rad_s") if log and log.get("wn_rad_s") else _wn(ts["qbar_psf"], settings)
     phi, beta, alpha = ts["phi_deg"], ts["beta_deg"], ts["alpha_deg"]
     guide = np.flatnonzero(ts["fsw_mode"] == GUIDE)
     phi_t0 = rolls[0][0] if rolls else (
         float(t[guide[0]]) if int(settings.get("manoeuvre.kind", 0)) == SLOW_ROLL and guide.size else None)
     phi_track = None if phi_t0 is None else _max(
-        _model_error(t, phi, _window(t, phi_t0, float(t[-1])), log, "phi_c_deg", zeta, unwrap=True))
+        _model_error(t, phi, _window(t, phi_t0, float(t[-1])), log, "phi_c_deg", zeta, unwrap=True,
+                     order=order))
     slip_end = slips[-1][0] + settings.get("manoeuvre.dt_s", 1.0) if slips else 0.0
     beta_track = _rms(_model_error(t, beta, _window(t, slips[0][0], slip_end), log, "beta_c_deg",
-                                   zeta)) if slips else None
+                                   zeta, order=order)) if slips else None
     elev = np.column_stack([ts[c] for c in ("d_r_deg", "d_l_deg", "d_t_deg", "d_b_deg")])
     # saturated: the fsw clipped a command (its SAT flag) or a servo sits at the plant's
     # position limit, within one command LSB (the fsw's clip at CTRL_LIM reaches the servo
     # rounded to the ELEVON_A/B wire's 2^-16 rad)
     lim = settings.get("actuator.limit_deg", 20.0)
     sat = (ts["fsw_sat"] > 0.5) | (np.abs(elev) >= lim - SAT_TOL_DEG).any(axis=1)
-    a_rms, a_max = _alpha_track(t, alpha, ts["fsw_mode"], log, zeta)
+    a_rms, a_max = _alpha_track(t, alpha, ts["fsw_mode"], log, zeta, order)
     # each step ends where the next manoeuvre step begins: the last roll step of kind 3 at
     # the first sideslip, not at the end of the run
-    roll_steps = _step_metrics(t, phi, beta, rolls, wn, slips[0][0] if slips else float(t[-1]))
-    beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]))
+    roll_steps = _step_metrics(t, phi, beta, rolls, wn, slips[0][0] if slips else float(t[-1]), zeta, order)
+    beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]), zeta, order)
     return {
         **_flat("roll", roll_steps), **_flat("beta", beta_steps),
         "diverged": diverged,
