@@ -45,7 +45,7 @@ into staging words; once per tick, before the first group runs, a sample whose f
 carry the same SAMPLE_TICK is taken whole into the words the laws read, and a sample whose
 halves come from different ticks (a frame lost, or late) is not taken: the laws keep the last
 whole one, which ages by its own tick (a per-sample :class:`~fsw.health.InputMonitor`), and the
-mismatch is counted (``stats()["samples"]``). Each frame is also aged by its own SAMPLE_TICK;
+mismatch is counted (``stats()["samples"]``, which lists the one-frame air data too). Each frame is also aged by its own SAMPLE_TICK;
 the input is usable only while every frame of it and its last whole sample are fresh.
 """
 
@@ -536,9 +536,13 @@ class MrvApp:
                 "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
                                   "corrupt_frames": m.corrupt_frames}
                            for name, m in self.monitors.items()},
-                "samples": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
-                                   "mismatches": self.mismatches[i]}
-                            for i, (name, m) in enumerate(self.sample_monitors.items())},
+                "samples": {**{name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
+                                      "mismatches": self.mismatches[i]}
+                               for i, (name, m) in enumerate(self.sample_monitors.items())},
+                            # air data is one frame: its sample is that frame (no halves to mismatch)
+                            "AIR": {"stale_ticks": self.monitors["AIR"].stale_ticks,
+                                    "stale_episodes": self.monitors["AIR"].stale_episodes,
+                                    "mismatches": 0}},
                 "saturations": {"elevon_sat_ticks": c.fast_loop.sat_count},
                 "inv_refusals": {"n": c.fast_loop.inv_refusals, "b": c.slow_loop.inv_refusals},
                 "table_clamp_count": c.tables.clamp_count,

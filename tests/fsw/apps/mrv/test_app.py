@@ -389,3 +389,17 @@ def test_wn_break_points_out_of_order_or_range_are_refused(codec, changes, words
     why = p.update(changes)
     assert why is not None and all(w in why for w in words), why
     assert p.values()["CTRL_WN_QLO"] == 1000.0 and p.values()["CTRL_WN_QHI"] == 10_000.0  # unchanged
+
+
+def test_air_data_staleness_is_counted_with_the_samples(codec):
+    # review 12c: fsw_stats app.samples listed the IMU and INS samples only; a silent AIR
+    # frame (qbar, the wn schedule's input) for 60 ticks, past its deadline (HLTH_INS_TMO
+    # 30 ms), is one stale episode there as in the frame monitors, with no mismatch (one frame)
+    f, _ = _failsafe_after(codec, lambda f: f.drop.add("AIR"))
+    f.run(30)
+    assert f.app.health_bits() == mrv.HEALTH_AIR
+    f.drop.clear()
+    f.run(20)
+    air = f.app.stats()["samples"]["AIR"]
+    assert air["stale_episodes"] == 1 and air["mismatches"] == 0
+    assert 0 < air["stale_ticks"] == f.app.stats()["inputs"]["AIR"]["stale_ticks"]
