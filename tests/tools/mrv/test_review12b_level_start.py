@@ -10,8 +10,10 @@ towards alpha = 0 and alpha dips from its 1.857 deg trim to 1.693 deg at ~0.3 s 
 ``attitude.png`` of any ``hil run mrv_roll90``: the command line starts at 0).
 
 Bound: the guidance's own level-flight alpha_c is 1.834 deg (its first real command, 50 ms
-in), 0.023 deg from the plant's trim; 0.05 deg leaves room for that and the 2nd-order model's
-settling, 3x below the dip measured.
+in), 0.023 deg from the plant's trim, towards which alpha moves: measured 0.0149 deg over the
+0.45 s flown here (0.0161 up to the first step at 0.5 s, README seed 003). 0.02 deg is that
+with a margin of 0.005 deg (a third of it, for a changed integration or table rounding), 8x
+below the dip of the fault (0.164 deg).
 """
 
 from __future__ import annotations
@@ -34,4 +36,4 @@ def test_trimmed_level_start_holds_alpha_before_the_first_step():
     log = run.app.stats()["command_log"]
     # the fsw's own record: no guidance sample commands alpha 0 to a vehicle trimmed at 1.86
     assert min(log["alpha_c_deg"]) > 1.5
-    assert np.max(np.abs(alpha - alpha[0])) <= 0.05
+    assert np.max(np.abs(alpha - alpha[0])) <= 0.02
