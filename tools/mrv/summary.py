@@ -165,7 +165,7 @@ def _max(e) -> float | None:
     return None if e is None else round(float(np.max(e)), 4)
 
 
-def _alpha_track(t, alpha, mode, log, zeta, order) -> tuple[float | None, float | None]:
+def _alpha_track(t, alpha, mode, log, zeta, order=2) -> tuple[float | None, float | None]:
     """(rms, max) of |alpha - ideal model| in GUIDE (module docstring), deg."""
     guide = np.flatnonzero(mode == GUIDE)
     if guide.size < 2:

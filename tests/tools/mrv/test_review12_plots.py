@@ -30,7 +30,7 @@ T_STEP = 0.5      # s, the alpha command steps from 2 to 5 deg, beta from 0 to -
 PERIOD = 0.05     # s, one record per guidance tick (20 Hz)
 
 
-def _panels(tmp_path, monkeypatch, with_record: bool) -> dict[str, dict[str, np.ndarray]]:
+def _panels(tmp_path, monkeypatch, with_record: bool, settings: dict | None = None) -> dict[str, dict[str, np.ndarray]]:
     """{panel's first label: {label: y}} of the attitude figure."""
     figs = []
     monkeypatch.setattr(plots, "save", lambda fig, path: figs.append(fig) or path)
@@ -49,7 +49,7 @@ def _panels(tmp_path, monkeypatch, with_record: bool) -> dict[str, dict[str, np.
                "beta_c_deg": list(np.where(tr < T_STEP - 1e-9, 0.0, -4.0)),
                "phi_c_deg": [0.0] * tr.size, "wn_rad_s": [WN] * tr.size}
         (tmp_path / "fsw_stats.json").write_text(json.dumps({"app": {"command_log": log}}))
-    plots.run_plots(ts, {"control.zeta": 1.0}, tmp_path, "review12")
+    plots.run_plots(ts, settings or {"control.zeta": 1.0}, tmp_path, "review12")
     out = {}
     for fig in figs:
         for ax in fig.axes:
@@ -85,3 +85,17 @@ def test_without_a_command_record_the_plot_shows_the_actual_only(tmp_path, monke
     assert set(panels["alpha actual"]) == {"alpha actual", "total alpha"}
     assert set(panels["beta actual"]) == {"beta actual"}
     assert math.isclose(float(panels["alpha actual"]["alpha actual"][0]), 2.0)
+
+
+def test_a_first_order_run_plots_the_first_order_model(tmp_path, monkeypatch):
+    # review 12c: control.outer_order = 1 (mrv_first_order, Figure 7-15) flies
+    # x' = wn / (2 zeta) (x_c - x) (fsw.apps.mrv.slow_loop), so its "model" line is that first
+    # order's step, x_c - (x_c - x0) exp(-wn tau / 2) at zeta = 1 (closed form; the model is
+    # exact per held sample, 1e-6 deg); it was the second-order one (0.24 deg off at 0.5 s after the step)
+    panels = _panels(tmp_path, monkeypatch, with_record=True,
+                     settings={"control.zeta": 1.0, "control.outer_order": 1})
+    t = np.round(np.arange(0.0, 3.0, 0.01), 6)
+    tau = np.maximum(t - T_STEP, 0.0)
+    for name, x0, x_c in (("alpha", 2.0, 5.0), ("beta", 0.0, -4.0)):
+        first = x_c - (x_c - x0) * np.exp(-0.5 * WN * tau)
+        np.testing.assert_allclose(panels[f"{name} actual"][f"{name} model"], first, atol=1e-6)

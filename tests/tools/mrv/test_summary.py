@@ -94,3 +94,53 @@ def test_phi_and_beta_track_against_the_recorded_commands_and_wn():
     # no record: no figure
     m = summary.metrics(_truth(t, phi, np.zeros(t.size), mode), rolls, {"app": {}})
     assert m["phi_track_max_deg"] is None
+
+
+def test_first_order_runs_are_judged_against_the_first_order_model():
+    # review 12c: control.outer_order = 1 (mrv_first_order) flies x' = wn / (2 zeta) e
+    # (fsw.apps.mrv.slow_loop, Figure 7-15 option); a vehicle that follows it exactly, phi =
+    # 90 (1 - exp(-wn t / 2)) from the 90 deg step (closed form; the section 7 roll of the
+    # sequence, held to the end), tracks with zero error and its t90 is
+    # the first order's ln(10) 2 zeta / wn = 1.151 s at wn 4 (not the second order's 3.89 / wn
+    # = 0.972 s, which made the ratio 1.18 and the tracking error 5.9 deg)
+    t = np.arange(0.0, 9.0, 0.01)
+    n = 181
+    ts_log = np.arange(n) * 0.05
+    log = {"period_s": 0.05, "alpha_c_deg": [3.0] * n, "wn_rad_s": [4.0] * n,
+           "phi_c_deg": np.where(ts_log >= 0.5, 90.0, 0.0).tolist(), "beta_c_deg": [0.0] * n,
+           "dropped": 0}
+    phi = 90.0 * (1.0 - np.exp(-2.0 * np.maximum(t - 0.5, 0.0)))
+    first = {"manoeuvre.kind": 1, "manoeuvre.t0_s": 0.5, "manoeuvre.dt_s": 9.0, "run.duration_s": 9.0,
+             "control.outer_order": 1}
+    m = summary.metrics(_truth(t, phi, np.zeros(t.size), np.full(t.size, GUIDE)), first,
+                        {"app": {"command_log": log}})
+    assert m["phi_track_max_deg"] == pytest.approx(0.0, abs=1e-3)
+    step = m["roll_steps"][0]
+    assert step["t90_model_s"] == pytest.approx(np.log(10.0) * 2.0 / 4.0, abs=1e-4)
+    assert step["t90_s"] / step["t90_model_s"] == pytest.approx(1.0, abs=0.01)   # 10 ms sampling
+
+
+def test_a_step_short_of_ninety_percent_is_late_or_unknown_by_its_window():
+    # review 12c: beta stalls at 80 % of each step (a vehicle that never reaches 90 %); at wn 4
+    # the model's t90 is 3.8897 / 4 = 0.972 s (zeta = 1). With 4 s steps (window 4.1 x the
+    # model's t90, past the notes' 1.3) the step is late whatever its t90: the ratio is its
+    # lower bound window / model, 4 / 0.972 = 4.11, and fails [0.8, 1.3]; with 1 s steps
+    # (1.03 x) nothing is known: both steps left out, counted unknown, the figures None
+    # (check_criteria fails a None)
+    for dt, ratio, unknown in ((4.0, 4.0 / (summary.T90_MODEL / 4.0), 0), (1.0, None, 2)):
+        t = np.arange(0.0, 0.5 + 3 * dt, 0.01)
+        n = int(round(t[-1] / 0.05)) + 1
+        ts_log = np.arange(n) * 0.05
+        beta_c = np.where(ts_log < 0.5, 0.0, np.where(ts_log < 0.5 + dt, 10.0, -15.0))
+        log = {"period_s": 0.05, "alpha_c_deg": [3.0] * n, "wn_rad_s": [4.0] * n,
+               "phi_c_deg": [0.0] * n, "beta_c_deg": beta_c.tolist(), "dropped": 0}
+        beta = np.where(t < 0.5, 0.0, np.where(t < 0.5 + dt, 8.0, 8.0 - 0.8 * 23.0 * (1.0 - np.exp(-(t - 0.5 - dt)))))
+        slips = {"manoeuvre.kind": 2, "manoeuvre.t0_s": 0.5, "manoeuvre.dt_s": dt, "run.duration_s": float(t[-1])}
+        m = summary.metrics(_truth(t, np.zeros(t.size), beta, np.full(t.size, GUIDE)), slips,
+                            {"app": {"command_log": log}})
+        assert [st["t90_s"] for st in m["beta_steps"]] == [None, None]
+        assert m["beta_t90_unknown_count"] == unknown
+        if ratio is None:
+            assert m["beta_t90_ratio_max"] is None and m["beta_t90_ratio_min"] is None
+        else:
+            assert m["beta_t90_ratio_max"] == pytest.approx(ratio, abs=1e-3)
