@@ -197,7 +197,8 @@ def metrics(res: RunResult, sc: Scenario, config: ControllerConfig = ControllerC
                      for a in others}
         out["steps"].append({
             "t_s": s.t_s, "axis": ("phi", "alpha", "beta")[s.axis], "from_deg": float(start),
-            "to_deg": target, "t90_s": t90, "t90_model_s": model_t90_s(wn, config.zeta, config.outer_order), "wn_rad_s": wn,
+            "to_deg": target, "t90_s": t90, "t90_model_s": model_t90_s(wn, config.zeta, config.outer_order),
+            "wn_rad_s": wn,
             "overshoot_deg": float(max(0.0, np.max((x - target) * math.copysign(1.0, span)))),
             "excursion_deg": {("phi", "alpha", "beta")[a]: v for a, v in excursion.items()}})
     return out

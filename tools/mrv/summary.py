@@ -44,8 +44,8 @@ Definitions (ft, s, deg, psf):
   notes' band top, counts with its lower bound ``window_s / t90_model_s`` > 1.3, so the
   ``_max`` criterion fails; one whose window is shorter is unknown: left out of both and
   counted in ``roll_t90_unknown_count``, and with no step known both figures are None, which
-  fails any criterion on them), ``roll_overshoot_max_deg``, ``roll_cross_max_deg`` (beta excursion in the roll
-  steps), and the same ``beta_*`` for the sideslip steps (``beta_cross_max_deg``: phi);
+  fails any criterion on them), ``roll_overshoot_max_deg``, ``roll_cross_max_deg`` (beta
+  excursion in the roll steps), and the same ``beta_*`` for the sideslip steps (``beta_cross_max_deg``: phi);
   None without steps.
 * ``elevon_max_abs_deg``: largest |deflection|; ``elevon_sat_fraction``: fraction of samples
   with the fsw's SAT flag or a servo at the plant's position limit (``actuator.limit_deg``);
@@ -250,8 +250,10 @@ def metrics(ts: dict[str, np.ndarray], settings: dict, fsw_stats: dict | None = 
     a_rms, a_max = _alpha_track(t, alpha, ts["fsw_mode"], log, zeta, order)
     # each step ends where the next manoeuvre step begins: the last roll step of kind 3 at
     # the first sideslip, not at the end of the run
-    roll_steps = _step_metrics(t, phi, beta, rolls, wn, slips[0][0] if slips else float(t[-1]), zeta, order)
-    beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]), zeta, order)
+    roll_steps = _step_metrics(t, phi, beta, rolls, wn, slips[0][0] if slips else float(t[-1]),
+                               zeta, order)
+    beta_steps = _step_metrics(t, beta, phi, slips, wn, slip_end if slips else float(t[-1]),
+                               zeta, order)
     return {
         **_flat("roll", roll_steps), **_flat("beta", beta_steps),
         "diverged": diverged,

@@ -30,7 +30,8 @@ T_STEP = 0.5      # s, the alpha command steps from 2 to 5 deg, beta from 0 to -
 PERIOD = 0.05     # s, one record per guidance tick (20 Hz)
 
 
-def _panels(tmp_path, monkeypatch, with_record: bool, settings: dict | None = None) -> dict[str, dict[str, np.ndarray]]:
+def _panels(tmp_path, monkeypatch, with_record: bool,
+            settings: dict | None = None) -> dict[str, dict[str, np.ndarray]]:
     """{panel's first label: {label: y}} of the attitude figure."""
     figs = []
     monkeypatch.setattr(plots, "save", lambda fig, path: figs.append(fig) or path)

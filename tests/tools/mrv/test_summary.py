@@ -134,8 +134,10 @@ def test_a_step_short_of_ninety_percent_is_late_or_unknown_by_its_window():
         beta_c = np.where(ts_log < 0.5, 0.0, np.where(ts_log < 0.5 + dt, 10.0, -15.0))
         log = {"period_s": 0.05, "alpha_c_deg": [3.0] * n, "wn_rad_s": [4.0] * n,
                "phi_c_deg": [0.0] * n, "beta_c_deg": beta_c.tolist(), "dropped": 0}
-        beta = np.where(t < 0.5, 0.0, np.where(t < 0.5 + dt, 8.0, 8.0 - 0.8 * 23.0 * (1.0 - np.exp(-(t - 0.5 - dt)))))
-        slips = {"manoeuvre.kind": 2, "manoeuvre.t0_s": 0.5, "manoeuvre.dt_s": dt, "run.duration_s": float(t[-1])}
+        second = 8.0 - 0.8 * 23.0 * (1.0 - np.exp(-(t - 0.5 - dt)))    # to 80 % of -15 - 8
+        beta = np.where(t < 0.5, 0.0, np.where(t < 0.5 + dt, 8.0, second))
+        slips = {"manoeuvre.kind": 2, "manoeuvre.t0_s": 0.5, "manoeuvre.dt_s": dt,
+                 "run.duration_s": float(t[-1])}
         m = summary.metrics(_truth(t, np.zeros(t.size), beta, np.full(t.size, GUIDE)), slips,
                             {"app": {"command_log": log}})
         assert [st["t90_s"] for st in m["beta_steps"]] == [None, None]
