@@ -125,12 +125,15 @@ def wire(app: str, own: str, other: str, special: str):
 
 
 class Wire:
-    """Turns events into frames and predicts which ones pass the receiver's E2E check."""
+    """Turns events into frames and predicts which ones pass the receiver's E2E check: a
+    receiver of its own (``rx``, fed every frame of this side in order) says which; the E2E
+    rules themselves (duplicates, the sequence window for late frames, ranges) are proven
+    against an independent model in ``test_fuzz_can_codec.py``, this test is about what the
+    nodes do with the frames that pass."""
 
     def __init__(self, app: str) -> None:
-        self.own, self.other = new_codec(app), new_codec(app)
+        self.own, self.other, self.rx = new_codec(app), new_codec(app), new_codec(app)
         self.made: list[can.Message] = []
-        self.last_alive: dict[int, int] = {}
 
     def frame(self, e: Event, signals: dict | None) -> tuple[can.Message | None, bool]:
         if e.kind == "repeat":
@@ -143,13 +146,10 @@ class Wire:
             msg = self.own.encode(e.name, signals)
             if e.kind == "damaged":
                 msg.data[e.arg // 8] ^= 1 << (e.arg % 8)  # CRC-8 catches every single-bit error
+                assert self.rx.decode(msg) is None
                 return msg, False
             self.made.append(msg)
-        alive = msg.data[1] & 0xF
-        accepted = self.last_alive.get(msg.arbitration_id) != alive
-        if accepted:
-            self.last_alive[msg.arbitration_id] = alive
-        return msg, accepted
+        return msg, self.rx.decode(msg) is not None
 
 
 def tick_number(tick: tuple, sent: int) -> int:

@@ -109,7 +109,7 @@ def test_the_notes_poles_place_the_lqr_gains(tmp_path):
     (["--poles", "two"], "expected LOOP=P1,P2"),
     (["--lqr", "two=1,2", "--poles", "two=-1,-2"], "given twice"),
     (["--set", "control.gains=document", "--lqr", "two=1,2"], "need control.gains=design"),
-    (["--check", "--lqr", "two=1,2"], "takes no --set, --out, --lqr or --poles"),
+    (["--check", "--lqr", "two=1,2"], "takes no --set, --cg, --out, --lqr or --poles"),
 ])
 def test_bad_weights_and_poles_are_one_line_usage_errors(argv, says, capsys):
     assert hil(["design", "spin", *argv]) == 2
