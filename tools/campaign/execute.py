@@ -10,7 +10,8 @@ Three ways, one answer (the lockstep run is bit-exact, so each gives the ``hil r
 * ``bus`` (``hil campaign --bus``): ``hil run`` with its two processes over localbus.
 
 Either way the summary gets the fault reaction keys of :mod:`tools.campaign.faults` (from the
-truth log) and the plant's injected-fault counts as ``injected_<what>`` scalars.
+mode changes the fsw reports: its events, ``fsw_stats.json`` over two processes) and the
+plant's injected-fault counts as ``injected_<what>`` scalars.
 
 A run's artifacts (``timeseries.csv``, ``summary.json``) are kept, under
 ``ARTIFACTS/<run_id>/``, only when the run did not pass (or when asked), so disk stays bounded.
@@ -57,7 +58,8 @@ def _worker_name() -> str:
 
 def in_process_summary(sc, csv_file) -> dict:
     """Fly scenario ``sc`` in this process, writing its truth log to ``csv_file``; returns the
-    summary's figures of merit and counters."""
+    summary's figures of merit and counters, and ``fsw_events``: the (tick, text) events of the
+    fsw that ran last (as ``fsw_stats.json`` has them)."""
     from tools import apps
     from tools.inprocess import InProcessRun
     from tools.summary import load_timeseries
@@ -80,7 +82,8 @@ def in_process_summary(sc, csv_file) -> dict:
                     "duplicates": rx_p.duplicates + rx_f.duplicates,
                     "out_of_order": rx_p.out_of_order + rx_f.out_of_order,
                     "deadline_misses": run.app.executive.deadline_misses,
-                    "faults_injected": dict(run.faults.injected)})
+                    "faults_injected": dict(run.faults.injected),
+                    "fsw_events": [(int(k), str(text)) for k, text in run.app.events]})
     return summary
 
 
@@ -103,6 +106,7 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     (the scalar summary keys), ``criteria`` (key -> ok), ``passed``, ``wall_s``, ``worker``,
     ``how`` (inprocess | bus) and ``timeseries_sha256`` (of ``timeseries.csv``)."""
     from tools import scenario as scenarios
+    from tools.campaign.faults import fsw_events
     from tools.summary import check_criteria
 
     t0 = time.perf_counter()
@@ -114,12 +118,14 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         buf = io.StringIO()
         summary = in_process_summary(sc, buf)
         csv_bytes = buf.getvalue().encode()
+        events = summary.pop("fsw_events")
     else:
         workdir = Path(tempfile.mkdtemp(prefix=f"hilcampaign-{row['run_id']}-"))
         summary = _hil_run(row["scenario"], settings, workdir, None)
         csv_path = workdir / "timeseries.csv"
         csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
-    summary.update(fault_keys(sc, summary, csv_bytes))
+        events = fsw_events(workdir)
+    summary.update(fault_keys(sc, summary, csv_bytes, events))
     criteria = check_criteria(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
     passed = bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
     scalars = {k: v for k, v in summary.items() if isinstance(v, SCALARS)}
@@ -138,8 +144,10 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     return result
 
 
-def fault_keys(sc, summary: dict, csv_bytes: bytes) -> dict:
-    """``injected_<what>`` counts and the fault reaction keys of one flown run."""
+def fault_keys(sc, summary: dict, csv_bytes: bytes, events) -> dict:
+    """``injected_<what>`` counts and the fault reaction keys of one flown run (``events``: the
+    (tick, text) events of the fsw that ran last, None when unknown)."""
+    from plant_sim.main import BASE_PERIOD_S
     from tools import apps
     from tools.campaign.faults import reaction
     from tools.summary import load_timeseries
@@ -148,7 +156,8 @@ def fault_keys(sc, summary: dict, csv_bytes: bytes) -> dict:
     out = {f"injected_{k}": int(v) for k, v in injected.items()} if isinstance(injected, dict) else {}
     if csv_bytes.count(b"\n") > 2:
         ts = load_timeseries(io.BytesIO(csv_bytes))
-        out.update(reaction(ts, sc.plant, sc.app, apps.get(sc.app).fsw.MODES))
+        out.update(reaction(ts, sc.plant, sc.app, apps.get(sc.app).fsw.MODES, events, summary.get("ticks"),
+                            BASE_PERIOD_S))
     return out
 
 

@@ -1,26 +1,41 @@
-"""The flight software's reaction to an injected fault, read from a run's truth log.
+"""The flight software's reaction to an injected fault, read from the mode changes the fsw reports.
 
-The plant logs the mode the flight software sent with its command frame at every logged tick
-(``mode`` or ``fsw_mode`` of ``timeseries.csv``: every tick, every 10 ms for mrv). For a run
-whose ``fault.kind`` is set with ``fault.from_s >= 0`` (window [from, from + for)), or else
-whose frame silence is set (window [silence_from, silence_from + silence_for)), or else whose
-fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
+The fsw records every change of its mode as an event, at the tick it happened (``(tick, text)``,
+``text`` starting with the mode's name: :mod:`fsw.events`; ``fsw_stats.json``'s ``app.events``
+over two processes, ``app.events`` in process). The reaction is read from those events, so a
+safe mode held for a single step is seen wherever it falls. The plant's truth log samples the
+mode the fsw sent with its command frame (``mode`` or ``fsw_mode`` of ``timeseries.csv``): every
+tick, but every 10 ms for mrv, whose mode logic runs every 5 ms, so a one-step FAILSAFE can fall
+between two rows there; the truth log is read only where the events cannot say: before a
+restarted fsw's first tick (its events are its own; the plant holds the old fsw's last mode over
+the down ticks, as the log shows), for a fault that began before an fsw restart, and when the
+event list was cut at :data:`fsw.events.KEPT`.
 
-* ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) appears at or after the onset;
-* ``fault_detect_ms``: from the onset to the first such row (-1 when none);
+For a run whose ``fault.kind`` is set with ``fault.from_s >= 0`` (window [from, from + for)), or
+else whose frame silence is set (window [silence_from, silence_from + silence_for)), or else
+whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
+
+* ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) is in effect at or after the onset;
+* ``fault_detect_ms``: from the onset to the first such tick (-1 when none);
 * ``fault_safe_state``: that mode's name ('' when none);
-* ``fault_safe_ms``: time spent in safe modes from the onset to the end of the log;
-* ``fault_recover_ms``: from the end of the window to the row from which the mode stays, to the
-  end of the log, the one the run was in just before the onset (0 when it never left it or was
-  back before the window ended; -1 when it is not back by the end of the log).
+* ``fault_safe_ms``: time spent in safe modes from the onset to the end of the run;
+* ``fault_recover_ms``: from the end of the window to the tick from which the mode stays, to the
+  end of the run, the one the run was in just before the onset (0 when it never left it or was
+  back before the window ended; -1 when it is not back by the end of the run).
 
-Times in ms of simulated time, at the log's resolution. These keys are added to every
-campaign row's summary (:func:`tools.campaign.execute.fly`) so a campaign can require them.
+Times in ms of simulated time (to the tick from the events, to the log's row from the truth
+log). These keys are added to every campaign row's summary (:func:`tools.campaign.execute.fly`)
+so a campaign can require them.
 """
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
+
+from fsw.events import KEPT
 
 #: app -> names of its safe modes (the documented reaction to a stale or corrupt input)
 SAFE_MODES = {"rv_roll": ("FAILSAFE",), "spin": ("FAILSAFE",), "mrv": ("FAILSAFE",),
@@ -35,25 +50,112 @@ def _mode_column(ts: dict) -> np.ndarray | None:
     return None
 
 
-def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...]) -> dict:
+def fsw_events(run_dir: Path) -> list[tuple[int, str]] | None:
+    """The events of the fsw that ran last in ``hil run``'s ``run_dir`` (its ``fsw_stats.json``;
+    None when there is none)."""
+    try:
+        stats = json.loads((Path(run_dir) / "fsw_stats.json").read_text())
+        return [(int(e["tick"]), str(e["text"])) for e in stats["app"]["events"]]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def _window(settings: dict) -> tuple[float, float] | None:
+    """The fault's window [onset, end) in s (module docstring), None for a run without one."""
+    if settings.get("fault.kind", "none") != "none" and settings.get("fault.from_s", -1.0) >= 0:
+        return settings["fault.from_s"], settings["fault.from_s"] + settings["fault.for_s"]
+    if settings.get("fault.silence_from_s", -1.0) >= 0:
+        return settings["fault.silence_from_s"], settings["fault.silence_from_s"] + settings["fault.silence_for_s"]
+    if settings.get("fault.fsw_restart_s", -1.0) >= 0:
+        return settings["fault.fsw_restart_s"], settings["fault.fsw_restart_s"] + settings["fault.fsw_down_s"]
+    return None
+
+
+def _changes(events, modes: tuple[str, ...]) -> list[tuple[int, int]]:
+    """(tick, mode number) of each change of mode among the events (texts 'MODE: ...'; other
+    events, and a new reason for the same mode, are not changes)."""
+    out: list[tuple[int, int]] = []
+    for tick, text in events:
+        name = text.split(":", 1)[0]
+        if name in modes and (not out or out[-1][1] != modes.index(name)):
+            out.append((int(tick), modes.index(name)))
+    return out
+
+
+def _timeline(ts: dict, mode: np.ndarray, settings: dict, modes, events, k_on: int,
+              period_s: float) -> list[tuple[int, int]] | None:
+    """The run's mode as change points (tick, mode) from the first tick it is known on, or None
+    when the events do not cover the window from its onset (module docstring)."""
+    if events is None or len(events) >= KEPT:
+        return None
+    changes = _changes(events, modes)
+    restart_s = settings.get("fault.fsw_restart_s", -1.0)
+    if restart_s < 0:
+        return [(0, 0)] + changes  # every app starts in its mode 0 (INIT; mrv COAST)
+    k_restart = round(restart_s / period_s)
+    if k_on < k_restart:
+        return None  # the old fsw's events are gone with it
+    t = np.asarray(ts["t_s"], dtype=float)
+    held = np.nonzero(t < k_restart * period_s - 1e-9)[0]
+    if not len(held):
+        return None
+    k_rejoin = k_restart + round(settings["fault.fsw_down_s"] / period_s)
+    # the old fsw's last mode (the last row before the restart), held to the new one's first tick
+    return [(k_restart - 1, int(mode[held[-1]])), (k_rejoin, 0)] + changes
+
+
+def _from_timeline(line, k_on: int, k_off: int, n: int, period_s: float, safe_ids, modes) -> dict:
+    """The reaction keys from change points ``line`` over ticks [k_on, n)."""
+    pre = None
+    for k, m in line:
+        if k <= k_on - 1:
+            pre = m
+    segs = []  # (first tick, end tick, mode) from the onset on
+    for i, (k, m) in enumerate(line):
+        lo, hi = max(k, k_on), min(line[i + 1][0] if i + 1 < len(line) else n, n)
+        if hi > lo:
+            segs.append((lo, hi, m))
+    ms = period_s * 1e3
+    out = {"fault_detected": False, "fault_detect_ms": -1.0, "fault_safe_state": "",
+           "fault_safe_ms": 0.0, "fault_recover_ms": -1.0}
+    safe = [s for s in segs if s[2] in safe_ids]
+    if safe:
+        out.update(fault_detected=True, fault_detect_ms=round((safe[0][0] - k_on) * ms, 3),
+                   fault_safe_state=modes[safe[0][2]], fault_safe_ms=round(sum(hi - lo for lo, hi, _ in safe) * ms, 3))
+    if pre is not None:
+        off = [s for s in segs if s[2] != pre]
+        if not off:
+            out["fault_recover_ms"] = 0.0
+        elif off[-1][1] < n and n - 1 >= k_off:
+            out["fault_recover_ms"] = round(max(0, off[-1][1] - k_off) * ms, 3)
+    return out
+
+
+def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...], events=None,
+             ticks: int | None = None, period_s: float = 1e-3) -> dict:
     """The ``fault_*`` keys of one run (empty when it has no timed fault or no mode column).
     ``ts``: the truth log's columns; ``settings``: the run's resolved plant settings;
-    ``modes``: the app's mode names by number."""
-    if settings.get("fault.kind", "none") != "none" and settings.get("fault.from_s", -1.0) >= 0:
-        t_on, t_off = settings["fault.from_s"], settings["fault.from_s"] + settings["fault.for_s"]
-    elif settings.get("fault.silence_from_s", -1.0) >= 0:
-        t_on = settings["fault.silence_from_s"]
-        t_off = t_on + settings["fault.silence_for_s"]
-    elif settings.get("fault.fsw_restart_s", -1.0) >= 0:
-        t_on = settings["fault.fsw_restart_s"]
-        t_off = t_on + settings["fault.fsw_down_s"]
-    else:
+    ``modes``: the app's mode names by number; ``events``: the (tick, text) events of the fsw
+    that ran last (None: read the truth log only); ``ticks``: ticks the run ran;
+    ``period_s``: the tick (s)."""
+    window = _window(settings)
+    if window is None:
         return {}
+    t_on, t_off = window
     mode = _mode_column(ts)
     if mode is None or len(mode) == 0:
         return {}
-    t = np.asarray(ts["t_s"], dtype=float)
     safe_ids = [i for i, name in enumerate(modes) if name in SAFE_MODES.get(app, ())]
+    k_on, k_off = round(t_on / period_s), round(t_off / period_s)
+    line = _timeline(ts, mode, settings, modes, events, k_on, period_s) if ticks else None
+    if line is not None:
+        return _from_timeline(line, k_on, k_off, int(ticks), period_s, safe_ids, modes)
+    return _from_log(ts, mode, t_on, t_off, safe_ids, modes)
+
+
+def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, modes) -> dict:
+    """The reaction keys from the truth log's mode column (at its rows' resolution)."""
+    t = np.asarray(ts["t_s"], dtype=float)
     after = t >= t_on - 1e-9
     safe = np.isin(mode, safe_ids) & after
     out = {"fault_detected": bool(safe.any()), "fault_detect_ms": -1.0, "fault_safe_state": "",
@@ -61,7 +163,7 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...]) -> dict
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
     if safe.any():
         first = int(np.argmax(safe))
-        out["fault_detect_ms"] = round((t[first] - t_on) * 1e3, 3)
+        out["fault_detect_ms"] = round(float(t[first] - t_on) * 1e3, 3)
         out["fault_safe_state"] = modes[mode[first]]
         out["fault_safe_ms"] = round(float(safe.sum()) * dt * 1e3, 3)
     before = np.nonzero(~after)[0]
@@ -70,7 +172,7 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...]) -> dict
         if not len(off_nominal):
             out["fault_recover_ms"] = 0.0
         elif off_nominal[-1] + 1 < len(t) and t[-1] >= t_off - 1e-9:
-            out["fault_recover_ms"] = round(max(0.0, t[off_nominal[-1] + 1] - t_off) * 1e3, 3)
+            out["fault_recover_ms"] = round(max(0.0, float(t[off_nominal[-1] + 1] - t_off)) * 1e3, 3)
     return out
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from tools.campaign import results
 from tools.campaign.execute import fault_keys, set_args, setting_text
+from tools.campaign.faults import fsw_events
 from tools.campaign.results import FIXED
 from tools.errors import UsageError
 
@@ -47,7 +48,7 @@ def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
     csv = dest / "timeseries.csv"
     digest = hashlib.sha256(csv.read_bytes()).hexdigest() if csv.exists() else None
     sc = scenario.load(row["scenario"], {k: setting_text(v) for k, v in settings.items()})
-    summary.update(fault_keys(sc, summary, csv.read_bytes() if csv.exists() else b""))
+    summary.update(fault_keys(sc, summary, csv.read_bytes() if csv.exists() else b"", fsw_events(dest)))
     fixed = {name for name, _ in FIXED}
     keys = [k for k in row if k not in fixed and not k.startswith("set.")]
     diffs = [f"{k}: row {row[k]!r}, re-flown {summary.get(k)!r}" for k in keys if not _same(row[k], summary.get(k))]

@@ -46,3 +46,71 @@ def test_a_fault_row_passes_only_with_the_reaction_its_set_requires():
     assert ok["summary"]["fault_safe_state"] == "FAILSAFE" and ok["summary"]["injected_delayed"] == 100
     late = execute.fly(row, "inprocess", {"fault_detect_ms": [0.0, 4.0]}, None, scenario_criteria=False)
     assert not late["passed"] and late["criteria"] == {"fault_detect_ms": False}
+
+
+# --- the reaction read from the fsw's own mode changes (its events), not from the truth log ---
+
+MRV_MODES = ("COAST", "INNER", "GUIDE", "FAILSAFE")  # fsw/apps/mrv/modes.py
+
+
+def test_a_safe_mode_between_two_log_rows_is_read_from_the_events():
+    # an mrv-like 10 ms log that shows GUIDE throughout, and events of a FAILSAFE over ticks
+    # 805..809 only (one 5 ms step of its mode logic): onset 803 ms, window 10 ms
+    ts = {"t_s": np.arange(0, 1.0, 0.01), "fsw_mode": np.full(100, 2)}
+    events = [(0, "GUIDE: outer loop and guidance on"), (805, "FAILSAFE: IMU stale or corrupt, elevons to trim"),
+              (810, "GUIDE: outer loop and guidance on")]
+    window = {"fault.kind": "bitflip", "fault.from_s": 0.803, "fault.for_s": 0.010}
+    assert reaction(ts, window, "mrv", MRV_MODES)["fault_detected"] is False  # the log alone misses it
+    assert reaction(ts, window, "mrv", MRV_MODES, events, 1000) == {
+        "fault_detected": True, "fault_detect_ms": 2.0, "fault_safe_state": "FAILSAFE",
+        "fault_safe_ms": 5.0, "fault_recover_ms": 0.0}
+    # a new reason for the same mode is no change; an event list cut at KEPT falls back to the log
+    events.insert(2, (807, "FAILSAFE: again"))
+    assert reaction(ts, window, "mrv", MRV_MODES, events, 1000)["fault_safe_ms"] == 5.0
+    assert reaction(ts, window, "mrv", MRV_MODES, events * 400, 1000)["fault_detected"] is False
+
+
+def _mrv_one_corrupt_imu_frame() -> tuple[dict, int]:
+    """An mrv row whose window holds exactly one IMU frame, flipped on the wire (E2E catches
+    it), placed between two 10 ms log rows; and the IMU's period in ticks (its DBC cycle time)."""
+    from plant_sim import main as plant_main
+    from tools import scenario
+
+    settings = {"run.duration_s": 0.3, "fault.silence_from_s": -1.0, "fault.sensor_frame": "IMU",
+                "fault.kind": "bitflip", "fault.bits": 2, "fault.every": 1, "fault.from_s": 0.203, "fault.for_s": 0.005}
+    sc = scenario.load("mrv_imu_loss", {k: execute.setting_text(v) for k, v in settings.items()})
+    _, codec = plant_main.build("mrv", sc.plant, None)
+    return {"run_id": "mrv1", "scenario": "mrv_imu_loss", "settings": settings}, round(codec.cycle_time_s("IMU") / 1e-3)
+
+
+def test_mrv_one_step_failsafe_off_the_log_rows_is_detected_in_process_and_over_two_processes():
+    # fsw/apps/mrv/app.py: FAILSAFE while the IMU is corrupt, GUIDE again on the next good frame.
+    # The one frame of [203, 208) ms is the IMU's at 205 ms (every 5 ms: DBC cycle time): FAILSAFE
+    # at 205, 2 ms after the onset, for one IMU period, GUIDE at 210, 2 ms after the window. The
+    # 10 ms truth log has rows at 200 and 210 only: read from it, nothing was detected (before).
+    row, imu_every = _mrv_one_corrupt_imu_frame()
+    first = -(-203 // imu_every) * imu_every
+    want = {"fault_detected": True, "fault_detect_ms": float(first - 203), "fault_safe_state": "FAILSAFE",
+            "fault_safe_ms": float(imu_every), "fault_recover_ms": float(first + imu_every - 208)}
+    for how in ("inprocess", "bus"):
+        got = execute.fly(row, how, {}, None, scenario_criteria=False)["summary"]
+        assert {k: got[k] for k in want} == want, how
+        assert (got["injected_corrupted"], got["integrity_errors"]) == (1, 1), how
+
+
+def test_on_a_1_ms_log_the_events_and_the_truth_log_give_the_same_reaction():
+    # seed 000 logs every tick: both reads must agree, row for row (two independent paths)
+    import io
+
+    from tools import apps, scenario
+    from tools.summary import load_timeseries
+
+    for extra in ({"fault.kind": "delay", "fault.ticks": "20", "fault.from_s": "0.1", "fault.for_s": "0.1"},
+                  {"fault.kind": "bitflip", "fault.every": "10", "fault.from_s": "0.1", "fault.for_s": "0.1"},
+                  {"fault.fsw_restart_s": "0.1", "fault.silence_from_s": "0.1", "fault.silence_for_s": "0.1"}):
+        sc = scenario.load("rv_roll_const_q", {"run.duration_s": "0.3", **extra})
+        buf = io.StringIO()
+        s = execute.in_process_summary(sc, buf)
+        ts = load_timeseries(io.StringIO(buf.getvalue()))
+        from_events = reaction(ts, sc.plant, "rv_roll", MODES, s["fsw_events"], s["ticks"])
+        assert from_events == reaction(ts, sc.plant, "rv_roll", MODES) and from_events["fault_detected"], extra
