@@ -55,22 +55,21 @@ import math
 
 from fsw.apps.mrv.controller import MrvController
 from fsw.apps.mrv.fast_loop import DET_MAX_NONE, DET_NONE
-from fsw.apps.mrv.modes import FAILSAFE, GUIDE, INNER, MODES
+from fsw.apps.mrv.modes import COAST, FAILSAFE, GUIDE, INNER, MODES
 from fsw.apps.mrv.recorder import CommandRecorder
 from fsw.apps.mrv.scales import (ANGLE_Q, DCM_IN_FRAC, DEFL_Q, H_IN_FRAC, HDOT_IN_FRAC, NMAT_Q,
                                  QBAR_IN_FRAC, RATE_IN_FRAC, RATE_Q, VEL_IN_FRAC)
 from fsw.apps.mrv.sequence import ManoeuvreSequence
 from fsw.apps.mrv.slow_loop import CONSTANT, SCHEDULED, WN_MAX_RAD_S, WN_QBAR_HI_PSF, WN_QBAR_LO_PSF
+from fsw.apps.app_base import (BASE_HZ, MAV_SEVERITY_NOTICE, MAV_SEVERITY_WARNING, TELEMETRY_KEYS,
+                               FlightApp, deadline_ticks, telemetry_rate_param, telemetry_rate_problem)
 from fsw.contract import check_build
-from fsw.events import EventLog
-from fsw.executive import Executive, RateGroup
+from fsw.executive import RateGroup
 from fsw.health import SAMPLE_MASK, InputMonitor, sample_tick
 from fsw.params import BOOT, DESIGN, ParamDef, ParamTable
 
 APP = "mrv"
-BASE_HZ = 1000
 FAST_DIV, SLOW_DIV, GUIDANCE_DIV = 5, 10, 50
-MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_IMU, HEALTH_INS, HEALTH_AIR = 1, 2, 4
 ELEVON_FRAC = 16          #: ELEVON_A/B deflections: 2^-16 rad per count
 HEADING_BITS = 16         #: INS_C33.PSI: heading, 2^-16 turn per count (BAM16, unsigned)
@@ -112,7 +111,7 @@ PARAMS = [
     ParamDef("MAN_ROLL_RATE", 0.0, 0.0, 90.0, "deg/s", "slow-roll rate (Figure 7-17)"),
     ParamDef("HLTH_IMU_TMO", 0.012, 0.006, 0.1, "s", "IMU frame deadline (two 5 ms frames missed)"),
     ParamDef("HLTH_INS_TMO", 0.03, 0.011, 1.0, "s", "INS / air-data frame deadline"),
-    ParamDef("TLM_HZ", 20, 1, 100, "Hz", "telemetry stream rate (must divide 1000)", integer=True),
+    telemetry_rate_param(20),
 ]
 
 #: scenario keys (``hil run --set``) that map onto parameters of this app
@@ -127,7 +126,7 @@ SCENARIO_KEYS = {
     "guidance.wh_rad_s": "GUID_WH", "manoeuvre.kind": "MAN_KIND", "manoeuvre.t0_s": "MAN_T0",
     "manoeuvre.dt_s": "MAN_DT", "manoeuvre.roll_rate_deg_s": "MAN_ROLL_RATE",
     "control.imu_deadline_s": "HLTH_IMU_TMO", "control.ins_deadline_s": "HLTH_INS_TMO",
-    "telemetry.rate_hz": "TLM_HZ",
+    **TELEMETRY_KEYS,
 }
 
 #: plant settings (scenario keys) the flight software is given too, as these parameters: the
@@ -181,8 +180,9 @@ MAN_PARAMS = frozenset({"MAN_KIND", "MAN_T0", "MAN_DT", "MAN_ROLL_RATE"})
 def check_params(v: dict[str, float]) -> str | None:
     """Cross-parameter checks: telemetry divisor, phase altitudes in order, wn break points
     in order."""
-    if BASE_HZ % int(v["TLM_HZ"]):
-        return f"TLM_HZ={v['TLM_HZ']:g} must divide the base rate {BASE_HZ} Hz"
+    why = telemetry_rate_problem(v)
+    if why:
+        return why
     if v["MODE_OUTER_H"] > v["MODE_INNER_H"]:
         return "MODE_OUTER_H must not be above MODE_INNER_H (the inner loop comes on first)"
     if v["CTRL_WN_QLO"] >= v["CTRL_WN_QHI"]:
@@ -202,19 +202,17 @@ def build(params: ParamTable, telemetry, codec, tables) -> "MrvApp":
     return MrvApp(params, telemetry, tables)
 
 
-class MrvApp:
+class MrvApp(FlightApp):
     """The app's state, tasks and frame mapping; driven by :class:`fsw.node.FswNode`."""
 
     rx_names = RX_NAMES
+    MODES = MODES
+    FLYING_MODES = HEALTHY_MODES = (COAST, INNER, GUIDE)   # every mode but FAILSAFE
+    FAILSAFE_MODE = FAILSAFE
+    LOAD_GROUP, LOAD_HZ = 2, BASE_HZ // FAST_DIV   # the fast group (200 Hz)
 
     def __init__(self, params: ParamTable, telemetry, tables) -> None:
-        self.params = params
-        self.tables = tables
-        self.tlm = telemetry
-        self.period_s = 1.0 / BASE_HZ
-        self.tick = -1
-        self.log = EventLog(telemetry)
-        self.events = self.log.events  # (tick, text), the first KEPT of the run
+        super().__init__(params, telemetry, tables)
         self.p = self.q = self.r = 0
         self.u = self.v = self.w = self.vh = 0
         self.c31, self.c32, self.c33 = 0, 0, 1 << DCM_IN_FRAC
@@ -241,11 +239,10 @@ class MrvApp:
                                       v["CTRL_WN_MAX"], v["CTRL_WN_QLO"], v["CTRL_WN_QHI"])
         self.ctrl.guide.configure(v["GUID_H_CMD"], v["GUID_WH"], v["GUID_ZH"], v["GUID_ALPHA_LIM"])
         self.mode = self.ctrl.modes.mode
-        self.mode_changes = 0
         self.recorder = CommandRecorder(GUIDANCE_DIV)
         self.seq = ManoeuvreSequence(int(v["MAN_KIND"]), round(v["MAN_T0"] * BASE_HZ),
                                      round(v["MAN_DT"] * BASE_HZ), v["MAN_ROLL_RATE"], BASE_HZ)
-        imu, ins = self._ticks(v["HLTH_IMU_TMO"]), self._ticks(v["HLTH_INS_TMO"])
+        imu, ins = deadline_ticks(v["HLTH_IMU_TMO"]), deadline_ticks(v["HLTH_INS_TMO"])
         self.monitors = {name: InputMonitor(name, imu if name in _IMU_FRAMES else ins)
                          for name in SENSOR_FRAMES}
         self.mon_imu = self.monitors["IMU"]
@@ -254,31 +251,22 @@ class MrvApp:
         self.sample_monitors = {name: InputMonitor(name, imu if name == "IMU" else ins)
                                 for name, _ in SAMPLES}
         self._smons = tuple(self.sample_monitors[name] for name, _ in SAMPLES)
-        self.executive = Executive([
-            RateGroup("guidance", self._guidance, GUIDANCE_DIV, 0, budget_us=2000),
-            RateGroup("slow", self._slow, SLOW_DIV, 0, budget_us=2000),
-            RateGroup("fast", self._fast, FAST_DIV, 0, budget_us=1000),
-            RateGroup("telemetry", self._telemetry, BASE_HZ // int(v["TLM_HZ"]), 0, budget_us=3000),
-            RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
-        ], between_ticks=self.apply_param_changes)
         self._elevon_a = {"MODE": 0, "D_R": 0, "D_L": 0}
         self._elevon_b = {"SAT": 0, "D_T": 0, "D_B": 0}
         self._tx = (("ELEVON_A", self._elevon_a), ("ELEVON_B", self._elevon_b))
-        params.start_flight()
-
-    @staticmethod
-    def _ticks(seconds: float) -> int:
-        return max(1, round(seconds * BASE_HZ))
+        self._start([
+            RateGroup("guidance", self._guidance, GUIDANCE_DIV, 0, budget_us=2000),
+            RateGroup("slow", self._slow, SLOW_DIV, 0, budget_us=2000),
+            RateGroup("fast", self._fast, FAST_DIV, 0, budget_us=1000),
+            RateGroup("telemetry", self._telemetry, self.telemetry_divisor(), 0, budget_us=3000),
+            RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
+        ])
 
     # -- parameters, applied between ticks ------------------------------------------------
 
-    def apply_param_changes(self) -> None:
+    def _apply(self, changed: set[str], v: dict[str, float]) -> None:
         """Between ticks: apply exactly the changed parameters through the laws' configure
         methods; states, latches and counters are kept."""
-        if not self.params.pending:
-            return
-        changed = self.params.take_changes()
-        v = self.params.values()
         c = self.ctrl
         if changed & FAST_PARAMS:
             c.fast_loop.configure((v["CTRL_KP"], v["CTRL_KQ"], v["CTRL_KR"]), v["CTRL_LIM"])
@@ -293,15 +281,12 @@ class MrvApp:
                                round(v["MAN_DT"] * BASE_HZ), v["MAN_ROLL_RATE"], BASE_HZ)
         if "HLTH_IMU_TMO" in changed:
             for name in _IMU_FRAMES:
-                self.monitors[name].deadline_ticks = self._ticks(v["HLTH_IMU_TMO"])
-            self.sample_monitors["IMU"].deadline_ticks = self._ticks(v["HLTH_IMU_TMO"])
+                self.monitors[name].deadline_ticks = deadline_ticks(v["HLTH_IMU_TMO"])
+            self.sample_monitors["IMU"].deadline_ticks = deadline_ticks(v["HLTH_IMU_TMO"])
         if "HLTH_INS_TMO" in changed:
             for name, m in list(self.monitors.items()) + list(self.sample_monitors.items()):
                 if name not in _IMU_FRAMES:
-                    m.deadline_ticks = self._ticks(v["HLTH_INS_TMO"])
-        if "TLM_HZ" in changed:
-            self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
-        self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
+                    m.deadline_ticks = deadline_ticks(v["HLTH_INS_TMO"])
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -344,11 +329,6 @@ class MrvApp:
         self.valid[i] = signals.get("STATUS", 0) & 1
         self.sample[i] = signals["SAMPLE_TICK"]
         self.pending[i] = 1
-
-    def on_corrupt(self, name: str) -> None:
-        mon = self.monitors.get(name)
-        if mon is not None:
-            mon.corrupt()
 
     # -- tasks ------------------------------------------------------------------------------
 
@@ -465,12 +445,7 @@ class MrvApp:
         self.log.record(tick, MAV_SEVERITY_WARNING if (mode == FAILSAFE or stale) else MAV_SEVERITY_NOTICE,
                         text)
 
-    def _telemetry(self, tick: int) -> None:
-        tlm = self.tlm
-        if tlm is None:
-            return
-        self.log.flush()
-        ms = tick * 1000 // BASE_HZ
+    def _send_telemetry(self, tlm, ms: int, tick: int) -> None:
         c = self.ctrl
         fl = c.flow
         a, rq = ANGLE_Q.lsb, 2.0**-RATE_IN_FRAC
@@ -490,21 +465,6 @@ class MrvApp:
                             ("d_r", d[0] * DEFL_Q.lsb), ("d_l", d[1] * DEFL_Q.lsb),
                             ("d_t", d[2] * DEFL_Q.lsb), ("d_b", d[3] * DEFL_Q.lsb)):
             tlm.named_value_float(ms, name, value)
-
-    def _heartbeat(self, tick: int) -> None:
-        tlm = self.tlm
-        if tlm is None:
-            return
-        self.log.flush()
-        self.log.deadlines(tick * 1000 // BASE_HZ, self.executive.misses_total)
-        tlm.heartbeat(MODES[self.mode], self.mode != FAILSAFE, self.mode == FAILSAFE)
-        fast = self.executive.groups[2]
-        load = fast.last_ns * (BASE_HZ // FAST_DIV) // 1_000_000
-        corrupt = sum(m.corrupt_frames for m in self.monitors.values())
-        stale = sum(m.stale_ticks for m in self.monitors.values())
-        tlm.sys_status(self.mode != FAILSAFE, min(1000, load), corrupt,
-                       min(10000, stale * 1000 // max(1, tick + 1)))
-        tlm.poll()
 
     # -- outputs ----------------------------------------------------------------------------
 
@@ -537,9 +497,7 @@ class MrvApp:
         c = self.ctrl
         return {"mode": MODES[self.mode], "mode_changes": self.mode_changes,
                 **self.log.stats(),
-                "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
-                                  "corrupt_frames": m.corrupt_frames, "out_of_order": m.out_of_order}
-                           for name, m in self.monitors.items()},
+                "inputs": self.input_stats(),
                 "samples": {**{name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
                                       "mismatches": self.mismatches[i]}
                                for i, (name, m) in enumerate(self.sample_monitors.items())},

@@ -37,9 +37,10 @@ angle (``STEER_POS.DELTA_S``) differs from the model by more than ``STR_FAIL_TOL
 from __future__ import annotations
 
 
+from fsw.apps.app_base import (BASE_HZ, MAV_SEVERITY_NOTICE, MAV_SEVERITY_WARNING, TELEMETRY_KEYS,
+                               FlightApp, deadline_ticks, telemetry_rate_param, telemetry_rate_problem)
 from fsw.contract import check_build
-from fsw.events import EventLog
-from fsw.executive import Executive, RateGroup
+from fsw.executive import RateGroup
 from fsw.health import InputMonitor, sample_tick
 from fsw.apps.rollout.antiskid import TORQUE_Q, WHEEL_LSB
 from fsw.apps.rollout.brake_pressure import PRESS_FRAC, PRESS_LSB_BAR, SPOOL_LSB_M
@@ -56,10 +57,8 @@ from fsw.params import DESIGN, ParamDef, ParamTable
 APP = "rollout"
 MODES = ("INIT", "ACTIVE", "DEGRADED", "SAFE")
 INIT, ACTIVE, DEGRADED, SAFE = 0, 1, 2, 3
-BASE_HZ = 1000
 GUIDANCE_HZ = 100         #: Table 4.1: ground path loop (INS rate)
 GUIDANCE_DIV = BASE_HZ // GUIDANCE_HZ
-MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_WHEELS, HEALTH_PRESS, HEALTH_INS, HEALTH_STEER_FAIL = 1, 2, 4, 8
 #: reasons behind the mode (bits, internal)
 WHY_WHEELS, WHY_PRESS, WHY_INS, WHY_STEER_FAILED, WHY_STEER_POS, WHY_DISABLED = 1, 2, 4, 8, 16, 32
@@ -99,7 +98,7 @@ PARAMS = [
     ParamDef("STR_FAIL_TIME", 0.3, 0.01, 5.0, "s", "steering monitor: time beyond tolerance"),
     ParamDef("HLTH_FAST_TMO", 0.003, 0.001, 0.1, "s", "wheel/pressure/steer frame deadline"),
     ParamDef("HLTH_INS_TMO", 0.03, 0.01, 1.0, "s", "INS frame deadline"),
-    ParamDef("TLM_HZ", 20, 1, 100, "Hz", "telemetry stream rate (must divide 1000)", integer=True),
+    telemetry_rate_param(20),
 ]
 
 #: scenario keys (``hil run --set``) that map onto parameters of this app
@@ -113,7 +112,7 @@ SCENARIO_KEYS = {
     "control.rudder_limit_rad": "RUD_LIM", "control.diff_torque_limit_nm": "DIFF_LIM",
     "control.psi_cmd_limit_rad": "GP_PSI_LIM", "control.psi_cmd_tau_s": "GP_CMD_TAU", "control.psi_slew_rad_s": "GP_PSI_SLEW", "control.psi_ref_wn_rad_s": "GP_PSI_WN", "control.steer_fail_tol_rad": "STR_FAIL_TOL",
     "control.steer_fail_time_s": "STR_FAIL_TIME", "control.fast_deadline_s": "HLTH_FAST_TMO",
-    "control.ins_deadline_s": "HLTH_INS_TMO", "telemetry.rate_hz": "TLM_HZ",
+    "control.ins_deadline_s": "HLTH_INS_TMO", **TELEMETRY_KEYS,
 }
 
 RX_NAMES = ("TICK", "WHEEL_SPEED", "WHEEL_NOSE", "BRAKE_PRESS", "STEER_POS", "INS_NAV", "INS_VEL", "INS_POS")
@@ -156,8 +155,9 @@ CHAIN_PARAMS = frozenset({"CTRL_SLIP", "AS_KP", "AS_KI", "AS_RISE", "BRK_TMAX", 
 
 def check_params(v: dict[str, float]) -> str | None:
     """Cross-parameter checks: telemetry divisor, roll-off below Nyquist, representable limits."""
-    if BASE_HZ % int(v["TLM_HZ"]):
-        return f"TLM_HZ={v['TLM_HZ']:g} must divide the base rate {BASE_HZ} Hz"
+    why = telemetry_rate_problem(v)
+    if why:
+        return why
     if v["STR_LIM"] > 3.2767 or v["RUD_LIM"] > 3.2767:
         return "steering/rudder limits must fit the STEER_CMD range (3.2767 rad)"
     if v["STR_FAIL_TOL"] >= v["STR_LIM"]:
@@ -178,23 +178,19 @@ def build(params: ParamTable, telemetry, codec, tables) -> "RolloutApp":
     return RolloutApp(params, telemetry, tables)
 
 
-class RolloutApp:
+class RolloutApp(FlightApp):
     """The app's state, tasks and frame mapping; driven by :class:`fsw.node.FswNode`."""
 
     rx_names = RX_NAMES
+    MODES = MODES
+    FLYING_MODES, FAILSAFE_MODE, HEALTHY_MODES = (ACTIVE, DEGRADED), SAFE, (INIT, ACTIVE)
+    STALE_INPUTS = 5
     #: what the law chain is built with; see :meth:`use_chain`
     chain_factory = RolloutChain
 
     def __init__(self, params: ParamTable, telemetry, tables) -> None:
-        self.params = params
-        self.tables = tables
-        self.tlm = telemetry
-        self.period_s = 1.0 / BASE_HZ
+        super().__init__(params, telemetry, tables)
         self.mode = INIT
-        self.mode_changes = 0
-        self.log = EventLog(telemetry)
-        self.events = self.log.events  # (tick, text), the first KEPT of the run
-        self.tick = -1
         # raw inputs (wire integers) and their STATUS valid bits
         self.w_left = self.w_right = self.w_nose = 0
         self.p_left = self.p_right = 0
@@ -212,7 +208,7 @@ class RolloutApp:
         self.why = 0
         v = params.values()
         self.chain = self.chain_factory(chain_config(v), tables)
-        fast, slow = self._ticks(v["HLTH_FAST_TMO"]), self._ticks(v["HLTH_INS_TMO"])
+        fast, slow = deadline_ticks(v["HLTH_FAST_TMO"]), deadline_ticks(v["HLTH_INS_TMO"])
         self.mon_wheels = InputMonitor("wheel speeds", fast)
         self.mon_press = InputMonitor("brake pressures", fast)
         self.mon_steer = InputMonitor("steering position", fast)
@@ -232,19 +228,14 @@ class RolloutApp:
         self._valve_cmd = {"MODE": INIT, "XV_LEFT": 0, "XV_RIGHT": 0}
         self._steer_cmd = {"AXES": 0, "DELTA_S": 0, "DELTA_R": 0}
         self._tx = (("VALVE_CMD", self._valve_cmd), ("STEER_CMD", self._steer_cmd))
-        self.executive = Executive([
+        self._start([
             RateGroup("control", self._control, 1, 0, budget_us=500),
             RateGroup("guidance", self._guidance, GUIDANCE_DIV, 0, budget_us=1000),
-            RateGroup("telemetry", self._telemetry, BASE_HZ // int(v["TLM_HZ"]), 0, budget_us=2000),
+            RateGroup("telemetry", self._telemetry, self.telemetry_divisor(), 0, budget_us=2000),
             RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
-        ], between_ticks=self.apply_param_changes)
-        params.start_flight()
+        ])
 
     # -- parameters, applied between ticks ------------------------------------------------
-
-    @staticmethod
-    def _ticks(seconds: float) -> int:
-        return max(1, round(seconds * BASE_HZ))
 
     def _set_brake_on_and_axes(self, v: dict[str, float]) -> None:
         self.brake_on_ticks = round(v["CTRL_BRAKE_ON"] * BASE_HZ)
@@ -252,16 +243,12 @@ class RolloutApp:
                              | (AXIS_RUDDER if v["AX_RUDDER_EN"] else 0)
                              | (AXIS_DIFF if v["AX_DIFF_EN"] else 0))
 
-    def apply_param_changes(self) -> None:
-        """Between ticks (after the rate groups, outside their budgets): apply exactly the
+    def _apply(self, changed: set[str], v: dict[str, float]) -> None:
+        """Between ticks (:meth:`FlightApp.apply_param_changes`): apply exactly the
         parameters that changed, by the integer quantities they amount to (gains re-scaled,
         limits and deadlines in counts and ticks). Every filter state, health monitor, latch
         (steering failure, nose-wheel failure, touchdown) and counter is kept; the mode does
         not pass through a safe state."""
-        if not self.params.pending:
-            return
-        changed = self.params.take_changes()
-        v = self.params.values()
         if changed & CHAIN_PARAMS:
             self.chain.configure(chain_config(v))
         if changed & {"AS_RE", "AS_RN", "AS_NOSE_TOL"}:
@@ -270,14 +257,11 @@ class RolloutApp:
             self.steer_mon.configure(v["STR_FAIL_TOL"], v["STR_FAIL_TIME"], v["STR_RATE"], v["STR_SAT"])
         if "HLTH_FAST_TMO" in changed:
             for m in (self.mon_wheels, self.mon_nose, self.mon_press, self.mon_steer):
-                m.deadline_ticks = self._ticks(v["HLTH_FAST_TMO"])
+                m.deadline_ticks = deadline_ticks(v["HLTH_FAST_TMO"])
         if "HLTH_INS_TMO" in changed:
             for m in (self.mon_nav, self.mon_vel, self.mon_pos):
-                m.deadline_ticks = self._ticks(v["HLTH_INS_TMO"])
-        if "TLM_HZ" in changed:
-            self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
+                m.deadline_ticks = deadline_ticks(v["HLTH_INS_TMO"])
         self._set_brake_on_and_axes(v)
-        self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
 
     def use_chain(self, factory) -> None:
         """Swap the law chain (e.g. for the float reference of the tests): ``factory(ChainConfig)``
@@ -322,11 +306,6 @@ class RolloutApp:
             self.y, self.x = signals["Y"], signals["X"]
             self.v_pos = valid
         mon.arrived(t)
-
-    def on_corrupt(self, name: str) -> None:
-        mon = self.monitors.get(name)
-        if mon is not None:
-            mon.corrupt()
 
     # -- tasks ------------------------------------------------------------------------------
 
@@ -462,12 +441,7 @@ class RolloutApp:
         severity = MAV_SEVERITY_WARNING if mode in (SAFE, DEGRADED) else MAV_SEVERITY_NOTICE
         self.log.record(tick, severity, text)
 
-    def _telemetry(self, tick: int) -> None:
-        tlm = self.tlm
-        if tlm is None:
-            return
-        self.log.flush()
-        ms = tick * 1000 // BASE_HZ
+    def _send_telemetry(self, tlm, ms: int, tick: int) -> None:
         ch = self.chain
         tlm.attitude(ms, 0.0, 0.0, self.psi * HEADING_LSB_RAD, 0.0, 0.0, self.r * HEADING_LSB_RAD)
         tq = TORQUE_Q.lsb
@@ -485,21 +459,6 @@ class RolloutApp:
                             ("ctl_us", g[0].last_ns / 1e3), ("gd_us", g[1].last_ns / 1e3),
                             ("ctl_miss", float(g[0].misses)), ("gd_miss", float(g[1].misses))):
             tlm.named_value_float(ms, name, value)
-
-    def _heartbeat(self, tick: int) -> None:
-        tlm = self.tlm
-        if tlm is None:
-            return
-        self.log.flush()
-        self.log.deadlines(tick * 1000 // BASE_HZ, self.executive.misses_total)
-        tlm.heartbeat(MODES[self.mode], self.mode in (ACTIVE, DEGRADED), self.mode == SAFE)
-        control = self.executive.groups[0]
-        load = control.last_ns * BASE_HZ // 1_000_000
-        corrupt = sum(m.corrupt_frames for m in self.monitors.values())
-        stale = sum(m.stale_ticks for m in self.monitors.values())
-        tlm.sys_status(self.mode in (ACTIVE, INIT), min(1000, load), corrupt,
-                       min(10000, stale * 1000 // max(1, 5 * (tick + 1))))
-        tlm.poll()
 
     # -- outputs ----------------------------------------------------------------------------
 
@@ -534,9 +493,7 @@ class RolloutApp:
                                     "active": bool(self.axes & AXIS_RUDDER)},
                          "diff_brakes": {"enabled": bool(self.axes_enabled & AXIS_DIFF),
                                          "active": bool(self.axes & AXIS_DIFF)}},
-                "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
-                                  "corrupt_frames": m.corrupt_frames, "out_of_order": m.out_of_order}
-                           for name, m in self.monitors.items()},
+                "inputs": self.input_stats(),
                 "saturations": ch.saturations(),
                 "timing": self.executive.stats(),
                 "params": self.params.values()}

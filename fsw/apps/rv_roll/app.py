@@ -24,8 +24,9 @@ from __future__ import annotations
 
 import math
 
-from fsw.events import EventLog
-from fsw.executive import Executive, RateGroup
+from fsw.apps.app_base import (BASE_HZ, MAV_SEVERITY_NOTICE, MAV_SEVERITY_WARNING, TELEMETRY_KEYS,
+                               FlightApp, deadline_ticks, telemetry_rate_param, telemetry_rate_problem)
+from fsw.executive import RateGroup
 from fsw.health import InputMonitor, sample_tick
 from fsw.apps.rv_roll.roll_angle import RollAngleIntegrator
 from fsw.apps.rv_roll.switching import RATE_Q, RollSwitchingConfig, RollSwitchingLaw
@@ -34,8 +35,6 @@ from fsw.params import ParamDef, ParamTable
 APP = "rv_roll"
 MODES = ("INIT", "ACTIVE", "FAILSAFE")
 INIT, ACTIVE, FAILSAFE = 0, 1, 2
-BASE_HZ = 1000
-MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 
 PARAMS = [
     ParamDef("CTRL_PA", 8.0, -200.0, 200.0, "rad/s", "switch: CCW pair on when p falls to pa"),
@@ -45,8 +44,7 @@ PARAMS = [
     ParamDef("CTRL_TSD", 0.0, 0.0, 1.0, "s", "switching dead time T_sd (eq 29-34)"),
     ParamDef("HLTH_RATE_TMO", 0.005, 0.001, 1.0, "s", "roll-rate frame freshness deadline"),
     ParamDef("HLTH_AUX_TMO", 0.05, 0.01, 5.0, "s", "thrust/air-data frame freshness deadline"),
-    ParamDef("TLM_HZ", 50.0, 1.0, 100.0, "Hz", "telemetry stream rate (must divide 1000)",
-             integer=True),
+    telemetry_rate_param(50),
 ]
 
 #: scenario keys (``hil run --set``) that map onto parameters of this app
@@ -54,7 +52,7 @@ SCENARIO_KEYS = {
     "control.pa": "CTRL_PA", "control.pb": "CTRL_PB", "control.pc": "CTRL_PC",
     "control.pd": "CTRL_PD", "control.switch_dead_time_s": "CTRL_TSD",
     "control.rate_deadline_s": "HLTH_RATE_TMO", "control.aux_deadline_s": "HLTH_AUX_TMO",
-    "telemetry.rate_hz": "TLM_HZ",
+    **TELEMETRY_KEYS,
 }
 
 
@@ -70,9 +68,7 @@ def check_params(v: dict[str, float]) -> str | None:
                             round(v["CTRL_TSD"] * BASE_HZ))
     except ValueError as exc:
         return str(exc)
-    if BASE_HZ % int(v["TLM_HZ"]):
-        return f"TLM_HZ={v['TLM_HZ']:g} must divide the base rate {BASE_HZ} Hz"
-    return None
+    return telemetry_rate_problem(v)
 
 
 def new_param_table() -> ParamTable:
@@ -91,46 +87,42 @@ def build(params: ParamTable, telemetry, codec, tables=None) -> "RvRollApp":
                      aux_period_s=codec.cycle_time_s("THRUST_AIR"))
 
 
-class RvRollApp:
+class RvRollApp(FlightApp):
     """The app's state, tasks and frame mapping; driven by :class:`fsw.node.FswNode`."""
 
     rx_names = RX_NAMES
+    MODES = MODES
+    FLYING_MODES, FAILSAFE_MODE, HEALTHY_MODES = (ACTIVE,), FAILSAFE, (INIT, ACTIVE)
 
     def __init__(self, params: ParamTable, telemetry=None, rate_scale: float = RATE_Q.lsb,
                  thrust_scale: float = 0.01, qbar_scale: float = 2.0, aux_period_s: float = 0.01) -> None:
         if rate_scale != RATE_Q.lsb:
             raise ValueError(f"DBC roll-rate scale {rate_scale} differs from the law's {RATE_Q.lsb}")
-        self.params = params
-        self.tlm = telemetry
+        super().__init__(params, telemetry)
         self._thrust_scale = thrust_scale
         self._qbar_scale = qbar_scale
         self._impulse_lsb = thrust_scale * aux_period_s  # lbf s per unit of impulse_raw
-        self.period_s = 1.0 / BASE_HZ
         self.angle = RollAngleIntegrator(self.period_s)
         self.mode = INIT
-        self.mode_changes = 0
-        self.log = EventLog(telemetry)
-        self.events = self.log.events  # (tick, text), the first KEPT of the run
         self.p_raw = 0
         self.rate_valid = False
         self.thrust_raw = 0
         self.qbar_raw = 0
         self.impulse_raw = 0  # sum of 2|f| over THRUST_AIR frames, units of thrust LSB * frame
         self.u = 0
-        self.tick = -1
         # the frames tx_frames returns: made once here, their values updated in place
         self._valve_cmd = {"MODE": INIT, "VALVE": 0}
         self._tx = (("VALVE_CMD", self._valve_cmd),)
         self.law = RollSwitchingLaw(self._switch_config())
         self.rate_in = InputMonitor("roll rate", self._deadline("HLTH_RATE_TMO"))
         self.aux_in = InputMonitor("thrust/air data", self._deadline("HLTH_AUX_TMO"))
+        self.monitors = {"RATE_SENSOR": self.rate_in, "THRUST_AIR": self.aux_in}
         self._misses_seen = 0
-        self.executive = Executive([
+        self._start([
             RateGroup("control", self._control, 1, 0, budget_us=200),
-            RateGroup("telemetry", self._telemetry, self._tlm_divisor(), 0, budget_us=2000),
+            RateGroup("telemetry", self._telemetry, self.telemetry_divisor(), 0, budget_us=2000),
             RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
-        ], between_ticks=self.apply_param_changes)
-        params.start_flight()
+        ], status_monitors=(self.rate_in,))
 
     # -- parameters, applied between ticks ------------------------------------------------
 
@@ -140,27 +132,18 @@ class RvRollApp:
                                    p.get("CTRL_PD"), round(p.get("CTRL_TSD") * BASE_HZ))
 
     def _deadline(self, name: str) -> int:
-        return max(1, round(self.params.get(name) * BASE_HZ))
+        return deadline_ticks(self.params.get(name))
 
-    def _tlm_divisor(self) -> int:
-        return BASE_HZ // int(self.params.get("TLM_HZ"))
-
-    def apply_param_changes(self) -> None:
-        """Between ticks (after the rate groups, outside their budgets): apply exactly the
+    def _apply(self, changed: set[str], v: dict[str, float]) -> None:
+        """Between ticks (:meth:`FlightApp.apply_param_changes`): apply exactly the
         parameters that changed, by the integer quantities they amount to; the switch state,
         the health monitors and every counter are kept."""
-        if not self.params.pending:
-            return
-        changed = self.params.take_changes()
         if changed & {"CTRL_PA", "CTRL_PB", "CTRL_PC", "CTRL_PD", "CTRL_TSD"}:
             self.law.configure(self._switch_config())
         if "HLTH_RATE_TMO" in changed:
             self.rate_in.deadline_ticks = self._deadline("HLTH_RATE_TMO")
         if "HLTH_AUX_TMO" in changed:
             self.aux_in.deadline_ticks = self._deadline("HLTH_AUX_TMO")
-        if "TLM_HZ" in changed:
-            self.executive.set_divisor("telemetry", self._tlm_divisor())
-        self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -179,12 +162,6 @@ class RvRollApp:
             self.qbar_raw = signals["QBAR"]
             self.impulse_raw += 2 * abs(self.thrust_raw)
             self.aux_in.arrived(sample_tick(self.tick + 1, signals["SAMPLE_TICK"]))  # low 16 bits
-
-    def on_corrupt(self, name: str) -> None:
-        if name == "RATE_SENSOR":
-            self.rate_in.corrupt()
-        elif name == "THRUST_AIR":
-            self.aux_in.corrupt()
 
     # -- tasks ------------------------------------------------------------------------------
 
@@ -222,12 +199,7 @@ class RvRollApp:
         self.mode_changes += 1
         self.log.record(tick, severity, text)
 
-    def _telemetry(self, tick: int) -> None:
-        tlm = self.tlm
-        if tlm is None:
-            return
-        self.log.flush()
-        ms = tick * 1000 // BASE_HZ
+    def _send_telemetry(self, tlm, ms: int, tick: int) -> None:
         p = self.p_raw * RATE_Q.lsb
         tlm.attitude(ms, RollAngleIntegrator.to_rad(self.angle.phi), 0.0, 0.0, p, 0.0, 0.0)
         tlm.named_value_float(ms, "p", p)
@@ -236,19 +208,6 @@ class RvRollApp:
         tlm.named_value_float(ms, "qbar", self.qbar_raw * self._qbar_scale)
         tlm.named_value_float(ms, "impulse", self.impulse_raw * self._impulse_lsb)
         tlm.named_value_float(ms, "mode", float(self.mode))
-
-    def _heartbeat(self, tick: int) -> None:
-        tlm = self.tlm
-        if tlm is None:
-            return
-        self.log.flush()
-        self.log.deadlines(tick * 1000 // BASE_HZ, self.executive.misses_total)
-        tlm.heartbeat(MODES[self.mode], self.mode == ACTIVE, self.mode == FAILSAFE)
-        control = self.executive.groups[0]
-        load = control.last_ns * BASE_HZ // 1_000_000  # permille of the base period
-        tlm.sys_status(self.mode != FAILSAFE, min(1000, load), self.rate_in.corrupt_frames,
-                       min(10000, self.rate_in.stale_ticks * 1000 // max(1, tick + 1)))
-        tlm.poll()
 
     # -- outputs ----------------------------------------------------------------------------
 

@@ -42,9 +42,10 @@ from __future__ import annotations
 import math
 
 from fsw.apps.spin.laws import ACC_Q, FIN_Q, GAIN_NAMES, LAWS, RATE_Q, three_loop_table, two_loop_table
+from fsw.apps.app_base import (BASE_HZ, MAV_SEVERITY_NOTICE, MAV_SEVERITY_WARNING, TELEMETRY_KEYS,
+                               FlightApp, deadline_ticks, telemetry_rate_param, telemetry_rate_problem)
 from fsw.contract import check_build
-from fsw.events import EventLog
-from fsw.executive import Executive, RateGroup
+from fsw.executive import RateGroup
 from fsw.health import InputMonitor, sample_tick
 from fsw.params import BOOT, DESIGN, ParamDef, ParamTable
 from fsw.trig import cos_q30, sin_q30
@@ -54,8 +55,6 @@ MODES = ("INIT", "ACTIVE", "FAILSAFE")
 INIT, ACTIVE, FAILSAFE = 0, 1, 2
 TOPOLOGIES = ("2B", "2R", "3B", "3R")  # CTRL_TOPO value -> topology name (FIN_CMD.TOPOLOGY)
 GAIN_SETS = ("document", "design")     # CTRL_GAINS value -> gain set of the generated tables
-BASE_HZ = 1000
-MAV_SEVERITY_WARNING, MAV_SEVERITY_NOTICE, MAV_SEVERITY_INFO = 4, 5, 6
 HEALTH_ACC, HEALTH_RATE, HEALTH_ROLL = 1, 2, 4
 
 ACC_WIRE_FRAC = 11   # IMU_ACC.AY/AZ: 2**-11 G per count
@@ -81,13 +80,13 @@ PARAMS = [
              apply=BOOT),
     ParamDef("CMD_T0", 0.0, 0.0, 600.0, "s", "time the command steps on"),
     ParamDef("HLTH_IMU_TMO", 0.003, 0.001, 0.1, "s", "IMU / roll-angle frame deadline"),
-    ParamDef("TLM_HZ", 50, 1, 100, "Hz", "telemetry stream rate (must divide 1000)", integer=True),
+    telemetry_rate_param(50),
 ]
 
 #: scenario keys (``hil run --set``) that map onto parameters of this app
 SCENARIO_KEYS = {
     "control.topology": "CTRL_TOPO", "control.gains": "CTRL_GAINS", "control.cmd_g": "CMD_G",
-    "control.cmd_t0_s": "CMD_T0", "control.imu_deadline_s": "HLTH_IMU_TMO", "telemetry.rate_hz": "TLM_HZ",
+    "control.cmd_t0_s": "CMD_T0", "control.imu_deadline_s": "HLTH_IMU_TMO", **TELEMETRY_KEYS,
 }
 
 #: plant settings (scenario keys) the flight software is given too, as these parameters: the
@@ -109,10 +108,8 @@ LAW_PERIODS = {"IMU_ACC": 1.0 / BASE_HZ, "IMU_RATE": 1.0 / BASE_HZ, "ROLL": 1.0 
                "FIN_CMD": 1.0 / BASE_HZ}
 
 
-def check_params(v: dict[str, float]) -> str | None:
-    if BASE_HZ % int(v["TLM_HZ"]):
-        return f"TLM_HZ={v['TLM_HZ']:g} must divide the base rate {BASE_HZ} Hz"
-    return None
+#: cross-parameter checks: the telemetry divisor only
+check_params = telemetry_rate_problem
 
 
 def new_param_table() -> ParamTable:
@@ -127,21 +124,17 @@ def build(params: ParamTable, telemetry, codec, tables) -> "SpinApp":
     return SpinApp(params, telemetry, tables)
 
 
-class SpinApp:
+class SpinApp(FlightApp):
     """The app's state, tasks and frame mapping; driven by :class:`fsw.node.FswNode`."""
 
     rx_names = RX_NAMES
+    MODES = MODES
+    FLYING_MODES, FAILSAFE_MODE, HEALTHY_MODES = (ACTIVE,), FAILSAFE, (INIT, ACTIVE)
+    STALE_INPUTS = 3
 
     def __init__(self, params: ParamTable, telemetry, tables) -> None:
-        self.params = params
-        self.tables = tables
-        self.tlm = telemetry
-        self.period_s = 1.0 / BASE_HZ
+        super().__init__(params, telemetry, tables)
         self.mode = INIT
-        self.mode_changes = 0
-        self.log = EventLog(telemetry)
-        self.events = self.log.events  # (tick, text), the first KEPT of the run
-        self.tick = -1
         # raw inputs (wire integers), valid bits and sample ticks
         self.ay = self.az = self.q = self.r = 0
         self.phi = 0
@@ -159,7 +152,7 @@ class SpinApp:
         self.topology = int(v["CTRL_TOPO"])
         self.law = self.laws[self.topology]
         self._set_command(v)
-        deadline = self._ticks(v["HLTH_IMU_TMO"])
+        deadline = deadline_ticks(v["HLTH_IMU_TMO"])
         self.mon_acc = InputMonitor("IMU accelerations", deadline)
         self.mon_rate = InputMonitor("IMU rates", deadline)
         self.mon_roll = InputMonitor("roll angle", deadline)
@@ -168,33 +161,24 @@ class SpinApp:
         if telemetry is not None:
             for name in ("a_inplane", "a_outplane", "dP_deg", "dY_deg", "topology", "mode", "ctl_us"):
                 telemetry.register_named_value(name)
-        self.executive = Executive([
-            RateGroup("control", self._control, 1, 0, budget_us=500),
-            RateGroup("telemetry", self._telemetry, BASE_HZ // int(v["TLM_HZ"]), 0, budget_us=2000),
-            RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
-        ], between_ticks=self.apply_param_changes)
         # the frame tx_frames returns: made once here, its values updated in place
         self._fin_cmd = {"MODE": INIT, "DP": 0, "DY": 0, "TOPOLOGY": 0}
         self._tx = (("FIN_CMD", self._fin_cmd),)
-        params.start_flight()
+        self._start([
+            RateGroup("control", self._control, 1, 0, budget_us=500),
+            RateGroup("telemetry", self._telemetry, self.telemetry_divisor(), 0, budget_us=2000),
+            RateGroup("heartbeat", self._heartbeat, BASE_HZ, 0, budget_us=5000),
+        ])
 
     # -- parameters, applied between ticks ------------------------------------------------
-
-    @staticmethod
-    def _ticks(seconds: float) -> int:
-        return max(1, round(seconds * BASE_HZ))
 
     def _set_command(self, v: dict[str, float]) -> None:
         self.cmd_q = ACC_Q.from_float(v["CMD_G"])
         self.cmd_t0_tick = round(v["CMD_T0"] * BASE_HZ)
 
-    def apply_param_changes(self) -> None:
+    def _apply(self, changed: set[str], v: dict[str, float]) -> None:
         """Between ticks: apply exactly the parameters that changed. Every law keeps its
         state; a topology change switches which of the four (already built) laws flies."""
-        if not self.params.pending:
-            return
-        changed = self.params.take_changes()
-        v = self.params.values()
         if changed & {"CMD_G", "CMD_T0"}:
             self._set_command(v)
         if "CTRL_TOPO" in changed:
@@ -202,10 +186,7 @@ class SpinApp:
             self.law = self.laws[self.topology]
         if "HLTH_IMU_TMO" in changed:
             for m in self.monitors.values():
-                m.deadline_ticks = self._ticks(v["HLTH_IMU_TMO"])
-        if "TLM_HZ" in changed:
-            self.executive.set_divisor("telemetry", BASE_HZ // int(v["TLM_HZ"]))
-        self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
+                m.deadline_ticks = deadline_ticks(v["HLTH_IMU_TMO"])
 
     # -- inputs -----------------------------------------------------------------------------
 
@@ -229,11 +210,6 @@ class SpinApp:
             self.phi = phi
             self.v_roll = valid
         mon.arrived(t)
-
-    def on_corrupt(self, name: str) -> None:
-        mon = self.monitors.get(name)
-        if mon is not None:
-            mon.corrupt()
 
     # -- tasks ------------------------------------------------------------------------------
 
@@ -292,12 +268,7 @@ class SpinApp:
         ay, az = self.ay * 2.0 ** -ACC_WIRE_FRAC, self.az * 2.0 ** -ACC_WIRE_FRAC
         return s * ay + c * az, -(c * ay - s * az)
 
-    def _telemetry(self, tick: int) -> None:
-        tlm = self.tlm
-        if tlm is None:
-            return
-        self.log.flush()
-        ms = tick * 1000 // BASE_HZ
+    def _send_telemetry(self, tlm, ms: int, tick: int) -> None:
         rate = 2.0 ** -RATE_WIRE_FRAC
         tlm.attitude(ms, (self.phi * BAM32_RAD + math.pi) % (2 * math.pi) - math.pi, 0.0, 0.0,
                      self.dphi * BAM32_RAD * BASE_HZ, self.q * rate, self.r * rate)
@@ -311,21 +282,6 @@ class SpinApp:
                             ("mode", float(self.mode)),
                             ("ctl_us", self.executive.groups[0].last_ns / 1e3)):
             tlm.named_value_float(ms, name, value)
-
-    def _heartbeat(self, tick: int) -> None:
-        tlm = self.tlm
-        if tlm is None:
-            return
-        self.log.flush()
-        self.log.deadlines(tick * 1000 // BASE_HZ, self.executive.misses_total)
-        tlm.heartbeat(MODES[self.mode], self.mode == ACTIVE, self.mode == FAILSAFE)
-        control = self.executive.groups[0]
-        load = control.last_ns * BASE_HZ // 1_000_000
-        corrupt = sum(m.corrupt_frames for m in self.monitors.values())
-        stale = sum(m.stale_ticks for m in self.monitors.values())
-        tlm.sys_status(self.mode != FAILSAFE, min(1000, load), corrupt,
-                       min(10000, stale * 1000 // max(1, 3 * (tick + 1))))
-        tlm.poll()
 
     # -- outputs ----------------------------------------------------------------------------
 
@@ -354,9 +310,7 @@ class SpinApp:
                 "topology": TOPOLOGIES[self.topology],
                 "gains": {name: list(getattr(self.tables, name)) for name in GAIN_NAMES},  # flown: (value, frac)
                 **self.log.stats(),
-                "inputs": {name: {"stale_ticks": m.stale_ticks, "stale_episodes": m.stale_episodes,
-                                  "corrupt_frames": m.corrupt_frames, "out_of_order": m.out_of_order}
-                           for name, m in self.monitors.items()},
+                "inputs": self.input_stats(),
                 "sample_mismatches": self.sample_mismatches,
                 "timing": self.executive.stats(),
                 "params": self.params.values()}
