@@ -29,7 +29,8 @@ from plant_sim.mrv.level import level_flight_state
 from plant_sim.mrv.model import MrvPlant
 from plant_sim.mrv.sensors import Sensors
 from plant_sim.mrv.settings import SCHEMA, MrvSettings
-from plant_sim.faults import frame_fault_settings, frame_fault_values
+from plant_sim.faults import frame_fault_settings
+from plant_sim.model_io import ModelIO
 from plant_sim.settings import Setting
 
 APP = "mrv"
@@ -98,17 +99,13 @@ def build(values: dict, period_s: float, csv_file, codec) -> "MrvIO":
     return MrvIO(values, period_s, codec, csv_file)
 
 
-class MrvIO:
+class MrvIO(ModelIO):
     """Plant model plus its frame mapping; driven by :class:`plant_sim.node.PlantNode`."""
 
     rx_names = RX_NAMES
 
     def __init__(self, values: dict, dt_s: float, codec, csv_file=None) -> None:
-        why = check_settings(values)
-        if why:
-            raise ValueError(why)
-        self.values = values
-        self.dt = dt_s
+        super().__init__(values, dt_s, check_settings)
         self.settings = MrvSettings.from_overrides({k: values[k] for k in _SCHEMA_KEYS})
         self.plant = MrvPlant(self.settings, dt_s)
         if values["entry.level"]:
@@ -120,10 +117,7 @@ class MrvIO:
         else:
             self.cmd = [0.0, 0.0, 0.0, 0.0]
         self.sensors = Sensors(noise=bool(values["sensor.noise"]), seed=int(values["sensor.seed"]))
-        self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
-        self.finished = False
         self.diverged = False
-        self.frame_faults = frame_fault_values(values)
         every = {f: max(1, round(codec.cycle_time_s(f) / dt_s)) for f in SENSOR_FRAMES}
         # frames due at tick k: _due[k % len(_due)] (one entry per tick of the common period)
         cycle = math.lcm(*every.values())

@@ -20,7 +20,9 @@ import math
 from plant_sim.rollout.brake import BrakeParams, HydraulicBrake
 from plant_sim.rollout.model import RolloutConfig, RolloutPlant
 from plant_sim.rollout.params import DEFAULT, VehicleParams
-from plant_sim.faults import frame_fault_settings, frame_fault_values
+from plant_sim.faults import frame_fault_settings
+from plant_sim.model_io import ModelIO
+from plant_sim.model_io import raw_count as _raw
 from plant_sim.settings import Setting
 
 APP = "rollout"
@@ -152,29 +154,16 @@ def build(values: dict, period_s: float, csv_file, codec) -> "RolloutIO":
     return RolloutIO(values, period_s, codec, csv_file)
 
 
-def _raw(value: float, lsb: float, lo: int, hi: int) -> int:
-    """A sensor reading as the DBC's raw integer: rounded to the nearest count, saturated."""
-    n = math.floor(value / lsb + 0.5)
-    return lo if n < lo else hi if n > hi else n
-
-
-class RolloutIO:
+class RolloutIO(ModelIO):
     """Plant model plus its frame mapping; driven by :class:`plant_sim.node.PlantNode`."""
 
     rx_names = RX_NAMES
 
     def __init__(self, values: dict, dt_s: float, codec, csv_file=None) -> None:
-        why = check_settings(values)
-        if why:
-            raise ValueError(why)
-        self.values = values
-        self.dt = dt_s
+        super().__init__(values, dt_s, check_settings)
         vehicle, brake = plant_parameters(values)
         self.plant = RolloutPlant(plant_config(values), dt_s, vehicle,
                                   (HydraulicBrake(brake), HydraulicBrake(brake)))
-        self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
-        self.finished = False
-        self.frame_faults = frame_fault_values(values)
         sc = codec.scale
         self._w_lsb = sc("WHEEL_SPEED", "W_LEFT")
         self._p_lsb = sc("BRAKE_PRESS", "P_LEFT") * 1e5  # Pa per count

@@ -13,7 +13,8 @@ import math
 
 from plant_sim.rv_roll.entry_trajectory import ConstantProfile, default_profile, gaussian_fit_profile
 from plant_sim.rv_roll.model import RvRollParams, RvRollPlant
-from plant_sim.faults import frame_fault_settings, frame_fault_values
+from plant_sim.faults import frame_fault_settings
+from plant_sim.model_io import ModelIO
 from plant_sim.settings import Setting
 
 APP = "rv_roll"
@@ -84,15 +85,14 @@ def build(values: dict, period_s: float, csv_file, codec) -> "RvRollIO":
     return RvRollIO(values, period_s, scales, aux_every, csv_file)
 
 
-class RvRollIO:
+class RvRollIO(ModelIO):
     """Plant model plus its frame mapping; driven by :class:`plant_sim.node.PlantNode`."""
 
     rx_names = RX_NAMES
 
     def __init__(self, values: dict, dt_s: float, scales: dict[str, float], aux_every: int,
                  csv_file=None) -> None:
-        self.values = values
-        self.dt = dt_s
+        super().__init__(values, dt_s)
         self.profile = make_profile(values, dt_s)
         self.plant = RvRollPlant(plant_params(values, dt_s), dt_s)
         duration = values["run.duration_s"] or self.profile.duration_s
@@ -100,8 +100,6 @@ class RvRollIO:
         self._thrust_lsb = scales["THRUST"]
         self._qbar_lsb = scales["QBAR"]
         self._aux_every = aux_every
-        self.finished = False
-        self.frame_faults = frame_fault_values(values)
         self.u_cmd = 0
         self.fsw_mode = 0
         self._p_meas = 0

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import math
 
-from plant_sim.faults import frame_fault_settings, frame_fault_values
+from plant_sim.faults import frame_fault_settings
+from plant_sim.model_io import ModelIO
+from plant_sim.model_io import raw_count as _raw
 from plant_sim.settings import Setting
 from plant_sim.spin.model import SpinPlant
 from plant_sim.spin.params import SETTINGS as MODEL_SETTINGS
@@ -39,24 +41,14 @@ def build(values: dict, period_s: float, csv_file, codec) -> "SpinIO":
     return SpinIO(values, period_s, codec, csv_file)
 
 
-def _raw(value: float, lsb: float, lo: int, hi: int) -> int:
-    """A sensor reading as the DBC's raw integer: rounded to the nearest count, saturated."""
-    n = math.floor(value / lsb + 0.5)
-    return lo if n < lo else hi if n > hi else n
-
-
-class SpinIO:
+class SpinIO(ModelIO):
     """Plant model plus its frame mapping; driven by :class:`plant_sim.node.PlantNode`."""
 
     rx_names = RX_NAMES
 
     def __init__(self, values: dict, dt_s: float, codec, csv_file=None) -> None:
-        self.values = values
-        self.dt = dt_s
+        super().__init__(values, dt_s)
         self.plant = SpinPlant(from_values({k: values[k] for k in _MODEL_KEYS}), dt_s, values["run.substeps"])
-        self.n_ticks = max(1, round(values["run.duration_s"] / dt_s))
-        self.finished = False
-        self.frame_faults = frame_fault_values(values)
         sc = codec.scale
         self._a_lsb, self._w_lsb = sc("IMU_ACC", "AY"), sc("IMU_RATE", "Q")
         self._fin_lsb = sc("FIN_CMD", "DP")
