@@ -104,7 +104,8 @@ def test_steady_ticks_are_integer_only_and_construct_nothing():
     assert rep.steady == N - 12
     assert rep.transition_violations > 0                # the STATUSTEXT of each mode change
     seen = rep.steady_trace.functions
-    for name in ("MrvApp.on_input", "FlightApp.on_corrupt", "FlightApp.apply_param_changes", "MrvApp._fast", "MrvApp._slow",
+    for name in ("MrvApp.on_input", "FlightApp.on_corrupt", "FlightApp.apply_param_changes",  # fsw/apps/app_base.py
+                 "MrvApp._fast", "MrvApp._slow",
                  "MrvApp._guidance", "MrvApp.tx_frames", "MrvApp.health_bits",
                  "MrvApp._health", "MrvApp._command", "MrvController.mode_step",
                  "MrvController.fast_at_mode",

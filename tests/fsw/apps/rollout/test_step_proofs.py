@@ -63,7 +63,8 @@ def test_steady_ticks_are_integer_only_and_construct_nothing():
     # each a change of mode or of its reason
     assert rep.transitions == 7 and rep.steady == N - 7
     seen = rep.steady_trace.functions
-    for name in ("RolloutApp.on_input", "FlightApp.on_corrupt", "FlightApp.apply_param_changes", "RolloutApp._control",
+    for name in ("RolloutApp.on_input", "FlightApp.on_corrupt", "FlightApp.apply_param_changes",  # fsw/apps/app_base.py
+                 "RolloutApp._control",
                  "RolloutApp._guidance", "RolloutApp._health", "RolloutApp.tx_frames",
                  "RolloutApp.health_bits", "Executive.run_tick", "RolloutChain.step_control",
                  "RolloutChain.step_guidance", "RolloutChain.reset_guidance",
