@@ -44,7 +44,7 @@ from pymavlink.dialects.v20 import common as mavlink2
 
 from interfaces.mavlink.param_server import INTEGER_PARAM_TYPES, check_param_id
 from interfaces.mavlink.signing import OK, REASONS, KeyFileError, Verifier, load_key_option
-from interfaces.mavlink.telemetry import STATUSTEXT_CHUNK, mavutil_v2
+from interfaces.mavlink.telemetry import STATUSTEXT_CHUNK, mavutil_v2, reset_parser
 from tools.errors import UsageError
 
 DEFAULT_URL = "udpin:127.0.0.1:14550"
@@ -317,9 +317,12 @@ class VerifiedConnection:
     signed with ``key`` and fresh, by the flight software's own rules
     (:class:`~interfaces.mavlink.signing.Verifier`: signature first, then the timestamp of its
     link id / system / component stream); the others are counted in :attr:`refused` by reason
-    and dropped, and a udpin connection forgets a sender it learned only from them or from a
-    datagram that held nothing decodable (pymavlink learns every sender). Every other
-    attribute is ``conn``'s. ``clock_s``: Unix seconds (the wall clock, as the signer's)."""
+    and dropped. A udpin connection is read as the fsw reads its link: one datagram at a
+    time, parsed whole by a parser that starts afresh on each, and its sender becomes a client
+    (whom pymavlink's ``write`` sends to) only if that datagram held an accepted packet
+    (pymavlink's own reading learns every sender, and may return a packet of an earlier
+    datagram than the one it has just read). Every other attribute is ``conn``'s.
+    ``clock_s``: Unix seconds (the wall clock, as the signer's)."""
 
     def __init__(self, conn: Any, key: bytes, clock_s: Clock = time.time) -> None:
         self.conn = conn
@@ -327,6 +330,7 @@ class VerifiedConnection:
         self.refused = dict.fromkeys(REASONS[1:], 0)
         self.refused_vehicle_heartbeats = 0
         self.last_vehicle_refusal: str | None = None
+        self._pending: deque = deque()
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self.conn, name)
@@ -337,22 +341,46 @@ class VerifiedConnection:
         # our own signing timestamps follow the wall clock (pymavlink adds only 1 per packet):
         # a vehicle started after us takes no stream older than its start
         self.verifier.sync_clock(conn.mav.signing)
+        if getattr(conn, "udp_server", False):
+            return self._recv_udpin()
         while True:
-            clients = getattr(conn, "clients", None)
-            known = set(clients) if clients is not None else None
             msg = conn.recv_msg()
-            if msg is not None and msg.get_type() != "BAD_DATA":
-                verdict = self.verifier.check(msg.get_msgbuf())
-                if verdict == OK:
-                    return msg
-                self.refused[REASONS[verdict]] += 1
-                if is_vehicle(msg):
-                    self.refused_vehicle_heartbeats += 1
-                    self.last_vehicle_refusal = REASONS[verdict]
-            if known is not None:  # a sender is learned from an accepted packet only
-                conn.clients &= known
-            if msg is None or msg.get_type() == "BAD_DATA":
+            if msg is None or msg.get_type() == "BAD_DATA" or self._accepted(msg):
                 return msg
+
+    def _accepted(self, msg: Any) -> bool:
+        """The verifier's verdict on a decoded packet; a refusal is counted."""
+        verdict = self.verifier.check(msg.get_msgbuf())
+        if verdict == OK:
+            return True
+        self.refused[REASONS[verdict]] += 1
+        if is_vehicle(msg):
+            self.refused_vehicle_heartbeats += 1
+            self.last_vehicle_refusal = REASONS[verdict]
+        return False
+
+    def _recv_udpin(self) -> Any:
+        conn = self.conn
+        while not self._pending:
+            try:
+                data, addr = conn.port.recvfrom(65535)
+            except (BlockingIOError, InterruptedError, ConnectionRefusedError):
+                return None
+            if conn.first_byte:
+                conn.auto_mavlink_version(data)
+            msg = conn.mav.parse_char(data)
+            while msg is not None:
+                if msg.get_type() == "BAD_DATA":
+                    self._pending.append(msg)
+                elif self._accepted(msg):
+                    self._pending.append(msg)
+                    conn.clients.add(addr)
+                    conn.clients_last_alive[addr] = time.time()
+                msg = conn.mav.parse_char(b"")
+            reset_parser(conn.mav)
+        msg = self._pending.popleft()
+        conn.post_message(msg)
+        return msg
 
 
 def _not_authentic_hint(reason: str) -> str:

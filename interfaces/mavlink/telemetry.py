@@ -194,6 +194,15 @@ def _loggable(msg: Any) -> bytes:
     return bytes(out)
 
 
+def reset_parser(mav: Any) -> None:
+    """Forget what a pymavlink parser ``mav`` holds of a packet not yet complete. Datagrams
+    carry whole packets: called after each one, so a truncated packet never swallows the next
+    datagram (perhaps from another sender)."""
+    mav.buf = bytearray()
+    mav.buf_index = 0
+    mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
+
+
 def _source_name(addr: Any) -> str:
     """A datagram sender's address as named in drop reports: ``IP:PORT`` for UDP, the path
     of a named Unix socket, "" when the socket gives none (a socketpair)."""
@@ -542,15 +551,11 @@ class TelemetryLink:
                 self.rx_bad += 1
             left = mav.buf_len()
             if left:
-                # Datagrams carry whole packets: a truncated one must not swallow the next
-                # datagram, so the parser starts afresh on every datagram.
                 if packets <= 0 or cut:  # cut off by a bound, not malformed
                     self.rx_unread_bytes += left
                 else:
                     self.rx_bad += 1
-                mav.buf = bytearray()
-                mav.buf_index = 0
-                mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
+                reset_parser(mav)
         if self.verifier is not None:
             self._report_drops()
             self.verifier.sync_clock(self.mav.signing)
