@@ -128,10 +128,11 @@ CRITERIA = ["fraction(pass) >= 0.997", "p99(max_nose_wheel_deviation_m) <= 3.05"
             "median(stop_time_s) < nan", "std(x) >= 1e999", "fraction(pass)", ""]
 
 
-def campaign_text(seed: int) -> str:
-    """The campaign file of ``seed`` (module docstring)."""
+def campaign_text(seed: int, clean: bool | None = None) -> str:
+    """The campaign file of ``seed`` (module docstring); ``clean`` forces the generator's
+    clean (well-typed, mostly sane) or dirty mode instead of drawing it."""
     r = Rand(seed)
-    r.clean = r.random() < 0.35
+    r.clean = r.random() < 0.35 if clean is None else clean
     if not r.clean and r.random() < 0.1:
         return r.choice(["", "[campaign", "x = = 1", "[[sweep]]\n[[sweep]]\n", "[campaign]\nruns = 1\nruns = 2\n",
                          "\x00", "[campaign]\nscenario = \"rv_roll_const_q\"\n[sweep]\nname = 1\n"])

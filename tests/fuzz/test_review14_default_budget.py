@@ -26,7 +26,7 @@ TARGETS = {  # target of the issue: the fuzz modules that feed it
     "localbus datagram parser": ["test_fuzz_localbus"],
     "MAVLink receive path": ["test_fuzz_mavlink", "test_fuzz_mavlink_signed", "test_fuzz_mavlink_udpin"],
     "scenario loader": [("test_fuzz_cli", "test_scenario_loader_takes_any_toml_and_sets")],
-    "campaign loader": ["test_fuzz_campaign"],
+    "campaign loader": ["test_fuzz_campaign", "test_fuzz_campaign_runlist"],
     "--param parser": [("test_fuzz_cli", "test_fsw_main_param_accepts_exactly_the_valid_ones")],
 }
 

@@ -38,7 +38,7 @@ limit_cycle = "true"
 
 [sensitivity]                            # Monte Carlo only
 method = "spearman"                      # or "sobol" (SALib; the rows are then its design:
-sobol_n = 64                             #  sobol_n * (2 D + 2) runs, normal/uniform only)
+sobol_n = 64                             #  sobol_n * (D + 2) runs, normal/uniform only)
 ```
 
 Every problem is a one-line :class:`tools.errors.UsageError` naming the file (and the row, for
@@ -327,6 +327,10 @@ def _parse(path: Path, data: dict) -> Campaign:
         if bad or not dispersions:
             raise ValueError("[sensitivity] sobol needs only normal/uniform dispersions"
                              + (f" ({bad[0]} is not)" if bad else ""))
+        total = n * (len(dispersions) + 2)  # SALib's design without second-order indices
+        if total > MAX_RUNS:
+            raise ValueError(f"[sensitivity] sobol_n = {n} makes {total:.3g} runs (sobol_n x (D + 2)), "
+                             f"more than {MAX_RUNS}")
     disp_keys = {d.key for d in dispersions}
     for s in sweeps:
         twice = (set(s.axes) & set(s.derive)) | ((set(s.axes) | set(s.derive)) & disp_keys)
