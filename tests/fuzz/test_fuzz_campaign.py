@@ -209,8 +209,8 @@ def check_valid(c: spec.Campaign) -> None:
 @fuzz_settings(2000)
 @given(seed=st.integers(0, 2**64 - 1))
 @example(seed=0)
-def test_campaign_loader_refuses_in_one_line_or_gives_a_valid_campaign(tmp_path_factory, seed):
-    path = tmp_path_factory.getbasetemp() / "fuzzed.toml"
+def test_campaign_loader_refuses_in_one_line_or_gives_a_valid_campaign(mem_dir, seed):
+    path = mem_dir / "fuzzed.toml"
     path.write_text(campaign_text(seed))
     with bounded(BOUND_S):
         try:
@@ -223,13 +223,13 @@ def test_campaign_loader_refuses_in_one_line_or_gives_a_valid_campaign(tmp_path_
     check_valid(c)
 
 
-def test_the_fuzzed_files_reach_acceptance_and_every_kind_of_refusal(tmp_path):
+def test_the_fuzzed_files_reach_acceptance_and_every_kind_of_refusal(mem_dir):
     """The generator is not a garbage source only: of 300 seeds some files are accepted, with
     dispersions and sweeps, and the refusals cover the loader's checks."""
     accepted = with_both = 0
     reasons = set()
     for seed in range(300):
-        path = tmp_path / "c.toml"
+        path = mem_dir / "c.toml"
         path.write_text(campaign_text(seed))
         try:
             c = spec.load(path)

@@ -13,6 +13,12 @@ order, each with the campaign's fixed settings, every dispersion's key with a va
 support and the ``seed_key`` holding the row's seed. ``check`` then either accepts, and then
 every row is a scenario whose every value is in range (``test_fuzz_cli.check_accepted``),
 or refuses in one line; a refusal naming a row names the first row the scenario refuses.
+
+Found and fixed (each pinned: ``SOBOL_HUGE``, ``@example(seed=822681)``): a Sobol' design over
+``spec.MAX_RUNS`` passed ``spec.load`` (sobol_n = 2^40: a MemoryError traceback from SALib); a
+draw rounded to 12 significant digits for its ``--set`` text fell outside its dispersion's
+[lo, hi] (lo = -7.32613824168614, row value -7.32613824169), so a dispersion ending at a
+scenario limit could make rows the scenario refuses.
 """
 
 from __future__ import annotations
@@ -89,8 +95,9 @@ def _loads(c: spec.Campaign, row) -> bool:
 @fuzz_settings(250)
 @given(seed=st.integers(0, 2**64 - 1), clean=st.integers(0, 4).map(bool))
 @example(seed=0, clean=True)
-def test_run_list_is_the_promised_size_and_checked_against_the_scenario(tmp_path_factory, seed, clean):
-    path = tmp_path_factory.getbasetemp() / "fuzzed_runlist.toml"
+@example(seed=822681, clean=True)  # found: a uniform draw rounded to 12 digits fell below its lo
+def test_run_list_is_the_promised_size_and_checked_against_the_scenario(mem_dir, seed, clean):
+    path = mem_dir / "fuzzed_runlist.toml"
     path.write_text(campaign_text(seed, clean=clean))
     event(_run_list(path))
 

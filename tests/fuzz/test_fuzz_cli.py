@@ -32,6 +32,7 @@ from tests.fuzz.budget import bounded, fuzz_settings
 # analyze_cmd: imported here, not inside the per-input time bound
 from tools import analyze_cmd, apps, cli, design_cmd, monitor_cmd, run_cmd, scenario  # noqa: F401
 from tools.errors import UsageError
+from tools.spin import analysis as spin_analysis
 
 APPS = apps.names()
 NUMBERS = st.one_of(st.integers(-10**6, 10**6), st.floats(), st.sampled_from([0, 1, -1, 0.5, 1e300]))
@@ -186,13 +187,13 @@ def one_line(text: str) -> bool:
 
 
 @pytest.fixture(scope="module")
-def scenario_dirs(tmp_path_factory):
+def scenario_dirs(mem_dir):
     """Per app, a fake ``plant_sim/<app>/scenarios`` directory holding ``fuzzed.toml``."""
-    root = tmp_path_factory.mktemp("plant_sim")
+    root = mem_dir / "plant_sim"
     out = {}
     for app in APPS:
         d = root / app / "scenarios"
-        d.mkdir(parents=True)
+        d.mkdir(parents=True, exist_ok=True)
         out[app] = d / "fuzzed.toml"
     return out
 
@@ -347,8 +348,11 @@ def hil_argv(draw, out_dir: str):
     if pick == 2:
         return ["monitor", "--set-param=" + draw(value), "--url=" + draw(st.sampled_from(["udpin:127.0.0.1:0", "x"]))]
     if pick == 3:
-        keys = ["q_psf", "y0_ft", "alpha_t_deg", "F0_lbf", "nosuch"]
-        return ["analyze", "roll"] + draw(st.lists(st.tuples(st.sampled_from(keys), value | NUMBERS.map(str))
+        what = draw(st.sampled_from(["roll", "spin"]))
+        keys = ["q_psf", "y0_ft", "alpha_t_deg", "F0_lbf", "nosuch"] if what == "roll" else \
+            ["U_mps", "actuator_hz", "M_delta_nm_rad", "roll_hz", "gains", "nosuch"]
+        return ["analyze", what] + draw(st.lists(st.tuples(st.sampled_from(keys), value | NUMBERS.map(str)
+                                                            | st.lists(NUMBERS.map(str), min_size=1, max_size=3).map(",".join))
                                                   .map(lambda t: "--set=" + "=".join(t)), max_size=3))
     if pick == 4:
         return [draw(st.sampled_from(["replay", "export"])), f"{out_dir}/{draw(value)}"]
@@ -363,6 +367,7 @@ def test_hil_never_tracebacks(tmp_path, monkeypatch, data):
     monkeypatch.setattr(run_cmd, "parse_spec", _after(run_cmd.parse_spec))
     monkeypatch.setattr(design_cmd, "_design_values", _after(design_cmd._design_values))
     monkeypatch.setattr(monitor_cmd, "open_connection", _stop)
+    monkeypatch.setattr(spin_analysis, "analyze", _after(spin_analysis.analyze))
     if data is None:
         argv = ["run", "rv_roll_fig22", "--set=control.pa=nan"]
     elif data == "newline":

@@ -17,6 +17,7 @@ import hashlib
 import io
 import itertools
 import json
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,6 +105,15 @@ def _number(v):
     return float(f"{v:.12g}") if isinstance(v, float) else v
 
 
+def _drawn(d, v):
+    """A draw of dispersion ``d`` rounded to 12 significant digits (a short --set text), or
+    unrounded where rounding would put it outside the dispersion's [lo, hi]."""
+    r = _number(v)
+    if isinstance(r, float) and not d.params.get("lo", -math.inf) <= r <= d.params.get("hi", math.inf):
+        return v
+    return r
+
+
 def build(c: Campaign) -> list[Row]:
     """Every row of campaign ``c`` (not yet checked against the scenario: see :func:`check`)."""
     rows: list[Row] = []
@@ -113,10 +123,10 @@ def build(c: Campaign) -> list[Row]:
         for i in range(n):
             seed = row_seed(c.seed, sweep, j, i)
             if units is not None:
-                drawn = {d.key: _number(d.ppf(float(units[i, k]))) for k, d in enumerate(c.dispersions)}
+                drawn = {d.key: _drawn(d, d.ppf(float(units[i, k]))) for k, d in enumerate(c.dispersions)}
             else:
                 rng = np.random.default_rng(seed)
-                drawn = {d.key: _number(d.draw(rng, i)) for d in c.dispersions}
+                drawn = {d.key: _drawn(d, d.draw(rng, i)) for d in c.dispersions}
             settings = {**c.fixed, **point_settings, **drawn}
             if c.seed_key:
                 settings[c.seed_key] = seed
