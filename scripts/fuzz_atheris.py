@@ -13,12 +13,14 @@ Targets (each input is raw bytes, checked against the same properties as tests/f
   accepted frame's signals are inside their DBC ranges.
 * ``localbus``: ``parse_datagram`` on the raw input: no exception; accepted exactly when the
   header layout allows it (same oracle as tests/fuzz/test_fuzz_localbus.py).
+* ``fsw_node``: bench-protocol frame sequences to one long-running fsw node per app (see
+  :func:`fsw_node_target`; the oracle of tests/fuzz/test_fuzz_bench_protocol.py).
 * ``mavlink``: the fsw's TelemetryLink serving an app's parameter table in flight, fed the input
   as one datagram over a socketpair: no exception; every parameter inside its ParamDef range;
   a datagram of well-formed packets only is never counted bad.
 
 Instrumented for coverage: the decoder modules (interfaces.can.codec, interfaces.can.localbus,
-interfaces.mavlink.*, fsw.params). libFuzzer prints ``cov:`` (edges) and ``exec/s``; a failing
+interfaces.mavlink.*, fsw.params, fsw.node). libFuzzer prints ``cov:`` (edges) and ``exec/s``; a failing
 property is a crash (the input is written as crash-*).
 """
 
@@ -40,11 +42,12 @@ except ImportError:
 import can  # noqa: E402
 from cantools.autosar.end_to_end import compute_profile2_crc  # noqa: E402
 
-with atheris.instrument_imports(include=["interfaces", "fsw.params"]):
+with atheris.instrument_imports(include=["interfaces", "fsw.params", "fsw.node"]):
     from interfaces.can import localbus  # noqa: E402
     from interfaces.can.codec import DBC_DIR, E2ECodec  # noqa: E402
     from interfaces.mavlink import param_server, telemetry  # noqa: E402,F401
     from fsw import params as _params  # noqa: E402,F401
+    from fsw import node as _node  # noqa: E402,F401
 
 from pymavlink.dialects.v20 import common as mavlink2  # noqa: E402
 
@@ -156,7 +159,42 @@ def mavlink_target(data: bytes) -> None:
         assert v.link.rx_bad == bad, [m.get_type() for m in found]
 
 
-TARGETS = {"codec": codec_target, "localbus": localbus_target, "mavlink": mavlink_target}
+# -- fsw node (bench protocol) -----------------------------------------------------------------
+
+FSW_RUNS: dict = {}
+MAX_EVENTS = 25    # [C] chosen: as tests/fuzz/test_fuzz_bench_protocol.wire
+KEEP_MADE = 64     # [C] chosen: frames kept for "repeat" events, so a long run stays small
+
+
+def fsw_node_target(data: bytes) -> None:
+    """The input as a sequence of bench-protocol events to one long-running fsw node per app
+    (its first input finds the app in INIT): byte 0 picks the app, each further 8 bytes are
+    the seed of one event of ``tests/fuzz/test_fuzz_bench_protocol.event_maker`` (TICK /
+    FSW_ACK / STOP / sensor frames, repeated, damaged, of the other side). Properties: that
+    test's oracle (:class:`FswRun`): only the accepted TICKs run the app, their frames then
+    ACK(k), gaps counted, STOP latched; the only exception the documented ProtocolError, after
+    which the node is made afresh (the process would have exited 4)."""
+    from tests.fuzz import test_fuzz_bench_protocol as bp
+
+    fdp = atheris.FuzzedDataProvider(data)
+    app = bp.APPS[fdp.ConsumeIntInRange(0, len(bp.APPS) - 1)]
+    run = FSW_RUNS.get(app)
+    if run is None:
+        run = FSW_RUNS[app] = bp.FswRun(app, bp.scenario.load(bp.SCENARIO[app]).fsw_params)
+    make = bp.event_maker(app, "FSW", "PLANT", "TICK")
+    for _ in range(MAX_EVENTS):
+        if fdp.remaining_bytes() < 8:
+            break
+        if not run.feed(make(fdp.ConsumeIntInRange(0, 2**64 - 1))):
+            run.close()
+            del FSW_RUNS[app]
+            return
+    del run.line.made[:-KEEP_MADE]
+    run.drain_telemetry()
+
+
+TARGETS = {"codec": codec_target, "localbus": localbus_target, "mavlink": mavlink_target,
+           "fsw_node": fsw_node_target}
 
 
 def main() -> None:

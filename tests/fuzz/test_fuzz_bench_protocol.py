@@ -107,6 +107,13 @@ def wire(app: str, own: str, other: str, special: str):
     input instead of ~15 values per event, which made the drawing, not the node, the cost of
     an input (issue 14: thousands of inputs per target in the default profile). Hypothesis
     still shrinks a failing input: fewer events, smaller seeds."""
+    return st.lists(st.integers(0, 2**64 - 1).map(event_maker(app, own, other, special)), max_size=25)
+
+
+@functools.cache
+def event_maker(app: str, own: str, other: str, special: str):
+    """The function of a seed that makes one event of :func:`wire` (also used by the atheris
+    harness, ``scripts/fuzz_atheris.py fsw_node``)."""
     mine = senders_frames(app, other)       # frames this node listens to
     foreign = senders_frames(app, own)      # frames only the other side listens to
     ranges = {name: [(sg.name, *raw_declared_range(sg)) for sg in DBS[app].get_message_by_name(name).signals
@@ -121,7 +128,7 @@ def wire(app: str, own: str, other: str, special: str):
         return Event(kind, name, signals, r.randint(0, 63), _tick(r),
                      None if r.random() < 0.5 else _raw_value(r, 1, 65535), r.random() < 0.5)
 
-    return st.lists(st.integers(0, 2**64 - 1).map(event), max_size=25)
+    return event
 
 
 class Wire:
@@ -189,71 +196,98 @@ def new_fsw(app: str, params: dict, sock: socket.socket):
     return FswNode(the_app, codec, bus), bus, tlm
 
 
+class FswRun:
+    """One fsw node (its app in INIT, a telemetry link over a socketpair) fed events one by one
+    under the oracle of the module docstring; :meth:`feed` is False once the node ended with
+    the documented ProtocolError (the process would exit 4)."""
+
+    def __init__(self, app: str, params: dict) -> None:
+        self.app = app
+        a, self._other_end = socket.socketpair(socket.AF_UNIX, socket.SOCK_DGRAM)
+        self.node, self.bus, self.tlm = new_fsw(app, params, a)
+        self.line = Wire(app)
+        self.expect_ticks = self.expect_gaps = 0
+        self.prev_tick = None
+        self.stop = False
+
+    def close(self) -> None:
+        self.tlm.close()
+        self._other_end.close()
+
+    def drain_telemetry(self) -> None:
+        """Throw away what the app's telemetry sent so far (a long run fills the socket)."""
+        self._other_end.setblocking(False)
+        while True:
+            try:
+                self._other_end.recv(65535)
+            except BlockingIOError:
+                return
+
+    def feed(self, e: Event) -> bool:
+        app, node, bus = self.app, self.node, self.bus
+        signals = dict(e.signals) if e.signals is not None else None
+        if e.name == "TICK" and e.kind != "foreign":
+            signals["TICK"] = tick_number(e.tick, 0)
+            signals["BASE_US"] = node.base_us if e.base_us is None else e.base_us
+        msg, accepted = self.line.frame(e, signals)
+        if msg is None:
+            return True
+        fid = msg.arbitration_id
+        decoded = DBS[app].decode_message(fid, bytes(msg.data), scaling=False, decode_choices=False)
+        is_tick = accepted and node.codec.name_of(fid) == "TICK"
+        n_sent, n_ticks = len(bus.sent), node.ticks
+        with bounded():
+            if is_tick and decoded["BASE_US"] != node.base_us:
+                with pytest.raises(ProtocolError):
+                    node.handle(msg)
+                return False  # the process ends here (exit 4)
+            node.handle(msg)
+        out = bus.sent[n_sent:]
+        if not is_tick:
+            if node.codec.name_of(fid) == "TICK" and node.codec.last_error in ("crc", "malformed"):
+                # a corrupt TICK is answered at once with FSW_ACK(RESEND_TICK): the plant
+                # sends it again (resync instead of a watchdog stall, fsw/node.py)
+                assert len(out) == 1 and node.codec.name_of(out[0].arbitration_id) == "FSW_ACK"
+                ack = DBS[app].decode_message(out[0].arbitration_id, bytes(out[0].data), scaling=False)
+                assert ack["TICK"] == RESEND_TICK
+            else:
+                assert out == []
+            assert node.ticks == n_ticks
+            return True
+        if self.prev_tick is not None and decoded["TICK"] == self.prev_tick:
+            # a repeated TICK (the plant re-sends after a corrupt ACK): its ACK again, not run twice
+            assert [node.codec.name_of(m.arbitration_id) for m in out] == ["FSW_ACK"]
+            assert node.ticks == n_ticks
+            return True
+        self.expect_ticks += 1
+        if self.prev_tick is not None and decoded["TICK"] != self.prev_tick + 1:
+            self.expect_gaps += 1
+        self.prev_tick = decoded["TICK"]
+        self.stop = self.stop or bool(decoded["FLAGS"] & 1)
+        # the frames the app has for this tick (seed 003 sends its elevons at the fast
+        # loop's ticks only), then the ACK
+        tx_names = [name for name, _ in node.app.tx_frames(decoded["TICK"])]
+        assert [node.codec.name_of(m.arbitration_id) for m in out] == tx_names + ["FSW_ACK"]
+        ack = DBS[app].decode_message(out[-1].arbitration_id, bytes(out[-1].data), scaling=False)
+        assert ack["TICK"] == decoded["TICK"]
+        assert node.ticks == self.expect_ticks and node.tick_gaps == self.expect_gaps
+        assert node.stopped == self.stop and node.last_tick == self.prev_tick
+        bus.sent.clear()  # what was sent is checked: a long run keeps no list of it
+        return True
+
+
 @pytest.mark.parametrize("app", APPS)
 @fuzz_settings(250)
 @given(data=st.data())
 def test_fsw_node_acts_on_exactly_the_accepted_ticks(fsw_params, app, data):
     events = data.draw(wire(app, "FSW", "PLANT", "TICK"))
-    a, b = socket.socketpair(socket.AF_UNIX, socket.SOCK_DGRAM)
-    node, bus, tlm = new_fsw(app, fsw_params[app], a)
-    line = Wire(app)
-    expect_ticks = expect_gaps = 0
-    prev_tick = None
-    stop = False
+    run = FswRun(app, fsw_params[app])
     try:
         for e in events:
-            signals = dict(e.signals) if e.signals is not None else None
-            if e.name == "TICK" and e.kind != "foreign":
-                signals["TICK"] = tick_number(e.tick, 0)
-                signals["BASE_US"] = node.base_us if e.base_us is None else e.base_us
-            msg, accepted = line.frame(e, signals)
-            if msg is None:
-                continue
-            fid = msg.arbitration_id
-            decoded = DBS[app].decode_message(fid, bytes(msg.data), scaling=False, decode_choices=False)
-            is_tick = accepted and node.codec.name_of(fid) == "TICK"
-            n_sent, n_ticks = len(bus.sent), node.ticks
-            with bounded():
-                if is_tick and decoded["BASE_US"] != node.base_us:
-                    with pytest.raises(ProtocolError):
-                        node.handle(msg)
-                    return  # the process ends here (exit 4)
-                node.handle(msg)
-            if not is_tick:
-                out = bus.sent[n_sent:]
-                if node.codec.name_of(fid) == "TICK" and node.codec.last_error in ("crc", "malformed"):
-                    # a corrupt TICK is answered at once with FSW_ACK(RESEND_TICK): the plant
-                    # sends it again (resync instead of a watchdog stall, fsw/node.py)
-                    assert len(out) == 1 and node.codec.name_of(out[0].arbitration_id) == "FSW_ACK"
-                    ack = DBS[app].decode_message(out[0].arbitration_id, bytes(out[0].data), scaling=False)
-                    assert ack["TICK"] == RESEND_TICK
-                else:
-                    assert out == []
-                assert node.ticks == n_ticks
-                continue
-            if prev_tick is not None and decoded["TICK"] == prev_tick:
-                # a repeated TICK (the plant re-sends after a corrupt ACK): its ACK again, not run twice
-                out = bus.sent[n_sent:]
-                assert [node.codec.name_of(m.arbitration_id) for m in out] == ["FSW_ACK"]
-                assert node.ticks == n_ticks
-                continue
-            expect_ticks += 1
-            if prev_tick is not None and decoded["TICK"] != prev_tick + 1:
-                expect_gaps += 1
-            prev_tick = decoded["TICK"]
-            stop = stop or bool(decoded["FLAGS"] & 1)
-            out = bus.sent[n_sent:]
-            # the frames the app has for this tick (seed 003 sends its elevons at the fast
-            # loop's ticks only), then the ACK
-            tx_names = [name for name, _ in node.app.tx_frames(decoded["TICK"])]
-            assert [node.codec.name_of(m.arbitration_id) for m in out] == tx_names + ["FSW_ACK"]
-            ack = DBS[app].decode_message(out[-1].arbitration_id, bytes(out[-1].data), scaling=False)
-            assert ack["TICK"] == decoded["TICK"]
-            assert node.ticks == expect_ticks and node.tick_gaps == expect_gaps
-            assert node.stopped == stop and node.last_tick == prev_tick
+            if not run.feed(e):
+                return
     finally:
-        tlm.close()
-        b.close()
+        run.close()
 
 
 @pytest.fixture(scope="module")
