@@ -128,10 +128,11 @@ CRITERIA = ["fraction(pass) >= 0.997", "p99(max_nose_wheel_deviation_m) <= 3.05"
             "median(stop_time_s) < nan", "std(x) >= 1e999", "fraction(pass)", ""]
 
 
-def campaign_text(seed: int) -> str:
-    """The campaign file of ``seed`` (module docstring)."""
+def campaign_text(seed: int, clean: bool | None = None) -> str:
+    """The campaign file of ``seed`` (module docstring); ``clean`` forces the generator's
+    clean (well-typed, mostly sane) or dirty mode instead of drawing it."""
     r = Rand(seed)
-    r.clean = r.random() < 0.35
+    r.clean = r.random() < 0.35 if clean is None else clean
     if not r.clean and r.random() < 0.1:
         return r.choice(["", "[campaign", "x = = 1", "[[sweep]]\n[[sweep]]\n", "[campaign]\nruns = 1\nruns = 2\n",
                          "\x00", "[campaign]\nscenario = \"rv_roll_const_q\"\n[sweep]\nname = 1\n"])
@@ -208,8 +209,8 @@ def check_valid(c: spec.Campaign) -> None:
 @fuzz_settings(2000)
 @given(seed=st.integers(0, 2**64 - 1))
 @example(seed=0)
-def test_campaign_loader_refuses_in_one_line_or_gives_a_valid_campaign(tmp_path_factory, seed):
-    path = tmp_path_factory.getbasetemp() / "fuzzed.toml"
+def test_campaign_loader_refuses_in_one_line_or_gives_a_valid_campaign(mem_dir, seed):
+    path = mem_dir / "fuzzed.toml"
     path.write_text(campaign_text(seed))
     with bounded(BOUND_S):
         try:
@@ -222,13 +223,13 @@ def test_campaign_loader_refuses_in_one_line_or_gives_a_valid_campaign(tmp_path_
     check_valid(c)
 
 
-def test_the_fuzzed_files_reach_acceptance_and_every_kind_of_refusal(tmp_path):
+def test_the_fuzzed_files_reach_acceptance_and_every_kind_of_refusal(mem_dir):
     """The generator is not a garbage source only: of 300 seeds some files are accepted, with
     dispersions and sweeps, and the refusals cover the loader's checks."""
     accepted = with_both = 0
     reasons = set()
     for seed in range(300):
-        path = tmp_path / "c.toml"
+        path = mem_dir / "c.toml"
         path.write_text(campaign_text(seed))
         try:
             c = spec.load(path)
