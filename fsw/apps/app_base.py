@@ -56,8 +56,6 @@ class FlightApp:
       reported as failsafe; ``HEALTHY_MODES``: modes SYS_STATUS calls healthy;
     * ``LOAD_GROUP``, ``LOAD_HZ``: the rate group whose last run time is the SYS_STATUS load
       (permille of its period, at that group's rate in Hz);
-    * ``STALE_INPUTS``: the number of inputs SYS_STATUS's drop rate divides the stale ticks
-      of ``status_monitors`` by (as each app reported it before this base existed).
     """
 
     MODES: tuple[str, ...] = ()
@@ -66,7 +64,6 @@ class FlightApp:
     HEALTHY_MODES: tuple[int, ...] = ()
     LOAD_GROUP = 0
     LOAD_HZ = BASE_HZ
-    STALE_INPUTS = 1
 
     def __init__(self, params, telemetry, tables=None) -> None:
         self.params = params
@@ -83,6 +80,7 @@ class FlightApp:
         ticks), the monitors SYS_STATUS counts (default every one in ``self.monitors``), and
         the parameter table put in flight (BOOT and DESIGN parameters refused from now on)."""
         self.status_monitors = tuple(self.monitors.values()) if status_monitors is None else status_monitors
+        self._status_inputs = max(1, len(self.status_monitors))
         self.executive = Executive(groups, between_ticks=self.apply_param_changes)
         self.params.start_flight()
 
@@ -144,7 +142,7 @@ class FlightApp:
         corrupt = sum(m.corrupt_frames for m in self.status_monitors)
         stale = sum(m.stale_ticks for m in self.status_monitors)
         tlm.sys_status(mode in self.HEALTHY_MODES, min(1000, load), corrupt,
-                       min(10000, stale * 1000 // max(1, self.STALE_INPUTS * (tick + 1))))
+                       min(10000, stale * 1000 // (self._status_inputs * (tick + 1))))
         tlm.poll()
 
     # -- statistics -----------------------------------------------------------------------

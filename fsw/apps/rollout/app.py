@@ -184,7 +184,6 @@ class RolloutApp(FlightApp):
     rx_names = RX_NAMES
     MODES = MODES
     FLYING_MODES, FAILSAFE_MODE, HEALTHY_MODES = (ACTIVE, DEGRADED), SAFE, (INIT, ACTIVE)
-    STALE_INPUTS = 5
     #: what the law chain is built with; see :meth:`use_chain`
     chain_factory = RolloutChain
 

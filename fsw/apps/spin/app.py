@@ -130,7 +130,6 @@ class SpinApp(FlightApp):
     rx_names = RX_NAMES
     MODES = MODES
     FLYING_MODES, FAILSAFE_MODE, HEALTHY_MODES = (ACTIVE,), FAILSAFE, (INIT, ACTIVE)
-    STALE_INPUTS = 3
 
     def __init__(self, params: ParamTable, telemetry, tables) -> None:
         super().__init__(params, telemetry, tables)
