@@ -113,6 +113,12 @@ def run(args) -> int:
         if not sep or pid not in params:
             raise UsageError(f"--param {item!r}: expected ID=VALUE with a parameter of {app}")
         params[pid] = value
+    if args.param:
+        from fsw.main import app_module
+
+        reason = app_module(app).new_param_table().update({k: str(v) for k, v in params.items()})
+        if reason:
+            raise UsageError(f"--param: {reason}")
     channel = f"replay-{os.getpid()}-{int(time.time() * 1000) % 10**8}"
     cmd = [sys.executable, "-m", "fsw.main", "--app", app, "--can", f"localbus:{channel}", "--mavlink", "none",
            "--tick-timeout", str(args.timeout), *[f"--param={k}={v!r}" if isinstance(v, float) else f"--param={k}={v}"

@@ -48,6 +48,9 @@ def test_changed_law_gives_first_difference(recorded):
 @pytest.mark.parametrize("args, says", [
     (["replay", "/nonexistent/run"], "no can.log"),
     (["replay", "RUN", "--param", "NOPE=1"], "expected ID=VALUE"),
+    # refused by the app's parameter table before an fsw starts (it exited 1 with the fsw's refusal)
+    (["replay", "RUN", "--param", "TLM_HZ=abc"], "is not a number"),
+    (["replay", "RUN", "--param", "TLM_HZ=100000"], "out of range"),
 ])
 def test_usage_errors(args, says, recorded):
     args = [str(recorded) if a == "RUN" else a for a in args]

@@ -306,6 +306,7 @@ def main(argv: list[str] | None = None) -> int:
     [--outer-order 1] [--constant-wn 3] [--slow-roll-deg-s 18]``: fly and print the metrics
     as JSON."""
     import argparse
+    import sys
     import json
 
     ap = argparse.ArgumentParser(prog="python -m tools.mrv.sim")
@@ -315,7 +316,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--constant-wn", type=float, default=0.0)
     ap.add_argument("--slow-roll-deg-s", type=float, default=0.0)
     args = ap.parse_args(argv)
-    settings = MrvSettings.from_overrides(dict(kv.split("=", 1) for kv in args.set))
+    from tools.errors import UsageError
+    from tools.scenario import parse_sets
+
+    try:
+        settings = MrvSettings.from_overrides(parse_sets(args.set))
+    except (UsageError, ValueError) as exc:
+        print(f"python -m tools.mrv.sim: error: {exc}", file=sys.stderr)
+        return 2
     config = ControllerConfig(outer_order=args.outer_order, constant_wn=args.constant_wn)
     if args.scenario == "entry":
         out = run_entry(settings, config, slow_roll_deg_s=args.slow_roll_deg_s)

@@ -73,3 +73,17 @@ def test_sideslip_with_10_hz_actuators(sideslip):
     for a, b in zip(slow.metrics["steps"], sideslip.metrics["steps"]):
         assert a["t90_s"] == pytest.approx(b["t90_s"], rel=0.1)
         assert a["overshoot_deg"] <= 1.5
+
+
+@pytest.mark.parametrize("item, says", [
+    ("abc", "expected KEY=VALUE"),
+    ("nope.x=1", "unknown key 'nope.x'"),
+    ("entry.gamma_deg=nan", "is not finite"),
+])
+def test_main_refuses_a_bad_set_in_one_line(item, says, capsys):
+    # a developer tool, but a user mistake is still one line and exit 2 (it raised ValueError)
+    from tools.mrv.sim import main
+
+    assert main(["roll90", "--set", item]) == 2
+    err = capsys.readouterr().err
+    assert says in err and err.count("\n") == 1
