@@ -39,6 +39,7 @@ import time
 import can
 
 from interfaces.can.codec import E2ECodec
+from interfaces.can.cycle_trace import CycleTrace, trace_dir
 from interfaces.can.digest import RunDigest
 from interfaces.can.pacing import (enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, recv_timeout,
                                    tick_grid_s)
@@ -80,6 +81,7 @@ class FswNode:
         self.stopped = False
         self.realtime_lateness_us = array.array("i")
         self.realtime_notices: list[str] = []
+        self.trace = None  #: realtime: a CycleTrace when HIL_CYCLE_TRACE names a directory
         self._rx_names = set(app.rx_names)
         self._tick_id = codec.frame_id("TICK")
         self.digest = RunDigest()
@@ -199,10 +201,19 @@ class FswNode:
         period = self.app.period_s
         grid = tick_grid_s(self._tick_arrivals(PHASE_PROBE_TICKS, PHASE_PROBE_TICKS * 2 * period), period)
         t0 = first_cycle_s(grid, time.perf_counter(), period, RT_PHASE)
+        where = trace_dir()
+        flush = self._flush
+        if where is not None:
+            self.trace = CycleTrace("fsw", tuple(f"g_{g.name}" for g in self.app.executive.groups) + ("tx",), period)
+            if flush is not None:
+                self._flush = self.trace.timed_flush(flush)
         try:
             self._realtime_loop(max_ticks, t0)
         finally:
             leave_realtime()
+            self._flush = flush
+            if self.trace is not None:
+                self.trace.write(where)
 
     def _tick_arrivals(self, n: int, limit_s: float) -> list[float]:
         """Arrival times (``perf_counter``) of the next ``n`` TICKs, or of those within ``limit_s``
@@ -224,21 +235,40 @@ class FswNode:
         period = self.app.period_s
         lateness = self.realtime_lateness_us
         last_heard = time.monotonic()
+        clock = time.perf_counter
+        tr = self.trace
+        if tr is not None:
+            tr.t0 = t0
+            groups = self.app.executive.groups
         k = 0
         while not self.stopped and k < max_ticks:
             target = t0 + k * period
             while True:  # drain the bus every cycle, even when late
-                left = target - time.perf_counter()
-                msg = self.bus.recv(recv_timeout(left))
+                left = target - clock()
+                timeout = recv_timeout(left)
+                if tr is None:
+                    msg = self.bus.recv(timeout)
+                else:
+                    t_call = clock()
+                    msg = self.bus.recv(timeout)
+                    t_back = clock()
+                    tr.waited(timeout, t_call, t_back)
                 if msg is not None:
                     last_heard = time.monotonic()
                     self.handle(msg, run_on_tick=False)
+                    if tr is not None:
+                        tr.handled(t_back, clock())
                 elif left <= 0:
                     break
-            late = time.perf_counter() - target
+            start = clock()
+            late = start - target
             self.run_tick(k)
-            if time.perf_counter() - target > period:
+            end = clock()
+            if end - target > period:
                 self.app.executive.cycle_overruns += 1
+            if tr is not None:
+                run = [g.last_ns * 1e-9 if k % g.divisor == g.offset else 0.0 for g in groups]
+                tr.cycle(target, start, end, (*run, end - start - sum(run) - tr.flush_s))
             lateness.append(int(late * 1e6))
             k += 1
             if time.monotonic() - last_heard > self.tick_timeout_s:

@@ -51,6 +51,7 @@ import time
 import can
 
 from interfaces.can.codec import E2ECodec
+from interfaces.can.cycle_trace import CycleTrace, trace_dir
 from interfaces.can.digest import RunDigest
 from plant_sim.faults import FrameFaults
 from interfaces.can.pacing import enter_realtime, leave_realtime, recv_lockstep, recv_timeout
@@ -103,6 +104,7 @@ class PlantNode:
         self._last = False
         self.loop_s = 0.0  # wall time from tick 0 to the last tick (excludes start-up)
         self.realtime_notices: list[str] = []
+        self.trace = None  #: realtime: a CycleTrace when HIL_CYCLE_TRACE names a directory
         self._flags = 0
         self._tick_signals = {"FLAGS": 0, "TICK": 0, "BASE_US": self.base_us}  # TICK's, rewritten per tick
         self.faults = FrameFaults(model.frame_faults, codec, period_s)
@@ -274,33 +276,64 @@ class PlantNode:
         self._flags = FLAG_REALTIME
         self.wait_ready()
         self.realtime_notices = enter_realtime(cpu, rt_priority)
+        where = trace_dir()
+        flush = self._flush
+        if where is not None:
+            self.trace = CycleTrace("plant", ("begin", "advance", "progress", "ack_miss"), self.period_s)
+            if flush is not None:
+                self._flush = self.trace.timed_flush(flush)
         try:
             self._realtime_loop(progress)
         finally:
             leave_realtime()
+            self._flush = flush
+            if self.trace is not None:
+                self.trace.write(where)
 
     def _realtime_loop(self, progress) -> None:
         period = self.period_s
-        t0 = time.perf_counter()
+        clock = time.perf_counter
+        t0 = clock()
+        tr = self.trace
+        if tr is not None:
+            tr.t0 = t0
         last_heard = time.monotonic()
         for k in range(self.model.n_ticks):
             target = t0 + k * period
             while True:
-                left = target - time.perf_counter()
-                msg = self.bus.recv(recv_timeout(left))
+                left = target - clock()
+                timeout = recv_timeout(left)
+                if tr is None:
+                    msg = self.bus.recv(timeout)
+                else:
+                    t_call = clock()
+                    msg = self.bus.recv(timeout)
+                    t_back = clock()
+                    tr.waited(timeout, t_call, t_back)
                 if msg is not None:
                     last_heard = time.monotonic()
                     self.handle(msg)
+                    if tr is not None:
+                        tr.handled(t_back, clock())
                 elif left <= 0:
                     break
-            if k and self.acked < k - 1:
+            start = clock()
+            missed = k and self.acked < k - 1
+            if missed:
                 self.ack_misses += 1
             self.begin_tick(k)
+            begun = clock()
             last = self.finish_tick(k)
-            self.loop_s = time.perf_counter() - t0
+            finished = clock()
+            self.loop_s = finished - t0
             if time.monotonic() - last_heard > self.ack_timeout_s:
                 raise PeerLost(f"flight software silent for {self.ack_timeout_s:g} s at tick {k}")
             if progress is not None and k % 1000 == 0:
                 progress(k)
+            if tr is not None:
+                end = clock()
+                told = end - finished if progress is not None and k % 1000 == 0 else 0.0
+                tr.cycle(target, start, end, (begun - start, finished - begun - tr.flush_s, told,
+                                              1 if missed else 0))
             if last:
                 break
