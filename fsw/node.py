@@ -41,8 +41,8 @@ import can
 from interfaces.can.codec import E2ECodec
 from interfaces.can.cycle_trace import CycleTrace, trace_dir
 from interfaces.can.digest import RunDigest
-from interfaces.can.pacing import (enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, recv_timeout,
-                                   tick_grid_s)
+from interfaces.can.pacing import (enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, tick_grid_s,
+                                   wait_for)
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK asking the plant to send its current TICK again
@@ -156,6 +156,9 @@ class FswNode:
         if self._flush is not None and self.ticks % self.flush_every == 0:
             self._flush()
 
+    def _handle_rt(self, msg: can.Message) -> None:
+        self.handle(msg, run_on_tick=False)
+
     def announce(self) -> None:
         self._ack(READY_TICK, 0, 0)
 
@@ -243,23 +246,8 @@ class FswNode:
         k = 0
         while not self.stopped and k < max_ticks:
             target = t0 + k * period
-            while True:  # drain the bus every cycle, even when late
-                left = target - clock()
-                timeout = recv_timeout(left)
-                if tr is None:
-                    msg = self.bus.recv(timeout)
-                else:
-                    t_call = clock()
-                    msg = self.bus.recv(timeout)
-                    t_back = clock()
-                    tr.waited(timeout, t_call, t_back)
-                if msg is not None:
-                    last_heard = time.monotonic()
-                    self.handle(msg, run_on_tick=False)
-                    if tr is not None:
-                        tr.handled(t_back, clock())
-                elif left <= 0:
-                    break
+            if wait_for(self.bus, target, self._handle_rt, tr):  # drains the bus every cycle, even when late
+                last_heard = time.monotonic()
             start = clock()
             late = start - target
             self.run_tick(k)

@@ -8,7 +8,8 @@ taken, or for a tick not sent yet) is counted as a stale ack and ignored;
 an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
 
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
-ACK; a tick whose ACK has not arrived by the next tick counts as an ack miss. Each miss is
+ACK; from the fsw's first ACK on (before it, the fsw is starting: ``ticks_before_first_ack``),
+a tick whose ACK has not arrived by the next tick counts as an ack miss. Each miss is
 then told apart: ``ack_late`` counts ACKs that did come, after that deadline; ``ack_skipped``
 the ticks never acknowledged because the fsw's next ACK was for a newer tick (it never saw
 that TICK, or saw two TICKs within one of its cycles and answers the newest only).
@@ -54,7 +55,7 @@ from interfaces.can.codec import E2ECodec
 from interfaces.can.cycle_trace import CycleTrace, trace_dir
 from interfaces.can.digest import RunDigest
 from plant_sim.faults import FrameFaults
-from interfaces.can.pacing import enter_realtime, leave_realtime, recv_lockstep, recv_timeout
+from interfaces.can.pacing import enter_realtime, leave_realtime, recv_lockstep, wait_for
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK: the fsw dropped a corrupt TICK, send it again
@@ -87,6 +88,7 @@ class PlantNode:
         self.ack_misses = 0
         self.ack_late = 0  # realtime: ACKs taken after their deadline (the next tick's start)
         self.ack_skipped = 0  # realtime: ticks whose ACK never came (a newer one was acked)
+        self.ticks_before_first_ack = 0  # realtime: ticks begun before the fsw's first ACK (not misses)
         self.ack_corrupt = 0
         self.tick_resends = 0
         self.digest = RunDigest()
@@ -184,7 +186,7 @@ class PlantNode:
         if tick <= self.acked or tick > self._k:
             self.stale_acks += 1
             return
-        if self._flags & FLAG_REALTIME:
+        if self._flags & FLAG_REALTIME and self._running:  # (before its first ACK the fsw was starting)
             if tick < self._k:  # on time only while its tick is the newest sent (before tick + 1 began)
                 self.ack_late += 1
             self.ack_skipped += tick - self.acked - 1
@@ -193,6 +195,19 @@ class PlantNode:
         if signals["HEALTH"]:
             self.fsw_health_ticks += 1
         self.fsw_exec_us_max = max(self.fsw_exec_us_max, signals["EXEC_US"])
+
+    def ack_missed(self, k: int) -> bool:
+        """Realtime, at the start of tick ``k``: True (and counted in ``ack_misses``) when ACK(k-1)
+        has not come. Not before the fsw's first ACK: until then it is starting up (it times some
+        TICKs to find the plant's tick grid, then freezes its GC) and acknowledges nothing; its
+        first ACK is for the newest TICK it has seen (counted in ``ticks_before_first_ack``)."""
+        if not self._running:
+            self.ticks_before_first_ack = k + 1  # tick k begins now, still before it
+            return False
+        if self.acked < k - 1:
+            self.ack_misses += 1
+            return True
+        return False
 
     def _rejoin(self) -> None:
         self.fsw_rejoins += 1
@@ -300,27 +315,10 @@ class PlantNode:
         last_heard = time.monotonic()
         for k in range(self.model.n_ticks):
             target = t0 + k * period
-            while True:
-                left = target - clock()
-                timeout = recv_timeout(left)
-                if tr is None:
-                    msg = self.bus.recv(timeout)
-                else:
-                    t_call = clock()
-                    msg = self.bus.recv(timeout)
-                    t_back = clock()
-                    tr.waited(timeout, t_call, t_back)
-                if msg is not None:
-                    last_heard = time.monotonic()
-                    self.handle(msg)
-                    if tr is not None:
-                        tr.handled(t_back, clock())
-                elif left <= 0:
-                    break
+            if wait_for(self.bus, target, self.handle, tr):
+                last_heard = time.monotonic()
             start = clock()
-            missed = k and self.acked < k - 1
-            if missed:
-                self.ack_misses += 1
+            missed = self.ack_missed(k)
             self.begin_tick(k)
             begun = clock()
             last = self.finish_tick(k)

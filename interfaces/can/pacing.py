@@ -1,9 +1,9 @@
 """Real-time pacing of a bench process on the wall clock (both sides' ``run_realtime``).
 
 * Absolute deadlines: cycle k is due at ``t0 + k * period`` (no drift from late cycles); a node
-  waits for it by receiving frames with a timeout that ends :data:`SPIN_S` before the deadline
-  (the kernel wakes a sleeper some tens of microseconds late), then polls the bus without
-  blocking until the deadline: :func:`recv_timeout`.
+  waits for it by sleeping (not on the bus) until :data:`SPIN_S` before the deadline (the
+  kernel wakes a sleeper some tens of microseconds late), then handles the frames queued
+  meanwhile, polling the bus without blocking until the deadline: :func:`wait_for`.
 * :func:`enter_realtime` after start-up: the process pinned to one CPU (``os.sched_setaffinity``;
   ``hil run`` puts the fsw and the plant on different CPUs where there are two), real-time
   priority ``SCHED_FIFO`` when asked and permitted, and the garbage collector's start-up objects
@@ -24,9 +24,40 @@ SPIN_S = 100e-6  #: the last part of each period is spent polling, not sleeping
 LOCKSTEP_POLL_S = 100e-6
 
 
-def recv_timeout(left_s: float) -> float:
-    """Timeout for ``bus.recv`` with ``left_s`` to the deadline: sleep to SPIN_S before it, then poll."""
-    return left_s - SPIN_S if left_s > SPIN_S else 0.0
+def wait_for(bus, target: float, handle, trace=None) -> int:
+    """Wait for the deadline ``target`` (``time.perf_counter`` s) and hand every frame that came
+    meanwhile to ``handle``: sleep, off the bus, to :data:`SPIN_S` before it, then drain the bus,
+    polling it until ``target`` (at least one drain, also when late). Returns the frames handled.
+
+    Why not wait on the bus socket, as the loops did: then every frame the peer sends wakes
+    this process, once per frame (2-3 a cycle), and the peer's ``sendto`` pays for the wake-up,
+    on a busy machine often a context-switch pair inside it (the peer's frames-out were the
+    largest part of its cycles in the cycle traces). Asleep in ``clock_nanosleep`` the process
+    is woken once a cycle, by its timer; the frames wait in the socket's queue (the peer sends
+    2-3 a period, the queue holds 10: ``net.unix.max_dgram_qlen``). ``trace``: a
+    :class:`interfaces.can.cycle_trace.CycleTrace` or None."""
+    clock = time.perf_counter
+    left = target - SPIN_S - clock()
+    if left > 0.0:
+        if trace is None:
+            time.sleep(left)
+        else:
+            t = clock()
+            time.sleep(left)
+            trace.waited(left, t, clock())
+    n = 0
+    while True:
+        msg = bus.recv(0.0)
+        if msg is not None:
+            if trace is None:
+                handle(msg)
+            else:
+                t = clock()
+                handle(msg)
+                trace.handled(t, clock())
+            n += 1
+        elif clock() >= target:
+            return n
 
 
 def recv_lockstep(bus, timeout_s: float, poll_s: float = LOCKSTEP_POLL_S):

@@ -1,8 +1,7 @@
 """Realtime set-up (interfaces/can/pacing.py) and ``hil run --rt-priority`` (tools/run_cmd.py).
 
-Pacing: the receive timeout ends SPIN_S = 100 us before the cycle's absolute deadline and is 0
-(poll) inside that window. Set-up after start-up: GC frozen and off for the loop, on again after;
-a refused SCHED_FIFO (no CAP_SYS_NICE) is a one-line notice, never an exception. The option is
+Pacing (the wait for each deadline): tests/interfaces/realtime/test_wait_for.py. Set-up after
+start-up: GC frozen and off for the loop, on again after; a refused SCHED_FIFO (no CAP_SYS_NICE) is a one-line notice, never an exception. The option is
 refused with a one-line usage error (exit 2, before any directory is made) outside realtime
 mode and outside SCHED_FIFO's 1-99.
 """
@@ -20,12 +19,6 @@ import pytest
 from interfaces.can import pacing
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def test_receive_timeout_sleeps_to_100_us_before_the_deadline_then_polls():
-    assert pacing.recv_timeout(1e-3) == pytest.approx(0.9e-3, abs=1e-12)
-    assert pacing.recv_timeout(100e-6) == 0.0
-    assert pacing.recv_timeout(50e-6) == 0.0 and pacing.recv_timeout(-1e-3) == 0.0
 
 
 def test_gc_is_frozen_and_off_in_the_loop_and_back_on_after():
