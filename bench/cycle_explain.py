@@ -36,7 +36,8 @@ PLANT_PARTS = ("begin", "advance", "flush", "progress")
 def _parts(trace: dict) -> list[str]:
     if trace["side"] == "plant":
         return list(PLANT_PARTS)
-    return [n for n in trace["columns"] if n.startswith("g_")] + ["tx", "flush"]
+    cols = trace["columns"]
+    return [n for n in cols if n.startswith("g_")] + [n for n in ("tx", "flush", "service") if n in cols]
 
 
 def late_causes(trace: dict, late_us: int = LATE_US) -> tuple[Counter, Counter]:

@@ -94,10 +94,11 @@ def _telemetry(args, module, params, app_tick):
     if args.mavlink == "none" and args.mavlink_fd is None:
         return None
     from interfaces.mavlink.signing import UNSIGNED_READS_WITHOUT_KEY, load_key_option
-    from interfaces.mavlink.telemetry import TelemetryLink
+    from interfaces.mavlink.telemetry import REALTIME_SENDS_PER_CYCLE, TelemetryLink
     start_us = int(time.time() * 1e6)
     clock = (lambda: start_us + app_tick() * 1000) if args.mode == "lockstep" else None
-    kwargs = dict(tlog_path=args.tlog, modes=module.MODES, params=params, tlog_clock_us=clock)
+    kwargs = dict(tlog_path=args.tlog, modes=module.MODES, params=params, tlog_clock_us=clock,
+                  sends_per_cycle=REALTIME_SENDS_PER_CYCLE if args.mode == "realtime" else 0)
     key = load_key_option(getattr(args, "mavlink_key", None), "--mavlink-key")  # a ValueError
     unsigned_reads = bool(getattr(args, "mavlink_unsigned_reads", False))
     if unsigned_reads and key is None:
@@ -149,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
     app, codec = build(args.app, params, tlm, tables)
     holder["app"] = app
     node = FswNode(app, codec, bus, tick_timeout_s=args.tick_timeout,
-                   flush=tlm.flush if tlm is not None else None)
+                   flush=tlm.flush if tlm is not None else None, service=tlm.service if tlm is not None else None)
     status, error = 0, None
     t0 = time.monotonic()
     try:

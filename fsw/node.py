@@ -22,7 +22,9 @@ over every data frame sent and received and every tick run (see
 
 Realtime: the node runs the rate groups on its own monotonic clock at the base rate, with
 whatever input frames have arrived, acknowledging the newest TICK it has seen; it records
-the lateness of every cycle (jitter) and counts cycles that overran their period. Its cycles
+the lateness of every cycle (jitter) and counts cycles that overran their period; after each
+cycle's frames and ACK it calls ``service()`` (the telemetry link's paced sends: one MAVLink
+message a cycle, :mod:`interfaces.mavlink.telemetry`). Its cycles
 are placed half a period after the plant's ticks (:data:`RT_PHASE`; the plant's tick grid
 from the earliest of the first :data:`PHASE_PROBE_TICKS` TICK arrivals timed after start-up,
 :func:`interfaces.can.pacing.tick_grid_s`): a cycle then runs with the TICK and sensor frames of the tick just begun, and its
@@ -66,7 +68,7 @@ class FswNode:
     tx_frames(tick), health_bits() and period_s (see :mod:`fsw.apps.rv_roll.app`)."""
 
     def __init__(self, app, codec: E2ECodec, bus: can.BusABC, tick_timeout_s: float = 5.0,
-                 start_timeout_s: float = 30.0, flush=None) -> None:
+                 start_timeout_s: float = 30.0, flush=None, service=None) -> None:
         self.app = app
         self.codec = codec
         self.bus = bus
@@ -86,6 +88,7 @@ class FswNode:
         self._tick_id = codec.frame_id("TICK")
         self.digest = RunDigest()
         self._flush = flush
+        self._service = service  # realtime: called once a cycle after its frames (paced telemetry)
         self.flush_every = max(1, round(FLUSH_PERIOD_S / app.period_s))
         self._ack_signals = {"HEALTH": 0, "TICK": 0, "EXEC_US": 0}  # FSW_ACK's, rewritten per ACK
 
@@ -207,7 +210,8 @@ class FswNode:
         where = trace_dir()
         flush = self._flush
         if where is not None:
-            self.trace = CycleTrace("fsw", tuple(f"g_{g.name}" for g in self.app.executive.groups) + ("tx",), period)
+            self.trace = CycleTrace("fsw", tuple(f"g_{g.name}" for g in self.app.executive.groups)
+                                    + ("tx", "service"), period)
             if flush is not None:
                 self._flush = self.trace.timed_flush(flush)
         try:
@@ -239,6 +243,7 @@ class FswNode:
         lateness = self.realtime_lateness_us
         last_heard = time.monotonic()
         clock = time.perf_counter
+        service = self._service
         tr = self.trace
         if tr is not None:
             tr.t0 = t0
@@ -251,12 +256,15 @@ class FswNode:
             start = clock()
             late = start - target
             self.run_tick(k)
+            sent = clock()
+            if service is not None:
+                service()
             end = clock()
             if end - target > period:
                 self.app.executive.cycle_overruns += 1
             if tr is not None:
                 run = [g.last_ns * 1e-9 if k % g.divisor == g.offset else 0.0 for g in groups]
-                tr.cycle(target, start, end, (*run, end - start - sum(run) - tr.flush_s))
+                tr.cycle(target, start, end, (*run, sent - start - sum(run) - tr.flush_s, end - sent))
             lateness.append(int(late * 1e6))
             k += 1
             if time.monotonic() - last_heard > self.tick_timeout_s:

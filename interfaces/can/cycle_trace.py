@@ -20,7 +20,8 @@ the system-wide monotonic clock, so both sides' records line up):
 * ``flush``: the log flush inside the cycle (0 in most cycles);
 * ``ctx``: involuntary context switches of the process from the previous cycle's end to this
   one's (> 0: another process ran on its CPU meanwhile, i.e. it was preempted);
-* fsw: ``g_<group>`` each rate group's time (0 when it did not run), ``tx`` frames out and ACK;
+* fsw: ``g_<group>`` each rate group's time (0 when it did not run), ``tx`` frames out and ACK,
+  ``service`` the per-cycle service after them (the paced telemetry sends);
 * plant: ``begin`` sensor frames and TICK out (CAN log included), ``advance`` the model step and
   truth-log row, ``progress`` the progress line, ``ack_miss`` 1 when this tick counted one.
 """

@@ -52,6 +52,17 @@ Hot-path cost: every send method builds and packs one pymavlink message and does
 non-blocking ``sendto`` (tens of microseconds); none blocks, and none raises on a network
 error (no listener, ICMP port unreachable, buffer full): errors are counted in ``tx_errors``.
 
+Paced sends (realtime: ``sends_per_cycle`` > 0, which ``fsw.main`` sets in realtime mode): a
+send method then only builds its message (a few microseconds) and queues it; :meth:`service`,
+called once per fsw cycle after the cycle's CAN frames are out, packs and sends the oldest
+``sends_per_cycle`` of them (more when more than :data:`MAX_BACKLOG` wait). So a telemetry
+group's seven messages at 50 Hz (250 us in one cycle, measured in the cycle traces of
+``bench/cycle_explain.py``) go out over the next seven cycles instead, after each cycle's ACK.
+The messages are the same, field for field, in the same order with the same sequence numbers
+(``tests/interfaces/realtime/test_paced_telemetry.py``); only the moment they leave changes (by at
+most the backlog, a few ms), and with it the tlog's wall-clock stamps. Lockstep (0, the
+default) sends at once: its tlog stamps are the simulated clock.
+
 Mode encoding in HEARTBEAT (documented contract for ground tools):
 
 - ``base_mode`` = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, plus MAV_MODE_FLAG_SAFETY_ARMED when armed.
@@ -72,6 +83,7 @@ import errno
 import math
 import socket
 import time
+from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
@@ -104,6 +116,14 @@ pymavlink skips garbage byte by byte in Python (~0.14 us a byte measured here): 
 1-3 ms."""
 DROP_REPORT_PERIOD_S = 1.0
 """At most one STATUSTEXT about dropped (unauthenticated) packets per sender per second."""
+REALTIME_SENDS_PER_CYCLE = 1
+"""[C] chosen: a realtime fsw's link sends one message per 1 kHz cycle (~30 us): 1,000 a second,
+three times rv_roll's stream at its highest rate (7 messages at TLM_HZ 100 = 700/s, plus 1 Hz)."""
+MAX_BACKLOG = 32
+"""[C] chosen: a paced link (``sends_per_cycle``) never holds more than this many messages after
+:meth:`TelemetryLink.service`: beyond it the oldest go out at once (none is dropped). 32 is
+four cycles of an app's telemetry group (7-8 messages) with room for a parameter-list burst;
+at one message a cycle the backlog is sent within 32 ms."""
 MAX_DROP_SOURCES = 8
 """[C] chosen: drops are counted and reported for up to 8 sender addresses (as many as
 :data:`MAX_UDP_PEERS`); drops from further senders go under ``other`` (no address), so a
@@ -280,6 +300,8 @@ class TelemetryLink:
       module docstring. ``signing_link_id``: the link id in our signatures (0-255).
       ``unsigned_reads``: with a key, still accept :data:`UNSIGNED_READ_KINDS` unsigned.
       ``signing_clock_s``: Unix-seconds clock of the signing timestamps (wall clock).
+    - ``sends_per_cycle``: 0 (send at once), or the messages :meth:`service` sends per call
+      (paced sends, see the module docstring).
 
     Counters (ints, e.g. for SYS_STATUS.errors_comm): ``tx_packets``, ``tx_errors``,
     ``rx_packets``, ``rx_bad`` (undecodable input), ``rx_errors`` (socket errors),
@@ -304,7 +326,8 @@ class TelemetryLink:
                  signing_key: bytes | None = None,
                  signing_link_id: int = 0,
                  unsigned_reads: bool = False,
-                 signing_clock_s: Callable[[], float] = time.time) -> None:
+                 signing_clock_s: Callable[[], float] = time.time,
+                 sends_per_cycle: int = 0) -> None:
         if not (1 <= system_id <= 255 and 0 <= component_id <= 255):
             raise ValueError(f"bad MAVLink ids system={system_id} component={component_id}")
         if not 0 <= signing_link_id <= 255:
@@ -368,6 +391,13 @@ class TelemetryLink:
 
         # The encoder/decoder: the generated MAVLink 2 dialect, writing through self.write.
         self.mav = mavlink2.MAVLink(self, srcSystem=self.system_id, srcComponent=self.component_id)
+        if sends_per_cycle < 0:
+            raise ValueError(f"sends_per_cycle {sends_per_cycle}: must be >= 0")
+        self.sends_per_cycle = int(sends_per_cycle)
+        self._pending: deque = deque()
+        self._wire_send = self.mav.send  # packs (sequence number, signature) and writes
+        if self.sends_per_cycle:
+            self.mav.send = self._queue  # every *_send of the dialect only queues its message
         # The receive parser holds no key: pymavlink's own check would record a forged packet's
         # timestamp before checking its signature (see interfaces.mavlink.signing).
         self._rx = mavlink2.MAVLink(None, srcSystem=self.system_id, srcComponent=self.component_id)
@@ -457,8 +487,31 @@ class TelemetryLink:
         self.handler_errors += 1
         self.last_handler_error = f"{type(exc).__name__}: {exc}"[:200]
 
+    def _queue(self, mavmsg: Any, force_mavlink1: bool = False) -> None:
+        self._pending.append(mavmsg)
+
+    @property
+    def pending(self) -> int:
+        """Messages queued by a paced link, not sent yet."""
+        return len(self._pending)
+
+    def service(self) -> int:
+        """Paced link, once per fsw cycle: pack and send the oldest ``sends_per_cycle`` queued
+        messages, or as many as leave :data:`MAX_BACKLOG`; returns how many were sent."""
+        pending = self._pending
+        n = len(pending) - MAX_BACKLOG
+        if n < self.sends_per_cycle:
+            n = self.sends_per_cycle
+        sent = 0
+        while pending and sent < n:
+            self._wire_send(pending.popleft())
+            sent += 1
+        return sent
+
     def close(self) -> None:
-        """Close the socket and the tlog."""
+        """Send what a paced link still holds, then close the socket and the tlog."""
+        while self._pending:
+            self._wire_send(self._pending.popleft())
         try:
             self._sock.close()
         finally:
