@@ -1,6 +1,6 @@
 """Benchmark of the bench: prints figures, asserts nothing.
 
-``python bench/bench_bench.py [--before REV] [--no-realtime]``
+``python bench/bench_bench.py [--before REV] [--no-realtime | --realtime-only] [--rt-seconds S] [--explain]``
 
 1. Per-stage cost of one rv_roll tick, measured in this process on a whole ``rv_roll_const_q``
    run (tools.inprocess, each stage's callable wrapped by a perf_counter timer; the timer's own
@@ -16,8 +16,10 @@
    rv_roll (``rv_roll_const_q``) and the roll-out (``rollout_normal``).
 3. Realtime mode (each tree, case by case): fsw cycle lateness p50/p99/p99.9/max (us), deadline
    misses and plant ACK misses (late / never acknowledged) and the frames the lossy realtime bus
-   dropped, without and with ``--rt-priority 50``, idle and beside one busy process
-   (``--rt-seconds``, 5 s each by default).
+   dropped, without and with ``--rt-priority 50``, idle and beside one busy process, and at
+   SCHED_FIFO with the MAVLink telemetry on (``--rt-seconds``, 5 s each by default);
+   ``--explain``: after each run, what made its late cycles late and its ACK misses
+   (both sides' cycle traces, ``bench/cycle_explain.py``).
 """
 
 from __future__ import annotations
@@ -162,31 +164,52 @@ def ratios(trees: list[tuple[str, Path]], rounds: int) -> None:
               f"{rv:15.1f}x {ro:15.1f}x")
 
 
-def realtime(seconds: float, trees: list[tuple[str, Path]]) -> None:
-    """The same realtime run without and with SCHED_FIFO, idle and beside one busy process, for
-    each tree in turn (case by case, so both trees meet about the same load)."""
+def _free_udp_port() -> int:
+    import socket
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+#: the realtime cases: (label, SCHED_FIFO priority or None, one busy process beside, MAVLink on)
+RT_CASES = (("normal priority", None, False, False), ("SCHED_FIFO 50", 50, False, False),
+            ("normal priority + 1 busy process", None, True, False),
+            ("SCHED_FIFO 50 + 1 busy process", 50, True, False),
+            ("SCHED_FIFO 50 + MAVLink 50 Hz", 50, False, True))
+
+
+def realtime(seconds: float, trees: list[tuple[str, Path]], explain: bool = False) -> None:
+    """The same realtime run without and with SCHED_FIFO, idle and beside one busy process, and
+    with the MAVLink telemetry on (to a loopback port nobody reads), for each tree in turn (case
+    by case, so both trees meet about the same load); ``explain``: the cycle traces' tables
+    (bench/cycle_explain.py) after each run of a tree that writes them."""
+    from cycle_explain import report
+
     print(f"\nrealtime 1 kHz, {seconds:g} s each (rv_roll_const_q; with SCHED_FIFO the fsw and plant are pinned to CPUs 0 and 1);")
     print("  ack misses: late = the ACK came after the plant's next tick, skipped = never came (a newer tick")
-    print("  was acked); overruns: frames the plant's lossy realtime bus dropped on a full fsw queue")
+    print("  was acked), start = ticks before the fsw's first ACK (counted as misses where there is no such")
+    print("  column: '-'); overruns: frames the plant's lossy realtime bus dropped on a full fsw queue")
     print(f"  {'case':34s} {'tree':10s} {'p50':>6s} {'p99':>6s} {'p99.9':>7s} {'max':>7s} {'misses':>12s} "
-          f"{'ack misses':>11s} {'late':>6s} {'skipped':>8s} {'overruns':>9s}")
-    for label, prio, load in (("normal priority", None, False), ("SCHED_FIFO 50", 50, False),
-                              ("normal priority + 1 busy process", None, True),
-                              ("SCHED_FIFO 50 + 1 busy process", 50, True)):
+          f"{'ack misses':>11s} {'late':>6s} {'skipped':>8s} {'start':>6s} {'overruns':>9s}")
+    for label, prio, load, mavlink in RT_CASES:
         for tree_label, tree in trees:
             busy = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if load else None
             try:
                 with tempfile.TemporaryDirectory() as tmp:
-                    cmd = [sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--out", tmp, "--mavlink", "none",
-                           "--no-plots", "--mode", "realtime", "--duration", str(seconds),
+                    mav = f"udpout:127.0.0.1:{_free_udp_port()}" if mavlink else "none"
+                    cmd = [sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--out", f"{tmp}/run",
+                           "--mavlink", mav, "--no-plots", "--mode", "realtime", "--duration", str(seconds),
                            *(["--rt-priority", str(prio)] if prio else [])]
-                    proc = subprocess.run(cmd, cwd=tree, env=dict(os.environ, PYTHONPATH=str(tree)),
-                                          capture_output=True, text=True)
+                    env = dict(os.environ, PYTHONPATH=str(tree))
+                    if explain:
+                        env["HIL_CYCLE_TRACE"] = f"{tmp}/trace"
+                    proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
                     if proc.returncode not in (0, 1):
                         raise SystemExit(f"run failed: {proc.stdout}{proc.stderr}")
-                    s = json.loads((Path(tmp) / "summary.json").read_text())
-                    f = json.loads((Path(tmp) / "fsw_stats.json").read_text())
-                    p = json.loads((Path(tmp) / "plant_stats.json").read_text())
+                    s = json.loads((Path(tmp) / "run" / "summary.json").read_text())
+                    f = json.loads((Path(tmp) / "run" / "fsw_stats.json").read_text())
+                    p = json.loads((Path(tmp) / "run" / "plant_stats.json").read_text())
+                    lines = report(Path(tmp) / "trace") if explain and (Path(tmp) / "trace").is_dir() else []
             finally:
                 if busy is not None:
                     busy.kill()
@@ -195,7 +218,10 @@ def realtime(seconds: float, trees: list[tuple[str, Path]]) -> None:
             note = " (refused: " + "; ".join(f["realtime_notices"]) + ")" if f.get("realtime_notices") else ""
             print(f"  {label:34s} {tree_label.split()[0]:10s} {j['p50']:6d} {j['p99']:6d} {j['p99.9']:7d} {j['max']:7d} "
                   f"{s['deadline_misses']:5d}/{j['cycles']:<6d} {s['ack_misses']:11d} {p.get('ack_late', '-')!s:>6s} "
-                  f"{p.get('ack_skipped', '-')!s:>8s} {p.get('bus_tx_overruns', '-')!s:>9s}{note}", flush=True)
+                  f"{p.get('ack_skipped', '-')!s:>8s} {p.get('ticks_before_first_ack', '-')!s:>6s} "
+                  f"{p.get('bus_tx_overruns', '-')!s:>9s}{note}", flush=True)
+            for line in lines:
+                print("      " + line, flush=True)
 
 
 def main() -> None:
@@ -204,6 +230,10 @@ def main() -> None:
     parser.add_argument("--no-realtime", action="store_true", help="skip the realtime runs")
     parser.add_argument("--rt-seconds", type=float, default=5.0, help="length of each realtime run (default 5)")
     parser.add_argument("--rounds", type=int, default=3, help="rounds of the rate figures (default 3)")
+    parser.add_argument("--explain", action="store_true",
+                        help="realtime: trace every cycle of both sides and print what made the late ones late "
+                             "(bench/cycle_explain.py; a tree without the traces prints none)")
+    parser.add_argument("--realtime-only", action="store_true", help="skip the stage costs and the rate figures")
     parser.add_argument("--stages-only", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--tree", help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -216,14 +246,15 @@ def main() -> None:
             subprocess.run(f"git archive {args.before} | tar -x -C {tmp}", shell=True, cwd=ROOT, check=True)
             trees.append((f"before ({args.before})", Path(tmp)))
         trees.append(("after (this tree)", ROOT))
-        for label, tree in trees:
-            print(f"== {label}")
-            sys.stdout.flush()
-            subprocess.run([sys.executable, __file__, "--stages-only", "--tree", str(tree)], cwd=tree,
-                           env=dict(os.environ, PYTHONPATH=str(tree)), check=True)
-        ratios(trees, args.rounds)
+        if not args.realtime_only:
+            for label, tree in trees:
+                print(f"== {label}")
+                sys.stdout.flush()
+                subprocess.run([sys.executable, __file__, "--stages-only", "--tree", str(tree)], cwd=tree,
+                               env=dict(os.environ, PYTHONPATH=str(tree)), check=True)
+            ratios(trees, args.rounds)
         if not args.no_realtime:
-            realtime(args.rt_seconds, trees)
+            realtime(args.rt_seconds, trees, args.explain)
 
 
 if __name__ == "__main__":

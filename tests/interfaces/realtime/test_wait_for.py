@@ -55,3 +55,16 @@ def test_late_it_drains_once_and_returns_at_once():
     n = pacing.wait_for(bus, time.perf_counter() - 5e-3, got.append)  # 5 ms late
     assert n == 2 and len(got) == 2
     assert bus.timeouts == [0.0, 0.0, 0.0]  # two frames, then the empty poll that ends the wait
+
+
+class EmptyBus:
+    def recv(self, timeout=None):
+        return None
+
+
+def test_the_wait_does_not_grow_the_heap():
+    # per cycle, late (poll only) and on time (the sleep and the spin): nothing kept
+    from tests.stepcheck import assert_no_allocation
+    bus = EmptyBus()
+    assert_no_allocation(lambda: pacing.wait_for(bus, 0.0, None), n=2000, warmup=200)
+    assert_no_allocation(lambda: pacing.wait_for(bus, time.perf_counter() + 150e-6, None), n=200, warmup=20)
