@@ -264,7 +264,8 @@ class FswNode:
                 self.app.executive.cycle_overruns += 1
             if tr is not None:
                 run = [g.last_ns * 1e-9 if k % g.divisor == g.offset else 0.0 for g in groups]
-                tr.cycle(target, start, end, (*run, sent - start - sum(run) - tr.flush_s, end - sent))
+                tr.cycle(target, start, end, (*run, sent - start - sum(run) - tr.flush_s,
+                                               end - sent if service is not None else 0.0))
             lateness.append(int(late * 1e6))
             k += 1
             if time.monotonic() - last_heard > self.tick_timeout_s:

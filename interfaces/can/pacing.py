@@ -1,9 +1,9 @@
 """Real-time pacing of a bench process on the wall clock (both sides' ``run_realtime``).
 
 * Absolute deadlines: cycle k is due at ``t0 + k * period`` (no drift from late cycles); a node
-  waits for it by sleeping (not on the bus) until :data:`SPIN_S` before the deadline (the
-  kernel wakes a sleeper some tens of microseconds late), then handles the frames queued
-  meanwhile, polling the bus without blocking until the deadline: :func:`wait_for`.
+  waits for it by receiving frames with a timeout that ends :data:`SPIN_S` before the deadline
+  (the kernel wakes a sleeper some tens of microseconds late), then polls the bus without
+  blocking until the deadline: :func:`wait_for`.
 * :func:`enter_realtime` after start-up: the process pinned to one CPU (``os.sched_setaffinity``;
   ``hil run`` puts the fsw and the plant on different CPUs where there are two), real-time
   priority ``SCHED_FIFO`` when asked and permitted, and the garbage collector's start-up objects
@@ -25,38 +25,34 @@ LOCKSTEP_POLL_S = 100e-6
 
 
 def wait_for(bus, target: float, handle, trace=None) -> int:
-    """Wait for the deadline ``target`` (``time.perf_counter`` s) and hand every frame that came
-    meanwhile to ``handle``: sleep, off the bus, to :data:`SPIN_S` before it, then drain the bus,
-    polling it until ``target`` (at least one drain, also when late). Returns the frames handled.
+    """Wait for the deadline ``target`` (``time.perf_counter`` s), handing every frame that comes
+    meanwhile to ``handle`` as it arrives: receive with a timeout that ends :data:`SPIN_S`
+    before the deadline, then poll the bus without blocking until it (at least one poll, also
+    when late). Returns the frames handled. ``trace``: a
+    :class:`interfaces.can.cycle_trace.CycleTrace` or None.
 
-    Why not wait on the bus socket, as the loops did: then every frame the peer sends wakes
-    this process, once per frame (2-3 a cycle), and the peer's ``sendto`` pays for the wake-up,
-    on a busy machine often a context-switch pair inside it (the peer's frames-out were the
-    largest part of its cycles in the cycle traces). Asleep in ``clock_nanosleep`` the process
-    is woken once a cycle, by its timer; the frames wait in the socket's queue (the peer sends
-    2-3 a period, the queue holds 10: ``net.unix.max_dgram_qlen``). ``trace``: a
-    :class:`interfaces.can.cycle_trace.CycleTrace` or None."""
+    Sleeping off the bus (``time.sleep``, the frames left queued until the spin) was tried, so
+    that the peer's frames would wake nobody: at normal priority on the loaded machine the
+    cycles' median lateness rose in 4 runs of 4 (43-1,512 us against 7-108 us, 5 s each, beside
+    the same tree waiting on the bus), at SCHED_FIFO it changed nothing beyond the noise."""
     clock = time.perf_counter
-    left = target - SPIN_S - clock()
-    if left > 0.0:
-        if trace is None:
-            time.sleep(left)
-        else:
-            t = clock()
-            time.sleep(left)
-            trace.waited(left, t, clock())
     n = 0
     while True:
-        msg = bus.recv(0.0)
+        left = target - clock()
+        timeout = left - SPIN_S if left > SPIN_S else 0.0
+        if trace is None:
+            msg = bus.recv(timeout)
+        else:
+            t = clock()
+            msg = bus.recv(timeout)
+            back = clock()
+            trace.waited(timeout, t, back)
         if msg is not None:
-            if trace is None:
-                handle(msg)
-            else:
-                t = clock()
-                handle(msg)
-                trace.handled(t, clock())
+            handle(msg)
             n += 1
-        elif clock() >= target:
+            if trace is not None:
+                trace.handled(back, clock())
+        elif left <= 0.0:
             return n
 
 
