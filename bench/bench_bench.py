@@ -204,8 +204,11 @@ def realtime(seconds: float, trees: list[tuple[str, Path]], explain: bool = Fals
                     if explain:
                         env["HIL_CYCLE_TRACE"] = f"{tmp}/trace"
                     proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
-                    if proc.returncode not in (0, 1):
-                        raise SystemExit(f"run failed: {proc.stdout}{proc.stderr}")
+                    if proc.returncode not in (0, 1):  # one row says so; the other cases still run
+                        why = [ln.strip() for ln in (proc.stdout + proc.stderr).splitlines() if "FAILED:" in ln]
+                        print(f"  {label:34s} {tree_label.split()[0]:10s} run failed: "
+                              f"{why[0] if why else proc.returncode}", flush=True)
+                        continue
                     s = json.loads((Path(tmp) / "run" / "summary.json").read_text())
                     f = json.loads((Path(tmp) / "run" / "fsw_stats.json").read_text())
                     p = json.loads((Path(tmp) / "run" / "plant_stats.json").read_text())

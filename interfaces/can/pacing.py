@@ -31,10 +31,11 @@ def wait_for(bus, target: float, handle, trace=None) -> int:
     when late). Returns the frames handled. ``trace``: a
     :class:`interfaces.can.cycle_trace.CycleTrace` or None.
 
-    Sleeping off the bus (``time.sleep``, the frames left queued until the spin) was tried, so
-    that the peer's frames would wake nobody: at normal priority on the loaded machine the
-    cycles' median lateness rose in 4 runs of 4 (43-1,512 us against 7-108 us, 5 s each, beside
-    the same tree waiting on the bus), at SCHED_FIFO it changed nothing beyond the noise."""
+    Sleeping off the bus (``time.sleep``, the frames left queued until the spin, so that the
+    peer's frames wake nobody) was tried: on the loaded machine (load 12-24) the two could not
+    be told apart (medians of 43-1,512 us against 7-1,220 us at normal priority, the same
+    within the noise at SCHED_FIFO, 5-10 s runs side by side), so the wait measured on the
+    quiet machine was kept."""
     clock = time.perf_counter
     n = 0
     while True:
