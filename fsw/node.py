@@ -22,7 +22,9 @@ over every data frame sent and received and every tick run (see
 
 Realtime: the node runs the rate groups on its own monotonic clock at the base rate, with
 whatever input frames have arrived, acknowledging the newest TICK it has seen; it records
-the lateness of every cycle (jitter) and counts cycles that overran their period; after each
+the lateness of every cycle (jitter) and counts cycles that overran their period (a TICK
+repeating the newest one seen, which the plant sends after its STOP tick, is counted in
+``tick_repeats``, not as a gap; its STOP is taken from whichever copy arrives); after each
 cycle's frames and ACK it calls ``service()`` (the telemetry link's paced sends: one MAVLink
 message a cycle, :mod:`interfaces.mavlink.telemetry`). Its cycles
 are placed half a period after the plant's ticks (:data:`RT_PHASE`; the plant's tick grid
@@ -123,9 +125,10 @@ class FswNode:
         if signals["BASE_US"] != self.base_us:
             raise ProtocolError(f"plant runs a {signals['BASE_US']} us tick, this app a {self.base_us} us tick")
         tick = signals["TICK"]
-        if run_on_tick and tick == self.last_tick:  # re-sent: our ACK reached the plant corrupt
-            self.tick_repeats += 1
-            self._ack(tick, self.app.health_bits(), 0)
+        if tick == self.last_tick:  # re-sent: lockstep, our ACK reached the plant corrupt;
+            self.tick_repeats += 1  # realtime, the plant repeats its STOP tick
+            if run_on_tick:
+                self._ack(tick, self.app.health_bits(), 0)
             return
         if self.last_tick >= 0 and tick != self.last_tick + 1:
             self.tick_gaps += 1

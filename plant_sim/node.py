@@ -9,7 +9,9 @@ an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
 
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
 ACK; from the fsw's first ACK on (before it, the fsw is starting: ``ticks_before_first_ack``),
-a tick whose ACK has not arrived by the next tick counts as an ack miss. Each miss is
+a tick whose ACK has not arrived by the next tick counts as an ack miss. After the STOP tick
+the plant sends it again once a period for ``STOP_REPEAT_S`` (the lossy realtime bus may drop
+one; the fsw takes STOP from whichever copy comes). Each miss is
 then told apart: ``ack_late`` counts ACKs that did come, after that deadline; ``ack_skipped``
 the ticks never acknowledged because the fsw's next ACK was for a newer tick (it never saw
 that TICK, or saw two TICKs within one of its cycles and answers the newest only).
@@ -61,6 +63,7 @@ READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK: the fsw dropped a corrupt TICK, send it again
 FLAG_STOP, FLAG_REALTIME = 1, 2
 FLUSH_PERIOD_S = 0.1  #: logs are flushed at least this often, in simulated time
+STOP_REPEAT_S = 0.05  #: realtime: the STOP tick is sent again once a period for this long (s)
 
 
 class PeerLost(RuntimeError):
@@ -89,6 +92,7 @@ class PlantNode:
         self.ack_late = 0  # realtime: ACKs taken after their deadline (the next tick's start)
         self.ack_skipped = 0  # realtime: ticks whose ACK never came (a newer one was acked)
         self.ticks_before_first_ack = 0  # realtime: ticks begun before the fsw's first ACK (not misses)
+        self.stop_repeats = 0  # realtime: copies of the STOP tick sent after it
         self.ack_corrupt = 0
         self.tick_resends = 0
         self.digest = RunDigest()
@@ -195,6 +199,18 @@ class PlantNode:
         if signals["HEALTH"]:
             self.fsw_health_ticks += 1
         self.fsw_exec_us_max = max(self.fsw_exec_us_max, signals["EXEC_US"])
+
+    def _linger_stop(self, target: float, tr) -> None:
+        """Realtime, after the STOP tick: send it again once a period for ``STOP_REPEAT_S``, from
+        ``target`` on. The lossy realtime bus drops a frame to a full fsw queue; a dropped STOP
+        left the fsw running until its 5 s watchdog ended it with an error (a failed run, seen at
+        normal priority beside a busy process, main's too). The fsw counts the copies in
+        ``tick_repeats``."""
+        period = self.period_s
+        for n in range(round(STOP_REPEAT_S / period)):
+            wait_for(self.bus, target + n * period, self.handle, tr)
+            self._send_tick()
+            self.stop_repeats += 1
 
     def ack_missed(self, k: int) -> bool:
         """Realtime, at the start of tick ``k``: True (and counted in ``ack_misses``) when ACK(k-1)
@@ -334,4 +350,5 @@ class PlantNode:
                 tr.cycle(target, start, end, (begun - start, finished - begun - tr.flush_s, told,
                                               1 if missed else 0))
             if last:
+                self._linger_stop(t0 + (k + 1) * period, tr)
                 break
