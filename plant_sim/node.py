@@ -203,9 +203,8 @@ class PlantNode:
     def _linger_stop(self, target: float, tr) -> None:
         """Realtime, after the STOP tick: send it again once a period for ``STOP_REPEAT_S``, from
         ``target`` on. The lossy realtime bus drops a frame to a full fsw queue; a dropped STOP
-        left the fsw running until its 5 s watchdog ended it with an error (a failed run, seen at
-        normal priority beside a busy process, main's too). The fsw counts the copies in
-        ``tick_repeats``."""
+        left the fsw running until its 5 s watchdog ended it with an error (a failed run). The
+        fsw counts the copies in ``tick_repeats``."""
         period = self.period_s
         for n in range(round(STOP_REPEAT_S / period)):
             wait_for(self.bus, target + n * period, self.handle, tr)

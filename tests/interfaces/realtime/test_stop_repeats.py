@@ -1,8 +1,8 @@
 """Realtime STOP survives a dropped frame (plant_sim/node.py ``_linger_stop``, fsw/node.py ``handle``).
 
 The realtime bus is lossy (a frame to a full fsw queue is dropped and counted). A dropped STOP
-tick left the fsw running until its 5 s watchdog ended it with exit status 3 and the run failed
-(bench/bench_bench.py, normal priority beside a busy process, on main too). The plant now sends
+tick left the fsw running until its 5 s watchdog ended it with exit status 3 and the run
+failed. The plant now sends
 its STOP tick again once a period for STOP_REPEAT_S = 50 ms; the fsw takes STOP from whichever
 copy arrives and counts the others as repeats, not as gaps in the TICK counter.
 """
