@@ -22,7 +22,11 @@ over every data frame sent and received and every tick run (see
 
 Realtime: the node runs the rate groups on its own monotonic clock at the base rate, with
 whatever input frames have arrived, acknowledging the newest TICK it has seen; it records
-the lateness of every cycle (jitter) and counts cycles that overran their period. Its cycles
+the lateness of every cycle (jitter) and counts cycles that overran their period (a TICK
+repeating the newest one seen, which the plant sends after its STOP tick, is counted in
+``tick_repeats``, not as a gap; its STOP is taken from whichever copy arrives); after each
+cycle's frames and ACK it calls ``service()`` (the telemetry link's paced sends: one MAVLink
+message a cycle, :mod:`interfaces.mavlink.telemetry`). Its cycles
 are placed half a period after the plant's ticks (:data:`RT_PHASE`; the plant's tick grid
 from the earliest of the first :data:`PHASE_PROBE_TICKS` TICK arrivals timed after start-up,
 :func:`interfaces.can.pacing.tick_grid_s`): a cycle then runs with the TICK and sensor frames of the tick just begun, and its
@@ -39,9 +43,10 @@ import time
 import can
 
 from interfaces.can.codec import E2ECodec
+from interfaces.can.cycle_trace import CycleTrace, trace_dir
 from interfaces.can.digest import RunDigest
-from interfaces.can.pacing import (enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, recv_timeout,
-                                   tick_grid_s)
+from interfaces.can.pacing import (enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, tick_grid_s,
+                                   wait_for)
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK asking the plant to send its current TICK again
@@ -65,7 +70,7 @@ class FswNode:
     tx_frames(tick), health_bits() and period_s (see :mod:`fsw.apps.rv_roll.app`)."""
 
     def __init__(self, app, codec: E2ECodec, bus: can.BusABC, tick_timeout_s: float = 5.0,
-                 start_timeout_s: float = 30.0, flush=None) -> None:
+                 start_timeout_s: float = 30.0, flush=None, service=None) -> None:
         self.app = app
         self.codec = codec
         self.bus = bus
@@ -80,10 +85,12 @@ class FswNode:
         self.stopped = False
         self.realtime_lateness_us = array.array("i")
         self.realtime_notices: list[str] = []
+        self.trace = None  #: realtime: a CycleTrace when HIL_CYCLE_TRACE names a directory
         self._rx_names = set(app.rx_names)
         self._tick_id = codec.frame_id("TICK")
         self.digest = RunDigest()
         self._flush = flush
+        self._service = service  # realtime: called once a cycle after its frames (paced telemetry)
         self.flush_every = max(1, round(FLUSH_PERIOD_S / app.period_s))
         self._ack_signals = {"HEALTH": 0, "TICK": 0, "EXEC_US": 0}  # FSW_ACK's, rewritten per ACK
 
@@ -118,9 +125,10 @@ class FswNode:
         if signals["BASE_US"] != self.base_us:
             raise ProtocolError(f"plant runs a {signals['BASE_US']} us tick, this app a {self.base_us} us tick")
         tick = signals["TICK"]
-        if run_on_tick and tick == self.last_tick:  # re-sent: our ACK reached the plant corrupt
-            self.tick_repeats += 1
-            self._ack(tick, self.app.health_bits(), 0)
+        if tick == self.last_tick:  # re-sent: lockstep, our ACK reached the plant corrupt;
+            self.tick_repeats += 1  # realtime, the plant repeats its STOP tick
+            if run_on_tick:
+                self._ack(tick, self.app.health_bits(), 0)
             return
         if self.last_tick >= 0 and tick != self.last_tick + 1:
             self.tick_gaps += 1
@@ -153,6 +161,9 @@ class FswNode:
                   exec_us if exec_us < 65535 else 65535, stamp if tick == self.last_tick else None)
         if self._flush is not None and self.ticks % self.flush_every == 0:
             self._flush()
+
+    def _handle_rt(self, msg: can.Message) -> None:
+        self.handle(msg, run_on_tick=False)
 
     def announce(self) -> None:
         self._ack(READY_TICK, 0, 0)
@@ -199,10 +210,20 @@ class FswNode:
         period = self.app.period_s
         grid = tick_grid_s(self._tick_arrivals(PHASE_PROBE_TICKS, PHASE_PROBE_TICKS * 2 * period), period)
         t0 = first_cycle_s(grid, time.perf_counter(), period, RT_PHASE)
+        where = trace_dir()
+        flush = self._flush
+        if where is not None:
+            self.trace = CycleTrace("fsw", tuple(f"g_{g.name}" for g in self.app.executive.groups)
+                                    + ("tx", "service"), period)
+            if flush is not None:
+                self._flush = self.trace.timed_flush(flush)
         try:
             self._realtime_loop(max_ticks, t0)
         finally:
             leave_realtime()
+            self._flush = flush
+            if self.trace is not None:
+                self.trace.write(where)
 
     def _tick_arrivals(self, n: int, limit_s: float) -> list[float]:
         """Arrival times (``perf_counter``) of the next ``n`` TICKs, or of those within ``limit_s``
@@ -224,21 +245,30 @@ class FswNode:
         period = self.app.period_s
         lateness = self.realtime_lateness_us
         last_heard = time.monotonic()
+        clock = time.perf_counter
+        service = self._service
+        tr = self.trace
+        if tr is not None:
+            tr.t0 = t0
+            groups = self.app.executive.groups
         k = 0
         while not self.stopped and k < max_ticks:
             target = t0 + k * period
-            while True:  # drain the bus every cycle, even when late
-                left = target - time.perf_counter()
-                msg = self.bus.recv(recv_timeout(left))
-                if msg is not None:
-                    last_heard = time.monotonic()
-                    self.handle(msg, run_on_tick=False)
-                elif left <= 0:
-                    break
-            late = time.perf_counter() - target
+            if wait_for(self.bus, target, self._handle_rt, tr):  # drains the bus every cycle, even when late
+                last_heard = time.monotonic()
+            start = clock()
+            late = start - target
             self.run_tick(k)
-            if time.perf_counter() - target > period:
+            sent = clock()
+            if service is not None:
+                service()
+            end = clock()
+            if end - target > period:
                 self.app.executive.cycle_overruns += 1
+            if tr is not None:
+                run = [g.last_ns * 1e-9 if k % g.divisor == g.offset else 0.0 for g in groups]
+                tr.cycle(target, start, end, (*run, sent - start - sum(run) - tr.flush_s,
+                                               end - sent if service is not None else 0.0))
             lateness.append(int(late * 1e6))
             k += 1
             if time.monotonic() - last_heard > self.tick_timeout_s:

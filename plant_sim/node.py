@@ -8,7 +8,10 @@ taken, or for a tick not sent yet) is counted as a stale ack and ignored;
 an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
 
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
-ACK; a tick whose ACK has not arrived by the next tick counts as an ack miss. Each miss is
+ACK; from the fsw's first ACK on (before it, the fsw is starting: ``ticks_before_first_ack``),
+a tick whose ACK has not arrived by the next tick counts as an ack miss. After the STOP tick
+the plant sends it again once a period for ``STOP_REPEAT_S`` (the lossy realtime bus may drop
+one; the fsw takes STOP from whichever copy comes). Each miss is
 then told apart: ``ack_late`` counts ACKs that did come, after that deadline; ``ack_skipped``
 the ticks never acknowledged because the fsw's next ACK was for a newer tick (it never saw
 that TICK, or saw two TICKs within one of its cycles and answers the newest only).
@@ -51,14 +54,16 @@ import time
 import can
 
 from interfaces.can.codec import E2ECodec
+from interfaces.can.cycle_trace import CycleTrace, trace_dir
 from interfaces.can.digest import RunDigest
 from plant_sim.faults import FrameFaults
-from interfaces.can.pacing import enter_realtime, leave_realtime, recv_lockstep, recv_timeout
+from interfaces.can.pacing import enter_realtime, leave_realtime, recv_lockstep, wait_for
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK: the fsw dropped a corrupt TICK, send it again
 FLAG_STOP, FLAG_REALTIME = 1, 2
 FLUSH_PERIOD_S = 0.1  #: logs are flushed at least this often, in simulated time
+STOP_REPEAT_S = 0.05  #: realtime: the STOP tick is sent again once a period for this long (s)
 
 
 class PeerLost(RuntimeError):
@@ -86,6 +91,8 @@ class PlantNode:
         self.ack_misses = 0
         self.ack_late = 0  # realtime: ACKs taken after their deadline (the next tick's start)
         self.ack_skipped = 0  # realtime: ticks whose ACK never came (a newer one was acked)
+        self.ticks_before_first_ack = 0  # realtime: ticks begun before the fsw's first ACK (not misses)
+        self.stop_repeats = 0  # realtime: copies of the STOP tick sent after it
         self.ack_corrupt = 0
         self.tick_resends = 0
         self.digest = RunDigest()
@@ -103,6 +110,7 @@ class PlantNode:
         self._last = False
         self.loop_s = 0.0  # wall time from tick 0 to the last tick (excludes start-up)
         self.realtime_notices: list[str] = []
+        self.trace = None  #: realtime: a CycleTrace when HIL_CYCLE_TRACE names a directory
         self._flags = 0
         self._tick_signals = {"FLAGS": 0, "TICK": 0, "BASE_US": self.base_us}  # TICK's, rewritten per tick
         self.faults = FrameFaults(model.frame_faults, codec, period_s)
@@ -182,7 +190,7 @@ class PlantNode:
         if tick <= self.acked or tick > self._k:
             self.stale_acks += 1
             return
-        if self._flags & FLAG_REALTIME:
+        if self._flags & FLAG_REALTIME and self._running:  # (before its first ACK the fsw was starting)
             if tick < self._k:  # on time only while its tick is the newest sent (before tick + 1 began)
                 self.ack_late += 1
             self.ack_skipped += tick - self.acked - 1
@@ -191,6 +199,30 @@ class PlantNode:
         if signals["HEALTH"]:
             self.fsw_health_ticks += 1
         self.fsw_exec_us_max = max(self.fsw_exec_us_max, signals["EXEC_US"])
+
+    def _linger_stop(self, target: float, tr) -> None:
+        """Realtime, after the STOP tick: send it again once a period for ``STOP_REPEAT_S``, from
+        ``target`` on. The lossy realtime bus drops a frame to a full fsw queue; a dropped STOP
+        left the fsw running until its 5 s watchdog ended it with an error (a failed run). The
+        fsw counts the copies in ``tick_repeats``."""
+        period = self.period_s
+        for n in range(round(STOP_REPEAT_S / period)):
+            wait_for(self.bus, target + n * period, self.handle, tr)
+            self._send_tick()
+            self.stop_repeats += 1
+
+    def ack_missed(self, k: int) -> bool:
+        """Realtime, at the start of tick ``k``: True (and counted in ``ack_misses``) when ACK(k-1)
+        has not come. Not before the fsw's first ACK: until then it is starting up (it times some
+        TICKs to find the plant's tick grid, then freezes its GC) and acknowledges nothing; its
+        first ACK is for the newest TICK it has seen (counted in ``ticks_before_first_ack``)."""
+        if not self._running:
+            self.ticks_before_first_ack = k + 1  # tick k begins now, still before it
+            return False
+        if self.acked < k - 1:
+            self.ack_misses += 1
+            return True
+        return False
 
     def _rejoin(self) -> None:
         self.fsw_rejoins += 1
@@ -274,33 +306,48 @@ class PlantNode:
         self._flags = FLAG_REALTIME
         self.wait_ready()
         self.realtime_notices = enter_realtime(cpu, rt_priority)
+        where = trace_dir()
+        flush = self._flush
+        if where is not None:
+            self.trace = CycleTrace("plant", ("begin", "advance", "progress", "ack_miss"), self.period_s)
+            if flush is not None:
+                self._flush = self.trace.timed_flush(flush)
         try:
             self._realtime_loop(progress)
         finally:
             leave_realtime()
+            self._flush = flush
+            if self.trace is not None:
+                self.trace.write(where)
 
     def _realtime_loop(self, progress) -> None:
         period = self.period_s
-        t0 = time.perf_counter()
+        clock = time.perf_counter
+        t0 = clock()
+        tr = self.trace
+        if tr is not None:
+            tr.t0 = t0
         last_heard = time.monotonic()
         for k in range(self.model.n_ticks):
             target = t0 + k * period
-            while True:
-                left = target - time.perf_counter()
-                msg = self.bus.recv(recv_timeout(left))
-                if msg is not None:
-                    last_heard = time.monotonic()
-                    self.handle(msg)
-                elif left <= 0:
-                    break
-            if k and self.acked < k - 1:
-                self.ack_misses += 1
+            if wait_for(self.bus, target, self.handle, tr):
+                last_heard = time.monotonic()
+            start = clock()
+            missed = self.ack_missed(k)
             self.begin_tick(k)
+            begun = clock()
             last = self.finish_tick(k)
-            self.loop_s = time.perf_counter() - t0
+            finished = clock()
+            self.loop_s = finished - t0
             if time.monotonic() - last_heard > self.ack_timeout_s:
                 raise PeerLost(f"flight software silent for {self.ack_timeout_s:g} s at tick {k}")
             if progress is not None and k % 1000 == 0:
                 progress(k)
+            if tr is not None:
+                end = clock()
+                told = end - finished if progress is not None and k % 1000 == 0 else 0.0
+                tr.cycle(target, start, end, (begun - start, finished - begun - tr.flush_s, told,
+                                              1 if missed else 0))
             if last:
+                self._linger_stop(t0 + (k + 1) * period, tr)
                 break

@@ -3,7 +3,7 @@
 * Absolute deadlines: cycle k is due at ``t0 + k * period`` (no drift from late cycles); a node
   waits for it by receiving frames with a timeout that ends :data:`SPIN_S` before the deadline
   (the kernel wakes a sleeper some tens of microseconds late), then polls the bus without
-  blocking until the deadline: :func:`recv_timeout`.
+  blocking until the deadline: :func:`wait_for`.
 * :func:`enter_realtime` after start-up: the process pinned to one CPU (``os.sched_setaffinity``;
   ``hil run`` puts the fsw and the plant on different CPUs where there are two), real-time
   priority ``SCHED_FIFO`` when asked and permitted, and the garbage collector's start-up objects
@@ -24,9 +24,37 @@ SPIN_S = 100e-6  #: the last part of each period is spent polling, not sleeping
 LOCKSTEP_POLL_S = 100e-6
 
 
-def recv_timeout(left_s: float) -> float:
-    """Timeout for ``bus.recv`` with ``left_s`` to the deadline: sleep to SPIN_S before it, then poll."""
-    return left_s - SPIN_S if left_s > SPIN_S else 0.0
+def wait_for(bus, target: float, handle, trace=None) -> int:
+    """Wait for the deadline ``target`` (``time.perf_counter`` s), handing every frame that comes
+    meanwhile to ``handle`` as it arrives: receive with a timeout that ends :data:`SPIN_S`
+    before the deadline, then poll the bus without blocking until it (at least one poll, also
+    when late). Returns the frames handled. ``trace``: a
+    :class:`interfaces.can.cycle_trace.CycleTrace` or None.
+
+    Sleeping off the bus (``time.sleep``, the frames left queued until the spin, so that the
+    peer's frames wake nobody) was tried: on the loaded machine (load 12-24) the two could not
+    be told apart (medians of 43-1,512 us against 7-1,220 us at normal priority, the same
+    within the noise at SCHED_FIFO, 5-10 s runs side by side), so the wait measured on the
+    quiet machine was kept."""
+    clock = time.perf_counter
+    n = 0
+    while True:
+        left = target - clock()
+        timeout = left - SPIN_S if left > SPIN_S else 0.0
+        if trace is None:
+            msg = bus.recv(timeout)
+        else:
+            t = clock()
+            msg = bus.recv(timeout)
+            back = clock()
+            trace.waited(timeout, t, back)
+        if msg is not None:
+            handle(msg)
+            n += 1
+            if trace is not None:
+                trace.handled(back, clock())
+        elif left <= 0.0:
+            return n
 
 
 def recv_lockstep(bus, timeout_s: float, poll_s: float = LOCKSTEP_POLL_S):
