@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from plant_sim.rollout.jit import compiled
 from plant_sim.rollout.params import BrakeParams
 
 __all__ = ["BrakeParams", "BrakeEquilibrium", "HydraulicBrake"]
@@ -83,7 +84,7 @@ class HydraulicBrake:
     __slots__ = ("p", "xv", "vv", "pa", "xa", "va", "temp_c", "_dt", "_n", "_h",
                  "_phi", "_cs", "_ap", "_npap", "_kd_np", "_ksa", "_xztp", "_kd",
                  "_tlam2", "_ps", "_pr", "_beta", "_c", "_mp", "_xamax", "_xvmax", "_w",
-                 "_r", "_ldt", "_tmax", "_heat", "_xdead")
+                 "_r", "_ldt", "_tmax", "_heat", "_xdead", "_k")
 
     def __init__(self, params: BrakeParams | None = None,
                  initial_pressure_pa: float | None = None) -> None:
@@ -110,7 +111,7 @@ class HydraulicBrake:
         self._heat = 1.0 / p.heat_capacity_j_k
         self._xdead = p.x_dead_m
         self._dt = -1.0
-        self._n, self._h, self._phi = 0, 0.0, (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+        self._n, self._h, self._phi, self._k = 0, 0.0, (1.0, 0.0, 0.0, 1.0, 0.0, 0.0), None
         self.temp_c = p.t_amb_c
         self.reset(p.p_return_pa if initial_pressure_pa is None else initial_pressure_pa)
 
@@ -207,6 +208,10 @@ class HydraulicBrake:
         self._phi = (float(e[0, 0]), float(e[0, 1]), float(e[1, 0]), float(e[1, 1]),
                      float(e[0, 2]), float(e[1, 2]))
         self._dt, self._n, self._h = dt, n, h
+        a = h / self._mp
+        self._k = np.array([*self._phi, h, self._xvmax, self._r, self._cs, self._tlam2, self._ps,
+                            self._pr, self._beta, self._npap, self._ap, self._ksa, self._kd_np,
+                            self._xztp, self._xamax, self._xdead, a, 1.0 + a * self._c])
 
     def step(self, dt_s: float, xv_cmd_m: float, wheel_speed_rad_s: float = 0.0) -> None:
         """Advance ``dt_s`` seconds with spool command ``xv_cmd_m`` (m) held, wheel at
@@ -220,70 +225,8 @@ class HydraulicBrake:
         if xc != xc:          # NaN command: hold the spool where it is
             xc = self.xv
         xc = xvmax if xc > xvmax else (-xvmax if xc < -xvmax else xc)
-        p00, p01, p10, p11, g0, g1 = self._phi
-        h = self._h
-        xv, vv, pa, xa, va = self.xv, self.vv, self.pa, self.xa, self.va
-        r, cs, tl2 = self._r, self._cs, self._tlam2
-        ps, pr, beta, npap, ap = self._ps, self._pr, self._beta, self._npap, self._ap
-        ksa, kdn, xztp, xamax, xdead = self._ksa, self._kd_np, self._xztp, self._xamax, self._xdead
-        a = h / self._mp
-        ac = 1.0 + a * self._c
-        for _ in range(self._n):
-            # spool: exact step of the linear 2nd order, then the travel stops
-            xv, vv = p00 * xv + p01 * vv + g0 * xc, p10 * xv + p11 * vv + g1 * xc
-            if xv > xvmax:
-                xv, vv = xvmax, 0.0 if vv > 0.0 else vv
-            elif xv < -xvmax:
-                xv, vv = -xvmax, 0.0 if vv < 0.0 else vv
-            # orifices: q = c A g(dp), g = dp (dp^2 + dp_lam^2)^-1/4, K_c = -dq_a/dP_a
-            os_ = xv + r
-            or_ = r - xv
-            ds = ps - pa
-            dr = pa - pr
-            us = ds * ds + tl2
-            ur = dr * dr + tl2
-            rs = us ** -0.25
-            rr = ur ** -0.25
-            qa = 0.0
-            kc = 0.0
-            if os_ > 0.0:
-                c = cs * os_
-                qa = c * ds * rs
-                kc = c * rs * (1.0 - 0.5 * ds * ds / us)
-            if or_ > 0.0:
-                c = cs * or_
-                qa -= c * dr * rr
-                kc += c * rr * (1.0 - 0.5 * dr * dr / ur)
-            # piston force and its slope on the current contact segment
-            if xa > xztp:
-                fs = ksa * xa + kdn * (xa - xztp)
-                kx = ksa + kdn
-            else:
-                fs = ksa * xa
-                kx = ksa
-            b = h * beta / (npap * (xa + xdead))
-            # linearly implicit Euler in (va, pa): [m11 m12; m21 m22] [va+; pa+] = [r1; r2]
-            m11 = ac + a * h * kx
-            m12 = -a * ap
-            m21 = b * npap
-            m22 = 1.0 + b * kc
-            r1 = va - a * fs
-            r2 = pa + b * (qa + kc * pa)
-            det = m11 * m22 - m12 * m21
-            va = (r1 * m22 - m12 * r2) / det
-            pa = (m11 * r2 - m21 * r1) / det
-            xa += h * va
-            if xa < 0.0:
-                xa = 0.0
-                if va < 0.0:
-                    va = 0.0
-            elif xa > xamax:
-                xa = xamax
-                if va > 0.0:
-                    va = 0.0
-            if pa < 0.0:      # cavitation: the chamber cannot pull below vapour pressure
-                pa = 0.0
-        self.xv, self.vv, self.pa, self.xa, self.va = xv, vv, pa, xa, va
+        self.xv, self.vv, self.pa, self.xa, self.va = _substeps(
+            self._k, self._n, xc, self.xv, self.vv, self.pa, self.xa, self.va)
         if wheel_speed_rad_s:
             self.temp_c += self.torque_capacity_nm * abs(wheel_speed_rad_s) * dt_s * self._heat
 
@@ -357,3 +300,70 @@ class HydraulicBrake:
         if pa >= self._ps:
             raise ValueError(f"{torque_nm} N m needs {pa / 1e5:.1f} bar, above the supply")
         return BrakeEquilibrium(t, fd, xa, pa, self.zero_flow_spool(pa))
+
+
+@compiled
+def _substeps(k, n: int, xc: float, xv: float, vv: float, pa: float, xa: float,
+              va: float) -> tuple[float, float, float, float, float]:
+    """``n`` sub-steps of :meth:`HydraulicBrake.step` from (x_v, x_v', P_a, x_a, x_a') in SI
+    units with the clipped spool command ``xc`` (m) held; ``k`` holds the step's constants (set
+    by ``HydraulicBrake._prepare``). Returns the new (x_v, x_v', P_a, x_a, x_a')."""
+    (p00, p01, p10, p11, g0, g1, h, xvmax, r, cs, tl2, ps, pr, beta, npap, ap, ksa, kdn, xztp,
+     xamax, xdead, a, ac) = (k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11],
+                             k[12], k[13], k[14], k[15], k[16], k[17], k[18], k[19], k[20], k[21], k[22])
+    for _ in range(n):
+        # spool: exact step of the linear 2nd order, then the travel stops
+        xv, vv = p00 * xv + p01 * vv + g0 * xc, p10 * xv + p11 * vv + g1 * xc
+        if xv > xvmax:
+            xv, vv = xvmax, 0.0 if vv > 0.0 else vv
+        elif xv < -xvmax:
+            xv, vv = -xvmax, 0.0 if vv < 0.0 else vv
+        # orifices: q = c A g(dp), g = dp (dp^2 + dp_lam^2)^-1/4, K_c = -dq_a/dP_a
+        os_ = xv + r
+        or_ = r - xv
+        ds = ps - pa
+        dr = pa - pr
+        us = ds * ds + tl2
+        ur = dr * dr + tl2
+        rs = us ** -0.25
+        rr = ur ** -0.25
+        qa = 0.0
+        kc = 0.0
+        if os_ > 0.0:
+            c = cs * os_
+            qa = c * ds * rs
+            kc = c * rs * (1.0 - 0.5 * ds * ds / us)
+        if or_ > 0.0:
+            c = cs * or_
+            qa -= c * dr * rr
+            kc += c * rr * (1.0 - 0.5 * dr * dr / ur)
+        # piston force and its slope on the current contact segment
+        if xa > xztp:
+            fs = ksa * xa + kdn * (xa - xztp)
+            kx = ksa + kdn
+        else:
+            fs = ksa * xa
+            kx = ksa
+        b = h * beta / (npap * (xa + xdead))
+        # linearly implicit Euler in (va, pa): [m11 m12; m21 m22] [va+; pa+] = [r1; r2]
+        m11 = ac + a * h * kx
+        m12 = -a * ap
+        m21 = b * npap
+        m22 = 1.0 + b * kc
+        r1 = va - a * fs
+        r2 = pa + b * (qa + kc * pa)
+        det = m11 * m22 - m12 * m21
+        va = (r1 * m22 - m12 * r2) / det
+        pa = (m11 * r2 - m21 * r1) / det
+        xa += h * va
+        if xa < 0.0:
+            xa = 0.0
+            if va < 0.0:
+                va = 0.0
+        elif xa > xamax:
+            xa = xamax
+            if va > 0.0:
+                va = 0.0
+        if pa < 0.0:      # cavitation: the chamber cannot pull below vapour pressure
+            pa = 0.0
+    return xv, vv, pa, xa, va

@@ -26,7 +26,10 @@ friction-limited spin-up would take seconds and leave the nose tyre without side
 
 from __future__ import annotations
 
+from plant_sim.rollout.jit import compiled
 
+
+@compiled
 def strut_force(k_n_m: float, c_ns_m: float, d_m: float, d_dot_m_s: float) -> float:
     """Vertical load of a shock absorber, N: spring-damper in compression, zero off the ground."""
     if d_m <= 0.0:

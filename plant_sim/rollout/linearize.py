@@ -55,8 +55,8 @@ import numpy as np
 import scipy.optimize
 import scipy.signal
 
-from plant_sim.rollout.model import (IP, IPHI, IPSI, IQ, IR, ITHETA, IU, IV, IW, IZ, N_STATE,
-                                     RolloutConfig, RolloutPlant)
+from plant_sim.rollout.kernel import IP, IPHI, IPSI, IQ, IR, ITHETA, IU, IV, IW, IZ, N_STATE
+from plant_sim.rollout.model import RolloutConfig, RolloutPlant
 from plant_sim.rollout.params import DEFAULT, VehicleParams
 
 #: the thesis' common denominator (section 3.1), as polynomial factors

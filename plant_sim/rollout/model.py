@@ -23,12 +23,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from plant_sim.rollout.actuators import RateSatActuator, rudder_actuator, steering_actuator
-from plant_sim.rollout.aircraft import AeroModel, euler_rates, rigid_body_rates
+from plant_sim.rollout.aircraft import AeroModel
 from plant_sim.rollout.environment import LateralGust, Runway, ThrustSchedule
-from plant_sim.rollout.gear import WheelLock, strut_force
+from plant_sim.rollout.gear import WheelLock
+from plant_sim.rollout.kernel import (C_AERO, C_CWN, C_FRR, C_G0, C_IW, C_IXX, C_IYY, C_IZZ, C_LEG,
+                                      C_MASS, C_RR, C_VEPS, H_CASTOR, H_DR, H_DS, H_LIN_FREE, H_LIN_T,
+                                      H_LIN_T1, H_LOCK, H_LOCK1, H_MU, H_MU1, H_MU2, H_TCAP, H_TCAP1,
+                                      H_THRUST, H_VG, IPHI, IPSI, IR, ITHETA, IU, IV, IW, IWL, IWN, IWR,
+                                      IX, IY, IZ, N_HELD, N_STAGE, N_STATE, S_FX, S_RE, S_SLIP, S_FZ,
+                                      deriv, rk4)
 from plant_sim.rollout.params import DEFAULT, G0, VehicleParams
-from plant_sim.rollout.tyre import dugoff, slip_ratio
 
 
 @dataclass(frozen=True)
@@ -61,8 +68,7 @@ class RolloutConfig:
     substeps: int = 1  # RK4 steps per tick
 
 
-N_STATE = 15
-IU, IV, IW, IP, IQ, IR, IPHI, ITHETA, IPSI, IX, IY, IZ, IWL, IWR, IWN = range(N_STATE)
+__all__ = ["IWL", "RolloutConfig", "RolloutPlant"]  # IWL: the state index tests read
 
 
 class RolloutPlant:
@@ -113,7 +119,7 @@ class RolloutPlant:
                       (prm.nose_x_m, 0.0, h, prm.k_nose_n_m, prm.c_nose_ns_m,
                        prm.tyre_kz_nose_n_m, prm.cx_nose_n, prm.cy_nose_n_rad))
         w0 = cfg.v0_mps / prm.wheel_radius_m if cfg.wheel_spinup == "rolling" else 0.0
-        self.state = [0.0] * N_STATE
+        self.state = np.zeros(N_STATE)  # float64, integrated in place by kernel.rk4
         st = self.state
         st[IU] = cfg.v0_mps
         st[IW] = cfg.sink_rate_mps
@@ -121,11 +127,20 @@ class RolloutPlant:
         st[IY] = cfg.y0_m
         st[IZ] = -h
         st[IWL] = st[IWR] = st[IWN] = w0
-        # per-stage tyre quantities written by _deriv (the last RK4 stage's are reported)
-        self._fz_stage = [0.0, 0.0, 0.0]
-        self._slip_stage = [0.0, 0.0]
-        self._fx_stage = [0.0, 0.0]
-        self._re_stage = [prm.wheel_radius_m, prm.wheel_radius_m]
+        # the kernel's arrays (kernel module docstring): constants, held inputs, per-stage tyre
+        # quantities (the last RK4 stage's are reported), RK4 scratch
+        c = np.zeros(C_AERO + len(self.aero.coef))
+        for i, leg in enumerate(self._legs):
+            c[C_LEG + 8 * i:C_LEG + 8 * i + 8] = leg
+        (c[C_RR], c[C_VEPS], c[C_FRR], c[C_IW], c[C_CWN], c[C_MASS], c[C_G0], c[C_IXX], c[C_IYY],
+         c[C_IZZ]) = (prm.wheel_radius_m, prm.v_eps_mps, prm.rolling_resistance, prm.wheel_inertia_kgm2,
+                      prm.nose_c_wn_kgm2_s, prm.mass_kg, G0, prm.ixx_kgm2, prm.iyy_kgm2, prm.izz_kgm2)
+        c[C_AERO:] = self.aero.coef
+        self._c = c
+        self._held = np.zeros(N_HELD)
+        self._stage = np.zeros(N_STAGE)
+        self._stage[S_RE:S_RE + 2] = prm.wheel_radius_m
+        self._work = np.zeros((5, N_STATE))
         # held inputs of the tick (zero-order hold)
         self._ds = 0.0
         self._dr = 0.0
@@ -160,122 +175,30 @@ class RolloutPlant:
         self._update_truth()
 
     # ------------------------------------------------------------------ dynamics
-    def _deriv(self, y: list[float]) -> list[float]:
-        """Time derivative of the 15 states at ``y`` with the inputs held over the tick."""
-        prm = self.prm
-        u, v, w, p, q, r, phi, th, psi, _x, _y, z, om_l, om_r, om_n = y
-        sin, cos = math.sin, math.cos
-        sphi, cphi, sth, cth = sin(phi), cos(phi), sin(th), cos(th)
-        spsi, cpsi = sin(psi), cos(psi)
-        # heading frame from body: v_H = Hb v_B (rows h0., h1., h2.)
-        h00, h01, h02 = cth, sphi * sth, cphi * sth
-        h11, h12 = cphi, -sphi
-        h20, h21, h22 = -sth, sphi * cth, cphi * cth
-        fxb = fyb = fzb = mlb = mmb = mnb = 0.0
-        rr = prm.wheel_radius_m
-        veps = prm.v_eps_mps
-        frr = prm.rolling_resistance
-        iw = prm.wheel_inertia_kgm2
-        ds = self._ds
-        sds, cds = sin(ds), cos(ds)
-        om_dot = [0.0, 0.0, 0.0]
-        oms = (om_l, om_r)
-        tcaps = (self._tcap_l, self._tcap_r)
-        locks = (self.lock_left.locked, self.lock_right.locked)
-        lin_t = (self.lin_torque_left_nm, self.lin_torque_right_nm)
-        mu = self._mu
-        fzs = self._fz_stage
-        for i in range(3):
-            xi, yi, zi, k, c, kz, cx, cy = self._legs[i]
-            pu = u + q * zi - r * yi
-            pv = v + r * xi - p * zi
-            pw = w + p * yi - q * xi
-            vxh = h00 * pu + h01 * pv + h02 * pw
-            vyh = h11 * pv + h12 * pw
-            vzh = h20 * pu + h21 * pv + h22 * pw
-            d = z + h20 * xi + h21 * yi + h22 * zi
-            fz = strut_force(k, c, d, vzh)
-            fzs[i] = fz
-            if fz <= 0.0:
-                continue
-            re = rr - fz / kz
-            if i < 2:
-                vxw, vyw = vxh, vyh
-            else:
-                vxw = cds * vxh + sds * vyh
-                vyw = -sds * vxh + cds * vyh
-            tan_a = vyw / (vxw if vxw > veps else veps)
-            if i < 2:
-                s = 0.0 if self.lin_free_wheels else slip_ratio(vxw, oms[i] * re, veps)
-                self._slip_stage[i] = s
-                fxt, fyt = dugoff(fz, mu[i], cx, cy, s, tan_a)
-                if self.lin_free_wheels:
-                    om_dot[i] = 0.0
-                elif locks[i]:
-                    om_dot[i] = 0.0
-                else:
-                    om_dot[i] = (-fxt * re - tcaps[i] - lin_t[i]) / iw
-                self._fx_stage[i] = fxt
-                self._re_stage[i] = re
-            else:
-                fxt, fyt = dugoff(fz, mu[i], cx, cy, 0.0, tan_a)
-                if self._castor:
-                    fyt = 0.0
-                om_dot[2] = prm.nose_c_wn_kgm2_s * (vxw / re - om_n) / iw
-            if vxw > 0.0:
-                fxt -= frr * fz
-            if i < 2 and self.lin_free_wheels:
-                # linearization: the wheel torque goes straight to the ground (quasi-static)
-                fxt -= (tcaps[i] + lin_t[i]) / re
-            if i == 2:
-                fxh = cds * fxt - sds * fyt
-                fyh = sds * fxt + cds * fyt
-            else:
-                fxh, fyh = fxt, fyt
-            # body force = Hb^T (fxh, fyh, -fz)
-            bx = h00 * fxh - h20 * fz
-            by = h01 * fxh + h11 * fyh - h21 * fz
-            bz = h02 * fxh + h12 * fyh - h22 * fz
-            fxb += bx
-            fyb += by
-            fzb += bz
-            mlb += yi * bz - zi * by
-            mmb += zi * bx - xi * bz
-            mnb += xi * by - yi * bx
-        # aerodynamics at the air-relative velocity (gust along inertial +y)
-        vg = self._vg
-        ua = u - vg * cth * spsi
-        va = v - vg * (sphi * sth * spsi + cphi * cpsi)
-        wa = w - vg * (cphi * sth * spsi - sphi * cpsi)
-        ax, ay, az, al, am, an = self.aero.forces(ua, va, wa, p, q, r, self.delta_r_rad)
-        m = prm.mass_kg
-        mg = m * G0
-        fxb += ax + self._thrust - mg * sth
-        fyb += ay + mg * h21
-        fzb += az + mg * h22
-        mlb += al
-        mmb += am
-        mnb += an
-        ud, vd, wd, pd, qd, rd = rigid_body_rates(m, prm.ixx_kgm2, prm.iyy_kgm2, prm.izz_kgm2,
-                                                  fxb, fyb, fzb, mlb, mmb, mnb, u, v, w, p, q, r)
-        phid, thd, psid = euler_rates(p, q, r, sphi, cphi, sth, cth)
-        # eq 4.1: inertial velocity = T_BE v_B
-        return [ud, vd, wd, pd, qd, rd, phid, thd, psid,
-                cth * cpsi * u + (h01 * cpsi - cphi * spsi) * v + (h02 * cpsi + sphi * spsi) * w,
-                cth * spsi * u + (h01 * spsi + cphi * cpsi) * v + (h02 * spsi - sphi * cpsi) * w,
-                h20 * u + h21 * v + h22 * w,
-                om_dot[0], om_dot[1], om_dot[2]]
+    def _hold(self) -> None:
+        """Copy the inputs held over the tick into the kernel's ``held`` array."""
+        hd = self._held
+        hd[H_DS] = self._ds
+        hd[H_CASTOR] = 1.0 if self._castor else 0.0
+        hd[H_THRUST] = self._thrust
+        hd[H_VG] = self._vg
+        hd[H_MU], hd[H_MU1], hd[H_MU2] = self._mu
+        hd[H_TCAP] = self._tcap_l
+        hd[H_TCAP1] = self._tcap_r
+        hd[H_LOCK] = 1.0 if self.lock_left.locked else 0.0
+        hd[H_LOCK1] = 1.0 if self.lock_right.locked else 0.0
+        hd[H_LIN_T] = self.lin_torque_left_nm
+        hd[H_LIN_T1] = self.lin_torque_right_nm
+        hd[H_LIN_FREE] = 1.0 if self.lin_free_wheels else 0.0
+        hd[H_DR] = self.delta_r_rad
 
-    def _rk4(self, h: float) -> None:
-        y = self.state
-        n = N_STATE
-        k1 = self._deriv(y)
-        hh = 0.5 * h
-        k2 = self._deriv([y[j] + hh * k1[j] for j in range(n)])
-        k3 = self._deriv([y[j] + hh * k2[j] for j in range(n)])
-        k4 = self._deriv([y[j] + h * k3[j] for j in range(n)])
-        h6 = h / 6.0
-        self.state = [y[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]) for j in range(n)]
+    def _deriv(self, y: list[float]) -> list[float]:
+        """Time derivative of the 15 states at ``y`` with the inputs held over the tick
+        (:func:`.kernel.deriv`; the stage outputs are those at ``y``)."""
+        self._hold()
+        out = np.empty(N_STATE)
+        deriv(np.asarray(y, dtype=np.float64), self._c, self._held, self._stage, out)
+        return out.tolist()
 
     # ------------------------------------------------------------------ tick
     def step(self, xv_left_m: float, xv_right_m: float, delta_s_cmd_rad: float,
@@ -299,13 +222,12 @@ class RolloutPlant:
         self._vg = self.gust.velocity(t, st[IX])
         self._update_mu()
         # stick/slip: release a locked wheel the tyre can turn against the brake
-        self.lock_left.before_step(-self._fx_stage[0] * self._re_stage[0], self._tcap_l)
-        self.lock_right.before_step(-self._fx_stage[1] * self._re_stage[1], self._tcap_r)
+        sg = self._stage
+        self.lock_left.before_step(-sg[S_FX] * sg[S_RE], self._tcap_l)
+        self.lock_right.before_step(-sg[S_FX + 1] * sg[S_RE + 1], self._tcap_r)
+        self._hold()
         n = cfg.substeps
-        h = dt / n
-        for _ in range(n):
-            self._rk4(h)
-        st = self.state
+        rk4(st, self._c, self._held, self._stage, dt / n, n, self._work)
         st[IWL] = self.lock_left.after_step(st[IWL], self._tcap_l)
         st[IWR] = self.lock_right.after_step(st[IWR], self._tcap_r)
         if st[IWN] < 0.0:
@@ -323,7 +245,8 @@ class RolloutPlant:
             self._mu[i] = rw.mu_at(x + c * xi - s * yi, y + s * xi + c * yi)
 
     def _update_truth(self) -> None:
-        st = self.state
+        st = self.state.tolist()
+        sg = self._stage.tolist()
         u, v, w = st[IU], st[IV], st[IW]
         phi, th, psi = st[IPHI], st[ITHETA], st[IPSI]
         sphi, cphi, sth, cth = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
@@ -336,15 +259,15 @@ class RolloutPlant:
         self.v_mps = math.hypot(xd, yd)
         self.vx_mps = xd * cpsi + yd * spsi
         self.omega_left, self.omega_right, self.omega_nose = st[IWL], st[IWR], st[IWN]
-        self.fz_left_n, self.fz_right_n, self.fz_nose_n = self._fz_stage
-        self.slip_left, self.slip_right = self._slip_stage
-        self.fx_left_n, self.fx_right_n = self._fx_stage
+        self.fz_left_n, self.fz_right_n, self.fz_nose_n = sg[S_FZ:S_FZ + 3]
+        self.slip_left, self.slip_right = sg[S_SLIP:S_SLIP + 2]
+        self.fx_left_n, self.fx_right_n = sg[S_FX:S_FX + 2]
         bl, br = self.brake_left, self.brake_right
         self.p_brake_left_pa, self.p_brake_right_pa = bl.pressure_pa, br.pressure_pa
         self.brake_temp_left_c, self.brake_temp_right_c = bl.temperature_c, br.temperature_c
         # brake torque actually transmitted: the holding torque of a locked wheel, else capacity
-        self.torque_left_nm = self._brake_torque(self.lock_left.locked, 0)
-        self.torque_right_nm = self._brake_torque(self.lock_right.locked, 1)
+        self.torque_left_nm = self._brake_torque(self.lock_left.locked, 0, sg, st)
+        self.torque_right_nm = self._brake_torque(self.lock_right.locked, 1, sg, st)
         # castor angle of the nose wheel: direction of its ground velocity relative to heading
         xn = self.prm.nose_x_m
         vyn = v + st[IR] * xn
@@ -357,12 +280,12 @@ class RolloutPlant:
         self.nose_y_m = (st[IY] + xn * cth * spsi + h * (cphi * sth * spsi - sphi * cpsi))
         self.stopped = self.v_mps < self.cfg.v_stop_mps
 
-    def _brake_torque(self, locked: bool, i: int) -> float:
+    def _brake_torque(self, locked: bool, i: int, stage: list[float], state: list[float]) -> float:
         cap = self._tcap_l if i == 0 else self._tcap_r
         if locked:
-            hold = -self._fx_stage[i] * self._re_stage[i]
+            hold = -stage[S_FX + i] * stage[S_RE + i]
             return hold if hold < cap else cap
-        return cap if self.state[IWL + i] > 0.0 else 0.0
+        return cap if state[IWL + i] > 0.0 else 0.0
 
     @property
     def wheel_lock_events(self) -> int:

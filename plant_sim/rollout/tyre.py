@@ -20,7 +20,10 @@ from __future__ import annotations
 
 import math
 
+from plant_sim.rollout.jit import compiled
 
+
+@compiled
 def slip_ratio(vx_mps: float, spin_mps: float, v_eps_mps: float) -> float:
     """Longitudinal slip ratio of a wheel, dimensionless, in [-1, 1].
 
@@ -34,6 +37,7 @@ def slip_ratio(vx_mps: float, spin_mps: float, v_eps_mps: float) -> float:
     return (vx_mps - spin_mps) / den
 
 
+@compiled
 def dugoff(fz_n: float, mu: float, cx_n: float, cy_n_rad: float, s: float,
            tan_alpha: float) -> tuple[float, float]:
     """Dugoff longitudinal and lateral tyre forces on the aircraft, N, in the wheel frame.
