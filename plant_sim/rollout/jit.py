@@ -7,7 +7,10 @@ by the next process, so a campaign of many runs compiles once). ``fastmath`` sta
 error model is Python's, so the compiled function does each IEEE-754 operation the interpreter
 would do, in the same order, and raises on a division by zero as it would: the trajectory is
 the same bit for bit (``tests/plant_sim/rollout/test_compiled.py``). The interpreted original
-stays reachable as ``fn.py_func``.
+stays reachable as ``fn.py_func``, and ``NUMBA_DISABLE_JIT=1`` runs every one interpreted.
+
+numba keys its disk cache on the source file of each compiled function, not on this module:
+after a change of the options below, remove ``plant_sim/rollout/__pycache__/*.nb[ic]``.
 """
 
 from __future__ import annotations
