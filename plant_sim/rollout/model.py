@@ -155,22 +155,9 @@ class RolloutPlant:
         self.lin_torque_left_nm = 0.0
         self.lin_torque_right_nm = 0.0
         self.lin_free_wheels = False
-        # truth outputs
+        # truth outputs (the ones the sensors read every tick; the others are properties)
         self.t_s = 0.0
-        self.fz_left_n = self.fz_right_n = self.fz_nose_n = 0.0
-        self.slip_left = self.slip_right = 0.0
-        self.fx_left_n = self.fx_right_n = 0.0
-        self.castor_rad = 0.0
-        self.torque_left_nm = self.torque_right_nm = 0.0
-        self.p_brake_left_pa = self.brake_left.pressure_pa
-        self.p_brake_right_pa = self.brake_right.pressure_pa
-        self.brake_temp_left_c = self.brake_left.temperature_c
-        self.brake_temp_right_c = self.brake_right.temperature_c
-        self.delta_s_rad = 0.0
         self.delta_r_rad = 0.0
-        self.gust_mps = 0.0
-        self.thrust_n = t0
-        self.mu_left = self.mu_right = self._mu[0]
         self._deriv(self.state)
         self._update_truth()
 
@@ -236,17 +223,21 @@ class RolloutPlant:
         self._update_truth()
 
     def _update_mu(self) -> None:
+        rw = self.runway
+        if rw.kind != "puddle":  # one friction everywhere
+            mu = self._mu
+            mu[0] = mu[1] = mu[2] = rw.mu_base
+            return
         st = self.state
         x, y, psi = st[IX], st[IY], st[IPSI]
         c, s = math.cos(psi), math.sin(psi)
-        rw = self.runway
         for i in range(3):
             xi, yi = self._legs[i][0], self._legs[i][1]
             self._mu[i] = rw.mu_at(x + c * xi - s * yi, y + s * xi + c * yi)
 
     def _update_truth(self) -> None:
+        """The truth outputs every tick needs (sensors, stop test), from the state at t_s."""
         st = self.state.tolist()
-        sg = self._stage.tolist()
         u, v, w = st[IU], st[IV], st[IW]
         phi, th, psi = st[IPHI], st[ITHETA], st[IPSI]
         sphi, cphi, sth, cth = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
@@ -259,33 +250,55 @@ class RolloutPlant:
         self.v_mps = math.hypot(xd, yd)
         self.vx_mps = xd * cpsi + yd * spsi
         self.omega_left, self.omega_right, self.omega_nose = st[IWL], st[IWR], st[IWN]
-        self.fz_left_n, self.fz_right_n, self.fz_nose_n = sg[S_FZ:S_FZ + 3]
-        self.slip_left, self.slip_right = sg[S_SLIP:S_SLIP + 2]
-        self.fx_left_n, self.fx_right_n = sg[S_FX:S_FX + 2]
-        bl, br = self.brake_left, self.brake_right
-        self.p_brake_left_pa, self.p_brake_right_pa = bl.pressure_pa, br.pressure_pa
-        self.brake_temp_left_c, self.brake_temp_right_c = bl.temperature_c, br.temperature_c
-        # brake torque actually transmitted: the holding torque of a locked wheel, else capacity
-        self.torque_left_nm = self._brake_torque(self.lock_left.locked, 0, sg, st)
-        self.torque_right_nm = self._brake_torque(self.lock_right.locked, 1, sg, st)
-        # castor angle of the nose wheel: direction of its ground velocity relative to heading
-        xn = self.prm.nose_x_m
-        vyn = v + st[IR] * xn
-        self.castor_rad = math.atan2(vyn, u) if u > 0.0 else 0.0
+        self.p_brake_left_pa, self.p_brake_right_pa = self.brake_left.pa, self.brake_right.pa
         self.delta_s_rad = self._ds
-        self.gust_mps = self._vg
-        self.thrust_n = self._thrust
-        self.mu_left, self.mu_right = self._mu[0], self._mu[1]
-        h = self.prm.cg_height_m
-        self.nose_y_m = (st[IY] + xn * cth * spsi + h * (cphi * sth * spsi - sphi * cpsi))
         self.stopped = self.v_mps < self.cfg.v_stop_mps
 
-    def _brake_torque(self, locked: bool, i: int, stage: list[float], state: list[float]) -> float:
+    # truth outputs read from the tick's results when asked (the same values at any time
+    # between two steps): loads (N), slips, tyre forces (N), brake torques (N m) and
+    # temperatures (deg C), gust (m/s), thrust (N), friction, castor angle (rad), nose y (m)
+    fz_left_n = property(lambda self: float(self._stage[S_FZ]))
+    fz_right_n = property(lambda self: float(self._stage[S_FZ + 1]))
+    fz_nose_n = property(lambda self: float(self._stage[S_FZ + 2]))
+    slip_left = property(lambda self: float(self._stage[S_SLIP]))
+    slip_right = property(lambda self: float(self._stage[S_SLIP + 1]))
+    fx_left_n = property(lambda self: float(self._stage[S_FX]))
+    fx_right_n = property(lambda self: float(self._stage[S_FX + 1]))
+    brake_temp_left_c = property(lambda self: self.brake_left.temperature_c)
+    brake_temp_right_c = property(lambda self: self.brake_right.temperature_c)
+    gust_mps = property(lambda self: self._vg)
+    thrust_n = property(lambda self: self._thrust)
+    mu_left = property(lambda self: self._mu[0])
+    mu_right = property(lambda self: self._mu[1])
+    # brake torque actually transmitted: the holding torque of a locked wheel, else capacity
+    torque_left_nm = property(lambda self: self._brake_torque(self.lock_left.locked, 0))
+    torque_right_nm = property(lambda self: self._brake_torque(self.lock_right.locked, 1))
+
+    @property
+    def castor_rad(self) -> float:
+        """Castor angle of the nose wheel: direction of its ground velocity relative to the
+        heading, rad (0 when not rolling forward)."""
+        st = self.state
+        u = float(st[IU])
+        vyn = float(st[IV]) + float(st[IR]) * self.prm.nose_x_m
+        return math.atan2(vyn, u) if u > 0.0 else 0.0
+
+    @property
+    def nose_y_m(self) -> float:
+        """Lateral position of the nose wheel's contact point, m."""
+        st = self.state.tolist()
+        phi, th, psi = st[IPHI], st[ITHETA], st[IPSI]
+        sphi, cphi, sth, cth = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
+        spsi, cpsi = math.sin(psi), math.cos(psi)
+        h = self.prm.cg_height_m
+        return st[IY] + self.prm.nose_x_m * cth * spsi + h * (cphi * sth * spsi - sphi * cpsi)
+
+    def _brake_torque(self, locked: bool, i: int) -> float:
         cap = self._tcap_l if i == 0 else self._tcap_r
         if locked:
-            hold = -stage[S_FX + i] * stage[S_RE + i]
+            hold = float(-self._stage[S_FX + i] * self._stage[S_RE + i])
             return hold if hold < cap else cap
-        return cap if state[IWL + i] > 0.0 else 0.0
+        return cap if self.state[IWL + i] > 0.0 else 0.0
 
     @property
     def wheel_lock_events(self) -> int:
