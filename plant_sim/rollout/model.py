@@ -250,7 +250,7 @@ class RolloutPlant:
         self.v_mps = math.hypot(xd, yd)
         self.vx_mps = xd * cpsi + yd * spsi
         self.omega_left, self.omega_right, self.omega_nose = st[IWL], st[IWR], st[IWN]
-        self.p_brake_left_pa, self.p_brake_right_pa = self.brake_left.pa, self.brake_right.pa
+        self.p_brake_left_pa, self.p_brake_right_pa = self.brake_left.pressure_pa, self.brake_right.pressure_pa
         self.delta_s_rad = self._ds
         self.stopped = self.v_mps < self.cfg.v_stop_mps
 
