@@ -2,6 +2,12 @@
 
 Used by bench/bench_bench.py beside the lockstep rate, and runnable alone:
 ``python bench/echo.py localbus:echo 5000``. Prints round trips per second.
+
+Both sides wait for a frame as the lockstep nodes do (:func:`interfaces.can.pacing.recv_lockstep`:
+polled, yielding the CPU, before a kernel wait), so the echo rate is the same transport used
+the same way, with nothing done per frame: the honest upper bound of the lockstep tick rate.
+(An echo asleep in select() pays a wake-up per frame that the polling nodes do not, and its
+rate understates the transport.)
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ import time
 import can
 
 from interfaces.can.bus import open_bus, parse_spec
+from interfaces.can.pacing import recv_lockstep
 
 ECHO_REQ, ECHO_REP = 0x700, 0x701
 
@@ -22,7 +29,7 @@ def echo_server(spec: str, n: int) -> None:
     print("ready", flush=True)
     served = 0
     while served < n:
-        msg = bus.recv(5.0)
+        msg = recv_lockstep(bus, 5.0)
         if msg is None:
             break
         if msg.arbitration_id == ECHO_REQ:
@@ -42,7 +49,7 @@ def echo_rate(spec: str, n: int = 5000, env: dict | None = None) -> float:
     def round_trip() -> None:
         bus.send(req)
         while True:
-            msg = bus.recv(2.0)
+            msg = recv_lockstep(bus, 2.0)
             if msg is None:
                 raise RuntimeError(f"echo over {spec} timed out")
             if msg.arbitration_id == ECHO_REP:
