@@ -63,6 +63,7 @@ _CLASSIC_LENGTHS = range(9)
 _FD_LENGTHS = frozenset((*_CLASSIC_LENGTHS, 12, 16, 20, 24, 32, 48, 64))
 _SETTLE_NS = 200_000_000  # re-list the directory for this long after it changed
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
+_new_message = object.__new__  # a can.Message with its slots unset (parse_datagram sets them all)
 
 
 def bus_directory(channel: str) -> Path:
@@ -86,8 +87,19 @@ def parse_datagram(datagram: bytes, channel: str | None = None) -> can.Message |
     if not flags:  # the common frame (classic, 11-bit, data): the same checks, fewer steps
         if arb_id >> 11 or dlc != len(data) or dlc > 8 or not math.isfinite(stamp):
             return None
-        return can.Message(timestamp=stamp, arbitration_id=arb_id, is_extended_id=False, dlc=dlc,
-                           data=data, channel=channel)
+        # the Message can.Message(timestamp=stamp, arbitration_id=arb_id, is_extended_id=False,
+        # dlc=dlc, data=data, channel=channel) makes, every slot set here without its keyword
+        # handling and checks (done above): half the cost per frame received
+        msg = _new_message(can.Message)
+        msg.timestamp = stamp
+        msg.arbitration_id = arb_id
+        msg.is_extended_id = msg.is_remote_frame = msg.is_error_frame = msg.is_fd = False
+        msg.bitrate_switch = msg.error_state_indicator = False
+        msg.is_rx = True
+        msg.channel = channel
+        msg.dlc = dlc
+        msg.data = bytearray(data)
+        return msg
     ext, rtr, fd = bool(flags & _FLAG_EXT), bool(flags & _FLAG_RTR), bool(flags & _FLAG_FD)
     if flags > 15 or not math.isfinite(stamp) or arb_id >> (29 if ext else 11):
         return None
