@@ -3,8 +3,10 @@
 
 1. Step cost of the flight software's rate groups (the 1 kHz control group: pressure loops,
    antiskid, three heading axes, steering monitor; the 100 Hz guidance group: ground path),
-   and of the plant's 1 ms step (6-DOF vehicle, tyres, two hydraulic brakes), measured over a
-   whole rollout_normal run in this process (tools.inprocess: same frames, no bus).
+   and of the plant's 1 ms step (6-DOF vehicle, tyres, two hydraulic brakes), split into the
+   vehicle's compiled RK4, the two brakes and the rest, measured over a whole rollout_normal
+   run in this process (tools.inprocess: same frames, no bus; perf_counter timers around each
+   part, their own cost included).
 2. Lockstep speed against real time, side by side in this run: the same scenario in process
    (no transport at all) and as two processes over localbus (``hil run``); the ratio of the two
    is what the bus and the process boundary cost.
@@ -27,27 +29,42 @@ from tools.inprocess import InProcessRun  # noqa: E402
 
 
 def in_process() -> float:
+    import plant_sim.rollout.model as model_mod
+    from plant_sim.rollout.brake import HydraulicBrake
+
     run = InProcessRun(scenarios.load("rollout_normal"))
-    plant_step = run.model.plant.step
-    spent = [0.0]
+    spent = dict.fromkeys(("step", "rk4", "brakes"), 0)
 
-    def timed_step(*args):
+    def timed(fn, key):
+        def wrapper(*args):
+            t0 = time.perf_counter_ns()
+            out = fn(*args)
+            spent[key] += time.perf_counter_ns() - t0
+            return out
+        return wrapper
+
+    run.model.plant.step = timed(run.model.plant.step, "step")
+    rk4 = model_mod.rk4
+    model_mod.rk4 = timed(rk4, "rk4")
+    brake_step = HydraulicBrake.step
+    HydraulicBrake.step = timed(brake_step, "brakes")
+    try:
         t0 = time.perf_counter()
-        plant_step(*args)
-        spent[0] += time.perf_counter() - t0
-
-    run.model.plant.step = timed_step
-    t0 = time.perf_counter()
-    ticks = run.run()
-    wall = time.perf_counter() - t0
+        ticks = run.run()
+        wall = time.perf_counter() - t0
+    finally:
+        model_mod.rk4, HydraulicBrake.step = rk4, brake_step
     groups = run.app.executive.stats()
     print(f"in process: {ticks} ticks ({ticks / 1000:.2f} s simulated) in {wall:.2f} s wall "
-          f"= {ticks / 1000 / wall:.2f}x real time")
+          f"= {ticks / 1000 / wall:.2f}x real time (timers in: {wall / ticks * 1e6:.1f} us per tick)")
     for name in ("control", "guidance"):
         g = groups[name]
         print(f"  fsw {name:8s} group (every {g['divisor']:2d} ticks): mean {g['mean_us']:6.1f} us, "
               f"max {g['max_us']:8.1f} us, {g['deadline_misses']} over its {g['budget_us']} us budget")
-    print(f"  plant step (vehicle + 2 brakes): mean {spent[0] / ticks * 1e6:6.1f} us")
+    us = {k: v / ticks / 1000 for k, v in spent.items()}
+    print(f"  plant step: mean {us['step']:6.1f} us = vehicle RK4 (compiled) {us['rk4']:5.1f} us + two brakes "
+          f"{us['brakes']:5.1f} us + the rest (actuators, gust, locks, truth) "
+          f"{us['step'] - us['rk4'] - us['brakes']:5.1f} us")
     return ticks / 1000 / wall
 
 
