@@ -39,6 +39,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 sys.path.insert(0, str(TREE))
 
 from echo import echo_rate  # noqa: E402
+from timers import timed  # noqa: E402
 
 #: run in a tree's directory (this one or the exported REV): in-process x real time of a scenario
 _INPROCESS = """
@@ -57,14 +58,6 @@ def stage_costs() -> None:
 
     from tools import scenario as scenarios
     from tools.inprocess import InProcessRun
-
-    def timed(fn, key, spent):
-        def wrapper(*args):
-            t0 = time.perf_counter_ns()
-            out = fn(*args)
-            spent[key] += time.perf_counter_ns() - t0
-            return out
-        return wrapper
 
     def one_run(csv: bool) -> tuple[dict, int, int, float]:
         spent = dict.fromkeys(("codec", "law", "plant", "empty"), 0)

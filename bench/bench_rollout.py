@@ -24,6 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from timers import timed  # noqa: E402  (bench/, this script's directory)
 from tools import scenario as scenarios  # noqa: E402
 from tools.inprocess import InProcessRun  # noqa: E402
 
@@ -35,19 +36,11 @@ def in_process() -> float:
     run = InProcessRun(scenarios.load("rollout_normal"))
     spent = dict.fromkeys(("step", "rk4", "brakes"), 0)
 
-    def timed(fn, key):
-        def wrapper(*args):
-            t0 = time.perf_counter_ns()
-            out = fn(*args)
-            spent[key] += time.perf_counter_ns() - t0
-            return out
-        return wrapper
-
-    run.model.plant.step = timed(run.model.plant.step, "step")
+    run.model.plant.step = timed(run.model.plant.step, "step", spent)
     rk4 = model_mod.rk4
-    model_mod.rk4 = timed(rk4, "rk4")
+    model_mod.rk4 = timed(rk4, "rk4", spent)
     brake_step = HydraulicBrake.step
-    HydraulicBrake.step = timed(brake_step, "brakes")
+    HydraulicBrake.step = timed(brake_step, "brakes", spent)
     try:
         t0 = time.perf_counter()
         ticks = run.run()
