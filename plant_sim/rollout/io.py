@@ -253,7 +253,7 @@ class RolloutIO:
         chamber pressure and disk temperature (for the run digest of :mod:`interfaces.can.digest`)."""
         pl = self.plant
         bl, br = pl.brake_left, pl.brake_right
-        return [*pl.state, bl.xv, bl.vv, bl.pa, bl.xa, bl.va, bl.temp_c,
+        return [*pl.state.tolist(), bl.xv, bl.vv, bl.pa, bl.xa, bl.va, bl.temp_c,
                 br.xv, br.vv, br.pa, br.xa, br.va, br.temp_c]
 
     def advance(self, k: int) -> None:

@@ -196,8 +196,8 @@ class RolloutPlant:
         t = self.t_s
         st = self.state
         bl, br = self.brake_left, self.brake_right
-        bl.step(dt, xv_left_m, st[IWL])
-        br.step(dt, xv_right_m, st[IWR])
+        bl.step(dt, xv_left_m, self.omega_left)  # = st[IWL], as a float (set by _update_truth)
+        br.step(dt, xv_right_m, self.omega_right)
         self._tcap_l = bl.torque_capacity_nm
         self._tcap_r = br.torque_capacity_nm
         ds = self.steer.step(t, delta_s_cmd_rad)
