@@ -10,3 +10,6 @@ fi
 .venv/bin/python -m pip install --quiet -e '.[test,gcs]'
 # MAVProxy, headless (the interop test; README "MAVLink 2 signing"): without its GUI/3-D extras
 .venv/bin/python -m pip install --quiet --no-deps 'MAVProxy==1.8.75'
+# Compile the roll-out plant's numba kernels once (plant_sim/rollout/jit.py: cached in its
+# __pycache__), so that the first run or test does not pay the compile time.
+.venv/bin/python -c "from plant_sim.rollout.model import RolloutPlant; RolloutPlant().step(0.0, 0.0, 0.0, 0.0)"
