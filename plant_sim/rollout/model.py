@@ -11,7 +11,9 @@ p, q, r; Euler angles phi, theta, psi; inertial position x, y, z; the three whee
 ``substeps`` RK4 steps per tick (1 by default). Held over a tick (zero-order hold, as a sampled
 bench delivers them): the actuator angles, the brake torque capacities, thrust, gust and the
 friction under each wheel. The actuators and brakes are advanced once per tick before the RK4
-step; the wheel lock logic (:class:`.gear.WheelLock`) is decided between ticks.
+step; the wheel lock logic (:class:`.gear.WheelLock`) is decided between ticks. The
+derivatives and the RK4 steps are :mod:`.kernel`'s, compiled (:mod:`.jit`); this class holds
+their arrays (state, constants, held inputs, stage outputs) and the per-tick logic around them.
 
 The tyre contact points are taken fixed in the body at ``cg_height_m`` below the CG (the strut
 stroke, <= ~0.1 m, is neglected in the moment arms). Truth outputs such as vertical loads and
