@@ -113,6 +113,7 @@ class HydraulicBrake:
         self._dt = -1.0
         self._n, self._h, self._phi, self._k = 0, 0.0, (1.0, 0.0, 0.0, 1.0, 0.0, 0.0), None
         self.temp_c = p.t_amb_c
+        _substeps(np.zeros(23), 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # compiled now (zero steps), not in a tick
         self.reset(p.p_return_pa if initial_pressure_pa is None else initial_pressure_pa)
 
     # --- state --------------------------------------------------------------------------

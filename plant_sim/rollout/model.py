@@ -143,6 +143,9 @@ class RolloutPlant:
         self._stage = np.zeros(N_STAGE)
         self._stage[S_RE:S_RE + 2] = prm.wheel_radius_m
         self._work = np.zeros((5, N_STATE))
+        # compile (or load from numba's cache) the RK4 now, not inside the first tick: zero
+        # steps change nothing
+        rk4(self.state, c, self._held, self._stage, dt_s, 0, self._work)
         # held inputs of the tick (zero-order hold)
         self._ds = 0.0
         self._dr = 0.0
