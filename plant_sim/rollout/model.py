@@ -11,7 +11,9 @@ p, q, r; Euler angles phi, theta, psi; inertial position x, y, z; the three whee
 ``substeps`` RK4 steps per tick (1 by default). Held over a tick (zero-order hold, as a sampled
 bench delivers them): the actuator angles, the brake torque capacities, thrust, gust and the
 friction under each wheel. The actuators and brakes are advanced once per tick before the RK4
-step; the wheel lock logic (:class:`.gear.WheelLock`) is decided between ticks.
+step; the wheel lock logic (:class:`.gear.WheelLock`) is decided between ticks. The
+derivatives and the RK4 steps are :mod:`.kernel`'s, compiled (:mod:`.jit`); this class holds
+their arrays (state, constants, held inputs, stage outputs) and the per-tick logic around them.
 
 The tyre contact points are taken fixed in the body at ``cg_height_m`` below the CG (the strut
 stroke, <= ~0.1 m, is neglected in the moment arms). Truth outputs such as vertical loads and
@@ -23,12 +25,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from plant_sim.rollout.actuators import RateSatActuator, rudder_actuator, steering_actuator
-from plant_sim.rollout.aircraft import AeroModel, euler_rates, rigid_body_rates
+from plant_sim.rollout.aircraft import AeroModel
 from plant_sim.rollout.environment import LateralGust, Runway, ThrustSchedule
-from plant_sim.rollout.gear import WheelLock, strut_force
+from plant_sim.rollout.gear import WheelLock
+from plant_sim.rollout.kernel import (C_AERO, C_CWN, C_FRR, C_G0, C_IW, C_IXX, C_IYY, C_IZZ, C_LEG,
+                                      C_MASS, C_RR, C_VEPS, H_CASTOR, H_DR, H_DS, H_LIN_FREE, H_LIN_T,
+                                      H_LIN_T1, H_LOCK, H_LOCK1, H_MU, H_MU1, H_MU2, H_TCAP, H_TCAP1,
+                                      H_THRUST, H_VG, IPHI, IPSI, IR, ITHETA, IU, IV, IW, IWL, IWN, IWR,
+                                      IX, IY, IZ, N_HELD, N_STAGE, N_STATE, S_FX, S_RE, S_SLIP, S_FZ,
+                                      deriv, rk4)
 from plant_sim.rollout.params import DEFAULT, G0, VehicleParams
-from plant_sim.rollout.tyre import dugoff, slip_ratio
 
 
 @dataclass(frozen=True)
@@ -61,8 +70,7 @@ class RolloutConfig:
     substeps: int = 1  # RK4 steps per tick
 
 
-N_STATE = 15
-IU, IV, IW, IP, IQ, IR, IPHI, ITHETA, IPSI, IX, IY, IZ, IWL, IWR, IWN = range(N_STATE)
+__all__ = ["IWL", "RolloutConfig", "RolloutPlant"]  # IWL: the state index tests read
 
 
 class RolloutPlant:
@@ -113,7 +121,7 @@ class RolloutPlant:
                       (prm.nose_x_m, 0.0, h, prm.k_nose_n_m, prm.c_nose_ns_m,
                        prm.tyre_kz_nose_n_m, prm.cx_nose_n, prm.cy_nose_n_rad))
         w0 = cfg.v0_mps / prm.wheel_radius_m if cfg.wheel_spinup == "rolling" else 0.0
-        self.state = [0.0] * N_STATE
+        self.state = np.zeros(N_STATE)  # float64, integrated in place by kernel.rk4
         st = self.state
         st[IU] = cfg.v0_mps
         st[IW] = cfg.sink_rate_mps
@@ -121,11 +129,23 @@ class RolloutPlant:
         st[IY] = cfg.y0_m
         st[IZ] = -h
         st[IWL] = st[IWR] = st[IWN] = w0
-        # per-stage tyre quantities written by _deriv (the last RK4 stage's are reported)
-        self._fz_stage = [0.0, 0.0, 0.0]
-        self._slip_stage = [0.0, 0.0]
-        self._fx_stage = [0.0, 0.0]
-        self._re_stage = [prm.wheel_radius_m, prm.wheel_radius_m]
+        # the kernel's arrays (kernel module docstring): constants, held inputs, per-stage tyre
+        # quantities (the last RK4 stage's are reported), RK4 scratch
+        c = np.zeros(C_AERO + len(self.aero.coef))
+        for i, leg in enumerate(self._legs):
+            c[C_LEG + 8 * i:C_LEG + 8 * i + 8] = leg
+        (c[C_RR], c[C_VEPS], c[C_FRR], c[C_IW], c[C_CWN], c[C_MASS], c[C_G0], c[C_IXX], c[C_IYY],
+         c[C_IZZ]) = (prm.wheel_radius_m, prm.v_eps_mps, prm.rolling_resistance, prm.wheel_inertia_kgm2,
+                      prm.nose_c_wn_kgm2_s, prm.mass_kg, G0, prm.ixx_kgm2, prm.iyy_kgm2, prm.izz_kgm2)
+        c[C_AERO:] = self.aero.coef
+        self._c = c
+        self._held = np.zeros(N_HELD)
+        self._stage = np.zeros(N_STAGE)
+        self._stage[S_RE:S_RE + 2] = prm.wheel_radius_m
+        self._work = np.zeros((5, N_STATE))
+        # compile (or load from numba's cache) the RK4 now, not inside the first tick: zero
+        # steps change nothing
+        rk4(self.state, c, self._held, self._stage, dt_s, 0, self._work)
         # held inputs of the tick (zero-order hold)
         self._ds = 0.0
         self._dr = 0.0
@@ -140,142 +160,37 @@ class RolloutPlant:
         self.lin_torque_left_nm = 0.0
         self.lin_torque_right_nm = 0.0
         self.lin_free_wheels = False
-        # truth outputs
+        # truth outputs (the ones the sensors read every tick; the others are properties)
         self.t_s = 0.0
-        self.fz_left_n = self.fz_right_n = self.fz_nose_n = 0.0
-        self.slip_left = self.slip_right = 0.0
-        self.fx_left_n = self.fx_right_n = 0.0
-        self.castor_rad = 0.0
-        self.torque_left_nm = self.torque_right_nm = 0.0
-        self.p_brake_left_pa = self.brake_left.pressure_pa
-        self.p_brake_right_pa = self.brake_right.pressure_pa
-        self.brake_temp_left_c = self.brake_left.temperature_c
-        self.brake_temp_right_c = self.brake_right.temperature_c
-        self.delta_s_rad = 0.0
         self.delta_r_rad = 0.0
-        self.gust_mps = 0.0
-        self.thrust_n = t0
-        self.mu_left = self.mu_right = self._mu[0]
         self._deriv(self.state)
         self._update_truth()
 
     # ------------------------------------------------------------------ dynamics
-    def _deriv(self, y: list[float]) -> list[float]:
-        """Time derivative of the 15 states at ``y`` with the inputs held over the tick."""
-        prm = self.prm
-        u, v, w, p, q, r, phi, th, psi, _x, _y, z, om_l, om_r, om_n = y
-        sin, cos = math.sin, math.cos
-        sphi, cphi, sth, cth = sin(phi), cos(phi), sin(th), cos(th)
-        spsi, cpsi = sin(psi), cos(psi)
-        # heading frame from body: v_H = Hb v_B (rows h0., h1., h2.)
-        h00, h01, h02 = cth, sphi * sth, cphi * sth
-        h11, h12 = cphi, -sphi
-        h20, h21, h22 = -sth, sphi * cth, cphi * cth
-        fxb = fyb = fzb = mlb = mmb = mnb = 0.0
-        rr = prm.wheel_radius_m
-        veps = prm.v_eps_mps
-        frr = prm.rolling_resistance
-        iw = prm.wheel_inertia_kgm2
-        ds = self._ds
-        sds, cds = sin(ds), cos(ds)
-        om_dot = [0.0, 0.0, 0.0]
-        oms = (om_l, om_r)
-        tcaps = (self._tcap_l, self._tcap_r)
-        locks = (self.lock_left.locked, self.lock_right.locked)
-        lin_t = (self.lin_torque_left_nm, self.lin_torque_right_nm)
-        mu = self._mu
-        fzs = self._fz_stage
-        for i in range(3):
-            xi, yi, zi, k, c, kz, cx, cy = self._legs[i]
-            pu = u + q * zi - r * yi
-            pv = v + r * xi - p * zi
-            pw = w + p * yi - q * xi
-            vxh = h00 * pu + h01 * pv + h02 * pw
-            vyh = h11 * pv + h12 * pw
-            vzh = h20 * pu + h21 * pv + h22 * pw
-            d = z + h20 * xi + h21 * yi + h22 * zi
-            fz = strut_force(k, c, d, vzh)
-            fzs[i] = fz
-            if fz <= 0.0:
-                continue
-            re = rr - fz / kz
-            if i < 2:
-                vxw, vyw = vxh, vyh
-            else:
-                vxw = cds * vxh + sds * vyh
-                vyw = -sds * vxh + cds * vyh
-            tan_a = vyw / (vxw if vxw > veps else veps)
-            if i < 2:
-                s = 0.0 if self.lin_free_wheels else slip_ratio(vxw, oms[i] * re, veps)
-                self._slip_stage[i] = s
-                fxt, fyt = dugoff(fz, mu[i], cx, cy, s, tan_a)
-                if self.lin_free_wheels:
-                    om_dot[i] = 0.0
-                elif locks[i]:
-                    om_dot[i] = 0.0
-                else:
-                    om_dot[i] = (-fxt * re - tcaps[i] - lin_t[i]) / iw
-                self._fx_stage[i] = fxt
-                self._re_stage[i] = re
-            else:
-                fxt, fyt = dugoff(fz, mu[i], cx, cy, 0.0, tan_a)
-                if self._castor:
-                    fyt = 0.0
-                om_dot[2] = prm.nose_c_wn_kgm2_s * (vxw / re - om_n) / iw
-            if vxw > 0.0:
-                fxt -= frr * fz
-            if i < 2 and self.lin_free_wheels:
-                # linearization: the wheel torque goes straight to the ground (quasi-static)
-                fxt -= (tcaps[i] + lin_t[i]) / re
-            if i == 2:
-                fxh = cds * fxt - sds * fyt
-                fyh = sds * fxt + cds * fyt
-            else:
-                fxh, fyh = fxt, fyt
-            # body force = Hb^T (fxh, fyh, -fz)
-            bx = h00 * fxh - h20 * fz
-            by = h01 * fxh + h11 * fyh - h21 * fz
-            bz = h02 * fxh + h12 * fyh - h22 * fz
-            fxb += bx
-            fyb += by
-            fzb += bz
-            mlb += yi * bz - zi * by
-            mmb += zi * bx - xi * bz
-            mnb += xi * by - yi * bx
-        # aerodynamics at the air-relative velocity (gust along inertial +y)
-        vg = self._vg
-        ua = u - vg * cth * spsi
-        va = v - vg * (sphi * sth * spsi + cphi * cpsi)
-        wa = w - vg * (cphi * sth * spsi - sphi * cpsi)
-        ax, ay, az, al, am, an = self.aero.forces(ua, va, wa, p, q, r, self.delta_r_rad)
-        m = prm.mass_kg
-        mg = m * G0
-        fxb += ax + self._thrust - mg * sth
-        fyb += ay + mg * h21
-        fzb += az + mg * h22
-        mlb += al
-        mmb += am
-        mnb += an
-        ud, vd, wd, pd, qd, rd = rigid_body_rates(m, prm.ixx_kgm2, prm.iyy_kgm2, prm.izz_kgm2,
-                                                  fxb, fyb, fzb, mlb, mmb, mnb, u, v, w, p, q, r)
-        phid, thd, psid = euler_rates(p, q, r, sphi, cphi, sth, cth)
-        # eq 4.1: inertial velocity = T_BE v_B
-        return [ud, vd, wd, pd, qd, rd, phid, thd, psid,
-                cth * cpsi * u + (h01 * cpsi - cphi * spsi) * v + (h02 * cpsi + sphi * spsi) * w,
-                cth * spsi * u + (h01 * spsi + cphi * cpsi) * v + (h02 * spsi - sphi * cpsi) * w,
-                h20 * u + h21 * v + h22 * w,
-                om_dot[0], om_dot[1], om_dot[2]]
+    def _hold(self) -> None:
+        """Copy the inputs held over the tick into the kernel's ``held`` array."""
+        hd = self._held
+        hd[H_DS] = self._ds
+        hd[H_CASTOR] = 1.0 if self._castor else 0.0
+        hd[H_THRUST] = self._thrust
+        hd[H_VG] = self._vg
+        hd[H_MU], hd[H_MU1], hd[H_MU2] = self._mu
+        hd[H_TCAP] = self._tcap_l
+        hd[H_TCAP1] = self._tcap_r
+        hd[H_LOCK] = 1.0 if self.lock_left.locked else 0.0
+        hd[H_LOCK1] = 1.0 if self.lock_right.locked else 0.0
+        hd[H_LIN_T] = self.lin_torque_left_nm
+        hd[H_LIN_T1] = self.lin_torque_right_nm
+        hd[H_LIN_FREE] = 1.0 if self.lin_free_wheels else 0.0
+        hd[H_DR] = self.delta_r_rad
 
-    def _rk4(self, h: float) -> None:
-        y = self.state
-        n = N_STATE
-        k1 = self._deriv(y)
-        hh = 0.5 * h
-        k2 = self._deriv([y[j] + hh * k1[j] for j in range(n)])
-        k3 = self._deriv([y[j] + hh * k2[j] for j in range(n)])
-        k4 = self._deriv([y[j] + h * k3[j] for j in range(n)])
-        h6 = h / 6.0
-        self.state = [y[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j]) for j in range(n)]
+    def _deriv(self, y: list[float]) -> list[float]:
+        """Time derivative of the 15 states at ``y`` with the inputs held over the tick
+        (:func:`.kernel.deriv`; the stage outputs are those at ``y``)."""
+        self._hold()
+        out = np.empty(N_STATE)
+        deriv(np.asarray(y, dtype=np.float64), self._c, self._held, self._stage, out)
+        return out.tolist()
 
     # ------------------------------------------------------------------ tick
     def step(self, xv_left_m: float, xv_right_m: float, delta_s_cmd_rad: float,
@@ -286,8 +201,8 @@ class RolloutPlant:
         t = self.t_s
         st = self.state
         bl, br = self.brake_left, self.brake_right
-        bl.step(dt, xv_left_m, st[IWL])
-        br.step(dt, xv_right_m, st[IWR])
+        bl.step(dt, xv_left_m, self.omega_left)  # = st[IWL], as a float (set by _update_truth)
+        br.step(dt, xv_right_m, self.omega_right)
         self._tcap_l = bl.torque_capacity_nm
         self._tcap_r = br.torque_capacity_nm
         ds = self.steer.step(t, delta_s_cmd_rad)
@@ -299,13 +214,12 @@ class RolloutPlant:
         self._vg = self.gust.velocity(t, st[IX])
         self._update_mu()
         # stick/slip: release a locked wheel the tyre can turn against the brake
-        self.lock_left.before_step(-self._fx_stage[0] * self._re_stage[0], self._tcap_l)
-        self.lock_right.before_step(-self._fx_stage[1] * self._re_stage[1], self._tcap_r)
+        sg = self._stage
+        self.lock_left.before_step(-sg[S_FX] * sg[S_RE], self._tcap_l)
+        self.lock_right.before_step(-sg[S_FX + 1] * sg[S_RE + 1], self._tcap_r)
+        self._hold()
         n = cfg.substeps
-        h = dt / n
-        for _ in range(n):
-            self._rk4(h)
-        st = self.state
+        rk4(st, self._c, self._held, self._stage, dt / n, n, self._work)
         st[IWL] = self.lock_left.after_step(st[IWL], self._tcap_l)
         st[IWR] = self.lock_right.after_step(st[IWR], self._tcap_r)
         if st[IWN] < 0.0:
@@ -314,16 +228,21 @@ class RolloutPlant:
         self._update_truth()
 
     def _update_mu(self) -> None:
+        rw = self.runway
+        if rw.kind != "puddle":  # one friction everywhere
+            mu = self._mu
+            mu[0] = mu[1] = mu[2] = rw.mu_base
+            return
         st = self.state
         x, y, psi = st[IX], st[IY], st[IPSI]
         c, s = math.cos(psi), math.sin(psi)
-        rw = self.runway
         for i in range(3):
             xi, yi = self._legs[i][0], self._legs[i][1]
             self._mu[i] = rw.mu_at(x + c * xi - s * yi, y + s * xi + c * yi)
 
     def _update_truth(self) -> None:
-        st = self.state
+        """The truth outputs every tick needs (sensors, stop test), from the state at t_s."""
+        st = self.state.tolist()
         u, v, w = st[IU], st[IV], st[IW]
         phi, th, psi = st[IPHI], st[ITHETA], st[IPSI]
         sphi, cphi, sth, cth = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
@@ -336,31 +255,53 @@ class RolloutPlant:
         self.v_mps = math.hypot(xd, yd)
         self.vx_mps = xd * cpsi + yd * spsi
         self.omega_left, self.omega_right, self.omega_nose = st[IWL], st[IWR], st[IWN]
-        self.fz_left_n, self.fz_right_n, self.fz_nose_n = self._fz_stage
-        self.slip_left, self.slip_right = self._slip_stage
-        self.fx_left_n, self.fx_right_n = self._fx_stage
-        bl, br = self.brake_left, self.brake_right
-        self.p_brake_left_pa, self.p_brake_right_pa = bl.pressure_pa, br.pressure_pa
-        self.brake_temp_left_c, self.brake_temp_right_c = bl.temperature_c, br.temperature_c
-        # brake torque actually transmitted: the holding torque of a locked wheel, else capacity
-        self.torque_left_nm = self._brake_torque(self.lock_left.locked, 0)
-        self.torque_right_nm = self._brake_torque(self.lock_right.locked, 1)
-        # castor angle of the nose wheel: direction of its ground velocity relative to heading
-        xn = self.prm.nose_x_m
-        vyn = v + st[IR] * xn
-        self.castor_rad = math.atan2(vyn, u) if u > 0.0 else 0.0
+        self.p_brake_left_pa, self.p_brake_right_pa = self.brake_left.pressure_pa, self.brake_right.pressure_pa
         self.delta_s_rad = self._ds
-        self.gust_mps = self._vg
-        self.thrust_n = self._thrust
-        self.mu_left, self.mu_right = self._mu[0], self._mu[1]
-        h = self.prm.cg_height_m
-        self.nose_y_m = (st[IY] + xn * cth * spsi + h * (cphi * sth * spsi - sphi * cpsi))
         self.stopped = self.v_mps < self.cfg.v_stop_mps
+
+    # truth outputs read from the tick's results when asked (the same values at any time
+    # between two steps): loads (N), slips, tyre forces (N), brake torques (N m) and
+    # temperatures (deg C), gust (m/s), thrust (N), friction, castor angle (rad), nose y (m)
+    fz_left_n = property(lambda self: float(self._stage[S_FZ]))
+    fz_right_n = property(lambda self: float(self._stage[S_FZ + 1]))
+    fz_nose_n = property(lambda self: float(self._stage[S_FZ + 2]))
+    slip_left = property(lambda self: float(self._stage[S_SLIP]))
+    slip_right = property(lambda self: float(self._stage[S_SLIP + 1]))
+    fx_left_n = property(lambda self: float(self._stage[S_FX]))
+    fx_right_n = property(lambda self: float(self._stage[S_FX + 1]))
+    brake_temp_left_c = property(lambda self: self.brake_left.temperature_c)
+    brake_temp_right_c = property(lambda self: self.brake_right.temperature_c)
+    gust_mps = property(lambda self: self._vg)
+    thrust_n = property(lambda self: self._thrust)
+    mu_left = property(lambda self: self._mu[0])
+    mu_right = property(lambda self: self._mu[1])
+    # brake torque actually transmitted: the holding torque of a locked wheel, else capacity
+    torque_left_nm = property(lambda self: self._brake_torque(self.lock_left.locked, 0))
+    torque_right_nm = property(lambda self: self._brake_torque(self.lock_right.locked, 1))
+
+    @property
+    def castor_rad(self) -> float:
+        """Castor angle of the nose wheel: direction of its ground velocity relative to the
+        heading, rad (0 when not rolling forward)."""
+        st = self.state
+        u = float(st[IU])
+        vyn = float(st[IV]) + float(st[IR]) * self.prm.nose_x_m
+        return math.atan2(vyn, u) if u > 0.0 else 0.0
+
+    @property
+    def nose_y_m(self) -> float:
+        """Lateral position of the nose wheel's contact point, m."""
+        st = self.state.tolist()
+        phi, th, psi = st[IPHI], st[ITHETA], st[IPSI]
+        sphi, cphi, sth, cth = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
+        spsi, cpsi = math.sin(psi), math.cos(psi)
+        h = self.prm.cg_height_m
+        return st[IY] + self.prm.nose_x_m * cth * spsi + h * (cphi * sth * spsi - sphi * cpsi)
 
     def _brake_torque(self, locked: bool, i: int) -> float:
         cap = self._tcap_l if i == 0 else self._tcap_r
         if locked:
-            hold = -self._fx_stage[i] * self._re_stage[i]
+            hold = float(-self._stage[S_FX + i] * self._stage[S_RE + i])
             return hold if hold < cap else cap
         return cap if self.state[IWL + i] > 0.0 else 0.0
 
