@@ -57,3 +57,11 @@ def test_bad_input_is_one_line_and_exit_2(capsys):
     assert main(["--psi0", "0"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "psi0" in err
+
+
+def test_two_degrees_from_one_metre_outward_is_holdable_by_physics():
+    # the search's best at 2 deg from the centre line is 1.66 m (psi_max 10 deg, kv 0.1, kp 1.5,
+    # kd 0.6); from 1 m outward that control keeps 2.66 m < 3.05: the seed 001 envelope's
+    # 2 deg x +-1 m corners are not closed by physics (the laws fly them outside; README seed 001)
+    peak, _, _ = fly_feedback(Touchdown(psi0_deg=2.0, y0_m=1.0), psi_max_deg=10.0, kv=0.1, ky=KY, kp=1.5, kd=0.6)
+    assert peak < DESIRED_M
