@@ -13,7 +13,7 @@ import math
 
 import pytest
 
-from tools.rollout.crab_limit import KY, Touchdown, fly_feedback, main
+from tools.rollout.crab_limit import KY, Touchdown, bang_bang, fly_feedback, main
 from tools.rollout.summary import DESIRED_M
 
 #: the best member of the search at 3 deg (python -m tools.rollout.crab_limit --psi0 3)
@@ -65,3 +65,10 @@ def test_two_degrees_from_one_metre_outward_is_holdable_by_physics():
     # 2 deg x +-1 m corners are not closed by physics (the laws fly them outside; README seed 001)
     peak, _, _ = fly_feedback(Touchdown(psi0_deg=2.0, y0_m=1.0), psi_max_deg=10.0, kv=0.1, ky=KY, kp=1.5, kd=0.6)
     assert peak < DESIRED_M
+
+
+def test_the_open_loop_bang_bang_family_does_worse(three_deg):
+    # steering and rudder at the plant's travels toward the centre line to 0.5 s, back to 1.4 s
+    # (the best of the two-switch grid tried, 3.70 m): without feedback on the drift the
+    # switching cannot meet both the drift and the heading, 0.8 m above the feedback member
+    assert bang_bang(Touchdown(psi0_deg=3.0), 0.5, 1.4) > three_deg[0] + 0.5
