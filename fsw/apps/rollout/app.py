@@ -83,7 +83,7 @@ PARAMS = [
     ParamDef("BRK_PZTP", 15.0, 0.0, 50.0, "bar", "zero-torque pressure (Table 4.3)"),
     ParamDef("HDG_ROLLOFF", 200.0, 2.0, 400.0, "Hz", "roll-off pole of the heading controllers",
              apply=DESIGN),
-    ParamDef("STR_LIM", 0.1745, 0.01, 1.0, "rad", "nose-wheel steering command limit",
+    ParamDef("STR_LIM", 0.1047, 0.01, 1.0, "rad", "nose-wheel steering command limit (the actuator travel, Fig 4.18)",
              apply=DESIGN),
     ParamDef("RUD_LIM", 0.4363, 0.01, 1.0, "rad", "rudder command limit",
              apply=DESIGN),
@@ -92,6 +92,8 @@ PARAMS = [
     ParamDef("GP_CMD_TAU", 0.05, 0.0, 0.5, "s", "lag of the heading command (0: none)"),
     ParamDef("GP_PSI_SLEW", 0.0175, 0.001, 1.0, "rad/s", "fastest change of the ground path's heading command"),
     ParamDef("GP_PSI_WN", 2.0, 0.1, 50.0, "rad/s", "heading reference: natural frequency of the engagement transition (from the measured heading)"),
+    ParamDef("TRK_KV", 0.02, 0.0, 1.0, "rad s/m", "spin-up track demand: heading per lateral velocity (0: none)"),
+    ParamDef("TRK_LIM", 0.01745, 0.001, 0.2, "rad", "spin-up track demand limit"),
     ParamDef("GP_PSI_LIM", 0.01745, 0.001, 0.2, "rad", "ground-path heading command limit (4.2)"),
     ParamDef("STR_FAIL_TOL", 0.0175, 0.002, 0.5, "rad", "steering monitor: model-vs-measured tolerance"),
     ParamDef("STR_RATE", 0.2269, 0.01, 5.0, "rad/s", "steering actuator slew limit (monitor model, Fig 4.18)"),
@@ -111,7 +113,8 @@ SCENARIO_KEYS = {
     "control.brake_friction_faces": "BRK_NFACES", "control.zero_torque_pressure_bar": "BRK_PZTP",
     "control.heading_rolloff_hz": "HDG_ROLLOFF", "control.steer_limit_rad": "STR_LIM",
     "control.rudder_limit_rad": "RUD_LIM", "control.diff_torque_limit_nm": "DIFF_LIM",
-    "control.psi_cmd_limit_rad": "GP_PSI_LIM", "control.psi_cmd_tau_s": "GP_CMD_TAU", "control.psi_slew_rad_s": "GP_PSI_SLEW", "control.psi_ref_wn_rad_s": "GP_PSI_WN", "control.steer_fail_tol_rad": "STR_FAIL_TOL",
+    "control.psi_cmd_limit_rad": "GP_PSI_LIM", "control.psi_cmd_tau_s": "GP_CMD_TAU", "control.psi_slew_rad_s": "GP_PSI_SLEW", "control.psi_ref_wn_rad_s": "GP_PSI_WN",
+    "control.track_gain_rad_per_mps": "TRK_KV", "control.track_limit_rad": "TRK_LIM", "control.steer_fail_tol_rad": "STR_FAIL_TOL",
     "control.steer_fail_time_s": "STR_FAIL_TIME", "control.fast_deadline_s": "HLTH_FAST_TMO",
     "control.ins_deadline_s": "HLTH_INS_TMO", "telemetry.rate_hz": "TLM_HZ",
 }
@@ -146,12 +149,14 @@ def chain_config(v: dict[str, float]) -> ChainConfig:
                        t_max_nm=v["BRK_TMAX"], n_faces=int(v["BRK_NFACES"]),
                        pztp_bar=v["BRK_PZTP"], psi_limit_rad=v["GP_PSI_LIM"],
                        psi_cmd_tau_s=v["GP_CMD_TAU"], psi_slew_rad_s=v["GP_PSI_SLEW"],
-                       psi_ref_wn_rad_s=v["GP_PSI_WN"])
+                       psi_ref_wn_rad_s=v["GP_PSI_WN"], track_gain_rad_per_mps=v["TRK_KV"],
+                       track_limit_rad=v["TRK_LIM"])
 
 
 #: the parameters the law chain is configured from (see :func:`chain_config`)
 CHAIN_PARAMS = frozenset({"CTRL_SLIP", "AS_KP", "AS_KI", "AS_RISE", "BRK_TMAX", "BRK_NFACES", "BRK_PZTP",
-                          "GP_PSI_LIM", "GP_CMD_TAU", "GP_PSI_SLEW", "GP_PSI_WN"})
+                          "GP_PSI_LIM", "GP_CMD_TAU", "GP_PSI_SLEW", "GP_PSI_WN",
+                          "TRK_KV", "TRK_LIM"})
 
 
 def check_params(v: dict[str, float]) -> str | None:

@@ -38,6 +38,7 @@ from fsw.apps.rollout.brake_pressure import PressureLoop, TorqueToPressure, spoo
 from fsw.apps.rollout.ground_path import GroundPath
 from fsw.apps.rollout.heading import PSI_FINE_LSB_RAD, HeadingControl
 from fsw.apps.rollout.heading_reference import HeadingReferenceModel
+from fsw.apps.rollout.track_demand import TrackDemand
 from fsw.filters import RateLimiter
 from fsw.apps.rollout.heading_estimate import CommandLag, CommandRamp
 
@@ -59,6 +60,9 @@ class ChainConfig:
     psi_cmd_tau_s: float = 0.05     # lag of the heading reference (fsw.apps.rollout.heading_estimate)
     psi_slew_rad_s: float = 0.0175  # fastest change of the heading reference (1 deg/s)
     psi_ref_wn_rad_s: float = 2.0   # natural frequency of the engagement transition model
+    track_gain_rad_per_mps: float = 0.02  # K_v of the spin-up track demand (0: none)
+    track_limit_rad: float = 0.01745  # clamp of the track demand (1 deg)
+    track_tau_s: float = 0.05       # lag smoothing the lateral velocity of the track demand
 
 
 _PI_FINE = round(math.pi / PSI_FINE_LSB_RAD)
@@ -68,7 +72,7 @@ _TRANSITION_RATE = _PI_FINE  # counts/s: a store bound of the transition model o
 class RolloutChain:
     """Fixed-point chain; see the module docstring for the contract."""
 
-    __slots__ = ("config", "guidance", "ramp", "lag", "slew", "transition", "engaged", "heading", "antiskid", "map", "press_l", "press_r",
+    __slots__ = ("config", "guidance", "ramp", "lag", "slew", "transition", "track", "engaged", "heading", "antiskid", "map", "press_l", "press_r",
                  "psi_cmd", "dc", "t_left", "t_right", "p_dem_left", "p_dem_right",
                  "xv_left", "xv_right", "delta_s", "delta_r")
 
@@ -82,6 +86,7 @@ class RolloutChain:
         self.lag = CommandLag(c.psi_cmd_tau_s, 1e-3)
         self.slew = RateLimiter(c.psi_slew_rad_s / PSI_FINE_LSB_RAD, 1e-3, -_PI_FINE, _PI_FINE, frac=0)
         self.transition = HeadingReferenceModel(c.psi_ref_wn_rad_s, _TRANSITION_RATE, 1e-3, -_PI_FINE, _PI_FINE)
+        self.track = TrackDemand(c.track_gain_rad_per_mps, c.track_limit_rad, c.track_tau_s, c.guidance_div * 1e-3)
         self.engaged = 0
         self.heading = HeadingControl(tables.HEADING_STEERING, tables.HEADING_BRAKE, tables.HEADING_RUDDER)
         self.antiskid = AntiskidBrakes(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm,
@@ -102,6 +107,7 @@ class RolloutChain:
         self.lag.configure(c.psi_cmd_tau_s, 1e-3)
         self.slew.configure(c.psi_slew_rad_s / PSI_FINE_LSB_RAD, 1e-3, -_PI_FINE, _PI_FINE)
         self.transition.configure(c.psi_ref_wn_rad_s, _TRANSITION_RATE, 1e-3, -_PI_FINE, _PI_FINE)
+        self.track.configure(c.track_gain_rad_per_mps, c.track_limit_rad, c.track_tau_s, c.guidance_div * 1e-3)
         self.antiskid.configure(c.slip_target, c.as_kp, c.as_ki, c.t_max_nm, c.as_rise_nm_s)
         self.map.configure(c.n_faces, c.pztp_bar)
         self.press_l.configure(c.pztp_bar)
@@ -112,6 +118,7 @@ class RolloutChain:
         hd = self.heading
         return {"steering": hd.steer.sat_count, "rudder": hd.rudder.sat_count,
                 "diff_brakes": hd.brake.sat_count, "psi_cmd": self.guidance.limit_count,
+                "psi_track": self.track.limit_count,
                 "spool_left": self.press_l.ctl.sat_count, "spool_right": self.press_r.ctl.sat_count}
 
     def reset_guidance(self) -> None:
@@ -119,12 +126,14 @@ class RolloutChain:
         self.guidance.reset()
         self.ramp.reset()
         self.lag.reset()
+        self.track.reset()
         self.psi_cmd = 0
 
     def step_guidance(self, y: int) -> None:
         """100 Hz: INS_NAV.Y counts in, ``psi_cmd`` (PSI_FINE counts) out."""
         self.psi_cmd = self.guidance.step(y)
         self.ramp.command(self.psi_cmd)
+        self.track.step(y)
 
     def step_control(self, psi: int, w_left: int, w_right: int, w_ref: int, p_left: int,
                      p_right: int, armed: int, axes: int, wheels_ok: int, press_ok: int) -> None:
@@ -142,7 +151,7 @@ class RolloutChain:
             self.slew.reset(ref)
             self.transition.reset(psi - ref)
         self.engaged = 1 if axes else 0
-        r = self.slew.step(ref) + self.transition.step(0)
+        r = self.slew.step(ref) + self.transition.step(0 if armed else self.track.value)
         if r > _PI_FINE:
             r = _PI_FINE
         elif r < -_PI_FINE:

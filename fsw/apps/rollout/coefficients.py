@@ -9,7 +9,7 @@ from fsw.coefficients import Cascade, Section, Series  # noqa: F401
 #: design parameters (fsw parameter id -> value) these tables were made for
 DESIGN = {
     'HDG_ROLLOFF': 200.0,
-    'STR_LIM': 0.1745,
+    'STR_LIM': 0.1047,
     'RUD_LIM': 0.4363,
     'DIFF_LIM': 4000.0,
 }
@@ -24,7 +24,7 @@ SOURCE = {
 }
 
 #: SHA-256 of the table definitions below
-DIGEST = '75a54ddb8d3a56e6f5eb9b6dec77fb1e7b18cd5f879d6d972201a417cbfcf536'
+DIGEST = 'e31ef87b6cc78c0ed9697887afdce98e9f9e8bc92f93d88fc521433004a48ff5'
 
 PRESSURE = Series(
     cascade=Cascade(
@@ -56,24 +56,24 @@ HEADING_STEERING = Series(
             Section(
                 b=(2369119186, -2363203782, 0),
                 fb=28,
-                sh=34,
+                sh=35,
                 a=(0, 0),
                 fa=30,
                 k=(0, 0),
                 guard=32,
                 in_frac=0,
-                out_frac=0,
+                out_frac=1,
                 out_max=2147483647,
                 marginal=False),
             Section(
                 b=(8796097273754, -17584328997502, 8788237956515),
                 fb=43,
-                sh=19,
+                sh=18,
                 a=(-1317995664, 244901673),
                 fa=30,
                 k=(2, -1),
                 guard=32,
-                in_frac=0,
+                in_frac=1,
                 out_frac=0,
                 out_max=2147483647,
                 marginal=False),
@@ -90,12 +90,12 @@ HEADING_STEERING = Series(
                 out_max=2147483647,
                 marginal=False),),
         in_frac=0,
-        in_max=66317197),
+        in_max=39790318),
     in_frac=0,
-    w_max=66317197,
+    w_max=39790318,
     out_frac=0,
     out_shift=0,
-    out_max=1744,
+    out_max=1047,
     direction=1)
 
 HEADING_BRAKE = Series(

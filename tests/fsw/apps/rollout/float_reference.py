@@ -105,6 +105,10 @@ class FloatRolloutChain:
         # engagement transition: the same semi-implicit Euler model, unquantized (rad, rad/tick)
         w = config.psi_ref_wn_rad_s * 1e-3
         self.tr_k1, self.tr_k2, self.tr_x, self.tr_v = w * w, 2.0 * w, 0.0, 0.0
+        # spin-up track demand (rad): the lateral velocity from the offset's increments, lagged
+        self.trk_dt = config.guidance_div * 1e-3
+        self.trk_a = 1.0 - math.exp(-self.trk_dt / config.track_tau_s)
+        self.trk_started, self.trk_y, self.trk_rate, self.trk_value = False, 0, 0.0, 0.0
         self.p_dem_left = self.p_dem_right = 0.0
         self.xv_left = self.xv_right = self.delta_s = self.delta_r = 0
         self.n_sat = 0
@@ -117,6 +121,7 @@ class FloatRolloutChain:
         self.psi_cmd = 0.0
         self.psi_ref, self.ramp_slope, self.ramp_left = 0.0, 0.0, 0
         self.psi_lag = 0.0
+        self.trk_started, self.trk_rate, self.trk_value = False, 0.0, 0.0
 
     def step_guidance(self, y: int) -> None:
         psi = self.gp.step(-y * OFFSET_LSB_M)
@@ -125,6 +130,12 @@ class FloatRolloutChain:
         n = self.config.guidance_div
         self.ramp_slope = (self.psi_cmd * PSI_FINE_LSB_RAD - self.psi_ref) / n
         self.ramp_left = n
+        if not self.trk_started:
+            self.trk_started, self.trk_y = True, y
+        self.trk_rate += ((y - self.trk_y) * OFFSET_LSB_M / self.trk_dt - self.trk_rate) * self.trk_a
+        self.trk_y = y
+        lim = self.config.track_limit_rad
+        self.trk_value = -min(lim, max(-lim, self.config.track_gain_rad_per_mps * self.trk_rate))
 
     def _axis(self, ctl: FloatSeries, on: int, e: float) -> float:
         if on:
@@ -166,7 +177,8 @@ class FloatRolloutChain:
             self.tr_x, self.tr_v = psi * PSI_FINE_LSB_RAD - self.psi_lag, 0.0
         self.engaged = 1 if axes else 0
         self.psi_slew += max(-self.slew_step, min(self.slew_step, self.psi_lag - self.psi_slew))
-        self.tr_v += -self.tr_k1 * self.tr_x - self.tr_k2 * self.tr_v
+        target = 0.0 if armed else self.trk_value
+        self.tr_v += self.tr_k1 * (target - self.tr_x) - self.tr_k2 * self.tr_v
         self.tr_x += self.tr_v
         ref = max(-math.pi, min(math.pi, self.psi_slew + self.tr_x))
         e = max(-math.pi, min(math.pi, ref - psi * PSI_FINE_LSB_RAD))

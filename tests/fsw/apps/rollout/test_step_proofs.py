@@ -4,8 +4,8 @@ Every call of the tick (``on_input`` for the five input frames, ``on_corrupt``, 
 executive's ``run_tick`` with the 1 kHz control and 100 Hz guidance tasks and the whole law
 chain under them, ``tx_frames``, ``health_bits``) runs under the tracer of
 :mod:`tests.stepcheck`, and the same flight is measured with ``tracemalloc``. The flight:
-touchdown on spinning wheels with a heading error and a lateral offset (all three axes
-act), brakes armed after 0.1 s, a wheel-slip episode (antiskid), a heading step that
+touchdown on spinning wheels with a heading error and a lateral offset drifting at 3 m/s
+(all three axes act, the spin-up track demand at its clamp), brakes armed after 0.1 s, a wheel-slip episode (antiskid), a heading step that
 saturates the steering, an INS loss (DEGRADED), invalid brake pressures (SAFE), a corrupt
 frame (INS_NAV while the INS is lost, STEER_POS). A tick on which the mode or its reason changes is an event and may build its
 STATUSTEXT; every other tick builds nothing. Telemetry is off (``tlm`` None).
@@ -45,7 +45,7 @@ def flight(app, n: int = N):
         if k % 10 == 0 and not 300 <= k < 340:               # INS lost for 40 ms: DEGRADED
             frames.append(("INS_NAV", {"STATUS": 1, "PSI": psi, "R": -3, "SAMPLE_TICK": t}))
             frames.append(("INS_VEL", {"STATUS": 1, "VX": 5000 - k, "SAMPLE_TICK": t}))
-            frames.append(("INS_POS", {"STATUS": 1, "Y": 120, "X": k * 5, "SAMPLE_TICK": t}))
+            frames.append(("INS_POS", {"STATUS": 1, "Y": 120 + 3 * k, "X": k * 5, "SAMPLE_TICK": t}))  # 3 m/s
         # corrupt frames: INS_NAV while the INS is lost anyway (steady), STEER_POS (an event)
         yield k, frames, ("INS_NAV",) if k == 325 else ("STEER_POS",) if k == 390 else ()
 
@@ -68,6 +68,7 @@ def test_steady_ticks_are_integer_only_and_construct_nothing():
                  "RolloutApp.health_bits", "Executive.run_tick", "RolloutChain.step_control",
                  "RolloutChain.step_guidance", "RolloutChain.reset_guidance",
                  "HeadingEstimator.step", "HeadingEstimator.reset", "HeadingReferenceModel.step",
+                 "TrackDemand.step", "TrackDemand.reset",
                  "SpeedReference.step",
                  "TouchdownDetector.step", "SteeringMonitor.step", "InputMonitor.update",
                  "InputMonitor.accept"):
@@ -85,12 +86,13 @@ def test_flight_reaches_the_laws_branches():
         run_tick_of(app, k, frames, corrupt)
         modes.add(app.mode)
         ch = app.chain
-        sat_steer += abs(ch.delta_s) >= round(0.1745 / 1e-4) - 1
+        sat_steer += abs(ch.delta_s) >= round(app.params.values()["STR_LIM"] / 1e-4) - 1
         t_left.append(ch.t_left)
     assert not app.steer_mon.failed
     cut = t_left[145] > 0 and max(t_left[155:180]) < t_left[145] // 4   # the slipping wheel's torque
     assert modes == {ro.ACTIVE, ro.DEGRADED, ro.SAFE}          # INIT ends on tick 0
     assert sat_steer > 0 and cut > 0
+    assert app.chain.track.limit_count > 0                      # the drift reached the demand's clamp
 
 
 def test_steady_ticks_leave_no_object():
