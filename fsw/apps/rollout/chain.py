@@ -26,6 +26,13 @@ be slewed out at 1 deg/s too, while the vehicle drifted (3 deg: 6.3 m of nose-wh
 through the transition model it costs 4.5 m, 2 deg 3.0-3.1 m, 1.5 deg 2.0 m
 (``tests/tools/rollout/test_touchdown_heading.py``). A flight with no heading error at
 engagement (the chapter-5 cases) is unchanged bit for bit: the transition starts and stays at 0.
+
+Until brake-on the transition model's target is not 0 but the spin-up track demand
+(:class:`fsw.apps.rollout.track_demand.TrackDemand`, ``-sat(K_v dy/dt, 1 deg)`` on the INS
+offset): while the main wheels slide, the heading is aimed past the centre line against the
+drift, and from brake-on the target is 0 again, both through the same critically damped model
+(no reference step). With no lateral velocity before brake-on (every chapter-5 case: the gust
+comes at 3 s) the demand is 0 and the reference is the one above.
 """
 
 from __future__ import annotations
@@ -60,9 +67,9 @@ class ChainConfig:
     psi_cmd_tau_s: float = 0.05     # lag of the heading reference (fsw.apps.rollout.heading_estimate)
     psi_slew_rad_s: float = 0.0175  # fastest change of the heading reference (1 deg/s)
     psi_ref_wn_rad_s: float = 2.0   # natural frequency of the engagement transition model
-    track_gain_rad_per_mps: float = 0.02  # K_v of the spin-up track demand (0: none)
-    track_limit_rad: float = 0.01745  # clamp of the track demand (1 deg)
-    track_tau_s: float = 0.05       # lag smoothing the lateral velocity of the track demand
+    track_gain_rad_per_mps: float = 0.02  # [C] K_v of the spin-up track demand (0: none), flown 0.01-0.2
+    track_limit_rad: float = 0.01745  # [C] its clamp: section 4.2's 1 deg bound on the heading demand
+    track_tau_s: float = 0.05       # [C] lag smoothing the track demand's lateral velocity (5 INS samples)
 
 
 _PI_FINE = round(math.pi / PSI_FINE_LSB_RAD)

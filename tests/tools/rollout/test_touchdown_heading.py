@@ -30,7 +30,7 @@ import pytest
 from tests.tools.rollout.flights import fly
 from tools.rollout.summary import ADEQUATE_M, DESIRED_M
 
-HEADINGS = (1.75, -1.75, 2.0, -3.0)
+HEADINGS = (1.75, -2.0, 2.0, -3.0)
 
 
 def _fly(psi0):
@@ -43,33 +43,33 @@ def runs():
         return dict(zip(HEADINGS, pool.map(_fly, HEADINGS)))
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("psi0", [1.75, -1.75])
-def test_touchdown_heading_within_the_envelope_keeps_the_desired_corridor(runs, psi0):
-    s = runs[psi0]
-    # measured 2.48 m at +-1.75 deg through the 2 rad/s transition (the 1 deg/s slew: 2.90 m,
-    # inside too, so this claim alone does not tell the laws apart; the two tests below do); the
-    # corridor is 10 ft (3.05 m)
-    assert s["max_nose_wheel_deviation_m"] < DESIRED_M
+def _clean(s):
     assert s["stopped"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
     assert s["failures_declared"] == 0 and s["fsw_degraded_ticks"] == 0
-    # the transition does not overshoot the touchdown heading (a step of the reference swung the
-    # heading to 28 deg, a prefilter inside the ground-path loop to 10-20 deg)
-    assert abs(s["max_heading_deg"]) <= abs(psi0) + 0.05
 
 
 @pytest.mark.slow
-def test_two_degrees_is_the_edge_of_the_desired_corridor(runs):
-    # the edge of the claim, stated as measured (3.07 m at +2 deg, 3.00 at -2): if the law is
-    # improved so that 2 deg holds the desired corridor, this fails and the envelope must be widened
-    s = runs[2.0]
-    assert DESIRED_M < s["max_nose_wheel_deviation_m"] < DESIRED_M + 0.2
-    assert s["stopped"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
+@pytest.mark.parametrize("psi0", [1.75, 2.0, -2.0])
+def test_touchdown_heading_within_the_envelope_keeps_the_desired_corridor(runs, psi0):
+    # the corridor is 10 ft (3.05 m). Measured with the spin-up track demand and the steering
+    # limit at its travel: 2.43 m at +2 deg; the law before flew 3.07 m at +2 deg and 3.00 m at
+    # -2 (so the +2 deg case fails on it), 2.48 m at +-1.75
+    s = runs[psi0]
+    assert s["max_nose_wheel_deviation_m"] < DESIRED_M
+    _clean(s)
+    # the heading is aimed past the centre line by at most the demand's 1 deg plus the loops'
+    # overshoot, not swung (a step of the reference swung it to 28 deg, a prefilter inside the
+    # ground-path loop to 10-20 deg, a 6 deg track demand to 38 deg)
+    assert abs(s["max_heading_deg"]) <= abs(psi0) + 1.5
 
 
 @pytest.mark.slow
 def test_three_degrees_is_outside_the_desired_envelope_but_adequate(runs):
-    # measured 4.46 m (6.31 with the 1 deg/s slew, which this bound would have failed: < 5 m)
+    # measured 3.60 m at +3 deg (the law before: 4.46 m at -3 deg, 4.67 at +3, which this bound
+    # fails; the 1 deg/s slew before that 6.31 m). The physics limit from the centre line is
+    # 2.91 m with ~11 deg of heading (tests/tools/rollout/test_crab_limit.py); the laws buy their
+    # 1 m above it with a heading swing past the centre line of up to 7.6 deg
     s = runs[-3.0]
-    assert DESIRED_M < s["max_nose_wheel_deviation_m"] < 5.0
-    assert s["stopped"] and s["wheel_lock_events"] == 0 and s["plant_wheel_lock_events"] == 0
+    assert DESIRED_M < s["max_nose_wheel_deviation_m"] < 4.0
+    assert abs(s["max_heading_deg"]) < 8.0
+    _clean(s)
