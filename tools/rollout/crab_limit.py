@@ -41,10 +41,11 @@ from dataclasses import dataclass
 from plant_sim.rollout.model import IU, IV, RolloutConfig, RolloutPlant
 
 DT_S = 1e-3                    #: the bench's tick (Table 4.1: 1 kHz)
-HORIZON_S = 4.0                #: [C] covers the first excursion peak (1.7-2.3 s) and its turn-back
+HORIZON_S = 4.0                #: [C] covers the first excursion peak (1.5-2.2 s) and its turn-back
 SPOOL_RETURN_M = -0.5e-3       #: brake spool at full return travel (Table 4.3: +-0.5 mm): no torque
 RUDDER_PER_STEER = 3.0         #: [C] rudder command per steering command: both saturate together
-#: the grid of the full-authority family: (psi_max deg, kv rad/(m/s), ky rad/m, kp, kd s)
+#: [C] the grid of the full-authority family (psi_max deg, kv rad/(m/s), (kp, kd s)), ky rad/m:
+#: around the gains whose heading loop stays stable at the travels (kp 3, kd 1 swung to 18 deg)
 GRID_PSI_MAX_DEG = (3.0, 6.0, 8.0, 10.0)
 GRID_GAINS = ((1.0, 0.5), (1.5, 0.6), (2.0, 1.5))
 GRID_KV = (0.1, 0.2, 0.3)
