@@ -79,6 +79,8 @@ def _load(run_dir: Path):
             if msg.arbitration_id == tick_id:
                 current.tick = int.from_bytes(msg.data[2:6], "little")
         elif side == "FSW" and current.tick >= 0:
+            if msg.arbitration_id == ack_id and int.from_bytes(msg.data[2:6], "little") == READY_TICK:
+                continue  # a start-up announce the fsw sent before it read the first TICK
             current.fsw.append(msg)
             if msg.arbitration_id == ack_id:
                 ticks.append(current)

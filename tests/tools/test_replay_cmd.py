@@ -66,3 +66,27 @@ def test_stored_reference_runs_replay_identically(app):
     assert (run / "can.log").is_file(), f"missing reference run {run}: scripts/record_replay_fixtures.sh"
     proc = _hil("replay", str(run))
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_start_up_announces_after_the_first_tick_are_not_answers(recorded, tmp_path):
+    # The fsw announces itself (FSW_ACK with tick 0xFFFFFFFF) until it reads the first TICK; on a
+    # loaded machine the log can hold announces sent after the plant's TICK 0 went out. They are
+    # not the fsw's answer to tick 0 (replay read the first as that tick's ACK and reported the
+    # tick different: "frame FSW_ACK recorded, VALVE_CMD replayed").
+    import shutil
+
+    import can
+
+    run = tmp_path / "run"
+    shutil.copytree(recorded, run)
+    msgs = list(can.LogReader(str(recorded / "can.log")))
+    announce = next(m for m in msgs if m.arbitration_id == 0x090 and bytes(m.data[2:6]) == b"\xff" * 4)
+    first_tick = next(i for i, m in enumerate(msgs) if m.arbitration_id == 0x100)
+    with can.Logger(str(run / "can.log")) as log:
+        for i, m in enumerate(msgs):
+            log.on_message_received(m)
+            if i == first_tick:
+                for _ in range(3):
+                    log.on_message_received(announce)
+    proc = _hil("replay", str(run))
+    assert proc.returncode == 0 and "identical" in proc.stdout, proc.stdout + proc.stderr
