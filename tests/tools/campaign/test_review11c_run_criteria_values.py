@@ -5,8 +5,11 @@ checks only the form (bool, a value, or a two-element list). On 398f724 ``hil ca
 accepts (exit 0):
 
 * ``roll_rate_max_rad_s = ["a", 1]``: every row raises ``TypeError: '<=' not supported between
-  instances of 'str' and 'float'`` in ``execute.fly`` (``check_criteria``), so every row is
-  "lost", none is written, the campaign exits 3 and advises ``--resume``, which loses them again;
+  instances of 'str' and 'float'`` in ``execute.fly`` (``check_criteria``): the campaign flies
+  every row, Dask logs each task's traceback, every row is "lost" and none written, and the
+  command ends ``hil: error: DIR: no campaign results there (no results.parquet)``, exit 2
+  (not 3, and without its "--resume flies them" line; with one row written it would be exit 3
+  and a ``--resume`` that loses them again);
 * ``roll_rate_max_rad_s = [30, 1]``: lo above hi, every run fails;
 * ``roll_rate_max_rad_s = "fast"``: a text against a number (the probe flight of
   ``runlist.check`` reports it as a number), every run fails.
