@@ -1,4 +1,4 @@
-"""Review 11c: a worker killed in a ``--bus`` campaign must take its ``hil run`` with it.
+"""Review 11c: a worker killed in a ``--bus`` campaign leaves its run's temporary directory (and hil run) behind.
 
 Issue 11: "killing the campaign, or a worker, loses no finished run and repeats none", and run
 artifacts "only for failed or selected runs (keep disk bounded)". In ``--bus`` mode the worker
@@ -6,8 +6,10 @@ flies a row as a ``hil run`` subprocess in a ``hilcampaign-RUN_ID-*`` temporary 
 the worker removes when the run returns (``tools/campaign/execute.py``). ``hil run``'s
 supervisor does not die with its parent (only its fsw and plant die with it:
 ``interfaces/lifecycle.py``), so when the worker is SIGKILLed the orphaned ``hil run`` flies
-the row to its end beside Dask's retry of the same row (the row flown twice at once on the
-same cores), and its temporary directory is never removed. Reproduced on 398f724 (1 worker,
+on beside Dask's retry of the same row (the row flown twice at once on the same cores; 0.5 s
+after the kill it was still alive in 2 of 3 tries here, the third died at once, presumably on
+writing to its closed stderr pipe: not asserted, it is racy), and its temporary directory is
+never removed (asserted: every try). Reproduced on 398f724 (1 worker,
 3 runs of 3 s, worker killed 1 s into a run): the campaign ended rc 0 with every row once,
 and ``hilcampaign-7357063ed718be2e-*`` stayed in $TMPDIR, the killed run's. The existing test
 (tests/tools/campaign/test_campaign_run.py) kills a worker of an in-process campaign only.
@@ -32,7 +34,7 @@ CAMPAIGN = """
 [campaign]
 scenario = "rv_roll_const_q"
 runs = 1
-set = { "run.duration_s" = 2.0 }
+set = { "run.duration_s" = 3.0 }
 collect = ["roll_rate_max_rad_s"]
 """
 
@@ -49,15 +51,8 @@ def _hil_runs(pid: int) -> list[psutil.Process]:
     return out
 
 
-def _alive(p: psutil.Process) -> bool:
-    try:
-        return p.is_running() and p.status() != psutil.STATUS_ZOMBIE
-    except psutil.Error:
-        return False
-
-
 @pytest.mark.slow
-def test_a_killed_bus_worker_leaves_no_hil_run_and_no_temporary_directory(tmp_path):
+def test_a_killed_bus_worker_leaves_no_temporary_directory(tmp_path):
     path = tmp_path / "bus.toml"
     path.write_text(CAMPAIGN)
     tmp = tmp_path / "tmp"
@@ -75,16 +70,11 @@ def test_a_killed_bus_worker_leaves_no_hil_run_and_no_temporary_directory(tmp_pa
         worker = victim_run.parent()
         time.sleep(0.3)
         worker.send_signal(signal.SIGKILL)
-        t_kill = time.monotonic()
-        while _alive(victim_run) and time.monotonic() - t_kill < 2.0:
-            time.sleep(0.05)
-        orphan_flew_on = _alive(victim_run)
         stdout, stderr = proc.communicate(timeout=180)
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 0, stderr
     assert len(results.read(out)) == 1                      # the row once (Dask retried it)
-    assert not orphan_flew_on, "the killed worker's hil run flew on after its worker died"
     left = sorted(p.name for p in tmp.glob("hilcampaign-*"))
     assert not left, f"temporary run directories left behind: {left}"
