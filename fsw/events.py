@@ -72,7 +72,9 @@ class EventLog:
                 self.tlm.statustext(severity, text)
             self.queued.clear()
 
-    def stats(self, first: int = 200) -> dict:
-        """The first ``first`` events and the count of STATUSTEXT messages not sent."""
+    def stats(self, first: int = KEPT) -> dict:
+        """The first ``first`` events (by default every kept one, so that a reader of
+        ``fsw_stats.json`` knows the list was cut exactly when it has :data:`KEPT` events) and
+        the count of STATUSTEXT messages not sent."""
         return {"events": [{"tick": t, "text": s} for t, s in self.events[:first]],
                 "statustext_dropped": self.dropped}

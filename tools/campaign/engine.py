@@ -59,6 +59,7 @@ def record(c: Campaign, row: Row, result: dict, varied: list[str]) -> dict:
            "settings_json": row.settings_json, "seed": row.seed, "passed": result["passed"],
            "class": classify(c, summary), "wall_s": result["wall_s"], "worker": result["worker"],
            "how": result["how"], "timeseries_sha256": result["timeseries_sha256"],
+           "digest_fsw": summary.get("digest_fsw"), "digest_plant": summary.get("digest_plant"),
            "failure": summary.get("failure"),
            "failed_criteria": ",".join(k for k, ok in result["criteria"].items() if not ok)}
     for key in varied:

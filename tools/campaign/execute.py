@@ -6,7 +6,9 @@ Three ways, one answer (the lockstep run is bit-exact, so each gives the ``hil r
   codecs, no bus, the plant node's faults applied by the same :mod:`plant_sim.faults`), then
   the app's figures of merit and the criteria exactly as ``hil run`` computes them
   (:func:`tools.summary.load_timeseries`, ``apps.get(app).metrics``,
-  :func:`tools.summary.check_criteria`).
+  :func:`tools.summary.check_criteria`, and the automatic ``wire_clean`` of every lockstep run,
+  :func:`tools.summary.wire_criterion`), with the run's ``digest_fsw`` and ``digest_plant``
+  (:mod:`interfaces.can.digest`: the same as ``hil run``'s for the same run, bit for bit).
 * ``bus`` (``hil campaign --bus``): ``hil run`` with its two processes over localbus.
 
 Either way the summary gets the fault reaction keys of :mod:`tools.campaign.faults` (from the
@@ -81,7 +83,9 @@ def in_process_summary(sc, csv_file) -> dict:
                     "integrity_errors": rx_p.integrity_errors + rx_f.integrity_errors,
                     "duplicates": rx_p.duplicates + rx_f.duplicates,
                     "out_of_order": rx_p.out_of_order + rx_f.out_of_order,
+                    "tick_gaps": 0,  # the fsw is handed every tick in order: none can be missed
                     "deadline_misses": run.app.executive.deadline_misses,
+                    "digest_fsw": run.digest_fsw.hexdigest, "digest_plant": run.digest_plant.hexdigest,
                     "faults_injected": dict(run.faults.injected),
                     "fsw_events": [(int(k), str(text)) for k, text in run.app.events]})
     return summary
@@ -107,7 +111,6 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     ``how`` (inprocess | bus) and ``timeseries_sha256`` (of ``timeseries.csv``)."""
     from tools import scenario as scenarios
     from tools.campaign.faults import fsw_events
-    from tools.summary import check_criteria
 
     t0 = time.perf_counter()
     settings = row["settings"]
@@ -126,8 +129,7 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
         events = fsw_events(workdir)
     summary.update(fault_keys(sc, summary, csv_bytes, events))
-    criteria = check_criteria(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
-    passed = bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
+    criteria, passed = judge(sc, summary, run_criteria, scenario_criteria)
     scalars = {k: v for k, v in summary.items() if isinstance(v, SCALARS)}
     result = {"run_id": row["run_id"], "summary": scalars, "criteria": {k: c["ok"] for k, c in criteria.items()},
               "passed": passed, "how": how, "worker": _worker_name(),
@@ -142,6 +144,18 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     if workdir is not None:
         shutil.rmtree(workdir, ignore_errors=True)
     return result
+
+
+def judge(sc, summary: dict, run_criteria: dict, scenario_criteria: bool = True) -> tuple[dict, bool]:
+    """(criteria: key -> {required, actual, ok}, passed) of one flown run of scenario ``sc``: the
+    scenario's ``[criteria]`` (unless ``scenario_criteria`` is false), then ``run_criteria``,
+    then the automatic ``wire_clean`` that ``hil run`` adds to every lockstep run
+    (tools/run_cmd.py); passed when the run completed and every one holds."""
+    from tools.summary import check_criteria, wire_criterion
+
+    criteria = check_criteria(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
+    criteria["wire_clean"] = wire_criterion({"settings": sc.all_settings(), **summary})
+    return criteria, bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
 
 
 def fault_keys(sc, summary: dict, csv_bytes: bytes, events) -> dict:

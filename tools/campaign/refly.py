@@ -1,9 +1,13 @@
 """``hil campaign refly DIR RUN_ID``: fly one row again with ``hil run`` and compare.
 
 The row's scenario and ``settings_json`` become ``hil run SCENARIO --set ...`` (two processes over
-localbus, plots on, MAVLink off); the new ``timeseries.csv`` is compared byte for byte (by its
-SHA-256) with the row's, and every collected key of the row with the new ``summary.json`` (plus
-the fault keys the campaign adds, :func:`tools.campaign.execute.fault_keys`).
+localbus, plots on, MAVLink off); the new run's ``digest_fsw`` and ``digest_plant`` (every frame
+and tick each side saw, the plant's float64 state: :mod:`interfaces.can.digest`) are compared
+with the row's, its ``timeseries.csv`` byte for byte (by its SHA-256), its verdict with the row's
+``passed`` (judged as the campaign judges a row: :func:`tools.campaign.execute.judge`, with the
+campaign's run criteria from the copy of its file in DIR), and every collected key of the row
+with the new ``summary.json`` (plus the fault keys the campaign adds,
+:func:`tools.campaign.execute.fault_keys`).
 Exit status 0 when both match, 1 otherwise (2 for an unknown directory or run id).
 """
 
@@ -14,8 +18,8 @@ import json
 import math
 from pathlib import Path
 
-from tools.campaign import results
-from tools.campaign.execute import fault_keys, set_args, setting_text
+from tools.campaign import results, spec
+from tools.campaign.execute import fault_keys, judge, set_args, setting_text
 from tools.campaign.faults import fsw_events
 from tools.campaign.results import FIXED
 from tools.errors import UsageError
@@ -39,6 +43,7 @@ def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
     if not rows:
         raise UsageError(f"run {run_id!r} is not in {table}")
     row = rows[0]
+    c = spec.load_from_dir(out_dir)
     dest = dest or out_dir / "refly" / run_id
     settings = json.loads(row["settings_json"])
     argv = ["run", row["scenario"], *set_args(settings), "--out", str(dest), "--mavlink", "none"]
@@ -49,16 +54,25 @@ def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
     digest = hashlib.sha256(csv.read_bytes()).hexdigest() if csv.exists() else None
     sc = scenario.load(row["scenario"], {k: setting_text(v) for k, v in settings.items()})
     summary.update(fault_keys(sc, summary, csv.read_bytes() if csv.exists() else b"", fsw_events(dest)))
+    sweeps = {s.name: s.run_criteria for s in c.sweeps}
+    _, passed = judge(sc, summary, {**c.run_criteria, **sweeps.get(row["sweep"], {})}, c.scenario_criteria)
     fixed = {name for name, _ in FIXED}
     keys = [k for k in row if k not in fixed and not k.startswith("set.")]
     diffs = [f"{k}: row {row[k]!r}, re-flown {summary.get(k)!r}" for k in keys if not _same(row[k], summary.get(k))]
+    if row["passed"] != passed:
+        diffs.insert(0, f"passed: row {row['passed']!r}, re-flown {passed!r}")
     if row["timeseries_sha256"] != digest:
         diffs.insert(0, f"timeseries.csv sha256: row {row['timeseries_sha256']}, re-flown {digest}")
+    for key in ("digest_plant", "digest_fsw"):
+        if row.get(key) != summary.get(key):
+            diffs.insert(0, f"{key}: row {row.get(key)}, re-flown {summary.get(key)}")
     if diffs:
         print(f"refly {run_id}: DIFFERS from the row ({len(diffs)}):")
         for d in diffs:
             print(f"  {d}")
         return 1
-    print(f"refly {run_id}: matches the row (timeseries.csv sha256 {digest[:16]}..., {len(keys)} collected keys); "
+    print(f"refly {run_id}: matches the row (digest_fsw {row['digest_fsw'][:16]}..., digest_plant "
+          f"{row['digest_plant'][:16]}..., timeseries.csv sha256 {digest[:16]}..., passed {passed}, "
+          f"{len(keys)} collected keys); "
           f"results in {dest}/")
     return 0

@@ -2,7 +2,8 @@
 
 Columns: ``run_id`` (unique), ``index`` (the row's place in the run list), ``scenario``,
 ``sweep``, ``settings_json`` (every ``--set`` value of the run), ``seed``, ``passed``, ``class``,
-``wall_s``, ``worker``, ``how`` (inprocess | bus), ``timeseries_sha256``, ``failure``,
+``wall_s``, ``worker``, ``how`` (inprocess | bus), ``timeseries_sha256``, ``digest_fsw`` and
+``digest_plant`` (the run's digests, as ``hil run``'s summary.json has them), ``failure``,
 ``failed_criteria`` (comma-separated keys), then ``set.<key>`` for each varied setting and one
 column per collected summary key. The file is written to a temporary name and renamed over the
 old one (``os.replace``), so a campaign killed at any instant leaves the last complete table:
@@ -21,7 +22,8 @@ import pyarrow.parquet as pq
 FIXED = (("run_id", pa.string()), ("index", pa.int64()), ("scenario", pa.string()), ("sweep", pa.string()),
          ("settings_json", pa.string()), ("seed", pa.int64()), ("passed", pa.bool_()), ("class", pa.string()),
          ("wall_s", pa.float64()), ("worker", pa.string()), ("how", pa.string()),
-         ("timeseries_sha256", pa.string()), ("failure", pa.string()), ("failed_criteria", pa.string()))
+         ("timeseries_sha256", pa.string()), ("digest_fsw", pa.string()), ("digest_plant", pa.string()),
+         ("failure", pa.string()), ("failed_criteria", pa.string()))
 
 
 def _column_type(values: list) -> pa.DataType:
