@@ -71,16 +71,24 @@ def die_with_parent() -> None:
     signal.signal(signal.SIGTERM, _on_sigterm)
     if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:   # (a background job ignores it)
         signal.signal(signal.SIGINT, _on_sigterm)
+    if not sigterm_when_parent_dies():
+        raise Terminated(128 + signal.SIGTERM)
+
+
+def sigterm_when_parent_dies() -> bool:
+    """On Linux, ask the kernel for SIGTERM when the parent dies (handled as this process's
+    SIGTERM handler says); False when the parent is already gone (module docstring), True
+    otherwise (and elsewhere)."""
     if sys.platform.startswith("linux"):
         try:
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
         except (OSError, AttributeError):
-            return
+            return True
         expected = os.environ.get(PARENT_PID_ENV, "")
         expected_pid = int(expected) if expected.isdigit() else _PARENT_AT_IMPORT
-        if os.getppid() != expected_pid:
-            raise Terminated(128 + signal.SIGTERM)
+        return os.getppid() == expected_pid
+    return True
 
 
 def peak_rss_kib() -> int | None:

@@ -39,7 +39,7 @@ from pathlib import Path
 from interfaces.can.bus import ALLOW_REMOTE_HOST_ENV, BusSpecError, open_bus, parse_spec
 from interfaces.can.canlog import DEFAULT_NAME as DEFAULT_CAN_LOG, check_can_log_path, open_can_log
 from interfaces.can.pacing import fifo_permitted
-from interfaces.lifecycle import parent_env
+from interfaces.lifecycle import PARENT_PID_ENV, Terminated, parent_env, sigterm_when_parent_dies
 from tools import scenario as scenarios
 from tools.errors import UsageError
 from tools import apps, coefficients
@@ -102,6 +102,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    # started by a supervisor that asks for it (hil campaign --bus): SIGTERM, so an orderly stop
+    # of the fsw and plant, when that supervisor dies, rather than a run flown on by an orphan
+    if os.environ.get(PARENT_PID_ENV) and not sigterm_when_parent_dies():
+        raise Terminated(128 + signal.SIGTERM)
     overrides = scenarios.parse_sets(args.set)
     if args.duration is not None:
         if not (args.duration > 0 and math.isfinite(args.duration)):

@@ -15,12 +15,18 @@ Either way the summary gets the fault reaction keys of :mod:`tools.campaign.faul
 mode changes the fsw reports: its events, ``fsw_stats.json`` over two processes) and the
 plant's injected-fault counts as ``injected_<what>`` scalars.
 
+A ``--bus`` row flies in a temporary directory ``hilcampaign-RUN_ID-*``, removed when the run
+returns; its ``hil run`` dies with the worker (SIGTERM: it stops its fsw and plant), and a
+directory a killed worker left is removed by the next flight of that row (Dask's retry, or
+``--resume``): :func:`_work_dir`.
+
 A run's artifacts (``timeseries.csv``, ``summary.json``) are kept, under
 ``ARTIFACTS/<run_id>/``, only when the run did not pass (or when asked), so disk stays bounded.
 """
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import io
 import json
@@ -34,6 +40,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 SCALARS = (bool, int, float, str, type(None))
+#: s a --bus row waits for the ``hil run`` of an earlier flight of it to end ([C] chosen: hil run
+#: stops its fsw and plant in well under a second on SIGTERM; 30 s bounds a stuck one)
+STALE_WAIT_S = 30.0
 
 
 def setting_text(value) -> str:
@@ -91,12 +100,18 @@ def in_process_summary(sc, csv_file) -> dict:
     return summary
 
 
-def _hil_run(scenario: str, settings: dict, out: Path, can: str | None) -> dict:
+def _hil_run(scenario: str, settings: dict, out: Path, can: str | None, lock_fd: int) -> dict:
+    """``hil run`` into ``out``: it dies with this process (``HIL_PARENT_PID``,
+    :func:`interfaces.lifecycle.sigterm_when_parent_dies`) and holds ``lock_fd`` (the lock of
+    ``out``, :func:`_work_dir`) while it runs."""
+    from interfaces.lifecycle import parent_env
+
     cmd = [sys.executable, "-m", "tools.cli", "run", scenario, *set_args(settings), "--out", str(out),
            "--mavlink", "none", "--no-plots", *(["--can", can] if can else [])]
     env = dict(os.environ, PYTHONPATH=str(ROOT) + (os.pathsep + os.environ["PYTHONPATH"]
-                                                 if os.environ.get("PYTHONPATH") else ""))
-    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+                                                 if os.environ.get("PYTHONPATH") else ""), **parent_env())
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env,
+                          pass_fds=(lock_fd,))
     try:
         return json.loads((out / "summary.json").read_text())
     except (OSError, ValueError):
@@ -123,8 +138,8 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         csv_bytes = buf.getvalue().encode()
         events = summary.pop("fsw_events")
     else:
-        workdir = Path(tempfile.mkdtemp(prefix=f"hilcampaign-{row['run_id']}-"))
-        summary = _hil_run(row["scenario"], settings, workdir, None)
+        workdir, lock_fd = _work_dir(row["run_id"])
+        summary = _hil_run(row["scenario"], settings, workdir, None, lock_fd)
         csv_path = workdir / "timeseries.csv"
         csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
         events = fsw_events(workdir)
@@ -143,7 +158,39 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
                                                       default=str))
     if workdir is not None:
         shutil.rmtree(workdir, ignore_errors=True)
+        os.close(lock_fd)
     return result
+
+
+def _work_dir(run_id: str, wait_s: float = STALE_WAIT_S) -> tuple[Path, int]:
+    """A new temporary directory ``hilcampaign-RUN_ID-*`` for a ``--bus`` row, and the fd of its
+    lock (``flock`` on the directory, held by this worker and its ``hil run``). The row's
+    directories left by an earlier flight (a killed worker, a killed campaign: nobody removed
+    them) are removed first, once their lock is free (their ``hil run`` dies with its worker; at
+    most ``wait_s`` s is waited for it, a directory still locked then is left alone)."""
+    for old in Path(tempfile.gettempdir()).glob(f"hilcampaign-{run_id}-*"):
+        try:
+            fd = os.open(old, os.O_RDONLY)
+        except OSError:
+            continue
+        try:
+            deadline = time.monotonic() + wait_s
+            while True:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    if time.monotonic() > deadline:
+                        break   # still held: a live flight of this row (another campaign), left alone
+                    time.sleep(0.05)
+                    continue
+                shutil.rmtree(old, ignore_errors=True)
+                break
+        finally:
+            os.close(fd)
+    path = Path(tempfile.mkdtemp(prefix=f"hilcampaign-{run_id}-"))
+    fd = os.open(path, os.O_RDONLY)
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    return path, fd
 
 
 def judge(sc, summary: dict, run_criteria: dict, scenario_criteria: bool = True) -> tuple[dict, bool]:
