@@ -21,7 +21,11 @@ whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
 * ``fault_safe_ms``: time spent in safe modes from the onset to the end of the run;
 * ``fault_recover_ms``: from the end of the window to the tick from which the mode stays, to the
   end of the run, the one the run was in just before the onset (0 when it never left it or was
-  back before the window ended; -1 when it is not back by the end of the run).
+  back before the window ended; -1 when it is not back by the end of the run). With the onset
+  at the run's first tick there is no mode before it: the mode to come back to is then the
+  nominal one, the first of the app's :data:`NOMINAL_MODES` (its fsw's flying modes that are
+  not safe modes) in effect from the onset on (rv_roll and spin: ACTIVE, entered at tick 0;
+  mrv: COAST, its mode 0); -1 when there is none.
 
 Times in ms of simulated time (to the tick from the events, to the log's row from the truth
 log). These keys are added to every campaign row's summary (:func:`tools.campaign.execute.fly`)
@@ -40,6 +44,10 @@ from fsw.events import KEPT
 #: app -> names of its safe modes (the documented reaction to a stale or corrupt input)
 SAFE_MODES = {"rv_roll": ("FAILSAFE",), "spin": ("FAILSAFE",), "mrv": ("FAILSAFE",),
               "rollout": ("DEGRADED", "SAFE")}
+#: app -> its nominal modes, to come back to after a fault from the first tick: its fsw's
+#: FLYING_MODES less its safe modes (fsw/apps/*/app.py)
+NOMINAL_MODES = {"rv_roll": ("ACTIVE",), "spin": ("ACTIVE",), "mrv": ("COAST", "INNER", "GUIDE"),
+                 "rollout": ("ACTIVE",)}
 KEYS = ("fault_detected", "fault_detect_ms", "fault_safe_state", "fault_safe_ms", "fault_recover_ms")
 
 
@@ -104,8 +112,9 @@ def _timeline(ts: dict, mode: np.ndarray, settings: dict, modes, events, k_on: i
     return [(k_restart - 1, int(mode[held[-1]])), (k_rejoin, 0)] + changes
 
 
-def _from_timeline(line, k_on: int, k_off: int, n: int, period_s: float, safe_ids, modes) -> dict:
-    """The reaction keys from change points ``line`` over ticks [k_on, n)."""
+def _from_timeline(line, k_on: int, k_off: int, n: int, period_s: float, safe_ids, modes, nominal_ids) -> dict:
+    """The reaction keys from change points ``line`` over ticks [k_on, n) (``nominal_ids``: the
+    modes to come back to when no tick precedes the onset, module docstring)."""
     pre = None
     for k, m in line:
         if k <= k_on - 1:
@@ -115,6 +124,8 @@ def _from_timeline(line, k_on: int, k_off: int, n: int, period_s: float, safe_id
         lo, hi = max(k, k_on), min(line[i + 1][0] if i + 1 < len(line) else n, n)
         if hi > lo:
             segs.append((lo, hi, m))
+    if k_on <= 0:
+        pre = next((m for _, _, m in segs if m in nominal_ids), None)
     ms = period_s * 1e3
     out = {"fault_detected": False, "fault_detect_ms": -1.0, "fault_safe_state": "",
            "fault_safe_ms": 0.0, "fault_recover_ms": -1.0}
@@ -146,15 +157,17 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...], events=
     if mode is None or len(mode) == 0:
         return {}
     safe_ids = [i for i, name in enumerate(modes) if name in SAFE_MODES.get(app, ())]
+    nominal_ids = [i for i, name in enumerate(modes) if name in NOMINAL_MODES.get(app, ())]
     k_on, k_off = round(t_on / period_s), round(t_off / period_s)
     line = _timeline(ts, mode, settings, modes, events, k_on, period_s) if ticks else None
     if line is not None:
-        return _from_timeline(line, k_on, k_off, int(ticks), period_s, safe_ids, modes)
-    return _from_log(ts, mode, t_on, t_off, safe_ids, modes)
+        return _from_timeline(line, k_on, k_off, int(ticks), period_s, safe_ids, modes, nominal_ids)
+    return _from_log(ts, mode, t_on, t_off, safe_ids, modes, nominal_ids)
 
 
-def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, modes) -> dict:
-    """The reaction keys from the truth log's mode column (at its rows' resolution)."""
+def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, modes, nominal_ids) -> dict:
+    """The reaction keys from the truth log's mode column (at its rows' resolution;
+    ``nominal_ids`` as for :func:`_from_timeline`)."""
     t = np.asarray(ts["t_s"], dtype=float)
     after = t >= t_on - 1e-9
     safe = np.isin(mode, safe_ids) & after
@@ -167,8 +180,10 @@ def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, m
         out["fault_safe_state"] = modes[mode[first]]
         out["fault_safe_ms"] = round(float(safe.sum()) * dt * 1e3, 3)
     before = np.nonzero(~after)[0]
-    if len(before):
-        off_nominal = np.nonzero(after & (mode != mode[before[-1]]))[0]
+    nominal = np.nonzero(after & np.isin(mode, nominal_ids))[0]
+    ref = mode[before[-1]] if len(before) else (mode[nominal[0]] if len(nominal) else None)
+    if ref is not None:
+        off_nominal = np.nonzero(after & (mode != ref))[0]
         if not len(off_nominal):
             out["fault_recover_ms"] = 0.0
         elif off_nominal[-1] + 1 < len(t) and t[-1] >= t_off - 1e-9:

@@ -36,6 +36,18 @@ def test_no_reaction_recovery_within_the_window_and_never_back():
     assert reaction(log([1] * 35), {"fault.kind": "none", "fault.from_s": 0.01}, "rv_roll", MODES) == {}
 
 
+def test_a_fault_from_the_first_row_of_the_log_recovers_to_the_nominal_mode():
+    # no row before a 50 ms window from 0: INIT at row 0, ACTIVE (rv_roll's nominal mode) 1..4 ms,
+    # FAILSAFE 5..49 ms, ACTIVE from 50 ms = the window's end: back 0 ms after it (module docstring)
+    ts = log([0] + [1] * 4 + [2] * 45 + [1] * 50)
+    keys = reaction(ts, {"fault.kind": "delay", "fault.from_s": 0.0, "fault.for_s": 0.05}, "rv_roll", MODES)
+    assert keys == {"fault_detected": True, "fault_detect_ms": 5.0, "fault_safe_state": "FAILSAFE",
+                    "fault_safe_ms": 45.0, "fault_recover_ms": 0.0}
+    never = reaction(log([0] + [2] * 99), {"fault.kind": "delay", "fault.from_s": 0.0, "fault.for_s": 0.05},
+                     "rv_roll", MODES)
+    assert never["fault_recover_ms"] == -1.0                     # never in its nominal mode
+
+
 def test_a_fault_row_passes_only_with_the_reaction_its_set_requires():
     # seed 000, a 20-tick delay from 0.1 s: FAILSAFE 5 ms later (HLTH_RATE_TMO = 5 ms)
     row = {"run_id": "t", "scenario": "rv_roll_const_q",
@@ -45,7 +57,8 @@ def test_a_fault_row_passes_only_with_the_reaction_its_set_requires():
     assert ok["passed"] and ok["how"] == "inprocess"
     assert ok["summary"]["fault_safe_state"] == "FAILSAFE" and ok["summary"]["injected_delayed"] == 100
     late = execute.fly(row, "inprocess", {"fault_detect_ms": [0.0, 4.0]}, None, scenario_criteria=False)
-    assert not late["passed"] and late["criteria"] == {"fault_detect_ms": False}
+    # and hil run's automatic wire_clean (tools/run_cmd.py): the delayed frames are all the wire saw
+    assert not late["passed"] and late["criteria"] == {"fault_detect_ms": False, "wire_clean": True}
 
 
 # --- the reaction read from the fsw's own mode changes (its events), not from the truth log ---
