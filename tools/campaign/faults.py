@@ -48,7 +48,10 @@ SAFE_MODES = {"rv_roll": ("FAILSAFE",), "spin": ("FAILSAFE",), "mrv": ("FAILSAFE
 #: FLYING_MODES less its safe modes (fsw/apps/*/app.py)
 NOMINAL_MODES = {"rv_roll": ("ACTIVE",), "spin": ("ACTIVE",), "mrv": ("COAST", "INNER", "GUIDE"),
                  "rollout": ("ACTIVE",)}
-KEYS = ("fault_detected", "fault_detect_ms", "fault_safe_state", "fault_safe_ms", "fault_recover_ms")
+#: the reaction keys and their kind of value (bool, number or text)
+KINDS = {"fault_detected": "bool", "fault_detect_ms": "number", "fault_safe_state": "text",
+         "fault_safe_ms": "number", "fault_recover_ms": "number"}
+KEYS = tuple(KINDS)
 
 
 def _mode_column(ts: dict) -> np.ndarray | None:

@@ -145,7 +145,7 @@ def check(c: Campaign, rows: list[Row]) -> set[str]:
     flight in this process. Then check that every key the campaign reads is one of them."""
     from tools import scenario as scenarios
     from tools.campaign.execute import in_process_summary, setting_text
-    from tools.campaign.faults import KEYS as FAULT_KEYS
+    from tools.campaign.faults import KEYS as FAULT_KEYS, KINDS as FAULT_KINDS
 
     sc = None
     for row in rows:
@@ -167,4 +167,37 @@ def check(c: Campaign, rows: list[Row]) -> set[str]:
         if key not in reported:
             raise UsageError(f"campaign {c.path.name}: {where}: scenario {c.scenario} does not report "
                              f"{key!r} (it reports: {', '.join(sorted(reported))})")
+    kinds = {k: kind(v) for k, v in summary.items()}
+    kinds.update({**dict.fromkeys(injected, "number"), **FAULT_KINDS, "pass": "bool"})
+    _check_kinds(c, kinds)
     return reported
+
+
+def kind(value) -> str | None:
+    """'bool', 'number' or 'text': the kind of a summary value (None: not known from it)."""
+    if isinstance(value, bool):
+        return "bool"
+    if isinstance(value, (int, float)):
+        return "number"
+    return "text" if isinstance(value, str) else None
+
+
+def _check_kinds(c: Campaign, kinds: dict) -> None:
+    """Every criterion fits its key's kind of value (``kinds``: key -> kind, from the probe):
+    ``fraction`` over a bool, the other statistics over a number; a run criterion true/false on
+    a bool, [lo, hi] or a number on a number, a text on a text. A UsageError (one line) else."""
+    for cr in c.criteria:
+        have = kinds.get(cr.key)
+        need = "bool" if cr.stat == "fraction" else "number"
+        if have is not None and have != need:
+            raise UsageError(f"campaign {c.path.name}: criteria {cr.text!r}: {cr.key!r} is a {have} key; "
+                             f"{cr.stat}() needs a {need} one")
+    tables = [("[run_criteria]", c.run_criteria)] + [(f"sweep {s.name} run_criteria", s.run_criteria)
+                                                    for s in c.sweeps]
+    for where, table in tables:
+        for key, want in table.items():
+            have = kinds.get(key)
+            need = "number" if isinstance(want, list) else kind(want)
+            if have is not None and have != need:
+                raise UsageError(f"campaign {c.path.name}: {where} {key} = {want!r}: {key!r} is a {have} key, "
+                                 f"no run can meet a {need} requirement on it")

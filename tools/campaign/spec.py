@@ -266,9 +266,16 @@ def _sweep(i: int, raw, campaign_fixed: dict) -> Sweep:
 
 
 def _check_run_criteria(where: str, table: dict) -> None:
+    """The form of run criteria (their type against the key's: :func:`tools.campaign.runlist.check`)."""
     for key, want in table.items():
         if not (isinstance(want, (bool, int, float, str)) or (isinstance(want, list) and len(want) == 2)):
             raise ValueError(f"{where} {key}: expected true/false, [lo, hi] or a value")
+        if isinstance(want, list):
+            lo, hi = want
+            if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in want):
+                raise ValueError(f"{where} {key} = {want!r}: [lo, hi] must be two numbers")
+            if not lo <= hi:
+                raise ValueError(f"{where} {key} = {want!r}: lo is above hi (no run can be within)")
 
 
 def _parse(path: Path, data: dict) -> Campaign:
@@ -332,7 +339,14 @@ def _parse(path: Path, data: dict) -> Campaign:
             raise ValueError(f"[sensitivity] sobol_n = {n} makes {total:.3g} runs (sobol_n x (D + 2)), "
                              f"more than {MAX_RUNS}")
     disp_keys = {d.key for d in dispersions}
+    both = sorted(set(fixed) & disp_keys)
+    if both:
+        raise ValueError(f"key {both[0]!r} is both fixed ([campaign] set) and dispersed: give it in one place")
     for s in sweeps:
+        both = sorted(set(s.fixed) & (set(s.axes) | set(s.derive)))
+        if both:
+            raise ValueError(f"key {both[0]!r} is both fixed (sweep {s.name} set) and varied by it (grid or "
+                             "derive): give it in one place")
         twice = (set(s.axes) & set(s.derive)) | ((set(s.axes) | set(s.derive)) & disp_keys)
         if twice:
             raise ValueError(f"key {sorted(twice)[0]!r} is varied twice (by sweep {s.name} and a "
