@@ -23,6 +23,11 @@ from tools.campaign import execute, expr
 from tools.campaign.results import ResultTable
 from tools.campaign.runlist import Row
 from tools.campaign.spec import Campaign
+from tools.errors import UsageError
+
+#: s to reach a --scheduler before giving up ([C] chosen: a scheduler on a LAN answers in
+#: milliseconds; Dask's own default is 30 s)
+CONNECT_TIMEOUT_S = 10.0
 
 
 @dataclass
@@ -77,11 +82,15 @@ def varied_keys(c: Campaign) -> list[str]:
 
 def open_client(workers: int | None, scheduler: str | None):
     """(client, cluster or None): a LocalCluster of ``workers`` processes, or the cluster at
-    ``scheduler``."""
+    ``scheduler`` (a UsageError, one line, when it cannot be reached in :data:`CONNECT_TIMEOUT_S`)."""
     from distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler, timeout="20s"), None
+        try:
+            return Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S:g}s"), None
+        except (OSError, ValueError, TimeoutError) as exc:
+            why = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+            raise UsageError(f"--scheduler {scheduler}: no Dask scheduler reached ({why})") from None
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
     cluster = LocalCluster(n_workers=workers or cores, threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address="127.0.0.1:0",  # its HTTP server on loopback only
