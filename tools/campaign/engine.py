@@ -71,6 +71,8 @@ def record(c: Campaign, row: Row, result: dict, varied: list[str]) -> dict:
         rec[f"set.{key}"] = row.point.get(key, row.settings.get(key))
     for key in c.collect:
         rec[key] = summary.get(key)
+    if "fault_detected_by" in summary:  # for the report's fault table, collected or not
+        rec["fault_detected_by"] = summary["fault_detected_by"]
     return rec
 
 

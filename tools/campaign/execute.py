@@ -210,15 +210,17 @@ def fault_keys(sc, summary: dict, csv_bytes: bytes, events) -> dict:
     (tick, text) events of the fsw that ran last, None when unknown)."""
     from plant_sim.main import BASE_PERIOD_S
     from tools import apps
-    from tools.campaign.faults import reaction
+    from tools.campaign.faults import detected_by, reaction
     from tools.summary import load_timeseries
 
     injected = summary.get("faults_injected")
     out = {f"injected_{k}": int(v) for k, v in injected.items()} if isinstance(injected, dict) else {}
     if csv_bytes.count(b"\n") > 2:
         ts = load_timeseries(io.BytesIO(csv_bytes))
-        out.update(reaction(ts, sc.plant, sc.app, apps.get(sc.app).fsw.MODES, events, summary.get("ticks"),
-                            BASE_PERIOD_S))
+        keys = reaction(ts, sc.plant, sc.app, apps.get(sc.app).fsw.MODES, events, summary.get("ticks"), BASE_PERIOD_S)
+        if keys:
+            keys["fault_detected_by"] = detected_by(keys, sc.plant, events, BASE_PERIOD_S)
+        out.update(keys)
     return out
 
 

@@ -18,6 +18,11 @@ whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
 * ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) is in effect at or after the onset;
 * ``fault_detect_ms``: from the onset to the first such tick (-1 when none);
 * ``fault_safe_state``: that mode's name ('' when none);
+* ``fault_detected_by``: what detected it, in the fsw's words: the reason of the event that
+  entered that mode (rv_roll: "roll rate stale, thrusters off" for a silence, "roll rate
+  corrupt or invalid, thrusters off" for a value it refused); '' when none, or when the
+  events do not have it (not given, or cut at :data:`fsw.events.KEPT` before it): read from
+  the events only (:func:`detected_by`), the other keys by :func:`reaction`;
 * ``fault_safe_ms``: time spent in safe modes from the onset to the end of the run;
 * ``fault_recover_ms``: from the end of the window to the tick from which the mode stays, to the
   end of the run, the one the run was in just before the onset (0 when it never left it or was
@@ -50,7 +55,7 @@ NOMINAL_MODES = {"rv_roll": ("ACTIVE",), "spin": ("ACTIVE",), "mrv": ("COAST", "
                  "rollout": ("ACTIVE",)}
 #: the reaction keys and their kind of value (bool, number or text)
 KINDS = {"fault_detected": "bool", "fault_detect_ms": "number", "fault_safe_state": "text",
-         "fault_safe_ms": "number", "fault_recover_ms": "number"}
+         "fault_detected_by": "text", "fault_safe_ms": "number", "fault_recover_ms": "number"}
 KEYS = tuple(KINDS)
 
 
@@ -168,6 +173,21 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...], events=
     return _from_log(ts, mode, t_on, t_off, safe_ids, modes, nominal_ids)
 
 
+def detected_by(keys: dict, settings: dict, events, period_s: float = 1e-3) -> str:
+    """``fault_detected_by`` of a run whose :func:`reaction` is ``keys``: the reason text of the
+    first event from the onset on that entered its safe state ('SAFE_STATE: reason'); '' when
+    nothing was detected or the events do not have it."""
+    window = _window(settings)
+    if not keys.get("fault_detected") or window is None:
+        return ""
+    k_on = round(window[0] / period_s)
+    for tick, text in events or ():
+        name, _, why = text.partition(":")
+        if tick >= k_on and name == keys["fault_safe_state"]:
+            return why.strip()
+    return ""
+
+
 def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, modes, nominal_ids) -> dict:
     """The reaction keys from the truth log's mode column (at its rows' resolution;
     ``nominal_ids`` as for :func:`_from_timeline`)."""
@@ -211,17 +231,19 @@ def report_table(c, rows: list[dict]) -> list[str]:
     required = {s.name: s.run_criteria for s in c.sweeps}
     lines = ["## Faults: outcome per run", "",
              "Detected = a safe mode of the app (" + ", ".join(f"{a}: {'/'.join(m)}" for a, m in SAFE_MODES.items())
-             + ") after the onset; times in ms of simulated time from the onset (detected), "
+             + ") after the onset, by what the fsw said when it entered it (its event); times in ms of simulated time from the onset (detected), "
              "spent in safe modes (safe) and from the end of the fault to the mode it left (recovered). "
              "E2E = integrity errors (CRC, malformed, unknown id), dup = duplicates dropped.", "",
-             "| fault set | point | detected (ms) | safe state | safe (ms) | recovered (ms) | E2E | dup | required | passed |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| fault set | point | detected (ms) | detected by | safe state | safe (ms) | recovered (ms) | E2E | dup | "
+             "required | passed |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         point = ", ".join(f"{k[4:]}={r[k]:g}" if isinstance(r[k], float) else f"{k[4:]}={r[k]}"
                           for k in r if k.startswith("set.") and r[k] is not None)
         want = ", ".join(f"{k} {v}" for k, v in required.get(r.get("sweep"), {}).items())
         detected = _ms(r.get("fault_detect_ms")) if r["fault_detected"] else "no"
-        lines.append(f"| {r.get('sweep') or '-'} | {point} | {detected} | {r.get('fault_safe_state') or '-'} | "
+        lines.append(f"| {r.get('sweep') or '-'} | {point} | {detected} | {r.get('fault_detected_by') or '-'} | "
+                     f"{r.get('fault_safe_state') or '-'} | "
                      f"{_ms(r.get('fault_safe_ms'))} | {_ms(r.get('fault_recover_ms'))} | "
                      f"{_count(r.get('integrity_errors'))} | {_count(r.get('duplicates'))} | {want} | "
                      f"{'yes' if r['passed'] else '**no**: ' + str(r.get('failed_criteria'))} |")

@@ -1,7 +1,8 @@
 """``DIR/report.md`` and its PNGs, from ``DIR/results.parquet`` and the campaign file.
 
+Only the rows the campaign file as it is now flies are reported (:func:`_of_this_file`).
 Contents: the pass fraction with its 95 % Wilson and Clopper-Pearson intervals; each population
-criterion with its value; the classes; for each numeric collected key a histogram and the
+criterion with its value and the runs it left out for lack of a value; the classes; for each numeric collected key a histogram and the
 empirical CDF with the limits of the criteria on it; the worst runs (failed first, then by the
 criteria's keys) with their re-fly command; for each two-axis sweep a map of the runs' classes
 (with the analytic boundaries when the sweep names them); for Monte Carlo campaigns the
@@ -30,14 +31,34 @@ def _plt():
     return plt
 
 
-def verdicts(c: Campaign, rows: list[dict]) -> dict[str, tuple[float | None, bool]]:
-    """Population criterion text -> (value, holds)."""
+def _evaluate(c: Campaign, rows: list[dict]) -> dict[str, tuple[float | None, bool, int]]:
+    """Population criterion text -> (value, holds, runs left out of it for lack of a value)."""
     out = {}
     for cr in c.criteria:
         column = [r["passed"] for r in rows] if cr.key == "pass" else [r.get(cr.key) for r in rows]
-        value, _ = cr.value(column)
-        out[cr.text] = (value, cr.holds(value))
+        value, missing = cr.value(column)
+        out[cr.text] = (value, cr.holds(value), missing)
     return out
+
+
+def _of_this_file(c: Campaign, rows: list[dict]) -> tuple[list[dict], list[str]]:
+    """(the rows of the table that the campaign file as it is now flies, a note on the others).
+
+    A ``--resume`` with an edited file leaves the rows of the earlier version in the table
+    (rows are matched by run_id): they are left out, or the population would mix two
+    campaigns. A table none of whose rows is of the file (another version of the bench, whose
+    run ids differ) is reported as it is, and said."""
+    from tools.campaign import runlist
+
+    ids = {r.run_id for r in runlist.build(c)}
+    mine = [r for r in rows if r["run_id"] in ids]
+    if len(mine) == len(rows):
+        return rows, []
+    if not mine:
+        return rows, [f"**None of the {len(rows)} rows of the table is a row of {c.name} as the file is now** "
+                      "(its run list has changed since they were flown): they are reported as they are.", ""]
+    return mine, [f"{len(rows) - len(mine)} rows of the table are not rows of {c.name} as the file is now "
+                  "(flown by an earlier version of it, before a `--resume`): left out of this report.", ""]
 
 
 def _numeric_keys(c: Campaign, rows: list[dict]) -> list[str]:
@@ -150,22 +171,24 @@ def _boundary_table(c: Campaign, rows: list[dict]) -> list[str]:
 
 
 def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
-    """Write ``out/report.md`` and its PNGs; returns :func:`verdicts`."""
-    rows = sorted(results.read(out), key=lambda r: r["index"])
+    """Write ``out/report.md`` and its PNGs; returns population criterion text -> (value, holds)."""
+    rows, note = _of_this_file(c, sorted(results.read(out), key=lambda r: r["index"]))
     n = len(rows)
     k = sum(1 for r in rows if r["passed"])
     wl, wh = population.wilson_interval(k, n)
     cl, ch = population.clopper_pearson_interval(k, n)
-    v = verdicts(c, rows)
+    v = _evaluate(c, rows)
     lines = [f"# Campaign {c.name}", "", c.description, "",
-             f"Scenario `{c.scenario}`, {n} runs in the table.", "",
+             f"Scenario `{c.scenario}`, {n} runs in the table.", "", *note,
              "## Pass fraction", "",
              f"{k} of {n} runs passed: **{k / n if n else 0:.4f}**; 95 % interval Wilson [{wl:.4f}, {wh:.4f}], "
              f"Clopper-Pearson [{cl:.4f}, {ch:.4f}].", ""]
     if c.criteria:
-        lines += ["## Population criteria", "", "| criterion | value | holds |", "|---|---|---|"]
-        lines += [f"| `{t}` | {'-' if val is None else f'{val:.6g}'} | {'yes' if ok else '**no**'} |"
-                  for t, (val, ok) in v.items()]
+        lines += ["## Population criteria", "", "A run without a value for the key (it failed before it had "
+                  "one) is left out of the statistic and counted here.", "",
+                  "| criterion | value | holds | runs without a value |", "|---|---|---|---|"]
+        lines += [f"| `{t}` | {'-' if val is None else f'{val:.6g}'} | {'yes' if ok else '**no**'} | "
+                  f"{missing} of {n} |" for t, (val, ok, missing) in v.items()]
         lines.append("")
     classes = {}
     for r in rows:
@@ -203,7 +226,7 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
     lines += _worst(c, rows, out)
     lines += _sensitivity(c, rows, keys)
     (out / "report.md").write_text("\n".join(lines) + "\n")
-    return v
+    return {text: (value, ok) for text, (value, ok, _) in v.items()}
 
 
 def _worst(c: Campaign, rows: list[dict], out: Path) -> list[str]:
