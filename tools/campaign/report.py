@@ -266,6 +266,9 @@ def _sensitivity(c: Campaign, rows: list[dict], keys: list[str]) -> list[str]:
         last = e["output"]
         lines.append(f"| {e['output']} | {rank} | {e['input']} | {e['form']} | {e['rho']:+.3f} | {e['p']:.2g} | {e['n']} |")
     lines.append("")
+    text = [k for k in inputs if any(isinstance(r.get(f"set.{k}"), str) for r in rows)]
+    if text:
+        lines += [f"Not ranked (text values, no order for a rank correlation): {', '.join(text)}.", ""]
     if c.sobol:
         from tools.campaign.runlist import sobol_problem
         entries, notes = sensitivity.sobol(rows, sobol_problem(c), keys)

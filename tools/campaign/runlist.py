@@ -8,7 +8,8 @@ so a campaign grown from 20 to 1000 runs keeps its first 20 rows (and ``--resume
 A row's ``settings`` are every ``--set`` value of its run (fixed, swept, derived, drawn and the
 ``seed_key``); ``run_id`` is a hash of (scenario, settings, seed), so it names the run itself.
 With ``[sensitivity] method = "sobol"`` the draws are instead SALib's Sobol' design (Saltelli's
-scheme) mapped through each dispersion's inverse CDF, in SALib's order.
+scheme, without second-order indices: ``sobol_n`` x (D + 2) rows for D dispersions) mapped
+through each dispersion's inverse CDF, in SALib's order.
 """
 
 from __future__ import annotations

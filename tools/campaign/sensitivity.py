@@ -5,7 +5,8 @@ it is computed over the runs that have both values, of the setting itself and of
 from its median, ``abs(x - median)``, and the larger of the two is ranked: an effect even in the
 setting (a touchdown crab to either side) has a signed rho near 0 and would be ranked last
 (the roll-out dispersion campaign: signed rho -0.11, ``abs(x - median)`` +0.81, for the touchdown
-heading against the nose-wheel excursion). Sobol' first-order (S1) and total (ST)
+heading against the nose-wheel excursion). A dispersed setting with text values (a ``choice``
+of strings) has no order and is not ranked (the report names it). Sobol' first-order (S1) and total (ST)
 indices (SALib, Saltelli/Jansen estimators) need the campaign sampled for them
 (``[sensitivity] method = "sobol"``: the rows are SALib's design, in its order) and every run of
 that design to have a value; otherwise they are not computed, and the report says why.

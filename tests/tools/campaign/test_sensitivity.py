@@ -67,3 +67,26 @@ def test_spearman_sees_an_effect_even_in_the_setting(tmp_path):
     ranked = sensitivity.spearman(rows, ["vehicle.y0_ft", "thruster.F0_lbf"], ["y"])
     assert ranked[0]["input"] == "vehicle.y0_ft" and ranked[0]["form"] == "abs(x - median)"
     assert ranked[0]["rho"] > 0.95 and ranked[1]["form"] == "x"
+
+
+def test_a_text_dispersion_is_named_as_not_ranked(tmp_path):
+    # Spearman's rho needs an order: a choice of strings is left out of the ranking, and said
+    from tools.campaign import report, results
+
+    path = tmp_path / "c.toml"
+    path.write_text('[campaign]\nscenario = "rv_roll_const_q"\nruns = 6\nseed_key = "gust.seed"\n'
+                    'collect = ["roll_rate_max_rad_s"]\n[dispersions]\n'
+                    '"vehicle.y0_ft" = { dist = "uniform", lo = 0.002, hi = 0.008 }\n'
+                    '"control.mode" = { dist = "choice", values = ["a", "b"] }\n')
+    c = spec.load(path)
+    table = results.ResultTable(tmp_path / "results.parquet")
+    for r in runlist.build(c):
+        table.append({"run_id": r.run_id, "index": r.index, "scenario": r.scenario, "sweep": "",
+                      "settings_json": r.settings_json, "seed": r.seed, "passed": True, "class": "", "wall_s": 1.0,
+                      "worker": "w", "how": "inprocess", "set.vehicle.y0_ft": r.settings["vehicle.y0_ft"],
+                      "set.control.mode": r.settings["control.mode"],
+                      "roll_rate_max_rad_s": 1000.0 * r.settings["vehicle.y0_ft"]})
+    report.write(c, tmp_path)
+    text = (tmp_path / "report.md").read_text()
+    assert "| roll_rate_max_rad_s | 1 | vehicle.y0_ft |" in text
+    assert "Not ranked (text values, no order for a rank correlation): control.mode." in text
