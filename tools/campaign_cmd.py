@@ -9,8 +9,12 @@ The campaign file (see tools/campaign/spec.py) names a scenario, its dispersions
 the summary keys to collect and the criteria over the population. Every run is the lockstep
 run of `hil run`, by default in the worker process through the codecs (`--bus`: `hil run` with
 its two processes over localbus); fault rows too (plant_sim/faults.py is applied in process
-exactly as the plant node applies it). Results: DIR/results.parquet (one row per finished run, written as each finishes),
-DIR/runs/RUN_ID/ for runs that did not pass, DIR/report.md with PNGs.
+exactly as the plant node applies it). A row passes as `hil run` would pass it: the scenario's
+criteria, the campaign's run criteria and hil run's automatic wire_clean. `refly` compares the
+row's digests (digest_fsw, digest_plant), timeseries.csv, passed and collected keys.
+Results: DIR/results.parquet (one row per finished run, written as each finishes),
+DIR/runs/RUN_ID/ for runs that did not pass, DIR/report.md with PNGs (of the rows the file as it
+is now flies: after a --resume with an edited file the earlier version's rows are left out).
 Exit status: 0 every population criterion holds, 1 one does not, 2 usage error (one line),
 3 some runs got no result (--resume flies them).
 """
