@@ -130,7 +130,6 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     t0 = time.perf_counter()
     settings = row["settings"]
     sc = scenarios.load(row["scenario"], {k: setting_text(v) for k, v in settings.items()})
-    workdir = None
     how = "bus" if mode == "bus" else "inprocess"
     if how == "inprocess":
         buf = io.StringIO()
@@ -139,10 +138,14 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         events = summary.pop("fsw_events")
     else:
         workdir, lock_fd = _work_dir(row["run_id"])
-        summary = _hil_run(row["scenario"], settings, workdir, None, lock_fd)
-        csv_path = workdir / "timeseries.csv"
-        csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
-        events = fsw_events(workdir)
+        try:
+            summary = _hil_run(row["scenario"], settings, workdir, None, lock_fd)
+            csv_path = workdir / "timeseries.csv"
+            csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
+            events = fsw_events(workdir)
+        finally:
+            shutil.rmtree(workdir, ignore_errors=True)
+            os.close(lock_fd)
     summary.update(fault_keys(sc, summary, csv_bytes, events))
     criteria, passed = judge(sc, summary, run_criteria, scenario_criteria)
     scalars = {k: v for k, v in summary.items() if isinstance(v, SCALARS)}
@@ -156,9 +159,6 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         (dest / "timeseries.csv").write_bytes(csv_bytes)
         (dest / "summary.json").write_text(json.dumps({**summary, "criteria": criteria, "row": row}, indent=1,
                                                       default=str))
-    if workdir is not None:
-        shutil.rmtree(workdir, ignore_errors=True)
-        os.close(lock_fd)
     return result
 
 
