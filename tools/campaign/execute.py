@@ -6,12 +6,19 @@ Three ways, one answer (the lockstep run is bit-exact, so each gives the ``hil r
   codecs, no bus, the plant node's faults applied by the same :mod:`plant_sim.faults`), then
   the app's figures of merit and the criteria exactly as ``hil run`` computes them
   (:func:`tools.summary.load_timeseries`, ``apps.get(app).metrics``,
-  :func:`tools.summary.check_criteria`).
+  :func:`tools.summary.check_criteria`, and the automatic ``wire_clean`` of every lockstep run,
+  :func:`tools.summary.wire_criterion`), with the run's ``digest_fsw`` and ``digest_plant``
+  (:mod:`interfaces.can.digest`: the same as ``hil run``'s for the same run, bit for bit).
 * ``bus`` (``hil campaign --bus``): ``hil run`` with its two processes over localbus.
 
 Either way the summary gets the fault reaction keys of :mod:`tools.campaign.faults` (from the
 mode changes the fsw reports: its events, ``fsw_stats.json`` over two processes) and the
 plant's injected-fault counts as ``injected_<what>`` scalars.
+
+A ``--bus`` row flies in a temporary directory ``hilcampaign-RUN_ID-*``, removed when the run
+returns; its ``hil run`` dies with the worker (SIGTERM: it stops its fsw and plant), and a
+directory a killed worker left is removed by the next flight of that row (Dask's retry, or
+``--resume``): :func:`_work_dir`.
 
 A run's artifacts (``timeseries.csv``, ``summary.json``) are kept, under
 ``ARTIFACTS/<run_id>/``, only when the run did not pass (or when asked), so disk stays bounded.
@@ -19,6 +26,7 @@ A run's artifacts (``timeseries.csv``, ``summary.json``) are kept, under
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import io
 import json
@@ -32,6 +40,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 SCALARS = (bool, int, float, str, type(None))
+#: s a --bus row waits for the ``hil run`` of an earlier flight of it to end ([C] chosen: hil run
+#: stops its fsw and plant in well under a second on SIGTERM; 30 s bounds a stuck one)
+STALE_WAIT_S = 30.0
 
 
 def setting_text(value) -> str:
@@ -81,18 +92,26 @@ def in_process_summary(sc, csv_file) -> dict:
                     "integrity_errors": rx_p.integrity_errors + rx_f.integrity_errors,
                     "duplicates": rx_p.duplicates + rx_f.duplicates,
                     "out_of_order": rx_p.out_of_order + rx_f.out_of_order,
+                    "tick_gaps": 0,  # the fsw is handed every tick in order: none can be missed
                     "deadline_misses": run.app.executive.deadline_misses,
+                    "digest_fsw": run.digest_fsw.hexdigest, "digest_plant": run.digest_plant.hexdigest,
                     "faults_injected": dict(run.faults.injected),
                     "fsw_events": [(int(k), str(text)) for k, text in run.app.events]})
     return summary
 
 
-def _hil_run(scenario: str, settings: dict, out: Path, can: str | None) -> dict:
+def _hil_run(scenario: str, settings: dict, out: Path, can: str | None, lock_fd: int) -> dict:
+    """``hil run`` into ``out``: it dies with this process (``HIL_PARENT_PID``,
+    :func:`interfaces.lifecycle.sigterm_when_parent_dies`) and holds ``lock_fd`` (the lock of
+    ``out``, :func:`_work_dir`) while it runs."""
+    from interfaces.lifecycle import parent_env
+
     cmd = [sys.executable, "-m", "tools.cli", "run", scenario, *set_args(settings), "--out", str(out),
            "--mavlink", "none", "--no-plots", *(["--can", can] if can else [])]
     env = dict(os.environ, PYTHONPATH=str(ROOT) + (os.pathsep + os.environ["PYTHONPATH"]
-                                                 if os.environ.get("PYTHONPATH") else ""))
-    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+                                                 if os.environ.get("PYTHONPATH") else ""), **parent_env())
+    proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env,
+                          pass_fds=(lock_fd,))
     try:
         return json.loads((out / "summary.json").read_text())
     except (OSError, ValueError):
@@ -107,12 +126,10 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     ``how`` (inprocess | bus) and ``timeseries_sha256`` (of ``timeseries.csv``)."""
     from tools import scenario as scenarios
     from tools.campaign.faults import fsw_events
-    from tools.summary import check_criteria
 
     t0 = time.perf_counter()
     settings = row["settings"]
     sc = scenarios.load(row["scenario"], {k: setting_text(v) for k, v in settings.items()})
-    workdir = None
     how = "bus" if mode == "bus" else "inprocess"
     if how == "inprocess":
         buf = io.StringIO()
@@ -120,14 +137,17 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         csv_bytes = buf.getvalue().encode()
         events = summary.pop("fsw_events")
     else:
-        workdir = Path(tempfile.mkdtemp(prefix=f"hilcampaign-{row['run_id']}-"))
-        summary = _hil_run(row["scenario"], settings, workdir, None)
-        csv_path = workdir / "timeseries.csv"
-        csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
-        events = fsw_events(workdir)
+        workdir, lock_fd = _work_dir(row["run_id"])
+        try:
+            summary = _hil_run(row["scenario"], settings, workdir, None, lock_fd)
+            csv_path = workdir / "timeseries.csv"
+            csv_bytes = csv_path.read_bytes() if csv_path.exists() else b""
+            events = fsw_events(workdir)
+        finally:
+            shutil.rmtree(workdir, ignore_errors=True)
+            os.close(lock_fd)
     summary.update(fault_keys(sc, summary, csv_bytes, events))
-    criteria = check_criteria(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
-    passed = bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
+    criteria, passed = judge(sc, summary, run_criteria, scenario_criteria)
     scalars = {k: v for k, v in summary.items() if isinstance(v, SCALARS)}
     result = {"run_id": row["run_id"], "summary": scalars, "criteria": {k: c["ok"] for k, c in criteria.items()},
               "passed": passed, "how": how, "worker": _worker_name(),
@@ -139,9 +159,50 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         (dest / "timeseries.csv").write_bytes(csv_bytes)
         (dest / "summary.json").write_text(json.dumps({**summary, "criteria": criteria, "row": row}, indent=1,
                                                       default=str))
-    if workdir is not None:
-        shutil.rmtree(workdir, ignore_errors=True)
     return result
+
+
+def _work_dir(run_id: str, wait_s: float = STALE_WAIT_S) -> tuple[Path, int]:
+    """A new temporary directory ``hilcampaign-RUN_ID-*`` for a ``--bus`` row, and the fd of its
+    lock (``flock`` on the directory, held by this worker and its ``hil run``). The row's
+    directories left by an earlier flight (a killed worker, a killed campaign: nobody removed
+    them) are removed first, once their lock is free (their ``hil run`` dies with its worker; at
+    most ``wait_s`` s is waited for it, a directory still locked then is left alone)."""
+    for old in Path(tempfile.gettempdir()).glob(f"hilcampaign-{run_id}-*"):
+        try:
+            fd = os.open(old, os.O_RDONLY)
+        except OSError:
+            continue
+        try:
+            deadline = time.monotonic() + wait_s
+            while True:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    if time.monotonic() > deadline:
+                        break   # still held: a live flight of this row (another campaign), left alone
+                    time.sleep(0.05)
+                    continue
+                shutil.rmtree(old, ignore_errors=True)
+                break
+        finally:
+            os.close(fd)
+    path = Path(tempfile.mkdtemp(prefix=f"hilcampaign-{run_id}-"))
+    fd = os.open(path, os.O_RDONLY)
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    return path, fd
+
+
+def judge(sc, summary: dict, run_criteria: dict, scenario_criteria: bool = True) -> tuple[dict, bool]:
+    """(criteria: key -> {required, actual, ok}, passed) of one flown run of scenario ``sc``: the
+    scenario's ``[criteria]`` (unless ``scenario_criteria`` is false), then ``run_criteria``,
+    then the automatic ``wire_clean`` that ``hil run`` adds to every lockstep run
+    (tools/run_cmd.py); passed when the run completed and every one holds."""
+    from tools.summary import check_criteria, wire_criterion
+
+    criteria = check_criteria(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
+    criteria["wire_clean"] = wire_criterion({"settings": sc.all_settings(), **summary})
+    return criteria, bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
 
 
 def fault_keys(sc, summary: dict, csv_bytes: bytes, events) -> dict:
@@ -149,15 +210,17 @@ def fault_keys(sc, summary: dict, csv_bytes: bytes, events) -> dict:
     (tick, text) events of the fsw that ran last, None when unknown)."""
     from plant_sim.main import BASE_PERIOD_S
     from tools import apps
-    from tools.campaign.faults import reaction
+    from tools.campaign.faults import detected_by, reaction
     from tools.summary import load_timeseries
 
     injected = summary.get("faults_injected")
     out = {f"injected_{k}": int(v) for k, v in injected.items()} if isinstance(injected, dict) else {}
     if csv_bytes.count(b"\n") > 2:
         ts = load_timeseries(io.BytesIO(csv_bytes))
-        out.update(reaction(ts, sc.plant, sc.app, apps.get(sc.app).fsw.MODES, events, summary.get("ticks"),
-                            BASE_PERIOD_S))
+        keys = reaction(ts, sc.plant, sc.app, apps.get(sc.app).fsw.MODES, events, summary.get("ticks"), BASE_PERIOD_S)
+        if keys:
+            keys["fault_detected_by"] = detected_by(keys, sc.plant, events, BASE_PERIOD_S)
+        out.update(keys)
     return out
 
 

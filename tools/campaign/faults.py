@@ -18,10 +18,19 @@ whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
 * ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) is in effect at or after the onset;
 * ``fault_detect_ms``: from the onset to the first such tick (-1 when none);
 * ``fault_safe_state``: that mode's name ('' when none);
+* ``fault_detected_by``: what detected it, in the fsw's words: the reason of the event that
+  entered that mode (rv_roll: "roll rate stale, thrusters off" for a silence, "roll rate
+  corrupt or invalid, thrusters off" for a value it refused); '' when none, or when the
+  events do not have it (not given, or cut at :data:`fsw.events.KEPT` before it): read from
+  the events only (:func:`detected_by`), the other keys by :func:`reaction`;
 * ``fault_safe_ms``: time spent in safe modes from the onset to the end of the run;
 * ``fault_recover_ms``: from the end of the window to the tick from which the mode stays, to the
   end of the run, the one the run was in just before the onset (0 when it never left it or was
-  back before the window ended; -1 when it is not back by the end of the run).
+  back before the window ended; -1 when it is not back by the end of the run). With the onset
+  at the run's first tick there is no mode before it: the mode to come back to is then the
+  nominal one, the first of the app's :data:`NOMINAL_MODES` (its fsw's flying modes that are
+  not safe modes) in effect from the onset on (rv_roll and spin: ACTIVE, entered at tick 0;
+  mrv: COAST, its mode 0); -1 when there is none.
 
 Times in ms of simulated time (to the tick from the events, to the log's row from the truth
 log). These keys are added to every campaign row's summary (:func:`tools.campaign.execute.fly`)
@@ -40,7 +49,14 @@ from fsw.events import KEPT
 #: app -> names of its safe modes (the documented reaction to a stale or corrupt input)
 SAFE_MODES = {"rv_roll": ("FAILSAFE",), "spin": ("FAILSAFE",), "mrv": ("FAILSAFE",),
               "rollout": ("DEGRADED", "SAFE")}
-KEYS = ("fault_detected", "fault_detect_ms", "fault_safe_state", "fault_safe_ms", "fault_recover_ms")
+#: app -> its nominal modes, to come back to after a fault from the first tick: its fsw's
+#: FLYING_MODES less its safe modes (fsw/apps/*/app.py)
+NOMINAL_MODES = {"rv_roll": ("ACTIVE",), "spin": ("ACTIVE",), "mrv": ("COAST", "INNER", "GUIDE"),
+                 "rollout": ("ACTIVE",)}
+#: the reaction keys and their kind of value (bool, number or text)
+KINDS = {"fault_detected": "bool", "fault_detect_ms": "number", "fault_safe_state": "text",
+         "fault_detected_by": "text", "fault_safe_ms": "number", "fault_recover_ms": "number"}
+KEYS = tuple(KINDS)
 
 
 def _mode_column(ts: dict) -> np.ndarray | None:
@@ -104,8 +120,9 @@ def _timeline(ts: dict, mode: np.ndarray, settings: dict, modes, events, k_on: i
     return [(k_restart - 1, int(mode[held[-1]])), (k_rejoin, 0)] + changes
 
 
-def _from_timeline(line, k_on: int, k_off: int, n: int, period_s: float, safe_ids, modes) -> dict:
-    """The reaction keys from change points ``line`` over ticks [k_on, n)."""
+def _from_timeline(line, k_on: int, k_off: int, n: int, period_s: float, safe_ids, modes, nominal_ids) -> dict:
+    """The reaction keys from change points ``line`` over ticks [k_on, n) (``nominal_ids``: the
+    modes to come back to when no tick precedes the onset, module docstring)."""
     pre = None
     for k, m in line:
         if k <= k_on - 1:
@@ -115,6 +132,8 @@ def _from_timeline(line, k_on: int, k_off: int, n: int, period_s: float, safe_id
         lo, hi = max(k, k_on), min(line[i + 1][0] if i + 1 < len(line) else n, n)
         if hi > lo:
             segs.append((lo, hi, m))
+    if k_on <= 0:
+        pre = next((m for _, _, m in segs if m in nominal_ids), None)
     ms = period_s * 1e3
     out = {"fault_detected": False, "fault_detect_ms": -1.0, "fault_safe_state": "",
            "fault_safe_ms": 0.0, "fault_recover_ms": -1.0}
@@ -146,15 +165,32 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...], events=
     if mode is None or len(mode) == 0:
         return {}
     safe_ids = [i for i, name in enumerate(modes) if name in SAFE_MODES.get(app, ())]
+    nominal_ids = [i for i, name in enumerate(modes) if name in NOMINAL_MODES.get(app, ())]
     k_on, k_off = round(t_on / period_s), round(t_off / period_s)
     line = _timeline(ts, mode, settings, modes, events, k_on, period_s) if ticks else None
     if line is not None:
-        return _from_timeline(line, k_on, k_off, int(ticks), period_s, safe_ids, modes)
-    return _from_log(ts, mode, t_on, t_off, safe_ids, modes)
+        return _from_timeline(line, k_on, k_off, int(ticks), period_s, safe_ids, modes, nominal_ids)
+    return _from_log(ts, mode, t_on, t_off, safe_ids, modes, nominal_ids)
 
 
-def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, modes) -> dict:
-    """The reaction keys from the truth log's mode column (at its rows' resolution)."""
+def detected_by(keys: dict, settings: dict, events, period_s: float = 1e-3) -> str:
+    """``fault_detected_by`` of a run whose :func:`reaction` is ``keys``: the reason text of the
+    first event from the onset on that entered its safe state ('SAFE_STATE: reason'); '' when
+    nothing was detected or the events do not have it."""
+    window = _window(settings)
+    if not keys.get("fault_detected") or window is None:
+        return ""
+    k_on = round(window[0] / period_s)
+    for tick, text in events or ():
+        name, _, why = text.partition(":")
+        if tick >= k_on and name == keys["fault_safe_state"]:
+            return why.strip()
+    return ""
+
+
+def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, modes, nominal_ids) -> dict:
+    """The reaction keys from the truth log's mode column (at its rows' resolution;
+    ``nominal_ids`` as for :func:`_from_timeline`)."""
     t = np.asarray(ts["t_s"], dtype=float)
     after = t >= t_on - 1e-9
     safe = np.isin(mode, safe_ids) & after
@@ -167,8 +203,10 @@ def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, m
         out["fault_safe_state"] = modes[mode[first]]
         out["fault_safe_ms"] = round(float(safe.sum()) * dt * 1e3, 3)
     before = np.nonzero(~after)[0]
-    if len(before):
-        off_nominal = np.nonzero(after & (mode != mode[before[-1]]))[0]
+    nominal = np.nonzero(after & np.isin(mode, nominal_ids))[0]
+    ref = mode[before[-1]] if len(before) else (mode[nominal[0]] if len(nominal) else None)
+    if ref is not None:
+        off_nominal = np.nonzero(after & (mode != ref))[0]
         if not len(off_nominal):
             out["fault_recover_ms"] = 0.0
         elif off_nominal[-1] + 1 < len(t) and t[-1] >= t_off - 1e-9:
@@ -193,17 +231,19 @@ def report_table(c, rows: list[dict]) -> list[str]:
     required = {s.name: s.run_criteria for s in c.sweeps}
     lines = ["## Faults: outcome per run", "",
              "Detected = a safe mode of the app (" + ", ".join(f"{a}: {'/'.join(m)}" for a, m in SAFE_MODES.items())
-             + ") after the onset; times in ms of simulated time from the onset (detected), "
+             + ") after the onset, by what the fsw said when it entered it (its event); times in ms of simulated time from the onset (detected), "
              "spent in safe modes (safe) and from the end of the fault to the mode it left (recovered). "
              "E2E = integrity errors (CRC, malformed, unknown id), dup = duplicates dropped.", "",
-             "| fault set | point | detected (ms) | safe state | safe (ms) | recovered (ms) | E2E | dup | required | passed |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| fault set | point | detected (ms) | detected by | safe state | safe (ms) | recovered (ms) | E2E | dup | "
+             "required | passed |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         point = ", ".join(f"{k[4:]}={r[k]:g}" if isinstance(r[k], float) else f"{k[4:]}={r[k]}"
                           for k in r if k.startswith("set.") and r[k] is not None)
         want = ", ".join(f"{k} {v}" for k, v in required.get(r.get("sweep"), {}).items())
         detected = _ms(r.get("fault_detect_ms")) if r["fault_detected"] else "no"
-        lines.append(f"| {r.get('sweep') or '-'} | {point} | {detected} | {r.get('fault_safe_state') or '-'} | "
+        lines.append(f"| {r.get('sweep') or '-'} | {point} | {detected} | {r.get('fault_detected_by') or '-'} | "
+                     f"{r.get('fault_safe_state') or '-'} | "
                      f"{_ms(r.get('fault_safe_ms'))} | {_ms(r.get('fault_recover_ms'))} | "
                      f"{_count(r.get('integrity_errors'))} | {_count(r.get('duplicates'))} | {want} | "
                      f"{'yes' if r['passed'] else '**no**: ' + str(r.get('failed_criteria'))} |")
