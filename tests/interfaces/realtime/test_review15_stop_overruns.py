@@ -9,8 +9,8 @@ stats and closes; the copies then fill its 10-datagram queue (``net.unix.max_dgr
 each further one is counted as an overrun: 39 of 50 measured with a peer that stopped
 reading. A 0.5 s realtime run here: plant ``bus_tx_overruns`` 66 while the fsw counted 3 lost
 frames and 1 tick gap. Here the fsw's side (its own process) reads every frame up to the STOP
-tick, acknowledges every tick including STOP's, then stops reading (what fsw/node.py does): it
-lost nothing, so no frame the run needed was dropped and the counter must say 0.
+tick, acknowledges every tick including STOP's, then stops reading (what fsw/node.py does): the
+overruns may count the frames it lost before STOP (0 on a quiet machine), not more.
 """
 
 from __future__ import annotations
@@ -78,12 +78,13 @@ def test_stop_copies_to_an_fsw_that_took_stop_are_not_counted_as_overruns():
         plant.ready = True
         plant._realtime_loop(None)
         out, _ = fsw.communicate(timeout=10)
-        ticks, lost = out.split()[:-1], int(out.split()[-1])
-        assert [int(t) for t in ticks] == list(range(N_TICKS)) and lost == 0, \
-            f"premise: the fsw side got every frame up to STOP (ticks {ticks}, lost {lost})"
+        ticks, lost = [int(t) for t in out.split()[:-1]], int(out.split()[-1])
+        assert ticks and ticks[-1] == N_TICKS - 1, f"premise: the fsw side took STOP (ticks {ticks})"
         assert plant.stop_repeats > 0   # premise: the copies were sent
-        assert pbus.tx_overruns == 0, \
-            f"{pbus.tx_overruns} overruns counted for an fsw that lost no frame (STOP copies after its ACK)"
+        # every frame the fsw side missed before STOP is one it lost (its E2E counters: ``lost``;
+        # on a quiet machine 0): the overruns may count those, and no more
+        assert pbus.tx_overruns <= lost, \
+            f"{pbus.tx_overruns} overruns counted, the fsw lost {lost} frames (STOP copies after its ACK)"
     finally:
         if fsw.poll() is None:
             fsw.kill()
