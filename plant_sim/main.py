@@ -152,6 +152,7 @@ def stats(node, model, codec, wall, error, values, bus_tx_overruns=None) -> dict
             "stale_acks": node.stale_acks, "ack_misses": node.ack_misses,
             "ack_late": node.ack_late, "ack_skipped": node.ack_skipped,
             "ticks_before_first_ack": node.ticks_before_first_ack, "stop_repeats": node.stop_repeats,
+            "stop_repeat_overruns": node.stop_repeat_overruns,
             "ack_corrupt": node.ack_corrupt, "tick_resends": node.tick_resends,
             "digest": node.digest.summary(), "bus_tx_overruns": bus_tx_overruns,
             "fsw_exec_us_max": node.fsw_exec_us_max, "fsw_health_ticks": node.fsw_health_ticks,

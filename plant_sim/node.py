@@ -93,6 +93,7 @@ class PlantNode:
         self.ack_skipped = 0  # realtime: ticks whose ACK never came (a newer one was acked)
         self.ticks_before_first_ack = 0  # realtime: ticks begun before the fsw's first ACK (not misses)
         self.stop_repeats = 0  # realtime: copies of the STOP tick sent after it
+        self.stop_repeat_overruns = 0  # realtime: of those, dropped by the bus on a full fsw queue
         self.ack_corrupt = 0
         self.tick_resends = 0
         self.digest = RunDigest()
@@ -125,6 +126,7 @@ class PlantNode:
     def _emit(self, msg: can.Message) -> None:
         self.bus.send(msg)
         if self.can_log is not None:
+            msg.is_rx = False  # the log is the plant's view: what it sent is Tx
             self.can_log.on_message_received(msg)
 
     def _send_data(self, msg: can.Message) -> None:
@@ -204,12 +206,18 @@ class PlantNode:
         """Realtime, after the STOP tick: send it again once a period for ``STOP_REPEAT_S``, from
         ``target`` on. The lossy realtime bus drops a frame to a full fsw queue; a dropped STOP
         left the fsw running until its 5 s watchdog ended it with an error (a failed run). The
-        fsw counts the copies in ``tick_repeats``."""
+        fsw counts the copies in ``tick_repeats``. A copy the bus drops (the fsw, done with STOP,
+        has stopped reading its queue) is not a lost frame of the run: those drops are kept out of
+        the bus's ``tx_overruns`` and counted in :attr:`stop_repeat_overruns`."""
         period = self.period_s
+        overruns = getattr(self.bus, "tx_overruns", None)
         for n in range(round(STOP_REPEAT_S / period)):
             wait_for(self.bus, target + n * period, self.handle, tr)
             self._send_tick()
             self.stop_repeats += 1
+        if overruns is not None:
+            self.stop_repeat_overruns = self.bus.tx_overruns - overruns
+            self.bus.tx_overruns = overruns
 
     def ack_missed(self, k: int) -> bool:
         """Realtime, at the start of tick ``k``: True (and counted in ``ack_misses``) when ACK(k-1)

@@ -145,6 +145,10 @@ def run(args) -> int:
             open_bus(spec).shutdown()
         except BusSpecError as exc:
             raise UsageError(str(exc)) from None
+    if args.mode == "realtime" and spec is not None and not spec.multiprocess:
+        raise UsageError(f"--mode realtime --can {spec.interface}: the one-process bus is not paced on the wall "
+                         f"clock; use a two-process bus (localbus, the default)")
+    _check_deadline_criterion(sc)
     if sc.plant.get("fault.fsw_restart_s", -1.0) >= 0 and (args.mode != "lockstep" or
                                                           (spec is not None and not spec.multiprocess)):
         raise UsageError("fault.fsw_restart_s: only in lockstep over two processes (a restart is a new fsw process)")
@@ -592,13 +596,27 @@ def _miss_fraction(misses, cycles):
     return None if misses is None or not cycles else misses / cycles
 
 
-def deadline_criterion(summary: dict, max_fraction: float) -> dict:
+def _check_deadline_criterion(sc) -> None:
+    """``max_deadline_miss_fraction`` is a fraction in [0, 1] or, like the other criteria, a
+    range ``[lo, hi]`` of them: anything else is a usage error before anything starts."""
+    want = sc.criteria.get("max_deadline_miss_fraction")
+    if want is None:
+        return
+    values = want if isinstance(want, list) and len(want) == 2 else [want]
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and 0 <= v <= 1 for v in values) \
+            or values[0] > values[-1]:
+        raise UsageError(f"scenario {sc.name}: max_deadline_miss_fraction = {want!r}: a fraction 0-1 "
+                         f"or a range [lo, hi] of them")
+
+
+def deadline_criterion(summary: dict, max_fraction) -> dict:
     """The scenario criterion ``max_deadline_miss_fraction``: the fsw's deadline misses (rate
     groups over budget and, in realtime mode, cycles over their period) per cycle run at most
-    ``max_fraction``; an unreported count fails."""
+    ``max_fraction`` (or, given ``[lo, hi]``, from lo to hi); an unreported count fails."""
     have = summary.get("deadline_miss_fraction")
-    return {"required": f"<= {max_fraction:g}", "actual": have,
-            "ok": have is not None and have <= float(max_fraction)}
+    lo, hi = max_fraction if isinstance(max_fraction, list) else (0.0, max_fraction)
+    return {"required": list(max_fraction) if isinstance(max_fraction, list) else f"<= {max_fraction:g}",
+            "actual": have, "ok": have is not None and float(lo) <= have <= float(hi)}
 
 
 def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str | None, plots: bool,

@@ -3,16 +3,23 @@
 python-can writes and reads each format (``can.Logger`` / ``can.LogReader``):
 
 * ``.log`` -- the default (``RUN_DIR/can.log``): can-utils' candump text format, one frame a
-  line with the full time stamp; ``canplayer`` replays it onto a Linux CAN bus, ``hil replay`` and
-  ``hil export`` read it, and the stored reference runs (``tests/data/replay/``) are in it;
+  line with the full time stamp, every frame on interface ``vcan0``; ``canplayer`` replays it
+  onto a Linux CAN bus, ``hil replay`` and ``hil export`` read it, and the stored reference runs
+  (``tests/data/replay/``) are in it;
 * ``.asc`` -- Vector ASCII (CANalyzer / CANoe), text;
 * ``.blf`` -- Vector binary logging format, compressed (the most compact for long runs; complete
-  only once the run ends: a killed run leaves its last container unwritten); every frame on
-  channel 1 (the bench has one bus; python-can would make a channel number of the digits in a
-  bus name such as ``localbus:run-4242-17`` and overflow BLF's 16-bit field);
+  only once the run ends: a killed run leaves its last container unwritten);
 * ``.csv`` -- python-can's CSV (timestamp, id, flags, dlc, data);
 * ``.trc`` -- PEAK PCAN-View trace;
-* ``.mf4`` -- ASAM MDF 4 (needs the ``asammdf`` package, not installed by default).
+* ``.mf4`` -- ASAM MDF 4 (needs the optional ``asammdf`` package: ``pip install asammdf``; the
+  project's test extra installs it, a plain install does not).
+
+The bench has one bus, so every format gets every frame on its writer's default channel (1 in
+``.asc`` / ``.blf`` / ``.mf4``, ``vcan0`` in ``.log``): python-can would otherwise make a channel
+number of the digits in a bus name such as ``localbus:run-4242-17``, splitting one bus in two
+and overflowing the 8-bit (MF4) or 16-bit (BLF) channel field, or write that name as a candump
+interface longer than Linux allows (15 characters). The direction is the plant's: the frames it
+sent are ``Tx`` (``is_rx`` False, set by its node), those it received ``Rx``.
 """
 
 from __future__ import annotations
@@ -39,15 +46,22 @@ def check_can_log_path(path: Path, check_dir: bool = True) -> str | None:
     return None
 
 
-class _OneChannelBLF(can.BLFWriter):
-    """python-can's BLF writer with every frame on its ``channel`` (1)."""
+class _OneChannel(can.Listener):
+    """A python-can writer that gets every frame on its default channel (the bench's one bus)."""
+
+    def __init__(self, writer: can.Listener) -> None:
+        self.writer = writer
+        self.file = getattr(writer, "file", None)  #: flushed by the plant (plant_sim.main.logs_flusher)
 
     def on_message_received(self, msg: can.Message) -> None:
         channel, msg.channel = msg.channel, None
         try:
-            super().on_message_received(msg)
+            self.writer.on_message_received(msg)
         finally:
             msg.channel = channel
+
+    def stop(self) -> None:
+        self.writer.stop()
 
 
 def open_can_log(path: Path) -> can.Listener:
@@ -55,6 +69,4 @@ def open_can_log(path: Path) -> can.Listener:
     why = check_can_log_path(path)
     if why:
         raise ValueError(why)
-    if path.suffix.lower() == ".blf":
-        return _OneChannelBLF(str(path))
-    return can.Logger(str(path))
+    return _OneChannel(can.Logger(str(path)))
