@@ -4,9 +4,12 @@ Three kinds of channel, all JSON messages with a JSON Schema (the encoding Foxgl
 without plugins), stamped in simulated time from the run's start (ns):
 
 * ``/timeseries``: every row of ``timeseries.csv`` (the plant's truth log, its column names);
-* ``/can/<FRAME>``: every frame of ``can.log`` decoded with the app's DBC (raw integers and
-  physical values, the frame's id, and who sent it);
-* ``/mavlink/<MESSAGE>``: every packet of ``telemetry.tlog`` (pymavlink's fields).
+* ``/can/<FRAME>``: every frame of the run's CAN log (``can.log``, or where ``hil run --can-log``
+  put it: the summary's ``can_log``) decoded with the app's DBC (raw integers and physical
+  values, the frame's id, and who sent it); a run whose CAN log is missing is refused (exit 2);
+* ``/mavlink/<MESSAGE>``: every packet of ``telemetry.tlog`` (pymavlink's fields), on the plant's
+  clock: the tlog's stamps less the stamp of simulated time 0, found from the fsw's
+  ``time_boot_ms`` (a packet before it, such as a heartbeat of a realtime fsw still starting, at 0).
 """
 
 from __future__ import annotations
@@ -90,13 +93,26 @@ def _can(out: _Out, path: Path, app: str) -> None:
         out.put(f"/can/{m.name}", msg.timestamp * 1e9, message, props)
 
 
+def _tlog_epoch(packets) -> float:
+    """The tlog stamp (s) of the run's simulated time 0: from the first packet that carries the
+    fsw's ``time_boot_ms`` (its tick times the base period, fsw/apps/app_base.py), its stamp less
+    that time. A realtime fsw sends its first packet only after timing some TICKs (the plant's
+    ``ticks_before_first_ack``), so the first packet's own stamp is not time 0; a lockstep tlog is
+    stamped in simulated time, where both agree. Without such a packet: the first packet's stamp."""
+    for stamp, msg in packets:
+        ms = getattr(msg, "time_boot_ms", None)
+        if isinstance(ms, int):
+            return stamp - ms * 1e-3
+    return packets[0][0]
+
+
 def _mavlink(out: _Out, path: Path) -> None:
     from interfaces.mavlink.tlog import read_tlog
 
     packets = read_tlog(str(path))
     if not packets:
         return
-    t0 = packets[0][0]
+    t0 = _tlog_epoch(packets)
     for stamp, msg in packets:
         fields = {}
         for k, v in msg.to_dict().items():
@@ -110,6 +126,7 @@ def _mavlink(out: _Out, path: Path) -> None:
 def run(args) -> int:
     from mcap.writer import Writer
 
+    from interfaces.can.canlog import run_can_log
     from tools import scenario
 
     run_dir = args.run_dir
@@ -117,6 +134,10 @@ def run(args) -> int:
         raise UsageError(f"{run_dir}: no summary.json: not the directory of a finished hil run")
     summary = json.loads((run_dir / "summary.json").read_text())
     app = scenario.load(summary["scenario"]).app
+    try:
+        can_log = run_can_log(run_dir, summary)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     try:
         fh = open(args.mcap, "wb")
     except OSError as exc:
@@ -126,12 +147,13 @@ def run(args) -> int:
         writer.start(profile="", library="hilbench hil export")
         out = _Out(writer)
         parts = []
-        for name, fn in (("timeseries.csv", lambda p: _timeseries(out, p)), ("can.log", lambda p: _can(out, p, app)),
-                         ("telemetry.tlog", lambda p: _mavlink(out, p))):
-            if (run_dir / name).is_file():
+        for path, fn in ((run_dir / "timeseries.csv", lambda p: _timeseries(out, p)),
+                         (can_log, lambda p: _can(out, p, app)),
+                         (run_dir / "telemetry.tlog", lambda p: _mavlink(out, p))):
+            if path.is_file():
                 before = out.count
-                fn(run_dir / name)
-                parts.append(f"{name} {out.count - before}")
+                fn(path)
+                parts.append(f"{path.name} {out.count - before}")
         writer.finish()
     print(f"wrote {args.mcap}: {out.count} messages on {len(out.channels)} channels ({', '.join(parts)})")
     return 0

@@ -42,7 +42,7 @@ class TickRecord:
 def register(sub) -> None:
     p = sub.add_parser("replay", help="replay a recorded run's sensor frames to a fresh fsw and compare",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("run_dir", type=Path, help="directory of a finished lockstep `hil run` (its can.log)")
+    p.add_argument("run_dir", type=Path, help="directory of a finished lockstep `hil run` (its CAN log: can.log, or where --can-log put it)")
     p.add_argument("--param", action="append", default=[], metavar="ID=VALUE",
                    help="fly this fsw parameter instead of the recorded one (repeatable)")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S", help="fsw liveness watchdog (default 5 s)")
@@ -53,13 +53,18 @@ def _load(run_dir: Path):
     """(app, params, coefficients path or None, ticks, codec) of a recorded run."""
     import can
 
+    from interfaces.can.canlog import run_can_log
     from interfaces.can.codec import E2ECodec, dbc_path
     from tools import scenario
 
-    for name in ("can.log", "summary.json", "fsw_stats.json"):
+    for name in ("summary.json", "fsw_stats.json"):
         if not (run_dir / name).is_file():
             raise UsageError(f"{run_dir}: no {name}: not the directory of a finished hil run")
     summary = json.loads((run_dir / "summary.json").read_text())
+    try:
+        log = run_can_log(run_dir, summary)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     if summary.get("mode") != "lockstep":
         raise UsageError(f"{run_dir}: a {summary.get('mode')} run cannot be replayed (lockstep only)")
     app = scenario.load(summary["scenario"]).app
@@ -72,7 +77,7 @@ def _load(run_dir: Path):
     tick_id, ack_id = codec.frame_id("TICK"), codec.frame_id("FSW_ACK")
     ticks: list[TickRecord] = []
     current = TickRecord(-1)
-    for msg in can.LogReader(str(run_dir / "can.log")):
+    for msg in can.LogReader(str(log)):
         side = senders.get(msg.arbitration_id)
         if side == "PLANT":
             current.plant.append(msg)
@@ -86,7 +91,7 @@ def _load(run_dir: Path):
                 ticks.append(current)
                 current = TickRecord(-1)
     if not ticks:
-        raise UsageError(f"{run_dir}/can.log holds no complete tick")
+        raise UsageError(f"{log} holds no complete tick")
     return app, params, (coeffs if coeffs.is_file() else None), ticks, codec
 
 

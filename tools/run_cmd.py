@@ -37,7 +37,7 @@ import time
 from pathlib import Path
 
 from interfaces.can.bus import ALLOW_REMOTE_HOST_ENV, BusSpecError, open_bus, parse_spec
-from interfaces.can.canlog import DEFAULT_NAME as DEFAULT_CAN_LOG, check_can_log_path, open_can_log
+from interfaces.can.canlog import DEFAULT_NAME as DEFAULT_CAN_LOG, can_log_entry, check_can_log_path, open_can_log
 from interfaces.can.pacing import fifo_permitted
 from interfaces.lifecycle import parent_env
 from tools import scenario as scenarios
@@ -191,7 +191,8 @@ def _run_in(sc, spec, spec_text, managed_remote, args, out: Path) -> int:
             if server is not None:
                 _stop(server)
         wall = time.monotonic() - t0
-        return _report(sc, out, transport, args.mode, wall, failure, plots=not args.no_plots, before=before)
+        return _report(sc, out, transport, args.mode, wall, failure, plots=not args.no_plots, before=before,
+                       can_log=_can_log_path(args, out))
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, previous)
@@ -620,12 +621,13 @@ def deadline_criterion(summary: dict, max_fraction) -> dict:
 
 
 def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str | None, plots: bool,
-            before: set[str] = frozenset()) -> int:
+            before: set[str] = frozenset(), can_log: Path | None = None) -> int:
     plant_stats = _read_json(out / "plant_stats.json")
     fsw_stats = _read_json(out / "fsw_stats.json")
     summary = {"scenario": sc.name, "description": sc.description, "transport": transport, "mode": mode,
                "completed": bool(plant_stats.get("completed")) and failure is None,
-               "failure": failure, "wall_time_s": round(wall, 3)}
+               "failure": failure, "wall_time_s": round(wall, 3),
+               "can_log": can_log_entry(out, can_log or out / DEFAULT_CAN_LOG)}
     settings = sc.all_settings()
     row = apps.get(sc.app)
     ts = None

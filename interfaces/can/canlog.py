@@ -46,6 +46,24 @@ def check_can_log_path(path: Path, check_dir: bool = True) -> str | None:
     return None
 
 
+def can_log_entry(run_dir: Path, path: Path) -> str:
+    """Where a run's CAN log went, as its ``summary.json`` records it (``can_log``): the file name
+    when it is in the run directory, else its absolute path (``hil run --can-log PATH``)."""
+    path = Path(path).resolve()
+    return path.name if path.parent == Path(run_dir).resolve() else str(path)
+
+
+def run_can_log(run_dir: Path, summary: dict) -> Path:
+    """The CAN log of the run in ``run_dir`` (its summary's ``can_log``; ``can.log`` for a run
+    recorded before the summary said); raises ValueError (one line) when that file is missing."""
+    entry = summary.get("can_log") or DEFAULT_NAME
+    path = Path(run_dir) / entry
+    if not path.is_file():
+        where = "" if entry == DEFAULT_NAME else " (hil run --can-log)"
+        raise ValueError(f"{run_dir}: the run's CAN log {path}{where} is missing")
+    return path
+
+
 class _OneChannel(can.Listener):
     """A python-can writer that gets every frame on its default channel (the bench's one bus)."""
 
