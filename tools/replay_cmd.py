@@ -9,7 +9,9 @@ EXEC_US and HEALTH bit 3, the deadline overrun, are wall-clock facts, not output
 The fsw gets the run's parameters (``fsw_stats.json``) and, where the run had them, its
 coefficient tables; ``--param ID=VALUE`` overrides one (to see what a change does).
 
-Exit status: 0 identical, 1 different (or the fsw failed), 2 usage error.
+A recording without its STOP tick (a run ended by SIGTERM or Ctrl-C) is replayed as far as it
+goes, and the result says where it ends. Exit status: 0 identical, 1 different (or the fsw
+failed), 2 usage error.
 """
 
 from __future__ import annotations
@@ -57,6 +59,8 @@ def _load(run_dir: Path):
     from interfaces.can.codec import E2ECodec, dbc_path
     from tools import scenario
 
+    if not run_dir.is_dir():
+        raise UsageError(f"{run_dir}: no such directory")
     for name in ("summary.json", "fsw_stats.json"):
         if not (run_dir / name).is_file():
             raise UsageError(f"{run_dir}: no {name}: not the directory of a finished hil run")
@@ -95,6 +99,15 @@ def _load(run_dir: Path):
     return app, params, (coeffs if coeffs.is_file() else None), ticks, codec
 
 
+def _ends_with_stop(codec, rec: TickRecord) -> bool:
+    """True when the tick ``rec`` is the run's STOP tick (TICK.FLAGS bit 0, fsw/node.py FLAG_STOP)."""
+    from fsw.node import FLAG_STOP
+
+    tick = codec.db.get_message_by_name("TICK")
+    frame = next(m for m in reversed(rec.plant) if m.arbitration_id == tick.frame_id)
+    return bool(tick.decode(bytes(frame.data), decode_choices=False, scaling=False)["FLAGS"] & FLAG_STOP)
+
+
 def _differences(codec, want, got) -> list[str]:
     """What differs between two frames of the fsw (empty when they agree)."""
     if want.arbitration_id != got.arbitration_id:
@@ -126,6 +139,7 @@ def run(args) -> int:
         reason = app_module(app).new_param_table().update({k: str(v) for k, v in params.items()})
         if reason:
             raise UsageError(f"--param: {reason}")
+    stopped = _ends_with_stop(codec, ticks[-1])
     channel = f"replay-{os.getpid()}-{int(time.time() * 1000) % 10**8}"
     cmd = [sys.executable, "-m", "fsw.main", "--app", app, "--can", f"localbus:{channel}", "--mavlink", "none",
            "--tick-timeout", str(args.timeout), *[f"--param={k}={v!r}" if isinstance(v, float) else f"--param={k}={v}"
@@ -151,8 +165,9 @@ def run(args) -> int:
                 n_diff += 1
                 if first is None:
                     first = (rec.tick, diffs)
-        fsw.wait(args.timeout)
-    except RuntimeError as exc:
+        if stopped:  # the fsw ends at STOP; a recording cut short (no STOP) leaves it to be killed
+            fsw.wait(args.timeout)
+    except (RuntimeError, subprocess.TimeoutExpired) as exc:
         fsw.kill()
         err = fsw.communicate()[1].strip().splitlines()
         print(f"hil replay {args.run_dir}: FAILED: {exc}" + (f" ({err[-1]})" if err else ""))
@@ -163,6 +178,8 @@ def run(args) -> int:
             fsw.wait()
         bus.shutdown()
     head = f"hil replay {args.run_dir} ({app}, {len(ticks)} ticks, {n_frames} fsw frames)"
+    if not stopped:
+        head += f" [recording ends without STOP at tick {ticks[-1].tick}: the ticks recorded replayed]"
     if first is None:
         print(f"{head}: identical to the recording")
         return 0

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from tools import apps
+
 ROOT = Path(__file__).resolve().parents[2]
 FIXTURES = ROOT / "tests" / "data" / "replay"
 
@@ -46,7 +48,7 @@ def test_changed_law_gives_first_difference(recorded):
 
 
 @pytest.mark.parametrize("args, says", [
-    (["replay", "/nonexistent/run"], "no can.log"),
+    (["replay", "/nonexistent/run"], "no such directory"),
     (["replay", "RUN", "--param", "NOPE=1"], "expected ID=VALUE"),
     # refused by the app's parameter table before an fsw starts (it exited 1 with the fsw's refusal)
     (["replay", "RUN", "--param", "TLM_HZ=abc"], "is not a number"),
@@ -58,7 +60,7 @@ def test_usage_errors(args, says, recorded):
     assert proc.returncode == 2 and says in proc.stderr and proc.stderr.count("\n") == 1
 
 
-@pytest.mark.parametrize("app", ["rv_roll", "rollout"])
+@pytest.mark.parametrize("app", apps.names())
 def test_stored_reference_runs_replay_identically(app):
     """If this fails after a deliberate change of a law's output, re-record with
     scripts/record_replay_fixtures.sh and say so in the commit; otherwise a law changed by accident."""
