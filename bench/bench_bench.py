@@ -44,11 +44,13 @@ from echo import echo_rate  # noqa: E402
 from timers import timed  # noqa: E402
 
 #: run in a tree's directory (this one or the exported REV): in-process x real time of a scenario
+#: the campaign's path (tools/campaign/execute.py in_process_summary): the truth log written to
+#: an in-memory CSV, as every campaign point writes it
 _INPROCESS = """
-import sys, time
+import io, sys, time
 from tools import scenario as scenarios
 from tools.inprocess import InProcessRun
-run = InProcessRun(scenarios.load(sys.argv[1]))
+run = InProcessRun(scenarios.load(sys.argv[1]), io.StringIO())
 t0 = time.perf_counter()
 ticks = run.run()
 print(ticks * run.app.period_s / (time.perf_counter() - t0))
