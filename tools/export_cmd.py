@@ -8,8 +8,8 @@ without plugins), stamped in simulated time from the run's start (ns):
   put it: the summary's ``can_log``) decoded with the app's DBC (raw integers and physical
   values, the frame's id, and who sent it); a run whose CAN log is missing is refused (exit 2);
 * ``/mavlink/<MESSAGE>``: every packet of ``telemetry.tlog`` (pymavlink's fields), on the plant's
-  clock: the tlog's stamps less the stamp of simulated time 0, found from the fsw's
-  ``time_boot_ms`` (a packet before it, such as a heartbeat of a realtime fsw still starting, at 0).
+  clock: the tlog's stamps less the stamp of the fsw's cycle 0 (found from its ``time_boot_ms``),
+  plus the simulated time of that cycle (:func:`fsw_start_s`: later than 0 in a realtime run).
 """
 
 from __future__ import annotations
@@ -94,19 +94,29 @@ def _can(out: _Out, path: Path, app: str) -> None:
 
 
 def _tlog_epoch(packets) -> float:
-    """The tlog stamp (s) of the run's simulated time 0: from the first packet that carries the
-    fsw's ``time_boot_ms`` (its tick times the base period, fsw/apps/app_base.py), its stamp less
-    that time. A realtime fsw sends its first packet only after timing some TICKs (the plant's
-    ``ticks_before_first_ack``), so the first packet's own stamp is not time 0; a lockstep tlog is
-    stamped in simulated time, where both agree. Without such a packet: the first packet's stamp."""
-    for stamp, msg in packets:
-        ms = getattr(msg, "time_boot_ms", None)
-        if isinstance(ms, int):
-            return stamp - ms * 1e-3
-    return packets[0][0]
+    """The tlog stamp (s) of the fsw's cycle 0: the least stamp less ``time_boot_ms`` (its cycle
+    times the base period, fsw/apps/app_base.py) over the packets that carry it (a packet is
+    stamped when sent, at or after its cycle: a realtime link sends one message a cycle, so the
+    least is the closest); without such a packet, the first packet's stamp."""
+    starts = [stamp - ms * 1e-3 for stamp, msg in packets
+              if isinstance(ms := getattr(msg, "time_boot_ms", None), int)]
+    return min(starts) if starts else packets[0][0]
 
 
-def _mavlink(out: _Out, path: Path) -> None:
+def fsw_start_s(run_dir: Path, mode: str | None) -> float:
+    """Simulated time (s) of the fsw's cycle 0. Lockstep: 0 (the fsw cycles on the plant's TICKs
+    from the first). Realtime: the fsw first times some TICKs on its own clock (fsw/node.py
+    ``PHASE_PROBE_TICKS``), and its first ACK is for the newest TICK it has seen: plant tick
+    ``ticks_before_first_ack`` - 1 (``plant_stats.json``; 0 when it is not there)."""
+    from plant_sim.main import BASE_PERIOD_S
+
+    if mode != "realtime" or not (run_dir / "plant_stats.json").is_file():
+        return 0.0
+    ticks = json.loads((run_dir / "plant_stats.json").read_text()).get("ticks_before_first_ack") or 1
+    return (int(ticks) - 1) * BASE_PERIOD_S
+
+
+def _mavlink(out: _Out, path: Path, start_s: float) -> None:
     from interfaces.mavlink.tlog import read_tlog
 
     packets = read_tlog(str(path))
@@ -120,7 +130,7 @@ def _mavlink(out: _Out, path: Path) -> None:
                 continue
             fields[k] = _num(v) if isinstance(v, (int, float)) else (v if isinstance(v, str) else str(v))
         props = {k: {} for k in fields}
-        out.put(f"/mavlink/{msg.get_type()}", (stamp - t0) * 1e9, fields, props)
+        out.put(f"/mavlink/{msg.get_type()}", (stamp - t0 + start_s) * 1e9, fields, props)
 
 
 def run(args) -> int:
@@ -138,6 +148,7 @@ def run(args) -> int:
         can_log = run_can_log(run_dir, summary)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+    start = fsw_start_s(run_dir, summary.get("mode"))
     try:
         fh = open(args.mcap, "wb")
     except OSError as exc:
@@ -149,7 +160,7 @@ def run(args) -> int:
         parts = []
         for path, fn in ((run_dir / "timeseries.csv", lambda p: _timeseries(out, p)),
                          (can_log, lambda p: _can(out, p, app)),
-                         (run_dir / "telemetry.tlog", lambda p: _mavlink(out, p))):
+                         (run_dir / "telemetry.tlog", lambda p: _mavlink(out, p, start))):
             if path.is_file():
                 before = out.count
                 fn(path)
