@@ -92,3 +92,19 @@ def test_start_up_announces_after_the_first_tick_are_not_answers(recorded, tmp_p
                     log.on_message_received(announce)
     proc = _hil("replay", str(run))
     assert proc.returncode == 0 and "identical" in proc.stdout, proc.stdout + proc.stderr
+
+
+def test_a_recording_without_stop_is_replayed_as_far_as_it_goes(tmp_path):
+    # a run ended by SIGTERM leaves its log without the STOP tick: the first 800 lines of the
+    # stored rv_roll reference (ticks 0-193, each with its ACK). With the default --timeout the
+    # fsw, given no STOP, outwaits replay's wait for it to exit: this ended in a TimeoutExpired
+    # traceback before (checked); now the ticks recorded are compared and the line says where it ends
+    import shutil
+
+    run = tmp_path / "cut"
+    shutil.copytree(FIXTURES / "rv_roll", run)
+    lines = (FIXTURES / "rv_roll" / "can.log").read_text().splitlines(keepends=True)
+    (run / "can.log").write_text("".join(lines[:800]))
+    proc = _hil("replay", str(run))
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stdout + proc.stderr
+    assert "identical to the recording" in proc.stdout and "recording ends without STOP at tick" in proc.stdout
