@@ -4,9 +4,12 @@ Three kinds of channel, all JSON messages with a JSON Schema (the encoding Foxgl
 without plugins), stamped in simulated time from the run's start (ns):
 
 * ``/timeseries``: every row of ``timeseries.csv`` (the plant's truth log, its column names);
-* ``/can/<FRAME>``: every frame of ``can.log`` decoded with the app's DBC (raw integers and
-  physical values, the frame's id, and who sent it);
-* ``/mavlink/<MESSAGE>``: every packet of ``telemetry.tlog`` (pymavlink's fields).
+* ``/can/<FRAME>``: every frame of the run's CAN log (``can.log``, or where ``hil run --can-log``
+  put it: the summary's ``can_log``) decoded with the app's DBC (raw integers and physical
+  values, the frame's id, and who sent it); a run whose CAN log is missing is refused (exit 2);
+* ``/mavlink/<MESSAGE>``: every packet of ``telemetry.tlog`` (pymavlink's fields), on the plant's
+  clock: the tlog's stamps less the stamp of the fsw's cycle 0 (found from its ``time_boot_ms``),
+  plus the simulated time of that cycle (:func:`fsw_start_s`: later than 0 in a realtime run).
 """
 
 from __future__ import annotations
@@ -90,13 +93,36 @@ def _can(out: _Out, path: Path, app: str) -> None:
         out.put(f"/can/{m.name}", msg.timestamp * 1e9, message, props)
 
 
-def _mavlink(out: _Out, path: Path) -> None:
+def _tlog_epoch(packets) -> float:
+    """The tlog stamp (s) of the fsw's cycle 0: the least stamp less ``time_boot_ms`` (its cycle
+    times the base period, fsw/apps/app_base.py) over the packets that carry it (a packet is
+    stamped when sent, at or after its cycle: a realtime link sends one message a cycle, so the
+    least is the closest); without such a packet, the first packet's stamp."""
+    starts = [stamp - ms * 1e-3 for stamp, msg in packets
+              if isinstance(ms := getattr(msg, "time_boot_ms", None), int)]
+    return min(starts) if starts else packets[0][0]
+
+
+def fsw_start_s(run_dir: Path, mode: str | None) -> float:
+    """Simulated time (s) of the fsw's cycle 0. Lockstep: 0 (the fsw cycles on the plant's TICKs
+    from the first). Realtime: the fsw first times some TICKs on its own clock (fsw/node.py
+    ``PHASE_PROBE_TICKS``), and its first ACK is for the newest TICK it has seen: plant tick
+    ``ticks_before_first_ack`` - 1 (``plant_stats.json``; 0 when it is not there)."""
+    from plant_sim.main import BASE_PERIOD_S
+
+    if mode != "realtime" or not (run_dir / "plant_stats.json").is_file():
+        return 0.0
+    ticks = json.loads((run_dir / "plant_stats.json").read_text()).get("ticks_before_first_ack") or 1
+    return (int(ticks) - 1) * BASE_PERIOD_S
+
+
+def _mavlink(out: _Out, path: Path, start_s: float) -> None:
     from interfaces.mavlink.tlog import read_tlog
 
     packets = read_tlog(str(path))
     if not packets:
         return
-    t0 = packets[0][0]
+    t0 = _tlog_epoch(packets)
     for stamp, msg in packets:
         fields = {}
         for k, v in msg.to_dict().items():
@@ -104,12 +130,13 @@ def _mavlink(out: _Out, path: Path) -> None:
                 continue
             fields[k] = _num(v) if isinstance(v, (int, float)) else (v if isinstance(v, str) else str(v))
         props = {k: {} for k in fields}
-        out.put(f"/mavlink/{msg.get_type()}", (stamp - t0) * 1e9, fields, props)
+        out.put(f"/mavlink/{msg.get_type()}", (stamp - t0 + start_s) * 1e9, fields, props)
 
 
 def run(args) -> int:
     from mcap.writer import Writer
 
+    from interfaces.can.canlog import run_can_log
     from tools import scenario
 
     run_dir = args.run_dir
@@ -117,6 +144,11 @@ def run(args) -> int:
         raise UsageError(f"{run_dir}: no summary.json: not the directory of a finished hil run")
     summary = json.loads((run_dir / "summary.json").read_text())
     app = scenario.load(summary["scenario"]).app
+    try:
+        can_log = run_can_log(run_dir, summary)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    start = fsw_start_s(run_dir, summary.get("mode"))
     try:
         fh = open(args.mcap, "wb")
     except OSError as exc:
@@ -126,12 +158,13 @@ def run(args) -> int:
         writer.start(profile="", library="hilbench hil export")
         out = _Out(writer)
         parts = []
-        for name, fn in (("timeseries.csv", lambda p: _timeseries(out, p)), ("can.log", lambda p: _can(out, p, app)),
-                         ("telemetry.tlog", lambda p: _mavlink(out, p))):
-            if (run_dir / name).is_file():
+        for path, fn in ((run_dir / "timeseries.csv", lambda p: _timeseries(out, p)),
+                         (can_log, lambda p: _can(out, p, app)),
+                         (run_dir / "telemetry.tlog", lambda p: _mavlink(out, p, start))):
+            if path.is_file():
                 before = out.count
-                fn(run_dir / name)
-                parts.append(f"{name} {out.count - before}")
+                fn(path)
+                parts.append(f"{path.name} {out.count - before}")
         writer.finish()
     print(f"wrote {args.mcap}: {out.count} messages on {len(out.channels)} channels ({', '.join(parts)})")
     return 0
