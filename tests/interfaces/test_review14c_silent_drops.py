@@ -101,7 +101,8 @@ def test_drops_of_a_new_sender_are_attributed_after_old_senders_went_quiet():
         texts = _recv_texts(gcs, parser)
         assert texts, "no drop report at all"
         # README: reported per sender, "dropped N: REASON KIND SYS/COMP from IP:PORT"
-        assert any(t.endswith(f"from {LOOPBACK}:{late_port}") for t in texts), \
+        # (a report longer than 50 bytes comes in STATUSTEXT chunks: joined here)
+        assert f"from {LOOPBACK}:{late_port}" in "".join(texts), \
             f"the late sender's drop is not attributed to it: {texts}"
     finally:
         for s in (gcs, late, *probes):
