@@ -14,11 +14,12 @@ packets instead of the fsw (or the vehicle's packets instead of the monitor):
   has seen accepts any newer timestamp, however old (``Verifier.check`` bounds only a *new*
   stream's age), so a captured write can be applied minutes later, at a moment the attacker picks.
 
-Claims this contradicts: issue 14, "what an attacker on loopback can do" to a keyed run is
-limited to refused packets (README "Floods ... signing authenticates, it does not keep the link
-up" names floods only); README "Where others share the machine, use ``localbus`` (private to
-your user)" for the bus, but the telemetry port is not private. ``_check_udpin_free`` in ``hil
-run`` checks the port once, before the fsw binds it.
+Claims this contradicts: README (MAVLink 2 signing) says what an attacker without the key can
+still do to a keyed link, floods ("signing authenticates, it does not keep the link up"), and
+nothing of this; README (Transports) "Where others share the machine, use ``localbus`` (private
+to your user)": the bus is private, the telemetry port is not. ``_check_udpin_free`` in ``hil
+run`` checks the port once, before the fsw binds it. (Binding without SO_REUSEADDR is enough
+here: UDP has no TIME_WAIT, so a restarted fsw can still bind its port at once.)
 
 Reproduced on main 8a9c7be (root here; the attacker is a forked child with uid 65534): both
 tests fail: the other user's bind succeeds and it receives the station's packet.
