@@ -44,7 +44,7 @@ from pymavlink.dialects.v20 import common as mavlink2
 
 from interfaces.mavlink.param_server import INTEGER_PARAM_TYPES, check_param_id
 from interfaces.mavlink.signing import OK, REASONS, KeyFileError, Verifier, load_key_option
-from interfaces.mavlink.telemetry import STATUSTEXT_CHUNK, mavutil_v2, reset_parser
+from interfaces.mavlink.telemetry import STATUSTEXT_CHUNK, bind_udpin, mavutil_v2, reset_parser
 from tools.errors import UsageError
 
 DEFAULT_URL = "udpin:127.0.0.1:14550"
@@ -459,11 +459,20 @@ def open_connection(url: str, key: bytes | None = None) -> Any:
         raise UsageError(f"--url {url!r}: expected one of {', '.join(URL_SCHEMES)} "
                          "followed by HOST:PORT")
     mavutil = mavutil_v2()
+    kind, _, address = url.partition(":")
+    private = kind in ("udpin", "udp")
     try:
-        conn = mavutil.mavlink_connection(url, source_system=255,
+        if private:
+            sock = bind_udpin(address)
+        conn = mavutil.mavlink_connection(f"udpout:{address}" if private else url, source_system=255,
                                           source_component=mavlink2.MAV_COMP_ID_MISSIONPLANNER)
     except (OSError, ValueError) as exc:
-        raise UsageError(f"cannot open {url}: {exc}") from None
+        raise UsageError(f"cannot open {url}: {exc.strerror if isinstance(exc, OSError) and exc.strerror else exc}") from None
+    if private:
+        # pymavlink binds a udpin socket with SO_REUSEADDR, which lets any local user bind the
+        # same port afterwards and take the vehicle's datagrams: it gets our socket instead
+        conn.port.close()
+        conn.port, conn.fd, conn.udp_server = sock, sock.fileno(), True
     if key is None:
         return conn
     # pymavlink's own check records a stream's timestamp before checking the signature (see

@@ -15,8 +15,9 @@ A signed packet ends in a 13-byte block: link id (1 byte), timestamp (6 bytes, l
   with a far-future timestamp would lock the real ground station out as "replayed". Here the
   order is: signed at all, signature right, timestamp not beyond ``now + MAX_FUTURE_S``; then
   for a stream (link id, system id, component id) already seen the timestamp must be newer than
-  its last one (else *replayed*), for a new stream at most ``NEW_STREAM_WINDOW_S`` old (the
-  spec's one-minute rule) *and* not older than this verifier's creation, i.e. the start of the
+  its last one (else *replayed*); every packet's at most ``NEW_STREAM_WINDOW_S`` old (the
+  spec's one-minute rule for a new stream, here for known streams too: a withheld packet
+  cannot be released minutes later); a new stream's not older than this verifier's creation, i.e. the start of the
   process that checks (else *stale*). The second rule is ours: the spec's window alone lets a
   packet captured in one run be replayed to a new fsw started within a minute, because a new
   process knows no stream. A ground station whose clock runs behind ours is refused until its
@@ -43,7 +44,10 @@ EPOCH_2015_S = 1_420_070_400
 TICKS_PER_S = 100_000
 """Signing timestamps count 10 us units (spec)."""
 NEW_STREAM_WINDOW_S = 60
-"""A new stream's first timestamp may be at most one minute behind ours (spec)."""
+"""A new stream's first timestamp may be at most one minute behind ours (spec). Ours: every
+packet's, also on a stream already seen (the spec only asks it newer than the stream's last),
+so a correctly signed packet withheld by whoever intercepted it cannot be released later than
+a minute after it was signed (a datagram held back 61 s is refused as ``stale_timestamp``)."""
 MAX_FUTURE_S = 60
 """[C] chosen: a timestamp more than 60 s ahead of our clock is refused; the spec sets no
 bound, but one accepted far-future packet would make every later packet of its stream look
@@ -178,10 +182,11 @@ class Verifier:
             return FUTURE
         stream = (packet[-13], packet[5], packet[6])
         last = self.streams.get(stream)
-        if last is not None:
-            if stamp <= last:
-                return REPLAYED
-        elif stamp < now - NEW_STREAM_WINDOW_S * TICKS_PER_S or stamp < self.start_ticks:
+        if last is not None and stamp <= last:
+            return REPLAYED
+        if stamp < now - NEW_STREAM_WINDOW_S * TICKS_PER_S:
+            return STALE  # on a known stream too: a packet held back is no use after a minute
+        if last is None and stamp < self.start_ticks:
             return STALE
         self.streams[stream] = stamp
         return OK

@@ -287,6 +287,23 @@ def connected_udpout_socket(url: str) -> socket.socket:
     return sock
 
 
+def bind_udpin(address: str) -> socket.socket:
+    """A non-blocking UDP socket bound to ``HOST:PORT`` *without* SO_REUSEADDR (OSError, e.g.
+    EADDRINUSE, when the port is taken). With SO_REUSEADDR on both sockets, Linux lets any
+    local user bind the same address later, and unicast datagrams then go to the socket bound
+    last: the other user would take every packet meant for us. UDP has no TIME_WAIT, so a
+    restarted process still binds its port at once without it."""
+    host, _, port = address.rpartition(":")
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        sock.bind((host, int(port)))
+    except (OSError, ValueError):
+        sock.close()
+        raise
+    sock.setblocking(False)
+    return sock
+
+
 class TelemetryLink:
     """One MAVLink 2 endpoint of the flight software (see the module docstring).
 
@@ -352,17 +369,16 @@ class TelemetryLink:
         self._signed_peers: set[Any] = set()
         if sock is None:
             kind, host, port = _parse_udp_url(url or DEFAULT_URL)
-            sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-            try:
-                if kind == "udpin":
-                    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-                    sock.bind((host, port))
-                    self._server = True
-                else:
+            if kind == "udpin":
+                sock = bind_udpin(f"{host}:{port}")
+                self._server = True
+            else:
+                sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                try:
                     self._dest = (socket.gethostbyname(host), port)
-            except OSError:
-                sock.close()
-                raise
+                except OSError:
+                    sock.close()
+                    raise
             self.url = url or DEFAULT_URL
         else:
             if sock.type != socket.SOCK_DGRAM:
