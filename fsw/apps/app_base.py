@@ -117,12 +117,14 @@ class FlightApp:
     # -- ground station -----------------------------------------------------------------------
 
     def _telemetry(self, tick: int) -> None:
-        """Telemetry group: queued STATUSTEXT first, then the app's stream at ``ms`` of the run."""
+        """Telemetry group: queued STATUSTEXT first, then the app's stream at ``ms`` of the run,
+        then the parameter and command service (``poll``, bounded: junk cannot starve it)."""
         tlm = self.tlm
         if tlm is None:
             return
         self.log.flush()
         self._send_telemetry(tlm, tick * 1000 // BASE_HZ, tick)
+        tlm.poll()
 
     def _send_telemetry(self, tlm, ms: int, tick: int) -> None:
         raise NotImplementedError

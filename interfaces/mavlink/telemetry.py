@@ -102,10 +102,20 @@ STATUSTEXT_CHUNK = 50
 STATUSTEXT_MAX_CHUNKS = 8
 """Texts longer than 8 chunks (400 bytes) are truncated."""
 MAX_UDP_PEERS = 8
-MAX_DATAGRAMS_PER_POLL = 64
+MAX_DATAGRAMS_PER_POLL = 256
+"""[C] chosen: one :meth:`TelemetryLink.poll` reads at most 256 datagrams. A datagram without a
+MAVLink marker byte (0xFD, 0xFE) anywhere is junk dropped whole (``rx_bad``) for the cost of
+its ``recvfrom`` and a ``bytes.find``: it takes no packet slot and none of the byte bound, so a
+trickle of tiny junk datagrams no longer uses up a poll (review 14c: 65 one-byte datagrams a
+second did, at the 1 Hz poll). 256 junk datagrams cost ~0.5 ms (``TelemetryLink.poll`` timed in
+``tests/interfaces/test_mavlink_junk_drain.py``); the fsw polls every telemetry cycle, so a
+ground station is locked out only by more than 256 x TLM_HZ (2,560 at 10 Hz) datagrams a
+second, which fill the socket's receive queue (~270 small datagrams in Linux's default 208 kB)
+anyway: that is a flood, and a flood still delays or drops the station's packets."""
 MAX_PACKETS_PER_POLL = 64
 """[C] chosen: one :meth:`TelemetryLink.poll` parses at most 64 packets (BAD_DATA fragments
-included); what is left of a datagram then is not parsed, and counted (``rx_unread_bytes``).
+not counted: junk is bounded by bytes); what is left of a datagram then is not parsed, and
+counted (``rx_unread_bytes``).
 Ground stations send a few packets a second; a flood packed in 65 kB datagrams (3,095
 HEARTBEATs each) would otherwise be parsed whole in the heartbeat group (135 ms measured,
 ``tests/interfaces/test_review14b_flood_poll.py``)."""
@@ -221,6 +231,15 @@ def reset_parser(mav: Any) -> None:
     mav.buf = bytearray()
     mav.buf_index = 0
     mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
+
+
+def _first_marker(data: bytes) -> int:
+    """Index of the first MAVLink start byte (0xFD for v2, 0xFE for v1) in ``data``, -1 if none."""
+    v2 = data.find(0xFD)
+    v1 = data.find(0xFE)
+    if v2 < 0 or 0 <= v1 < v2:
+        return v1
+    return v2
 
 
 def _source_name(addr: Any) -> str:
@@ -409,7 +428,6 @@ class TelemetryLink:
         self.handler_errors = 0
         self.last_handler_error: str | None = None
         self.last_tx_error = 0
-        self.last_rx_monotonic: float | None = None
 
         self.tlog: TlogWriter | None = (
             TlogWriter(tlog_path, tlog_clock_us) if tlog_path is not None else None)
@@ -603,6 +621,13 @@ class TelemetryLink:
                     break
                 self.rx_errors += 1  # e.g. ECONNREFUSED reported by ICMP
                 continue
+            start = _first_marker(data)
+            if start < 0:  # junk: nothing in it could start a packet
+                self.rx_bad += 1
+                continue
+            if start:  # skip the junk before the first marker at C speed (one BAD_DATA run)
+                self.rx_bad += 1
+                data = data[start:]
             cut = len(data) > room
             if cut:
                 self.rx_unread_bytes += len(data) - room
@@ -611,8 +636,11 @@ class TelemetryLink:
             try:
                 msg = mav.parse_char(data)
                 while msg is not None:
-                    packets -= 1
-                    handled += self._receive(msg, addr)
+                    if msg.get_type() == "BAD_DATA":
+                        self.rx_bad += 1  # bounded by the bytes, takes no packet slot
+                    else:
+                        packets -= 1
+                        handled += self._receive(msg, addr)
                     if packets <= 0:
                         break
                     msg = mav.parse_char(b"")
@@ -633,12 +661,8 @@ class TelemetryLink:
         return handled
 
     def _receive(self, msg: Any, addr: Any) -> int:
-        """Count, log, check and handle one parsed message from ``addr``; 1 if handled."""
-        if msg.get_type() == "BAD_DATA":
-            self.rx_bad += 1
-            return 0
+        """Count, log, check and handle one decoded message from ``addr``; 1 if handled."""
         self.rx_packets += 1
-        self.last_rx_monotonic = time.monotonic()
         if self.tlog is not None:
             self.tlog.write(_loggable(msg))
         if msg.get_srcSystem() == self.system_id:

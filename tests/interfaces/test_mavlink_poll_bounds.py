@@ -54,17 +54,23 @@ def test_one_poll_parses_at_most_the_packet_bound_and_counts_the_rest_unread():
 
 
 def test_one_poll_hands_at_most_the_byte_bound_to_the_parser():
-    # garbage without a MAVLink marker (0xFD, 0xFE) is one BAD_DATA run for pymavlink, skipped
-    # byte by byte: only the byte bound limits that work
+    # garbage after a MAVLink marker (0xFD) is skipped by pymavlink byte by byte: only the byte
+    # bound limits that work. Garbage with no marker at all is dropped whole, unparsed
+    # (MAX_DATAGRAMS_PER_POLL: a junk datagram costs a recv, not parser work)
     link, sender, addr = _link_and_sender()
     try:
-        junk = bytes((i * 7 + 1) % 0xFC for i in range(FLOOD_LEN))
+        junk = bytes((i * 7 + 1) % 0xFC for i in range(FLOOD_LEN - 1))
         assert b"\xfd" not in junk and b"\xfe" not in junk
-        sender.sendto(junk, addr)
+        sender.sendto(b"\xfd" + junk, addr)
         select.select([link], [], [], 1.0)
         link.poll()
         assert link.rx_unread_bytes == FLOOD_LEN - MAX_BYTES_PER_POLL
-        assert link.rx_bad == 1 and link.rx_packets == 0
+        assert link.rx_bad >= 1 and link.rx_packets == 0
+        sender.sendto(junk, addr)
+        select.select([link], [], [], 1.0)
+        bad = link.rx_bad
+        link.poll()
+        assert link.rx_bad == bad + 1 and link.rx_unread_bytes == FLOOD_LEN - MAX_BYTES_PER_POLL
         assert link.peers == ()  # nothing decoded: no peer learned
     finally:
         link.close()
