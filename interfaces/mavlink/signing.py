@@ -173,8 +173,7 @@ class Verifier:
         if n < V2_HEADER_LEN + 2 + SIGNATURE_BLOCK_LEN or packet[0] != V2_MARKER \
                 or not packet[2] & IFLAG_SIGNED:
             return UNSIGNED
-        digest = hashlib.sha256(self.key + bytes(packet[:-6])).digest()[:6]
-        if not hmac.compare_digest(digest, bytes(packet[-6:])):
+        if not self.signature_ok(packet):
             return BAD_SIGNATURE
         stamp = int.from_bytes(packet[-12:-6], "little")
         now = now_ticks(self.clock_s)
@@ -190,6 +189,15 @@ class Verifier:
             return STALE
         self.streams[stream] = stamp
         return OK
+
+    def signature_ok(self, packet: bytes) -> bool:
+        """True when ``packet`` (a whole MAVLink 2 packet with its signature block) is signed
+        with this key; no timestamp rule, no stream recorded."""
+        if len(packet) < V2_HEADER_LEN + 2 + SIGNATURE_BLOCK_LEN or packet[0] != V2_MARKER \
+                or not packet[2] & IFLAG_SIGNED:
+            return False
+        digest = hashlib.sha256(self.key + bytes(packet[:-6])).digest()[:6]
+        return hmac.compare_digest(digest, bytes(packet[-6:]))
 
     def sync_clock(self, signing) -> None:
         """Keep a pymavlink ``MAVLinkSigning`` sending timestamps no earlier than the wall

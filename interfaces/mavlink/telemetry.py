@@ -12,7 +12,8 @@ With ``signing_key`` every packet sent is signed, and a received packet is handl
 it is correctly signed with a fresh timestamp; unsigned ones are accepted only for the kinds in
 :data:`UNSIGNED_READ_KINDS` and only when ``unsigned_reads`` is set. Every other packet is
 dropped before any handler sees it, counted by reason (``refused`` in :meth:`counters`, total
-``rx_refused``) and by sender address (``refused_by_source``), and reported at most once per
+``rx_refused``) and by sender address (``refused_by_source``, the 8 most recent senders),
+and reported at most once per
 second by one STATUSTEXT (WARNING) per sender, ``dropped N: REASON KIND SYS/COMP from
 IP:PORT`` (its last drop; no ``from`` on a socket without sender addresses): ground stations
 that share system/component ids (255/190 is MAVProxy's, QGroundControl's and ``hil
@@ -20,9 +21,12 @@ monitor``'s) can each tell their own drops from the others'. A udpin link learns
 accepted packet (never from an undecodable datagram, nor from a refused packet), and keeps
 unsigned readers (``unsigned_reads``) apart from the signed peers: an unsigned sender cannot
 push the ground station out of the peer list. A packet carrying the vehicle's own system id is
-dropped before anything else (counted in ``rx_own_system_id``): it is our own packet reflected
-back (signed with our key, on a stream we never receive, it would otherwise authenticate) or a
-second vehicle with our id; neither is a ground station.
+dropped before anything else. The line: with a key, one correctly signed with our key is our
+own packet reflected back (on a stream we never receive, it would otherwise authenticate; only
+the key's holder can make it) and is counted in ``rx_own_system_id`` only; any other (unsigned,
+wrongly signed: anyone can write a system id) is refused, counted and reported like any other
+refusal. Without a key every such packet is counted in ``rx_own_system_id`` (nothing is
+refused there). Neither is a ground station.
 
 Work per :meth:`TelemetryLink.poll` is bounded by packets (:data:`MAX_PACKETS_PER_POLL`) and
 bytes (:data:`MAX_BYTES_PER_POLL`) as well as datagrams, so a flood cannot stall the rate group
@@ -135,9 +139,10 @@ MAX_BACKLOG = 32
 four cycles of an app's telemetry group (7-8 messages) with room for a parameter-list burst;
 at one message a cycle the backlog is sent within 32 ms."""
 MAX_DROP_SOURCES = 8
-"""[C] chosen: drops are counted and reported for up to 8 sender addresses (as many as
-:data:`MAX_UDP_PEERS`); drops from further senders go under ``other`` (no address), so a
-flood from many ports cannot grow the tables or the reports."""
+"""[C] chosen: drops are counted and reported by address for the 8 senders refused most
+recently (as many as :data:`MAX_UDP_PEERS`; least recently refused evicted, its count moved to
+``other``, reported with no address), so a flood from many ports cannot grow the tables or the
+reports, and a new sender is still named (review 14c)."""
 OTHER_SOURCE = "other"
 UNSIGNED_READ_KINDS = frozenset({"PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "HEARTBEAT"})
 """With a key and ``unsigned_reads``, the only messages accepted unsigned: parameter reads and
@@ -666,7 +671,11 @@ class TelemetryLink:
         if self.tlog is not None:
             self.tlog.write(_loggable(msg))
         if msg.get_srcSystem() == self.system_id:
-            self.rx_own_system_id += 1  # our own packet reflected, or another vehicle with our id
+            if self.verifier is not None and not self.verifier.signature_ok(msg.get_msgbuf()):
+                # not signed with our key: no reflection of ours, a refusal like any other
+                self._refuse(msg, addr, self.verifier.check(msg.get_msgbuf()))
+            else:
+                self.rx_own_system_id += 1  # our own packet reflected, or a keyless vehicle with our id
             return 0
         verdict = sig.OK
         if self.verifier is not None:
@@ -709,21 +718,41 @@ class TelemetryLink:
         kind = msg.get_type()
         if verdict == sig.UNSIGNED and self.unsigned_reads and kind in UNSIGNED_READ_KINDS:
             return verdict
+        self._refuse(msg, addr, verdict)
+        return None
+
+    def _refuse(self, msg: Any, addr: Any, verdict: int) -> None:
+        """Count the drop of ``msg`` from ``addr`` (``verdict``: why) and queue its report.
+
+        ``refused_by_source`` names the :data:`MAX_DROP_SOURCES` senders refused most recently
+        (least recently refused evicted, its count and unreported drops moved to ``other``), so
+        a new sender is always named however many came before."""
         reason = sig.REASONS[verdict]
         self.rx_refused += 1
         self.refused_by_reason[reason] += 1
         source = _source_name(addr)
-        if source not in self.refused_by_source and len(self.refused_by_source) >= MAX_DROP_SOURCES:
-            source = OTHER_SOURCE
-        self.refused_by_source[source] = self.refused_by_source.get(source, 0) + 1
-        text = f"{reason.replace('_', ' ')} {kind} {msg.get_srcSystem()}/{msg.get_srcComponent()}"
+        by_source = self.refused_by_source
+        count = by_source.pop(source, 0) + 1
+        if source not in ("", OTHER_SOURCE) and sum(
+                s not in ("", OTHER_SOURCE) for s in by_source) >= MAX_DROP_SOURCES:
+            self._evict_drop_source()
+        by_source[source] = count  # the most recent last
+        text = f"{reason.replace('_', ' ')} {msg.get_type()} {msg.get_srcSystem()}/{msg.get_srcComponent()}"
         pending = self._drops_unreported.get(source)
         if pending is None:
             self._drops_unreported[source] = [1, text]
         else:
             pending[0] += 1
             pending[1] = text
-        return None
+
+    def _evict_drop_source(self) -> None:
+        by_source = self.refused_by_source
+        oldest = next(s for s in by_source if s not in ("", OTHER_SOURCE))
+        by_source[OTHER_SOURCE] = by_source.get(OTHER_SOURCE, 0) + by_source.pop(oldest)
+        pending = self._drops_unreported.pop(oldest, None)
+        if pending is not None:
+            other = self._drops_unreported.setdefault(OTHER_SOURCE, [0, pending[1]])
+            other[0] += pending[0]
 
     def _report_drops(self) -> None:
         if not self._drops_unreported:
