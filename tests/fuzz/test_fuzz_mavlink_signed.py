@@ -11,8 +11,10 @@ Oracles, none of them the code under test: which packets are correctly signed is
 they were made (a packet counts as authentic only when its bytes are exactly those the
 right-key signer produced; any flipped bit makes another packet); whether it is fresh follows
 the MAVLink signing spec's rules, kept here per (link id, system, component) stream: newer than
-the last accepted timestamp of its stream, a new stream at most 60 s old, and [C] at most 60 s
-ahead; what a datagram contains is a fresh pymavlink parser's reading; whether a PARAM_SET may
+the last accepted timestamp of its stream, at most 60 s old (the spec's rule for a new stream;
+ours for every packet), [C] at most 60 s ahead, and a new stream not older than the link's
+start (``before_start`` packets, 30 s old, are refused by that rule alone: removing it fails
+this test); what a datagram contains is a fresh pymavlink parser's reading; whether a PARAM_SET may
 change the table is the table's declared contract (tests/fuzz/test_fuzz_mavlink.py).
 Properties: ``poll`` never raises and returns within the bound; every decodable packet that is
 not authentic and fresh is counted once in ``rx_refused`` and changes nothing; the table holds
@@ -40,7 +42,9 @@ NOW = sig.now_ticks(lambda: WALL_S)
 TICKS_PER_S = 100_000  # spec: 10 us units
 WINDOW = 60 * TICKS_PER_S  # spec: a new stream at most one minute old; [C] at most 60 s ahead
 
-KINDS = ("signed", "signed", "signed", "replay", "wrong_key", "unsigned", "stale", "future", "flip")
+KINDS = ("signed", "signed", "signed", "replay", "wrong_key", "unsigned", "stale", "future", "flip",
+         "before_start")
+START = NOW  # the link's Verifier is made at the fixed wall clock: no new stream before it
 
 
 def messages():
@@ -92,9 +96,11 @@ class Ground:
             return bytes(msg.pack(self._signer(None, 0, 0)))
         if kind == "wrong_key":
             return bytes(msg.pack(self._signer(WRONG_KEY, link_id, NOW)))
-        # right key: a fresh stream timestamp, one 61 s old (on link ids 10+), or 3600 s ahead
-        start = {"stale": NOW - 61 * TICKS_PER_S, "future": NOW + 3600 * TICKS_PER_S}.get(kind, NOW)
-        lid = link_id + (10 if kind == "stale" else 20 if kind == "future" else 0)
+        # right key: a fresh stream timestamp, one 61 s old (on link ids 10+), 3600 s ahead (20+),
+        # or 30 s old (30+: inside the spec's minute, but before the link started)
+        start = {"stale": NOW - 61 * TICKS_PER_S, "future": NOW + 3600 * TICKS_PER_S,
+                 "before_start": NOW - 30 * TICKS_PER_S}.get(kind, NOW)
+        lid = link_id + {"stale": 10, "future": 20, "before_start": 30}.get(kind, 0)
         mav = self._signer(KEY, lid, start)
         stamp = mav.signing.timestamp
         packet = bytes(msg.pack(mav))
@@ -113,7 +119,7 @@ class Ground:
         if stamp > NOW + WINDOW:
             return False
         last = self.last.get(stream)
-        if (last is not None and stamp <= last) or (last is None and stamp < NOW - WINDOW):
+        if (last is not None and stamp <= last) or stamp < NOW - WINDOW or (last is None and stamp < START):
             return False
         self.last[stream] = stamp
         return True
