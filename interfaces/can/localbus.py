@@ -32,9 +32,12 @@ no version number: a datagram of another layout is refused by these checks only.
 A closed bus: any process that can write to a socket file can put frames on the bus, and CRC
 and alive counter do not tell a forged frame from a real one. So the directories are created
 mode 0700 and the socket files set to 0600 (only this user can send), and opening a bus whose
-directory (or, for a channel name, the base directory above it) is not a directory, is owned by
-another user, or is writable by group or others is refused with a one-line
-:class:`can.CanInitializationError` (:func:`check_private`). An existing directory that others
+directory (or, for a channel name, the base directory above it) is a symbolic link, is not a
+directory, is owned by another user, or is writable by group or others is refused with a
+one-line :class:`can.CanInitializationError` (:func:`check_private`, ``lstat``). Each time the
+bus re-reads its directory (on every send: one ``lstat``) it checks that the path still leads to
+the directory it opened (device and inode), else :class:`can.CanOperationError`: a path
+re-pointed through a link further up is not followed. An existing directory that others
 may only read is accepted (they can see the socket names, not send to them).
 
 Registered under the entry point group ``can.interface`` as ``localbus``:
@@ -112,11 +115,16 @@ def parse_datagram(datagram: bytes, channel: str | None = None) -> can.Message |
                        is_error_frame=bool(flags & _FLAG_ERR), is_fd=fd, dlc=dlc, data=data, channel=channel)
 
 
-def check_private(path: Path) -> None:
+def check_private(path: Path) -> os.stat_result:
     """Refuse (:class:`can.CanInitializationError`, one line) a bus directory another user
-    could use to put frames on the bus: not a directory, owned by someone else, or writable
-    by group or others."""
-    st = os.stat(path)
+    could use to put frames on the bus: a symbolic link (its owner could re-point it), not a
+    directory, owned by someone else, or writable by group or others. Returns its ``lstat``
+    (the bus keeps the device and inode to notice the path being moved later)."""
+    st = os.lstat(path)
+    if stat.S_ISLNK(st.st_mode):
+        raise can.CanInitializationError(
+            f"localbus directory {path}: is a symbolic link (uid {st.st_uid} could re-point it): "
+            "use the directory itself or another channel")
     if not stat.S_ISDIR(st.st_mode):
         raise can.CanInitializationError(f"localbus directory {path}: not a directory")
     if st.st_uid != os.getuid():
@@ -127,18 +135,21 @@ def check_private(path: Path) -> None:
         raise can.CanInitializationError(
             f"localbus directory {path}: mode {stat.S_IMODE(st.st_mode):04o} lets other users add "
             f"sockets to the bus; run: chmod 700 {path}")
+    return st
 
 
-def open_private_directory(path: Path, channel: str) -> None:
+def open_private_directory(path: Path, channel: str) -> tuple[int, int]:
     """Create the bus directory ``path`` (mode 0700; for a channel name also the base above
-    it) if missing, and check both with :func:`check_private`."""
+    it) if missing, and check both with :func:`check_private`; returns the (device, inode) of
+    ``path``."""
     levels = (path,) if os.path.isabs(channel) else (path.parent, path)
     for level in levels:
         try:
             level.mkdir(mode=0o700, parents=level is levels[0], exist_ok=True)
         except FileExistsError:
-            pass  # not a directory: check_private says so
-        check_private(level)
+            pass  # not a directory (or a link): check_private says so
+        st = check_private(level)
+    return st.st_dev, st.st_ino
 
 
 class LocalBus(can.BusABC):
@@ -147,7 +158,7 @@ class LocalBus(can.BusABC):
     def __init__(self, channel: str = "default", receive_own_messages: bool = False,
                  send_timeout: float = 5.0, **kwargs) -> None:
         self._dir = bus_directory(str(channel))
-        open_private_directory(self._dir, str(channel))
+        self._dir_id = open_private_directory(self._dir, str(channel))
         self._path = self._dir / f"{os.getpid()}-{id(self):x}.sock"
         self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
@@ -173,7 +184,14 @@ class LocalBus(can.BusABC):
         # Directory timestamps come from the kernel's coarse clock: a peer that joins within
         # the same tick as the last change leaves the mtime unchanged. So the listing is read
         # again on any change and for _SETTLE_NS after it; otherwise one stat per send.
-        mtime = os.stat(self._dir).st_mtime_ns
+        # lstat, and the directory checked at open: a path re-pointed since (a link anywhere
+        # on it, a directory moved in its place) is refused, never listed or sent to
+        st = os.lstat(self._dir)
+        if (st.st_dev, st.st_ino) != self._dir_id:
+            raise can.CanOperationError(
+                f"localbus directory {self._dir}: no longer the directory the bus opened "
+                "(moved or re-pointed): frames are not sent there")
+        mtime = st.st_mtime_ns
         if mtime == self._dir_mtime and time.time_ns() - mtime > _SETTLE_NS:
             return
         self._dir_mtime = mtime

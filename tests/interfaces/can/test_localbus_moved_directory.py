@@ -1,0 +1,50 @@
+"""A running localbus notices its directory path being re-pointed (review 14c hole 3):
+``LocalBus._refresh_peers`` compares the path's ``lstat`` with the directory checked at open,
+so a link further up the path re-pointed to another directory (one whose own checks would pass)
+stops the send with :class:`can.CanOperationError` instead of sending frames there. Failed
+before the fix (the frame went to the socket in the other directory). A link as the directory
+itself is refused at open, saying so."""
+
+from __future__ import annotations
+
+import os
+import socket
+
+import can
+import pytest
+
+from interfaces.can.bus import BusSpecError, open_bus, parse_spec
+
+
+def test_bus_refuses_to_send_after_its_path_was_re_pointed(tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    for d in (first, second):
+        (d / "run-1").mkdir(parents=True, mode=0o700)
+        os.chmod(d, 0o700)
+    link = tmp_path / "link"
+    os.symlink(first, link)  # a link further up the path: not checked at open
+    spec = parse_spec(f"localbus:{link}/run-1")
+    fsw, plant = open_bus(spec), open_bus(spec)
+    spy = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+    spy.bind(str(second / "run-1" / "spy.sock"))
+    spy.settimeout(0.2)
+    try:
+        os.unlink(link)
+        os.symlink(second, link)
+        with pytest.raises(can.CanOperationError, match="no longer the directory"):
+            fsw.send(can.Message(arbitration_id=0x123, data=b"\x01", is_extended_id=False))
+        with pytest.raises(TimeoutError):
+            spy.recv(64)
+    finally:
+        spy.close()
+        fsw.shutdown()
+        plant.shutdown()
+
+
+def test_a_symlinked_bus_directory_is_refused_naming_the_link(tmp_path):
+    real = tmp_path / "real"
+    real.mkdir(mode=0o700)
+    link = tmp_path / "link"
+    os.symlink(real, link)
+    with pytest.raises(BusSpecError, match="is a symbolic link"):
+        open_bus(parse_spec(f"localbus:{link}"))
