@@ -426,6 +426,14 @@ SIGNED_KINDS = ("signed", "signed", "signed", "replay", "wrong_key", "unsigned",
                 "flip", "before_start")
 
 
+def _f32(x: float) -> float:
+    """``x`` as a MAVLink float field can carry it (beyond float32's range: an infinity)."""
+    try:
+        return struct.unpack("<f", struct.pack("<f", x))[0]
+    except OverflowError:
+        return math.copysign(math.inf, x)
+
+
 def _signed_vehicle():
     from tests.fuzz import test_fuzz_mavlink_signed as ms
     v, ground_sock = ms.signed_vehicle()
@@ -460,12 +468,12 @@ def mavlink_signed_target(data: bytes) -> None:
         what = fdp.ConsumeIntInRange(0, 3)
         name = names[fdp.ConsumeIntInRange(0, len(names) - 1)].encode()
         if what <= 1:
-            msg = mav2.MAVLink_param_set_message(tsys, tcomp, name, fdp.ConsumeFloat(), 9)
+            msg = mav2.MAVLink_param_set_message(tsys, tcomp, name, _f32(fdp.ConsumeFloat()), 9)
         elif what == 2:
             msg = mav2.MAVLink_param_request_read_message(tsys, tcomp, name, fdp.ConsumeIntInRange(-1, 40))
         else:
             msg = mav2.MAVLink_command_long_message(tsys, tcomp, fdp.ConsumeIntInRange(0, 65535), 0,
-                                                    *(fdp.ConsumeFloat() for _ in range(7)))
+                                                    *(_f32(fdp.ConsumeFloat()) for _ in range(7)))
         packets.append(ground.make(msg, kind, fdp.ConsumeIntInRange(0, 2), fdp.ConsumeIntInRange(0, 10**6)))
     datagram = b"".join(packets)
     shape = fdp.ConsumeIntInRange(0, 3)

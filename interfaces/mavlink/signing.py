@@ -28,6 +28,7 @@ A signed packet ends in a 13-byte block: link id (1 byte), timestamp (6 bytes, l
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import hmac
 import os
@@ -82,15 +83,25 @@ def passphrase_key(passphrase: str) -> bytes:
     return hashlib.sha256(passphrase.encode("utf-8")).digest()
 
 
+def _is_symlink(path: str) -> bool:
+    try:
+        return stat.S_ISLNK(os.lstat(path).st_mode)
+    except OSError:
+        return False
+
+
 def load_key(path: str) -> bytes:
-    """Read the 32-byte key in ``path``; :class:`KeyFileError` (one line) if it is missing, not
-    a regular file, not owned by this user, open to group or others (any of mode 0o077), or
-    not exactly 32 bytes."""
+    """Read the 32-byte key in ``path``; :class:`KeyFileError` (one line) if it is missing, a
+    symbolic link (never followed: it could be re-pointed), not a regular file, not owned by
+    this user, open to group or others (any of mode 0o077), or not exactly 32 bytes."""
     try:
         # O_NONBLOCK: opening a FIFO (or a device) must not wait for a writer; it is then
         # refused below as not a regular file
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
     except OSError as exc:
+        if exc.errno == errno.ELOOP and _is_symlink(path):  # O_NOFOLLOW met a link, dangling or not
+            raise KeyFileError(f"key file {path}: is a symbolic link (refused: it could be "
+                               f"re-pointed); give the key file itself: {os.path.realpath(path)}") from None
         raise KeyFileError(f"key file {path}: {exc.strerror or exc}") from None
     try:
         st = os.fstat(fd)
