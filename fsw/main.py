@@ -124,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
         changes[name.strip()] = value
     reason = params.update(changes) if changes else None
     if reason:
-        print(f"fsw: parameter refused: {reason}", file=sys.stderr)
+        print("fsw: parameter refused: " + reason.replace("\r", "\\r").replace("\n", "\\n"), file=sys.stderr)
         return 2
     try:
         tables = load_coefficients(args.app, args.coefficients)
@@ -133,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     reason = params.design_mismatch(tables.DESIGN) if tables is not None else None
     if reason:
-        print(f"fsw: parameter refused: {reason}", file=sys.stderr)
+        print("fsw: parameter refused: " + reason.replace("\r", "\\r").replace("\n", "\\n"), file=sys.stderr)
         return 2
     try:
         bus = open_bus(parse_spec(args.can), **realtime_bus_options(parse_spec(args.can), args.mode))
