@@ -1,7 +1,7 @@
 #!/usr/bin/env python
-"""Coverage-guided fuzzing (atheris / libFuzzer) of the byte-level decoders.
+"""Coverage-guided fuzzing (atheris / libFuzzer) of the decoders and parsers of issue 14.
 
-    .venv/bin/pip install atheris          # not a project dependency
+    scripts/setup.sh                       # installs the extra "fuzz" (atheris): pip install -e '.[fuzz]'
     .venv/bin/python scripts/fuzz_atheris.py TARGET [libFuzzer options, e.g. -runs=100000]
 
 Targets (each input is raw bytes, checked against the same properties as tests/fuzz/):
@@ -19,8 +19,14 @@ Targets (each input is raw bytes, checked against the same properties as tests/f
   as one datagram over a socketpair: no exception; every parameter inside its ParamDef range;
   a datagram of well-formed packets only is never counted bad.
 
+* ``plant_node``, ``scenario``, ``parse_sets``, ``fsw_param``, ``hil``, ``mavlink_signed``: the
+  plant node's bench protocol, the scenario loader with ``--set``, ``parse_sets``,
+  ``fsw.main --param``, ``hil`` argument lists and the keyed MAVLink receive path, each with
+  its hypothesis test's oracle (see each target's docstring).
+
 Instrumented for coverage: the decoder modules (interfaces.can.codec, interfaces.can.localbus,
-interfaces.mavlink.*, fsw.params, fsw.node). libFuzzer prints ``cov:`` (edges) and ``exec/s``; a failing
+interfaces.mavlink.*, fsw.params, fsw.node, fsw.main, plant_sim.node, tools.scenario, tools.cli,
+tools.run_cmd). libFuzzer prints ``cov:`` (edges) and ``exec/s``; a failing
 property is a crash (the input is written as crash-*).
 """
 
