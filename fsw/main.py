@@ -112,6 +112,11 @@ def _telemetry(args, module, params, app_tick):
 
 def main(argv: list[str] | None = None) -> int:
     die_with_parent()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    bad = next((a for a in argv if a.startswith("--") and a.partition("=")[2] == "--"), None)
+    if bad is not None:  # argparse (3.11) turns --OPT=-- into an empty list
+        print(f"fsw: {bad}: '--' is not accepted as a value", file=sys.stderr)
+        return 2
     args = _parser().parse_args(argv)
     module = app_module(args.app)
     params = module.new_param_table()

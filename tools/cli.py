@@ -54,6 +54,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     try:
+        argv = sys.argv[1:] if argv is None else list(argv)
+        # argparse (3.11) turns --OPT=-- into an empty list, which the command then trips on
+        bad = next((a for a in argv if a.startswith("--") and a.partition("=")[2] == "--"), None)
+        if bad is not None:
+            raise UsageError(f"{bad}: '--' is not accepted as a value")
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
     except UsageError as exc:  # one line, even when it quotes user input holding a newline
