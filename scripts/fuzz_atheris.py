@@ -277,11 +277,8 @@ def scenario_target(data: bytes) -> None:
 
 def parse_sets_target(data: bytes) -> None:
     """Up to 4 ``--set`` items of any text (half of them KEY = VALUE shaped) to
-    ``scenario.parse_sets``. Property: split at the first '=' (both sides stripped, the last of
-    a repeated key wins) or a one-line UsageError exactly when an item has no '=', or an empty
-    key or value."""
-    from tools import scenario
-    from tools.errors import UsageError
+    ``scenario.parse_sets``. Property: ``test_fuzz_cli.check_parse_sets`` (split at the first
+    '=', or a one-line UsageError exactly when an item has no '=', or an empty key or value)."""
     fdp = atheris.FuzzedDataProvider(data)
     items = []
     for _ in range(fdp.ConsumeIntInRange(0, 4)):
@@ -289,17 +286,7 @@ def parse_sets_target(data: bytes) -> None:
             items.append(f"{fdp.ConsumeUnicodeNoSurrogates(8)}={fdp.ConsumeUnicodeNoSurrogates(8)}")
         else:
             items.append(fdp.ConsumeUnicodeNoSurrogates(20))
-    try:
-        out = scenario.parse_sets(items)
-    except UsageError as exc:
-        assert _cli().one_line(str(exc)), str(exc)
-        assert any(not k.strip() or not sep or not v.strip() for k, sep, v in (i.partition("=") for i in items))
-        return
-    expected = {}
-    for item in items:
-        k, _, v = item.partition("=")
-        expected[k.strip()] = v.strip()
-    assert out == expected, (items, out)
+    _cli().check_parse_sets(items)
 
 
 PARAM_VALUE_WORDS = ("nan", "inf", "-inf", "", "1e999", "0x10", " 5 ", "1_0", "-0", "1e-320")

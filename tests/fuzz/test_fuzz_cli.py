@@ -225,17 +225,24 @@ def test_scenario_loader_takes_any_toml_and_sets(scenario_dirs, monkeypatch, app
 @example(items=[" = 1"])
 def test_parse_sets_splits_at_the_first_equals_or_refuses(items):
     with bounded():
-        try:
-            out = scenario.parse_sets(items)
-        except UsageError as exc:
-            assert one_line(str(exc))
-            assert any(not k.strip() or not sep or not v.strip() for k, sep, v in (i.partition("=") for i in items))
-            return
+        check_parse_sets(items)
+
+
+def check_parse_sets(items: list[str]) -> None:
+    """The ``parse_sets`` property (also the atheris ``parse_sets`` target's): split at the first
+    '=' (both sides stripped, the last of a repeated key wins), or a one-line UsageError exactly
+    when an item has no '=', or an empty key or value."""
+    try:
+        out = scenario.parse_sets(items)
+    except UsageError as exc:
+        assert one_line(str(exc)), str(exc)
+        assert any(not k.strip() or not sep or not v.strip() for k, sep, v in (i.partition("=") for i in items))
+        return
     expected = {}
     for item in items:
         k, _, v = item.partition("=")
         expected[k.strip()] = v.strip()
-    assert out == expected
+    assert out == expected, (items, out)
 
 
 # -- python -m fsw.main --param ----------------------------------------------------------------
