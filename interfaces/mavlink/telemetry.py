@@ -48,7 +48,8 @@ Transports (URLs as in mavutil):
 
 - ``udpout:HOST:PORT`` (default ``udpout:127.0.0.1:14550``): send to HOST:PORT from an
   ephemeral port; replies come back to that port.
-- ``udpin:HOST:PORT``: bind HOST:PORT and send to every peer learned (up to 8; see above).
+- ``udpin:HOST:PORT``: bind HOST:PORT (without SO_REUSEADDR: no other socket, of any user, can
+  bind it beside us, :func:`bind_udpin`) and send to every peer learned (up to 8; see above).
 - :meth:`TelemetryLink.from_socket_fd`: an already-open datagram socket (UDP, or a Unix
   datagram socketpair), e.g. created outside a private network namespace and inherited.
 
