@@ -112,6 +112,11 @@ def _telemetry(args, module, params, app_tick):
 
 def main(argv: list[str] | None = None) -> int:
     die_with_parent()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    bad = next((a for a in argv if a.startswith("--") and a.partition("=")[2] == "--"), None)
+    if bad is not None:  # argparse (3.11) turns --OPT=-- into an empty list
+        print(f"fsw: {bad}: '--' is not accepted as a value", file=sys.stderr)
+        return 2
     args = _parser().parse_args(argv)
     module = app_module(args.app)
     params = module.new_param_table()
@@ -124,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
         changes[name.strip()] = value
     reason = params.update(changes) if changes else None
     if reason:
-        print(f"fsw: parameter refused: {reason}", file=sys.stderr)
+        print("fsw: parameter refused: " + reason.replace("\r", "\\r").replace("\n", "\\n"), file=sys.stderr)
         return 2
     try:
         tables = load_coefficients(args.app, args.coefficients)
@@ -133,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     reason = params.design_mismatch(tables.DESIGN) if tables is not None else None
     if reason:
-        print(f"fsw: parameter refused: {reason}", file=sys.stderr)
+        print("fsw: parameter refused: " + reason.replace("\r", "\\r").replace("\n", "\\n"), file=sys.stderr)
         return 2
     try:
         bus = open_bus(parse_spec(args.can), **realtime_bus_options(parse_spec(args.can), args.mode))

@@ -15,8 +15,9 @@ A signed packet ends in a 13-byte block: link id (1 byte), timestamp (6 bytes, l
   with a far-future timestamp would lock the real ground station out as "replayed". Here the
   order is: signed at all, signature right, timestamp not beyond ``now + MAX_FUTURE_S``; then
   for a stream (link id, system id, component id) already seen the timestamp must be newer than
-  its last one (else *replayed*), for a new stream at most ``NEW_STREAM_WINDOW_S`` old (the
-  spec's one-minute rule) *and* not older than this verifier's creation, i.e. the start of the
+  its last one (else *replayed*); every packet's at most ``NEW_STREAM_WINDOW_S`` old (the
+  spec's one-minute rule for a new stream, here for known streams too: a withheld packet
+  cannot be released minutes later); a new stream's not older than this verifier's creation, i.e. the start of the
   process that checks (else *stale*). The second rule is ours: the spec's window alone lets a
   packet captured in one run be replayed to a new fsw started within a minute, because a new
   process knows no stream. A ground station whose clock runs behind ours is refused until its
@@ -27,6 +28,7 @@ A signed packet ends in a 13-byte block: link id (1 byte), timestamp (6 bytes, l
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import hmac
 import os
@@ -43,7 +45,10 @@ EPOCH_2015_S = 1_420_070_400
 TICKS_PER_S = 100_000
 """Signing timestamps count 10 us units (spec)."""
 NEW_STREAM_WINDOW_S = 60
-"""A new stream's first timestamp may be at most one minute behind ours (spec)."""
+"""A new stream's first timestamp may be at most one minute behind ours (spec). Ours: every
+packet's, also on a stream already seen (the spec only asks it newer than the stream's last),
+so a correctly signed packet withheld by whoever intercepted it cannot be released later than
+a minute after it was signed (a datagram held back 61 s is refused as ``stale_timestamp``)."""
 MAX_FUTURE_S = 60
 """[C] chosen: a timestamp more than 60 s ahead of our clock is refused; the spec sets no
 bound, but one accepted far-future packet would make every later packet of its stream look
@@ -78,15 +83,25 @@ def passphrase_key(passphrase: str) -> bytes:
     return hashlib.sha256(passphrase.encode("utf-8")).digest()
 
 
+def _is_symlink(path: str) -> bool:
+    try:
+        return stat.S_ISLNK(os.lstat(path).st_mode)
+    except OSError:
+        return False
+
+
 def load_key(path: str) -> bytes:
-    """Read the 32-byte key in ``path``; :class:`KeyFileError` (one line) if it is missing, not
-    a regular file, not owned by this user, open to group or others (any of mode 0o077), or
-    not exactly 32 bytes."""
+    """Read the 32-byte key in ``path``; :class:`KeyFileError` (one line) if it is missing, a
+    symbolic link (never followed: it could be re-pointed), not a regular file, not owned by
+    this user, open to group or others (any of mode 0o077), or not exactly 32 bytes."""
     try:
         # O_NONBLOCK: opening a FIFO (or a device) must not wait for a writer; it is then
         # refused below as not a regular file
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
     except OSError as exc:
+        if exc.errno == errno.ELOOP and _is_symlink(path):  # O_NOFOLLOW met a link, dangling or not
+            raise KeyFileError(f"key file {path}: is a symbolic link (refused: it could be "
+                               f"re-pointed); give the key file itself: {os.path.realpath(path)}") from None
         raise KeyFileError(f"key file {path}: {exc.strerror or exc}") from None
     try:
         st = os.fstat(fd)
@@ -169,8 +184,7 @@ class Verifier:
         if n < V2_HEADER_LEN + 2 + SIGNATURE_BLOCK_LEN or packet[0] != V2_MARKER \
                 or not packet[2] & IFLAG_SIGNED:
             return UNSIGNED
-        digest = hashlib.sha256(self.key + bytes(packet[:-6])).digest()[:6]
-        if not hmac.compare_digest(digest, bytes(packet[-6:])):
+        if not self.signature_ok(packet):
             return BAD_SIGNATURE
         stamp = int.from_bytes(packet[-12:-6], "little")
         now = now_ticks(self.clock_s)
@@ -178,13 +192,23 @@ class Verifier:
             return FUTURE
         stream = (packet[-13], packet[5], packet[6])
         last = self.streams.get(stream)
-        if last is not None:
-            if stamp <= last:
-                return REPLAYED
-        elif stamp < now - NEW_STREAM_WINDOW_S * TICKS_PER_S or stamp < self.start_ticks:
+        if last is not None and stamp <= last:
+            return REPLAYED
+        if stamp < now - NEW_STREAM_WINDOW_S * TICKS_PER_S:
+            return STALE  # on a known stream too: a packet held back is no use after a minute
+        if last is None and stamp < self.start_ticks:
             return STALE
         self.streams[stream] = stamp
         return OK
+
+    def signature_ok(self, packet: bytes) -> bool:
+        """True when ``packet`` (a whole MAVLink 2 packet with its signature block) is signed
+        with this key; no timestamp rule, no stream recorded."""
+        if len(packet) < V2_HEADER_LEN + 2 + SIGNATURE_BLOCK_LEN or packet[0] != V2_MARKER \
+                or not packet[2] & IFLAG_SIGNED:
+            return False
+        digest = hashlib.sha256(self.key + bytes(packet[:-6])).digest()[:6]
+        return hmac.compare_digest(digest, bytes(packet[-6:]))
 
     def sync_clock(self, signing) -> None:
         """Keep a pymavlink ``MAVLinkSigning`` sending timestamps no earlier than the wall

@@ -12,7 +12,8 @@ With ``signing_key`` every packet sent is signed, and a received packet is handl
 it is correctly signed with a fresh timestamp; unsigned ones are accepted only for the kinds in
 :data:`UNSIGNED_READ_KINDS` and only when ``unsigned_reads`` is set. Every other packet is
 dropped before any handler sees it, counted by reason (``refused`` in :meth:`counters`, total
-``rx_refused``) and by sender address (``refused_by_source``), and reported at most once per
+``rx_refused``) and by sender address (``refused_by_source``, the 8 most recent senders),
+and reported at most once per
 second by one STATUSTEXT (WARNING) per sender, ``dropped N: REASON KIND SYS/COMP from
 IP:PORT`` (its last drop; no ``from`` on a socket without sender addresses): ground stations
 that share system/component ids (255/190 is MAVProxy's, QGroundControl's and ``hil
@@ -20,9 +21,12 @@ monitor``'s) can each tell their own drops from the others'. A udpin link learns
 accepted packet (never from an undecodable datagram, nor from a refused packet), and keeps
 unsigned readers (``unsigned_reads``) apart from the signed peers: an unsigned sender cannot
 push the ground station out of the peer list. A packet carrying the vehicle's own system id is
-dropped before anything else (counted in ``rx_own_system_id``): it is our own packet reflected
-back (signed with our key, on a stream we never receive, it would otherwise authenticate) or a
-second vehicle with our id; neither is a ground station.
+dropped before anything else. The line: with a key, one correctly signed with our key is our
+own packet reflected back (on a stream we never receive, it would otherwise authenticate; only
+the key's holder can make it) and is counted in ``rx_own_system_id`` only; any other (unsigned,
+wrongly signed: anyone can write a system id) is refused, counted and reported like any other
+refusal. Without a key every such packet is counted in ``rx_own_system_id`` (nothing is
+refused there). Neither is a ground station.
 
 Work per :meth:`TelemetryLink.poll` is bounded by packets (:data:`MAX_PACKETS_PER_POLL`) and
 bytes (:data:`MAX_BYTES_PER_POLL`) as well as datagrams, so a flood cannot stall the rate group
@@ -44,7 +48,8 @@ Transports (URLs as in mavutil):
 
 - ``udpout:HOST:PORT`` (default ``udpout:127.0.0.1:14550``): send to HOST:PORT from an
   ephemeral port; replies come back to that port.
-- ``udpin:HOST:PORT``: bind HOST:PORT and send to every peer learned (up to 8; see above).
+- ``udpin:HOST:PORT``: bind HOST:PORT (without SO_REUSEADDR: no other socket, of any user, can
+  bind it beside us, :func:`bind_udpin`) and send to every peer learned (up to 8; see above).
 - :meth:`TelemetryLink.from_socket_fd`: an already-open datagram socket (UDP, or a Unix
   datagram socketpair), e.g. created outside a private network namespace and inherited.
 
@@ -102,10 +107,20 @@ STATUSTEXT_CHUNK = 50
 STATUSTEXT_MAX_CHUNKS = 8
 """Texts longer than 8 chunks (400 bytes) are truncated."""
 MAX_UDP_PEERS = 8
-MAX_DATAGRAMS_PER_POLL = 64
+MAX_DATAGRAMS_PER_POLL = 256
+"""[C] chosen: one :meth:`TelemetryLink.poll` reads at most 256 datagrams. A datagram without a
+MAVLink marker byte (0xFD, 0xFE) anywhere is junk dropped whole (``rx_bad``) for the cost of
+its ``recvfrom`` and a ``bytes.find``: it takes no packet slot and none of the byte bound, so a
+trickle of tiny junk datagrams no longer uses up a poll (review 14c: 65 one-byte datagrams a
+second did, at the 1 Hz poll). 256 junk datagrams cost ~0.5 ms (``TelemetryLink.poll`` timed in
+``tests/interfaces/test_mavlink_junk_drain.py``); the fsw polls every telemetry cycle, so a
+ground station is locked out only by more than 256 x TLM_HZ (2,560 at 10 Hz) datagrams a
+second, which fill the socket's receive queue (~270 small datagrams in Linux's default 208 kB)
+anyway: that is a flood, and a flood still delays or drops the station's packets."""
 MAX_PACKETS_PER_POLL = 64
 """[C] chosen: one :meth:`TelemetryLink.poll` parses at most 64 packets (BAD_DATA fragments
-included); what is left of a datagram then is not parsed, and counted (``rx_unread_bytes``).
+not counted: junk is bounded by bytes); what is left of a datagram then is not parsed, and
+counted (``rx_unread_bytes``).
 Ground stations send a few packets a second; a flood packed in 65 kB datagrams (3,095
 HEARTBEATs each) would otherwise be parsed whole in the heartbeat group (135 ms measured,
 ``tests/interfaces/test_review14b_flood_poll.py``)."""
@@ -125,9 +140,10 @@ MAX_BACKLOG = 32
 four cycles of an app's telemetry group (7-8 messages) with room for a parameter-list burst;
 at one message a cycle the backlog is sent within 32 ms."""
 MAX_DROP_SOURCES = 8
-"""[C] chosen: drops are counted and reported for up to 8 sender addresses (as many as
-:data:`MAX_UDP_PEERS`); drops from further senders go under ``other`` (no address), so a
-flood from many ports cannot grow the tables or the reports."""
+"""[C] chosen: drops are counted and reported by address for the 8 senders refused most
+recently (as many as :data:`MAX_UDP_PEERS`; least recently refused evicted, its count moved to
+``other``, reported with no address), so a flood from many ports cannot grow the tables or the
+reports, and a new sender is still named (review 14c)."""
 OTHER_SOURCE = "other"
 UNSIGNED_READ_KINDS = frozenset({"PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "HEARTBEAT"})
 """With a key and ``unsigned_reads``, the only messages accepted unsigned: parameter reads and
@@ -223,6 +239,15 @@ def reset_parser(mav: Any) -> None:
     mav.expected_length = mavlink2.HEADER_LEN_V1 + 2
 
 
+def _first_marker(data: bytes) -> int:
+    """Index of the first MAVLink start byte (0xFD for v2, 0xFE for v1) in ``data``, -1 if none."""
+    v2 = data.find(0xFD)
+    v1 = data.find(0xFE)
+    if v2 < 0 or 0 <= v1 < v2:
+        return v1
+    return v2
+
+
 def _source_name(addr: Any) -> str:
     """A datagram sender's address as named in drop reports: ``IP:PORT`` for UDP, the path
     of a named Unix socket, "" when the socket gives none (a socketpair)."""
@@ -284,6 +309,23 @@ def connected_udpout_socket(url: str) -> socket.socket:
     except OSError as exc:
         sock.close()
         raise ValueError(f"telemetry URL {url!r}: {exc}") from None
+    return sock
+
+
+def bind_udpin(address: str) -> socket.socket:
+    """A non-blocking UDP socket bound to ``HOST:PORT`` *without* SO_REUSEADDR (OSError, e.g.
+    EADDRINUSE, when the port is taken). With SO_REUSEADDR on both sockets, Linux lets any
+    local user bind the same address later, and unicast datagrams then go to the socket bound
+    last: the other user would take every packet meant for us. UDP has no TIME_WAIT, so a
+    restarted process still binds its port at once without it."""
+    host, _, port = address.rpartition(":")
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        sock.bind((host, int(port)))
+    except (OSError, ValueError):
+        sock.close()
+        raise
+    sock.setblocking(False)
     return sock
 
 
@@ -352,17 +394,16 @@ class TelemetryLink:
         self._signed_peers: set[Any] = set()
         if sock is None:
             kind, host, port = _parse_udp_url(url or DEFAULT_URL)
-            sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-            try:
-                if kind == "udpin":
-                    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-                    sock.bind((host, port))
-                    self._server = True
-                else:
+            if kind == "udpin":
+                sock = bind_udpin(f"{host}:{port}")
+                self._server = True
+            else:
+                sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                try:
                     self._dest = (socket.gethostbyname(host), port)
-            except OSError:
-                sock.close()
-                raise
+                except OSError:
+                    sock.close()
+                    raise
             self.url = url or DEFAULT_URL
         else:
             if sock.type != socket.SOCK_DGRAM:
@@ -393,7 +434,6 @@ class TelemetryLink:
         self.handler_errors = 0
         self.last_handler_error: str | None = None
         self.last_tx_error = 0
-        self.last_rx_monotonic: float | None = None
 
         self.tlog: TlogWriter | None = (
             TlogWriter(tlog_path, tlog_clock_us) if tlog_path is not None else None)
@@ -587,6 +627,13 @@ class TelemetryLink:
                     break
                 self.rx_errors += 1  # e.g. ECONNREFUSED reported by ICMP
                 continue
+            start = _first_marker(data)
+            if start < 0:  # junk: nothing in it could start a packet
+                self.rx_bad += 1
+                continue
+            if start:  # skip the junk before the first marker at C speed (one BAD_DATA run)
+                self.rx_bad += 1
+                data = data[start:]
             cut = len(data) > room
             if cut:
                 self.rx_unread_bytes += len(data) - room
@@ -595,8 +642,11 @@ class TelemetryLink:
             try:
                 msg = mav.parse_char(data)
                 while msg is not None:
-                    packets -= 1
-                    handled += self._receive(msg, addr)
+                    if msg.get_type() == "BAD_DATA":
+                        self.rx_bad += 1  # bounded by the bytes, takes no packet slot
+                    else:
+                        packets -= 1
+                        handled += self._receive(msg, addr)
                     if packets <= 0:
                         break
                     msg = mav.parse_char(b"")
@@ -617,16 +667,16 @@ class TelemetryLink:
         return handled
 
     def _receive(self, msg: Any, addr: Any) -> int:
-        """Count, log, check and handle one parsed message from ``addr``; 1 if handled."""
-        if msg.get_type() == "BAD_DATA":
-            self.rx_bad += 1
-            return 0
+        """Count, log, check and handle one decoded message from ``addr``; 1 if handled."""
         self.rx_packets += 1
-        self.last_rx_monotonic = time.monotonic()
         if self.tlog is not None:
             self.tlog.write(_loggable(msg))
         if msg.get_srcSystem() == self.system_id:
-            self.rx_own_system_id += 1  # our own packet reflected, or another vehicle with our id
+            if self.verifier is not None and not self.verifier.signature_ok(msg.get_msgbuf()):
+                # not signed with our key: no reflection of ours, a refusal like any other
+                self._refuse(msg, addr, self.verifier.check(msg.get_msgbuf()))
+            else:
+                self.rx_own_system_id += 1  # our own packet reflected, or a keyless vehicle with our id
             return 0
         verdict = sig.OK
         if self.verifier is not None:
@@ -669,21 +719,41 @@ class TelemetryLink:
         kind = msg.get_type()
         if verdict == sig.UNSIGNED and self.unsigned_reads and kind in UNSIGNED_READ_KINDS:
             return verdict
+        self._refuse(msg, addr, verdict)
+        return None
+
+    def _refuse(self, msg: Any, addr: Any, verdict: int) -> None:
+        """Count the drop of ``msg`` from ``addr`` (``verdict``: why) and queue its report.
+
+        ``refused_by_source`` names the :data:`MAX_DROP_SOURCES` senders refused most recently
+        (least recently refused evicted, its count and unreported drops moved to ``other``), so
+        a new sender is always named however many came before."""
         reason = sig.REASONS[verdict]
         self.rx_refused += 1
         self.refused_by_reason[reason] += 1
         source = _source_name(addr)
-        if source not in self.refused_by_source and len(self.refused_by_source) >= MAX_DROP_SOURCES:
-            source = OTHER_SOURCE
-        self.refused_by_source[source] = self.refused_by_source.get(source, 0) + 1
-        text = f"{reason.replace('_', ' ')} {kind} {msg.get_srcSystem()}/{msg.get_srcComponent()}"
+        by_source = self.refused_by_source
+        count = by_source.pop(source, 0) + 1
+        if source not in ("", OTHER_SOURCE) and sum(
+                s not in ("", OTHER_SOURCE) for s in by_source) >= MAX_DROP_SOURCES:
+            self._evict_drop_source()
+        by_source[source] = count  # the most recent last
+        text = f"{reason.replace('_', ' ')} {msg.get_type()} {msg.get_srcSystem()}/{msg.get_srcComponent()}"
         pending = self._drops_unreported.get(source)
         if pending is None:
             self._drops_unreported[source] = [1, text]
         else:
             pending[0] += 1
             pending[1] = text
-        return None
+
+    def _evict_drop_source(self) -> None:
+        by_source = self.refused_by_source
+        oldest = next(s for s in by_source if s not in ("", OTHER_SOURCE))
+        by_source[OTHER_SOURCE] = by_source.get(OTHER_SOURCE, 0) + by_source.pop(oldest)
+        pending = self._drops_unreported.pop(oldest, None)
+        if pending is not None:
+            other = self._drops_unreported.setdefault(OTHER_SOURCE, [0, pending[1]])
+            other[0] += pending[0]
 
     def _report_drops(self) -> None:
         if not self._drops_unreported:
