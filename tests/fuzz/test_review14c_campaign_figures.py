@@ -22,7 +22,6 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-import pytest
 
 README = Path(__file__).with_name("README.md")
 REQUIRED = 100_000  # issue 14: "at least 10^5 per target"
@@ -58,9 +57,6 @@ def _figure_rows() -> list[tuple[str, int]]:
     return rows
 
 
-@pytest.mark.xfail(strict=True, reason="hole 6 left for one target: the hil argument lists (atheris "
-                   "`hil`, ~25 ms an input: tools.cli builds its parser per call) have no 10^5 run yet "
-                   "(tests/fuzz/README.md, README Not done yet); every other target has one")
 def test_every_issue_target_has_a_campaign_of_at_least_1e5_inputs():
     rows = _figure_rows()
     assert len(rows) > 10, "the figures tables were not found"
