@@ -18,13 +18,6 @@ import signal
 import sys
 import time
 
-# python-can's log package imports asammdf, and with it numpy, wherever asammdf is installed (for
-# its MF4 writer, `--can-log X.mf4` of the plant side); the flight process writes no CAN log, so
-# it refuses that import and its image stays free of the design toolbox (tests/test_flight_image.py);
-# only as the process itself (`python -m fsw.main`), not when a test or tool imports this module
-if __name__ == "__main__":
-    sys.modules.setdefault("asammdf", None)
-
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec, realtime_bus_options
 from interfaces.can.codec import dbc_path
 from interfaces.can.precompiled import PrecompiledCodec
