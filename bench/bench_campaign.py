@@ -87,7 +87,8 @@ def _bare_rate(tmp: Path, processes: int, runs: int) -> float:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--runs", type=int, default=4, help="timed runs per worker (default 4)")
+    ap.add_argument("--runs", type=int, default=20,
+                    help="timed runs per worker (default 20: with 4 the 2-worker window is ~2 s and the\n                    start-up of the as_completed loop alone moved the ratio 0.66-0.93 on the quiet machine)")
     ap.add_argument("--nulls", type=int, default=200, help="null tasks for the engine overhead (default 200)")
     ap.add_argument("--bus", action="store_true", help="runs as hil run over localbus instead of in process")
     ap.add_argument("--bare", action="store_true",
