@@ -2,8 +2,8 @@
 
 ``python bench/bench_bench.py [--before REV] [--no-realtime | --realtime-only] [--rt-seconds S] [--explain]``
 
-1. Per-stage cost of one rv_roll tick, measured in this process on a whole ``rv_roll_const_q``
-   run (tools.inprocess, each stage's callable wrapped by a perf_counter timer; the timer's own
+1. Per-stage cost of one tick of rv_roll and of the roll-out, measured in this process on a
+   whole ``rv_roll_const_q`` and ``rollout_normal`` run (tools.inprocess, each stage's callable wrapped by a perf_counter timer; the timer's own
    cost, measured on an empty call, is subtracted): codec (every frame's encode and decode on
    both sides, E2E included), law (the fsw's rate groups), plant (the model's step with no
    truth log), logging (the truth-log row: the same step with the CSV file, less the step
@@ -57,40 +57,75 @@ print(ticks * run.app.period_s / (time.perf_counter() - t0))
 """
 
 
-def stage_costs() -> None:
+#: the scenarios whose in-process stage costs are printed: rv_roll (its tick also stands for the
+#: two-process run's per-side work) and the roll-out (the in-process aim of 20x)
+STAGE_SCENARIOS = ("rv_roll_const_q", "rollout_normal")
+
+
+def _counted(fn, key: str, spent: dict, calls: dict):
+    """``fn`` timed under ``key`` (bench/timers.py) and its calls counted in ``calls[key]``."""
+    inner = timed(fn, key, spent)
+
+    def call(*args):
+        calls[key] += 1
+        return inner(*args)
+    return call
+
+
+def _wrap_codec(codec, spent: dict, calls: dict) -> None:
+    """Every frame function the in-process loop binds from ``codec`` timed under "codec" (a tree
+    whose loop calls ``encode`` / ``decode`` instead has those timed)."""
+    if hasattr(codec, "frame_encoder"):
+        enc, dec = codec.frame_encoder, codec.frame_decoder
+        codec.frame_encoder = lambda name: _counted(enc(name), "codec", spent, calls)
+        codec.frame_decoder = lambda fid: _counted(dec(fid), "codec", spent, calls)
+    codec.encode = _counted(codec.encode, "codec", spent, calls)
+    codec.decode = _counted(codec.decode, "codec", spent, calls)
+
+
+def stage_costs(scenario: str) -> None:
+    """The per-stage cost of one tick of ``scenario`` in process (the module docstring, 1.)."""
     import can
 
     from tools import scenario as scenarios
     from tools.inprocess import InProcessRun
 
-    def one_run(csv: bool) -> tuple[dict, int, int, float]:
+    def one_run(csv: bool) -> tuple[dict, dict, int, int, float]:
         spent = dict.fromkeys(("codec", "law", "plant", "empty"), 0)
+        calls = {"codec": 0, "empty": 0}
         with tempfile.TemporaryDirectory() as tmp:
             csv_file = open(Path(tmp) / "t.csv", "w", newline="") if csv else None
-            run = InProcessRun(scenarios.load("rv_roll_const_q"), csv_file)
+            run = InProcessRun(scenarios.load(scenario), csv_file)
             for c in (run.plant_codec, run.fsw_codec):
-                c.encode = timed(c.encode, "codec", spent)
-                c.decode = timed(c.decode, "codec", spent)
+                _wrap_codec(c, spent, calls)
             run.app.executive.run_tick = timed(run.app.executive.run_tick, "law", spent)
             run.model.advance = timed(run.model.advance, "plant", spent)
             empty = timed(lambda *a: None, "empty", spent)
+            empty_counted = _counted(lambda *a: None, "empty", {"empty": 0}, calls)
             t0 = time.perf_counter()
             ticks = run.run()
             wall = time.perf_counter() - t0
             for _ in range(20_000):
                 empty(1)
+            t1 = time.perf_counter_ns()
+            for _ in range(20_000):
+                empty_counted(1)
+            spent["counted"] = time.perf_counter_ns() - t1
             frames = run.digest_plant.frames + 2 * ticks  # data frames + TICK and FSW_ACK per tick
             if csv_file is not None:
                 csv_file.close()
-        return spent, ticks, frames, wall
+        calls.update(law=ticks, plant=ticks)
+        return spent, calls, ticks, frames, wall
 
-    bare, ticks, frames, bare_wall = one_run(csv=False)
-    logged, _, _, wall = one_run(csv=True)
+    bare, calls, ticks, frames, bare_wall = one_run(csv=False)
+    logged, _, _, _, wall = one_run(csv=True)
     timer_ns = bare["empty"] / 20_000
-    calls = {"codec": 2 * frames, "law": ticks, "plant": ticks}
+    #: what a counted, timed call costs beyond the call itself (the codec's wrapper)
+    cost_ns = {"codec": bare["counted"] / 20_000, "law": timer_ns, "plant": timer_ns}
+    del calls["empty"]
 
     def per_tick(spent, key):
-        return max(0.0, spent[key] / ticks - timer_ns * calls.get(key, ticks) / ticks) / 1000
+        return max(0.0, spent[key] / ticks - cost_ns[key] * calls[key] / ticks) / 1000
 
     with tempfile.TemporaryDirectory() as tmp:
         log = can.Logger(str(Path(tmp) / "can.log"))
@@ -102,15 +137,16 @@ def stage_costs() -> None:
         can_log_us = (time.perf_counter() - t0) / n * 1e6 * frames / ticks
         log.stop()
     echo = echo_rate("localbus:bench-stage-echo", 3000)
-    print(f"per-stage cost of one rv_roll tick (rv_roll_const_q in process, {ticks} ticks, "
-          f"{frames / ticks:.1f} frames per tick; timer cost {timer_ns:.0f} ns per call subtracted):")
+    print(f"per-stage cost of one tick of {scenario} in process ({ticks} ticks, {frames / ticks:.1f} frames per "
+          f"tick, TICK and FSW_ACK counted; timer cost {timer_ns:.0f} ns per call subtracted, {calls['codec'] / ticks:.1f} "
+          f"codec calls per tick):")
     rows = [("codec (encode + decode, E2E, both sides)", per_tick(bare, "codec")),
             ("law (fsw rate groups)", per_tick(bare, "law")),
             ("plant (model step, no truth log)", per_tick(bare, "plant")),
             ("logging: truth-log CSV row", per_tick(logged, "plant") - per_tick(bare, "plant")),
             ("logging: CAN log (.log writer, per tick's frames)", can_log_us),
             ("the rest: loop, run digests, timers", bare_wall / ticks * 1e6
-             - sum(per_tick(bare, k) + timer_ns * calls[k] / ticks / 1000 for k in calls)),
+             - sum(per_tick(bare, k) + cost_ns[k] * calls[k] / ticks / 1000 for k in calls)),
             ("transport: one bare localbus echo round trip", 1e6 / echo)]
     for label, us in rows:
         print(f"  {label:52s} {us:7.1f} us")
@@ -236,7 +272,8 @@ def main() -> None:
     parser.add_argument("--tree", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.stages_only:
-        stage_costs()
+        for scenario in STAGE_SCENARIOS:
+            stage_costs(scenario)
         return
     with tempfile.TemporaryDirectory() as tmp:
         trees = []

@@ -19,8 +19,10 @@ ticks, then a new app (its own digest, as a new process has) from the rejoin tic
 
 from __future__ import annotations
 
+from array import array
+
 from fsw import main as fsw_main
-from interfaces.can.digest import RunDigest
+from interfaces.can.digest import RunDigest, frame_header, tick_bytes
 from plant_sim import main as plant_main
 from plant_sim.faults import FrameFaults
 
@@ -76,16 +78,20 @@ class InProcessRun:
 
         Without faults set (``faults.active`` false) :class:`FrameFaults` passes every frame
         through unchanged, so the loop encodes the sensor frames itself and skips it (the
-        digests are the same either way: ``tests/tools/test_inprocess_faults.py``)."""
+        digests are the same either way: ``tests/tools/test_inprocess_faults.py``). Each frame
+        runs its own codec functions, bound once (``frame_encoder`` / ``frame_decoder``), and
+        each side's digest is fed one tick's bytes at once (:meth:`RunDigest.feed`: the same
+        bytes in the same order as frame by frame, so the same digest)."""
         model = self.model
-        dec_p, enc_p = self.plant_codec.decode, self.plant_codec.encode
         n = model.n_ticks if max_ticks is None else min(model.n_ticks, max_ticks)
-        dig_p_frame, dig_p_state = self.digest_plant.frame, self.digest_plant.state
+        feed_p = self.digest_plant.feed
         faults, command = self.faults, self.faults.command
         plain = not faults.active
         sensor_frames, on_input, advance, state = model.sensor_frames, model.on_input, model.advance, model.digest_state
         restart, rejoin = faults.restart_tick, faults.rejoin_tick
-        period, run_tick, tx_frames, enc_f, dig_f_frame, dig_f_tick, to_fsw = self._fsw_side()
+        pbuf, fbuf = bytearray(), bytearray()  # this tick's digest bytes: plant's, fsw's
+        sensor_paths = self._paths(self.plant_codec, self.fsw_codec)
+        period, run_tick, tx_frames, feed_f, on_input_f, to_fsw, command_paths = self._fsw_side(fbuf)
         for k in range(self.ticks, n):
             last = model.finished  # as PlantNode: the tick after the model finished carries STOP
             if restart <= k <= rejoin and restart >= 0:  # fault.fsw_restart_s (plant_sim.faults)
@@ -95,53 +101,92 @@ class InProcessRun:
                         break
                     continue
                 self._rejoin()
-                period, run_tick, tx_frames, enc_f, dig_f_frame, dig_f_tick, to_fsw = self._fsw_side()
+                sensor_paths = self._paths(self.plant_codec, self.fsw_codec)
+                period, run_tick, tx_frames, feed_f, on_input_f, to_fsw, command_paths = self._fsw_side(fbuf)
             stamp = k * period
+            n_p = n_f = 0  # frames in pbuf, fbuf
             if plain:
                 for name, signals in sensor_frames(k):
-                    msg = enc_p(name, signals, stamp)
-                    dig_p_frame(msg.arbitration_id, msg.data)
-                    to_fsw(msg)
+                    enc, head, dec = sensor_paths[name]
+                    msg = enc(signals, stamp)
+                    data = msg.data
+                    pbuf += head
+                    pbuf += data
+                    n_p += 1
+                    decoded = dec(msg)
+                    if decoded is not None:
+                        fbuf += head
+                        fbuf += data
+                        n_f += 1
+                        on_input_f(decoded[0], decoded[1])
+                    else:
+                        to_fsw(msg, decoded)
             else:
                 for name, signals in sensor_frames(k):
                     for msg in faults.sensor_frames(name, signals, k, stamp):
-                        dig_p_frame(msg.arbitration_id, msg.data)
-                        to_fsw(msg)
+                        pbuf += frame_header(msg.arbitration_id, len(msg.data))
+                        pbuf += msg.data
+                        n_p += 1
+                        n_f += to_fsw(msg)
                 for msg in faults.tick_frames(k, stamp):
-                    dig_p_frame(msg.arbitration_id, msg.data)
-                    to_fsw(msg)
+                    pbuf += frame_header(msg.arbitration_id, len(msg.data))
+                    pbuf += msg.data
+                    n_p += 1
+                    n_f += to_fsw(msg)
             run_tick(k)
-            dig_f_tick(k)
+            fbuf += tick_bytes(k)
             for name, signals in tx_frames(k):
-                msg = enc_f(name, signals, stamp)
-                dig_f_frame(msg.arbitration_id, msg.data)
-                decoded = dec_p(msg)
+                enc, head, dec = command_paths[name]
+                msg = enc(signals, stamp)
+                data = msg.data
+                fbuf += head
+                fbuf += data
+                n_f += 1
+                decoded = dec(msg)
                 if decoded is not None:
-                    dig_p_frame(msg.arbitration_id, msg.data)
+                    pbuf += head
+                    pbuf += data
+                    n_p += 1
                     on_input(decoded[0], decoded[1] if plain else command(decoded[0], decoded[1], k))
             advance(k)
-            dig_p_state(state())
+            pbuf += array("d", state())  # as RunDigest.state: float64 bytes, native order
+            feed_p(pbuf, n_p, 0, 1)
+            feed_f(fbuf, n_f, 1, 0)
+            del pbuf[:], fbuf[:]
             self.ticks += 1
             if last:
                 break
         return self.ticks
 
-    def _fsw_side(self) -> tuple:
+    @staticmethod
+    def _paths(sender, receiver) -> dict:
+        """Frame name -> (the sender's encoder, the digest's header of the frame, the receiver's
+        decoder), for every frame of the catalog."""
+        return {m.name: (sender.frame_encoder(m.name), frame_header(m.frame_id, m.length),
+                         receiver.frame_decoder(m.frame_id)) for m in sender.db.messages}
+
+    def _fsw_side(self, fbuf: bytearray) -> tuple:
         """The current fsw's callables for the loop (bound again after a rejoin): period, run_tick,
-        tx_frames, encode, its digest's frame and tick, and the delivery of a plant frame."""
-        app, codec, digest = self.app, self.fsw_codec, self.digest_fsw
+        tx_frames, its digest's feed, its app's on_input, the delivery of a plant frame into
+        ``fbuf`` and the paths of its frames to the plant."""
+        app, codec = self.app, self.fsw_codec
         decode, on_input, rx_names = codec.decode, app.on_input, app.rx_names
 
-        def to_fsw(msg) -> None:
-            """A plant frame (already in the plant's digest) into the fsw's decoder, its digest
-            and the app, as :class:`fsw.node.FswNode` does."""
-            decoded = decode(msg)
+        def to_fsw(msg, decoded=False) -> int:
+            """A plant frame (already in the plant's digest) into the fsw's decoder (unless
+            ``decoded`` is its result already), its digest bytes and the app, as
+            :class:`fsw.node.FswNode` does; 1 when the fsw took it, else 0."""
+            if decoded is False:
+                decoded = decode(msg)
             if decoded is not None:
-                digest.frame(msg.arbitration_id, msg.data)
+                fbuf.extend(frame_header(msg.arbitration_id, len(msg.data)))
+                fbuf.extend(msg.data)
                 on_input(decoded[0], decoded[1])
-            elif codec.last_error in _BAD:
+                return 1
+            if codec.last_error in _BAD:
                 name = codec.name_of(msg.arbitration_id)
                 if name in rx_names:
                     app.on_corrupt(name)
-        return (app.period_s, app.executive.run_tick, app.tx_frames, codec.encode, digest.frame, digest.tick,
-                to_fsw)
+            return 0
+        return (app.period_s, app.executive.run_tick, app.tx_frames, self.digest_fsw.feed, on_input, to_fsw,
+                self._paths(codec, self.plant_codec))

@@ -255,6 +255,16 @@ class E2ECodec:
         self.last_error = None
         return state.message.name, signals
 
+    def frame_encoder(self, name: str):
+        """``encode`` of frame ``name`` alone: ``f(signals, timestamp)`` -> Message (for loops
+        that send that frame every tick; :class:`~interfaces.can.precompiled.PrecompiledCodec`
+        gives its generated function, with no name lookup per call)."""
+        return lambda signals, timestamp=0.0: self.encode(name, signals, timestamp)
+
+    def frame_decoder(self, frame_id: int):
+        """``decode`` of the frames of id ``frame_id``: ``f(msg)``, as :meth:`decode`."""
+        return self.decode
+
     def resync_rx(self) -> None:
         """Forget the alive counters received so far (a peer restarted: its counters start anew,
         no gap is counted against the first frame of each id after this). Counters are kept."""

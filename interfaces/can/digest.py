@@ -30,6 +30,16 @@ _TICK = struct.Struct("<BQ")    # marker 0xFF, tick number
 _TICK_MARK = 0xFF
 
 
+def frame_header(arbitration_id: int, length: int) -> bytes:
+    """What :meth:`RunDigest.frame` hashes before a payload of ``length`` bytes of that id."""
+    return _FRAME.pack(arbitration_id, length)
+
+
+def tick_bytes(tick: int) -> bytes:
+    """What :meth:`RunDigest.tick` hashes for ``tick``."""
+    return _TICK.pack(_TICK_MARK, tick)
+
+
 class RunDigest:
     """A running SHA-256 of one side's frames and state; :attr:`hexdigest` at any time."""
 
@@ -59,6 +69,15 @@ class RunDigest:
         """The plant's state after a tick: a sequence of floats, hashed as float64 bytes."""
         self._h.update(array("d", values))  # its buffer: the float64 bytes, native order
         self.states += 1
+
+    def feed(self, data, frames: int = 0, ticks: int = 0, states: int = 0) -> None:
+        """Bytes laid out as :meth:`frame`, :meth:`tick` and :meth:`state` would hash them
+        (:func:`frame_bytes`, :func:`tick_bytes`, float64 state bytes), in one update; the counts
+        say how many of each they hold. SHA-256 is a stream: the digest is the same as theirs."""
+        self._h.update(data)
+        self.frames += frames
+        self.ticks += ticks
+        self.states += states
 
     @property
     def hexdigest(self) -> str:

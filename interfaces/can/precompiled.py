@@ -237,6 +237,15 @@ class PrecompiledCodec(E2ECodec):
         """Names of the frames that run generated code (the others use cantools)."""
         return tuple(self._encoders)
 
+    def frame_encoder(self, name: str):
+        """The generated ``encode`` of frame ``name`` (cantools' path for a frame it does not handle)."""
+        enc = self._encoders.get(name)
+        return super().frame_encoder(name) if enc is None else enc
+
+    def frame_decoder(self, frame_id: int):
+        """The generated ``decode`` of id ``frame_id`` (:meth:`decode` for any other id)."""
+        return self._decoders.get(frame_id, self.decode)
+
     def encode(self, name: str, signals: dict[str, int], timestamp: float = 0.0) -> can.Message:
         """Frame ``name`` with raw ``signals``: the frame's own Message, rewritten in place."""
         enc = self._encoders.get(name)
