@@ -85,7 +85,7 @@ class RxCounters:
         return self.crc_errors + self.malformed
 
 
-@dataclass
+@dataclass(slots=True)
 class _FrameState:
     message: cantools.database.can.Message
     data_id: int

@@ -126,7 +126,8 @@ def _source(state: _FrameState, listened: bool) -> str:
         enc.append(f"    if not {lo} <= x{i} <= {hi}:")
         enc.append(f"        raise OverflowError('{message.name}.{s.name}: raw value ' + repr(x{i})"
                    f" + ' outside its {s.length}-bit field')")
-        enc.append(f"    v |= (x{i} & {mask:#x}) << {s.start}")
+        enc.append(f"    v |= (x{i} & {mask:#x}) << {s.start}" if s.is_signed else  # (in range: no mask)
+                   f"    v |= x{i} << {s.start}")
     enc += [f"    v |= {_CRC_EXPR}",
             "    pack_into(m.data, 0, v)",
             "    m.timestamp = stamp",
@@ -178,7 +179,7 @@ def _source(state: _FrameState, listened: bool) -> str:
             "    if step > 1:",
             "        st.rx_skipped = skipped_after(st.rx_skipped, st.rx_alive, step, 0)",
             "        st.rx_counted = skipped_after(st.rx_counted, st.rx_alive, step, st.rx_bad_since_good)",
-            "    else:",
+            "    elif st.rx_skipped:  # (rx_counted's bits are a subset of rx_skipped's)",
             "        st.rx_skipped &= ~(1 << alive)",
             "        st.rx_counted &= ~(1 << alive)",
             "    st.rx_refused = -1",
