@@ -117,17 +117,18 @@ def _source(state: _FrameState, listened: bool) -> str:
     data = [s for s in message.signals if s.name not in ("CRC", "ALIVE")]
     enc = ["def encode(s, stamp):",
            "    a = (st.tx_alive + 1) & 15",
-           "    st.tx_alive = a",
-           "    v = a << 8"]
+           "    st.tx_alive = a"]
+    fields = ["a << 8"]
     for i, s in enumerate(data):
         mask = (1 << s.length) - 1
-        lo, hi = (-(1 << (s.length - 1)), (1 << (s.length - 1)) - 1) if s.is_signed else (0, mask)
+        # in the field: 0 <= x <= mask, or (signed) -half <= x < half, i.e. (x [+ half]) >> length == 0
         enc.append(f"    x{i} = s[{s.name!r}]")
-        enc.append(f"    if not {lo} <= x{i} <= {hi}:")
+        enc.append(f"    if (x{i} + {1 << (s.length - 1)}) >> {s.length}:" if s.is_signed else
+                   f"    if x{i} >> {s.length}:")
         enc.append(f"        raise OverflowError('{message.name}.{s.name}: raw value ' + repr(x{i})"
                    f" + ' outside its {s.length}-bit field')")
-        enc.append(f"    v |= (x{i} & {mask:#x}) << {s.start}" if s.is_signed else  # (in range: no mask)
-                   f"    v |= x{i} << {s.start}")
+        fields.append(f"(x{i} & {mask:#x}) << {s.start}" if s.is_signed else f"x{i} << {s.start}")  # (in range)
+    enc.append("    v = " + " | ".join(fields))
     enc += [f"    v |= {_CRC_EXPR}",
             "    pack_into(m.data, 0, v)",
             "    m.timestamp = stamp",
@@ -161,8 +162,12 @@ def _source(state: _FrameState, listened: bool) -> str:
             f"        if step > {MAX_DELTA} and st.rx_skipped >> alive & 1:",
             "            if late_frame(codec, st, alive):",
             "                return None"]
+    direct = []  # unsigned signals with no declared range: written straight into ``out``
     for i, s in enumerate(data):
         mask = (1 << s.length) - 1
+        if not s.is_signed and s.name not in limits:
+            direct.append(f"    out[{s.name!r}] = (v >> {s.start}) & {mask:#x}")
+            continue
         dec.append(f"    x{i} = (v >> {s.start}) & {mask:#x}")
         if s.is_signed:
             dec.append(f"    x{i} -= (x{i} & {1 << (s.length - 1):#x}) << 1")
@@ -172,11 +177,12 @@ def _source(state: _FrameState, listened: bool) -> str:
             dec.append("        return malformed()")
     dec += ["    out['CRC'] = v & 255",
             "    out['ALIVE'] = alive"]
-    dec += [f"    out[{s.name!r}] = x{i}" for i, s in enumerate(data)]
-    dec += ["    lost = step - 1 - st.rx_bad_since_good",
-            "    if lost > 0:",
-            "        rx.lost += lost",
-            "    if step > 1:",
+    dec += [f"    out[{s.name!r}] = x{i}" for i, s in enumerate(data) if s.is_signed or s.name in limits]
+    dec += direct
+    dec += ["    if step > 1:",
+            "        lost = step - 1 - st.rx_bad_since_good",
+            "        if lost > 0:",
+            "            rx.lost += lost",
             "        st.rx_skipped = skipped_after(st.rx_skipped, st.rx_alive, step, 0)",
             "        st.rx_counted = skipped_after(st.rx_counted, st.rx_alive, step, st.rx_bad_since_good)",
             "    elif st.rx_skipped:  # (rx_counted's bits are a subset of rx_skipped's)",
