@@ -122,13 +122,7 @@ class InProcessRun:
                     else:
                         to_fsw(msg, decoded)
             else:
-                for name, signals in sensor_frames(k):
-                    for msg in faults.sensor_frames(name, signals, k, stamp):
-                        pbuf += frame_header(msg.arbitration_id, len(msg.data))
-                        pbuf += msg.data
-                        n_p += 1
-                        n_f += to_fsw(msg)
-                for msg in faults.tick_frames(k, stamp):
+                for msg in self._faulty_frames(k, stamp):
                     pbuf += frame_header(msg.arbitration_id, len(msg.data))
                     pbuf += msg.data
                     n_p += 1
@@ -157,6 +151,14 @@ class InProcessRun:
             if last:
                 break
         return self.ticks
+
+    def _faulty_frames(self, k: int, stamp: float):
+        """The plant's frames of tick ``k`` as its fault injector makes them: each sensor frame's
+        (dropped, held back, altered, duplicated), then the tick's extra ones."""
+        faults = self.faults
+        for name, signals in self.model.sensor_frames(k):
+            yield from faults.sensor_frames(name, signals, k, stamp)
+        yield from faults.tick_frames(k, stamp)
 
     @staticmethod
     def _paths(sender, receiver) -> dict:
