@@ -92,17 +92,41 @@ class FswNode:
         self._flush = flush
         self._service = service  # realtime: called once a cycle after its frames (paced telemetry)
         self.flush_every = max(1, round(FLUSH_PERIOD_S / app.period_s))
+        # lockstep over a bus with send_batch (localbus): the frames a received frame makes
+        # collected here by _send / _send_data and sent in one datagram (_handle_batched)
+        self._send_batch = getattr(bus, "send_batch", None)
+        self._held: list[can.Message] | None = None
+        self._batch: list[can.Message] = []  # the list _held is while a batch is collected
         self._ack_signals = {"HEALTH": 0, "TICK": 0, "EXEC_US": 0}  # FSW_ACK's, rewritten per ACK
 
     # -- frames -------------------------------------------------------------------------
 
     def _send(self, name: str, signals: dict, stamp: float) -> None:
-        self.bus.send(self.codec.encode(name, signals, stamp))
+        msg = self.codec.encode(name, signals, stamp)
+        if self._held is not None:
+            self._held.append(msg)
+        else:
+            self.bus.send(msg)
 
     def _send_data(self, name: str, signals: dict, stamp: float) -> None:
         msg = self.codec.encode(name, signals, stamp)
         self.digest.frame(msg.arbitration_id, msg.data)
-        self.bus.send(msg)
+        if self._held is not None:
+            self._held.append(msg)
+        else:
+            self.bus.send(msg)
+
+    def _handle_batched(self, msg: can.Message) -> None:
+        """:meth:`handle` with the frames it sends (a tick's commands and its ACK) sent in one
+        datagram (``bus.send_batch``): the bus sees the same frames in the same order."""
+        held = self._held = self._batch
+        try:
+            self.handle(msg)
+        finally:
+            self._held = None
+        if held:
+            self._send_batch(held)
+            held.clear()
 
     def handle(self, msg: can.Message, run_on_tick: bool = True) -> None:
         decoded = self.codec.decode(msg)
@@ -184,11 +208,12 @@ class FswNode:
                         break
             if self.last_tick < 0 and time.monotonic() > deadline:
                 raise PeerLost(f"no TICK from the plant within {self.start_timeout_s:g} s of start")
+        handle = self.handle if self._send_batch is None else self._handle_batched
         while not self.stopped:
             msg = recv_lockstep(self.bus, self.tick_timeout_s)
             if msg is None:
                 raise PeerLost(f"plant silent for {self.tick_timeout_s:g} s after tick {self.last_tick}")
-            self.handle(msg)
+            handle(msg)
         # the ACK of the STOP tick may reach the plant corrupt: answer its re-sent TICK too
         while (msg := self.bus.recv(STOP_LINGER_S)) is not None:
             self.handle(msg)
