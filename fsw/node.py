@@ -2,7 +2,8 @@
 
 Lockstep (the plant owns time): the plant sends the sensor frames of tick k, then TICK(k).
 On TICK(k) the node runs the app's rate groups for tick k, sends the app's actuator frames,
-then FSW_ACK(k). Before the first tick it announces itself with FSW_ACK(0xFFFFFFFF) every
+then FSW_ACK(k) (over a bus with ``send_batch``, localbus: all in one datagram,
+:meth:`FswNode._handle_batched`). Before the first tick it announces itself with FSW_ACK(0xFFFFFFFF) every
 0.1 s. A TICK whose counter is not the previous one plus one is counted in ``tick_gaps``;
 frames that fail their E2E check are counted by the codec and reported to the app
 (``on_corrupt``), never raised. A plant silent for ``tick_timeout_s`` ends the node with

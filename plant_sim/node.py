@@ -5,7 +5,8 @@ wait for FSW_ACK(k), handling the actuator frames that precede it; integrate the
 the tick with the newest command. Before tick 0 it waits for the flight software's ready
 announcement (FSW_ACK 0xFFFFFFFF). An ACK that is not awaited (not newer than the last one
 taken, or for a tick not sent yet) is counted as a stale ack and ignored;
-an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
+an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`. Over a bus with
+``send_batch`` (localbus) a tick's frames, TICK last, go in one datagram (:meth:`PlantNode._begin_batched`).
 
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
 ACK; from the fsw's first ACK on (before it, the fsw is starting: ``ticks_before_first_ack``),
