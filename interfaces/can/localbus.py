@@ -32,6 +32,9 @@ no version number: a datagram of another layout is refused by these checks only.
 every one but the last with flag bit 16, ``_FLAG_MORE``: :func:`parse_batch`); a receiving bus
 hands them out one frame per ``recv``, in order, so python-can users still see one CAN frame at
 a time. A batch with any malformed record is dropped whole and counted once in ``rx_malformed``.
+The rest of a batch is taken from the socket with its first frame: a reader that waits on
+:meth:`LocalBus.fileno` (``select``, an asyncio ``can.Notifier``) must call ``recv(0)`` until it
+returns None before it waits again, or those frames wait for the next datagram.
 
 A closed bus: any process that can write to a socket file can put frames on the bus, and CRC
 and alive counter do not tell a forged frame from a real one. So the directories are created
