@@ -51,3 +51,19 @@ def test_can_log_onto_the_runs_own_truth_log_is_refused_or_kept_apart(tmp_path):
     assert not bad, f"{len(bad)} of {len(rows) - 1} rows of the truth log are not truth rows, e.g. {bad[0]}"
     export = _hil("export", str(out), "--mcap", str(tmp_path / "run.mcap"))
     assert "Traceback" not in export.stdout + export.stderr, export.stderr[-800:]
+
+
+def test_can_log_onto_an_existing_directory_is_a_usage_error(tmp_path):
+    # `--can-log D.log` where D.log is a directory: accepted (extension known, parent exists), the
+    # run flown, the plant dies at start with IsADirectoryError in plant.stderr, and `hil run`
+    # says only "RUN FAILED: plant exited with status 1 near tick 0: LocalBus was not properly
+    # shut down" (exit 3): the user's mistake reported as a bench failure. The README: "an unknown
+    # extension or a missing directory is a usage error"; a path that cannot be a file is one too.
+    target = tmp_path / "frames.log"
+    target.mkdir()
+    out = tmp_path / "run"
+    proc = _hil("run", "rv_roll_const_q", "--duration", "0.05", "--mavlink", "none", "--no-plots",
+                "--out", str(out), "--can-log", str(target))
+    assert proc.returncode == 2 and "--can-log" in proc.stderr and "Traceback" not in proc.stderr, \
+        (proc.returncode, proc.stdout[-400:], proc.stderr[-400:])
+    assert not out.exists()  # refused before the run directory is made, as the other --can-log errors
