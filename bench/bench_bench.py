@@ -194,7 +194,7 @@ def realtime(seconds: float, trees: list[tuple[str, Path]], explain: bool = Fals
                     mav = f"udpout:127.0.0.1:{_free_udp_port()}" if mavlink else "none"
                     cmd = [sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--out", f"{tmp}/run",
                            "--mavlink", mav, "--no-plots", "--mode", "realtime", "--duration", str(seconds),
-                           *(["--rt-priority", str(prio)] if prio else [])]
+                           "--rt-priority", str(prio or 0)]  # 0: normal priority (FIFO 50 is the default)
                     env = dict(os.environ, PYTHONPATH=str(tree))
                     if explain:
                         env["HIL_CYCLE_TRACE"] = f"{tmp}/trace"

@@ -18,6 +18,7 @@ import argparse
 import csv
 import json
 import math
+import os
 from pathlib import Path
 
 from tools.errors import UsageError
@@ -133,6 +134,17 @@ def _mavlink(out: _Out, path: Path, start_s: float) -> None:
         out.put(f"/mavlink/{msg.get_type()}", (stamp - t0 + start_s) * 1e9, fields, props)
 
 
+def _refuse_run_file(target: Path, run_dir: Path, inputs) -> None:
+    """A UsageError when ``target`` is one of the files the export reads (``inputs``) or a file
+    ``hil run`` writes into ``run_dir``: opened for writing it would be truncated before it is read."""
+    from tools.run_cmd import RUN_FILES
+
+    same = target.exists() and any(p.exists() and os.path.samefile(target, p) for p in inputs)
+    if same or (target.resolve().parent == run_dir.resolve() and target.name in RUN_FILES):
+        raise UsageError(f"--mcap {target}: a file of the run {run_dir} (writing would destroy it): "
+                         f"write the MCAP file under another name")
+
+
 def run(args) -> int:
     from mcap.writer import Writer
 
@@ -148,6 +160,8 @@ def run(args) -> int:
         can_log = run_can_log(run_dir, summary)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+    _refuse_run_file(args.mcap, run_dir, (run_dir / "summary.json", run_dir / "timeseries.csv", can_log,
+                                          run_dir / "telemetry.tlog"))
     start = fsw_start_s(run_dir, summary.get("mode"))
     try:
         fh = open(args.mcap, "wb")

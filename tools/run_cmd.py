@@ -50,6 +50,10 @@ EXIT_CRITERIA, EXIT_PROCESS = 1, 3
 RUN_FILES = ("summary.json", "timeseries.csv", "can.log", "telemetry.tlog", "plant_config.json",
              "fsw_stats.json", "plant_stats.json", "fsw.stderr", "plant.stderr", "can_remote.stderr",
              "coefficients.py", "telemetry-restart1.tlog")
+#: SCHED_FIFO priority of --mode realtime without --rt-priority, where permitted ([C] chosen: mid-range,
+#: above any normal-priority work, below the kernel's own threaded IRQs at 50+ only by tie: a sane
+#: default that a user with a reason changes; 0 asks for normal priority)
+DEFAULT_RT_PRIORITY = 50
 #: shortest --timeout (s): below it a loaded machine's scheduling delay alone ends runs as lost
 MIN_TIMEOUT_S = 0.1
 
@@ -90,8 +94,9 @@ def register(sub) -> None:
                         "writes and commands always need a signature")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--rt-priority", type=int, default=None, metavar="N",
-                   help="realtime mode: run both processes at SCHED_FIFO priority N (1-99) when permitted "
-                        "(a one-line notice when not); each is pinned to its own CPU where there are two")
+                   help=f"realtime mode: run both processes at SCHED_FIFO priority N (1-99; default "
+                        f"{DEFAULT_RT_PRIORITY}) when permitted (a one-line notice when not), each pinned to "
+                        f"its own CPU where there are two; 0: normal priority, not pinned")
     p.add_argument("--can-log", type=Path, default=None, metavar="PATH",
                    help="write the CAN log here, format by extension: .log (candump text, the default "
                         "OUT/can.log), .asc, .blf (Vector), .csv, .trc, .mf4 (needs asammdf)")
@@ -127,13 +132,17 @@ def run(args) -> int:
     if args.rt_priority is not None:
         if args.mode != "realtime":
             raise UsageError("--rt-priority: only with --mode realtime")
-        if not 1 <= args.rt_priority <= 99:
-            raise UsageError(f"--rt-priority {args.rt_priority}: must be 1-99 (SCHED_FIFO)")
+        if not 0 <= args.rt_priority <= 99:
+            raise UsageError(f"--rt-priority {args.rt_priority}: must be 1-99 (SCHED_FIFO) or 0 (normal priority)")
     sc = scenarios.load(args.scenario, overrides)
     out_dir = args.out.resolve() if args.out is not None else None  # made later: not checked here
     if args.can_log is not None and (why := check_can_log_path(args.can_log.resolve(),
                                                                args.can_log.resolve().parent != out_dir)):
         raise UsageError(f"--can-log {why}")
+    if args.can_log is not None and out_dir is not None and args.can_log.resolve().parent == out_dir \
+            and args.can_log.name in set(RUN_FILES) - {DEFAULT_CAN_LOG}:
+        raise UsageError(f"--can-log {args.can_log}: the run writes its own {args.can_log.name} there: "
+                         f"put the CAN log under another name")
     spec_text = args.can
     managed_remote = spec_text is not None and spec_text.strip().lower() in ("remote", "remote:")
     if spec_text is None and not os.environ.get("CAN_INTERFACE"):
@@ -339,20 +348,22 @@ def _child_env() -> dict:
 
 
 def _realtime_args(args, which: int) -> list[str]:
-    """--rt-priority (checked here first: a one-line notice when SCHED_FIFO is refused) and, with
+    """--rt-priority (default :data:`DEFAULT_RT_PRIORITY`, 0 none; checked here first: a one-line
+    notice when SCHED_FIFO is refused) and, with
     it, --cpu: the fsw on the first CPU this process may use, the plant on the second, where there
     are two. Without real-time priority neither is pinned: on a loaded machine a pinned process
     cannot move to a free CPU (measured: a 5 s realtime run pinned at normal priority beside other
     work took 22 s of wall time and lost the plant)."""
     out = []
     cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
-    if args.rt_priority is not None:
-        why = fifo_permitted(args.rt_priority)
+    prio = DEFAULT_RT_PRIORITY if args.rt_priority is None else args.rt_priority
+    if prio:
+        why = fifo_permitted(prio)
         if why is None:
-            out += ["--rt-priority", str(args.rt_priority)]
+            out += ["--rt-priority", str(prio)]
             out += ["--cpu", str(cpus[which])] if len(cpus) >= 2 else []
         elif which == 0:
-            _say(f"hil run: --rt-priority {args.rt_priority}: SCHED_FIFO not permitted ({why}); normal priority")
+            _say(f"hil run: --rt-priority {prio}: SCHED_FIFO not permitted ({why}); normal priority")
     return out
 
 

@@ -41,6 +41,8 @@ def check_can_log_path(path: Path, check_dir: bool = True) -> str | None:
         return f"{path}: unknown CAN log format {ext or '(no extension)'!r}: use one of {', '.join(FORMATS)}"
     if ext == ".mf4" and importlib.util.find_spec("asammdf") is None:
         return f"{path}: .mf4 needs the asammdf package (pip install asammdf)"
+    if path.is_dir():
+        return f"{path}: is a directory (a CAN log is a file)"
     if check_dir and not path.parent.is_dir():
         return f"{path}: directory {path.parent} does not exist"
     return None

@@ -53,7 +53,7 @@ def test_fifo_check_leaves_the_policy_as_it_was():
 
 
 @pytest.mark.parametrize("extra,why", [(["--rt-priority", "10"], "only with --mode realtime"),
-                                       (["--mode", "realtime", "--rt-priority", "0"], "must be 1-99"),
+                                       (["--mode", "realtime", "--rt-priority", "-1"], "must be 1-99"),
                                        (["--mode", "realtime", "--rt-priority", "100"], "must be 1-99")])
 def test_rt_priority_usage_errors(extra, why, tmp_path):
     proc = subprocess.run([sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--mavlink", "none",
