@@ -23,7 +23,9 @@ from interfaces.can.codec import dbc_path
 from interfaces.can.precompiled import PrecompiledCodec
 from interfaces.lifecycle import Terminated, die_with_parent, peak_rss_kib, stopping, write_atomically
 
+from fsw import param_schedule
 from fsw.node import FswNode, PeerLost, ProtocolError
+
 
 def app_names() -> tuple[str, ...]:
     """The apps this process can run: every package ``fsw.apps.<name>`` with a module ``app``
@@ -69,6 +71,9 @@ def _parser() -> argparse.ArgumentParser:
     ap.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
     ap.add_argument("--param", action="append", default=[], metavar="ID=VALUE",
                     help="parameter override, e.g. CTRL_PA=8 (repeatable)")
+    ap.add_argument("--param-at", action="append", default=[], metavar="TICK:ID=VALUE",
+                    help="apply this parameter change between ticks after TICK, as an in-flight "
+                         "PARAM_SET would be (hil replay re-flies a run's changes so; repeatable)")
     ap.add_argument("--mavlink", default="udpout:127.0.0.1:14550",
                     help="MAVLink 2 telemetry URL, or 'none'")
     ap.add_argument("--mavlink-fd", type=int, default=None,
@@ -128,6 +133,11 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         changes[name.strip()] = value
     reason = params.update(changes) if changes else None
+    try:
+        schedule = param_schedule.parse(args.param_at)
+    except ValueError as exc:
+        print(f"fsw: {exc}", file=sys.stderr)
+        return 2
     if reason:
         print("fsw: parameter refused: " + reason.replace("\r", "\\r").replace("\n", "\\n"), file=sys.stderr)
         return 2
@@ -154,6 +164,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     app, codec = build(args.app, params, tlm, tables)
     holder["app"] = app
+    if schedule:
+        param_schedule.install(app, schedule)
     node = FswNode(app, codec, bus, tick_timeout_s=args.tick_timeout,
                    flush=tlm.flush if tlm is not None else None, service=tlm.service if tlm is not None else None)
     status, error = 0, None
@@ -226,6 +238,9 @@ def stats(node, app, codec, wall, error, tlm=None, bus_tx_overruns=None) -> dict
         # the flight image must not carry a design toolbox (tests/test_flight_image.py)
         "design_toolbox_loaded": sorted(m for m in ("numpy", "scipy", "matplotlib", "control") if m in sys.modules),
         "app": app.stats(),
+        # what hil replay flies: the values from the first tick, each in-flight change at its tick
+        "params_start": app.params_start,
+        "param_changes": [{"tick": tick, "values": values} for tick, values in app.param_changes],
     }
 
 

@@ -6,12 +6,24 @@ tick, and compares every frame it answers with the recording: identical for the 
 (the bench is bit-exact), and for a changed law the first differing tick, frame and signals.
 Compared: every byte of every actuator frame; of FSW_ACK its TICK and HEALTH bits 0-2 (its
 EXEC_US and HEALTH bit 3, the deadline overrun, are wall-clock facts, not outputs of the law).
-The fsw gets the run's parameters (``fsw_stats.json``) and, where the run had them, its
-coefficient tables; ``--param ID=VALUE`` overrides one (to see what a change does).
+The fsw gets the run's parameters as the run flew them (``fsw_stats.json``: the values from the
+first tick, and each in-flight change, e.g. a ``hil monitor --set-param``, applied at the tick it
+took effect, ``python -m fsw.main --param-at``) and, where the run had them, its coefficient
+tables; ``--param ID=VALUE`` replaces one's start value (to see what a change does). A planned
+fsw restart (``fault.fsw_restart_s``: the recording holds the new fsw's start-up announce) is
+replayed as the run did it: the replayed fsw is killed and a new one started before the rejoin tick.
 
-A recording without its STOP tick (a run ended by SIGTERM or Ctrl-C) is replayed as far as it
-goes, and the result says where it ends. Exit status: 0 identical, 1 different (or the fsw
-failed), 2 usage error.
+``--build DIR`` flies the fsw of another source tree (``PYTHONPATH=DIR python -m fsw.main``, DIR
+holding an ``fsw`` package), ``--build REV`` that of a git revision of this repository (``git
+archive REV`` into a temporary directory, removed after): ``hil replay RUN --build main`` is the
+regression check of main against a run recorded with the working tree, and the other way round.
+The frames are read and compared with this tree's DBC.
+
+A recording without its STOP tick (a run ended by SIGTERM or Ctrl-C, or whose fsw died) is
+replayed as far as it goes, and the result says where it ends. A run whose fsw died left no
+``fsw_stats.json``: its parameters are then those the summary's settings give (an in-flight
+change of such a run is not known). Exit status: 0 identical, 1 different (or the fsw failed),
+2 usage error.
 """
 
 from __future__ import annotations
@@ -19,9 +31,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,6 +45,7 @@ from tools.errors import UsageError
 
 ACK_IGNORED_HEALTH = 0x8   #: deadline overrun: wall clock, not law output
 READY_TICK = 0xFFFFFFFF
+ROOT = Path(__file__).resolve().parents[1]  #: this source tree (the default build, the git repository)
 
 
 @dataclass
@@ -39,6 +55,20 @@ class TickRecord:
     tick: int
     plant: list = field(default_factory=list)
     fsw: list = field(default_factory=list)
+    restart: bool = False   #: a new fsw announced itself before this tick (fault.fsw_restart_s)
+
+
+@dataclass
+class Recording:
+    """What replay needs of a recorded run: its app, parameters, tables, ticks and codec."""
+
+    app: str
+    params: dict            #: id -> value flown from the first tick
+    changes: list           #: [(tick, {id: value})]: in-flight changes, applied between ticks after ``tick``
+    coeffs: Path | None
+    ticks: list
+    codec: object
+    note: str = ""          #: what the recording lacks, said with the result
 
 
 def register(sub) -> None:
@@ -46,13 +76,16 @@ def register(sub) -> None:
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run_dir", type=Path, help="directory of a finished lockstep `hil run` (its CAN log: can.log, or where --can-log put it)")
     p.add_argument("--param", action="append", default=[], metavar="ID=VALUE",
-                   help="fly this fsw parameter instead of the recorded one (repeatable)")
+                   help="fly this fsw parameter from the first tick instead of the recorded one (repeatable)")
+    p.add_argument("--build", default=None, metavar="DIR|REV",
+                   help="fly the fsw of this source tree (a directory holding the fsw package) or git "
+                        "revision of this repository (e.g. main, HEAD~1); default: this tree")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S", help="fsw liveness watchdog (default 5 s)")
     p.set_defaults(func=run)
 
 
-def _load(run_dir: Path):
-    """(app, params, coefficients path or None, ticks, codec) of a recorded run."""
+def _load(run_dir: Path) -> Recording:
+    """The :class:`Recording` of the run in ``run_dir`` (UsageError, one line, when it is none)."""
     import can
 
     from interfaces.can.canlog import run_can_log
@@ -61,9 +94,8 @@ def _load(run_dir: Path):
 
     if not run_dir.is_dir():
         raise UsageError(f"{run_dir}: no such directory")
-    for name in ("summary.json", "fsw_stats.json"):
-        if not (run_dir / name).is_file():
-            raise UsageError(f"{run_dir}: no {name}: not the directory of a finished hil run")
+    if not (run_dir / "summary.json").is_file():
+        raise UsageError(f"{run_dir}: no summary.json: not the directory of a finished hil run")
     summary = json.loads((run_dir / "summary.json").read_text())
     try:
         log = run_can_log(run_dir, summary)
@@ -71,10 +103,7 @@ def _load(run_dir: Path):
         raise UsageError(str(exc)) from None
     if summary.get("mode") != "lockstep":
         raise UsageError(f"{run_dir}: a {summary.get('mode')} run cannot be replayed (lockstep only)")
-    app = scenario.load(summary["scenario"]).app
-    params = json.loads((run_dir / "fsw_stats.json").read_text()).get("app", {}).get("params")
-    if not params:
-        raise UsageError(f"{run_dir}/fsw_stats.json has no parameters of the run")
+    app, params, changes, note = _params(run_dir, summary, scenario)
     coeffs = run_dir / "coefficients.py"
     codec = E2ECodec(dbc_path(app))
     senders = {m.frame_id: m.senders[0] for m in codec.db.messages}
@@ -87,16 +116,43 @@ def _load(run_dir: Path):
             current.plant.append(msg)
             if msg.arbitration_id == tick_id:
                 current.tick = int.from_bytes(msg.data[2:6], "little")
+        elif side == "FSW" and msg.arbitration_id == ack_id and int.from_bytes(msg.data[2:6], "little") == READY_TICK:
+            # a start-up announce: before the first TICK, or late (skipped), or after a tick answered
+            # with none of the next tick's frames seen yet: a new fsw process (planned restart)
+            if ticks and current.tick < 0 and not current.plant:
+                current.restart = True
         elif side == "FSW" and current.tick >= 0:
-            if msg.arbitration_id == ack_id and int.from_bytes(msg.data[2:6], "little") == READY_TICK:
-                continue  # a start-up announce the fsw sent before it read the first TICK
             current.fsw.append(msg)
             if msg.arbitration_id == ack_id:
                 ticks.append(current)
                 current = TickRecord(-1)
     if not ticks:
         raise UsageError(f"{log} holds no complete tick")
-    return app, params, (coeffs if coeffs.is_file() else None), ticks, codec
+    return Recording(app, params, changes, coeffs if coeffs.is_file() else None, ticks, codec, note)
+
+
+def _params(run_dir: Path, summary: dict, scenario):
+    """(app, start values, in-flight changes, note) of the run: from ``fsw_stats.json``, or for a
+    run whose fsw died (none written) from the summary's settings, as ``hil run`` made them."""
+    try:
+        app = scenario.load(summary["scenario"]).app
+        stats_path = run_dir / "fsw_stats.json"
+        if not stats_path.is_file():
+            settings = summary.get("settings")
+            if not isinstance(settings, dict):
+                raise UsageError(f"{run_dir}: no fsw_stats.json and no settings in summary.json: the run's "
+                                 f"parameters are not recorded")
+            params = scenario.load(summary["scenario"], settings).fsw_params
+            return app, dict(params), [], ("no fsw_stats.json (the fsw died?): parameters from the summary's "
+                                           "settings, an in-flight change not known")
+    except KeyError as exc:
+        raise UsageError(f"{run_dir}/summary.json has no {exc}") from None
+    stats = json.loads(stats_path.read_text())
+    params = stats.get("params_start") or (stats.get("app") or {}).get("params")
+    if not params:
+        raise UsageError(f"{stats_path} has no parameters of the run")
+    changes = [(int(c["tick"]), dict(c["values"])) for c in stats.get("param_changes") or []]
+    return app, dict(params), changes, ""
 
 
 def _ends_with_stop(codec, rec: TickRecord) -> bool:
@@ -125,46 +181,98 @@ def _differences(codec, want, got) -> list[str]:
 
 
 def run(args) -> int:
-    import can
-
-    app, params, coeffs, ticks, codec = _load(args.run_dir)
+    rec = _load(args.run_dir)
+    params = rec.params
     for item in args.param:
         pid, sep, value = item.partition("=")
         if not sep or pid not in params:
-            raise UsageError(f"--param {item!r}: expected ID=VALUE with a parameter of {app}")
+            raise UsageError(f"--param {item!r}: expected ID=VALUE with a parameter of {rec.app}")
         params[pid] = value
     if args.param:
         from fsw.main import app_module
 
-        reason = app_module(app).new_param_table().update({k: str(v) for k, v in params.items()})
+        reason = app_module(rec.app).new_param_table().update({k: str(v) for k, v in params.items()})
         if reason:
             raise UsageError(f"--param: {reason}")
+    with _build(args.build) as build:
+        return _replay(args, rec, build)
+
+
+@contextmanager
+def _build(spec: str | None):
+    """The source tree whose fsw is flown: this one (None), a directory, or a git revision of this
+    repository exported to a temporary directory (removed after); UsageError for neither."""
+    if spec is None:
+        yield None
+        return
+    path = Path(spec)
+    if path.is_dir():
+        if not (path / "fsw" / "main.py").is_file():
+            raise UsageError(f"--build {spec}: no fsw package there (fsw/main.py): not a hilbench source tree")
+        yield path.resolve()
+        return
+    rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "--quiet", f"{spec}^{{commit}}"],
+                         capture_output=True, text=True)
+    if rev.returncode != 0:
+        raise UsageError(f"--build {spec}: neither a directory nor a git revision of {ROOT}")
+    tmp = Path(tempfile.mkdtemp(prefix="hil-replay-build-"))
+    try:
+        archive = subprocess.Popen(["git", "-C", str(ROOT), "archive", rev.stdout.strip()], stdout=subprocess.PIPE)
+        untar = subprocess.run(["tar", "-x", "-C", str(tmp)], stdin=archive.stdout, capture_output=True)
+        archive.stdout.close()
+        if archive.wait() != 0 or untar.returncode != 0:
+            raise UsageError(f"--build {spec}: git archive of {rev.stdout.strip()[:12]} failed")
+        if not (tmp / "fsw" / "main.py").is_file():
+            raise UsageError(f"--build {spec}: revision {rev.stdout.strip()[:12]} has no fsw package (fsw/main.py)")
+        yield tmp
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _replay(args, rec: Recording, build: Path | None) -> int:
+    import can
+
+    ticks, codec = rec.ticks, rec.codec
     stopped = _ends_with_stop(codec, ticks[-1])
     channel = f"replay-{os.getpid()}-{int(time.time() * 1000) % 10**8}"
-    cmd = [sys.executable, "-m", "fsw.main", "--app", app, "--can", f"localbus:{channel}", "--mavlink", "none",
-           "--tick-timeout", str(args.timeout), *[f"--param={k}={v!r}" if isinstance(v, float) else f"--param={k}={v}"
-                                                   for k, v in params.items()]]
-    if coeffs is not None:
-        cmd += ["--coefficients", str(coeffs)]
+    cmd = [sys.executable, "-m", "fsw.main", "--app", rec.app, "--can", f"localbus:{channel}", "--mavlink", "none",
+           "--tick-timeout", str(args.timeout),
+           *[f"--param={k}={v!r}" if isinstance(v, float) else f"--param={k}={v}" for k, v in rec.params.items()],
+           *[f"--param-at={tick}:{k}={v!r}" for tick, values in rec.changes for k, v in values.items()]]
+    if rec.coeffs is not None:
+        cmd += ["--coefficients", str(rec.coeffs.resolve())]
+    env = {**os.environ, **parent_env()}
+    if build is not None:  # python -m puts the working directory first on sys.path: the build's
+        env["PYTHONPATH"] = str(build) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+
+    def start():
+        return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env,
+                                cwd=build)
+
     bus = can.Bus(interface="localbus", channel=channel)
-    fsw = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                           env={**os.environ, **parent_env()})
-    first, n_diff, n_frames = None, 0, 0
+    fsw = start()
+    first, n_diff, n_frames, restarts = None, 0, 0, 0
     try:
         _wait_ready(bus, codec, args.timeout, fsw)
-        for rec in ticks:
-            for msg in rec.plant:
+        for tick in ticks:
+            if tick.restart:  # fault.fsw_restart_s: the run killed its fsw and started a new one
+                fsw.kill()
+                fsw.communicate()
+                fsw = start()
+                _wait_ready(bus, codec, args.timeout, fsw)
+                restarts += 1
+            for msg in tick.plant:
                 bus.send(can.Message(arbitration_id=msg.arbitration_id, data=bytes(msg.data),
                                      is_extended_id=False))
-            got = _answer(bus, codec, rec.tick, args.timeout, fsw)
-            n_frames += len(rec.fsw)
-            diffs = [d for w, g in zip(rec.fsw, got) for d in _differences(codec, w, g)]
-            if len(got) != len(rec.fsw):
-                diffs.append(f"{len(rec.fsw)} fsw frames recorded, {len(got)} replayed")
+            got = _answer(bus, codec, tick.tick, args.timeout, fsw)
+            n_frames += len(tick.fsw)
+            diffs = [d for w, g in zip(tick.fsw, got) for d in _differences(codec, w, g)]
+            if len(got) != len(tick.fsw):
+                diffs.append(f"{len(tick.fsw)} fsw frames recorded, {len(got)} replayed")
             if diffs:
                 n_diff += 1
                 if first is None:
-                    first = (rec.tick, diffs)
+                    first = (tick.tick, diffs)
         if stopped:  # the fsw ends at STOP; a recording cut short (no STOP) leaves it to be killed
             fsw.wait(args.timeout)
     except (RuntimeError, subprocess.TimeoutExpired) as exc:
@@ -177,9 +285,16 @@ def run(args) -> int:
             fsw.kill()
             fsw.wait()
         bus.shutdown()
-    head = f"hil replay {args.run_dir} ({app}, {len(ticks)} ticks, {n_frames} fsw frames)"
+    head = f"hil replay {args.run_dir} ({rec.app}, {len(ticks)} ticks, {n_frames} fsw frames"
+    head += (f", build {args.build}" if build is not None else "") + ")"
+    notes = [rec.note] if rec.note else []
+    if rec.changes:
+        notes.append(f"{sum(len(v) for _, v in rec.changes)} in-flight parameter changes replayed at their ticks")
+    if restarts:
+        notes.append(f"{restarts} fsw restart{'s' if restarts > 1 else ''} replayed")
     if not stopped:
-        head += f" [recording ends without STOP at tick {ticks[-1].tick}: the ticks recorded replayed]"
+        notes.append(f"recording ends without STOP at tick {ticks[-1].tick}: the ticks recorded replayed")
+    head += "".join(f" [{n}]" for n in notes)
     if first is None:
         print(f"{head}: identical to the recording")
         return 0

@@ -74,6 +74,7 @@ class FlightApp:
         self.mode_changes = 0
         self.log = EventLog(telemetry)
         self.events = self.log.events  # (tick, text), the first KEPT of the run
+        self.param_changes = []  # (tick, {id: value}) of every change applied in flight (hil replay)
 
     def _start(self, groups, status_monitors=None) -> None:
         """Start-up's last step: the executive over ``groups`` (the parameter service between
@@ -83,6 +84,7 @@ class FlightApp:
         self._status_inputs = max(1, len(self.status_monitors))
         self.executive = Executive(groups, between_ticks=self.apply_param_changes)
         self.params.start_flight()
+        self.params_start = self.params.values()  # the values flown from the first tick (hil replay)
 
     def telemetry_divisor(self) -> int:
         """Base ticks between two runs of the telemetry group, from ``TLM_HZ``."""
@@ -97,7 +99,9 @@ class FlightApp:
         if not self.params.pending:
             return
         changed = self.params.take_changes()
-        self._apply(changed, self.params.values())
+        values = self.params.values()
+        self._apply(changed, values)
+        self.param_changes.append((self.tick, {n: values[n] for n in sorted(changed)}))
         if "TLM_HZ" in changed:
             self.executive.set_divisor("telemetry", self.telemetry_divisor())
         self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))
