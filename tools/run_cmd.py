@@ -43,7 +43,7 @@ from interfaces.lifecycle import PARENT_PID_ENV, Terminated, parent_env, sigterm
 from tools import scenario as scenarios
 from tools.errors import UsageError
 from tools import apps, coefficients
-from tools.summary import check_criteria, load_timeseries, sum_counters, wire_criterion
+from tools.summary import load_timeseries, miss_fraction, scenario_criteria, sum_counters, wire_criterion
 
 EXIT_CRITERIA, EXIT_PROCESS = 1, 3
 #: the files a run writes into its directory, besides the PNG plots (``--force`` deletes these)
@@ -608,10 +608,6 @@ def _drain(bus, handle) -> None:
 
 # -- results -------------------------------------------------------------------------------
 
-def _miss_fraction(misses, cycles):
-    return None if misses is None or not cycles else misses / cycles
-
-
 def _check_deadline_criterion(sc) -> None:
     """``max_deadline_miss_fraction`` is a fraction in [0, 1] or, like the other criteria, a
     range ``[lo, hi]`` of them: anything else is a usage error before anything starts."""
@@ -623,16 +619,6 @@ def _check_deadline_criterion(sc) -> None:
             or values[0] > values[-1]:
         raise UsageError(f"scenario {sc.name}: max_deadline_miss_fraction = {want!r}: a fraction 0-1 "
                          f"or a range [lo, hi] of them")
-
-
-def deadline_criterion(summary: dict, max_fraction) -> dict:
-    """The scenario criterion ``max_deadline_miss_fraction``: the fsw's deadline misses (rate
-    groups over budget and, in realtime mode, cycles over their period) per cycle run at most
-    ``max_fraction`` (or, given ``[lo, hi]``, from lo to hi); an unreported count fails."""
-    have = summary.get("deadline_miss_fraction")
-    lo, hi = max_fraction if isinstance(max_fraction, list) else (0.0, max_fraction)
-    return {"required": list(max_fraction) if isinstance(max_fraction, list) else f"<= {max_fraction:g}",
-            "actual": have, "ok": have is not None and float(lo) <= have <= float(hi)}
 
 
 def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str | None, plots: bool,
@@ -685,12 +671,8 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         summary["realtime_factor"] = round(summary["sim_time_s"] / wall, 2)
     summary["document"] = sc.document
     summary["settings"] = settings
-    summary["deadline_miss_fraction"] = _miss_fraction(summary["deadline_misses"], f("ticks"))
-    wanted = dict(sc.criteria)
-    max_miss = wanted.pop("max_deadline_miss_fraction", None)
-    criteria = check_criteria(summary, wanted)
-    if max_miss is not None:
-        criteria["max_deadline_miss_fraction"] = deadline_criterion(summary, max_miss)
+    summary["deadline_miss_fraction"] = miss_fraction(summary["deadline_misses"], f("ticks"))
+    criteria = scenario_criteria(summary, sc.criteria)
     if mode == "lockstep":
         criteria["wire_clean"] = wire_criterion(summary)
     summary["criteria"] = criteria

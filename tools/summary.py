@@ -1,4 +1,5 @@
-"""What every app's run summary shares: the truth log loader, the criteria check, the wire
+"""What every app's run summary shares: the truth log loader, the criteria check (one code path
+for ``hil run`` and campaign rows: :func:`scenario_criteria`), the deadline criterion, the wire
 criterion of every lockstep run and the counter sums (null when a side did not report)."""
 
 from __future__ import annotations
@@ -24,6 +25,36 @@ def check_criteria(summary: dict, criteria: dict) -> dict[str, dict]:
             ok = have == want
         out[key] = {"required": want, "actual": have, "ok": bool(ok)}
     return out
+
+
+def scenario_criteria(summary: dict, criteria: dict) -> dict[str, dict]:
+    """A scenario's ``[criteria]`` judged on a run's summary, as ``hil run`` and every campaign
+    row judge them: ``max_deadline_miss_fraction`` by :func:`deadline_criterion`, every other key
+    by :func:`check_criteria`. Sets the summary's ``deadline_miss_fraction`` where it has none
+    (an in-process summary: ``deadline_misses`` over its ``ticks``)."""
+    wanted = dict(criteria)
+    max_miss = wanted.pop("max_deadline_miss_fraction", None)
+    if "deadline_miss_fraction" not in summary:
+        summary["deadline_miss_fraction"] = miss_fraction(summary.get("deadline_misses"), summary.get("ticks"))
+    out = check_criteria(summary, wanted)
+    if max_miss is not None:
+        out["max_deadline_miss_fraction"] = deadline_criterion(summary, max_miss)
+    return out
+
+
+def miss_fraction(misses, cycles):
+    """Deadline misses per fsw cycle run, or None when either is unknown (or no cycle ran)."""
+    return None if misses is None or not cycles else misses / cycles
+
+
+def deadline_criterion(summary: dict, max_fraction) -> dict:
+    """The scenario criterion ``max_deadline_miss_fraction``: the fsw's deadline misses (rate
+    groups over budget and, in realtime mode, cycles over their period) per cycle run at most
+    ``max_fraction`` (or, given ``[lo, hi]``, from lo to hi); an unreported count fails."""
+    have = summary.get("deadline_miss_fraction")
+    lo, hi = max_fraction if isinstance(max_fraction, list) else (0.0, max_fraction)
+    return {"required": list(max_fraction) if isinstance(max_fraction, list) else f"<= {max_fraction:g}",
+            "actual": have, "ok": have is not None and float(lo) <= have <= float(hi)}
 
 
 def sum_counters(*values):

@@ -64,7 +64,7 @@ def test_rt_priority_usage_errors(extra, why, tmp_path):
 
 
 def test_deadline_miss_fraction_criterion():
-    from tools.run_cmd import deadline_criterion
+    from tools.summary import deadline_criterion
     # 5 misses in 5000 cycles = 0.1 %: holds at the bound, fails at a tighter one
     assert deadline_criterion({"deadline_miss_fraction": 5 / 5000}, 0.001)["ok"]
     assert not deadline_criterion({"deadline_miss_fraction": 5 / 5000}, 0.0005)["ok"]

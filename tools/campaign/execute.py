@@ -6,7 +6,7 @@ Three ways, one answer (the lockstep run is bit-exact, so each gives the ``hil r
   codecs, no bus, the plant node's faults applied by the same :mod:`plant_sim.faults`), then
   the app's figures of merit and the criteria exactly as ``hil run`` computes them
   (:func:`tools.summary.load_timeseries`, ``apps.get(app).metrics``,
-  :func:`tools.summary.check_criteria`, and the automatic ``wire_clean`` of every lockstep run,
+  :func:`tools.summary.scenario_criteria`, and the automatic ``wire_clean`` of every lockstep run,
   :func:`tools.summary.wire_criterion`), with the run's ``digest_fsw`` and ``digest_plant``
   (:mod:`interfaces.can.digest`: the same as ``hil run``'s for the same run, bit for bit).
 * ``bus`` (``hil campaign --bus``): ``hil run`` with its two processes over localbus.
@@ -198,9 +198,9 @@ def judge(sc, summary: dict, run_criteria: dict, scenario_criteria: bool = True)
     scenario's ``[criteria]`` (unless ``scenario_criteria`` is false), then ``run_criteria``,
     then the automatic ``wire_clean`` that ``hil run`` adds to every lockstep run
     (tools/run_cmd.py); passed when the run completed and every one holds."""
-    from tools.summary import check_criteria, wire_criterion
+    from tools.summary import scenario_criteria as judged, wire_criterion
 
-    criteria = check_criteria(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
+    criteria = judged(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
     criteria["wire_clean"] = wire_criterion({"settings": sc.all_settings(), **summary})
     return criteria, bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
 
