@@ -183,8 +183,9 @@ def realtime(seconds: float, trees: list[tuple[str, Path]], explain: bool = Fals
     print(f"\nrealtime 1 kHz, {seconds:g} s each (rv_roll_const_q; with SCHED_FIFO the fsw and plant are pinned to CPUs 0 and 1);")
     print("  ack misses: late = the ACK came after the plant's next tick, skipped = never came (a newer tick")
     print("  was acked), start = ticks before the fsw's first ACK (counted as misses where there is no such")
-    print("  column: '-'); overruns: frames the plant's lossy realtime bus dropped on a full fsw queue")
-    print(f"  {'case':34s} {'tree':10s} {'p50':>6s} {'p99':>6s} {'p99.9':>7s} {'max':>7s} {'misses':>12s} "
+    print("  column: '-'); overruns: frames the plant's lossy realtime bus dropped on a full fsw queue;")
+    print("  misses: cycles over their period + rate groups over budget (apart: a cycle can be in both) / cycles")
+    print(f"  {'case':34s} {'tree':10s} {'p50':>6s} {'p99':>6s} {'p99.9':>7s} {'max':>7s} {'misses':>17s} "
           f"{'ack misses':>11s} {'late':>6s} {'skipped':>8s} {'start':>6s} {'overruns':>9s}")
     for label, prio, load, mavlink in RT_CASES:
         for tree_label, tree in trees:
@@ -215,7 +216,7 @@ def realtime(seconds: float, trees: list[tuple[str, Path]], explain: bool = Fals
             j = f["jitter_us"]
             note = " (refused: " + "; ".join(f["realtime_notices"]) + ")" if f.get("realtime_notices") else ""
             print(f"  {label:34s} {tree_label.split()[0]:10s} {j['p50']:6d} {j['p99']:6d} {j['p99.9']:7d} {j['max']:7d} "
-                  f"{s['deadline_misses']:5d}/{j['cycles']:<6d} {s['ack_misses']:11d} {p.get('ack_late', '-')!s:>6s} "
+                  f"{f['realtime_overruns']:5d}+{f['deadline_misses']:<4d}/{j['cycles']:<6d} {s['ack_misses']:11d} {p.get('ack_late', '-')!s:>6s} "
                   f"{p.get('ack_skipped', '-')!s:>8s} {p.get('ticks_before_first_ack', '-')!s:>6s} "
                   f"{p.get('bus_tx_overruns', '-')!s:>9s}{note}", flush=True)
             for line in lines:

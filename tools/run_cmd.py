@@ -649,6 +649,8 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         "duplicates": sum_counters(p("duplicates"), f("duplicates")),
         "out_of_order": sum_counters(p("out_of_order"), f("out_of_order")),
         "tick_gaps": f("tick_gaps"),
+        # the two kinds apart, and their sum (a late cycle whose group overran counts in both)
+        "rate_group_overruns": f("deadline_misses"), "cycle_overruns": f("realtime_overruns"),
         "deadline_misses": sum_counters(f("deadline_misses"), f("realtime_overruns")),
         "ack_misses": p("ack_misses"),
         "ticks_per_s": p("ticks_per_s"),
