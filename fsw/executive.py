@@ -49,6 +49,8 @@ class Executive:
     between_ticks: Callable[[], None] | None = None
     #: cycles that overran their period, counted by whoever paces them (the node, in realtime)
     cycle_overruns: int = 0
+    #: the tick run last (``between_ticks`` reads it: an app's own tick may lag in a slower group)
+    tick: int = -1
 
     def __post_init__(self) -> None:
         names = set()
@@ -66,6 +68,7 @@ class Executive:
         the group list made at configure time and reads each group's integer fields."""
         clock = time.perf_counter_ns
         total = 0
+        self.tick = tick
         for g in self.groups:
             if tick % g.divisor != g.offset:
                 continue

@@ -29,12 +29,14 @@ def install(app, schedule: dict[int, dict[str, str]]) -> None:
     A change the table refuses stops the fsw with the reason (ValueError)."""
     apply = app.apply_param_changes
 
+    executive = app.executive
+
     def between_ticks() -> None:
-        changes = schedule.get(app.tick)
+        changes = schedule.get(executive.tick)
         if changes is not None:
             reason = app.params.update(changes)
             if reason:
-                raise ValueError(f"--param-at {app.tick}: {reason}")
+                raise ValueError(f"--param-at {executive.tick}: {reason}")
         apply()
 
     app.executive.between_ticks = between_ticks

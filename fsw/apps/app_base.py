@@ -101,7 +101,7 @@ class FlightApp:
         changed = self.params.take_changes()
         values = self.params.values()
         self._apply(changed, values)
-        self.param_changes.append((self.tick, {n: values[n] for n in sorted(changed)}))
+        self.param_changes.append((self.executive.tick, {n: values[n] for n in sorted(changed)}))
         if "TLM_HZ" in changed:
             self.executive.set_divisor("telemetry", self.telemetry_divisor())
         self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))

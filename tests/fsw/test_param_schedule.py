@@ -9,11 +9,25 @@ import pytest
 
 from fsw import param_schedule
 from fsw.apps.rv_roll import app as rv
+from fsw.main import app_module, app_names, build
 from interfaces.can.codec import E2ECodec, dbc_path
 
 
 def _app():
     return rv.build(rv.new_param_table(), None, E2ECodec(dbc_path(rv.APP), rx_names=rv.RX_NAMES))
+
+
+@pytest.mark.parametrize("name", app_names())
+def test_the_record_names_the_executives_tick_in_every_app(name):
+    # mrv's own tick is set by its 200 Hz group (every 5th base tick): the record must still say
+    # the base tick the change was applied after, here 7, not the group's last tick 5
+    params = app_module(name).new_param_table()
+    app, _ = build(name, params, None)
+    for k in range(7):
+        app.executive.run_tick(k)
+    assert app.params.set("TLM_HZ", 25.0) is None  # TLM_HZ: every app's telemetry rate, a flight parameter
+    app.executive.run_tick(7)
+    assert app.param_changes == [(7, {"TLM_HZ": 25.0})]
 
 
 def test_parse_groups_changes_by_tick_and_refuses_bad_items():
