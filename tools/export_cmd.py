@@ -136,11 +136,11 @@ def _mavlink(out: _Out, path: Path, start_s: float) -> None:
 
 def _refuse_run_file(target: Path, run_dir: Path, inputs) -> None:
     """A UsageError when ``target`` is one of the files the export reads (``inputs``) or a file
-    ``hil run`` writes into ``run_dir``: opened for writing it would be truncated before it is read."""
-    from tools.run_cmd import RUN_FILES
+    ``hil run`` wrote into ``run_dir`` (its plots too): opened for writing it would be truncated."""
+    from tools.run_cmd import run_files
 
     same = target.exists() and any(p.exists() and os.path.samefile(target, p) for p in inputs)
-    if same or (target.resolve().parent == run_dir.resolve() and target.name in RUN_FILES):
+    if same or (target.resolve().parent == run_dir.resolve() and target.name in run_files(run_dir)):
         raise UsageError(f"--mcap {target}: a file of the run {run_dir} (writing would destroy it): "
                          f"write the MCAP file under another name")
 
