@@ -51,8 +51,8 @@ RUN_FILES = ("summary.json", "timeseries.csv", "can.log", "telemetry.tlog", "pla
              "fsw_stats.json", "plant_stats.json", "fsw.stderr", "plant.stderr", "can_remote.stderr",
              "coefficients.py", "telemetry-restart1.tlog")
 #: SCHED_FIFO priority of --mode realtime without --rt-priority, where permitted ([C] chosen: the middle
-#: of 1-99, above all normal-priority work, level with the kernel's threaded IRQ handlers (FIFO 50), so
-#: it does not starve them; a user with a reason picks another; 0 asks for normal priority)
+#: of 1-99, above all normal-priority work, level with (not above) the kernel's threaded IRQ handlers
+#: (FIFO 50); a user with a reason picks another; 0 asks for normal priority)
 DEFAULT_RT_PRIORITY = 50
 #: shortest --timeout (s): below it a loaded machine's scheduling delay alone ends runs as lost
 MIN_TIMEOUT_S = 0.1
