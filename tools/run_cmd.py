@@ -43,13 +43,17 @@ from interfaces.lifecycle import PARENT_PID_ENV, Terminated, parent_env, sigterm
 from tools import scenario as scenarios
 from tools.errors import UsageError
 from tools import apps, coefficients
-from tools.summary import check_criteria, load_timeseries, sum_counters, wire_criterion
+from tools.summary import load_timeseries, miss_fraction, scenario_criteria, sum_counters, wire_criterion
 
 EXIT_CRITERIA, EXIT_PROCESS = 1, 3
 #: the files a run writes into its directory, besides the PNG plots (``--force`` deletes these)
 RUN_FILES = ("summary.json", "timeseries.csv", "can.log", "telemetry.tlog", "plant_config.json",
              "fsw_stats.json", "plant_stats.json", "fsw.stderr", "plant.stderr", "can_remote.stderr",
              "coefficients.py", "telemetry-restart1.tlog")
+#: SCHED_FIFO priority of --mode realtime without --rt-priority, where permitted ([C] chosen: the middle
+#: of 1-99, above all normal-priority work, level with (not above) the kernel's threaded IRQ handlers
+#: (FIFO 50); a user with a reason picks another; 0 asks for normal priority)
+DEFAULT_RT_PRIORITY = 50
 #: shortest --timeout (s): below it a loaded machine's scheduling delay alone ends runs as lost
 MIN_TIMEOUT_S = 0.1
 
@@ -90,8 +94,9 @@ def register(sub) -> None:
                         "writes and commands always need a signature")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--rt-priority", type=int, default=None, metavar="N",
-                   help="realtime mode: run both processes at SCHED_FIFO priority N (1-99) when permitted "
-                        "(a one-line notice when not); each is pinned to its own CPU where there are two")
+                   help=f"realtime mode: run both processes at SCHED_FIFO priority N (1-99; default "
+                        f"{DEFAULT_RT_PRIORITY}) when permitted (a one-line notice when not), each pinned to "
+                        f"its own CPU where there are two; 0: normal priority, not pinned")
     p.add_argument("--can-log", type=Path, default=None, metavar="PATH",
                    help="write the CAN log here, format by extension: .log (candump text, the default "
                         "OUT/can.log), .asc, .blf (Vector), .csv, .trc, .mf4 (needs asammdf)")
@@ -127,13 +132,17 @@ def run(args) -> int:
     if args.rt_priority is not None:
         if args.mode != "realtime":
             raise UsageError("--rt-priority: only with --mode realtime")
-        if not 1 <= args.rt_priority <= 99:
-            raise UsageError(f"--rt-priority {args.rt_priority}: must be 1-99 (SCHED_FIFO)")
+        if not 0 <= args.rt_priority <= 99:
+            raise UsageError(f"--rt-priority {args.rt_priority}: must be 1-99 (SCHED_FIFO) or 0 (normal priority)")
     sc = scenarios.load(args.scenario, overrides)
     out_dir = args.out.resolve() if args.out is not None else None  # made later: not checked here
     if args.can_log is not None and (why := check_can_log_path(args.can_log.resolve(),
                                                                args.can_log.resolve().parent != out_dir)):
         raise UsageError(f"--can-log {why}")
+    if args.can_log is not None and out_dir is not None and args.can_log.resolve().parent == out_dir \
+            and args.can_log.name in set(RUN_FILES) - {DEFAULT_CAN_LOG}:
+        raise UsageError(f"--can-log {args.can_log}: the run writes its own {args.can_log.name} there: "
+                         f"put the CAN log under another name")
     spec_text = args.can
     managed_remote = spec_text is not None and spec_text.strip().lower() in ("remote", "remote:")
     if spec_text is None and not os.environ.get("CAN_INTERFACE"):
@@ -339,20 +348,22 @@ def _child_env() -> dict:
 
 
 def _realtime_args(args, which: int) -> list[str]:
-    """--rt-priority (checked here first: a one-line notice when SCHED_FIFO is refused) and, with
+    """--rt-priority (default :data:`DEFAULT_RT_PRIORITY`, 0 none; checked here first: a one-line
+    notice when SCHED_FIFO is refused) and, with
     it, --cpu: the fsw on the first CPU this process may use, the plant on the second, where there
     are two. Without real-time priority neither is pinned: on a loaded machine a pinned process
     cannot move to a free CPU (measured: a 5 s realtime run pinned at normal priority beside other
     work took 22 s of wall time and lost the plant)."""
     out = []
     cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
-    if args.rt_priority is not None:
-        why = fifo_permitted(args.rt_priority)
+    prio = DEFAULT_RT_PRIORITY if args.rt_priority is None else args.rt_priority
+    if prio:
+        why = fifo_permitted(prio)
         if why is None:
-            out += ["--rt-priority", str(args.rt_priority)]
+            out += ["--rt-priority", str(prio)]
             out += ["--cpu", str(cpus[which])] if len(cpus) >= 2 else []
         elif which == 0:
-            _say(f"hil run: --rt-priority {args.rt_priority}: SCHED_FIFO not permitted ({why}); normal priority")
+            _say(f"hil run: --rt-priority {prio}: SCHED_FIFO not permitted ({why}); normal priority")
     return out
 
 
@@ -597,10 +608,6 @@ def _drain(bus, handle) -> None:
 
 # -- results -------------------------------------------------------------------------------
 
-def _miss_fraction(misses, cycles):
-    return None if misses is None or not cycles else misses / cycles
-
-
 def _check_deadline_criterion(sc) -> None:
     """``max_deadline_miss_fraction`` is a fraction in [0, 1] or, like the other criteria, a
     range ``[lo, hi]`` of them: anything else is a usage error before anything starts."""
@@ -612,16 +619,6 @@ def _check_deadline_criterion(sc) -> None:
             or values[0] > values[-1]:
         raise UsageError(f"scenario {sc.name}: max_deadline_miss_fraction = {want!r}: a fraction 0-1 "
                          f"or a range [lo, hi] of them")
-
-
-def deadline_criterion(summary: dict, max_fraction) -> dict:
-    """The scenario criterion ``max_deadline_miss_fraction``: the fsw's deadline misses (rate
-    groups over budget and, in realtime mode, cycles over their period) per cycle run at most
-    ``max_fraction`` (or, given ``[lo, hi]``, from lo to hi); an unreported count fails."""
-    have = summary.get("deadline_miss_fraction")
-    lo, hi = max_fraction if isinstance(max_fraction, list) else (0.0, max_fraction)
-    return {"required": list(max_fraction) if isinstance(max_fraction, list) else f"<= {max_fraction:g}",
-            "actual": have, "ok": have is not None and float(lo) <= have <= float(hi)}
 
 
 def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str | None, plots: bool,
@@ -652,6 +649,8 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         "duplicates": sum_counters(p("duplicates"), f("duplicates")),
         "out_of_order": sum_counters(p("out_of_order"), f("out_of_order")),
         "tick_gaps": f("tick_gaps"),
+        # the two kinds apart, and their sum (a late cycle whose group overran counts in both)
+        "rate_group_overruns": f("deadline_misses"), "cycle_overruns": f("realtime_overruns"),
         "deadline_misses": sum_counters(f("deadline_misses"), f("realtime_overruns")),
         "ack_misses": p("ack_misses"),
         "ticks_per_s": p("ticks_per_s"),
@@ -674,12 +673,8 @@ def _report(sc, out: Path, transport: str, mode: str, wall: float, failure: str 
         summary["realtime_factor"] = round(summary["sim_time_s"] / wall, 2)
     summary["document"] = sc.document
     summary["settings"] = settings
-    summary["deadline_miss_fraction"] = _miss_fraction(summary["deadline_misses"], f("ticks"))
-    wanted = dict(sc.criteria)
-    max_miss = wanted.pop("max_deadline_miss_fraction", None)
-    criteria = check_criteria(summary, wanted)
-    if max_miss is not None:
-        criteria["max_deadline_miss_fraction"] = deadline_criterion(summary, max_miss)
+    summary["deadline_miss_fraction"] = miss_fraction(summary["deadline_misses"], f("ticks"))
+    criteria = scenario_criteria(summary, sc.criteria)
     if mode == "lockstep":
         criteria["wire_clean"] = wire_criterion(summary)
     summary["criteria"] = criteria
