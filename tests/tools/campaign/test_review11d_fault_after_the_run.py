@@ -10,6 +10,8 @@ table lists them as faults not detected. A fault campaign with a time grid that 
 scenario (a typo, a shorter scenario) thus reports every "undetected by design" fault as
 verified without flying any of them.
 
+A window of zero length (``fault.for_s = 0``) is the same: nothing injected, the row passes.
+
 Either the campaign is refused when its rows are checked (one line: the fault starts after the
 run ends) or such a row does not pass its fault requirement. Fails on 440f690: the row passes.
 """
@@ -41,6 +43,35 @@ run_criteria = {{ fault_detected = false }}
 def test_a_fault_after_the_end_of_the_run_is_refused_or_not_passed(tmp_path, key, fixed):
     path = tmp_path / "late.toml"
     path.write_text(FILE.format(key=key, set=fixed))
+    c = spec.load(path)
+    rows = runlist.build(c)
+    try:
+        runlist.check(c, rows)
+    except UsageError as exc:
+        assert "\n" not in str(exc)
+        return
+    (row,) = rows
+    result = execute.fly(row.as_task(), "inprocess", c.sweeps[0].run_criteria, None, False, c.scenario_criteria)
+    assert not result["passed"], result["summary"]
+
+
+EMPTY = """
+[campaign]
+scenario = "rv_roll_const_q"
+set = { "run.duration_s" = 0.3 }
+scenario_criteria = false
+[[sweep]]
+name = "empty_window"
+grid = { "fault.from_s" = [0.1] }
+set = { "fault.kind" = "delay", "fault.ticks" = 20, "fault.for_s" = 0.0 }
+run_criteria = { fault_detected = false }
+"""
+
+
+def test_a_fault_window_of_zero_length_is_refused_or_not_passed(tmp_path):
+    # the same vacuous pass: [from, from + 0) injects nothing (reproduced on 440f690: passes)
+    path = tmp_path / "empty.toml"
+    path.write_text(EMPTY)
     c = spec.load(path)
     rows = runlist.build(c)
     try:
