@@ -3,8 +3,10 @@
 Without a scheduler address a :class:`distributed.LocalCluster` is started on 127.0.0.1
 (worker processes, one thread each, one worker per core unless told; no dashboard); with one,
 the rows go to that cluster (its workers need this project installed, and a shared filesystem
-for the failed runs' artifacts). Results come back with ``as_completed`` and each is written to
-``results.parquet`` at once (:class:`tools.campaign.results.ResultTable`). A worker process
+for the failed runs' artifacts, handed to the workers as an absolute path). Results come back
+with ``as_completed`` and each is recorded at once (the journal of
+:class:`tools.campaign.results.ResultTable`; ``results.parquet`` at the end and at bounded
+intervals). A worker process
 that dies takes its task with it; the scheduler gives the task to another worker (Dask's
 ``allowed-failures``, 3 by default), and a row that still has no result is not written, so
 ``--resume`` flies it again. Rows already in the table are not submitted.
@@ -47,13 +49,15 @@ class Outcome:
 
 
 def classify(c: Campaign, summary: dict) -> str:
-    """The name of the first ``[classify]`` rule that holds for ``summary`` ('' when none)."""
+    """The name of the first ``[classify]`` rule that holds for ``summary`` ('' when none); a
+    rule that cannot be evaluated for this run (a key it lacks or has no value for, a division by
+    zero, an overflow) does not hold for it."""
     for name, _, tree in c.classify:
         try:
             if expr.evaluate(tree, summary):
                 return name
-        except (KeyError, TypeError):
-            continue
+        except (KeyError, TypeError, ArithmeticError, ValueError):
+            continue  # a key the run lacks, values of other types, 1/0 or an overflow: not this class
     return ""
 
 
@@ -101,8 +105,11 @@ def open_client(workers: int | None, scheduler: str | None):
 
 
 def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, scheduler: str | None = None,
-        mode: str = "inprocess", task=execute.fly, progress=sys.stderr, client=None) -> Outcome:
-    """Fly every row of ``rows`` that ``out/results.parquet`` does not have yet."""
+        mode: str = "inprocess", task=execute.fly, progress=sys.stderr, client=None,
+        keep: frozenset | set = frozenset(), keep_all: bool = False) -> Outcome:
+    """Fly every row of ``rows`` that ``out``'s table does not have yet; the artifacts of the
+    runs that fail, of those whose run id is in ``keep``, or of all (``keep_all``) go to
+    ``out/runs/RUN_ID/``."""
     from distributed import as_completed
 
     out.mkdir(parents=True, exist_ok=True)
@@ -110,6 +117,7 @@ def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, sch
     todo = [r for r in rows if r.run_id not in table.done]
     outcome = Outcome(skipped=len(rows) - len(todo))
     if not todo:
+        table.close()  # a journal a killed campaign left goes into results.parquet
         return outcome
     varied = varied_keys(c)
     own = client is None
@@ -117,6 +125,7 @@ def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, sch
     if own:
         client, cluster = open_client(workers, scheduler)
     t0 = time.perf_counter()
+    artifacts = str((out / "runs").resolve())  # a worker's cwd is its own
     try:
         outcome.workers = len(client.scheduler_info()["workers"])
         by_key = {}
@@ -124,7 +133,7 @@ def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, sch
         sweeps = {s.name: s.run_criteria for s in c.sweeps}
         for r in todo:
             fut = client.submit(task, r.as_task(), mode, {**c.run_criteria, **sweeps.get(r.sweep, {})},
-                                str(out / "runs"), False,
+                                artifacts, keep_all or r.run_id in keep,
                                 c.scenario_criteria,
                                 key=f"run-{r.run_id}", pure=False)
             by_key[fut.key] = r
@@ -152,6 +161,7 @@ def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, sch
             fut.release()
     finally:
         outcome.wall_s = time.perf_counter() - t0
+        table.close()
         if own:
             client.close()
             if cluster is not None:

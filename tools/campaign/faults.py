@@ -16,7 +16,8 @@ else whose frame silence is set (window [silence_from, silence_from + silence_fo
 whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
 
 * ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) is in effect at or after the onset;
-* ``fault_detect_ms``: from the onset to the first such tick (-1 when none);
+* ``fault_detect_ms``: from the onset to the first such tick (None when none: a missing value,
+  null in results.parquet, left out of a population statistic and counted, never a latency);
 * ``fault_safe_state``: that mode's name ('' when none);
 * ``fault_detected_by``: what detected it, in the fsw's words: the reason of the event that
   entered that mode (rv_roll: "roll rate stale, thrusters off" for a silence, "roll rate
@@ -26,11 +27,11 @@ whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
 * ``fault_safe_ms``: time spent in safe modes from the onset to the end of the run;
 * ``fault_recover_ms``: from the end of the window to the tick from which the mode stays, to the
   end of the run, the one the run was in just before the onset (0 when it never left it or was
-  back before the window ended; -1 when it is not back by the end of the run). With the onset
+  back before the window ended; None, a missing value, when it is not back by the end of the run). With the onset
   at the run's first tick there is no mode before it: the mode to come back to is then the
   nominal one, the first of the app's :data:`NOMINAL_MODES` (its fsw's flying modes that are
   not safe modes) in effect from the onset on (rv_roll and spin: ACTIVE, entered at tick 0;
-  mrv: COAST, its mode 0); -1 when there is none.
+  mrv: COAST, its mode 0); None when there is none.
 
 Times in ms of simulated time (to the tick from the events, to the log's row from the truth
 log). These keys are added to every campaign row's summary (:func:`tools.campaign.execute.fly`)
@@ -135,8 +136,8 @@ def _from_timeline(line, k_on: int, k_off: int, n: int, period_s: float, safe_id
     if k_on <= 0:
         pre = next((m for _, _, m in segs if m in nominal_ids), None)
     ms = period_s * 1e3
-    out = {"fault_detected": False, "fault_detect_ms": -1.0, "fault_safe_state": "",
-           "fault_safe_ms": 0.0, "fault_recover_ms": -1.0}
+    out = {"fault_detected": False, "fault_detect_ms": None, "fault_safe_state": "",
+           "fault_safe_ms": 0.0, "fault_recover_ms": None}
     safe = [s for s in segs if s[2] in safe_ids]
     if safe:
         out.update(fault_detected=True, fault_detect_ms=round((safe[0][0] - k_on) * ms, 3),
@@ -194,8 +195,8 @@ def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, m
     t = np.asarray(ts["t_s"], dtype=float)
     after = t >= t_on - 1e-9
     safe = np.isin(mode, safe_ids) & after
-    out = {"fault_detected": bool(safe.any()), "fault_detect_ms": -1.0, "fault_safe_state": "",
-           "fault_safe_ms": 0.0, "fault_recover_ms": -1.0}
+    out = {"fault_detected": bool(safe.any()), "fault_detect_ms": None, "fault_safe_state": "",
+           "fault_safe_ms": 0.0, "fault_recover_ms": None}
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
     if safe.any():
         first = int(np.argmax(safe))

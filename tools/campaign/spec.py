@@ -312,6 +312,10 @@ def _parse(path: Path, data: dict) -> Campaign:
     if not isinstance(raw_sweeps, list):
         raise ValueError("sweeps are written [[sweep]] (an array of tables)")
     sweeps = [_sweep(i, s, fixed) for i, s in enumerate(raw_sweeps)]
+    names = [s.name for s in sweeps]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:  # rows, their run criteria, maps and the fault table are matched by sweep name
+        raise ValueError(f"two [[sweep]] tables are named {twice[0]!r}: give each sweep its own name")
     total = sum(math.prod(len(v) for v in s.axes.values()) for s in sweeps) * runs if sweeps else runs
     if total > MAX_RUNS:
         raise ValueError(f"the campaign has {total:.3g} runs, more than {MAX_RUNS} (split it, or "

@@ -28,11 +28,11 @@ def test_detection_safe_time_and_recovery_from_the_mode_column():
 
 def test_no_reaction_recovery_within_the_window_and_never_back():
     quiet = reaction(log([1] * 35), WINDOW, "rv_roll", MODES)
-    assert (quiet["fault_detected"], quiet["fault_detect_ms"], quiet["fault_recover_ms"]) == (False, -1.0, 0.0)
+    assert (quiet["fault_detected"], quiet["fault_detect_ms"], quiet["fault_recover_ms"]) == (False, None, 0.0)
     early = reaction(log([1] * 12 + [2] * 3 + [1] * 20), WINDOW, "rv_roll", MODES)
     assert early["fault_recover_ms"] == 0.0 and early["fault_safe_ms"] == 3.0  # back before the end
     stuck = reaction(log([1] * 12 + [2] * 23), WINDOW, "rv_roll", MODES)
-    assert stuck["fault_recover_ms"] == -1.0                                   # latched to the end
+    assert stuck["fault_recover_ms"] is None                                   # latched to the end
     assert reaction(log([1] * 35), {"fault.kind": "none", "fault.from_s": 0.01}, "rv_roll", MODES) == {}
 
 
@@ -45,7 +45,7 @@ def test_a_fault_from_the_first_row_of_the_log_recovers_to_the_nominal_mode():
                     "fault_safe_ms": 45.0, "fault_recover_ms": 0.0}
     never = reaction(log([0] + [2] * 99), {"fault.kind": "delay", "fault.from_s": 0.0, "fault.for_s": 0.05},
                      "rv_roll", MODES)
-    assert never["fault_recover_ms"] == -1.0                     # never in its nominal mode
+    assert never["fault_recover_ms"] is None                     # never in its nominal mode
 
 
 def test_a_fault_row_passes_only_with_the_reaction_its_set_requires():
