@@ -197,11 +197,18 @@ def judge(sc, summary: dict, run_criteria: dict, scenario_criteria: bool = True)
     """(criteria: key -> {required, actual, ok}, passed) of one flown run of scenario ``sc``: the
     scenario's ``[criteria]`` (unless ``scenario_criteria`` is false), then ``run_criteria``,
     then the automatic ``wire_clean`` that ``hil run`` adds to every lockstep run
-    (tools/run_cmd.py); passed when the run completed and every one holds."""
+    (tools/run_cmd.py), and, for a run with a fault whose run criteria require a reaction to it
+    (a key of :data:`tools.campaign.faults.KEYS`), ``fault_injected``: the plant injected
+    something (a fault that never happened verifies no reaction); passed when the run completed
+    and every one holds."""
+    from tools.campaign.faults import KEYS as FAULT_KEYS, nothing_injected, window
     from tools.summary import check_criteria, wire_criterion
 
     criteria = check_criteria(summary, {**(sc.criteria if scenario_criteria else {}), **run_criteria})
     criteria["wire_clean"] = wire_criterion({"settings": sc.all_settings(), **summary})
+    if window(sc.plant) is not None and any(k in FAULT_KEYS for k in run_criteria):
+        injected = not nothing_injected(summary)
+        criteria["fault_injected"] = {"required": True, "actual": injected, "ok": injected}
     return criteria, bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
 
 

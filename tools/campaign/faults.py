@@ -77,7 +77,7 @@ def fsw_events(run_dir: Path) -> list[tuple[int, str]] | None:
         return None
 
 
-def _window(settings: dict) -> tuple[float, float] | None:
+def window(settings: dict) -> tuple[float, float] | None:
     """The fault's window [onset, end) in s (module docstring), None for a run without one."""
     if settings.get("fault.kind", "none") != "none" and settings.get("fault.from_s", -1.0) >= 0:
         return settings["fault.from_s"], settings["fault.from_s"] + settings["fault.for_s"]
@@ -86,6 +86,31 @@ def _window(settings: dict) -> tuple[float, float] | None:
     if settings.get("fault.fsw_restart_s", -1.0) >= 0:
         return settings["fault.fsw_restart_s"], settings["fault.fsw_restart_s"] + settings["fault.fsw_down_s"]
     return None
+
+
+def outside_the_run(settings: dict) -> str | None:
+    """Why a run's fault cannot happen (a window of zero length, or one that opens at or after
+    the end of a run of set length), None when it can or the run has no fault. An fsw restart
+    with no down time still happens (the restart is the fault)."""
+    span = window(settings)
+    if span is None:
+        return None
+    start, end = span
+    restart = span == window({k: v for k, v in settings.items() if k != "fault.kind" and k != "fault.silence_from_s"})
+    if end <= start and not restart:
+        return f"the fault window [{start:g}, {end:g}) s is empty: nothing would be injected"
+    duration = settings.get("run.duration_s", 0.0)  # 0: to the scenario's own end, not known here
+    if duration > 0 and start >= duration:
+        return (f"the fault starts at {start:g} s, at or after the run's end (run.duration_s = {duration:g}): "
+                "nothing would be injected")
+    return None
+
+
+def nothing_injected(summary: dict) -> bool:
+    """Whether a run's plant injected nothing (every count of ``faults_injected`` 0), or did not
+    say what it injected."""
+    injected = summary.get("faults_injected")
+    return not isinstance(injected, dict) or not any(injected.values())
 
 
 def _changes(events, modes: tuple[str, ...]) -> list[tuple[int, int]]:
@@ -158,10 +183,10 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...], events=
     ``modes``: the app's mode names by number; ``events``: the (tick, text) events of the fsw
     that ran last (None: read the truth log only); ``ticks``: ticks the run ran;
     ``period_s``: the tick (s)."""
-    window = _window(settings)
-    if window is None:
+    span = window(settings)
+    if span is None:
         return {}
-    t_on, t_off = window
+    t_on, t_off = span
     mode = _mode_column(ts)
     if mode is None or len(mode) == 0:
         return {}
@@ -178,10 +203,10 @@ def detected_by(keys: dict, settings: dict, events, period_s: float = 1e-3) -> s
     """``fault_detected_by`` of a run whose :func:`reaction` is ``keys``: the reason text of the
     first event from the onset on that entered its safe state ('SAFE_STATE: reason'); '' when
     nothing was detected or the events do not have it."""
-    window = _window(settings)
-    if not keys.get("fault_detected") or window is None:
+    span = window(settings)
+    if not keys.get("fault_detected") or span is None:
         return ""
-    k_on = round(window[0] / period_s)
+    k_on = round(span[0] / period_s)
     for tick, text in events or ():
         name, _, why = text.partition(":")
         if tick >= k_on and name == keys["fault_safe_state"]:

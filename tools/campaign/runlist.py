@@ -5,6 +5,9 @@ the other; a single empty point without sweeps) times ``runs`` draws of the disp
 draws of a row come from its own generator, ``numpy.random.default_rng(seed)``, with the row's
 seed a hash of (campaign seed, sweep, point, draw number): a row never depends on the others,
 so a campaign grown from 20 to 1000 runs keeps its first 20 rows (and ``--resume`` finds them).
+Seeds have 31 bits, so two draws of one point can get the same one (about n^2 / 2^32 for n
+draws: 2e-4 at 1000); the later of the two then takes the hash with a salt counter appended
+(``.../draw/1``, then ``/2``...): only a colliding row's seed changes, the others' never.
 A row's ``settings`` are every ``--set`` value of its run (fixed, swept, derived, drawn and the
 ``seed_key``); ``run_id`` is a hash of (scenario, settings, seed), so it names the run itself.
 With ``[sensitivity] method = "sobol"`` the draws are instead SALib's Sobol' design (Saltelli's
@@ -56,8 +59,10 @@ def run_id(scenario: str, settings: dict, seed: int) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def row_seed(campaign_seed: int, sweep: str, point: int, draw: int) -> int:
-    digest = hashlib.sha256(f"{campaign_seed}/{sweep}/{point}/{draw}".encode()).digest()
+def row_seed(campaign_seed: int, sweep: str, point: int, draw: int, salt: int = 0) -> int:
+    """The 31-bit seed of a draw (``salt`` > 0: its re-derivation after a collision)."""
+    text = f"{campaign_seed}/{sweep}/{point}/{draw}" + (f"/{salt}" if salt else "")
+    digest = hashlib.sha256(text.encode()).digest()
     return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
 
 
@@ -121,8 +126,13 @@ def build(c: Campaign) -> list[Row]:
     units = _sobol_units(c) if c.sobol else None
     for sweep, j, point, point_settings in _points(c):
         n = len(units) if units is not None else c.runs
+        used: set[int] = set()
         for i in range(n):
-            seed = row_seed(c.seed, sweep, j, i)
+            seed, salt = row_seed(c.seed, sweep, j, i), 0
+            while seed in used:  # a collision (module docstring): the later row re-derives its seed
+                salt += 1
+                seed = row_seed(c.seed, sweep, j, i, salt)
+            used.add(seed)
             if units is not None:
                 drawn = {d.key: _drawn(d, d.ppf(float(units[i, k]))) for k, d in enumerate(c.dispersions)}
             else:
@@ -136,7 +146,7 @@ def build(c: Campaign) -> list[Row]:
     ids = {r.run_id for r in rows}
     if len(ids) != len(rows):
         raise UsageError(f"campaign {c.path.name}: {len(rows) - len(ids)} rows repeat another row exactly "
-                         "(a list/choice dispersion without a seed_key, or a repeated grid value)")
+                         "(a repeated grid value)")
     return rows
 
 
@@ -146,12 +156,15 @@ def check(c: Campaign, rows: list[Row]) -> set[str]:
     flight in this process. Then check that every key the campaign reads is one of them."""
     from tools import scenario as scenarios
     from tools.campaign.execute import in_process_summary, setting_text
-    from tools.campaign.faults import KEYS as FAULT_KEYS, KINDS as FAULT_KINDS
+    from tools.campaign.faults import KEYS as FAULT_KEYS, KINDS as FAULT_KINDS, outside_the_run
 
     sc = None
     for row in rows:
         try:
             sc = scenarios.load(c.scenario, {k: setting_text(v) for k, v in row.settings.items()})
+            why = outside_the_run(sc.plant)
+            if why:
+                raise UsageError(why)
         except UsageError as exc:
             raise UsageError(f"campaign {c.path.name}: row {row.index} ({row.run_id}): {exc}") from None
     # the probe: 50 ms of the first row without its faults (which change values, not keys)

@@ -57,8 +57,10 @@ def test_a_fault_row_passes_only_with_the_reaction_its_set_requires():
     assert ok["passed"] and ok["how"] == "inprocess"
     assert ok["summary"]["fault_safe_state"] == "FAILSAFE" and ok["summary"]["injected_delayed"] == 100
     late = execute.fly(row, "inprocess", {"fault_detect_ms": [0.0, 4.0]}, None, scenario_criteria=False)
-    # and hil run's automatic wire_clean (tools/run_cmd.py): the delayed frames are all the wire saw
-    assert not late["passed"] and late["criteria"] == {"fault_detect_ms": False, "wire_clean": True}
+    # and hil run's automatic wire_clean (tools/run_cmd.py): the delayed frames are all the wire saw;
+    # fault_injected: the fault happened (100 frames delayed), so the reaction was put to the test
+    assert not late["passed"] and late["criteria"] == {"fault_detect_ms": False, "wire_clean": True,
+                                                        "fault_injected": True}
 
 
 # --- the reaction read from the fsw's own mode changes (its events), not from the truth log ---
