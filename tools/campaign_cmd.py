@@ -1,7 +1,7 @@
 """``hil campaign``: Monte Carlo runs and parameter sweeps of a scenario, on Dask distributed.
 
   hil campaign CAMPAIGN.toml [--workers N | --scheduler tcp://HOST:PORT] [--out DIR]
-                             [--resume] [--dry-run] [--bus]
+                             [--resume] [--dry-run] [--bus] [--runs N] [--keep ID,... | --keep-all]
   hil campaign refly DIR RUN_ID [--out OUT]    re-fly one row with `hil run`, compare
   hil campaign report DIR                      write DIR/report.md and its PNGs again
 
@@ -9,12 +9,19 @@ The campaign file (see tools/campaign/spec.py) names a scenario, its dispersions
 the summary keys to collect and the criteria over the population. Every run is the lockstep
 run of `hil run`, by default in the worker process through the codecs (`--bus`: `hil run` with
 its two processes over localbus); fault rows too (plant_sim/faults.py is applied in process
-exactly as the plant node applies it). A row passes as `hil run` would pass it: the scenario's
-criteria, the campaign's run criteria and hil run's automatic wire_clean. `refly` compares the
-row's digests (digest_fsw, digest_plant), timeseries.csv, passed and collected keys.
-Results: DIR/results.parquet (one row per finished run, written as each finishes),
-DIR/runs/RUN_ID/ for runs that did not pass, DIR/report.md with PNGs (of the rows the file as it
-is now flies: after a --resume with an edited file the earlier version's rows are left out).
+exactly as the plant node applies it). A row passes when it completed and every one of its
+criteria holds: the scenario's own [criteria] (unless the file says scenario_criteria = false),
+the campaign's [run_criteria] with its sweep's run_criteria, hil run's automatic wire_clean,
+and for a fault row whose run criteria require a reaction, fault_injected (the fault happened).
+`refly` judges the re-flown run by those same criteria and compares the row's digests
+(digest_fsw, digest_plant), timeseries.csv, passed and collected keys.
+Results: DIR/results.parquet (one row per finished run; each is appended to
+DIR/results.journal.jsonl as it finishes, the parquet file written at the end and at bounded
+intervals), DIR/runs/RUN_ID/ for runs that did not pass and those of --keep / --keep-all,
+DIR/report.md with PNGs (of the rows the file as it is now flies: after a --resume with an
+edited file the earlier version's rows are left out). One invocation at a time per DIR (a lock
+in DIR/.campaign.lock; a second is refused naming the first's pid). --resume may be given
+DIR's own copy of the file (DIR/NAME.campaign.toml).
 Exit status: 0 every population criterion holds, 1 one does not, 2 usage error (one line),
 3 some runs got no result (--resume flies them).
 """
@@ -22,6 +29,7 @@ Exit status: 0 every population criterion holds, 1 one does not, 2 usage error (
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import sys
 import time
@@ -49,6 +57,10 @@ def register(sub) -> None:
     p.add_argument("--resume", action="store_true", help="fly only the rows DIR/results.parquet does not have")
     p.add_argument("--dry-run", action="store_true", help="list the runs and stop")
     p.add_argument("--bus", action="store_true", help="each run as `hil run` over localbus (two processes)")
+    keep = p.add_mutually_exclusive_group()
+    keep.add_argument("--keep", default="", metavar="RUN_ID,...",
+                      help="also keep these runs' artifacts (timeseries.csv, summary.json) in DIR/runs/")
+    keep.add_argument("--keep-all", action="store_true", help="keep every run's artifacts in DIR/runs/ (disk!)")
     p.set_defaults(func=run)
 
 
@@ -66,40 +78,65 @@ def run(args) -> int:
         raise UsageError(f"unexpected argument {args.rest[0]!r} after the campaign file")
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers {args.workers}: must be >= 1")
-    from tools.campaign import runlist, spec
+    from tools.campaign import results, runlist, spec
 
-    if args.out is not None and (args.out / "results.parquet").exists() and not (args.resume or args.dry_run):
+    if args.out is not None and args.out.exists() and not args.out.is_dir():
+        raise UsageError(f"--out {args.out}: is a file, not a directory")
+    if args.resume and args.out is None:
+        raise UsageError("--resume needs --out DIR: the directory of the campaign to resume")
+    if args.out is not None and results.exists(args.out) and not (args.resume or args.dry_run):
         raise UsageError(f"{args.out / 'results.parquet'} exists: add --resume to fly only its missing rows, "
                          "or choose another --out")
-    c = spec.load(Path(args.campaign))
+    path = Path(args.campaign)
+    own_copy = (args.out is not None and path.name.endswith(spec.COPY_SUFFIX) and path.exists()
+                and args.out.is_dir() and path.parent.samefile(args.out))
+    c = spec.load(path, name=path.name[: -len(spec.COPY_SUFFIX)] if own_copy else None)
     if args.runs is not None:
         if args.runs < 1 or c.sobol:
             raise UsageError(f"--runs {args.runs}: must be >= 1, and a Sobol' design has its own size")
+        if args.runs * spec.sweep_points(c.sweeps) > spec.MAX_RUNS:
+            raise UsageError(f"--runs {args.runs}: the campaign would have {args.runs * spec.sweep_points(c.sweeps):.3g} "
+                             f"runs, more than {spec.MAX_RUNS} (split it)")
         c.runs = args.runs
     rows = runlist.build(c)
+    keep = {k.strip() for k in args.keep.split(",") if k.strip()}
+    unknown = sorted(keep - {r.run_id for r in rows})
+    if unknown:
+        raise UsageError(f"--keep {unknown[0]}: not a run of {c.name} (see --dry-run)")
     runlist.check(c, rows)
     if args.dry_run:
         return _dry_run(c, rows)
     out = args.out or Path("runs") / f"campaign-{c.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    copy = out / f"{c.name}{spec.COPY_SUFFIX}"
-    if args.resume and copy.exists() and copy.read_bytes() != Path(args.campaign).read_bytes():
-        print(f"hil campaign: note: {args.campaign} differs from {copy}; rows are matched by run_id",
-              file=sys.stderr)
-    for old in out.glob("*" + spec.COPY_SUFFIX):
-        old.unlink()
     out.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(args.campaign, copy)
-    from tools.campaign import engine
+    lock = results.lock(out)
+    try:
+        return _fly(args, c, rows, out, path, own_copy, keep)
+    finally:
+        os.close(lock)
+
+
+def _fly(args, c, rows, out: Path, path: Path, own_copy: bool, keep: set) -> int:
+    """Fly the rows into ``out`` (locked), write the report; the exit status."""
+    from tools.campaign import engine, report, spec
+
+    if not own_copy:  # DIR keeps one copy of the campaign file, the input's (never the input deleted)
+        copy = out / f"{c.name}{spec.COPY_SUFFIX}"
+        if args.resume and copy.exists() and copy.read_bytes() != path.read_bytes():
+            print(f"hil campaign: note: {path} differs from {copy}; rows are matched by run_id", file=sys.stderr)
+        for old in out.glob("*" + spec.COPY_SUFFIX):
+            old.unlink()
+        tmp = copy.with_name(copy.name + ".tmp")
+        shutil.copyfile(path, tmp)
+        os.replace(tmp, copy)
     outcome = engine.run(c, rows, out, workers=args.workers, scheduler=args.scheduler,
-                         mode="bus" if args.bus else "inprocess")
+                         mode="bus" if args.bus else "inprocess", keep=keep, keep_all=args.keep_all)
     print(f"hil campaign {c.name}: {outcome.finished} runs flown in {outcome.wall_s:.1f} s "
           f"({outcome.runs_per_s:.2f} runs/s on {outcome.workers} workers), {outcome.skipped} already done, "
           f"{len(outcome.lost)} lost", flush=True)
-    from tools.campaign import report
     report.write_meta(out, outcome)
     ok = _report(out)
     if outcome.lost:
-        print(f"hil campaign: {len(outcome.lost)} runs got no result; `hil campaign {args.campaign} --out {out} "
+        print(f"hil campaign: {len(outcome.lost)} runs got no result; `hil campaign {path} --out {out} "
               "--resume` flies them", file=sys.stderr)
         return EXIT_LOST
     return ok
@@ -115,9 +152,9 @@ def _dry_run(c, rows) -> int:
 
 def _report(out: Path) -> int:
     """Write the report of ``out``; 0 when every population criterion holds, else 1."""
-    from tools.campaign import report, spec
+    from tools.campaign import report, results, spec
 
-    if not (out / "results.parquet").exists():
+    if not results.exists(out):
         raise UsageError(f"{out}: no campaign results there (no results.parquet)")
     c = spec.load_from_dir(out)
     verdicts = report.write(c, out)

@@ -4,7 +4,12 @@ A criterion is one line ``STAT(KEY) OP NUMBER``, e.g. ``fraction(pass) >= 0.997`
 ``p99(max_nose_wheel_deviation_m) <= 3.05``. STAT is ``fraction`` (of runs where a boolean
 key is true; ``pass`` is the run's verdict), ``mean``, ``median``, ``std``, ``min``, ``max`` or
 ``pNN`` (the NN-th percentile, linear interpolation between order statistics, numpy's
-default). Runs where the key is missing (None, NaN) are left out of a statistic and counted.
+default), or ``wilson_lo`` (of a boolean key: the lower end of the 95 % Wilson interval of its
+fraction, e.g. ``wilson_lo(pass) >= 0.997`` holds only when the runs show, at 95 %, a pass
+rate of at least 0.997; ``fraction(pass) >= 0.997`` judges the point estimate). Runs where the
+key is missing (None, NaN) are left out of a statistic and counted. A criterion no population
+can meet or fail (a limit that is not finite, a fraction outside [0, 1], ``fraction(k) >= 0``...)
+is refused.
 """
 
 from __future__ import annotations
@@ -18,8 +23,12 @@ import numpy as np
 from scipy import stats as sps
 
 _OPS = {">=": operator.ge, "<=": operator.le, ">": operator.gt, "<": operator.lt, "==": operator.eq}
-_FORM = re.compile(r"^\s*(fraction|mean|median|std|min|max|p\d+(?:\.\d+)?)\s*\(\s*([A-Za-z_][\w.]*)\s*\)"
+_FORM = re.compile(r"^\s*(fraction|wilson_lo|mean|median|std|min|max|p\d+(?:\.\d+)?)\s*\(\s*([A-Za-z_][\w.]*)\s*\)"
                    r"\s*(>=|<=|==|>|<)\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*$")
+
+
+#: statistics of a boolean key, within [0, 1]
+FRACTIONS = ("fraction", "wilson_lo")
 
 
 @dataclass(frozen=True)
@@ -40,6 +49,8 @@ class Criterion:
             return None, missing
         if self.stat == "fraction":
             return float(np.mean([bool(x) for x in vals])), missing
+        if self.stat == "wilson_lo":
+            return wilson_interval(sum(bool(x) for x in vals), len(vals))[0], missing
         a = np.asarray(vals, dtype=float)
         if self.stat.startswith("p"):
             return float(np.percentile(a, float(self.stat[1:]))), missing
@@ -59,7 +70,15 @@ def parse(text: str) -> Criterion:
     stat, key, op, limit = m.groups()
     if stat.startswith("p") and not 0.0 <= float(stat[1:]) <= 100.0:
         raise ValueError(f"population criterion {text!r}: percentile must be within 0..100")
-    return Criterion(str(text).strip(), stat, key, op, float(limit))
+    value = float(limit)
+    if not math.isfinite(value):
+        raise ValueError(f"population criterion {text!r}: the limit {limit} is not a finite number")
+    if stat in FRACTIONS:  # within [0, 1]: the verdict at 0, at 1 and at the limit says it all
+        verdicts = {_OPS[op](x, value) for x in (0.0, 1.0, min(max(value, 0.0), 1.0))}
+        if len(verdicts) == 1:
+            raise ValueError(f"population criterion {text!r}: a {stat} is within [0, 1], so this can never "
+                             f"{'fail' if verdicts.pop() else 'hold'}")
+    return Criterion(str(text).strip(), stat, key, op, value)
 
 
 def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:

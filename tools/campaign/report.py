@@ -71,7 +71,7 @@ def _numeric_keys(c: Campaign, rows: list[dict]) -> list[str]:
 
 
 def _limits(c: Campaign, key: str) -> list[tuple[str, float]]:
-    out = [(cr.text, cr.limit) for cr in c.criteria if cr.key == key and cr.stat != "fraction"]
+    out = [(cr.text, cr.limit) for cr in c.criteria if cr.key == key and cr.stat not in population.FRACTIONS]
     want = c.run_criteria.get(key)
     if isinstance(want, list) and len(want) == 2:
         out += [(f"run criterion {key} >= {want[0]:g}", want[0]), (f"run criterion {key} <= {want[1]:g}", want[1])]
@@ -203,8 +203,10 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
     lines += ["## Cost", "", f"Run wall time: mean {np.mean(walls) if walls else 0:.3f} s, max "
               f"{max(walls) if walls else 0:.3f} s per run; how: "
               + ", ".join(f"{h} {sum(1 for r in rows if r['how'] == h)}" for h in sorted({r["how"] for r in rows}))
-              + (f". Last invocation: {meta['finished']} runs in {meta['wall_s']:.1f} s on {meta['workers']} "
-                 f"workers = {meta['runs_per_s']:.3f} runs/s." if meta else "."), ""]
+              + (f". Last invocation that flew runs: {meta['finished']} runs in {meta['wall_s']:.1f} s on "
+                 f"{meta['workers']} workers = {meta['runs_per_s']:.3f} runs/s" if meta else "")
+              + (f"; the whole campaign: {meta['total_finished']} runs in {meta['total_wall_s']:.1f} s over "
+                 f"{meta['flights']} invocations" if meta and "flights" in meta else "") + ".", ""]
     maps = [m for m in (_map(c, s, rows, out) for s in c.sweeps) if m]
     if maps:
         lines += ["## Maps", ""] + [f"![{m}]({m})" for m in maps] + [""]
@@ -230,7 +232,7 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
 
 
 def _worst(c: Campaign, rows: list[dict], out: Path) -> list[str]:
-    order_keys = [(cr.key, cr.op) for cr in c.criteria if cr.key != "pass" and cr.stat != "fraction"]
+    order_keys = [(cr.key, cr.op) for cr in c.criteria if cr.key != "pass" and cr.stat not in population.FRACTIONS]
 
     def badness(r):
         score = [0 if r["passed"] else 1]
@@ -288,8 +290,17 @@ def _read_meta(out: Path) -> dict | None:
 
 
 def write_meta(out: Path, outcome) -> None:
-    """Record the last invocation's throughput beside the table (for the report)."""
+    """Record the throughput beside the table (for the report): the last invocation that flew
+    runs (one that flew none, a --resume of a finished campaign, keeps the record as it is) and
+    the totals over every such invocation (``total_finished``, ``total_wall_s``, ``flights``)."""
+    prev = _read_meta(out)
+    if prev is not None and outcome.finished == 0 and not outcome.lost:
+        return
+    prev = prev or {}
     (out / "campaign_run.json").write_text(json.dumps({
         "finished": outcome.finished, "skipped": outcome.skipped, "lost": len(outcome.lost),
         "wall_s": round(outcome.wall_s, 3), "workers": outcome.workers,
-        "runs_per_s": round(outcome.runs_per_s, 4)}, indent=1))
+        "runs_per_s": round(outcome.runs_per_s, 4),
+        "total_finished": prev.get("total_finished", prev.get("finished", 0)) + outcome.finished,
+        "total_wall_s": round(prev.get("total_wall_s", prev.get("wall_s", 0.0)) + outcome.wall_s, 3),
+        "flights": prev.get("flights", 1 if prev else 0) + 1}, indent=1))

@@ -21,6 +21,7 @@ finished run.
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import time
@@ -28,6 +29,8 @@ from pathlib import Path
 
 import pyarrow as pa
 import pyarrow.parquet as pq
+
+from tools.errors import UsageError
 
 FIXED = (("run_id", pa.string()), ("index", pa.int64()), ("scenario", pa.string()), ("sweep", pa.string()),
          ("settings_json", pa.string()), ("seed", pa.int64()), ("passed", pa.bool_()), ("class", pa.string()),
@@ -173,3 +176,23 @@ def exists(out: Path) -> bool:
     """Whether ``out`` holds a results table (its parquet file or its journal)."""
     table = Path(out) / "results.parquet"
     return table.exists() or journal_path(table).exists()
+
+
+LOCK = ".campaign.lock"
+
+
+def lock(out: Path) -> int:
+    """The fd of an exclusive ``flock`` on ``out/.campaign.lock`` (this process's pid written in
+    it), held until it is closed or the process ends (a killed campaign releases it); a
+    UsageError (one line, naming the holder's pid) when another invocation holds it."""
+    fd = os.open(Path(out) / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        pid = os.read(fd, 32).decode(errors="replace").strip()
+        os.close(fd)
+        raise UsageError(f"{out}: another hil campaign{f' (pid {pid})' if pid else ''} is flying into it; "
+                         "wait for it to end, or stop it, then --resume") from None
+    os.ftruncate(fd, 0)
+    os.write(fd, str(os.getpid()).encode())
+    return fd

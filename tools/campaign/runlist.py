@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tools.campaign import expr
+from tools.campaign.population import FRACTIONS
 from tools.campaign.spec import POPULATION_KEYS, Campaign
 from tools.errors import UsageError
 
@@ -202,7 +203,7 @@ def _check_kinds(c: Campaign, kinds: dict) -> None:
     a bool, [lo, hi] or a number on a number, a text on a text. A UsageError (one line) else."""
     for cr in c.criteria:
         have = kinds.get(cr.key)
-        need = "bool" if cr.stat == "fraction" else "number"
+        need = "bool" if cr.stat in FRACTIONS else "number"
         if have is not None and have != need:
             raise UsageError(f"campaign {c.path.name}: criteria {cr.text!r}: {cr.key!r} is a {have} key; "
                              f"{cr.stat}() needs a {need} one")

@@ -265,6 +265,11 @@ def _sweep(i: int, raw, campaign_fixed: dict) -> Sweep:
     return Sweep(name, axes, fixed, derive, boundaries, dict(run_criteria))
 
 
+def sweep_points(sweeps: list[Sweep]) -> int:
+    """Points of every sweep together (1 without sweeps: the campaign's one point)."""
+    return sum(math.prod(len(v) for v in s.axes.values()) for s in sweeps) if sweeps else 1
+
+
 def _check_run_criteria(where: str, table: dict) -> None:
     """The form of run criteria (their type against the key's: :func:`tools.campaign.runlist.check`)."""
     for key, want in table.items():
@@ -316,7 +321,7 @@ def _parse(path: Path, data: dict) -> Campaign:
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:  # rows, their run criteria, maps and the fault table are matched by sweep name
         raise ValueError(f"two [[sweep]] tables are named {twice[0]!r}: give each sweep its own name")
-    total = sum(math.prod(len(v) for v in s.axes.values()) for s in sweeps) * runs if sweeps else runs
+    total = sweep_points(sweeps) * runs
     if total > MAX_RUNS:
         raise ValueError(f"the campaign has {total:.3g} runs, more than {MAX_RUNS} (split it, or "
                          f"fly fewer points: a week of runs on a large cluster)")

@@ -13,11 +13,19 @@ roll-rate signal (fresh and intact: not detected by design) give ``max(fault_det
 
 Either such a criterion is refused when the campaign is checked (one line), or over these two
 runs it does not hold (an undetected fault has no finite latency). Fails on 440f690: it holds.
+
+Adjusted by fix 11d (the lead's brief chose the other way): an undetected fault has *no* latency,
+a missing value (None, null in results.parquet), so a latency statistic is judged on the runs
+that have one and says how many have none (the report's "runs without a value" column): here
+max = 5 ms over 1 run, 1 run without a value. Whether every fault is detected is a criterion of
+its own, ``fraction(fault_detected) >= 1`` is refused as one that can never fail, so
+``fraction(fault_detected) == 1``: it does not hold here (1 of 2). Fails on 440f690: the stuck
+run's latency is -1, entered as a value (0 runs without a value, and min = -1).
 """
 
 from __future__ import annotations
 
-from tools.campaign import execute, report, runlist, spec
+from tools.campaign import execute, population, report, runlist, spec
 from tools.errors import UsageError
 
 FILE = """
@@ -51,6 +59,11 @@ def test_an_undetected_fault_does_not_meet_a_detection_latency_criterion(tmp_pat
     silence, stuck = flown
     assert silence["fault_detected"] and silence["fault_detect_ms"] == 5.0   # the 5 ms deadline
     assert not stuck["fault_detected"]                                      # by design (README)
-    table = [{"passed": True, "fault_detect_ms": s["fault_detect_ms"]} for s in flown]
+    assert stuck["fault_detect_ms"] is None                                 # no latency: missing
+    table = [{"passed": True, "fault_detect_ms": s["fault_detect_ms"], "fault_detected": s["fault_detected"]}
+             for s in flown]
     ((value, holds, missing),) = report._evaluate(c, table).values()
-    assert not holds, (value, missing)
+    assert (value, missing) == (5.0, 1)              # over the detected run only, the other counted
+    c.criteria = [population.parse("min(fault_detect_ms) >= 0"), population.parse("fraction(fault_detected) == 1")]
+    (low, _, _), (_, every, _) = report._evaluate(c, table).values()
+    assert low == 5.0 and not every                  # no -1 latency; and 1 of 2 detected
