@@ -1,6 +1,7 @@
 """Campaign throughput on this machine: runs/s for 1 and 2 Dask workers, and the engine's cost.
 
-    python bench/bench_campaign.py [--runs N] [--bus]
+    python bench/bench_campaign.py [--runs N] [--bus] [--bare]
+    python bench/bench_campaign.py --append [ROWS ...]
 
 Each run is a 10 s seed 000 run (rv_roll_const_q, q' = 60e3 lb/ft^2), flown in process (with
 ``--bus``: ``hil run`` over localbus, two processes per run). For each worker count a
@@ -14,6 +15,12 @@ append path) on 1 worker, against the mean wall time of a 10 s run.
 task (:func:`tools.campaign.execute.fly`) in 1 and then 2 plain processes (no Dask, no
 scheduler, no table), started together after a warm-up row each; its ratio is what any engine could reach here, so the engine's own share of a
 shortfall is (engine ratio) / (bare ratio).
+
+``--append``: the cost of recording one finished run in a table of 1e3, 5e3 and 2e4 rows (rows
+of the roll-out dispersion's shape, ``tests/tools/campaign/test_review11d_table_append_cost.py``):
+the journal append of :class:`tools.campaign.results.ResultTable` (mean of 200), and a rewrite of
+``results.parquet`` with every row (what each append cost before the journal; now the cost of
+one compaction, at most every 60 s and at most 5 % of the time).
 """
 
 from __future__ import annotations
@@ -85,6 +92,31 @@ def _bare_rate(tmp: Path, processes: int, runs: int) -> float:
     return processes * runs / (max(ends) - t0)
 
 
+def _append_costs(sizes: list[int]) -> None:
+    from tests.tools.campaign.test_review11d_table_append_cost import _record
+    from tools.campaign.results import ResultTable
+
+    with tempfile.TemporaryDirectory() as tmp_text:
+        warm = ResultTable(Path(tmp_text) / "warm.parquet")  # pyarrow's first write costs ~1 s more
+        warm.rows.append(_record(0))
+        warm.write()
+        for n in sizes:
+            table = ResultTable(Path(tmp_text) / f"t{n}" / "results.parquet")
+            table.path.parent.mkdir()
+            table.rows += [_record(i) for i in range(n)]
+            table.done.update(r["run_id"] for r in table.rows)
+            t0 = time.perf_counter()
+            table.write()
+            rewrite = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            for i in range(n, n + 200):
+                table.append(_record(i))
+            append = (time.perf_counter() - t0) / 200
+            table.close()
+            print(f"{n:>6} rows: journal append {append * 1e6:.0f} us a row; rewrite of results.parquet "
+                  f"{rewrite * 1e3:.1f} ms (each append before the journal)", flush=True)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=20,
@@ -93,7 +125,12 @@ def main() -> int:
     ap.add_argument("--bus", action="store_true", help="runs as hil run over localbus instead of in process")
     ap.add_argument("--bare", action="store_true",
                     help="first measure 1 and 2 plain processes (no Dask) flying the same runs: the machine's ceiling")
+    ap.add_argument("--append", type=int, nargs="*", default=None, metavar="ROWS",
+                    help="only measure the cost of recording a run at these table sizes (default 1000 5000 20000)")
     args = ap.parse_args()
+    if args.append is not None:
+        _append_costs(args.append or [1000, 5000, 20000])
+        return 0
     mode = "bus" if args.bus else "inprocess"
     if args.bare:
         with tempfile.TemporaryDirectory() as tmp_text:

@@ -5,7 +5,9 @@ localbus, plots on, MAVLink off); the new run's ``digest_fsw`` and ``digest_plan
 and tick each side saw, the plant's float64 state: :mod:`interfaces.can.digest`) are compared
 with the row's, its ``timeseries.csv`` byte for byte (by its SHA-256), its verdict with the row's
 ``passed`` (judged as the campaign judges a row: :func:`tools.campaign.execute.judge`, with the
-campaign's run criteria from the copy of its file in DIR), and every collected key of the row
+campaign's run criteria from the copy of its file in DIR; the output says by which criteria, and
+that ``hil run``'s own printed verdict is by the scenario's criteria when the campaign does not
+use them), and every collected key of the row
 with the new ``summary.json`` (plus the fault keys the campaign adds,
 :func:`tools.campaign.execute.fault_keys`).
 Exit status 0 when both match, 1 otherwise (2 for an unknown directory or run id).
@@ -31,6 +33,14 @@ def _same(a, b) -> bool:
             return a is b
         return float(a) == float(b) or (math.isnan(float(a)) and math.isnan(float(b)))
     return a == b
+
+
+def _judged_by(c, sweep: str) -> str:
+    """What a row of sweep ``sweep`` of campaign ``c`` is judged by, in words."""
+    parts = (["the scenario's [criteria]"] if c.scenario_criteria else []) + ["the campaign's [run_criteria]"]
+    if sweep:
+        parts.append(f"sweep {sweep}'s run_criteria")
+    return ", ".join(parts) + ", wire_clean (and fault_injected for a fault row that requires a reaction)"
 
 
 def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
@@ -66,6 +76,9 @@ def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
     for key in ("digest_plant", "digest_fsw"):
         if row.get(key) != summary.get(key):
             diffs.insert(0, f"{key}: row {row.get(key)}, re-flown {summary.get(key)}")
+    print(f"refly {run_id}: judged as the campaign judges its rows: {_judged_by(c, row['sweep'])}"
+          + ("" if c.scenario_criteria else "; the verdict `hil run` printed above is by the scenario's own "
+             "[criteria], which this campaign does not use (scenario_criteria = false)"))
     if diffs:
         print(f"refly {run_id}: DIFFERS from the row ({len(diffs)}):")
         for d in diffs:

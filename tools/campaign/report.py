@@ -182,10 +182,12 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
              f"Scenario `{c.scenario}`, {n} runs in the table.", "", *note,
              "## Pass fraction", "",
              f"{k} of {n} runs passed: **{k / n if n else 0:.4f}**; 95 % interval Wilson [{wl:.4f}, {wh:.4f}], "
-             f"Clopper-Pearson [{cl:.4f}, {ch:.4f}].", ""]
+             f"Clopper-Pearson [{cl:.4f}, {ch:.4f}]. A criterion `fraction(pass) >= X` judges the point "
+             f"estimate, not the interval (`wilson_lo(pass) >= X` judges the interval's lower end).", ""]
     if c.criteria:
         lines += ["## Population criteria", "", "A run without a value for the key (it failed before it had "
-                  "one) is left out of the statistic and counted here.", "",
+                  "one; `fault_detect_ms` of a fault nothing detected, `fault_recover_ms` of a run not back by "
+                  "its end) is left out of the statistic and counted here.", "",
                   "| criterion | value | holds | runs without a value |", "|---|---|---|---|"]
         lines += [f"| `{t}` | {'-' if val is None else f'{val:.6g}'} | {'yes' if ok else '**no**'} | "
                   f"{missing} of {n} |" for t, (val, ok, missing) in v.items()]
@@ -260,7 +262,7 @@ def _sensitivity(c: Campaign, rows: list[dict], keys: list[str]) -> list[str]:
         return []
     lines = ["## Sensitivity", "", "Spearman rank correlation of each collected key with each dispersed setting "
              "x or its distance from its median abs(x - median) (the larger; |rho| ranked; p the two-sided "
-             "p-value of rho = 0).", "",
+             "p-value of rho = 0 of the form shown, doubled (Bonferroni) for having chosen it of two).", "",
              "| collected key | rank | setting | of | rho | p | runs |", "|---|---|---|---|---|---|---|"]
     rank, last = 0, None
     for e in sensitivity.spearman(rows, inputs, keys):

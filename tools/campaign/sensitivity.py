@@ -5,7 +5,9 @@ it is computed over the runs that have both values, of the setting itself and of
 from its median, ``abs(x - median)``, and the larger of the two is ranked: an effect even in the
 setting (a touchdown crab to either side) has a signed rho near 0 and would be ranked last
 (the roll-out dispersion campaign: signed rho -0.11, ``abs(x - median)`` +0.81, for the touchdown
-heading against the nose-wheel excursion). A dispersed setting with text values (a ``choice``
+heading against the nose-wheel excursion). Choosing the larger of two correlations makes the
+chosen one's own p-value too small (two tries at a small p), so the p reported is Bonferroni's
+for the two: min(1, 2 p) of the form chosen whenever both were computed. A dispersed setting with text values (a ``choice``
 of strings) has no order and is not ranked (the report names it). Sobol' first-order (S1) and total (ST)
 indices (SALib, Saltelli/Jansen estimators) need the campaign sampled for them
 (``[sensitivity] method = "sobol"``: the rows are SALib's design, in its order) and every run of
@@ -27,9 +29,10 @@ def _numeric(values: list) -> np.ndarray | None:
 
 
 def spearman(rows: list[dict], inputs: list[str], outputs: list[str]) -> list[dict]:
-    """One entry per (output, input) with rho, its p-value, the number of runs used and the
-    form it is of (``x`` or ``abs(x - median)``, whichever has the larger |rho|), sorted by output
-    and then by |rho| descending."""
+    """One entry per (output, input) with rho, its p-value (of rho = 0, two-sided; corrected for
+    the choice of form, module docstring), the number of runs used and the form it is of (``x``
+    or ``abs(x - median)``, whichever has the larger |rho|), sorted by output and then by |rho|
+    descending."""
     out = []
     for key in outputs:
         y = _numeric([r.get(key) for r in rows])
@@ -50,6 +53,7 @@ def spearman(rows: list[dict], inputs: list[str], outputs: list[str]) -> list[di
                 rho_even, p_even = sps.spearmanr(even, y[ok])
                 if abs(rho_even) > abs(rho):
                     rho, p, form = rho_even, p_even, "abs(x - median)"
+                p = min(1.0, 2.0 * p)   # the better of two forms: Bonferroni for the choice
             out.append({"output": key, "input": name, "rho": float(rho), "p": float(p), "n": int(ok.sum()),
                         "form": form})
     out.sort(key=lambda e: (e["output"], -abs(e["rho"])))
