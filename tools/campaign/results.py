@@ -84,7 +84,7 @@ def _journal_rows(journal: Path) -> list[dict]:
         except ValueError:
             continue
         if isinstance(rec, dict) and "run_id" in rec:
-            out.append(rec)
+            out.append({**dict.fromkeys(n for n, _ in FIXED), **rec})  # every fixed column, as in the parquet
     return out
 
 

@@ -78,24 +78,47 @@ def expected_ids(campaign_file) -> list[str]:
     return [line.split()[0] for line in out.splitlines()[2:]]
 
 
+BUSY_CPU_PERCENT = 20.0
+"""[C] chosen: a worker flying a run uses a core (~100 %, 30-60 % on the loaded machine); an idle
+one waiting for a task ~0-2 %."""
+
+
+def _listening_ports(p: psutil.Process) -> set[int]:
+    return {c.laddr.port for c in p.net_connections(kind="tcp") if c.status == psutil.CONN_LISTEN}
+
+
 @pytest.fixture(scope="module")
 def killed_worker_run(campaign_file, tmp_path_factory):
-    """The campaign with one worker process SIGKILLed while it flies."""
+    """The campaign with one worker process SIGKILLed while it flies a run (its CPU busy at the
+    kill); with the worker's listening ports (its address in the rows' ``worker``) and the run
+    ids in the table just after the kill."""
     out = tmp_path_factory.mktemp("killed_worker")
     proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(out))
     _wait_rows(out, 2, proc)
     victim = _workers(proc.pid)[0]
+    ports = _listening_ports(victim)
+    t0 = time.monotonic()
+    while (busy := victim.cpu_percent(interval=0.2)) < BUSY_CPU_PERCENT and time.monotonic() - t0 < 20:
+        pass
     victim.send_signal(signal.SIGKILL)
+    before = {r["run_id"] for r in _rows(out)}
     stdout, stderr = proc.communicate(timeout=120)
-    return out, proc.returncode, stdout, stderr, victim.pid
+    return out, proc.returncode, stdout, stderr, victim.pid, {"busy": busy, "ports": ports, "before": before}
 
 
 def test_killed_worker_loses_no_run_and_repeats_none(killed_worker_run, expected_ids):
-    out, rc, stdout, stderr, victim = killed_worker_run
+    out, rc, stdout, stderr, victim, seen = killed_worker_run
     assert rc == 0, stderr
-    ids = [r["run_id"] for r in _rows(out)]
-    assert sorted(ids) == sorted(expected_ids)       # every row, each once: the lost task was retried
+    rows = _rows(out)
+    ids = [r["run_id"] for r in rows]
+    assert sorted(ids) == sorted(expected_ids)       # every row, each once
     assert not psutil.pid_exists(victim) or psutil.Process(victim).status() == psutil.STATUS_ZOMBIE
+    # the victim was flying a run when it was killed (its CPU busy), and that run's row came
+    # from the other worker: every row the victim finished was in the table before the kill,
+    # and rows came in after it, so the task it held was given to the survivor and flown again
+    assert seen["busy"] >= BUSY_CPU_PERCENT, seen
+    by_victim = {r["run_id"] for r in rows if int(r["worker"].rsplit(":", 1)[1]) in seen["ports"]}
+    assert by_victim <= seen["before"] and len(seen["before"]) < len(ids), (by_victim, seen)
 
 
 def test_failed_runs_keep_artifacts_and_passed_runs_do_not(killed_worker_run):

@@ -37,10 +37,10 @@ def test_rows_of_a_campaign_killed_between_two_compactions_are_kept(tmp_path):
     # a writer killed by SIGKILL after two appends and before any parquet write: both rows are
     # read back (journal), a torn last line is skipped, and closing the table compacts it
     path = tmp_path / "results.parquet"
-    code = ("import os, sys; from tests.tools.campaign.test_fix11d import _record; "
-            "from tools.campaign.results import ResultTable; t = ResultTable(sys.argv[1]); "
-            "t.append(_record('a', 0)); t.append(_record('b', 1)); os.kill(os.getpid(), 9)")
-    proc = subprocess.run([sys.executable, "-c", code, str(path)], cwd=ROOT)
+    code = ("import json, os, sys; from tools.campaign.results import ResultTable; t = ResultTable(sys.argv[1]); "
+            "[t.append(json.loads(r)) for r in sys.argv[2:]]; os.kill(os.getpid(), 9)")
+    proc = subprocess.run([sys.executable, "-c", code, str(path), json.dumps(_record("a", 0)),
+                           json.dumps(_record("b", 1))], cwd=ROOT)
     assert proc.returncode == -9 and not path.exists()
     with open(results.journal_path(path), "a") as fh:
         fh.write('{"run_id": "c", "ind')          # a line cut by the kill
