@@ -78,32 +78,39 @@ def expected_ids(campaign_file) -> list[str]:
     return [line.split()[0] for line in out.splitlines()[2:]]
 
 
-BUSY_CPU_PERCENT = 20.0
-"""[C] chosen: a worker flying a run uses a core (~100 %, 30-60 % on the loaded machine); an idle
-one waiting for a task ~0-2 %."""
-
-
-def _listening_ports(p: psutil.Process) -> set[int]:
-    return {c.laddr.port for c in p.net_connections(kind="tcp") if c.status == psutil.CONN_LISTEN}
+def _executing(dask_worker) -> list[str]:
+    """The keys a Dask worker is running now (run on the worker by ``Client.run``)."""
+    return [str(ts.key) for ts in dask_worker.state.executing]
 
 
 @pytest.fixture(scope="module")
 def killed_worker_run(campaign_file, tmp_path_factory):
-    """The campaign with one worker process SIGKILLed while it flies a run (its CPU busy at the
-    kill); with the worker's listening ports (its address in the rows' ``worker``) and the run
-    ids in the table just after the kill."""
+    """The campaign, on a 2-worker cluster the test holds (``--scheduler``), with one worker
+    process SIGKILLed while it runs a row (asked of the worker itself, ``Client.run``); with the
+    victim's address and the key of the run it was flying."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
     out = tmp_path_factory.mktemp("killed_worker")
-    proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(out))
-    _wait_rows(out, 2, proc)
-    victim = _workers(proc.pid)[0]
-    ports = _listening_ports(victim)
-    t0 = time.monotonic()
-    while (busy := victim.cpu_percent(interval=0.2)) < BUSY_CPU_PERCENT and time.monotonic() - t0 < 20:
-        pass
-    victim.send_signal(signal.SIGKILL)
-    before = {r["run_id"] for r in _rows(out)}
-    stdout, stderr = proc.communicate(timeout=120)
-    return out, proc.returncode, stdout, stderr, victim.pid, {"busy": busy, "ports": ports, "before": before}
+    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                      scheduler_kwargs={"dashboard": False}, silence_logs=logging.CRITICAL) as cluster, \
+            Client(cluster) as client:
+        proc = _hil("campaign", str(campaign_file), "--scheduler", cluster.scheduler_address, "--out", str(out))
+        _wait_rows(out, 1, proc)
+        t0 = time.monotonic()
+        while True:
+            running = {a: keys for a, keys in client.run(_executing).items() if keys}
+            if running:
+                break
+            assert proc.poll() is None and time.monotonic() - t0 < 60, proc.communicate()
+            time.sleep(0.01)
+        address, keys = next(iter(running.items()))
+        nanny = next(n for n in cluster.workers.values() if n.worker_address == address)
+        victim = nanny.process.pid
+        os.kill(victim, signal.SIGKILL)
+        stdout, stderr = proc.communicate(timeout=120)
+    return out, proc.returncode, stdout, stderr, victim, {"address": address, "running": keys}
 
 
 def test_killed_worker_loses_no_run_and_repeats_none(killed_worker_run, expected_ids):
@@ -113,12 +120,11 @@ def test_killed_worker_loses_no_run_and_repeats_none(killed_worker_run, expected
     ids = [r["run_id"] for r in rows]
     assert sorted(ids) == sorted(expected_ids)       # every row, each once
     assert not psutil.pid_exists(victim) or psutil.Process(victim).status() == psutil.STATUS_ZOMBIE
-    # the victim was flying a run when it was killed (its CPU busy), and that run's row came
-    # from the other worker: every row the victim finished was in the table before the kill,
-    # and rows came in after it, so the task it held was given to the survivor and flown again
-    assert seen["busy"] >= BUSY_CPU_PERCENT, seen
-    by_victim = {r["run_id"] for r in rows if int(r["worker"].rsplit(":", 1)[1]) in seen["ports"]}
-    assert by_victim <= seen["before"] and len(seen["before"]) < len(ids), (by_victim, seen)
+    # the victim was running a row when it was killed; that row came in all the same, flown again
+    # by another worker process (the survivor, or the one the nanny started in the victim's place)
+    flying = {k.removeprefix("run-") for k in seen["running"]}
+    assert flying and flying <= set(ids), seen
+    assert not any(r["worker"].endswith("@" + seen["address"]) for r in rows if r["run_id"] in flying), seen
 
 
 def test_failed_runs_keep_artifacts_and_passed_runs_do_not(killed_worker_run):
