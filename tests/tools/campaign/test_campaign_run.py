@@ -164,6 +164,7 @@ def test_resume_after_killed_campaign_flies_only_the_missing_rows(tmp_path):
     # a longer campaign than the module's (8 runs of 2 s finish, in process on a quiet machine,
     # before the interrupt lands): 40 runs, killed after 3 rows
     n_runs = 40
+    others = {p.pid for p in psutil.Process(os.getpid()).children(recursive=True)}  # e.g. multiprocessing's
     campaign_file = tmp_path / "long.toml"
     campaign_file.write_text(CAMPAIGN.replace(f"runs = {RUNS}", f"runs = {n_runs}"))
     out = tmp_path / "out"
@@ -192,7 +193,7 @@ def test_resume_after_killed_campaign_flies_only_the_missing_rows(tmp_path):
         if r["run_id"] in first:
             assert r == first[r["run_id"]]
     assert not any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE
-                   for p in psutil.Process(os.getpid()).children(recursive=True))
+                   for p in psutil.Process(os.getpid()).children(recursive=True) if p.pid not in others)
 
 
 def test_bus_rows_on_an_existing_scheduler_equal_in_process_rows(campaign_file, killed_worker_run, tmp_path):
@@ -213,3 +214,33 @@ def test_bus_rows_on_an_existing_scheduler_equal_in_process_rows(campaign_file, 
     twin = in_process[bus[0]["run_id"]]                # same run id, same truth log bytes, same figures
     assert bus[0]["timeseries_sha256"] == twin["timeseries_sha256"]
     assert bus[0]["total_impulse_lbf_s"] == twin["total_impulse_lbf_s"]
+
+
+def test_a_client_killed_by_sigkill_loses_no_finished_row_and_leaves_no_worker(tmp_path):
+    # SIGKILL of `hil campaign` itself (no handler runs; results.parquet never written): the
+    # journal keeps every finished row, its workers end with it, the lock on DIR goes with the
+    # process, and --resume flies only what is missing (here the first rows, by --runs)
+    campaign_file = tmp_path / "long.toml"
+    campaign_file.write_text(CAMPAIGN.replace(f"runs = {RUNS}", "runs = 200").replace("= 2.0 }", "= 0.3 }"))
+    out = tmp_path / "out"
+    proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(out))
+    _wait_rows(out, 3, proc)
+    workers = _workers(proc.pid)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=30)
+    first = {r["run_id"]: r for r in _rows(out)}
+    assert len(first) >= 3 and not (out / "results.parquet").exists()   # the journal's rows only
+    _, alive = psutil.wait_procs(workers, timeout=30)
+    assert not [p for p in alive if p.status() != psutil.STATUS_ZOMBIE], alive
+    n = len(first) + 2
+    listed = _hil("campaign", str(campaign_file), "--dry-run", "--runs", str(n))
+    text, _ = listed.communicate(timeout=60)
+    wanted = {line.split()[0] for line in text.splitlines()[2:]}
+    resumed = _hil("campaign", str(campaign_file), "--workers", "1", "--out", str(out), "--resume", "--runs", str(n))
+    stdout, stderr = resumed.communicate(timeout=120)
+    assert resumed.returncode in (0, 1), stderr         # the lock died with the killed client
+    missing = wanted - set(first)
+    assert f"{len(missing)} runs flown" in stdout and f"{n - len(missing)} already done" in stdout, stdout
+    rows = {r["run_id"]: r for r in _rows(out)}
+    assert set(rows) == set(first) | wanted and (out / "results.parquet").exists()
+    assert all(rows[k] == first[k] for k in first)      # the journal's rows, untouched
