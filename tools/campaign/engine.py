@@ -48,29 +48,36 @@ class Outcome:
         return self.finished / self.wall_s if self.wall_s > 0 else 0.0
 
 
-def classify(c: Campaign, summary: dict) -> str:
+def classify(c: Campaign, summary: dict, errors: list[str] | None = None) -> str:
     """The name of the first ``[classify]`` rule that holds for ``summary`` ('' when none); a
     rule that cannot be evaluated for this run (a key it lacks or has no value for, a division by
-    zero, an overflow) does not hold for it."""
+    zero, an overflow) does not hold for it, and a rule whose arithmetic failed is named in
+    ``errors`` (when given: the row's ``class_errors``)."""
     for name, _, tree in c.classify:
         try:
             if expr.evaluate(tree, summary):
                 return name
-        except (KeyError, TypeError, ArithmeticError, ValueError):
-            continue  # a key the run lacks, values of other types, 1/0 or an overflow: not this class
+        except (KeyError, TypeError):
+            continue  # a key the run lacks, values of other types: not this class
+        except (ArithmeticError, ValueError) as exc:
+            if errors is not None:
+                errors.append(f"{name}: {type(exc).__name__}")
     return ""
 
 
 def record(c: Campaign, row: Row, result: dict, varied: list[str]) -> dict:
     """The table row of a finished run."""
     summary = result["summary"]
+    errors: list[str] = []
     rec = {"run_id": row.run_id, "index": row.index, "scenario": row.scenario, "sweep": row.sweep,
            "settings_json": row.settings_json, "seed": row.seed, "passed": result["passed"],
-           "class": classify(c, summary), "wall_s": result["wall_s"], "worker": result["worker"],
+           "class": classify(c, summary, errors), "wall_s": result["wall_s"], "worker": result["worker"],
            "how": result["how"], "timeseries_sha256": result["timeseries_sha256"],
            "digest_fsw": summary.get("digest_fsw"), "digest_plant": summary.get("digest_plant"),
            "failure": summary.get("failure"),
            "failed_criteria": ",".join(k for k, ok in result["criteria"].items() if not ok)}
+    if errors:  # rules that could not be evaluated for this run (1/0, overflow), said in the row
+        rec["class_errors"] = "; ".join(errors)
     for key in varied:
         rec[f"set.{key}"] = row.point.get(key, row.settings.get(key))
     for key in c.collect:

@@ -67,7 +67,7 @@ def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
     sweeps = {s.name: s.run_criteria for s in c.sweeps}
     _, passed = judge(sc, summary, {**c.run_criteria, **sweeps.get(row["sweep"], {})}, c.scenario_criteria)
     fixed = {name for name, _ in FIXED}
-    keys = [k for k in row if k not in fixed and not k.startswith("set.")]
+    keys = [k for k in row if k not in fixed and not k.startswith("set.") and k != "class_errors"]
     diffs = [f"{k}: row {row[k]!r}, re-flown {summary.get(k)!r}" for k in keys if not _same(row[k], summary.get(k))]
     if row["passed"] != passed:
         diffs.insert(0, f"passed: row {row['passed']!r}, re-flown {passed!r}")

@@ -200,6 +200,11 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
         rules = {name: text for name, text, _ in c.classify}
         lines += [f"| {name} | `{rules.get(name, '')}` | {count} |" for name, count in sorted(classes.items())]
         lines.append("")
+        failed = [r for r in rows if r.get("class_errors")]
+        if failed:
+            lines += [f"{len(failed)} runs had a rule that could not be evaluated for them (its arithmetic "
+                      f"failed; it did not hold, the next rule classified them): e.g. "
+                      f"{failed[0]['run_id']}: {failed[0]['class_errors']} (column class_errors).", ""]
     walls = [r["wall_s"] for r in rows if r["wall_s"] is not None]
     meta = _read_meta(out)
     lines += ["## Cost", "", f"Run wall time: mean {np.mean(walls) if walls else 0:.3f} s, max "

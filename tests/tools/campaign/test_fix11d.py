@@ -131,3 +131,17 @@ def test_wilson_lo_is_the_lower_end_of_the_wilson_interval():
     value, missing = cr.value([True] * 1000 + [None])
     assert missing == 1 and math.isclose(value, 1000 / (1000 + 1.959964 ** 2), rel_tol=1e-6)
     assert not cr.holds(value) and population.parse("fraction(pass) >= 0.997").holds(1.0)
+
+
+def test_a_classify_rule_whose_arithmetic_fails_is_named_in_the_row(tmp_path):
+    # the row is classified by the next rule (test_review11d_classify_arithmetic.py) and says
+    # which rule failed for it, and how; a rule that only lacks a key is not an error
+    path = tmp_path / "c.toml"
+    path.write_text(SMALL + '[classify]\nratio = "a / b > 1"\nmissing = "nokey > 1"\nok = "true"\n')
+    c = spec.load(path)
+    (row, _) = runlist.build(c)
+    result = {"summary": {"a": 1.0, "b": 0}, "criteria": {}, "passed": True, "wall_s": 0.1, "worker": "w",
+              "how": "inprocess", "timeseries_sha256": None}
+    rec = engine.record(c, row, result, [])
+    assert rec["class"] == "ok" and rec["class_errors"] == "ratio: ZeroDivisionError"
+    assert "class_errors" not in engine.record(c, row, {**result, "summary": {"a": 1.0, "b": 2}}, [])
