@@ -10,6 +10,8 @@ seed_key = "sensor.seed"                 # optional: a setting that receives the
 set = { "run.duration_s" = 30.0 }        # fixed --set values of every run
 collect = ["max_nose_wheel_deviation_m"] # summary keys kept as columns of results.parquet
 criteria = ["fraction(pass) >= 0.997", "p99(max_nose_wheel_deviation_m) <= 3.05"]
+                                         # (fraction: the point estimate; wilson_lo(pass) >= 0.997 the
+                                         #  95 % Wilson interval's lower end: tools/campaign/population.py)
 
 scenario_criteria = true                 # false: judge runs by [run_criteria] alone (the scenario's
                                          # own windows are calibrated on its nominal run)
