@@ -77,32 +77,43 @@ def fsw_events(run_dir: Path) -> list[tuple[int, str]] | None:
         return None
 
 
+#: which settings open and close each window: (name, onset key, length key), in order of precedence
+_WINDOWS = (("kind", "fault.from_s", "fault.for_s"), ("silence", "fault.silence_from_s", "fault.silence_for_s"),
+            ("restart", "fault.fsw_restart_s", "fault.fsw_down_s"))
+
+
+def _which(settings: dict) -> tuple[str, str, str] | None:
+    """The entry of :data:`_WINDOWS` of the run's fault (module docstring), None without one."""
+    for entry in _WINDOWS:
+        if entry[0] == "kind" and settings.get("fault.kind", "none") == "none":
+            continue
+        if settings.get(entry[1], -1.0) >= 0:
+            return entry
+    return None
+
+
 def window(settings: dict) -> tuple[float, float] | None:
     """The fault's window [onset, end) in s (module docstring), None for a run without one."""
-    if settings.get("fault.kind", "none") != "none" and settings.get("fault.from_s", -1.0) >= 0:
-        return settings["fault.from_s"], settings["fault.from_s"] + settings["fault.for_s"]
-    if settings.get("fault.silence_from_s", -1.0) >= 0:
-        return settings["fault.silence_from_s"], settings["fault.silence_from_s"] + settings["fault.silence_for_s"]
-    if settings.get("fault.fsw_restart_s", -1.0) >= 0:
-        return settings["fault.fsw_restart_s"], settings["fault.fsw_restart_s"] + settings["fault.fsw_down_s"]
-    return None
+    entry = _which(settings)
+    if entry is None:
+        return None
+    return settings[entry[1]], settings[entry[1]] + settings[entry[2]]
 
 
 def outside_the_run(settings: dict) -> str | None:
     """Why a run's fault cannot happen (a window of zero length, or one that opens at or after
     the end of a run of set length), None when it can or the run has no fault. An fsw restart
     with no down time still happens (the restart is the fault)."""
-    span = window(settings)
-    if span is None:
+    entry = _which(settings)
+    if entry is None:
         return None
-    start, end = span
-    restart = span == window({k: v for k, v in settings.items() if k != "fault.kind" and k != "fault.silence_from_s"})
-    if end <= start and not restart:
-        return f"the fault window [{start:g}, {end:g}) s is empty: nothing would be injected"
+    start, end = window(settings)
+    if end <= start and entry[0] != "restart":
+        return f"the fault window [{start:g}, {end:g}) s is empty ({entry[2]} = 0): nothing would be injected"
     duration = settings.get("run.duration_s", 0.0)  # 0: to the scenario's own end, not known here
     if duration > 0 and start >= duration:
-        return (f"the fault starts at {start:g} s, at or after the run's end (run.duration_s = {duration:g}): "
-                "nothing would be injected")
+        return (f"the fault starts at {start:g} s ({entry[1]}), at or after the run's end (run.duration_s = "
+                f"{duration:g}): nothing would be injected")
     return None
 
 

@@ -86,8 +86,9 @@ def _executing(dask_worker) -> list[str]:
 @pytest.fixture(scope="module")
 def killed_worker_run(campaign_file, tmp_path_factory):
     """The campaign, on a 2-worker cluster the test holds (``--scheduler``), with one worker
-    process SIGKILLed while it runs a row (asked of the worker itself, ``Client.run``); with the
-    victim's address and the key of the run it was flying."""
+    process SIGKILLed just after it started a row (asked of the workers themselves every few ms,
+    ``Client.run``: a 2 s run takes 0.1-0.5 s of wall, the look ~10 ms); with the victim's
+    address and the key of the run it was flying."""
     import logging
 
     from distributed import Client, LocalCluster
@@ -98,16 +99,19 @@ def killed_worker_run(campaign_file, tmp_path_factory):
             Client(cluster) as client:
         proc = _hil("campaign", str(campaign_file), "--scheduler", cluster.scheduler_address, "--out", str(out))
         _wait_rows(out, 1, proc)
+        pids = {n.worker_address: n.process.pid for n in cluster.workers.values()}
         t0 = time.monotonic()
-        while True:
-            running = {a: keys for a, keys in client.run(_executing).items() if keys}
-            if running:
+        seen = client.run(_executing)
+        while True:   # a row that has just started on a worker (not there at the last look, ~10 ms ago)
+            now = client.run(_executing)
+            started = {a: sorted(set(keys) - set(seen.get(a, []))) for a, keys in now.items()}
+            started = {a: keys for a, keys in started.items() if keys}
+            if started:
                 break
+            seen = now
             assert proc.poll() is None and time.monotonic() - t0 < 60, proc.communicate()
-            time.sleep(0.01)
-        address, keys = next(iter(running.items()))
-        nanny = next(n for n in cluster.workers.values() if n.worker_address == address)
-        victim = nanny.process.pid
+        address, keys = next(iter(started.items()))
+        victim = pids[address]
         os.kill(victim, signal.SIGKILL)
         stdout, stderr = proc.communicate(timeout=120)
     return out, proc.returncode, stdout, stderr, victim, {"address": address, "running": keys}
