@@ -16,7 +16,8 @@ else whose frame silence is set (window [silence_from, silence_from + silence_fo
 whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
 
 * ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) is in effect at or after the onset;
-* ``fault_detect_ms``: from the onset to the first such tick (-1 when none);
+* ``fault_detect_ms``: from the onset to the first such tick (None when none: a missing value,
+  null in results.parquet, left out of a population statistic and counted, never a latency);
 * ``fault_safe_state``: that mode's name ('' when none);
 * ``fault_detected_by``: what detected it, in the fsw's words: the reason of the event that
   entered that mode (rv_roll: "roll rate stale, thrusters off" for a silence, "roll rate
@@ -26,11 +27,11 @@ whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
 * ``fault_safe_ms``: time spent in safe modes from the onset to the end of the run;
 * ``fault_recover_ms``: from the end of the window to the tick from which the mode stays, to the
   end of the run, the one the run was in just before the onset (0 when it never left it or was
-  back before the window ended; -1 when it is not back by the end of the run). With the onset
+  back before the window ended; None, a missing value, when it is not back by the end of the run). With the onset
   at the run's first tick there is no mode before it: the mode to come back to is then the
   nominal one, the first of the app's :data:`NOMINAL_MODES` (its fsw's flying modes that are
   not safe modes) in effect from the onset on (rv_roll and spin: ACTIVE, entered at tick 0;
-  mrv: COAST, its mode 0); -1 when there is none.
+  mrv: COAST, its mode 0); None when there is none.
 
 Times in ms of simulated time (to the tick from the events, to the log's row from the truth
 log). These keys are added to every campaign row's summary (:func:`tools.campaign.execute.fly`)
@@ -76,15 +77,51 @@ def fsw_events(run_dir: Path) -> list[tuple[int, str]] | None:
         return None
 
 
-def _window(settings: dict) -> tuple[float, float] | None:
-    """The fault's window [onset, end) in s (module docstring), None for a run without one."""
-    if settings.get("fault.kind", "none") != "none" and settings.get("fault.from_s", -1.0) >= 0:
-        return settings["fault.from_s"], settings["fault.from_s"] + settings["fault.for_s"]
-    if settings.get("fault.silence_from_s", -1.0) >= 0:
-        return settings["fault.silence_from_s"], settings["fault.silence_from_s"] + settings["fault.silence_for_s"]
-    if settings.get("fault.fsw_restart_s", -1.0) >= 0:
-        return settings["fault.fsw_restart_s"], settings["fault.fsw_restart_s"] + settings["fault.fsw_down_s"]
+#: which settings open and close each window: (name, onset key, length key), in order of precedence
+_WINDOWS = (("kind", "fault.from_s", "fault.for_s"), ("silence", "fault.silence_from_s", "fault.silence_for_s"),
+            ("restart", "fault.fsw_restart_s", "fault.fsw_down_s"))
+
+
+def _which(settings: dict) -> tuple[str, str, str] | None:
+    """The entry of :data:`_WINDOWS` of the run's fault (module docstring), None without one."""
+    for entry in _WINDOWS:
+        if entry[0] == "kind" and settings.get("fault.kind", "none") == "none":
+            continue
+        if settings.get(entry[1], -1.0) >= 0:
+            return entry
     return None
+
+
+def window(settings: dict) -> tuple[float, float] | None:
+    """The fault's window [onset, end) in s (module docstring), None for a run without one."""
+    entry = _which(settings)
+    if entry is None:
+        return None
+    return settings[entry[1]], settings[entry[1]] + settings[entry[2]]
+
+
+def outside_the_run(settings: dict) -> str | None:
+    """Why a run's fault cannot happen (a window of zero length, or one that opens at or after
+    the end of a run of set length), None when it can or the run has no fault. An fsw restart
+    with no down time still happens (the restart is the fault)."""
+    entry = _which(settings)
+    if entry is None:
+        return None
+    start, end = window(settings)
+    if end <= start and entry[0] != "restart":
+        return f"the fault window [{start:g}, {end:g}) s is empty ({entry[2]} = 0): nothing would be injected"
+    duration = settings.get("run.duration_s", 0.0)  # 0: to the scenario's own end, not known here
+    if duration > 0 and start >= duration:
+        return (f"the fault starts at {start:g} s ({entry[1]}), at or after the run's end (run.duration_s = "
+                f"{duration:g}): nothing would be injected")
+    return None
+
+
+def nothing_injected(summary: dict) -> bool:
+    """Whether a run's plant injected nothing (every count of ``faults_injected`` 0), or did not
+    say what it injected."""
+    injected = summary.get("faults_injected")
+    return not isinstance(injected, dict) or not any(injected.values())
 
 
 def _changes(events, modes: tuple[str, ...]) -> list[tuple[int, int]]:
@@ -135,8 +172,8 @@ def _from_timeline(line, k_on: int, k_off: int, n: int, period_s: float, safe_id
     if k_on <= 0:
         pre = next((m for _, _, m in segs if m in nominal_ids), None)
     ms = period_s * 1e3
-    out = {"fault_detected": False, "fault_detect_ms": -1.0, "fault_safe_state": "",
-           "fault_safe_ms": 0.0, "fault_recover_ms": -1.0}
+    out = {"fault_detected": False, "fault_detect_ms": None, "fault_safe_state": "",
+           "fault_safe_ms": 0.0, "fault_recover_ms": None}
     safe = [s for s in segs if s[2] in safe_ids]
     if safe:
         out.update(fault_detected=True, fault_detect_ms=round((safe[0][0] - k_on) * ms, 3),
@@ -157,10 +194,10 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...], events=
     ``modes``: the app's mode names by number; ``events``: the (tick, text) events of the fsw
     that ran last (None: read the truth log only); ``ticks``: ticks the run ran;
     ``period_s``: the tick (s)."""
-    window = _window(settings)
-    if window is None:
+    span = window(settings)
+    if span is None:
         return {}
-    t_on, t_off = window
+    t_on, t_off = span
     mode = _mode_column(ts)
     if mode is None or len(mode) == 0:
         return {}
@@ -177,10 +214,10 @@ def detected_by(keys: dict, settings: dict, events, period_s: float = 1e-3) -> s
     """``fault_detected_by`` of a run whose :func:`reaction` is ``keys``: the reason text of the
     first event from the onset on that entered its safe state ('SAFE_STATE: reason'); '' when
     nothing was detected or the events do not have it."""
-    window = _window(settings)
-    if not keys.get("fault_detected") or window is None:
+    span = window(settings)
+    if not keys.get("fault_detected") or span is None:
         return ""
-    k_on = round(window[0] / period_s)
+    k_on = round(span[0] / period_s)
     for tick, text in events or ():
         name, _, why = text.partition(":")
         if tick >= k_on and name == keys["fault_safe_state"]:
@@ -194,8 +231,8 @@ def _from_log(ts: dict, mode: np.ndarray, t_on: float, t_off: float, safe_ids, m
     t = np.asarray(ts["t_s"], dtype=float)
     after = t >= t_on - 1e-9
     safe = np.isin(mode, safe_ids) & after
-    out = {"fault_detected": bool(safe.any()), "fault_detect_ms": -1.0, "fault_safe_state": "",
-           "fault_safe_ms": 0.0, "fault_recover_ms": -1.0}
+    out = {"fault_detected": bool(safe.any()), "fault_detect_ms": None, "fault_safe_state": "",
+           "fault_safe_ms": 0.0, "fault_recover_ms": None}
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
     if safe.any():
         first = int(np.argmax(safe))

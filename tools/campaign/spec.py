@@ -10,6 +10,8 @@ seed_key = "sensor.seed"                 # optional: a setting that receives the
 set = { "run.duration_s" = 30.0 }        # fixed --set values of every run
 collect = ["max_nose_wheel_deviation_m"] # summary keys kept as columns of results.parquet
 criteria = ["fraction(pass) >= 0.997", "p99(max_nose_wheel_deviation_m) <= 3.05"]
+                                         # (fraction: the point estimate; wilson_lo(pass) >= 0.997 the
+                                         #  95 % Wilson interval's lower end: tools/campaign/population.py)
 
 scenario_criteria = true                 # false: judge runs by [run_criteria] alone (the scenario's
                                          # own windows are calibrated on its nominal run)
@@ -265,6 +267,11 @@ def _sweep(i: int, raw, campaign_fixed: dict) -> Sweep:
     return Sweep(name, axes, fixed, derive, boundaries, dict(run_criteria))
 
 
+def sweep_points(sweeps: list[Sweep]) -> int:
+    """Points of every sweep together (1 without sweeps: the campaign's one point)."""
+    return sum(math.prod(len(v) for v in s.axes.values()) for s in sweeps) if sweeps else 1
+
+
 def _check_run_criteria(where: str, table: dict) -> None:
     """The form of run criteria (their type against the key's: :func:`tools.campaign.runlist.check`)."""
     for key, want in table.items():
@@ -312,7 +319,11 @@ def _parse(path: Path, data: dict) -> Campaign:
     if not isinstance(raw_sweeps, list):
         raise ValueError("sweeps are written [[sweep]] (an array of tables)")
     sweeps = [_sweep(i, s, fixed) for i, s in enumerate(raw_sweeps)]
-    total = sum(math.prod(len(v) for v in s.axes.values()) for s in sweeps) * runs if sweeps else runs
+    names = [s.name for s in sweeps]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:  # rows, their run criteria, maps and the fault table are matched by sweep name
+        raise ValueError(f"two [[sweep]] tables are named {twice[0]!r}: give each sweep its own name")
+    total = sweep_points(sweeps) * runs
     if total > MAX_RUNS:
         raise ValueError(f"the campaign has {total:.3g} runs, more than {MAX_RUNS} (split it, or "
                          f"fly fewer points: a week of runs on a large cluster)")

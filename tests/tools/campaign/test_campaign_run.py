@@ -78,24 +78,57 @@ def expected_ids(campaign_file) -> list[str]:
     return [line.split()[0] for line in out.splitlines()[2:]]
 
 
+def _executing(dask_worker) -> list[str]:
+    """The keys a Dask worker is running now (run on the worker by ``Client.run``)."""
+    return [str(ts.key) for ts in dask_worker.state.executing]
+
+
 @pytest.fixture(scope="module")
 def killed_worker_run(campaign_file, tmp_path_factory):
-    """The campaign with one worker process SIGKILLed while it flies."""
+    """The campaign, on a 2-worker cluster the test holds (``--scheduler``), with one worker
+    process SIGKILLed just after it started a row (asked of the workers themselves every few ms,
+    ``Client.run``: a 2 s run takes 0.1-0.5 s of wall, the look ~10 ms); with the victim's
+    address and the key of the run it was flying."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
     out = tmp_path_factory.mktemp("killed_worker")
-    proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(out))
-    _wait_rows(out, 2, proc)
-    victim = _workers(proc.pid)[0]
-    victim.send_signal(signal.SIGKILL)
-    stdout, stderr = proc.communicate(timeout=120)
-    return out, proc.returncode, stdout, stderr, victim.pid
+    with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                      scheduler_kwargs={"dashboard": False}, silence_logs=logging.CRITICAL) as cluster, \
+            Client(cluster) as client:
+        proc = _hil("campaign", str(campaign_file), "--scheduler", cluster.scheduler_address, "--out", str(out))
+        _wait_rows(out, 1, proc)
+        pids = {n.worker_address: n.process.pid for n in cluster.workers.values()}
+        t0 = time.monotonic()
+        seen = client.run(_executing)
+        while True:   # a row that has just started on a worker (not there at the last look, ~10 ms ago)
+            now = client.run(_executing)
+            started = {a: sorted(set(keys) - set(seen.get(a, []))) for a, keys in now.items()}
+            started = {a: keys for a, keys in started.items() if keys}
+            if started:
+                break
+            seen = now
+            assert proc.poll() is None and time.monotonic() - t0 < 60, proc.communicate()
+        address, keys = next(iter(started.items()))
+        victim = pids[address]
+        os.kill(victim, signal.SIGKILL)
+        stdout, stderr = proc.communicate(timeout=120)
+    return out, proc.returncode, stdout, stderr, victim, {"address": address, "running": keys}
 
 
 def test_killed_worker_loses_no_run_and_repeats_none(killed_worker_run, expected_ids):
-    out, rc, stdout, stderr, victim = killed_worker_run
+    out, rc, stdout, stderr, victim, seen = killed_worker_run
     assert rc == 0, stderr
-    ids = [r["run_id"] for r in _rows(out)]
-    assert sorted(ids) == sorted(expected_ids)       # every row, each once: the lost task was retried
+    rows = _rows(out)
+    ids = [r["run_id"] for r in rows]
+    assert sorted(ids) == sorted(expected_ids)       # every row, each once
     assert not psutil.pid_exists(victim) or psutil.Process(victim).status() == psutil.STATUS_ZOMBIE
+    # the victim was running a row when it was killed; that row came in all the same, flown again
+    # by another worker process (the survivor, or the one the nanny started in the victim's place)
+    flying = {k.removeprefix("run-") for k in seen["running"]}
+    assert flying and flying <= set(ids), seen
+    assert not any(r["worker"].endswith("@" + seen["address"]) for r in rows if r["run_id"] in flying), seen
 
 
 def test_failed_runs_keep_artifacts_and_passed_runs_do_not(killed_worker_run):
@@ -135,6 +168,7 @@ def test_resume_after_killed_campaign_flies_only_the_missing_rows(tmp_path):
     # a longer campaign than the module's (8 runs of 2 s finish, in process on a quiet machine,
     # before the interrupt lands): 40 runs, killed after 3 rows
     n_runs = 40
+    others = {p.pid for p in psutil.Process(os.getpid()).children(recursive=True)}  # e.g. multiprocessing's
     campaign_file = tmp_path / "long.toml"
     campaign_file.write_text(CAMPAIGN.replace(f"runs = {RUNS}", f"runs = {n_runs}"))
     out = tmp_path / "out"
@@ -163,7 +197,7 @@ def test_resume_after_killed_campaign_flies_only_the_missing_rows(tmp_path):
         if r["run_id"] in first:
             assert r == first[r["run_id"]]
     assert not any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE
-                   for p in psutil.Process(os.getpid()).children(recursive=True))
+                   for p in psutil.Process(os.getpid()).children(recursive=True) if p.pid not in others)
 
 
 def test_bus_rows_on_an_existing_scheduler_equal_in_process_rows(campaign_file, killed_worker_run, tmp_path):
@@ -184,3 +218,33 @@ def test_bus_rows_on_an_existing_scheduler_equal_in_process_rows(campaign_file, 
     twin = in_process[bus[0]["run_id"]]                # same run id, same truth log bytes, same figures
     assert bus[0]["timeseries_sha256"] == twin["timeseries_sha256"]
     assert bus[0]["total_impulse_lbf_s"] == twin["total_impulse_lbf_s"]
+
+
+def test_a_client_killed_by_sigkill_loses_no_finished_row_and_leaves_no_worker(tmp_path):
+    # SIGKILL of `hil campaign` itself (no handler runs; results.parquet never written): the
+    # journal keeps every finished row, its workers end with it, the lock on DIR goes with the
+    # process, and --resume flies only what is missing (here the first rows, by --runs)
+    campaign_file = tmp_path / "long.toml"
+    campaign_file.write_text(CAMPAIGN.replace(f"runs = {RUNS}", "runs = 200").replace("= 2.0 }", "= 0.3 }"))
+    out = tmp_path / "out"
+    proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(out))
+    _wait_rows(out, 3, proc)
+    workers = _workers(proc.pid)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=30)
+    first = {r["run_id"]: r for r in _rows(out)}
+    assert len(first) >= 3 and not (out / "results.parquet").exists()   # the journal's rows only
+    _, alive = psutil.wait_procs(workers, timeout=30)
+    assert not [p for p in alive if p.status() != psutil.STATUS_ZOMBIE], alive
+    n = len(first) + 2
+    listed = _hil("campaign", str(campaign_file), "--dry-run", "--runs", str(n))
+    text, _ = listed.communicate(timeout=60)
+    wanted = {line.split()[0] for line in text.splitlines()[2:]}
+    resumed = _hil("campaign", str(campaign_file), "--workers", "1", "--out", str(out), "--resume", "--runs", str(n))
+    stdout, stderr = resumed.communicate(timeout=120)
+    assert resumed.returncode in (0, 1), stderr         # the lock died with the killed client
+    missing = wanted - set(first)
+    assert f"{len(missing)} runs flown" in stdout and f"{n - len(missing)} already done" in stdout, stdout
+    rows = {r["run_id"]: r for r in _rows(out)}
+    assert set(rows) == set(first) | wanted and (out / "results.parquet").exists()
+    assert all(rows[k] == first[k] for k in first)      # the journal's rows, untouched
