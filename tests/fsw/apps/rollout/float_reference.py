@@ -182,6 +182,8 @@ class FloatRolloutChain:
         self.tr_x += self.tr_v
         ref = max(-math.pi, min(math.pi, self.psi_slew + self.tr_x))
         e = max(-math.pi, min(math.pi, ref - psi * PSI_FINE_LSB_RAD))
+        n = bin(axes & (AXIS_STEER | AXIS_RUDDER | AXIS_DIFF)).count("1")
+        e = e / n if n else 0.0   # each active axis' share of the error (fsw.apps.rollout.heading)
         d_s = self._axis(self.steer, axes & AXIS_STEER, e)
         d_c = self._axis(self.brake, axes & AXIS_DIFF, e)
         d_r = self._axis(self.rudder, axes & AXIS_RUDDER, e)
