@@ -53,7 +53,10 @@ SCALE_KEYS = {
     "plant.brake_friction_scale": (BrakeParams, ("friction",)),
     "plant.brake_ztp_scale": (BrakeParams, ("p_ztp_pa",)),
     "plant.tyre_stiffness_scale": (VehicleParams, ("cx_main_n", "cy_main_n_rad", "cx_nose_n", "cy_nose_n_rad")),
+    "plant.tyre_longitudinal_scale": (VehicleParams, ("cx_main_n", "cx_nose_n")),
+    "plant.tyre_cornering_scale": (VehicleParams, ("cy_main_n_rad", "cy_nose_n_rad")),
     "plant.wheel_radius_scale": (VehicleParams, ("wheel_radius_m",)),
+    "plant.brake_valve_bw_scale": (BrakeParams, ("omega_v_rad_s",)),
 }
 #: one truth-log row (printf-style: half the cost of the same f-string, the same text)
 _ROW = '%.4f,%.6f,%.6f,%.6f,%.6f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.2f,%.2f,%.4f,%.4f,%.4f,%.5f,%.5f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%.5f,%.3f,%.3f,%.4f,%.2f,%.4f,%.4f,%.2f,%.2f,%s,%s,%s\n'
@@ -97,6 +100,12 @@ SETTINGS = [
             "factor on the zero-torque pressure P_ztp of both brakes (Table 4.3: 15 bar)"),
     Setting("plant.tyre_stiffness_scale", 1.0, 0.5, 1.5, "",
             "factor on the Dugoff longitudinal and cornering stiffnesses of all tyres"),
+    Setting("plant.tyre_longitudinal_scale", 1.0, 0.5, 1.5, "",
+            "factor on the Dugoff longitudinal stiffnesses cx of all tyres (params.py: ~10.5 F_z)"),
+    Setting("plant.tyre_cornering_scale", 1.0, 0.5, 1.5, "",
+            "factor on the Dugoff cornering stiffnesses cy of all tyres (params.py: section 3.1 calibration)"),
+    Setting("plant.brake_valve_bw_scale", 1.0, 0.5, 1.5, "",
+            "factor on the brake servo-valve natural frequency (params.py: 60 Hz, fitted to the G_v G_p of 2.3.3)"),
     Setting("plant.wheel_radius_scale", 1.0, 0.5, 1.5, "",
             "factor on the unloaded rolling radius of all wheels (Table 4.4: 0.275 m)"),
     Setting("run.v_stop_mps", _default("run.v_stop_mps"), 0.0, 50.0, "m/s", "the run ends below this ground speed (chapter 5: 1 m/s)"),
@@ -139,7 +148,8 @@ def _scaled(obj, values: dict, cls):
     changes = {}
     for key, (owner, names) in SCALE_KEYS.items():
         if owner is cls and values[key] != 1.0:
-            changes.update({n: getattr(obj, n) * values[key] for n in names})
+            # factors on one field multiply (tyre_stiffness_scale with tyre_cornering_scale)
+            changes.update({n: changes.get(n, getattr(obj, n)) * values[key] for n in names})
     return dataclasses.replace(obj, **changes) if changes else obj
 
 
