@@ -251,9 +251,11 @@ def test_ground_path_fixed_vs_float_and_limit():
 
 def test_rudder_pushes_the_nose_the_same_way_as_steering():
     # heading error positive (nose must go right): steering > 0, delta_c > 0, rudder < 0
+    # (150 counts: with the three axes on, each runs on a third of it, 50 counts)
     hc = HeadingControl(C.HEADING_STEERING, C.HEADING_BRAKE, C.HEADING_RUDDER)
     for _ in range(200):
-        hc.step(50, 0, 7)
+        hc.step(150, 0, 7)
+    assert hc.shared == 50
     assert hc.delta_s > 0 and hc.dc > 0 and hc.delta_r < 0
 
 
