@@ -69,7 +69,10 @@ def test_three_degrees_is_outside_the_desired_envelope_but_adequate(runs):
     # fails; the 1 deg/s slew before that 6.31 m). The physics limit from the centre line is
     # 2.91 m with ~11 deg of heading (tests/tools/rollout/test_crab_limit.py); the laws buy their
     # 1 m above it with a heading swing past the centre line of up to 7.6 deg
+    # With the axis share (fsw.apps.rollout.heading: the three axes sum to the designed loop, not
+    # three times it) 4.02 m at +-3 deg, 2.43 m at +-2, 2.05 m at 1.75, 1.68 m at 1.5: the softer
+    # loop costs 0.4 m at 3 deg and gains 0.3-0.4 m below 2 deg (tests/tools/rollout/test_axis_share.py)
     s = runs[-3.0]
-    assert DESIRED_M < s["max_nose_wheel_deviation_m"] < 4.0
+    assert DESIRED_M < s["max_nose_wheel_deviation_m"] < 4.3
     assert abs(s["max_heading_deg"]) < 8.0
     _clean(s)
