@@ -52,7 +52,7 @@ def test_trajectories_match(pair):
     assert np.abs(fx["nose_y_m"][:n] - fl["nose_y_m"][:n]).max() < 0.02
     # heading: measured 0.076 deg at 4.9 s with the axis share (each axis on a third of the
     # error: a loop a third as stiff lets the antiskid's LSB differences of torque, v 0.06 m/s
-    # apart at 4.7 s, turn the heading further); 0.03 deg before it
+    # apart at 4.7 s, turn the heading further); the bound was 0.05 deg before it
     assert np.abs(fx["psi_deg"][:n] - fl["psi_deg"][:n]).max() < 0.15
     assert np.abs(fx["v_mps"][:n] - fl["v_mps"][:n]).max() < 0.1
 
