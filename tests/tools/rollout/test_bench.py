@@ -149,10 +149,10 @@ def test_failed_axes_are_off(runs):
     _, out, s = result(runs, "rollout_no_steering")
     ts = series(out)
     lost = s["steer_axis_lost_at_s"]
-    # detected by the steering monitor itself (its latched failure event), 2.87 s after the
+    # detected by the steering monitor itself (its latched failure event), 3.93 s after the
     # 1 s castoring failure once the gust makes the heading loop ask for more than 1 deg
-    # (README: 4.55 s), and the axis leaves STEER_CMD at that tick
-    assert s["steer_failure_detected_at_s"] == pytest.approx(4.552, abs=0.1)
+    # (README: 4.93 s; 4.55 s before the axis share), and the axis leaves STEER_CMD at that tick
+    assert s["steer_failure_detected_at_s"] == pytest.approx(4.927, abs=0.1)
     assert lost == pytest.approx(s["steer_failure_detected_at_s"], abs=2e-3)
     assert any("steering axis FAILED" in e["text"] for e in s["fsw_events"])
     after = (ts["t_s"] > lost) & (ts["t_s"] < lost + 3.0)
