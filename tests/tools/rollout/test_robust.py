@@ -49,6 +49,23 @@ def test_scale_keys_scale_the_plant_and_only_it():
     assert model.plant.brake_right.p.friction == pytest.approx(0.9 * 0.35)
 
 
+def test_campaign_scale_keys_compose_and_reach_their_fields():
+    # the dispersion campaign's brake and tyre keys (campaigns/rollout_dispersions.toml): cx and
+    # cy apart, the servo valve's 60 Hz (params.py, fitted to the G_v G_p of 2.3.3); two factors
+    # on one field multiply (tyre_stiffness_scale and tyre_cornering_scale both scale cy)
+    values = resolve(rollout_io.SETTINGS, {"plant.tyre_stiffness_scale": "1.1", "plant.tyre_cornering_scale": "0.8",
+                                           "plant.tyre_longitudinal_scale": "1.2", "plant.brake_valve_bw_scale": "0.9"})
+    vehicle, brake = rollout_io.plant_parameters(values)
+    for name in ("cy_main_n_rad", "cy_nose_n_rad"):
+        assert getattr(vehicle, name) == pytest.approx(1.1 * 0.8 * getattr(DEFAULT, name)), name
+    for name in ("cx_main_n", "cx_nose_n"):
+        assert getattr(vehicle, name) == pytest.approx(1.1 * 1.2 * getattr(DEFAULT, name)), name
+    assert brake.omega_v_rad_s == pytest.approx(0.9 * 2 * 3.141592653589793 * 60.0)
+    nominal = BrakeParams()
+    changed = {f.name for f in dataclasses.fields(brake) if getattr(brake, f.name) != getattr(nominal, f.name)}
+    assert changed == {"omega_v_rad_s"}
+
+
 def test_nominal_factors_are_the_nominal_plant():
     vehicle, brake = rollout_io.plant_parameters(resolve(rollout_io.SETTINGS, {}))
     assert vehicle == DEFAULT and brake == BrakeParams()
