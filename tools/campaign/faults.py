@@ -18,6 +18,8 @@ whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
 * ``fault_detected``: a safe mode of the app (:data:`SAFE_MODES`) is in effect at or after the onset;
 * ``fault_detect_ms``: from the onset to the first such tick (None when none: a missing value,
   null in results.parquet, left out of a population statistic and counted, never a latency);
+* ``fault_recovered``: whether the run was back in that mode by its end (``fault_recover_ms``
+  not missing): the key a criterion for a latched safe state names (``fault_recovered = false``);
 * ``fault_safe_state``: that mode's name ('' when none);
 * ``fault_detected_by``: what detected it, in the fsw's words: the reason of the event that
   entered that mode (rv_roll: "roll rate stale, thrusters off" for a silence, "roll rate
@@ -56,8 +58,11 @@ NOMINAL_MODES = {"rv_roll": ("ACTIVE",), "spin": ("ACTIVE",), "mrv": ("COAST", "
                  "rollout": ("ACTIVE",)}
 #: the reaction keys and their kind of value (bool, number or text)
 KINDS = {"fault_detected": "bool", "fault_detect_ms": "number", "fault_safe_state": "text",
-         "fault_detected_by": "text", "fault_safe_ms": "number", "fault_recover_ms": "number"}
+         "fault_detected_by": "text", "fault_safe_ms": "number", "fault_recover_ms": "number",
+         "fault_recovered": "bool"}
 KEYS = tuple(KINDS)
+#: the reaction keys that are times (ms): never negative, missing when there is none
+LATENCIES = ("fault_detect_ms", "fault_safe_ms", "fault_recover_ms")
 
 
 def _mode_column(ts: dict) -> np.ndarray | None:
@@ -206,8 +211,11 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...], events=
     k_on, k_off = round(t_on / period_s), round(t_off / period_s)
     line = _timeline(ts, mode, settings, modes, events, k_on, period_s) if ticks else None
     if line is not None:
-        return _from_timeline(line, k_on, k_off, int(ticks), period_s, safe_ids, modes, nominal_ids)
-    return _from_log(ts, mode, t_on, t_off, safe_ids, modes, nominal_ids)
+        out = _from_timeline(line, k_on, k_off, int(ticks), period_s, safe_ids, modes, nominal_ids)
+    else:
+        out = _from_log(ts, mode, t_on, t_off, safe_ids, modes, nominal_ids)
+    out["fault_recovered"] = out["fault_recover_ms"] is not None
+    return out
 
 
 def detected_by(keys: dict, settings: dict, events, period_s: float = 1e-3) -> str:

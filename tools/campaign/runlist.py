@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tools.campaign import expr
+from tools.campaign.faults import LATENCIES
 from tools.campaign.population import FRACTIONS
 from tools.campaign.spec import POPULATION_KEYS, Campaign
 from tools.errors import UsageError
@@ -216,3 +217,8 @@ def _check_kinds(c: Campaign, kinds: dict) -> None:
             if have is not None and have != need:
                 raise UsageError(f"campaign {c.path.name}: {where} {key} = {want!r}: {key!r} is a {have} key, "
                                  f"no run can meet a {need} requirement on it")
+            top = max(want) if isinstance(want, list) else want
+            if key in LATENCIES and isinstance(top, (int, float)) and top < 0:
+                hint = " (a latched safe state: fault_recovered = false)" if key == "fault_recover_ms" else ""
+                raise UsageError(f"campaign {c.path.name}: {where} {key} = {want!r}: a latency is never "
+                                 f"negative (missing when there is none), no run can meet it{hint}")
