@@ -8,9 +8,7 @@
    both sides, E2E included), law (the fsw's rate groups), plant (the model's step with no
    truth log), logging (the truth-log row: the same step with the CSV file, less the step
    without; the CAN log: python-can's writer per frame, times the frames of a tick), the rest
-   (the loop and the run digests); and the transport: one bare echo round trip (two processes) per tick,
-   and the CPU time of one side's frames of a tick sent and received over localbus in this
-   process, one datagram per frame and (``LocalBus.send_batch``, as the lockstep nodes send) one per tick.
+   (the loop and the run digests); and the transport: one bare echo round trip (two processes) per tick.
 2. The issue's ratios, for this tree and (``--before REV``, e.g. ``main``) for the tree of REV
    exported with ``git archive`` into a temporary directory, one after the other in this run:
    two-process lockstep ticks/s over localbus against the bare echo rate measured just before
@@ -150,48 +148,9 @@ def stage_costs(scenario: str) -> None:
             ("the rest: loop, run digests, timers", bare_wall / ticks * 1e6
              - sum(per_tick(bare, k) + cost_ns[k] * calls[k] / ticks / 1000 for k in calls)),
             ("transport: one bare localbus echo round trip", 1e6 / echo)]
-    side = max(1, round(frames / ticks / 2))  # one side's frames of a tick
-    one_by_one, batched = tick_send_us(side)
-    rows.append((f"transport CPU: {side} frames, a datagram each", one_by_one))
-    if batched is not None:
-        rows.append((f"transport CPU: {side} frames, one datagram (batch)", batched))
     for label, us in rows:
         print(f"  {label:52s} {us:7.1f} us")
     print(f"  (in process with the truth log: {wall / ticks * 1e6:.1f} us per tick in all)")
-
-
-def tick_send_us(n: int, rounds: int = 5000) -> tuple[float, float | None]:
-    """CPU time (us, ``time.process_time``) of one side's ``n`` frames of a tick over localbus,
-    sent by one bus and received (one ``recv`` each) by another in this process: sent one by one,
-    and in one datagram (``LocalBus.send_batch``; None in a tree whose localbus has none)."""
-    import can
-
-    from interfaces.can.localbus import LocalBus
-
-    msgs = [can.Message(arbitration_id=0x100 + i, data=bytes(8), is_extended_id=False) for i in range(n)]
-    with tempfile.TemporaryDirectory() as tmp:
-        a, b = LocalBus(f"{tmp}/bus"), LocalBus(f"{tmp}/bus")
-        try:
-            a.send(msgs[0])  # a's peer list read, then left to settle (localbus's _SETTLE_NS)
-            time.sleep(0.3)
-            b.recv(1.0)
-
-            def cost(send) -> float:
-                t0 = time.process_time()
-                for _ in range(rounds):
-                    send()
-                    for _ in msgs:
-                        b.recv(0)
-                return (time.process_time() - t0) / rounds * 1e6
-
-            def one_by_one():
-                for m in msgs:
-                    a.send(m)
-            batch = getattr(a, "send_batch", None)
-            return cost(one_by_one), (cost(lambda: batch(msgs)) if batch is not None else None)
-        finally:
-            a.shutdown()
-            b.shutdown()
 
 
 def two_process(tree: Path) -> tuple[float, float]:

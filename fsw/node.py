@@ -2,8 +2,7 @@
 
 Lockstep (the plant owns time): the plant sends the sensor frames of tick k, then TICK(k).
 On TICK(k) the node runs the app's rate groups for tick k, sends the app's actuator frames,
-then FSW_ACK(k) (over a bus with ``send_batch``, localbus: all in one datagram,
-:meth:`FswNode._handle_batched`). Before the first tick it announces itself with FSW_ACK(0xFFFFFFFF) every
+then FSW_ACK(k). Before the first tick it announces itself with FSW_ACK(0xFFFFFFFF) every
 0.1 s. A TICK whose counter is not the previous one plus one is counted in ``tick_gaps``;
 frames that fail their E2E check are counted by the codec and reported to the app
 (``on_corrupt``), never raised. A plant silent for ``tick_timeout_s`` ends the node with
@@ -93,41 +92,17 @@ class FswNode:
         self._flush = flush
         self._service = service  # realtime: called once a cycle after its frames (paced telemetry)
         self.flush_every = max(1, round(FLUSH_PERIOD_S / app.period_s))
-        # lockstep over a bus with send_batch (localbus): the frames a received frame makes
-        # collected here by _send / _send_data and sent in one datagram (_handle_batched)
-        self._send_batch = getattr(bus, "send_batch", None)
-        self._held: list[can.Message] | None = None
-        self._batch: list[can.Message] = []  # the list _held is while a batch is collected
         self._ack_signals = {"HEALTH": 0, "TICK": 0, "EXEC_US": 0}  # FSW_ACK's, rewritten per ACK
 
     # -- frames -------------------------------------------------------------------------
 
     def _send(self, name: str, signals: dict, stamp: float) -> None:
-        msg = self.codec.encode(name, signals, stamp)
-        if self._held is not None:
-            self._held.append(msg)
-        else:
-            self.bus.send(msg)
+        self.bus.send(self.codec.encode(name, signals, stamp))
 
     def _send_data(self, name: str, signals: dict, stamp: float) -> None:
         msg = self.codec.encode(name, signals, stamp)
         self.digest.frame(msg.arbitration_id, msg.data)
-        if self._held is not None:
-            self._held.append(msg)
-        else:
-            self.bus.send(msg)
-
-    def _handle_batched(self, msg: can.Message) -> None:
-        """:meth:`handle` with the frames it sends (a tick's commands and its ACK) sent in one
-        datagram (``bus.send_batch``): the bus sees the same frames in the same order."""
-        held = self._held = self._batch
-        try:
-            self.handle(msg)
-        finally:
-            self._held = None
-        if held:
-            self._send_batch(held)
-            held.clear()
+        self.bus.send(msg)
 
     def handle(self, msg: can.Message, run_on_tick: bool = True) -> None:
         decoded = self.codec.decode(msg)
@@ -209,12 +184,11 @@ class FswNode:
                         break
             if self.last_tick < 0 and time.monotonic() > deadline:
                 raise PeerLost(f"no TICK from the plant within {self.start_timeout_s:g} s of start")
-        handle = self.handle if self._send_batch is None else self._handle_batched
         while not self.stopped:
             msg = recv_lockstep(self.bus, self.tick_timeout_s)
             if msg is None:
                 raise PeerLost(f"plant silent for {self.tick_timeout_s:g} s after tick {self.last_tick}")
-            handle(msg)
+            self.handle(msg)
         # the ACK of the STOP tick may reach the plant corrupt: answer its re-sent TICK too
         while (msg := self.bus.recv(STOP_LINGER_S)) is not None:
             self.handle(msg)

@@ -5,8 +5,7 @@ wait for FSW_ACK(k), handling the actuator frames that precede it; integrate the
 the tick with the newest command. Before tick 0 it waits for the flight software's ready
 announcement (FSW_ACK 0xFFFFFFFF). An ACK that is not awaited (not newer than the last one
 taken, or for a tick not sent yet) is counted as a stale ack and ignored;
-an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`. Over a bus with
-``send_batch`` (localbus) a tick's frames, TICK last, go in one datagram (:meth:`PlantNode._begin_batched`).
+an fsw silent for ``ack_timeout_s`` ends the run with :class:`PeerLost`.
 
 Realtime: the same frames on the monotonic clock at the base rate, never waiting for the
 ACK; from the fsw's first ACK on (before it, the fsw is starting: ``ticks_before_first_ack``),
@@ -100,11 +99,6 @@ class PlantNode:
         self.digest = RunDigest()
         self._ack_id = codec.frame_id("FSW_ACK")
         self._tick_msg: can.Message | None = None
-        # lockstep over a bus with send_batch (localbus): a tick's frames collected here by _emit
-        # and sent in one datagram (_begin_batched); None: each frame sent as it is made
-        self._send_batch = getattr(bus, "send_batch", None)
-        self._held: list[can.Message] | None = None
-        self._batch: list[can.Message] = []  # the list _held is while a batch is collected
         self._k = -1
         self._waiting = False  # lockstep: waiting for the ACK of tick self._k (no ACK beyond it is taken)
         self._flush = flush
@@ -130,10 +124,7 @@ class PlantNode:
     # -- frames -------------------------------------------------------------------------
 
     def _emit(self, msg: can.Message) -> None:
-        if self._held is not None:
-            self._held.append(msg)
-        else:
-            self.bus.send(msg)
+        self.bus.send(msg)
         if self.can_log is not None:
             msg.is_rx = False  # the log is the plant's view: what it sent is Tx
             self.can_log.on_message_received(msg)
@@ -159,17 +150,6 @@ class PlantNode:
         last = self._last = k == self.model.n_ticks - 1 or self.model.finished
         self._k = k
         self._send_tick()
-
-    def _begin_batched(self, k: int) -> None:
-        """:meth:`begin_tick` with the tick's frames (faults applied, logged as each is made)
-        sent in one datagram (``bus.send_batch``): the bus sees the same frames in the same order."""
-        held = self._held = self._batch
-        try:
-            self.begin_tick(k)
-        finally:
-            self._held = None
-        self._send_batch(held)
-        held.clear()
 
     def _send_tick(self) -> None:
         k = self._k
@@ -311,10 +291,7 @@ class PlantNode:
                 k = self._restart_fsw(k)
                 if k < 0:
                     break
-            if self._send_batch is None:
-                self.begin_tick(k)
-            else:
-                self._begin_batched(k)
+            self.begin_tick(k)
             self._waiting = True
             while self.acked < k:
                 msg = recv_lockstep(bus, timeout)

@@ -28,13 +28,6 @@ longer than header plus 64 bytes, unknown flag bits, a non-finite timestamp, an 
 (29, extended) bits, a dlc that does not match the data (a remote frame: no data, dlc <= 8),
 more than 8 data bytes in a classic frame or a length CAN FD does not have. The header carries
 no version number: a datagram of another layout is refused by these checks only.
-:meth:`LocalBus.send_batch` puts several frames in one datagram (records one after the other,
-every one but the last with flag bit 16, ``_FLAG_MORE``: :func:`parse_batch`); a receiving bus
-hands them out one frame per ``recv``, in order, so python-can users still see one CAN frame at
-a time. A batch with any malformed record is dropped whole and counted once in ``rx_malformed``.
-The rest of a batch is taken from the socket with its first frame: a reader that waits on
-:meth:`LocalBus.fileno` (``select``, an asyncio ``can.Notifier``) must call ``recv(0)`` until it
-returns None before it waits again, or those frames wait for the next datagram.
 
 A closed bus: any process that can write to a socket file can put frames on the bus, and CRC
 and alive counter do not tell a forged frame from a real one. So the directories are created
@@ -42,10 +35,9 @@ mode 0700 and the socket files set to 0600 (only this user can send), and openin
 directory (or, for a channel name, the base directory above it) is a symbolic link, is not a
 directory, is owned by another user, or is writable by group or others is refused with a
 one-line :class:`can.CanInitializationError` (:func:`check_private`, ``lstat``). Each time the
-bus re-reads its directory (before every datagram it sends: one ``lstat``, so once for a
-batch's frames) it checks that the path still leads to the directory it opened (device and
-inode), else :class:`can.CanOperationError`: a path re-pointed through a link further up is not
-followed, and no datagram is sent after such a check failed. An existing directory that others
+bus re-reads its directory (on every send: one ``lstat``) it checks that the path still leads to
+the directory it opened (device and inode), else :class:`can.CanOperationError`: a path
+re-pointed through a link further up is not followed. An existing directory that others
 may only read is accepted (they can see the socket names, not send to them).
 
 Registered under the entry point group ``can.interface`` as ``localbus``:
@@ -63,18 +55,13 @@ import stat
 import struct
 import tempfile
 import time
-from collections import deque
 from pathlib import Path
 
 import can
 
 _HEADER = struct.Struct("<dIBB")  # timestamp s, arbitration id, flags, dlc
 _FLAG_EXT, _FLAG_RTR, _FLAG_ERR, _FLAG_FD = 1, 2, 4, 8
-_FLAG_MORE = 16  # batch datagram (LocalBus.send_batch): another record follows this one
 _MAX_DATAGRAM = _HEADER.size + 64
-_MAX_BATCH = 32  # records in one batch datagram at most (a lockstep tick sends 2 to 9 frames)
-_FLAGS_AT = 12  # the flags byte's offset in a header
-_RECV_SIZE = _MAX_BATCH * _MAX_DATAGRAM + 1  # one byte more shows an oversized datagram
 _CLASSIC_LENGTHS = range(9)
 _FD_LENGTHS = frozenset((*_CLASSIC_LENGTHS, 12, 16, 20, 24, 32, 48, 64))
 _SETTLE_NS = 200_000_000  # re-list the directory for this long after it changed
@@ -99,37 +86,7 @@ def parse_datagram(datagram: bytes, channel: str | None = None) -> can.Message |
     if not _HEADER.size <= len(datagram) <= _MAX_DATAGRAM:
         return None
     stamp, arb_id, flags, dlc = _HEADER.unpack_from(datagram)
-    return _frame(stamp, arb_id, flags, dlc, datagram[_HEADER.size:], channel)
-
-
-def parse_batch(datagram: bytes, channel: str | None = None) -> list[can.Message] | None:
-    """The frames of one batch datagram (:meth:`LocalBus.send_batch`: records one after the
-    other, each a frame's header and data, every one but the last with ``_FLAG_MORE``), or None
-    when any record is malformed (the checks of :func:`parse_datagram`, a record cut short,
-    bytes after the last record, more than ``_MAX_BATCH`` records): the whole datagram is
-    dropped then, as one malformed datagram."""
-    frames = []
-    off, n = 0, len(datagram)
-    more = _FLAG_MORE
-    while more:
-        if n - off < _HEADER.size or len(frames) == _MAX_BATCH:
-            return None
-        stamp, arb_id, flags, dlc = _HEADER.unpack_from(datagram, off)
-        more = flags & _FLAG_MORE
-        flags ^= more
-        start = off + _HEADER.size
-        off = start + (0 if flags & _FLAG_RTR else dlc)
-        if off > n:
-            return None
-        msg = _frame(stamp, arb_id, flags, dlc, datagram[start:off], channel)
-        if msg is None:
-            return None
-        frames.append(msg)
-    return frames if off == n else None
-
-
-def _frame(stamp: float, arb_id: int, flags: int, dlc: int, data: bytes, channel: str | None) -> can.Message | None:
-    """The frame of one record (header fields and data bytes), or None when it is malformed."""
+    data = datagram[_HEADER.size:]
     if not flags:  # the common frame (classic, 11-bit, data): the same checks, fewer steps
         if arb_id >> 11 or dlc != len(data) or dlc > 8 or not math.isfinite(stamp):
             return None
@@ -216,7 +173,6 @@ class LocalBus(can.BusABC):
         self.tx_overruns = 0
         self.rx_malformed = 0  # datagrams dropped by parse_datagram
         self._rlist = (self._sock,)
-        self._pending: deque[can.Message] = deque()  # frames of a batch datagram not yet received
         self._own = receive_own_messages
         self._channel_name = str(channel)
         self._peers: list[str] = []
@@ -244,32 +200,9 @@ class LocalBus(can.BusABC):
                        if n.endswith(".sock") and n != own]
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        self._deliver(self._record(msg, 0) + bytes(msg.data))
-
-    def send_batch(self, msgs: list[can.Message]) -> None:
-        """Send ``msgs`` in order as one datagram per ``_MAX_BATCH`` frames (:func:`parse_batch`;
-        a receiving LocalBus hands them out one frame per :meth:`recv`, in order): one directory
-        check (``lstat``) and one ``sendto`` per peer for them all instead of one per frame. A
-        lockstep node sends a tick's frames so (its sensor frames and TICK, or its commands and
-        ACK). On a lossy bus (``send_timeout=0``) a full peer queue drops the whole datagram."""
-        for i in range(0, len(msgs), _MAX_BATCH):
-            chunk = msgs[i:i + _MAX_BATCH]
-            if len(chunk) == 1:
-                self.send(chunk[0])
-                continue
-            last = chunk[-1]
-            parts = [self._record(msg, _FLAG_MORE if msg is not last else 0) + bytes(msg.data) for msg in chunk]
-            self._deliver(b"".join(parts))
-
-    @staticmethod
-    def _record(msg: can.Message, more: int) -> bytes:
-        """A frame's 14-byte header (``more``: ``_FLAG_MORE`` in a batch when a record follows)."""
         flags = ((_FLAG_EXT if msg.is_extended_id else 0) | (_FLAG_RTR if msg.is_remote_frame else 0)
-                 | (_FLAG_ERR if msg.is_error_frame else 0) | (_FLAG_FD if msg.is_fd else 0) | more)
-        return _HEADER.pack(msg.timestamp, msg.arbitration_id, flags, msg.dlc)
-
-    def _deliver(self, datagram: bytes) -> None:
-        """One datagram to every peer (after the directory check of :meth:`_refresh_peers`)."""
+                 | (_FLAG_ERR if msg.is_error_frame else 0) | (_FLAG_FD if msg.is_fd else 0))
+        datagram = _HEADER.pack(msg.timestamp, msg.arbitration_id, flags, msg.dlc) + bytes(msg.data)
         self._refresh_peers()
         gone = None
         for peer in self._peers:
@@ -329,27 +262,17 @@ class LocalBus(can.BusABC):
                 pass
 
     def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
-        if self._pending:  # the rest of a batch datagram
-            return self._pending.popleft(), False
         try:  # a frame already queued: one syscall
-            datagram = self._sock.recv(_RECV_SIZE)
+            datagram = self._sock.recv(_MAX_DATAGRAM + 1)  # one byte more shows an oversized one
         except BlockingIOError:
             # select(): microsecond timeouts (epoll and poll round up to whole milliseconds)
             ready, _, _ = select.select(self._rlist, (), (), None if timeout is None else max(0.0, timeout))
             if not ready:
                 return None, False
             try:
-                datagram = self._sock.recv(_RECV_SIZE)
+                datagram = self._sock.recv(_MAX_DATAGRAM + 1)
             except BlockingIOError:
                 return None, False
-        if len(datagram) > _HEADER.size and datagram[_FLAGS_AT] & _FLAG_MORE:
-            frames = parse_batch(datagram, self._channel_name)
-            if frames is None:
-                self.rx_malformed += 1
-                return None, False
-            msg = frames[0]
-            self._pending.extend(frames[1:])
-            return msg, False
         msg = parse_datagram(datagram, self._channel_name)
         if msg is None:
             self.rx_malformed += 1

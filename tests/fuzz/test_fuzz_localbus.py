@@ -8,9 +8,7 @@ Properties: parsing never raises; a datagram is accepted exactly when it is one 
 sender can produce (the oracle below re-derives that from the header layout, independently of
 ``parse_datagram``), and then yields exactly the frame that was packed; everything else is
 dropped and counted in ``rx_malformed``; through a real socket, garbage never hides or
-reorders the good frames around it, and a batch datagram (``LocalBus.send_batch``: records
-with flag bit 16 on all but the last) yields exactly its records' frames when every record is
-well formed, else nothing (its oracle, :func:`batch_records`, from the same layout).
+reorders the good frames around it.
 """
 
 from __future__ import annotations
@@ -47,25 +45,6 @@ def well_formed(datagram: bytes) -> bool:
     return dlc == len(data) and len(data) in (FD_LENGTHS if fd else range(9))
 
 
-def batch_records(datagram: bytes) -> list[bytes] | None:
-    """Oracle: the records of a datagram LocalBus.send_batch could have written (records one
-    after the other, each a datagram ``well_formed`` accepts once flag bit 16 is cleared, that bit
-    set on every record but the last, at most 32), as single-frame datagrams; else None."""
-    records, rest = [], datagram
-    while len(rest) >= HEADER.size and len(records) < 32:
-        flags, dlc = rest[12], rest[13]
-        size = HEADER.size + (0 if flags & 2 else dlc)
-        record = bytearray(rest[:size])
-        record[12] &= ~16
-        if not well_formed(bytes(record)):
-            return None
-        records.append(bytes(record))
-        rest = rest[size:]
-        if not flags & 16:
-            return records if not rest else None
-    return None
-
-
 def frame_fields(msg: can.Message) -> tuple:
     return (msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.is_remote_frame,
             msg.is_error_frame, msg.is_fd, msg.dlc, bytes(msg.data))
@@ -89,17 +68,8 @@ def packed(draw):
     return HEADER.pack(stamp, arb_id, flags, dlc) + data
 
 
-def _batched(records: list[bytes]) -> bytes:
-    """Records joined as LocalBus.send_batch joins them: flag bit 16 on all but the last."""
-    marked = [bytearray(r) for r in records]
-    for r in marked[:-1]:
-        r[12] |= 16
-    return b"".join(marked)
-
-
 datagrams = st.one_of(
     packed(),
-    st.lists(packed(), min_size=2, max_size=3).map(_batched),  # batches, the records as above
     st.binary(max_size=HEADER.size - 1),                  # truncated header
     st.binary(min_size=HEADER.size + 65, max_size=300),   # oversized
     st.binary(max_size=100),                              # garbage
@@ -145,17 +115,11 @@ def test_garbage_on_the_socket_is_counted_and_never_hides_a_frame(bus_pair, junk
     rx, tx, raw, rx_path = bus_pair
     before = rx.rx_malformed
     expected = []
-    good = 0  # junk datagrams that are well formed after all (single frames or batches)
     with bounded():
         for i, datagram in enumerate(junk):
             raw.sendto(datagram, rx_path)
-            if len(datagram) > HEADER.size and datagram[12] & 16:  # a batch (LocalBus.send_batch)
-                records = batch_records(datagram)
-                expected += [expected_fields(r) for r in records or ()]
-                good += records is not None
-            elif well_formed(datagram):
+            if well_formed(datagram[:HEADER.size + 65]):
                 expected.append(expected_fields(datagram))
-                good += 1
             if i < len(ids):
                 frame = can.Message(arbitration_id=ids[i], data=bytes([i] * 8), is_extended_id=False)
                 tx.send(frame)
@@ -165,11 +129,9 @@ def test_garbage_on_the_socket_is_counted_and_never_hides_a_frame(bus_pair, junk
             tx.send(frame)
             expected.append(frame_fields(frame))
         got = []  # a datagram is queued when sendto returns: read until the queue is empty
-        while True:  # (the rest of a batch is taken from the socket already: recv, not select, has it)
+        while select.select([rx], [], [], 0)[0]:
             msg = rx.recv(0)
             if msg is not None:
                 got.append(frame_fields(msg))
-            elif not select.select([rx], [], [], 0)[0]:
-                break
     assert got == expected
-    assert rx.rx_malformed - before == len(junk) - good
+    assert rx.rx_malformed - before == len(junk) - (len(expected) - len(ids))

@@ -1,8 +1,7 @@
 """A running localbus notices its directory path being re-pointed (review 14c hole 3):
 ``LocalBus._refresh_peers`` compares the path's ``lstat`` with the directory checked at open,
 so a link further up the path re-pointed to another directory (one whose own checks would pass)
-stops the send with :class:`can.CanOperationError` instead of sending frames there (a single
-frame's send and a batch's, ``send_batch``: one check before its one datagram). Failed
+stops the send with :class:`can.CanOperationError` instead of sending frames there. Failed
 before the fix (the frame went to the socket in the other directory). A link as the directory
 itself is refused at open, saying so."""
 
@@ -17,8 +16,7 @@ import pytest
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec
 
 
-@pytest.mark.parametrize("batch", [False, True])  # one frame, or a tick's frames in one datagram
-def test_bus_refuses_to_send_after_its_path_was_re_pointed(tmp_path, batch):
+def test_bus_refuses_to_send_after_its_path_was_re_pointed(tmp_path):
     first, second = tmp_path / "first", tmp_path / "second"
     for d in (first, second):
         (d / "run-1").mkdir(parents=True, mode=0o700)
@@ -34,11 +32,7 @@ def test_bus_refuses_to_send_after_its_path_was_re_pointed(tmp_path, batch):
         os.unlink(link)
         os.symlink(second, link)
         with pytest.raises(can.CanOperationError, match="no longer the directory"):
-            msg = can.Message(arbitration_id=0x123, data=b"\x01", is_extended_id=False)
-            if batch:
-                fsw.send_batch([msg, msg])
-            else:
-                fsw.send(msg)
+            fsw.send(can.Message(arbitration_id=0x123, data=b"\x01", is_extended_id=False))
         with pytest.raises(TimeoutError):
             spy.recv(64)
     finally:
