@@ -23,7 +23,7 @@ def test_detection_safe_time_and_recovery_from_the_mode_column():
     ts = log([1] * 12 + [2] * 13 + [1] * 10)
     assert reaction(ts, WINDOW, "rv_roll", MODES) == {
         "fault_detected": True, "fault_detect_ms": 2.0, "fault_safe_state": "FAILSAFE",
-        "fault_safe_ms": 13.0, "fault_recover_ms": 5.0}
+        "fault_safe_ms": 13.0, "fault_recover_ms": 5.0, "fault_recovered": True}
 
 
 def test_no_reaction_recovery_within_the_window_and_never_back():
@@ -32,7 +32,7 @@ def test_no_reaction_recovery_within_the_window_and_never_back():
     early = reaction(log([1] * 12 + [2] * 3 + [1] * 20), WINDOW, "rv_roll", MODES)
     assert early["fault_recover_ms"] == 0.0 and early["fault_safe_ms"] == 3.0  # back before the end
     stuck = reaction(log([1] * 12 + [2] * 23), WINDOW, "rv_roll", MODES)
-    assert stuck["fault_recover_ms"] is None                                   # latched to the end
+    assert stuck["fault_recover_ms"] is None and stuck["fault_recovered"] is False  # latched to the end
     assert reaction(log([1] * 35), {"fault.kind": "none", "fault.from_s": 0.01}, "rv_roll", MODES) == {}
 
 
@@ -42,10 +42,10 @@ def test_a_fault_from_the_first_row_of_the_log_recovers_to_the_nominal_mode():
     ts = log([0] + [1] * 4 + [2] * 45 + [1] * 50)
     keys = reaction(ts, {"fault.kind": "delay", "fault.from_s": 0.0, "fault.for_s": 0.05}, "rv_roll", MODES)
     assert keys == {"fault_detected": True, "fault_detect_ms": 5.0, "fault_safe_state": "FAILSAFE",
-                    "fault_safe_ms": 45.0, "fault_recover_ms": 0.0}
+                    "fault_safe_ms": 45.0, "fault_recover_ms": 0.0, "fault_recovered": True}
     never = reaction(log([0] + [2] * 99), {"fault.kind": "delay", "fault.from_s": 0.0, "fault.for_s": 0.05},
                      "rv_roll", MODES)
-    assert never["fault_recover_ms"] is None                     # never in its nominal mode
+    assert never["fault_recover_ms"] is None and never["fault_recovered"] is False  # never nominal
 
 
 def test_a_fault_row_passes_only_with_the_reaction_its_set_requires():
@@ -78,7 +78,7 @@ def test_a_safe_mode_between_two_log_rows_is_read_from_the_events():
     assert reaction(ts, window, "mrv", MRV_MODES)["fault_detected"] is False  # the log alone misses it
     assert reaction(ts, window, "mrv", MRV_MODES, events, 1000) == {
         "fault_detected": True, "fault_detect_ms": 2.0, "fault_safe_state": "FAILSAFE",
-        "fault_safe_ms": 5.0, "fault_recover_ms": 0.0}
+        "fault_safe_ms": 5.0, "fault_recover_ms": 0.0, "fault_recovered": True}
     # a new reason for the same mode is no change; an event list cut at KEPT falls back to the log
     events.insert(2, (807, "FAILSAFE: again"))
     assert reaction(ts, window, "mrv", MRV_MODES, events, 1000)["fault_safe_ms"] == 5.0
