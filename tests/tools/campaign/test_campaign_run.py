@@ -220,20 +220,25 @@ def test_bus_rows_on_an_existing_scheduler_equal_in_process_rows(campaign_file, 
     assert bus[0]["total_impulse_lbf_s"] == twin["total_impulse_lbf_s"]
 
 
-def test_a_client_killed_by_sigkill_loses_no_finished_row_and_leaves_no_worker(tmp_path):
-    # SIGKILL of `hil campaign` itself (no handler runs; results.parquet never written): the
-    # journal keeps every finished row, its workers end with it, the lock on DIR goes with the
-    # process, and --resume flies only what is missing (here the first rows, by --runs)
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM], ids=["sigkill", "sigterm"])
+def test_a_client_killed_loses_no_finished_row_and_leaves_no_worker(tmp_path, sig):
+    # SIGKILL of `hil campaign` itself (no handler runs; results.parquet never written) and
+    # SIGTERM (what a batch system or `kill` sends): every finished row is kept (SIGKILL: in the
+    # journal alone), its workers end with it, the lock on DIR goes with the process, and --resume
+    # flies only what is missing (here the first rows, by --runs)
     campaign_file = tmp_path / "long.toml"
     campaign_file.write_text(CAMPAIGN.replace(f"runs = {RUNS}", "runs = 200").replace("= 2.0 }", "= 0.3 }"))
     out = tmp_path / "out"
     proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(out))
     _wait_rows(out, 3, proc)
     workers = _workers(proc.pid)
-    proc.send_signal(signal.SIGKILL)
-    proc.communicate(timeout=30)
+    proc.send_signal(sig)
+    proc.communicate(timeout=60)
+    assert proc.returncode != 0                         # stopped, not finished: 200 rows not flown
     first = {r["run_id"]: r for r in _rows(out)}
-    assert len(first) >= 3 and not (out / "results.parquet").exists()   # the journal's rows only
+    assert 3 <= len(first) < 200
+    if sig == signal.SIGKILL:
+        assert not (out / "results.parquet").exists()   # the journal's rows only
     _, alive = psutil.wait_procs(workers, timeout=30)
     assert not [p for p in alive if p.status() != psutil.STATUS_ZOMBIE], alive
     n = len(first) + 2
@@ -247,35 +252,4 @@ def test_a_client_killed_by_sigkill_loses_no_finished_row_and_leaves_no_worker(t
     assert f"{len(missing)} runs flown" in stdout and f"{n - len(missing)} already done" in stdout, stdout
     rows = {r["run_id"]: r for r in _rows(out)}
     assert set(rows) == set(first) | wanted and (out / "results.parquet").exists()
-    assert all(rows[k] == first[k] for k in first)      # the journal's rows, untouched
-
-
-def test_a_client_stopped_by_sigterm_keeps_its_rows_and_leaves_no_worker(tmp_path):
-    # SIGTERM of `hil campaign` (what a batch system or `kill` sends): it ends within a minute,
-    # every finished row is kept (journal or table), its workers end with it and the lock on DIR
-    # is released, so --resume goes on from there (review 11d checked this by hand; now a test)
-    campaign_file = tmp_path / "long.toml"
-    campaign_file.write_text(CAMPAIGN.replace(f"runs = {RUNS}", "runs = 200").replace("= 2.0 }", "= 0.3 }"))
-    out = tmp_path / "out"
-    proc = _hil("campaign", str(campaign_file), "--workers", "2", "--out", str(out))
-    _wait_rows(out, 3, proc)
-    workers = _workers(proc.pid)
-    proc.send_signal(signal.SIGTERM)
-    proc.communicate(timeout=60)
-    assert proc.returncode != 0                          # stopped, not finished: 200 rows not flown
-    first = {r["run_id"]: r for r in _rows(out)}
-    assert 3 <= len(first) < 200
-    _, alive = psutil.wait_procs(workers, timeout=30)
-    assert not [p for p in alive if p.status() != psutil.STATUS_ZOMBIE], alive
-    n = len(first) + 1
-    listed = _hil("campaign", str(campaign_file), "--dry-run", "--runs", str(n))
-    text, _ = listed.communicate(timeout=60)
-    wanted = {line.split()[0] for line in text.splitlines()[2:]}
-    resumed = _hil("campaign", str(campaign_file), "--workers", "1", "--out", str(out), "--resume", "--runs", str(n))
-    stdout, stderr = resumed.communicate(timeout=120)
-    assert resumed.returncode in (0, 1), stderr          # the lock went with the stopped client
-    missing = wanted - set(first)
-    assert f"{len(missing)} runs flown" in stdout and f"{n - len(missing)} already done" in stdout, stdout
-    rows = {r["run_id"]: r for r in _rows(out)}
-    assert set(rows) == set(first) | wanted
-    assert all(rows[k] == first[k] for k in first)       # the kept rows, untouched
+    assert all(rows[k] == first[k] for k in first)      # the kept rows, untouched
