@@ -24,6 +24,7 @@ from interfaces.can.precompiled import PrecompiledCodec
 from interfaces.lifecycle import Terminated, die_with_parent, peak_rss_kib, stopping, write_atomically
 
 from fsw import param_schedule
+from fsw.param_journal import ParamJournal
 from fsw.node import FswNode, PeerLost, ProtocolError
 
 
@@ -88,6 +89,9 @@ def _parser() -> argparse.ArgumentParser:
                          "default: the app's generated fsw/apps/APP/coefficients.py")
     ap.add_argument("--tlog", default=None, help="write every MAVLink packet to this .tlog")
     ap.add_argument("--stats", default=None, help="write counters and timing to this JSON file")
+    ap.add_argument("--param-journal", default=None, metavar="FILE",
+                    help="append this process's start parameters and every in-flight change to FILE as "
+                         "they happen, one JSON line each (hil replay reads it; fsw/param_journal.py)")
     ap.add_argument("--max-ticks", type=int, default=10**9, help="realtime: stop after this many cycles")
     ap.add_argument("--tick-timeout", type=float, default=5.0, help="liveness watchdog, s")
     ap.add_argument("--cpu", type=int, default=None, help="realtime: pin to this CPU")
@@ -164,6 +168,16 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     app, codec = build(args.app, params, tlm, tables)
     holder["app"] = app
+    if args.param_journal:
+        try:
+            app.param_journal = ParamJournal(args.param_journal)
+        except OSError as exc:
+            bus.shutdown()
+            if tlm is not None:
+                tlm.close()
+            print(f"fsw: --param-journal {args.param_journal}: {exc.strerror}", file=sys.stderr)
+            return 2
+        app.param_journal.start(app.params_start)
     if schedule:
         param_schedule.install(app, schedule)
     node = FswNode(app, codec, bus, tick_timeout_s=args.tick_timeout,
@@ -188,6 +202,8 @@ def main(argv: list[str] | None = None) -> int:
         wall = time.monotonic() - t0
         overruns = getattr(bus, "tx_overruns", None)
         bus.shutdown()
+        if app.param_journal is not None:
+            app.param_journal.close()
         if tlm is not None:
             app.log.flush()   # the STATUSTEXT of the last events (fsw.events: sent by telemetry)
             tlm.close()

@@ -6,12 +6,15 @@ tick, and compares every frame it answers with the recording: identical for the 
 (the bench is bit-exact), and for a changed law the first differing tick, frame and signals.
 Compared: every byte of every actuator frame; of FSW_ACK its TICK and HEALTH bits 0-2 (its
 EXEC_US and HEALTH bit 3, the deadline overrun, are wall-clock facts, not outputs of the law).
-The fsw gets the run's parameters as the run flew them (``fsw_stats.json``: the values from the
-first tick, and each in-flight change, e.g. a ``hil monitor --set-param``, applied at the tick it
-took effect, ``python -m fsw.main --param-at``) and, where the run had them, its coefficient
-tables; ``--param ID=VALUE`` replaces one's start value (to see what a change does). A planned
-fsw restart (``fault.fsw_restart_s``: the recording holds the new fsw's start-up announce) is
-replayed as the run did it: the replayed fsw is killed and a new one started before the rejoin tick.
+The fsw gets the run's parameters as the run flew them (the run's parameter journal
+``fsw_params.jsonl``, fsw/param_journal.py: each fsw process's values from its first tick, and
+each in-flight change, e.g. a ``hil monitor --set-param``, applied at the tick it took effect,
+``python -m fsw.main --param-at``; a run recorded before the journal: ``fsw_stats.json``) and,
+where the run had them, its coefficient tables; ``--param ID=VALUE`` replaces one's start value
+(to see what a change does). A planned fsw restart (``fault.fsw_restart_s``: the recording holds
+the new fsw's start-up announce) is replayed as the run did it: the replayed fsw is killed and a
+new one started before the rejoin tick, each with its own process's parameters and changes (a
+change made before the restart is flown by the first and lost with it, as in the run).
 
 ``--build DIR`` flies the fsw of another source tree (``PYTHONPATH=DIR python -m fsw.main``, DIR
 holding an ``fsw`` package), ``--build REV`` that of a git revision of this repository (``git
@@ -20,9 +23,9 @@ regression check of main against a run recorded with the working tree, and the o
 The frames are read and compared with this tree's DBC.
 
 A recording without its STOP tick (a run ended by SIGTERM or Ctrl-C, or whose fsw died) is
-replayed as far as it goes, and the result says where it ends. A run whose fsw died left no
-``fsw_stats.json``: its parameters are then those the summary's settings give (an in-flight
-change of such a run is not known). Exit status: 0 identical, 1 different (or the fsw failed),
+replayed as far as it goes, and the result says where it ends; the journal holds a dead fsw's
+changes too. A run with neither journal nor ``fsw_stats.json`` is flown with the parameters
+the summary's settings give (an in-flight change of such a run is not known). Exit status: 0 identical, 1 different (or the fsw failed),
 2 usage error.
 """
 
@@ -63,8 +66,9 @@ class Recording:
     """What replay needs of a recorded run: its app, parameters, tables, ticks and codec."""
 
     app: str
-    params: dict            #: id -> value flown from the first tick
-    changes: list           #: [(tick, {id: value})]: in-flight changes, applied between ticks after ``tick``
+    #: per fsw process of the run, in order (a planned restart starts the next): (id -> value flown
+    #: from its first tick, [(tick, {id: value})]: its in-flight changes, applied after ``tick``)
+    processes: list
     coeffs: Path | None
     ticks: list
     codec: object
@@ -103,7 +107,7 @@ def _load(run_dir: Path) -> Recording:
         raise UsageError(str(exc)) from None
     if summary.get("mode") != "lockstep":
         raise UsageError(f"{run_dir}: a {summary.get('mode')} run cannot be replayed (lockstep only)")
-    app, params, changes, note = _params(run_dir, summary, scenario)
+    app, processes, note = _params(run_dir, summary, scenario)
     coeffs = run_dir / "coefficients.py"
     codec = E2ECodec(dbc_path(app))
     senders = {m.frame_id: m.senders[0] for m in codec.db.messages}
@@ -128,31 +132,45 @@ def _load(run_dir: Path) -> Recording:
                 current = TickRecord(-1)
     if not ticks:
         raise UsageError(f"{log} holds no complete tick")
-    return Recording(app, params, changes, coeffs if coeffs.is_file() else None, ticks, codec, note)
+    return Recording(app, processes, coeffs if coeffs.is_file() else None, ticks, codec, note)
 
 
 def _params(run_dir: Path, summary: dict, scenario):
-    """(app, start values, in-flight changes, note) of the run: from ``fsw_stats.json``, or for a
-    run whose fsw died (none written) from the summary's settings, as ``hil run`` made them."""
+    """(app, [(start values, in-flight changes)] per fsw process, note) of the run: from its
+    parameter journal (``fsw_params.jsonl``, written as the changes happened: every process's,
+    those killed by a planned restart or dead too), else from ``fsw_stats.json`` (a run recorded
+    before the journal: the last process's), else for a run whose fsw died from the summary's
+    settings, as ``hil run`` made them."""
+    from fsw.param_journal import read as read_journal
+    from tools.run_cmd import PARAM_JOURNAL
+
     try:
         app = scenario.load(summary["scenario"]).app
-        stats_path = run_dir / "fsw_stats.json"
-        if not stats_path.is_file():
-            settings = summary.get("settings")
-            if not isinstance(settings, dict):
-                raise UsageError(f"{run_dir}: no fsw_stats.json and no settings in summary.json: the run's "
-                                 f"parameters are not recorded")
-            params = scenario.load(summary["scenario"], settings).fsw_params
-            return app, dict(params), [], ("no fsw_stats.json (the fsw died?): parameters from the summary's "
-                                           "settings, an in-flight change not known")
     except KeyError as exc:
         raise UsageError(f"{run_dir}/summary.json has no {exc}") from None
+    journal, stats_path = run_dir / PARAM_JOURNAL, run_dir / "fsw_stats.json"
+    if journal.is_file():
+        try:
+            processes = read_journal(journal)
+        except (OSError, ValueError) as exc:
+            raise UsageError(f"parameter journal: {exc}") from None
+        if not processes:
+            raise UsageError(f"{journal} holds no start of a flight")
+        return app, [(dict(p), [(int(t), dict(v)) for t, v in c]) for p, c in processes], ""
+    if not stats_path.is_file():
+        settings = summary.get("settings")
+        if not isinstance(settings, dict):
+            raise UsageError(f"{run_dir}: no fsw_stats.json and no settings in summary.json: the run's "
+                             f"parameters are not recorded")
+        params = scenario.load(summary["scenario"], settings).fsw_params
+        return app, [(dict(params), [])], ("no fsw_stats.json nor parameter journal (the fsw died?): parameters "
+                                           "from the summary's settings, an in-flight change not known")
     stats = json.loads(stats_path.read_text())
     params = stats.get("params_start") or (stats.get("app") or {}).get("params")
     if not params:
         raise UsageError(f"{stats_path} has no parameters of the run")
     changes = [(int(c["tick"]), dict(c["values"])) for c in stats.get("param_changes") or []]
-    return app, dict(params), changes, ""
+    return app, [(dict(params), changes)], ""
 
 
 def _ends_with_stop(codec, rec: TickRecord) -> bool:
@@ -182,18 +200,19 @@ def _differences(codec, want, got) -> list[str]:
 
 def run(args) -> int:
     rec = _load(args.run_dir)
-    params = rec.params
-    for item in args.param:
-        pid, sep, value = item.partition("=")
-        if not sep or pid not in params:
-            raise UsageError(f"--param {item!r}: expected ID=VALUE with a parameter of {rec.app}")
-        params[pid] = value
+    for params, _ in rec.processes:  # every fsw process of the run flies it from its first tick
+        for item in args.param:
+            pid, sep, value = item.partition("=")
+            if not sep or pid not in params:
+                raise UsageError(f"--param {item!r}: expected ID=VALUE with a parameter of {rec.app}")
+            params[pid] = value
     if args.param:
         from fsw.main import app_module
 
-        reason = app_module(rec.app).new_param_table().update({k: str(v) for k, v in params.items()})
-        if reason:
-            raise UsageError(f"--param: {reason}")
+        for params, _ in rec.processes:
+            reason = app_module(rec.app).new_param_table().update({k: str(v) for k, v in params.items()})
+            if reason:
+                raise UsageError(f"--param: {reason}")
     with _build(args.build) as build:
         return _replay(args, rec, build)
 
@@ -235,22 +254,26 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
     ticks, codec = rec.ticks, rec.codec
     stopped = _ends_with_stop(codec, ticks[-1])
     channel = f"replay-{os.getpid()}-{int(time.time() * 1000) % 10**8}"
-    cmd = [sys.executable, "-m", "fsw.main", "--app", rec.app, "--can", f"localbus:{channel}", "--mavlink", "none",
-           "--tick-timeout", str(args.timeout),
-           *[f"--param={k}={v!r}" if isinstance(v, float) else f"--param={k}={v}" for k, v in rec.params.items()],
-           *[f"--param-at={tick}:{k}={v!r}" for tick, values in rec.changes for k, v in values.items()]]
-    if rec.coeffs is not None:
-        cmd += ["--coefficients", str(rec.coeffs.resolve())]
     env = {**os.environ, **parent_env()}
     if build is not None:  # python -m puts the working directory first on sys.path: the build's
         env["PYTHONPATH"] = str(build) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
 
-    def start():
+    def start(n: int):
+        """The run's ``n``-th fsw process (0: the first; a planned restart starts the next) with its
+        own start values and in-flight changes (a restart past the journal's last process: the
+        first's start values and no change, as ``hil run`` starts a restarted fsw)."""
+        params, changes = rec.processes[n] if n < len(rec.processes) else (rec.processes[0][0], [])
+        cmd = [sys.executable, "-m", "fsw.main", "--app", rec.app, "--can", f"localbus:{channel}",
+               "--mavlink", "none", "--tick-timeout", str(args.timeout),
+               *[f"--param={k}={v!r}" if isinstance(v, float) else f"--param={k}={v}" for k, v in params.items()],
+               *[f"--param-at={tick}:{k}={v!r}" for tick, values in changes for k, v in values.items()]]
+        if rec.coeffs is not None:
+            cmd += ["--coefficients", str(rec.coeffs.resolve())]
         return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env,
                                 cwd=build)
 
     bus = can.Bus(interface="localbus", channel=channel)
-    fsw = start()
+    fsw = start(0)
     first, n_diff, n_frames, restarts = None, 0, 0, 0
     try:
         _wait_ready(bus, codec, args.timeout, fsw)
@@ -258,7 +281,7 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
             if tick.restart:  # fault.fsw_restart_s: the run killed its fsw and started a new one
                 fsw.kill()
                 fsw.communicate()
-                fsw = start()
+                fsw = start(restarts + 1)
                 _wait_ready(bus, codec, args.timeout, fsw)
                 restarts += 1
             for msg in tick.plant:
@@ -288,8 +311,9 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
     head = f"hil replay {args.run_dir} ({rec.app}, {len(ticks)} ticks, {n_frames} fsw frames"
     head += (f", build {args.build}" if build is not None else "") + ")"
     notes = [rec.note] if rec.note else []
-    if rec.changes:
-        notes.append(f"{sum(len(v) for _, v in rec.changes)} in-flight parameter changes replayed at their ticks")
+    n_changes = sum(len(v) for _, changes in rec.processes[:restarts + 1] for _, v in changes)
+    if n_changes:
+        notes.append(f"{n_changes} in-flight parameter changes replayed at their ticks")
     if restarts:
         notes.append(f"{restarts} fsw restart{'s' if restarts > 1 else ''} replayed")
     if not stopped:

@@ -46,10 +46,12 @@ from tools import apps, coefficients
 from tools.summary import load_timeseries, miss_fraction, scenario_criteria, sum_counters, wire_criterion
 
 EXIT_CRITERIA, EXIT_PROCESS = 1, 3
+#: each fsw process's start parameters and in-flight changes, as they happen (fsw/param_journal.py)
+PARAM_JOURNAL = "fsw_params.jsonl"
 #: the files a run writes into its directory, besides the PNG plots (``--force`` deletes these)
 RUN_FILES = ("summary.json", "timeseries.csv", "can.log", "telemetry.tlog", "plant_config.json",
              "fsw_stats.json", "plant_stats.json", "fsw.stderr", "plant.stderr", "can_remote.stderr",
-             "coefficients.py", "telemetry-restart1.tlog")
+             "coefficients.py", "telemetry-restart1.tlog", PARAM_JOURNAL)
 #: SCHED_FIFO priority of --mode realtime without --rt-priority, where permitted ([C] chosen: the middle
 #: of 1-99, above all normal-priority work, level with (not above) the kernel's threaded IRQ handlers
 #: (FIFO 50); a user with a reason picks another; 0 asks for normal priority)
@@ -379,7 +381,8 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
     mav = ["--mavlink-fd", str(args.mavlink_fd)] if args.mavlink_fd is not None else ["--mavlink", args.mavlink]
     fsw_cmd = [sys.executable, "-m", "fsw.main", "--app", sc.app, "--mode", args.mode, *can_args,
                *mav, *_key_args(args), "--tlog", str(out / "telemetry.tlog"),
-               "--stats", str(out / "fsw_stats.json"), "--tick-timeout", str(args.timeout), *params]
+               "--stats", str(out / "fsw_stats.json"), "--param-journal", str(out / PARAM_JOURNAL),
+               "--tick-timeout", str(args.timeout), *params]
     plant_cmd = [sys.executable, "-m", "plant_sim.main", "--model", sc.app, "--mode", args.mode,
                  *can_args, "--config", str(out / "plant_config.json"), "--out", str(out),
                  "--stats", str(out / "plant_stats.json"), "--ack-timeout", str(args.timeout), "--progress",
@@ -391,7 +394,7 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
     env.update(parent_env())   # each side ends at once if this process died before it armed
     if args.allow_remote_host:
         env[ALLOW_REMOTE_HOST_ENV] = "1"
-    for stale in ("fsw_stats.json", "plant_stats.json"):
+    for stale in ("fsw_stats.json", "plant_stats.json", PARAM_JOURNAL):
         (out / stale).unlink(missing_ok=True)
     restarted = 0
     with open(out / "fsw.stderr", "w") as fsw_err, open(out / "plant.stderr", "w") as plant_err:

@@ -75,6 +75,7 @@ class FlightApp:
         self.log = EventLog(telemetry)
         self.events = self.log.events  # (tick, text), the first KEPT of the run
         self.param_changes = []  # (tick, {id: value}) of every change applied in flight (hil replay)
+        self.param_journal = None  # fsw.param_journal.ParamJournal of --param-journal (set by fsw.main)
 
     def _start(self, groups, status_monitors=None) -> None:
         """Start-up's last step: the executive over ``groups`` (the parameter service between
@@ -101,7 +102,10 @@ class FlightApp:
         changed = self.params.take_changes()
         values = self.params.values()
         self._apply(changed, values)
-        self.param_changes.append((self.executive.tick, {n: values[n] for n in sorted(changed)}))
+        change = {n: values[n] for n in sorted(changed)}
+        self.param_changes.append((self.executive.tick, change))
+        if self.param_journal is not None:
+            self.param_journal.change(self.executive.tick, change)
         if "TLM_HZ" in changed:
             self.executive.set_divisor("telemetry", self.telemetry_divisor())
         self.log.say(MAV_SEVERITY_INFO, "parameters applied: " + " ".join(sorted(changed)))

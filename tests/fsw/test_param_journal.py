@@ -1,0 +1,42 @@
+"""The parameter journal's reader (fsw/param_journal.py): what ``hil replay`` trusts of a run's
+``fsw_params.jsonl``."""
+
+from __future__ import annotations
+
+import pytest
+
+from fsw.param_journal import ParamJournal, read
+
+
+def test_each_process_gets_its_own_start_and_changes(tmp_path):
+    path = tmp_path / "j.jsonl"
+    first = ParamJournal(str(path))
+    first.start({"CTRL_PD": 25.0})
+    first.change(812, {"CTRL_PD": 27.0})
+    first.close()
+    second = ParamJournal(str(path))   # a restarted fsw appends after the first
+    second.start({"CTRL_PD": 25.0})
+    second.close()
+    assert read(path) == [({"CTRL_PD": 25.0}, [(812, {"CTRL_PD": 27.0})]), ({"CTRL_PD": 25.0}, [])]
+
+
+def test_a_line_cut_by_a_kill_mid_write_is_dropped_and_garbage_is_refused(tmp_path):
+    path = tmp_path / "j.jsonl"
+    path.write_text('{"start": {"A": 1.0}}\n{"tick": 3, "values": {"A": 2.0}}\n{"tick": 9, "val')
+    assert read(path) == [({"A": 1.0}, [(3, {"A": 2.0})])]
+    path.write_text('{"start": {"A": 1.0}}\nnot json\n{"tick": 3, "values": {"A": 2.0}}\n')
+    with pytest.raises(ValueError, match=":2: not a JSON line"):
+        read(path)
+    path.write_text('{"tick": 3, "values": {"A": 2.0}}\n')
+    with pytest.raises(ValueError, match=":1: not a parameter journal entry"):
+        read(path)
+
+
+def test_a_written_value_reads_back_exactly(tmp_path):
+    """Floats go through JSON's repr: the replayed fsw gets the bits the run flew."""
+    path = tmp_path / "j.jsonl"
+    j = ParamJournal(str(path))
+    j.start({"X": 0.1 + 0.2, "N": 3})
+    j.close()
+    (start, _), = read(path)
+    assert start["X"] == 0.1 + 0.2 and type(start["N"]) is int
