@@ -25,52 +25,17 @@ build.
 
 from __future__ import annotations
 
-import socket
 import subprocess
 import sys
-import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from tests.tools.param_in_flight import ROOT, fly_with_param_set
 
 
 def test_replay_of_a_run_with_an_in_flight_parameter_change_is_not_a_false_regression(tmp_path):
-    from pymavlink import mavutil
-
-    port = _free_udp_port()
     run_dir = tmp_path / "run"
-    run = subprocess.Popen([sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--duration", "3",
-                            "--mavlink", f"udpout:127.0.0.1:{port}", "--out", str(run_dir), "--no-plots"],
-                           cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    link = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255)
-    acked = False
-    try:
-        deadline = time.monotonic() + 60
-        # after 0.5 s of simulated time (the fsw's ATTITUDE time_boot_ms, lockstep: sim time) and
-        # so after the recorded run's first firing at pd = 25 rad/s (tick 245), set pd = 27 rad/s
-        while not acked and time.monotonic() < deadline and run.poll() is None:
-            msg = link.recv_match(blocking=True, timeout=0.2)
-            if msg is None:
-                continue
-            kind = msg.get_type()
-            if kind == "ATTITUDE" and msg.time_boot_ms >= 500:
-                link.mav.param_set_send(1, 1, b"CTRL_PD", 27.0, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
-            elif kind == "PARAM_VALUE" and msg.param_id == "CTRL_PD" and abs(msg.param_value - 27.0) < 1e-6:
-                acked = True
-        out = run.communicate(timeout=120)[0]
-    finally:
-        link.close()
-        if run.poll() is None:
-            run.kill()
-            run.wait()
-    assert acked, "setup: the fsw never took CTRL_PD = 27 in flight"
-    assert run.returncode == 0, out[-800:]
+    # after 0.5 s of simulated time (the fsw's ATTITUDE time_boot_ms, lockstep: sim time) and
+    # so after the recorded run's first firing at pd = 25 rad/s (tick 245), set pd = 27 rad/s
+    fly_with_param_set(["rv_roll_const_q", "--duration", "3"], run_dir, "CTRL_PD", 27.0, after_ms=500)
     replay = subprocess.run([sys.executable, "-m", "tools.cli", "replay", str(run_dir)], cwd=ROOT,
                             capture_output=True, text=True, timeout=300)
     said = replay.stdout + replay.stderr
