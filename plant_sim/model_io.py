@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 from plant_sim.faults import frame_fault_values
+from plant_sim.truth_log import TruthLog
 
 
 def raw_count(value: float, lsb: float, lo: int, hi: int) -> int:
@@ -15,6 +16,22 @@ def raw_count(value: float, lsb: float, lo: int, hi: int) -> int:
     nearest count of ``lsb``, saturated to ``[lo, hi]``."""
     n = math.floor(value / lsb + 0.5)
     return lo if n < lo else hi if n > hi else n
+
+
+def truth_writer(csv_file, columns, row_format: str):
+    """The per-tick call that logs one truth row (a tuple of values in ``columns`` order) to
+    ``csv_file``, or None without one: a :class:`plant_sim.truth_log.TruthLog` stores the numbers,
+    any other file gets the header now and each row as ``row_format % row``."""
+    if csv_file is None:
+        return None
+    if isinstance(csv_file, TruthLog):
+        return csv_file.numeric(columns, row_format)
+    csv_file.write(",".join(columns) + "\n")
+    write = csv_file.write
+
+    def write_row(row: tuple) -> None:
+        write(row_format % row)
+    return write_row
 
 
 class ModelIO:

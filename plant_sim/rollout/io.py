@@ -23,6 +23,7 @@ from plant_sim.rollout.params import DEFAULT, VehicleParams
 from plant_sim.faults import frame_fault_settings
 from plant_sim.model_io import ModelIO
 from plant_sim.model_io import raw_count as _raw
+from plant_sim.model_io import truth_writer
 from plant_sim.settings import Setting
 
 APP = "rollout"
@@ -190,9 +191,7 @@ class RolloutIO(ModelIO):
         self.delta_s_cmd = self.delta_r_cmd = 0.0
         self.fsw_mode = 0
         self.fsw_axes = 0
-        self._csv = csv_file
-        if csv_file is not None:
-            csv_file.write(",".join(COLUMNS) + "\n")
+        self._log = truth_writer(csv_file, COLUMNS, _ROW)
         # the sensor frames' signals, one dict per frame, rewritten every tick by sensor_frames
         self._sig_wheel = {"STATUS": 1, "W_LEFT": 0, "W_RIGHT": 0, "SAMPLE_TICK": 0}
         self._sig_nose = {"STATUS": 1, "SAMPLE_TICK": 0, "W_NOSE": 0}
@@ -258,9 +257,9 @@ class RolloutIO(ModelIO):
     def advance(self, k: int) -> None:
         """Log tick ``k`` (state at t_k, commands of tick k) and integrate to t_k+1."""
         pl = self.plant
-        if self._csv is not None:
+        if self._log is not None:
             d = math.degrees
-            self._csv.write(_ROW % (k * self.dt, pl.x_m, pl.y_m, pl.nose_y_m, d(pl.psi_rad), pl.v_mps,
+            self._log((k * self.dt, pl.x_m, pl.y_m, pl.nose_y_m, d(pl.psi_rad), pl.v_mps,
                 d(pl.phi_rad), d(pl.theta_rad), d(pl.r_rad_s), pl.p_brake_left_pa * 1e-5,
                 pl.p_brake_right_pa * 1e-5, pl.torque_left_nm, pl.torque_right_nm, pl.omega_left,
                 pl.omega_right, pl.omega_nose, pl.slip_left, pl.slip_right, pl.fz_left_n * 1e-3,

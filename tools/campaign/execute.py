@@ -68,12 +68,30 @@ def _worker_name() -> str:
 
 
 def in_process_summary(sc, csv_file) -> dict:
-    """Fly scenario ``sc`` in this process, writing its truth log to ``csv_file``; returns the
-    summary's figures of merit and counters, and ``fsw_events``: the (tick, text) events of the
-    fsw that ran last (as ``fsw_stats.json`` has them)."""
+    """Fly scenario ``sc`` in this process, writing its truth log to ``csv_file`` (a text file
+    with ``getvalue``, or a :class:`plant_sim.truth_log.TruthLog`); returns the summary's figures
+    of merit and counters, and ``fsw_events``: the (tick, text) events of the fsw that ran last
+    (as ``fsw_stats.json`` has them)."""
+    return _in_process(sc, csv_file)[0]
+
+
+def _timeseries(log) -> dict | None:
+    """The columns of an in-process truth log as :func:`tools.summary.load_timeseries` reads
+    its ``timeseries.csv`` (None with fewer than two rows): a numeric
+    :class:`~plant_sim.truth_log.TruthLog`'s own (no text made), else the text parsed."""
+    from plant_sim.truth_log import TruthLog
+    from tools.summary import load_timeseries
+
+    if isinstance(log, TruthLog) and log.columns:
+        return log.timeseries()
+    text = log.csv_text() if isinstance(log, TruthLog) else log.getvalue()
+    return load_timeseries(io.StringIO(text)) if text.count("\n") > 2 else None
+
+
+def _in_process(sc, csv_file) -> tuple[dict, dict | None]:
+    """:func:`in_process_summary`, and the truth log's columns it computed the metrics from."""
     from tools import apps
     from tools.inprocess import InProcessRun
-    from tools.summary import load_timeseries
 
     run = InProcessRun(sc, csv_file)
     failure = None
@@ -82,11 +100,9 @@ def in_process_summary(sc, csv_file) -> dict:
     except Exception as exc:  # a run that raises is a failed row, not a failed campaign
         failure = f"{type(exc).__name__}: {exc}"
     summary = {"scenario": sc.name, "completed": failure is None, "failure": failure}
-    text = csv_file.getvalue()
-    if text.count("\n") > 2:
-        ts = load_timeseries(io.StringIO(text))
-        if len(ts["t_s"]) > 1:
-            summary.update(apps.get(sc.app).metrics(ts, sc.all_settings()))
+    ts = _timeseries(csv_file)
+    if ts is not None and len(ts["t_s"]) > 1:
+        summary.update(apps.get(sc.app).metrics(ts, sc.all_settings()))
     rx_p, rx_f = run.plant_codec.counters(), run.fsw_codec.counters()
     summary.update({"ticks": run.ticks, "frames_lost": rx_p.lost + rx_f.lost,
                     "integrity_errors": rx_p.integrity_errors + rx_f.integrity_errors,
@@ -97,7 +113,7 @@ def in_process_summary(sc, csv_file) -> dict:
                     "digest_fsw": run.digest_fsw.hexdigest, "digest_plant": run.digest_plant.hexdigest,
                     "faults_injected": dict(run.faults.injected),
                     "fsw_events": [(int(k), str(text)) for k, text in run.app.events]})
-    return summary
+    return summary, ts
 
 
 def _hil_run(scenario: str, settings: dict, out: Path, can: str | None, lock_fd: int) -> dict:
@@ -124,6 +140,7 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     """Fly one row (``run_id``, ``scenario``, ``settings``) and return its result: ``summary``
     (the scalar summary keys), ``criteria`` (key -> ok), ``passed``, ``wall_s``, ``worker``,
     ``how`` (inprocess | bus) and ``timeseries_sha256`` (of ``timeseries.csv``)."""
+    from plant_sim.truth_log import TruthLog
     from tools import scenario as scenarios
     from tools.campaign.faults import fsw_events
 
@@ -131,10 +148,11 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     settings = row["settings"]
     sc = scenarios.load(row["scenario"], {k: setting_text(v) for k, v in settings.items()})
     how = "bus" if mode == "bus" else "inprocess"
+    ts = None
     if how == "inprocess":
-        buf = io.StringIO()
-        summary = in_process_summary(sc, buf)
-        csv_bytes = buf.getvalue().encode()
+        truth = TruthLog()
+        summary, ts = _in_process(sc, truth)
+        csv_bytes = truth.csv_text().encode()  # the same bytes as hil run's timeseries.csv
         events = summary.pop("fsw_events")
     else:
         workdir, lock_fd = _work_dir(row["run_id"])
@@ -146,7 +164,7 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         finally:
             shutil.rmtree(workdir, ignore_errors=True)
             os.close(lock_fd)
-    summary.update(fault_keys(sc, summary, csv_bytes, events))
+    summary.update(fault_keys(sc, summary, csv_bytes, events, ts))
     criteria, passed = judge(sc, summary, run_criteria, scenario_criteria)
     scalars = {k: v for k, v in summary.items() if isinstance(v, SCALARS)}
     result = {"run_id": row["run_id"], "summary": scalars, "criteria": {k: c["ok"] for k, c in criteria.items()},
@@ -212,9 +230,10 @@ def judge(sc, summary: dict, run_criteria: dict, scenario_criteria: bool = True)
     return criteria, bool(summary.get("completed")) and all(c["ok"] for c in criteria.values())
 
 
-def fault_keys(sc, summary: dict, csv_bytes: bytes, events) -> dict:
+def fault_keys(sc, summary: dict, csv_bytes: bytes, events, ts: dict | None = None) -> dict:
     """``injected_<what>`` counts and the fault reaction keys of one flown run (``events``: the
-    (tick, text) events of the fsw that ran last, None when unknown)."""
+    (tick, text) events of the fsw that ran last, None when unknown; ``ts``: the columns of
+    ``csv_bytes`` when the caller has them, else ``csv_bytes`` is parsed)."""
     from plant_sim.main import BASE_PERIOD_S
     from tools import apps
     from tools.campaign.faults import detected_by, reaction
@@ -222,8 +241,9 @@ def fault_keys(sc, summary: dict, csv_bytes: bytes, events) -> dict:
 
     injected = summary.get("faults_injected")
     out = {f"injected_{k}": int(v) for k, v in injected.items()} if isinstance(injected, dict) else {}
-    if csv_bytes.count(b"\n") > 2:
+    if ts is None and csv_bytes.count(b"\n") > 2:
         ts = load_timeseries(io.BytesIO(csv_bytes))
+    if ts is not None:
         keys = reaction(ts, sc.plant, sc.app, apps.get(sc.app).fsw.MODES, events, summary.get("ticks"), BASE_PERIOD_S)
         if keys:
             keys["fault_detected_by"] = detected_by(keys, sc.plant, events, BASE_PERIOD_S)

@@ -1,0 +1,42 @@
+"""The campaign's in-process truth log as numbers (plant_sim.truth_log.TruthLog) against the text
+log it replaces: the same timeseries.csv bytes, the same columns read back, the same metrics.
+
+The oracle is the text path every ``hil run`` takes (the model IO's printf row, parsed back by
+``tools.summary.load_timeseries``), flown alongside in this process."""
+
+from __future__ import annotations
+
+import io
+
+from plant_sim.truth_log import TruthLog
+from tools import scenario
+from tools.campaign.execute import in_process_summary
+from tools.inprocess import InProcessRun
+from tools.summary import load_timeseries
+
+#: 2.5 s of the chapter-5 roll-out: touchdown, spin-up, brake-on at 2 s, antiskid braking
+SETTINGS = {"run.duration_s": "2.5"}
+
+
+def test_a_numeric_roll_out_log_is_the_text_log_and_reads_back_the_same():
+    sc = scenario.load("rollout_normal", SETTINGS)
+    text, numbers = io.StringIO(), TruthLog()
+    InProcessRun(sc, text).run()
+    InProcessRun(sc, numbers).run()
+    assert numbers.columns, "the roll-out model stores its rows as numbers"
+    assert numbers.csv_text() == text.getvalue()
+    want = load_timeseries(io.StringIO(text.getvalue()))
+    have = numbers.timeseries()
+    assert list(have) == list(want)
+    for name in want:  # bit for bit, -0.0 told from 0.0
+        assert have[name].tobytes() == want[name].tobytes(), name
+
+
+def test_the_campaign_row_has_the_text_logs_metrics():
+    sc = scenario.load("rollout_normal", SETTINGS)
+    a = in_process_summary(sc, io.StringIO())
+    b = in_process_summary(sc, TruthLog())
+    assert "max_nose_wheel_deviation_m" in a  # the metrics were computed (not only counters)
+    for s in (a, b):
+        s.pop("deadline_misses")  # rate groups over their wall-clock budget: timing, not computed
+    assert a == b  # every other key, every value
