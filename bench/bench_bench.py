@@ -7,13 +7,15 @@
    cost, measured on an empty call, is subtracted): codec (every frame's encode and decode on
    both sides, E2E included), law (the fsw's rate groups), plant (the model's step with no
    truth log), logging (the truth-log row: the same step with the CSV file, less the step
-   without; the CAN log: python-can's writer per frame, times the frames of a tick), the rest
+   without, and with the campaign's numeric log, ``plant_sim.truth_log``; the CAN log: python-can's writer per frame, times the frames of a tick), the rest
    (the loop and the run digests); and the transport: one bare echo round trip (two processes) per tick.
 2. The issue's ratios, for this tree and (``--before REV``, e.g. ``main``) for the tree of REV
    exported with ``git archive`` into a temporary directory, one after the other in this run:
    two-process lockstep ticks/s over localbus against the bare echo rate measured just before
    it, x real time at 1 kHz, and in process (tools.inprocess, the campaign path) x real time for
-   rv_roll (``rv_roll_const_q``) and the roll-out (``rollout_normal``).
+   rv_roll (``rv_roll_const_q``) and the roll-out (``rollout_normal``), and of a whole campaign
+   row of the roll-out (``tools.campaign.execute.fly``: the run, then its metrics, fault keys and
+   the SHA-256 of its timeseries.csv text).
 3. Realtime mode (each tree, case by case): fsw cycle lateness p50/p99/p99.9/max (us), deadline
    misses and plant ACK misses (late / never acknowledged) and the frames the lossy realtime bus
    dropped, without and with ``--rt-priority 50``, idle and beside one busy process, and at
@@ -44,15 +46,26 @@ from echo import echo_rate  # noqa: E402
 from timers import timed  # noqa: E402
 
 #: run in a tree's directory (this one or the exported REV): in-process x real time of a scenario
-#: the campaign's path (tools/campaign/execute.py in_process_summary): the truth log written to
-#: an in-memory CSV, as every campaign point writes it
+#: on the campaign's path (tools/campaign/execute.py): the truth log to the campaign's in-memory
+#: log (plant_sim.truth_log.TruthLog, in a tree before it an in-memory CSV, as every campaign
+#: point wrote it); the second figure is a whole campaign row (``execute.fly``: the run, its
+#: metrics, fault keys and timeseries.csv SHA-256), x real time
 _INPROCESS = """
 import io, sys, time
 from tools import scenario as scenarios
 from tools.inprocess import InProcessRun
-run = InProcessRun(scenarios.load(sys.argv[1]), io.StringIO())
+from tools.campaign.execute import fly
+try:
+    from plant_sim.truth_log import TruthLog
+    log = TruthLog()
+except ImportError:
+    log = io.StringIO()
+run = InProcessRun(scenarios.load(sys.argv[1]), log)
 t0 = time.perf_counter()
 ticks = run.run()
+print(ticks * run.app.period_s / (time.perf_counter() - t0))
+t0 = time.perf_counter()
+fly({"run_id": "bench", "scenario": sys.argv[1], "settings": {}}, "inprocess", {}, None)
 print(ticks * run.app.period_s / (time.perf_counter() - t0))
 """
 
@@ -90,11 +103,19 @@ def stage_costs(scenario: str) -> None:
     from tools import scenario as scenarios
     from tools.inprocess import InProcessRun
 
-    def one_run(csv: bool) -> tuple[dict, dict, int, int, float]:
+    try:
+        from plant_sim.truth_log import TruthLog
+    except ImportError:  # a tree before the campaign's numeric truth log
+        TruthLog = None
+
+    def one_run(csv: str | None) -> tuple[dict, dict, int, int, float]:
+        """One whole run, stages timed; ``csv``: the truth log to a text file ("text"), to the
+        campaign's in-memory numbers ("numbers"), or none (None)."""
         spent = dict.fromkeys(("codec", "law", "plant", "empty"), 0)
         calls = {"codec": 0, "empty": 0}
         with tempfile.TemporaryDirectory() as tmp:
-            csv_file = open(Path(tmp) / "t.csv", "w", newline="") if csv else None
+            csv_file = (open(Path(tmp) / "t.csv", "w", newline="") if csv == "text"
+                        else TruthLog() if csv == "numbers" else None)
             run = InProcessRun(scenarios.load(scenario), csv_file)
             for c in (run.plant_codec, run.fsw_codec):
                 _wrap_codec(c, spent, calls)
@@ -112,13 +133,14 @@ def stage_costs(scenario: str) -> None:
                 empty_counted(1)
             spent["counted"] = time.perf_counter_ns() - t1
             frames = run.digest_plant.frames + 2 * ticks  # data frames + TICK and FSW_ACK per tick
-            if csv_file is not None:
+            if csv == "text":
                 csv_file.close()
         calls.update(law=ticks, plant=ticks)
         return spent, calls, ticks, frames, wall
 
-    bare, calls, ticks, frames, bare_wall = one_run(csv=False)
-    logged, _, _, _, wall = one_run(csv=True)
+    bare, calls, ticks, frames, bare_wall = one_run(None)
+    logged, _, _, _, wall = one_run("text")
+    numbers = one_run("numbers")[0] if TruthLog is not None else None
     timer_ns = bare["empty"] / 20_000
     #: what a counted, timed call costs beyond the call itself (the codec's wrapper)
     cost_ns = {"codec": bare["counted"] / 20_000, "law": timer_ns, "plant": timer_ns}
@@ -143,7 +165,9 @@ def stage_costs(scenario: str) -> None:
     rows = [("codec (encode + decode, E2E, both sides)", per_tick(bare, "codec")),
             ("law (fsw rate groups)", per_tick(bare, "law")),
             ("plant (model step, no truth log)", per_tick(bare, "plant")),
-            ("logging: truth-log CSV row", per_tick(logged, "plant") - per_tick(bare, "plant")),
+            ("logging: truth-log CSV row (hil run's file)", per_tick(logged, "plant") - per_tick(bare, "plant")),
+            *([("logging: truth-log row as numbers (campaign)", per_tick(numbers, "plant") - per_tick(bare, "plant"))]
+              if numbers is not None else []),
             ("logging: CAN log (.log writer, per tick's frames)", can_log_us),
             ("the rest: loop, run digests, timers", bare_wall / ticks * 1e6
              - sum(per_tick(bare, k) + cost_ns[k] * calls[k] / ticks / 1000 for k in calls)),
@@ -167,32 +191,35 @@ def two_process(tree: Path) -> tuple[float, float]:
     return s["ticks_per_s"], echo
 
 
-def in_process(tree: Path, scenario: str) -> float:
+def in_process(tree: Path, scenario: str) -> tuple[float, float]:
+    """(x real time of ``scenario`` in process, of its whole campaign row) in ``tree``."""
     env = dict(os.environ, PYTHONPATH=str(tree))
     out = subprocess.run([sys.executable, "-c", _INPROCESS, scenario], cwd=tree, env=env,
                          capture_output=True, text=True, check=True)
-    return float(out.stdout.strip().splitlines()[-1])
+    run, row = out.stdout.strip().splitlines()[-2:]
+    return float(run), float(row)
 
 
 def ratios(trees: list[tuple[str, Path]], rounds: int) -> None:
     """Each figure ``rounds`` times, the trees alternating within a round (so that both meet the
     same load); printed per round, then the median of the rounds per tree."""
-    print(f"\nlockstep and in-process rates ({rounds} rounds, trees alternating; 2-proc: 10 s of rv_roll_const_q):")
+    print(f"\nlockstep and in-process rates ({rounds} rounds, trees alternating; 2-proc: 10 s of rv_roll_const_q;"
+          " row: a whole campaign row of the roll-out, execute.fly):")
     print(f"  {'tree':28s} {'2-proc ticks/s':>15s} {'echo rt/s':>10s} {'ratio':>6s} {'x real time':>12s} "
-          f"{'in-proc rv_roll':>16s} {'in-proc rollout':>16s}")
+          f"{'in-proc rv_roll':>16s} {'in-proc rollout':>16s} {'row rollout':>12s}")
     rows: dict[str, list[tuple[float, ...]]] = {label: [] for label, _ in trees}
     for _ in range(rounds):
         for label, tree in trees:
             tps, echo = two_process(tree)
-            rv = in_process(tree, "rv_roll_const_q")
-            ro = in_process(tree, "rollout_normal")
-            rows[label].append((tps, echo, tps / echo, rv, ro))
+            rv, _ = in_process(tree, "rv_roll_const_q")
+            ro, row = in_process(tree, "rollout_normal")
+            rows[label].append((tps, echo, tps / echo, rv, ro, row))
             print(f"  {label:28s} {tps:15.0f} {echo:10.0f} {tps / echo:6.2f} {tps / 1000:11.1f}x "
-                  f"{rv:15.1f}x {ro:15.1f}x", flush=True)
+                  f"{rv:15.1f}x {ro:15.1f}x {row:11.1f}x", flush=True)
     for label, values in rows.items():
-        tps, echo, ratio, rv, ro = (statistics.median(v) for v in zip(*values))
+        tps, echo, ratio, rv, ro, row = (statistics.median(v) for v in zip(*values))
         print(f"  {'median ' + label:28s} {tps:15.0f} {echo:10.0f} {ratio:6.2f} {tps / 1000:11.1f}x "
-              f"{rv:15.1f}x {ro:15.1f}x")
+              f"{rv:15.1f}x {ro:15.1f}x {row:11.1f}x")
 
 
 def _free_udp_port() -> int:
