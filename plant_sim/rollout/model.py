@@ -190,6 +190,7 @@ class RolloutPlant:
         self._hold()
         out = np.empty(N_STATE)
         deriv(np.asarray(y, dtype=np.float64), self._c, self._held, self._stage, out)
+        self._sg = self._stage.tolist()
         return out.tolist()
 
     # ------------------------------------------------------------------ tick
@@ -213,8 +214,9 @@ class RolloutPlant:
         self._thrust = self.thrust_schedule.thrust(t)
         self._vg = self.gust.velocity(t, st[IX])
         self._update_mu()
-        # stick/slip: release a locked wheel the tyre can turn against the brake
-        sg = self._stage
+        # stick/slip: release a locked wheel the tyre can turn against the brake (the last
+        # stage's outputs, as Python floats: _update_truth)
+        sg = self._sg
         self.lock_left.before_step(-sg[S_FX] * sg[S_RE], self._tcap_l)
         self.lock_right.before_step(-sg[S_FX + 1] * sg[S_RE + 1], self._tcap_r)
         self._hold()
@@ -241,8 +243,11 @@ class RolloutPlant:
             self._mu[i] = rw.mu_at(x + c * xi - s * yi, y + s * xi + c * yi)
 
     def _update_truth(self) -> None:
-        """The truth outputs every tick needs (sensors, stop test), from the state at t_s."""
+        """The truth outputs every tick needs (sensors, stop test, the truth log's nose y), from
+        the state at t_s; the last RK4 stage's outputs as a list of Python floats (``_sg``: one
+        conversion a tick for every property and lock test that reads them)."""
         st = self.state.tolist()
+        self._sg = self._stage.tolist()
         u, v, w = st[IU], st[IV], st[IW]
         phi, th, psi = st[IPHI], st[ITHETA], st[IPSI]
         sphi, cphi, sth, cth = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
@@ -258,17 +263,20 @@ class RolloutPlant:
         self.p_brake_left_pa, self.p_brake_right_pa = self.brake_left.pressure_pa, self.brake_right.pressure_pa
         self.delta_s_rad = self._ds
         self.stopped = self.v_mps < self.cfg.v_stop_mps
+        # lateral position of the nose wheel's contact point, m
+        self.nose_y_m = (st[IY] + self.prm.nose_x_m * cth * spsi
+                         + self.prm.cg_height_m * (cphi * sth * spsi - sphi * cpsi))
 
     # truth outputs read from the tick's results when asked (the same values at any time
     # between two steps): loads (N), slips, tyre forces (N), brake torques (N m) and
-    # temperatures (deg C), gust (m/s), thrust (N), friction, castor angle (rad), nose y (m)
-    fz_left_n = property(lambda self: float(self._stage[S_FZ]))
-    fz_right_n = property(lambda self: float(self._stage[S_FZ + 1]))
-    fz_nose_n = property(lambda self: float(self._stage[S_FZ + 2]))
-    slip_left = property(lambda self: float(self._stage[S_SLIP]))
-    slip_right = property(lambda self: float(self._stage[S_SLIP + 1]))
-    fx_left_n = property(lambda self: float(self._stage[S_FX]))
-    fx_right_n = property(lambda self: float(self._stage[S_FX + 1]))
+    # temperatures (deg C), gust (m/s), thrust (N), friction, castor angle (rad)
+    fz_left_n = property(lambda self: self._sg[S_FZ])
+    fz_right_n = property(lambda self: self._sg[S_FZ + 1])
+    fz_nose_n = property(lambda self: self._sg[S_FZ + 2])
+    slip_left = property(lambda self: self._sg[S_SLIP])
+    slip_right = property(lambda self: self._sg[S_SLIP + 1])
+    fx_left_n = property(lambda self: self._sg[S_FX])
+    fx_right_n = property(lambda self: self._sg[S_FX + 1])
     brake_temp_left_c = property(lambda self: self.brake_left.temperature_c)
     brake_temp_right_c = property(lambda self: self.brake_right.temperature_c)
     gust_mps = property(lambda self: self._vg)
@@ -288,22 +296,13 @@ class RolloutPlant:
         vyn = float(st[IV]) + float(st[IR]) * self.prm.nose_x_m
         return math.atan2(vyn, u) if u > 0.0 else 0.0
 
-    @property
-    def nose_y_m(self) -> float:
-        """Lateral position of the nose wheel's contact point, m."""
-        st = self.state.tolist()
-        phi, th, psi = st[IPHI], st[ITHETA], st[IPSI]
-        sphi, cphi, sth, cth = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
-        spsi, cpsi = math.sin(psi), math.cos(psi)
-        h = self.prm.cg_height_m
-        return st[IY] + self.prm.nose_x_m * cth * spsi + h * (cphi * sth * spsi - sphi * cpsi)
-
     def _brake_torque(self, locked: bool, i: int) -> float:
         cap = self._tcap_l if i == 0 else self._tcap_r
         if locked:
-            hold = float(-self._stage[S_FX + i] * self._stage[S_RE + i])
+            sg = self._sg
+            hold = -sg[S_FX + i] * sg[S_RE + i]
             return hold if hold < cap else cap
-        return cap if self.state[IWL + i] > 0.0 else 0.0
+        return cap if (self.omega_left if i == 0 else self.omega_right) > 0.0 else 0.0
 
     @property
     def wheel_lock_events(self) -> int:
