@@ -135,6 +135,7 @@ def stage_costs(scenario: str) -> None:
             frames = run.digest_plant.frames + 2 * ticks  # data frames + TICK and FSW_ACK per tick
             if csv == "text":
                 csv_file.close()
+            spent["as numbers"] = bool(getattr(csv_file, "columns", False))  # else the model wrote text
         calls.update(law=ticks, plant=ticks)
         return spent, calls, ticks, frames, wall
 
@@ -166,8 +167,8 @@ def stage_costs(scenario: str) -> None:
             ("law (fsw rate groups)", per_tick(bare, "law")),
             ("plant (model step, no truth log)", per_tick(bare, "plant")),
             ("logging: truth-log CSV row (hil run's file)", per_tick(logged, "plant") - per_tick(bare, "plant")),
-            *([("logging: truth-log row as numbers (campaign)", per_tick(numbers, "plant") - per_tick(bare, "plant"))]
-              if numbers is not None else []),
+            *([("logging: truth-log row, campaign's log " + ("(numbers)" if numbers["as numbers"] else "(text)"),
+                per_tick(numbers, "plant") - per_tick(bare, "plant"))] if numbers is not None else []),
             ("logging: CAN log (.log writer, per tick's frames)", can_log_us),
             ("the rest: loop, run digests, timers", bare_wall / ticks * 1e6
              - sum(per_tick(bare, k) + cost_ns[k] * calls[k] / ticks / 1000 for k in calls)),
