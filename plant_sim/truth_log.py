@@ -38,9 +38,9 @@ def fixed_round(x: np.ndarray, digits: int) -> np.ndarray:
     ``p - n`` is exact) except where the product lies within its own rounding error of a
     half-integer (ties), beyond 2**52, or NaN: those few are formatted and read back."""
     scale = 10.0 ** digits  # exact for digits <= 22
-    p = x * scale
-    n = np.rint(p)
     with np.errstate(invalid="ignore", over="ignore"):
+        p = x * scale
+        n = np.rint(p)
         doubt = np.abs(np.abs(p - n) - 0.5) <= np.spacing(np.abs(p))
         doubt |= np.isfinite(x) & ~(np.abs(p) < 2.0 ** 52)  # past 2**52 (or inf) p is no guide
         doubt |= np.isnan(x)  # 'nan' reads back without the payload

@@ -59,6 +59,10 @@ def test_in_process_figure_writes_the_truth_log_as_the_campaign_does(monkeypatch
 
     bench = _bench_module()
     monkeypatch.setattr(sys, "argv", ["-c", "rv_roll_const_q"])
-    exec(compile(bench._INPROCESS, "_INPROCESS", "exec"), {"__name__": "__main__"})
-    assert _Spy.calls[-1] is not None, \
+    _Spy.calls = []
+    try:
+        exec(compile(bench._INPROCESS, "_INPROCESS", "exec"), {"__name__": "__main__"})
+    except AttributeError:  # the whole campaign row after the run: the spy has no codecs
+        pass
+    assert _Spy.calls and all(c is not None for c in _Spy.calls), \
         "bench_bench's in-process x real time runs without the truth log the campaign path writes"
