@@ -4,8 +4,11 @@ Three ways, one answer (the lockstep run is bit-exact, so each gives the ``hil r
 
 * ``inprocess`` (default): :class:`tools.inprocess.InProcessRun` (every frame through both
   codecs, no bus, the plant node's faults applied by the same :mod:`plant_sim.faults`), then
-  the app's figures of merit and the criteria exactly as ``hil run`` computes them
-  (:func:`tools.summary.load_timeseries`, ``apps.get(app).metrics``,
+  the app's figures of merit and the criteria exactly as ``hil run`` computes them (on the
+  columns of the truth log, kept as numbers by :class:`plant_sim.truth_log.TruthLog` where the
+  app's model IO stores them, each as :func:`tools.summary.load_timeseries` reads it from the
+  text, else the text parsed; ``timeseries.csv``'s text rendered once for its SHA-256),
+  ``apps.get(app).metrics``,
   :func:`tools.summary.scenario_criteria`, and the automatic ``wire_clean`` of every lockstep run,
   :func:`tools.summary.wire_criterion`), with the run's ``digest_fsw`` and ``digest_plant``
   (:mod:`interfaces.can.digest`: the same as ``hil run``'s for the same run, bit for bit).
