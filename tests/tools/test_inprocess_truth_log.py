@@ -40,3 +40,20 @@ def test_the_campaign_row_has_the_text_logs_metrics():
     for s in (a, b):
         s.pop("deadline_misses")  # rate groups over their wall-clock budget: timing, not computed
     assert a == b  # every other key, every value
+
+
+def test_a_roll_out_row_in_process_equals_its_row_over_the_bus():
+    # the numeric log's row against hil run's (two processes over localbus, its timeseries.csv
+    # written as text and parsed back): the same truth-log bytes and the same figures
+    from tools.campaign.execute import fly
+
+    row = {"run_id": "truthlog", "scenario": "rollout_normal", "settings": {"run.duration_s": 2.5}}
+    inproc, bus = fly(row, "inprocess", {}, None), fly(row, "bus", {}, None)
+    assert (inproc["how"], bus["how"]) == ("inprocess", "bus")
+    assert inproc["timeseries_sha256"] == bus["timeseries_sha256"]
+    # not compared: the wall-clock deadline counts, and failures_declared, which needs the fsw's
+    # fsw_stats.json events (an in-process row has none: None there, 0 over the bus, as on main)
+    skip = {"deadline_misses", "deadline_miss_fraction", "failures_declared"}
+    common = (set(inproc["summary"]) & set(bus["summary"])) - skip
+    assert {"max_nose_wheel_deviation_m", "stop_distance_m", "wheel_lock_events"} <= common
+    assert {k: inproc["summary"][k] for k in common} == {k: bus["summary"][k] for k in common}
