@@ -51,9 +51,14 @@ def test_a_roll_out_row_in_process_equals_its_row_over_the_bus():
     inproc, bus = fly(row, "inprocess", {}, None), fly(row, "bus", {}, None)
     assert (inproc["how"], bus["how"]) == ("inprocess", "bus")
     assert inproc["timeseries_sha256"] == bus["timeseries_sha256"]
-    # not compared: the wall-clock deadline counts, and failures_declared, which needs the fsw's
-    # fsw_stats.json events (an in-process row has none: None there, 0 over the bus, as on main)
-    skip = {"deadline_misses", "deadline_miss_fraction", "failures_declared"}
+    # not compared: the wall-clock deadline counts (failures_declared is: the in-process row reads
+    # the fsw's events from its app as the bus row reads them from fsw_stats.json)
+    skip = {"deadline_misses", "deadline_miss_fraction"}
     common = (set(inproc["summary"]) & set(bus["summary"])) - skip
-    assert {"max_nose_wheel_deviation_m", "stop_distance_m", "wheel_lock_events"} <= common
+    assert {"max_nose_wheel_deviation_m", "stop_distance_m", "wheel_lock_events", "failures_declared"} <= common
     assert {k: inproc["summary"][k] for k in common} == {k: bus["summary"][k] for k in common}
+    # and so the same verdict on every criterion of the scenario (failures_declared = [0, 0] failed
+    # in process before: the row had no fsw events, None)
+    # (a 2.5 s row does not stop: it fails `stopped` both ways)
+    assert inproc["criteria"] == bus["criteria"] and inproc["passed"] == bus["passed"]
+    assert inproc["criteria"]["failures_declared"] and inproc["summary"]["failures_declared"] == 0

@@ -105,7 +105,10 @@ def _in_process(sc, csv_file) -> tuple[dict, dict | None]:
     summary = {"scenario": sc.name, "completed": failure is None, "failure": failure}
     ts = _timeseries(csv_file)
     if ts is not None and len(ts["t_s"]) > 1:
-        summary.update(apps.get(sc.app).metrics(ts, sc.all_settings()))
+        # the app's record as fsw_stats.json carries it over two processes (through JSON, so the
+        # metrics read the same types): events, gains, command log of the fsw that ran last
+        fsw_stats = {"app": json.loads(json.dumps(run.app.stats()))}
+        summary.update(apps.get(sc.app).metrics(ts, sc.all_settings(), fsw_stats))
     rx_p, rx_f = run.plant_codec.counters(), run.fsw_codec.counters()
     summary.update({"ticks": run.ticks, "frames_lost": rx_p.lost + rx_f.lost,
                     "integrity_errors": rx_p.integrity_errors + rx_f.integrity_errors,
