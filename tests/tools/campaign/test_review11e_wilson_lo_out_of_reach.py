@@ -7,7 +7,7 @@ interval of n passes out of n runs is n / (n + z^2), z = 1.96 (Wilson, JASA 1927
 ``binomtest(...).proportion_ci(method="wilson")`` below is the oracle): below 1 for every n, so
 ``wilson_lo(pass) >= X`` can never hold unless n >= z^2 X / (1 - X). The docstrings' own example,
 ``wilson_lo(pass) >= 0.997`` (tools/campaign/population.py, tools/campaign/spec.py), needs
-1,278 runs; the 1000-run roll-out dispersion campaign it is written for tops out at 0.99617 if
+1,277 runs; the 1000-run roll-out dispersion campaign it is written for tops out at 0.99617 if
 every run passes. Such a file is flown for an hour and fails its criterion whatever the
 controller does. Reproduced on 2329d34 with 100 runs and ``wilson_lo(pass) >= 0.97`` (at most
 0.9630 at 100 of 100): ``--dry-run`` lists the 100 runs, exit 0.
