@@ -12,8 +12,11 @@ every run passes. Such a file is flown for an hour and fails its criterion whate
 controller does. Reproduced on 2329d34 with 100 runs and ``wilson_lo(pass) >= 0.97`` (at most
 0.9630 at 100 of 100): ``--dry-run`` lists the 100 runs, exit 0.
 
+``wilson_lo(pass) >= 1`` can never hold for any number of runs (n / (n + z^2) < 1), and is
+accepted at load too, where ``fraction(pass) >= 1.5`` is refused (review 11d).
+
 What must hold: the campaign is refused in one line, exit 2 (its runs are known once the run list
-is built). Fails on 2329d34.
+is built; the limit 1 at load). Both fail on 2329d34.
 """
 
 from __future__ import annotations
@@ -41,3 +44,12 @@ def test_a_wilson_lo_limit_out_of_reach_of_the_campaigns_runs_is_refused(tmp_pat
     err = capsys.readouterr().err.strip()
     assert rc == 2 and len(err.splitlines()) == 1, (
         f"exit {rc}: wilson_lo(pass) >= {LIMIT} accepted for {RUNS} runs, whose best is {best:.4f}")
+
+
+def test_wilson_lo_at_least_1_is_refused_at_load(tmp_path, capsys):
+    assert binomtest(10**6, 10**6).proportion_ci(0.95, method="wilson").low < 1.0   # never 1
+    path = tmp_path / "c.toml"
+    path.write_text(FILE.replace(f">= {LIMIT}", ">= 1.0"))
+    rc = cli.main(["campaign", str(path), "--dry-run"])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1, f"exit {rc}: wilson_lo(pass) >= 1.0 accepted"
