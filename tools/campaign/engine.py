@@ -10,6 +10,11 @@ intervals). A worker process
 that dies takes its task with it; the scheduler gives the task to another worker (Dask's
 ``allowed-failures``, 3 by default), and a row that still has no result is not written, so
 ``--resume`` flies it again. Rows already in the table are not submitted.
+
+Each row's task key is ``run-<run_id>-<token>``, the token new for every invocation
+(:func:`task_key`): Dask's scheduler takes a task by its key, so two campaigns on one cluster
+flying the same row (a shared ``--scheduler``) must not share a key, or the second is handed
+the first's task (its mode, run criteria and artifact directory).
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ import logging
 import os
 import sys
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -46,6 +52,16 @@ class Outcome:
     @property
     def runs_per_s(self) -> float:
         return self.finished / self.wall_s if self.wall_s > 0 else 0.0
+
+
+def task_key(run_id: str, token: str) -> str:
+    """The Dask key of row ``run_id`` in the invocation of ``token`` (module docstring)."""
+    return f"run-{run_id}-{token}"
+
+
+def key_run_id(key: str) -> str:
+    """The run id in a key of :func:`task_key`."""
+    return str(key).split("-")[1]
 
 
 def classify(c: Campaign, summary: dict, errors: list[str] | None = None) -> str:
@@ -138,11 +154,12 @@ def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, sch
         by_key = {}
         futures = []
         sweeps = {s.name: s.run_criteria for s in c.sweeps}
+        token = uuid.uuid4().hex[:12]
         for r in todo:
             fut = client.submit(task, r.as_task(), mode, {**c.run_criteria, **sweeps.get(r.sweep, {})},
                                 artifacts, keep_all or r.run_id in keep,
                                 c.scenario_criteria,
-                                key=f"run-{r.run_id}", pure=False)
+                                key=task_key(r.run_id, token), pure=False)
             by_key[fut.key] = r
             futures.append(fut)
         outcome.submitted = len(futures)

@@ -15,7 +15,7 @@ from pathlib import Path
 import psutil
 import pytest
 
-from tools.campaign import results
+from tools.campaign import engine, results
 
 ROOT = Path(__file__).resolve().parents[3]
 RUNS = 8
@@ -126,7 +126,7 @@ def test_killed_worker_loses_no_run_and_repeats_none(killed_worker_run, expected
     assert not psutil.pid_exists(victim) or psutil.Process(victim).status() == psutil.STATUS_ZOMBIE
     # the victim was running a row when it was killed; that row came in all the same, flown again
     # by another worker process (the survivor, or the one the nanny started in the victim's place)
-    flying = {k.removeprefix("run-") for k in seen["running"]}
+    flying = {engine.key_run_id(k) for k in seen["running"]}
     assert flying and flying <= set(ids), seen
     assert not any(r["worker"].endswith("@" + seen["address"]) for r in rows if r["run_id"] in flying), seen
 
