@@ -54,12 +54,16 @@ def register(sub) -> None:
                    help="output directory (default runs/campaign-NAME-YYYYmmdd-HHMMSS); refly: its run directory")
     p.add_argument("--runs", type=int, default=None, metavar="N",
                    help="fly the first N runs per sweep point (rows are the full campaign's first N)")
-    p.add_argument("--resume", action="store_true", help="fly only the rows DIR/results.parquet does not have")
+    p.add_argument("--resume", action="store_true",
+                   help="fly only the rows DIR/results.parquet does not have (refused when its rows were judged by "
+                        "other run criteria, scenario_criteria or [classify] than the file's now)")
     p.add_argument("--dry-run", action="store_true", help="list the runs and stop")
     p.add_argument("--bus", action="store_true", help="each run as `hil run` over localbus (two processes)")
     keep = p.add_mutually_exclusive_group()
     keep.add_argument("--keep", default="", metavar="RUN_ID,...",
-                      help="also keep these runs' artifacts (timeseries.csv, summary.json) in DIR/runs/")
+                      help="also keep these runs' artifacts (timeseries.csv, summary.json) in DIR/runs/ "
+                           "(of the runs this invocation flies: a --resume does not fly a row already in the "
+                           "table, and says so; `refly` flies it again with its artifacts)")
     keep.add_argument("--keep-all", action="store_true", help="keep every run's artifacts in DIR/runs/ (disk!)")
     p.set_defaults(func=run)
 
@@ -80,8 +84,8 @@ def run(args) -> int:
         raise UsageError(f"--workers {args.workers}: must be >= 1")
     from tools.campaign import results, runlist, spec
 
-    if args.out is not None and args.out.exists() and not args.out.is_dir():
-        raise UsageError(f"--out {args.out}: is a file, not a directory")
+    if args.out is not None:
+        _check_out(args.out)
     if args.resume and args.out is None:
         raise UsageError("--resume needs --out DIR: the directory of the campaign to resume")
     if args.out is not None and results.exists(args.out) and not (args.resume or args.dry_run):
@@ -103,16 +107,62 @@ def run(args) -> int:
     unknown = sorted(keep - {r.run_id for r in rows})
     if unknown:
         raise UsageError(f"--keep {unknown[0]}: not a run of {c.name} (see --dry-run)")
+    if args.resume and not args.dry_run and results.exists(args.out):
+        _check_resume(c, rows, args.out, keep)
     runlist.check(c, rows)
     if args.dry_run:
         return _dry_run(c, rows)
     out = args.out or Path("runs") / f"campaign-{c.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot be made ({exc.strerror})") from None
     lock = results.lock(out)
     try:
         return _fly(args, c, rows, out, path, own_copy, keep)
     finally:
         os.close(lock)
+
+
+def _check_out(out: Path) -> None:
+    """A UsageError (one line) when ``out`` is a file or cannot be made: its nearest existing
+    parent is not a directory, or not one this user may write."""
+    if out.exists():
+        if not out.is_dir():
+            raise UsageError(f"--out {out}: is a file, not a directory")
+        return
+    parent = out.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UsageError(f"--out {out}: {parent} is a file, not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UsageError(f"--out {out}: cannot be made ({parent} is not writable)")
+
+
+def _check_resume(c, rows, out: Path, keep: set) -> None:
+    """Before a ``--resume`` into ``out``: refuse rows judged by another version of the file
+    (:func:`tools.campaign.provenance.stale_verdicts`); say (stderr) when the table's rows and
+    this build differ, when rows do not record what judged them, and which ``--keep`` rows are
+    in the table already (they are not flown again: nothing is kept; refly makes their artifacts)."""
+    from tools.campaign import provenance, results
+
+    ids = {r.run_id for r in rows}
+    mine = [r for r in results.read(out) if r["run_id"] in ids]
+    why = provenance.stale_verdicts(c, mine)
+    if why:
+        raise UsageError(f"--resume {out}: {why}")
+    note = provenance.builds_note(mine, provenance.build())
+    if note:
+        print(f"hil campaign: note: {note}", file=sys.stderr)
+    old = provenance.unrecorded(mine)
+    if old:
+        print(f"hil campaign: note: {old} rows of {out} do not record what judged them (flown before the "
+              "judged_by column): their verdicts are taken as they are", file=sys.stderr)
+    flown = sorted(keep & {r["run_id"] for r in mine})
+    if flown:
+        print(f"hil campaign: --keep {', '.join(flown)}: already in the table, not flown again (nothing to keep; "
+              f"`hil campaign refly {out} RUN_ID` flies it with its artifacts)", file=sys.stderr)
 
 
 def _fly(args, c, rows, out: Path, path: Path, own_copy: bool, keep: set) -> int:

@@ -27,7 +27,7 @@ import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tools.campaign import execute, expr
+from tools.campaign import execute, expr, provenance
 from tools.campaign.results import ResultTable
 from tools.campaign.runlist import Row
 from tools.campaign.spec import Campaign
@@ -91,7 +91,9 @@ def record(c: Campaign, row: Row, result: dict, varied: list[str]) -> dict:
            "how": result["how"], "timeseries_sha256": result["timeseries_sha256"],
            "digest_fsw": summary.get("digest_fsw"), "digest_plant": summary.get("digest_plant"),
            "failure": summary.get("failure"),
-           "failed_criteria": ",".join(k for k, ok in result["criteria"].items() if not ok)}
+           "failed_criteria": ",".join(k for k, ok in result["criteria"].items() if not ok),
+           "build": result.get("build"), "scenario_sha256": result.get("scenario_sha256"),
+           "judged_by": provenance.text(provenance.basis(c, row.sweep))}
     if errors:  # rules that could not be evaluated for this run (1/0, overflow), said in the row
         rec["class_errors"] = "; ".join(errors)
     for key in varied:

@@ -123,8 +123,10 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
         scenario_criteria: bool = True) -> dict:
     """Fly one row (``run_id``, ``scenario``, ``settings``) and return its result: ``summary``
     (the scalar summary keys), ``criteria`` (key -> ok), ``passed``, ``wall_s``, ``worker``,
-    ``how`` (inprocess | bus) and ``timeseries_sha256`` (of ``timeseries.csv``)."""
+    ``how`` (inprocess | bus), ``timeseries_sha256`` (of ``timeseries.csv``), ``build`` and
+    ``scenario_sha256`` (what flew it: :mod:`tools.campaign.provenance`)."""
     from tools import scenario as scenarios
+    from tools.campaign import provenance
     from tools.campaign.faults import fsw_events
 
     t0 = time.perf_counter()
@@ -152,6 +154,7 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     result = {"run_id": row["run_id"], "summary": scalars, "criteria": {k: c["ok"] for k, c in criteria.items()},
               "passed": passed, "how": how, "worker": _worker_name(),
               "timeseries_sha256": hashlib.sha256(csv_bytes).hexdigest() if csv_bytes else None}
+    result.update(build=provenance.build(), scenario_sha256=provenance.scenario_sha256(row["scenario"]))
     result["wall_s"] = round(time.perf_counter() - t0, 4)
     if artifacts is not None and (keep_all or not passed):
         dest = Path(artifacts) / row["run_id"]

@@ -3,13 +3,14 @@
 The row's scenario and ``settings_json`` become ``hil run SCENARIO --set ...`` (two processes over
 localbus, plots on, MAVLink off); the new run's ``digest_fsw`` and ``digest_plant`` (every frame
 and tick each side saw, the plant's float64 state: :mod:`interfaces.can.digest`) are compared
-with the row's, its ``timeseries.csv`` byte for byte (by its SHA-256), its verdict with the row's
+with the row's (the rows of a killed campaign's journal too), its ``timeseries.csv`` byte for byte (by its SHA-256), its verdict with the row's
 ``passed`` (judged as the campaign judges a row: :func:`tools.campaign.execute.judge`, with the
 campaign's run criteria from the copy of its file in DIR; the output says by which criteria, and
 that ``hil run``'s own printed verdict is by the scenario's criteria when the campaign does not
 use them), and every collected key of the row
 with the new ``summary.json`` (plus the fault keys the campaign adds,
 :func:`tools.campaign.execute.fault_keys`).
+A row flown by another build (its ``build`` column, :mod:`tools.campaign.provenance`) is said.
 Exit status 0 when both match, 1 otherwise (2 for an unknown directory or run id).
 """
 
@@ -20,7 +21,7 @@ import json
 import math
 from pathlib import Path
 
-from tools.campaign import results, spec
+from tools.campaign import provenance, results, spec
 from tools.campaign.execute import fault_keys, judge, set_args, setting_text
 from tools.campaign.faults import fsw_events
 from tools.campaign.results import FIXED
@@ -46,12 +47,11 @@ def _judged_by(c, sweep: str) -> str:
 def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
     from tools import cli, scenario
 
-    table = out_dir / "results.parquet"
-    if not table.exists():
-        raise UsageError(f"{out_dir}: no results.parquet there")
-    rows = [r for r in results.read(table) if r["run_id"] == run_id]
+    if not results.exists(out_dir):
+        raise UsageError(f"{out_dir}: no campaign results there (no results.parquet, no results.journal.jsonl)")
+    rows = [r for r in results.read(out_dir) if r["run_id"] == run_id]
     if not rows:
-        raise UsageError(f"run {run_id!r} is not in {table}")
+        raise UsageError(f"run {run_id!r} is not in the results of {out_dir}")
     row = rows[0]
     c = spec.load_from_dir(out_dir)
     dest = dest or out_dir / "refly" / run_id
@@ -79,6 +79,10 @@ def refly(out_dir: Path, run_id: str, dest: Path | None) -> int:
     print(f"refly {run_id}: judged as the campaign judges its rows: {_judged_by(c, row['sweep'])}"
           + ("" if c.scenario_criteria else "; the verdict `hil run` printed above is by the scenario's own "
              "[criteria], which this campaign does not use (scenario_criteria = false)"))
+    here = provenance.build()
+    if row.get("build") and row["build"] != here:
+        print(f"refly {run_id}: note: the row was flown by build {row['build']}, this is {here} (a difference "
+              "may be the build's, not the run's)")
     if diffs:
         print(f"refly {run_id}: DIFFERS from the row ({len(diffs)}):")
         for d in diffs:

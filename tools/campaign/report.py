@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from tools.campaign import faults, population, results, sensitivity
+from tools.campaign import faults, population, provenance, results, sensitivity
 from tools.campaign.spec import Campaign
+from tools.errors import UsageError
 
 WORST = 10
 
@@ -171,8 +172,20 @@ def _boundary_table(c: Campaign, rows: list[dict]) -> list[str]:
 
 
 def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
-    """Write ``out/report.md`` and its PNGs; returns population criterion text -> (value, holds)."""
+    """Write ``out/report.md`` and its PNGs; returns population criterion text -> (value, holds).
+    A UsageError (one line) when rows of the file were judged by another version of it
+    (:func:`tools.campaign.provenance.stale_verdicts`); rows of several builds are noted."""
     rows, note = _of_this_file(c, sorted(results.read(out), key=lambda r: r["index"]))
+    why = provenance.stale_verdicts(c, rows)
+    if why:
+        raise UsageError(f"{out}: {why}")
+    mixed = provenance.builds_note(rows)
+    if mixed:
+        note += [f"**Note**: {mixed}.", ""]
+    old = provenance.unrecorded(rows)
+    if old:
+        note += [f"{old} rows do not record what judged them (flown before the judged_by column): their verdicts "
+                 "are taken as they are.", ""]
     n = len(rows)
     k = sum(1 for r in rows if r["passed"])
     wl, wh = population.wilson_interval(k, n)
