@@ -167,7 +167,7 @@ def _check_resume(c, rows, out: Path, keep: set) -> None:
 
 def _fly(args, c, rows, out: Path, path: Path, own_copy: bool, keep: set) -> int:
     """Fly the rows into ``out`` (locked), write the report; the exit status."""
-    from tools.campaign import engine, report, spec
+    from tools.campaign import engine, report, results, spec
 
     if not own_copy:  # DIR keeps one copy of the campaign file, the input's (never the input deleted)
         copy = out / f"{c.name}{spec.COPY_SUFFIX}"
@@ -178,6 +178,7 @@ def _fly(args, c, rows, out: Path, path: Path, own_copy: bool, keep: set) -> int
         tmp = copy.with_name(copy.name + ".tmp")
         shutil.copyfile(path, tmp)
         os.replace(tmp, copy)
+    report.start_meta(out, len(results.read(out)))
     outcome = engine.run(c, rows, out, workers=args.workers, scheduler=args.scheduler,
                          mode="bus" if args.bus else "inprocess", keep=keep, keep_all=args.keep_all)
     print(f"hil campaign {c.name}: {outcome.finished} runs flown in {outcome.wall_s:.1f} s "

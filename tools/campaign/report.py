@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -226,7 +227,8 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
               + (f". Last invocation that flew runs: {meta['finished']} runs in {meta['wall_s']:.1f} s on "
                  f"{meta['workers']} workers = {meta['runs_per_s']:.3f} runs/s" if meta else "")
               + (f"; the whole campaign: {meta['total_finished']} runs in {meta['total_wall_s']:.1f} s over "
-                 f"{meta['flights']} invocations" if meta and "flights" in meta else "") + ".", ""]
+                 f"{meta['flights']} invocations" if meta and "flights" in meta else "")
+              + _killed(meta) + ".", ""]
     maps = [m for m in (_map(c, s, rows, out) for s in c.sweeps) if m]
     if maps:
         lines += ["## Maps", ""] + [f"![{m}]({m})" for m in maps] + [""]
@@ -302,6 +304,14 @@ def _sensitivity(c: Campaign, rows: list[dict], keys: list[str]) -> list[str]:
     return lines
 
 
+def _killed(meta: dict | None) -> str:
+    """The cost line's words on invocations that were killed (:func:`start_meta`)."""
+    if not meta or not meta.get("killed"):
+        return ""
+    untimed = f", {meta['untimed']} of their runs untimed (no start mark)" if meta.get("untimed") else ""
+    return f" (of which {meta['killed']} killed, timed from its start to its last row{untimed})"
+
+
 def _read_meta(out: Path) -> dict | None:
     try:
         return json.loads((out / "campaign_run.json").read_text())
@@ -309,18 +319,51 @@ def _read_meta(out: Path) -> dict | None:
         return None
 
 
+def _totals(meta: dict) -> dict:
+    """The running totals of ``meta`` (a record of before the totals: its one invocation)."""
+    return {"total_finished": meta.get("total_finished", meta.get("finished", 0)),
+            "total_wall_s": meta.get("total_wall_s", meta.get("wall_s", 0.0)),
+            "flights": meta.get("flights", 1 if "finished" in meta else 0),
+            "killed": meta.get("killed", 0), "untimed": meta.get("untimed", 0)}
+
+
+def start_meta(out: Path, rows_in_table: int) -> None:
+    """At the start of an invocation that flies rows into ``out`` (whose table has
+    ``rows_in_table`` rows): rows no earlier record counts were flown by an invocation that was
+    killed; they are added to the totals (``killed``), with its time from its start (the
+    ``open`` mark it left) to its last row (the table's last write), or, without a mark, as
+    ``untimed`` runs. Then this invocation's own ``open`` mark."""
+    prev = _read_meta(out) or {}
+    totals = _totals(prev)
+    extra = rows_in_table - totals["total_finished"]
+    if extra > 0:
+        mark = prev.get("open")
+        if mark:
+            table = out / "results.parquet"
+            last = max((p.stat().st_mtime for p in (table, results.journal_path(table)) if p.exists()), default=0.0)
+            totals["total_wall_s"] = round(totals["total_wall_s"] + max(0.0, last - mark["started"]), 3)
+        else:
+            totals["untimed"] += extra
+        totals.update(total_finished=rows_in_table, flights=totals["flights"] + 1, killed=totals["killed"] + 1)
+    meta = {**prev, **totals, "open": {"started": time.time()}}
+    (out / "campaign_run.json").write_text(json.dumps(meta, indent=1))
+
+
 def write_meta(out: Path, outcome) -> None:
     """Record the throughput beside the table (for the report): the last invocation that flew
     runs (one that flew none, a --resume of a finished campaign, keeps the record as it is) and
-    the totals over every such invocation (``total_finished``, ``total_wall_s``, ``flights``)."""
-    prev = _read_meta(out)
-    if prev is not None and outcome.finished == 0 and not outcome.lost:
+    the totals over every such invocation (``total_finished``, ``total_wall_s``, ``flights``;
+    ``killed`` and ``untimed``: :func:`start_meta`)."""
+    prev = _read_meta(out) or {}
+    prev.pop("open", None)   # this invocation's mark: it ended
+    if prev and outcome.finished == 0 and not outcome.lost:
+        (out / "campaign_run.json").write_text(json.dumps(prev, indent=1))
         return
-    prev = prev or {}
+    totals = _totals(prev)
     (out / "campaign_run.json").write_text(json.dumps({
         "finished": outcome.finished, "skipped": outcome.skipped, "lost": len(outcome.lost),
         "wall_s": round(outcome.wall_s, 3), "workers": outcome.workers,
         "runs_per_s": round(outcome.runs_per_s, 4),
-        "total_finished": prev.get("total_finished", prev.get("finished", 0)) + outcome.finished,
-        "total_wall_s": round(prev.get("total_wall_s", prev.get("wall_s", 0.0)) + outcome.wall_s, 3),
-        "flights": prev.get("flights", 1 if prev else 0) + 1}, indent=1))
+        "total_finished": totals["total_finished"] + outcome.finished,
+        "total_wall_s": round(totals["total_wall_s"] + outcome.wall_s, 3),
+        "flights": totals["flights"] + 1, "killed": totals["killed"], "untimed": totals["untimed"]}, indent=1))

@@ -16,7 +16,8 @@ then ``os.replace``, so a kill leaves the last complete file) when the table is 
 bounded intervals in between (:data:`COMPACT_S`, stretched so that rewriting costs at most
 :data:`COMPACT_SHARE` of the time), after which the journal is emptied. Readers
 (:func:`read`, ``--resume``) take the parquet file and the journal's rows (a row in both counts
-once; a torn last line of a killed writer is skipped), so ``--resume`` never repeats a
+once; a torn last line of a killed writer is skipped, and the next writer ends it with a
+newline before it appends, so its own rows are whole lines), so ``--resume`` never repeats a
 finished run.
 """
 
@@ -90,6 +91,16 @@ def _journal_rows(journal: Path) -> list[dict]:
     return out
 
 
+def _torn(journal: Path) -> bool:
+    """Whether ``journal`` ends in a cut line (not empty, no newline at its end)."""
+    with open(journal, "rb") as fh:
+        fh.seek(0, os.SEEK_END)
+        if fh.tell() == 0:
+            return False
+        fh.seek(-1, os.SEEK_END)
+        return fh.read(1) != b"\n"
+
+
 def _merged(path: Path) -> list[dict]:
     """The rows of ``path`` and then those of its journal that it does not have."""
     rows = pq.read_table(path).to_pylist() if path.exists() else []
@@ -123,6 +134,8 @@ class ResultTable:
         self.done.add(record["run_id"])
         if self._fh is None:
             self._fh = open(self.journal, "a", encoding="utf-8")
+            if _torn(self.journal):
+                self._fh.write("\n")   # end a killed writer's cut line: this row gets a line of its own
         self._fh.write(json.dumps(record, default=str) + "\n")
         self._fh.flush()
         if time.monotonic() - self._since >= max(COMPACT_S, self._cost_s / COMPACT_SHARE):
