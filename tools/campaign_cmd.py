@@ -109,6 +109,11 @@ def run(args) -> int:
         raise UsageError(f"--keep {unknown[0]}: not a run of {c.name} (see --dry-run)")
     if args.resume and not args.dry_run and results.exists(args.out):
         _check_resume(c, rows, args.out, keep)
+    reach = runlist.out_of_reach(c, rows)
+    if reach and args.runs is None:
+        raise UsageError(reach)
+    if reach:   # a trial of the first --runs rows: flown, the criterion fails
+        print(f"hil campaign: note: --runs {args.runs}: {reach}", file=sys.stderr)
     runlist.check(c, rows)
     if args.dry_run:
         return _dry_run(c, rows)
@@ -209,7 +214,9 @@ def _report(out: Path) -> int:
         raise UsageError(f"{out}: no campaign results there (no results.parquet)")
     c = spec.load_from_dir(out)
     verdicts = report.write(c, out)
-    for text, (value, ok) in verdicts.items():
-        print(f"  criterion {text}: {'ok' if ok else 'FAILED'} (actual {value if value is None else f'{value:.6g}'})")
+    for text, (value, ok, missing) in verdicts.items():
+        left_out = f"; {missing} runs without a value, left out" if missing else ""
+        print(f"  criterion {text}: {'ok' if ok else 'FAILED'} (actual "
+              f"{value if value is None else f'{value:.6g}'}{left_out})")
     print(f"  report: {out / 'report.md'}")
-    return 0 if all(ok for _, ok in verdicts.values()) else EXIT_CRITERIA
+    return 0 if all(ok for _, ok, _ in verdicts.values()) else EXIT_CRITERIA

@@ -6,11 +6,20 @@ An expression is Python syntax restricted to numbers, strings, ``true``/``false`
 ``abs min max``. Nothing else parses (no attribute access on objects, no calls beyond those
 three, no subscripts), so a campaign file cannot run code. Names are checked when the file
 is loaded (:func:`names`), evaluated against a mapping of values (:func:`evaluate`).
+
+A name whose value is missing (None, or a float NaN: e.g. ``fault_detect_ms`` of a fault
+nothing detected) raises :class:`MissingValue` where it is read, so an expression that reads
+one has no value, however it is negated (``not (fault_detect_ms > 10)`` is not true of an
+undetected fault); ``a or b`` with ``a`` true does not read ``b``. Arithmetic is on numbers
+only (a text operand is a TypeError: ``"x" * 10**9`` would build a gigabyte), and an integer
+power whose result would have more than :data:`MAX_POW_BITS` bits is an OverflowError (Python's
+integers are unbounded: ``9 ** 9 ** 9`` would run for minutes).
 """
 
 from __future__ import annotations
 
 import ast
+import math
 import operator
 
 _BIN = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
@@ -19,10 +28,17 @@ _CMP = {ast.Lt: operator.lt, ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE:
         ast.Eq: operator.eq, ast.NotEq: operator.ne}
 _FUNCS = {"abs": abs, "min": min, "max": max}
 _CONST = {"true": True, "false": False}
+#: most bits of an integer power's result ([C] chosen: a float holds at most 2**1024; nothing a
+#: campaign classifies or derives needs a larger integer)
+MAX_POW_BITS = 1024
 
 
 class ExprError(ValueError):
     """An expression that does not parse or uses something outside the allowed subset."""
+
+
+class MissingValue(KeyError):
+    """A name whose value is missing (None or NaN) for this evaluation."""
 
 
 def _dotted(node: ast.AST) -> str | None:
@@ -77,7 +93,8 @@ def names(tree: ast.Expression) -> set[str]:
 
 
 def evaluate(tree: ast.Expression, values: dict):
-    """The value of ``tree`` with names taken from ``values`` (a KeyError names a missing key)."""
+    """The value of ``tree`` with names taken from ``values`` (a KeyError names a key it lacks,
+    :class:`MissingValue` one without a value; module docstring)."""
     return _eval(tree.body, values)
 
 
@@ -86,12 +103,23 @@ def _eval(node: ast.AST, v: dict):
         return node.value
     if isinstance(node, (ast.Name, ast.Attribute)):
         key = _dotted(node)
-        return _CONST[key] if key in _CONST else v[key]
+        if key in _CONST:
+            return _CONST[key]
+        value = v[key]
+        if value is None or (isinstance(value, float) and math.isnan(value)):
+            raise MissingValue(key)
+        return value
     if isinstance(node, ast.UnaryOp):
         x = _eval(node.operand, v)
         return (not x) if isinstance(node.op, ast.Not) else (-x if isinstance(node.op, ast.USub) else +x)
     if isinstance(node, ast.BinOp):
-        return _BIN[type(node.op)](_eval(node.left, v), _eval(node.right, v))
+        left, right = _eval(node.left, v), _eval(node.right, v)
+        if isinstance(left, str) or isinstance(right, str):
+            raise TypeError(f"arithmetic on text: {left!r}, {right!r}")
+        if isinstance(node.op, ast.Pow) and isinstance(left, int) and isinstance(right, int) and right > 0 \
+                and abs(left) > 1 and right * (abs(left).bit_length() - 1) > MAX_POW_BITS:
+            raise OverflowError(f"{left} ** {right} has more than {MAX_POW_BITS} bits")
+        return _BIN[type(node.op)](left, right)
     if isinstance(node, ast.BoolOp):
         if isinstance(node.op, ast.And):
             return all(_eval(x, v) for x in node.values)
@@ -100,7 +128,7 @@ def _eval(node: ast.AST, v: dict):
         left = _eval(node.left, v)
         for op, comp in zip(node.ops, node.comparators):
             right = _eval(comp, v)
-            if left is None or right is None or not _CMP[type(op)](left, right):
+            if not _CMP[type(op)](left, right):
                 return False
             left = right
         return True

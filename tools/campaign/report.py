@@ -172,8 +172,9 @@ def _boundary_table(c: Campaign, rows: list[dict]) -> list[str]:
     return lines + [""]
 
 
-def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
-    """Write ``out/report.md`` and its PNGs; returns population criterion text -> (value, holds).
+def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool, int]]:
+    """Write ``out/report.md`` and its PNGs; returns population criterion text -> (value, holds,
+    runs left out of it for lack of a value).
     A UsageError (one line) when rows of the file were judged by another version of it
     (:func:`tools.campaign.provenance.stale_verdicts`); rows of several builds are noted."""
     rows, note = _of_this_file(c, sorted(results.read(out), key=lambda r: r["index"]))
@@ -250,7 +251,7 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
     lines += _worst(c, rows, out)
     lines += _sensitivity(c, rows, keys)
     (out / "report.md").write_text("\n".join(lines) + "\n")
-    return {text: (value, ok) for text, (value, ok, _) in v.items()}
+    return v
 
 
 def _worst(c: Campaign, rows: list[dict], out: Path) -> list[str]:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tools.campaign import expr
+from tools.campaign import expr, population
 from tools.campaign.faults import LATENCIES
 from tools.campaign.population import FRACTIONS
 from tools.campaign.spec import POPULATION_KEYS, Campaign
@@ -150,6 +150,17 @@ def build(c: Campaign) -> list[Row]:
         raise UsageError(f"campaign {c.path.name}: {len(rows) - len(ids)} rows repeat another row exactly "
                          "(a repeated grid value)")
     return rows
+
+
+def out_of_reach(c: Campaign, rows: list[Row]) -> str | None:
+    """Why a population criterion of ``c`` can never hold over ``rows`` (a ``wilson_lo`` limit
+    above what that many runs can show: :func:`tools.campaign.population.out_of_reach`), None
+    when each can."""
+    for cr in c.criteria:
+        why = population.out_of_reach(cr, len(rows))
+        if why:
+            return f"campaign {c.path.name}: {why}"
+    return None
 
 
 def check(c: Campaign, rows: list[Row]) -> set[str]:

@@ -11,7 +11,8 @@ set = { "run.duration_s" = 30.0 }        # fixed --set values of every run
 collect = ["max_nose_wheel_deviation_m"] # summary keys kept as columns of results.parquet
 criteria = ["fraction(pass) >= 0.997", "p99(max_nose_wheel_deviation_m) <= 3.05"]
                                          # (fraction: the point estimate; wilson_lo(pass) >= 0.997 the
-                                         #  95 % Wilson interval's lower end: tools/campaign/population.py)
+                                         #  95 % Wilson interval's lower end, which needs >= 1,277 runs
+                                         #  even if all pass, refused with fewer: tools/campaign/population.py)
 
 scenario_criteria = true                 # false: judge runs by [run_criteria] alone (the scenario's
                                          # own windows are calibrated on its nominal run)
