@@ -61,7 +61,9 @@ One fault of ``fault.kind`` over the window [``fault.from_s``, ``fault.from_s + 
               the nearest count, saturated at the DBC range), whatever is commanded (``overridden``)
 
 Frames still held back when the run ends are never sent. ``injected`` counts every injected
-fault (the plant's ``faults_injected`` of ``summary.json``). One kind per run.
+fault (the plant's ``faults_injected`` of ``summary.json``); a ``bias`` / ``drift`` / ``noise``
+frame is counted ``altered`` only when its raw value changed (a magnitude of 0, a drift's first
+frame or a noise draw that rounds to 0 counts is no fault injected). One kind per run.
 
 fsw restart (besides any kind): ``fault.fsw_restart_s`` >= 0 kills the flight software after it
 has run the ticks before ``restart_tick`` and starts a new one; for ``down_ticks``
@@ -305,7 +307,8 @@ class FrameFaults:
         else:
             new = self._sat(raw + round(self._drift * (k - self._k0) * self.period_s / self._scale))
         signals[self.signal] = new
-        self.injected["altered"] += 1
+        if new != raw or self.kind == "stuck":  # a bias / drift / noise of 0 counts (no frame it left as it was)
+            self.injected["altered"] += 1
 
     def _flip_signal(self, signals: dict) -> None:
         n = self._length

@@ -115,7 +115,10 @@ def test_noise_burst_has_the_standard_deviation_asked_in_the_dbc_unit_and_is_zer
     sd = (sum((x - mean) ** 2 for x in burst) / (len(burst) - 1)) ** 0.5
     assert abs(sd - 64.0) < 0.05 * 64.0 and abs(mean) < 4.3
     assert all(got[k] == 0 for k in (*range(100), *range(2100, 2200)))
-    assert f.injected["altered"] == 2000 and rx.counters().ok == 2200
+    # altered: the frames the burst changed (the rate is 0: those not 0), not the draws that round
+    # to 0 counts (P(|N(0, 64)| < 0.5) = 0.62 %: ~12 of 2000)
+    changed = sum(1 for x in burst if x != 0)
+    assert f.injected["altered"] == changed and 1950 < changed < 2000 and rx.counters().ok == 2200
     assert {k: s["ROLL_RATE"] for k, s in good(fly(faults_of(**kw), n=2200, rate=lambda k: 0)[0])} == got  # seeded
 
 

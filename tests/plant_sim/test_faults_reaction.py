@@ -49,7 +49,7 @@ def test_rv_roll_delay_beyond_the_deadline_is_stale_5_ms_after_onset():
     ("babble", {"fault.babble_id": "foreign"}, "corrupted", 200),
     ("stuck", {}, "altered", 200),
     ("bias", {"fault.bias": 20.0}, "altered", 200),
-    ("drift", {"fault.drift_per_s": 100.0}, "altered", 200),
+    ("drift", {"fault.drift_per_s": 100.0}, "altered", 199),   # the ramp's first frame adds 0: not altered
     ("bitflip", {"fault.e2e": "recompute", "fault.bits": 3}, "altered", 200),
     ("noise", {"fault.noise": 5.0}, "altered", 200),
     ("reorder", {"fault.every": 10, "fault.ticks": 1}, "reordered", 20),  # 1 ms late: within the deadline
