@@ -20,6 +20,9 @@ whose fsw is restarted (window [fsw_restart_s, + fsw_down_s): the down time):
   null in results.parquet, left out of a population statistic and counted, never a latency);
 * ``fault_recovered``: whether the run was back in that mode by its end (``fault_recover_ms``
   not missing): the key a criterion for a latched safe state names (``fault_recovered = false``);
+  None, a missing value that fails such a criterion, when the run was not back and ended less
+  than :data:`SETTLE_MS` after the fault's window (a fault still on at the end, or just over,
+  shows no latch: the run did not go on long enough to tell);
 * ``fault_safe_state``: that mode's name ('' when none);
 * ``fault_detected_by``: what detected it, in the fsw's words: the reason of the event that
   entered that mode (rv_roll: "roll rate stale, thrusters off" for a silence, "roll rate
@@ -61,6 +64,11 @@ KINDS = {"fault_detected": "bool", "fault_detect_ms": "number", "fault_safe_stat
          "fault_detected_by": "text", "fault_safe_ms": "number", "fault_recover_ms": "number",
          "fault_recovered": "bool"}
 KEYS = tuple(KINDS)
+#: ms a run must go on after its fault's window for ``fault_recovered = false`` (a latch) to be
+#: known ([C] chosen: the slowest recovery a shipped fault campaign requires is 15 ms, mrv's
+#: delay; 50 ms is over three times that and under the 100 ms that the shipped latch rows, the
+#: roll-out's steering hard-over and runaway, run on after their windows)
+SETTLE_MS = 50.0
 #: the reaction keys that are times (ms): never negative, missing when there is none
 LATENCIES = ("fault_detect_ms", "fault_safe_ms", "fault_recover_ms")
 
@@ -214,8 +222,18 @@ def reaction(ts: dict, settings: dict, app: str, modes: tuple[str, ...], events=
         out = _from_timeline(line, k_on, k_off, int(ticks), period_s, safe_ids, modes, nominal_ids)
     else:
         out = _from_log(ts, mode, t_on, t_off, safe_ids, modes, nominal_ids)
-    out["fault_recovered"] = out["fault_recover_ms"] is not None
+    out["fault_recovered"] = _recovered(out["fault_recover_ms"], ts, t_off, ticks, period_s)
     return out
+
+
+def _recovered(recover_ms, ts: dict, t_off: float, ticks: int | None, period_s: float) -> bool | None:
+    """``fault_recovered``: True when the run was back (``recover_ms`` not missing); False when
+    it was not and ran on at least :data:`SETTLE_MS` after the fault's window; None (a missing
+    value) when it ended sooner: a latch cannot be told from a recovery the run did not reach."""
+    if recover_ms is not None:
+        return True
+    end_s = int(ticks) * period_s if ticks else float(np.asarray(ts["t_s"], dtype=float)[-1]) + period_s
+    return False if (end_s - t_off) * 1e3 >= SETTLE_MS - 1e-9 else None
 
 
 def detected_by(keys: dict, settings: dict, events, period_s: float = 1e-3) -> str:

@@ -31,8 +31,13 @@ def test_no_reaction_recovery_within_the_window_and_never_back():
     assert (quiet["fault_detected"], quiet["fault_detect_ms"], quiet["fault_recover_ms"]) == (False, None, 0.0)
     early = reaction(log([1] * 12 + [2] * 3 + [1] * 20), WINDOW, "rv_roll", MODES)
     assert early["fault_recover_ms"] == 0.0 and early["fault_safe_ms"] == 3.0  # back before the end
-    stuck = reaction(log([1] * 12 + [2] * 23), WINDOW, "rv_roll", MODES)
+    # FAILSAFE from 12 ms to the end: a latch once the run goes on SETTLE_MS = 50 ms past the
+    # window's end at 20 ms (70 rows); 15 ms past it (35 rows) it cannot tell: a missing value
+    stuck = reaction(log([1] * 12 + [2] * 58), WINDOW, "rv_roll", MODES)
     assert stuck["fault_recover_ms"] is None and stuck["fault_recovered"] is False  # latched to the end
+    short = reaction(log([1] * 12 + [2] * 23), WINDOW, "rv_roll", MODES)
+    assert short["fault_recover_ms"] is None and short["fault_recovered"] is None
+    assert reaction(log([1] * 12 + [2] * 57), WINDOW, "rv_roll", MODES)["fault_recovered"] is None  # 49 ms
     assert reaction(log([1] * 35), {"fault.kind": "none", "fault.from_s": 0.01}, "rv_roll", MODES) == {}
 
 
