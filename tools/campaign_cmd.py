@@ -38,6 +38,10 @@ from pathlib import Path
 from tools.errors import UsageError
 
 EXIT_CRITERIA, EXIT_LOST = 1, 3
+#: most local worker processes per core ([C] chosen: a run is CPU-bound, one per core is the
+#: default; a few more cover --bus runs' two processes and I/O, hundreds would only exhaust memory)
+MAX_WORKERS_PER_CORE = 4
+
 
 
 def register(sub) -> None:
@@ -47,7 +51,7 @@ def register(sub) -> None:
     p.add_argument("rest", nargs="*", metavar="ARG", help="refly: DIR RUN_ID; report: DIR")
     group = p.add_mutually_exclusive_group()
     group.add_argument("--workers", type=int, default=None, metavar="N",
-                       help="local worker processes (default: one per core)")
+                       help=f"local worker processes (default: one per core; at most {MAX_WORKERS_PER_CORE} per core)")
     group.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                        help="submit to this Dask scheduler instead of a local cluster")
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
@@ -80,8 +84,12 @@ def run(args) -> int:
         return _report(Path(args.rest[0]))
     if args.rest:
         raise UsageError(f"unexpected argument {args.rest[0]!r} after the campaign file")
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers {args.workers}: must be >= 1")
+    from tools.campaign.engine import cores
+
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS_PER_CORE * cores():
+        raise UsageError(f"--workers {args.workers}: must be 1 to {MAX_WORKERS_PER_CORE * cores()} "
+                         f"({MAX_WORKERS_PER_CORE} per core of the {cores()} here: more only share them; a larger "
+                         "cluster is --scheduler's)")
     from tools.campaign import results, runlist, spec
 
     if args.out is not None:

@@ -111,6 +111,11 @@ def varied_keys(c: Campaign) -> list[str]:
     return list(dict.fromkeys(out))
 
 
+def cores() -> int:
+    """The cores this process may run on (a LocalCluster's default worker count)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
 def open_client(workers: int | None, scheduler: str | None):
     """(client, cluster or None): a LocalCluster of ``workers`` processes, or the cluster at
     ``scheduler`` (a UsageError, one line, when it cannot be reached in :data:`CONNECT_TIMEOUT_S`)."""
@@ -122,8 +127,7 @@ def open_client(workers: int | None, scheduler: str | None):
         except (OSError, ValueError, TimeoutError) as exc:
             why = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
             raise UsageError(f"--scheduler {scheduler}: no Dask scheduler reached ({why})") from None
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=workers or cores, threads_per_worker=1, processes=True,
+    cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address="127.0.0.1:0",  # its HTTP server on loopback only
                            scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
     return Client(cluster), cluster

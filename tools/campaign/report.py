@@ -4,7 +4,7 @@ Only the rows the campaign file as it is now flies are reported (:func:`_of_this
 Contents: the pass fraction with its 95 % Wilson and Clopper-Pearson intervals; each population
 criterion with its value and the runs it left out for lack of a value; the classes; for each numeric collected key a histogram and the
 empirical CDF with the limits of the criteria on it; the worst runs (failed first, then by the
-criteria's keys) with their re-fly command; for each two-axis sweep a map of the runs' classes
+criteria's keys, a run without a value worst) with their re-fly command; for each two-axis sweep a map of the runs' classes
 (with the analytic boundaries when the sweep names them); for Monte Carlo campaigns the
 sensitivity ranking (Spearman rho, and Sobol' indices when sampled for them); wall time and
 runs per second; for fault campaigns the fault x outcome table (:func:`tools.campaign.faults.report_table`).
@@ -257,11 +257,12 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool, int]]:
 def _worst(c: Campaign, rows: list[dict], out: Path) -> list[str]:
     order_keys = [(cr.key, cr.op) for cr in c.criteria if cr.key != "pass" and cr.stat not in population.FRACTIONS]
 
-    def badness(r):
+    def badness(r):  # a run without a value (a fault never detected) is worse than any value
         score = [0 if r["passed"] else 1]
         for key, op in order_keys:
             val = r.get(key)
-            score.append(-math.inf if val is None else (val if op.startswith("<") else -val))
+            missing = val is None or (isinstance(val, float) and math.isnan(val))
+            score.append(math.inf if missing else (val if op.startswith("<") else -val))
         return tuple(score)
 
     worst = sorted(rows, key=badness, reverse=True)[:WORST]
