@@ -19,9 +19,11 @@ Results: DIR/results.parquet (one row per finished run; each is appended to
 DIR/results.journal.jsonl as it finishes, the parquet file written at the end and at bounded
 intervals), DIR/runs/RUN_ID/ for runs that did not pass and those of --keep / --keep-all,
 DIR/report.md with PNGs (of the rows the file as it is now flies: after a --resume with an
-edited file the earlier version's rows are left out). One invocation at a time per DIR (a lock
-in DIR/.campaign.lock; a second is refused naming the first's pid). --resume may be given
-DIR's own copy of the file (DIR/NAME.campaign.toml).
+edited file the earlier version's rows are left out). A row records the build that flew it and
+what judged it: --resume and report refuse rows judged by other run criteria, scenario_criteria
+or [classify] than the file's now, and say when the rows are of several builds. One invocation
+at a time per DIR (a lock in DIR/.campaign.lock; a second is refused naming the first's pid).
+--resume may be given DIR's own copy of the file (DIR/NAME.campaign.toml).
 Exit status: 0 every population criterion holds, 1 one does not, 2 usage error (one line),
 3 some runs got no result (--resume flies them).
 """

@@ -284,7 +284,9 @@ def _sensitivity(c: Campaign, rows: list[dict], keys: list[str]) -> list[str]:
         return []
     lines = ["## Sensitivity", "", "Spearman rank correlation of each collected key with each dispersed setting "
              "x or its distance from its median abs(x - median) (the larger; |rho| ranked; p the two-sided "
-             "p-value of rho = 0 of the form shown, doubled (Bonferroni) for having chosen it of two).", "",
+             "p-value of rho = 0 of the form shown, doubled (Bonferroni) for having chosen it of two; per test: "
+             f"with {len(inputs)} settings ranked per key, a family-wise 5 % needs p < "
+             f"{0.05 / len(inputs):.2g}).", "",
              "| collected key | rank | setting | of | rho | p | runs |", "|---|---|---|---|---|---|---|"]
     rank, last = 0, None
     for e in sensitivity.spearman(rows, inputs, keys):
