@@ -226,7 +226,7 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool, int]]:
               f"{max(walls) if walls else 0:.3f} s per run; how: "
               + ", ".join(f"{h} {sum(1 for r in rows if r['how'] == h)}" for h in sorted({r["how"] for r in rows}))
               + (f". Last invocation that flew runs: {meta['finished']} runs in {meta['wall_s']:.1f} s on "
-                 f"{meta['workers']} workers = {meta['runs_per_s']:.3f} runs/s" if meta else "")
+                 f"{meta['workers']} workers = {meta['runs_per_s']:.3f} runs/s" if meta and "finished" in meta else "")
               + (f"; the whole campaign: {meta['total_finished']} runs in {meta['total_wall_s']:.1f} s over "
                  f"{meta['flights']} invocations" if meta and "flights" in meta else "")
               + _killed(meta) + ".", ""]
@@ -360,7 +360,7 @@ def write_meta(out: Path, outcome) -> None:
     ``killed`` and ``untimed``: :func:`start_meta`)."""
     prev = _read_meta(out) or {}
     prev.pop("open", None)   # this invocation's mark: it ended
-    if prev and outcome.finished == 0 and not outcome.lost:
+    if "finished" in prev and outcome.finished == 0 and not outcome.lost:
         (out / "campaign_run.json").write_text(json.dumps(prev, indent=1))
         return
     totals = _totals(prev)

@@ -45,4 +45,4 @@ def test_the_report_judges_only_the_rows_of_the_campaign_file(tmp_path):
         table.append(_record(3 + i, old, False))
     verdicts = report.write(c, tmp_path)
     assert "3 of 3 runs passed" in (tmp_path / "report.md").read_text()
-    assert verdicts["fraction(pass) >= 0.9"] == (1.0, True)
+    assert verdicts["fraction(pass) >= 0.9"] == (1.0, True, 0)   # (value, holds, runs without a value)
