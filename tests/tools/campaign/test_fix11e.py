@@ -143,3 +143,21 @@ def test_a_killed_invocations_rows_and_time_count_in_the_whole_campaign(tmp_path
     meta = json.loads((out / "campaign_run.json").read_text())
     assert (meta["total_finished"], meta["flights"], meta["killed"]) == (6, 3, 1) and "open" not in meta
     assert abs(meta["total_wall_s"] - 11.0) < 0.01
+
+
+def test_a_resume_over_rows_of_another_build_says_so(tmp_path, capsys, monkeypatch):
+    # one row flown by build 111..., the resume (this checkout's build) flies the other: stderr
+    # names both builds, and report.md says the population is of two (before the fix: nothing)
+    from distributed import Client
+
+    from tools.campaign import engine, provenance
+
+    monkeypatch.setattr(engine, "open_client", lambda workers, scheduler: (
+        Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None), None))
+    src, out = _dir_with_rows(tmp_path, ("1" * 40,))
+    assert cli.main(["campaign", str(src), "--out", str(out), "--resume"]) == 0
+    err = capsys.readouterr().err
+    here = provenance.build()
+    assert f"builds {'1' * 12} (1 rows); this one is {here[:12] + here[40:]}" in err, err
+    text = (out / "report.md").read_text()
+    assert f"{'1' * 12} (1 rows)" in text and f"{here[:12] + here[40:]} (1 rows)" in text, text[:1500]
