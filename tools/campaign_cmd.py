@@ -45,7 +45,6 @@ EXIT_CRITERIA, EXIT_LOST = 1, 3
 MAX_WORKERS_PER_CORE = 4
 
 
-
 def register(sub) -> None:
     p = sub.add_parser("campaign", help="Monte Carlo and sweep campaigns of a scenario (Dask distributed)",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
