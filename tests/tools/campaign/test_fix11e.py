@@ -161,3 +161,24 @@ def test_a_resume_over_rows_of_another_build_says_so(tmp_path, capsys, monkeypat
     assert f"builds {'1' * 12} (1 rows); this one is {here[:12] + here[40:]}" in err, err
     text = (out / "report.md").read_text()
     assert f"{'1' * 12} (1 rows)" in text and f"{here[:12] + here[40:]} (1 rows)" in text, text[:1500]
+
+
+def test_refly_of_a_row_of_another_build_says_so(tmp_path, capsys):
+    # the row (flown here, in process) relabelled as build 000...: the re-flight matches it
+    # (exit 0) and says the builds differ; before the fix refly said nothing of the build
+    from tools.campaign import engine, execute
+
+    src = tmp_path / "small.toml"
+    src.write_text(SMALL.replace("runs = 2", "runs = 1"))
+    out = tmp_path / "out"
+    out.mkdir()
+    shutil.copyfile(src, out / f"small{spec.COPY_SUFFIX}")
+    c = spec.load(src)
+    (row,) = runlist.build(c)
+    rec = engine.record(c, row, execute.fly(row.as_task(), "inprocess", {}, None, False, True), [])
+    table = ResultTable(out / "results.parquet")
+    table.append({**rec, "build": "0" * 40})
+    table.close()
+    capsys.readouterr()
+    assert cli.main(["campaign", "refly", str(out), row.run_id, "--out", str(tmp_path / "refly")]) == 0
+    assert f"the row was flown by build {'0' * 40}, this is " in capsys.readouterr().out
