@@ -17,7 +17,7 @@ and keep their verdicts under the new file: :func:`stale_verdicts` names the fir
 and ``--resume`` and ``report`` refuse (one line, exit 2): the stored rows do not hold every
 summary key a new criterion may read, so they cannot be judged again. Rows of several builds or
 scenario files (a ``--resume`` after a commit) are reported, not refused (:func:`builds_note`:
-a stderr line and a note in report.md naming each build and its rows), since a commit that
+a stderr line at the ``--resume`` and a note in report.md naming each build and its rows), since a commit that
 does not touch the flown code is the common case; the note says the population is mixed.
 """
 
