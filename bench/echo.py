@@ -4,7 +4,8 @@ Used by bench/bench_bench.py beside the lockstep rate, and runnable alone:
 ``python bench/echo.py localbus:echo 5000``. Prints round trips per second.
 
 Both sides wait for a frame as the lockstep nodes do (:func:`interfaces.can.pacing.recv_lockstep`:
-polled, yielding the CPU, before a kernel wait), so the echo rate is the same transport used
+polled, yielding the CPU, before a kernel wait; the garbage collector frozen and off for the
+loop, :func:`interfaces.can.pacing.enter_lockstep`), so the echo rate is the same transport used
 the same way, with nothing done per frame: the honest upper bound of the lockstep tick rate.
 (An echo asleep in select() pays a wake-up per frame that the polling nodes do not, and its
 rate understates the transport.)
@@ -19,7 +20,7 @@ import time
 import can
 
 from interfaces.can.bus import open_bus, parse_spec
-from interfaces.can.pacing import recv_lockstep
+from interfaces.can.pacing import enter_lockstep, leave_lockstep, recv_lockstep
 
 ECHO_REQ, ECHO_REP = 0x700, 0x701
 
@@ -28,6 +29,7 @@ def echo_server(spec: str, n: int) -> None:
     bus = open_bus(parse_spec(spec))
     print("ready", flush=True)
     served = 0
+    enter_lockstep()  # as the lockstep nodes: no collection in the loop
     while served < n:
         msg = recv_lockstep(bus, 5.0)
         if msg is None:
@@ -35,6 +37,7 @@ def echo_server(spec: str, n: int) -> None:
         if msg.arbitration_id == ECHO_REQ:
             bus.send(can.Message(arbitration_id=ECHO_REP, data=msg.data, is_extended_id=False))
             served += 1
+    leave_lockstep()
     bus.shutdown()
 
 
@@ -56,12 +59,14 @@ def echo_rate(spec: str, n: int = 5000, env: dict | None = None) -> float:
                 return
 
     time.sleep(0.2)
+    enter_lockstep()
     for _ in range(200):
         round_trip()
     t0 = time.perf_counter()
     for _ in range(n):
         round_trip()
     rate = n / (time.perf_counter() - t0)
+    leave_lockstep()
     child.wait(10)
     bus.shutdown()
     return rate

@@ -45,8 +45,8 @@ import can
 from interfaces.can.codec import E2ECodec
 from interfaces.can.cycle_trace import CycleTrace, trace_dir
 from interfaces.can.digest import RunDigest
-from interfaces.can.pacing import (enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, tick_grid_s,
-                                   wait_for)
+from interfaces.can.pacing import (enter_lockstep, enter_realtime, first_cycle_s, leave_lockstep, leave_realtime,
+                                   recv_lockstep, tick_grid_s, wait_for)
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK asking the plant to send its current TICK again
@@ -171,7 +171,15 @@ class FswNode:
     # -- loops --------------------------------------------------------------------------
 
     def run_lockstep(self) -> None:
-        """Serve ticks until the plant sends STOP; raises PeerLost when it falls silent."""
+        """Serve ticks until the plant sends STOP; raises PeerLost when it falls silent. The
+        garbage collector is frozen and off meanwhile (:func:`interfaces.can.pacing.enter_lockstep`)."""
+        enter_lockstep()  # no collection in the loop (interfaces.can.pacing); before the first announcement
+        try:
+            self._lockstep_loop()
+        finally:
+            leave_lockstep()
+
+    def _lockstep_loop(self) -> None:
         deadline = time.monotonic() + self.start_timeout_s
         while self.last_tick < 0:
             self.announce()

@@ -57,7 +57,8 @@ from interfaces.can.codec import E2ECodec
 from interfaces.can.cycle_trace import CycleTrace, trace_dir
 from interfaces.can.digest import RunDigest
 from plant_sim.faults import FrameFaults
-from interfaces.can.pacing import enter_realtime, leave_realtime, recv_lockstep, wait_for
+from interfaces.can.pacing import (enter_lockstep, enter_realtime, leave_lockstep, leave_realtime, recv_lockstep,
+                                   wait_for)
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK: the fsw dropped a corrupt TICK, send it again
@@ -99,6 +100,10 @@ class PlantNode:
         self.digest = RunDigest()
         self._ack_id = codec.frame_id("FSW_ACK")
         self._tick_msg: can.Message | None = None
+        self._tick_id = codec.frame_id("TICK")
+        #: lockstep without frame faults: frames received and sent whose CAN log entry (and, sent
+        #: ones, run digest) waits for :meth:`log_held`; None: written as each frame goes
+        self._held: list[can.Message] | None = None
         self._k = -1
         self._waiting = False  # lockstep: waiting for the ACK of tick self._k (no ACK beyond it is taken)
         self._flush = flush
@@ -125,6 +130,8 @@ class PlantNode:
 
     def _emit(self, msg: can.Message) -> None:
         self.bus.send(msg)
+        if self._held is not None:  # lockstep: a TICK sent again while waiting; the log in order
+            self.log_held()
         if self.can_log is not None:
             msg.is_rx = False  # the log is the plant's view: what it sent is Tx
             self.can_log.on_message_received(msg)
@@ -132,6 +139,33 @@ class PlantNode:
     def _send_data(self, msg: can.Message) -> None:
         self.digest.frame(msg.arbitration_id, msg.data)
         self._emit(msg)
+
+    def _send_held(self, msg: can.Message) -> None:
+        """Lockstep: send ``msg`` now; its digest and log entry wait for :meth:`log_held`."""
+        self.bus.send(msg)
+        msg.is_rx = False  # the log is the plant's view: what it sent is Tx
+        self._held.append(msg)
+
+    def log_held(self) -> None:
+        """Lockstep bookkeeping the fsw does not wait for, done after TICK(k) is sent (while the
+        fsw runs tick k): the run digest of tick k's sensor frames and the CAN log of the frames
+        held since the last call (the commands and ACK of tick k-1, then tick k's sensor frames
+        and TICK), in the order they were received and sent. Their digest and log entries are
+        the same, in the same order, as if each had been written at once (the received commands
+        were digested as they came, before the state of tick k-1; the sensor frames of tick k
+        come after it)."""
+        held, log, tick_id = self._held, self.can_log, self._tick_id
+        digest = self.digest
+        for msg in held:
+            if msg.is_rx:
+                if log is not None:
+                    log.on_message_received(msg)
+                continue
+            if msg.arbitration_id != tick_id:
+                digest.frame(msg.arbitration_id, msg.data)
+            if log is not None:
+                log.on_message_received(msg)
+        held.clear()
 
     def begin_tick(self, k: int) -> None:
         """Sensor frames of tick ``k``, then TICK(k)."""
@@ -144,19 +178,26 @@ class PlantNode:
             for msg in faults.tick_frames(k, stamp):
                 self._send_data(msg)
         else:  # FrameFaults would pass every frame through unchanged
-            encode, send = self.codec.encode, self._send_data
+            encode = self.codec.encode
+            send = self._send_data if self._held is None else self._send_held
             for name, signals in self.model.sensor_frames(k):
                 send(encode(name, signals, stamp))
         last = self._last = k == self.model.n_ticks - 1 or self.model.finished
         self._k = k
-        self._send_tick()
+        if self._held is None or self._faulty:
+            self._send_tick()
+        else:
+            self._send_held(self._encode_tick())
 
-    def _send_tick(self) -> None:
+    def _encode_tick(self) -> can.Message:
         k = self._k
         tick = self._tick_signals
         tick["FLAGS"] = self._flags | (FLAG_STOP if self._last else 0)
         tick["TICK"] = k
-        self._emit(self.codec.encode("TICK", tick, k * self.period_s))
+        return self.codec.encode("TICK", tick, k * self.period_s)
+
+    def _send_tick(self) -> None:
+        self._emit(self._encode_tick())
 
     def _resend_tick(self) -> None:
         if self._waiting and self.acked < self._k:
@@ -164,7 +205,9 @@ class PlantNode:
             self._send_tick()
 
     def handle(self, msg: can.Message) -> None:
-        if self.can_log is not None:
+        if self._held is not None:
+            self._held.append(msg)  # logged after the next TICK is sent (log_held)
+        elif self.can_log is not None:
             self.can_log.on_message_received(msg)
         decoded = self.codec.decode(msg)
         if decoded is None:
@@ -265,6 +308,8 @@ class PlantNode:
         self.ticks += 1
         self.completed = self._last
         if self._flush is not None and self.ticks % self.flush_every == 0:
+            if self._held:
+                self.log_held()  # a flushed log is complete up to this tick
             self._flush()
         return self._last
 
@@ -281,10 +326,31 @@ class PlantNode:
                 self.handle(msg)
 
     def run_lockstep(self, progress=None) -> None:
-        self.wait_ready()
+        """The lockstep loop (module docstring). Without frame faults, each tick's CAN log
+        entries and the digest of its sensor frames are written after its TICK is sent, while the
+        fsw runs the tick (:meth:`log_held`), and so is the model's truth-log row where it can be
+        formatted before the command comes (``prepare_row``): the tick is shorter by that work. The garbage collector is frozen and off for the loop
+        (:func:`interfaces.can.pacing.enter_lockstep`)."""
+        enter_lockstep()  # before the wait for the fsw: the collection delays nobody
         bus, handle, timeout = self.bus, self.handle, self.ack_timeout_s
+        try:
+            self.wait_ready()
+            if not self._faulty:
+                self._held = []
+            self._lockstep_loop(bus, handle, timeout, progress)
+        finally:
+            if self._held is not None:
+                self.log_held()
+                self._held = None
+            leave_lockstep()
+
+    def _lockstep_loop(self, bus, handle, timeout: float, progress) -> None:
         t0 = time.perf_counter()
         restart = self.faults.restart_tick
+        held = self._held is not None
+        #: the model's truth-log row of tick k, but for the command, formatted while the fsw runs
+        #: tick k (optional: plant_sim.rv_roll.io.RvRollIO.prepare_row)
+        prepare = getattr(self.model, "prepare_row", None)
         k = 0
         while k < self.model.n_ticks:
             if k == restart:
@@ -292,6 +358,10 @@ class PlantNode:
                 if k < 0:
                     break
             self.begin_tick(k)
+            if held:
+                self.log_held()
+                if prepare is not None:
+                    prepare(k)
             self._waiting = True
             while self.acked < k:
                 msg = recv_lockstep(bus, timeout)

@@ -265,6 +265,8 @@ class LocalBus(can.BusABC):
         try:  # a frame already queued: one syscall
             datagram = self._sock.recv(_MAX_DATAGRAM + 1)  # one byte more shows an oversized one
         except BlockingIOError:
+            if timeout == 0.0:  # a poll (recv(0), the lockstep wait's): nothing queued, no select
+                return None, False
             # select(): microsecond timeouts (epoll and poll round up to whole milliseconds)
             ready, _, _ = select.select(self._rlist, (), (), None if timeout is None else max(0.0, timeout))
             if not ready:

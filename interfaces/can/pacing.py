@@ -9,6 +9,13 @@
   priority ``SCHED_FIFO`` when asked and permitted, and the garbage collector's start-up objects
   frozen (``gc.freeze``) and collection off for the loop (the per-tick paths build no cycles:
   tests/fsw/test_node_allocations.py); :func:`leave_realtime` turns collection back on.
+* :func:`enter_lockstep` / :func:`leave_lockstep`: the same garbage-collector freeze for the
+  lockstep loops (no pinning, no priority). Why: a collection is a pause of the whole side, and
+  the other side, waiting for its frame, outlasts its poll window and sleeps in the kernel: in a
+  traced 5,000-tick rv_roll run each side made ~130 young collections of ~28 us and one full
+  one of 14-24 ms (the start-up's objects traversed), 4 % of the loop; frozen, the full
+  collection has nothing to traverse, and off, none runs in the loop
+  (``bench/lockstep_timeline.py`` counts them).
 """
 
 from __future__ import annotations
@@ -120,15 +127,24 @@ def enter_realtime(cpu: int | None = None, rt_priority: int | None = None) -> li
         except (OSError, AttributeError) as exc:
             notices.append(f"SCHED_FIFO priority {rt_priority} refused ({getattr(exc, 'strerror', exc)}): "
                            "normal priority (needs CAP_SYS_NICE or an rtprio limit)")
-    gc.collect()
-    gc.freeze()
-    gc.disable()
+    enter_lockstep()
     return notices
 
 
 def leave_realtime() -> None:
     """Collection back on (after the loop)."""
     gc.enable()
+
+
+def enter_lockstep() -> None:
+    """Before a loop: the start-up's objects collected and frozen (``gc.freeze``: never traversed
+    again), collection off; :func:`leave_lockstep` turns it back on."""
+    gc.collect()
+    gc.freeze()
+    gc.disable()
+
+
+leave_lockstep = leave_realtime  #: collection back on after a lockstep loop
 
 
 def fifo_permitted(rt_priority: int) -> str | None:

@@ -51,6 +51,11 @@ COLUMNS = ("t_s", "p_rad_s", "p_meas_rad_s", "u_cmd", "u", "thrust_lbf", "q_psf"
            "psi_dot_rad_s", "theta_rad", "phi_rad", "impulse_lbf_s", "aero_torque_lbft", "mode")
 #: one truth-log row (printf-style: half the cost of the same f-string, the same text)
 _ROW = '%.4f,%.9g,%.9g,%s,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%s\n'
+#: the same row in the parts :meth:`RvRollIO.prepare_row` formats before the tick's command is
+#: known (``_HEAD``: t to p_meas; ``_TAIL``: u to aero torque) and the command's (u_cmd, mode)
+_HEAD = '%.4f,%.9g,%.9g,'
+_TAIL = ',%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,'
+_JOIN = '%s%s%s%s\n'
 
 
 def make_profile(values: dict, dt_s: float):
@@ -104,6 +109,8 @@ class RvRollIO(ModelIO):
         self.fsw_mode = 0
         self._p_meas = 0
         self._csv = csv_file
+        self._row_tick = -1  # the tick whose row prepare_row formatted (-1: none)
+        self._row_head = self._row_tail = ""
         self._rate_signals = {"STATUS": 1, "ROLL_RATE": 0, "SAMPLE_TICK": 0}
         self._aux_signals = {"STATUS": 1, "THRUST": 0, "QBAR": 0, "SAMPLE_TICK": 0}
         self._frames_rate = (("RATE_SENSOR", self._rate_signals),)
@@ -138,11 +145,29 @@ class RvRollIO(ModelIO):
         pl = self.plant
         return (pl.p, pl.phi, pl.Phi, pl.theta, pl.theta_dot, pl.f, pl.impulse, pl.psi_dot)
 
+    def prepare_row(self, k: int) -> None:
+        """Format the truth-log row of tick ``k`` but for the command (u_cmd, mode), which the
+        fsw has not sent yet: the state at t_k does not change until :meth:`advance`. The plant
+        node calls this in lockstep after TICK(k) is sent, while the fsw runs the tick, so that
+        :meth:`advance` has only the command to add (the same text as :data:`_ROW`:
+        ``tests/plant_sim/rv_roll/test_truth_row.py``)."""
+        if self._csv is None:
+            return
+        q, V = self.profile.at_tick(k)
+        pl = self.plant
+        self._row_head = _HEAD % (k * self.dt, pl.p, self._p_meas * 2.0 ** -7)
+        self._row_tail = _TAIL % (pl.u_applied, pl.f, q, V, pl.psi_dot, pl.theta, pl.phi, pl.impulse,
+                                  pl.aero_roll_torque(q))
+        self._row_tick = k
+
     def advance(self, k: int) -> None:
         """Log tick ``k`` (state at t_k, command of tick k) and integrate to t_k+1."""
         q, V = self.profile.at_tick(k)
         pl = self.plant
         if self._csv is not None:
-            self._csv.write(_ROW % (k * self.dt, pl.p, self._p_meas * 2.0 ** -7, self.u_cmd, pl.u_applied,
-                pl.f, q, V, pl.psi_dot, pl.theta, pl.phi, pl.impulse, pl.aero_roll_torque(q), self.fsw_mode))
+            if self._row_tick == k:
+                self._csv.write(_JOIN % (self._row_head, self.u_cmd, self._row_tail, self.fsw_mode))
+            else:
+                self._csv.write(_ROW % (k * self.dt, pl.p, self._p_meas * 2.0 ** -7, self.u_cmd, pl.u_applied,
+                    pl.f, q, V, pl.psi_dot, pl.theta, pl.phi, pl.impulse, pl.aero_roll_torque(q), self.fsw_mode))
         pl.step(self.u_cmd, q, V)
