@@ -12,9 +12,13 @@ faster than the websocket relay.
 How it works: a bus is a directory (``channel``: a name under ``$HIL_LOCALBUS_DIR`` or the
 temp dir, or an absolute path). Each bus object binds one ``SOCK_DGRAM`` socket file in it and
 sends every frame to every other socket file there (a broadcast medium, like CAN; it does not
-receive its own frames unless ``receive_own_messages``). The peer list is re-read when the
-directory changes, and on every send for 0.2 s after a change (directory timestamps are coarse),
-so a peer that has joined hears the next frame. A datagram to a live peer is never dropped: when the peer's queue is full
+receive its own frames unless ``receive_own_messages``), each through a socket of its own
+connected to that peer when it was listed (a send resolves no path: one ``send`` per peer). The
+directory is checked at most once a millisecond of sending (``_CHECK_NS``: one ``lstat``, where
+it was one per frame: 1.3-2 us each on this machine, a fifth of a frame's send), and its peer
+list re-read when it has changed and at those checks for 0.2 s after a change (directory
+timestamps are coarse), so a peer that has joined hears the frames sent from 1 ms after it
+joined on. A datagram to a live peer is never dropped: when the peer's queue is full
 the sender blocks (flow control) for at most ``send_timeout`` seconds, then raises
 :class:`can.CanOperationError`; with ``send_timeout=0`` the frame to that peer is dropped and
 counted in ``tx_overruns`` instead (a receive FIFO overrun, as on a real bus: used in realtime
@@ -34,11 +38,17 @@ and alive counter do not tell a forged frame from a real one. So the directories
 mode 0700 and the socket files set to 0600 (only this user can send), and opening a bus whose
 directory (or, for a channel name, the base directory above it) is a symbolic link, is not a
 directory, is owned by another user, or is writable by group or others is refused with a
-one-line :class:`can.CanInitializationError` (:func:`check_private`, ``lstat``). Each time the
-bus re-reads its directory (on every send: one ``lstat``) it checks that the path still leads to
-the directory it opened (device and inode), else :class:`can.CanOperationError`: a path
-re-pointed through a link further up is not followed. An existing directory that others
-may only read is accepted (they can see the socket names, not send to them).
+one-line :class:`can.CanInitializationError` (:func:`check_private`, ``lstat``). At each check
+(above) the bus compares the path with the directory it opened (device and inode), else
+:class:`can.CanOperationError` on that send and every one after: a path re-pointed through a
+link further up is not followed. Why a check a millisecond keeps what one per send gave: no
+frame is ever sent by path; a peer's socket is connected right after a check found the directory
+the one opened, and a connected socket reaches the socket it was connected to whatever the path
+leads to later. So a path re-pointed between two checks gets no frame in the other directory
+(``tests/interfaces/can/test_localbus_moved_directory.py``: a socket there with the peer's own
+name gets nothing; it got the frame with sends by path), and the next check stops the bus. (The
+per-send check had the same gap in kind: ``lstat`` then ``sendto`` is not atomic.) An existing
+directory that others may only read is accepted (they can see the socket names, not send to them).
 
 Registered under the entry point group ``can.interface`` as ``localbus``:
 ``can.Bus(interface="localbus", channel="myrun")``.
@@ -65,6 +75,7 @@ _MAX_DATAGRAM = _HEADER.size + 64
 _CLASSIC_LENGTHS = range(9)
 _FD_LENGTHS = frozenset((*_CLASSIC_LENGTHS, 12, 16, 20, 24, 32, 48, 64))
 _SETTLE_NS = 200_000_000  # re-list the directory for this long after it changed
+_CHECK_NS = 1_000_000  # the directory is checked (one lstat) at most this often, ns of sending
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 _new_message = object.__new__  # a can.Message with its slots unset (parse_datagram sets them all)
 
@@ -175,19 +186,30 @@ class LocalBus(can.BusABC):
         self._rlist = (self._sock,)
         self._own = receive_own_messages
         self._channel_name = str(channel)
-        self._peers: list[str] = []
+        self._peers: list[str] = []  # socket paths of the other nodes, as listed
+        self._out: dict[str, socket.socket] = {}  # each peer's own socket, connected to its path
+        self._targets: tuple[tuple[str, socket.socket], ...] = ()  # (path, socket) per peer
         self._dir_mtime = -1
+        self._next_check_ns = 0  # monotonic ns: the directory is checked again at the first send after it
         self.channel_info = f"localbus {self._dir}"
         super().__init__(channel=channel, **kwargs)
 
     def _refresh_peers(self) -> None:
-        # Directory timestamps come from the kernel's coarse clock: a peer that joins within
-        # the same tick as the last change leaves the mtime unchanged. So the listing is read
-        # again on any change and for _SETTLE_NS after it; otherwise one stat per send.
-        # lstat, and the directory checked at open: a path re-pointed since (a link anywhere
-        # on it, a directory moved in its place) is refused, never listed or sent to
+        # At most every _CHECK_NS of sends (one lstat, not one per frame): the directory checked
+        # against the one opened (lstat: a path re-pointed since, a link anywhere on it or a
+        # directory moved in its place, is refused, never listed), and the listing read again
+        # when it changed and for _SETTLE_NS after (directory timestamps come from the kernel's
+        # coarse clock: a peer that joins within the same clock tick as the last change leaves
+        # the mtime unchanged). Frames go out through sockets connected to each peer when it
+        # was listed, right after a check: no send resolves a path, so no frame ever reaches a
+        # socket of another directory, also in the time before the next check notices a move.
+        now = time.monotonic_ns()
+        if now < self._next_check_ns:
+            return
+        self._next_check_ns = now + _CHECK_NS
         st = os.lstat(self._dir)
         if (st.st_dev, st.st_ino) != self._dir_id:
+            self._next_check_ns = 0  # and every send after it, until the bus is shut down
             raise can.CanOperationError(
                 f"localbus directory {self._dir}: no longer the directory the bus opened "
                 "(moved or re-pointed): frames are not sent there")
@@ -196,8 +218,37 @@ class LocalBus(can.BusABC):
             return
         self._dir_mtime = mtime
         own = self._path.name
-        self._peers = [str(self._dir / n) for n in os.listdir(self._dir)
-                       if n.endswith(".sock") and n != own]
+        listed = [str(self._dir / n) for n in os.listdir(self._dir) if n.endswith(".sock") and n != own]
+        out = self._out
+        for path in listed:
+            if path not in out:
+                sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+                sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
+                try:
+                    sock.connect(path)
+                except (FileNotFoundError, ConnectionRefusedError):
+                    sock.close()
+                    self._forget(path)  # a socket file its process left behind (killed)
+                    continue
+                sock.setblocking(False)
+                out[path] = sock
+        for path in [p for p in out if p not in listed]:
+            out.pop(path).close()
+        self._peers = [p for p in listed if p in out]
+        self._targets = tuple((p, out[p]) for p in self._peers)
+
+    def _forget(self, path: str) -> None:
+        """A peer gone (its process ended): its socket closed, its stale socket file removed."""
+        sock = self._out.pop(path, None)
+        if sock is not None:
+            sock.close()
+        if path in self._peers:
+            self._peers.remove(path)
+            self._targets = tuple((p, self._out[p]) for p in self._peers)
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         flags = ((_FLAG_EXT if msg.is_extended_id else 0) | (_FLAG_RTR if msg.is_remote_frame else 0)
@@ -205,23 +256,19 @@ class LocalBus(can.BusABC):
         datagram = _HEADER.pack(msg.timestamp, msg.arbitration_id, flags, msg.dlc) + bytes(msg.data)
         self._refresh_peers()
         gone = None
-        for peer in self._peers:
+        for peer, sock in self._targets:
             try:
                 try:
-                    self._sock.sendto(datagram, peer)
+                    sock.send(datagram)
                 except BlockingIOError:
                     if self._lossy:
                         self.tx_overruns += 1
                         continue
-                    self._wait_send(datagram, peer)
+                    self._wait_send(datagram, peer, sock)
             except (FileNotFoundError, ConnectionRefusedError):
                 gone = peer  # the peer process has ended: forget it
         if gone is not None:
-            self._peers.remove(gone)
-            try:
-                os.unlink(gone)
-            except OSError:
-                pass
+            self._forget(gone)
         if self._own:
             self._sock.sendto(datagram, str(self._path))
 
@@ -242,7 +289,7 @@ class LocalBus(can.BusABC):
                 if left <= 0:
                     return None
 
-    def _wait_send(self, datagram: bytes, peer: str) -> None:
+    def _wait_send(self, datagram: bytes, peer: str, sock: socket.socket) -> None:
         """Flow control: retry a datagram to a full peer queue until it is taken, for at most
         ``send_timeout`` s (then :class:`can.CanOperationError`). Retried at once for the first
         millisecond (a lockstep peer drains its queue within microseconds), then every 0.1 ms: a
@@ -256,7 +303,7 @@ class LocalBus(can.BusABC):
             if now > spin_until:
                 time.sleep(1e-4)
             try:
-                self._sock.sendto(datagram, peer)
+                sock.send(datagram)
                 return
             except BlockingIOError:
                 pass
@@ -284,6 +331,10 @@ class LocalBus(can.BusABC):
         return self._sock.fileno()
 
     def shutdown(self) -> None:
+        for sock in self._out.values():
+            sock.close()
+        self._out.clear()
+        self._targets = ()
         try:
             self._sock.close()
         finally:

@@ -13,6 +13,7 @@ import struct
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import can
@@ -289,8 +290,11 @@ def test_peer_joining_right_after_a_send_receives_frames(busdir):
         # make the join land in the same mtime interval deterministically (this is what the
         # coarse timestamp does on its own almost every time, see the reason above)
         os.utime(busdir, ns=(before, before))
-        for i in range(3):
-            a.send(_msg(10 + i))
+        # the sender checks its directory at most every localbus._CHECK_NS (1 ms) of sending:
+        # a frame sent 2 ms later reaches the new node
+        a.send(_msg(10))
+        time.sleep(2e-3)
+        a.send(_msg(11))
         assert c.recv(0.5) is not None, "a node that joined the bus never hears the other node"
     finally:
         for x in (a, b, c):

@@ -48,3 +48,42 @@ def test_a_symlinked_bus_directory_is_refused_naming_the_link(tmp_path):
     os.symlink(real, link)
     with pytest.raises(BusSpecError, match="is a symbolic link"):
         open_bus(parse_spec(f"localbus:{link}"))
+
+
+def test_a_sending_bus_re_pointed_sends_nothing_there_and_stops_at_its_next_check(tmp_path):
+    # The directory is checked at most every localbus._CHECK_NS (1 ms) of sending; frames go out
+    # through sockets connected to each peer when it was listed (no send resolves a path). So a
+    # bus that has just sent (its check is fresh) and is then re-pointed sends no frame into the
+    # other directory in the time before the next check, and raises from that check on.
+    import time
+
+    from interfaces.can import localbus
+
+    first, second = tmp_path / "first", tmp_path / "second"
+    for d in (first, second):
+        (d / "run-1").mkdir(parents=True, mode=0o700)
+        os.chmod(d, 0o700)
+    link = tmp_path / "link"
+    os.symlink(first, link)
+    spec = parse_spec(f"localbus:{link}/run-1")
+    fsw, plant = open_bus(spec), open_bus(spec)
+    # a socket in the other directory with the plant's own name: a path lookup would find it
+    spy = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+    spy.bind(str(second / "run-1" / plant._path.name))
+    spy.settimeout(0.2)
+    msg = can.Message(arbitration_id=0x123, data=b"\x01", is_extended_id=False)
+    try:
+        fsw.send(msg)  # checked and listed: the plant
+        assert plant.recv(1.0) is not None
+        os.unlink(link)
+        os.symlink(second, link)
+        fsw.send(msg)  # within the check interval (or not: then it raises; either way nothing leaks)
+        time.sleep(2 * localbus._CHECK_NS * 1e-9)
+        with pytest.raises(can.CanOperationError, match="no longer the directory"):
+            fsw.send(msg)
+        with pytest.raises(TimeoutError):
+            spy.recv(64)
+    finally:
+        spy.close()
+        fsw.shutdown()
+        plant.shutdown()
