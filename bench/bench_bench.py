@@ -259,6 +259,16 @@ def realtime(seconds: float, trees: list[tuple[str, Path]], explain: bool = Fals
                 print("      " + line, flush=True)
 
 
+def trees_to_measure(before: str | None, tmp: Path) -> list[tuple[str, Path]]:
+    """(label, tree): the tree of ``before`` exported into ``tmp`` (``git archive``) when given,
+    then this one."""
+    trees = []
+    if before:
+        subprocess.run(f"git archive {before} | tar -x -C {tmp}", shell=True, cwd=ROOT, check=True)
+        trees.append((f"before ({before})", tmp))
+    return [*trees, ("after (this tree)", ROOT)]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--before", metavar="REV", help="also measure the tree of this git revision (e.g. main)")
@@ -277,11 +287,7 @@ def main() -> None:
             stage_costs(scenario)
         return
     with tempfile.TemporaryDirectory() as tmp:
-        trees = []
-        if args.before:
-            subprocess.run(f"git archive {args.before} | tar -x -C {tmp}", shell=True, cwd=ROOT, check=True)
-            trees.append((f"before ({args.before})", Path(tmp)))
-        trees.append(("after (this tree)", ROOT))
+        trees = trees_to_measure(args.before, Path(tmp))
         if not args.realtime_only:
             for label, tree in trees:
                 print(f"== {label}")

@@ -5,7 +5,7 @@ Used by bench/bench_bench.py beside the lockstep rate, and runnable alone:
 
 Both sides wait for a frame as the lockstep nodes do (:func:`interfaces.can.pacing.recv_lockstep`:
 polled, yielding the CPU, before a kernel wait; the garbage collector frozen and off for the
-loop, :func:`interfaces.can.pacing.enter_lockstep`), so the echo rate is the same transport used
+loop, :func:`interfaces.can.pacing.enter_lockstep`, in a tree whose nodes do so), so the echo rate is the same transport used
 the same way, with nothing done per frame: the honest upper bound of the lockstep tick rate.
 (An echo asleep in select() pays a wake-up per frame that the polling nodes do not, and its
 rate understates the transport.)
@@ -20,7 +20,13 @@ import time
 import can
 
 from interfaces.can.bus import open_bus, parse_spec
-from interfaces.can.pacing import enter_lockstep, leave_lockstep, recv_lockstep
+from interfaces.can import pacing
+from interfaces.can.pacing import recv_lockstep
+
+#: the garbage collector frozen and off in the loop where the tree's lockstep nodes do so
+#: (``pacing.enter_lockstep``; ``bench_bench.py --before`` runs this file on older trees too)
+enter_lockstep = getattr(pacing, "enter_lockstep", lambda: None)
+leave_lockstep = getattr(pacing, "leave_lockstep", lambda: None)
 
 ECHO_REQ, ECHO_REP = 0x700, 0x701
 

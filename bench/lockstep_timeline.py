@@ -38,6 +38,7 @@ TRACER = Path(__file__).resolve().parent / "lockstep_trace"
 sys.path.insert(0, str(TRACER))
 sys.path.insert(0, str(ROOT))
 
+from bench_bench import trees_to_measure  # noqa: E402
 from sitecustomize import (BEGIN, FINISH, GC, LS_GOT, LS_WAIT, RECV, RUN, SENT, WAIT)  # noqa: E402
 
 SEGMENTS = ("plant: tick start -> TICK sent", "TICK sent -> fsw has it", "fsw: TICK -> ACK sent",
@@ -148,11 +149,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=2, help="runs per tree, alternating (default 2)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        trees = []
-        if args.before:
-            subprocess.run(f"git archive {args.before} | tar -x -C {tmp}", shell=True, cwd=ROOT, check=True)
-            trees.append((f"before ({args.before})", Path(tmp)))
-        trees.append(("after (this tree)", ROOT))
+        trees = trees_to_measure(args.before, Path(tmp))
         results: dict[str, list[tuple[float, dict]]] = {label: [] for label, _ in trees}
         for r in range(args.rounds):
             for label, tree in trees:

@@ -16,14 +16,21 @@ import pytest
 from interfaces.can.bus import BusSpecError, open_bus, parse_spec
 
 
-def test_bus_refuses_to_send_after_its_path_was_re_pointed(tmp_path):
+def _linked_bus(tmp_path):
+    """Two private directories with a bus directory each, and a link to the first further up
+    the path of the bus (not checked at open): (the bus spec through the link, the link, the
+    second directory)."""
     first, second = tmp_path / "first", tmp_path / "second"
     for d in (first, second):
         (d / "run-1").mkdir(parents=True, mode=0o700)
         os.chmod(d, 0o700)
     link = tmp_path / "link"
-    os.symlink(first, link)  # a link further up the path: not checked at open
-    spec = parse_spec(f"localbus:{link}/run-1")
+    os.symlink(first, link)
+    return parse_spec(f"localbus:{link}/run-1"), link, second
+
+
+def test_bus_refuses_to_send_after_its_path_was_re_pointed(tmp_path):
+    spec, link, second = _linked_bus(tmp_path)
     fsw, plant = open_bus(spec), open_bus(spec)
     spy = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
     spy.bind(str(second / "run-1" / "spy.sock"))
@@ -59,13 +66,7 @@ def test_a_sending_bus_re_pointed_sends_nothing_there_and_stops_at_its_next_chec
 
     from interfaces.can import localbus
 
-    first, second = tmp_path / "first", tmp_path / "second"
-    for d in (first, second):
-        (d / "run-1").mkdir(parents=True, mode=0o700)
-        os.chmod(d, 0o700)
-    link = tmp_path / "link"
-    os.symlink(first, link)
-    spec = parse_spec(f"localbus:{link}/run-1")
+    spec, link, second = _linked_bus(tmp_path)
     fsw, plant = open_bus(spec), open_bus(spec)
     # a socket in the other directory with the plant's own name: a path lookup would find it
     spy = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
@@ -77,8 +78,11 @@ def test_a_sending_bus_re_pointed_sends_nothing_there_and_stops_at_its_next_chec
         assert plant.recv(1.0) is not None
         os.unlink(link)
         os.symlink(second, link)
-        fsw.send(msg)  # within the check interval (or not: then it raises; either way nothing leaks)
-        time.sleep(2 * localbus._CHECK_NS * 1e-9)
+        fsw._next_check_ns = time.monotonic_ns() + 10**9  # as if it had just checked: no check now
+        fsw.send(msg)  # before the next check: sent, to the plant's connected socket only
+        assert plant.recv(1.0) is not None
+        time.sleep(localbus._CHECK_NS * 1e-9)
+        fsw._next_check_ns = time.monotonic_ns()  # the interval is over
         with pytest.raises(can.CanOperationError, match="no longer the directory"):
             fsw.send(msg)
         with pytest.raises(TimeoutError):
