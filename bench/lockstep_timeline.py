@@ -1,6 +1,6 @@
 """Where a two-process lockstep tick goes: a critical-path timeline of both sides, from a real run.
 
-``python bench/lockstep_timeline.py [--before REV] [--seconds S] [--rounds N]``
+``python bench/lockstep_timeline.py [--before REV] [--seconds S] [--rounds N] [--pin]``
 
 Runs ``hil run rv_roll_const_q`` over localbus (two processes, as ``bench/bench_bench.py``) with
 the tracer of ``bench/lockstep_trace/`` loaded into both sides (it wraps the bus and node methods
@@ -13,6 +13,9 @@ of REV exported with ``git archive``, alternating, and prints per run and tree:
   plant from the ACK to the start of tick k+1 (integration, truth row, logs);
 * per side the work per tick (loop time outside the lockstep wait, us) and the process's CPU time
   over the run (s: user + system, start-up included; a polling wait is CPU too);
+* (``--pin``: the fsw pinned to one CPU and the plant to another for the run, so that the figures
+  are those of the two-CPU placement; without it the kernel places them, and on a busy machine it
+  mostly puts both on one CPU: then the tick is both sides' work in series plus two switches);
 * the share of ticks both sides ran on one CPU (``sched_getcpu`` at the plant's tick start and
   the fsw's run) with the median tick of each kind, the kernel waits (``select`` after the poll
   window ran out) and the garbage collections inside the loop.
@@ -119,9 +122,11 @@ def analyse(directory: Path, skip: int = 50) -> dict:
     return out
 
 
-def traced_run(tree: Path, seconds: float, directory: Path) -> float:
-    """One traced ``hil run`` in ``tree``; returns its ticks/s (figures left in ``directory``)."""
-    env = dict(os.environ, PYTHONPATH=f"{tree}{os.pathsep}{TRACER}", HIL_LOCKSTEP_TIMELINE=str(directory))
+def traced_run(tree: Path, seconds: float, directory: Path, pin: bool = False) -> float:
+    """One traced ``hil run`` in ``tree`` (``pin``: the two sides on two CPUs); returns its
+    ticks/s (figures left in ``directory``)."""
+    env = dict(os.environ, PYTHONPATH=f"{tree}{os.pathsep}{TRACER}", HIL_LOCKSTEP_TIMELINE=str(directory),
+               HIL_LOCKSTEP_PIN="1" if pin else "0")
     cmd = [sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--out", str(directory / "run"),
            "--mavlink", "none", "--no-plots", "--can", "localbus:bench-timeline", "--duration", str(seconds)]
     proc = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
@@ -147,6 +152,7 @@ def main() -> None:
     ap.add_argument("--before", metavar="REV", help="also trace the tree of this git revision (e.g. main)")
     ap.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per run (default 5)")
     ap.add_argument("--rounds", type=int, default=2, help="runs per tree, alternating (default 2)")
+    ap.add_argument("--pin", action="store_true", help="pin the fsw and the plant to two different CPUs")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         trees = trees_to_measure(args.before, Path(tmp))
@@ -154,7 +160,7 @@ def main() -> None:
         for r in range(args.rounds):
             for label, tree in trees:
                 with tempfile.TemporaryDirectory() as d:
-                    tps = traced_run(tree, args.seconds, Path(d))
+                    tps = traced_run(tree, args.seconds, Path(d), args.pin)
                     f = analyse(Path(d))
                 results[label].append((tps, f))
                 _print(f"round {r + 1}, {label}", tps, f)

@@ -8,7 +8,9 @@ waits (``select`` with a timeout), the nodes' lockstep waits (``recv_lockstep``)
 ``begin_tick`` / ``finish_tick``, the fsw's ``run_tick`` (with the CPU it runs on, ``sched_getcpu``)
 and every garbage collection; each event a ``(perf_counter_ns, code, value)`` in a list, written
 at exit as ``<side>.pkl`` with the process's CPU time (``os.times``). ``perf_counter`` is
-CLOCK_MONOTONIC, shared by the two processes, so their events line up.
+CLOCK_MONOTONIC, shared by the two processes, so their events line up. With
+``HIL_LOCKSTEP_PIN=1`` (``--pin``) the fsw is pinned to the first CPU this process may use, the
+plant to the second (``os.sched_setaffinity``): the two sides on two CPUs for the whole run.
 """
 
 import atexit
@@ -34,6 +36,10 @@ def _install(directory: str, side: str) -> None:
     import interfaces.can.localbus as lb
     import interfaces.can.pacing as pacing
 
+    if os.environ.get("HIL_LOCKSTEP_PIN") == "1":
+        cpus = sorted(os.sched_getaffinity(0))
+        if len(cpus) >= 2:
+            os.sched_setaffinity(0, {cpus[0] if side == "fsw" else cpus[1]})
     ns = time.perf_counter_ns
     events: list = []
     rec = events.append
