@@ -34,7 +34,9 @@ old fsw's alive counter, so its jump is counted as lost FSW_ACKs (up to 15). ``h
 restarts the fsw only when planned.
 
 Every ``flush_every`` ticks (100 ms of simulated time) ``flush()`` is called, so a killed run
-leaves its truth log and CAN log complete up to then. A :class:`RunDigest` is kept over every
+leaves its truth log and CAN log complete up to then. In lockstep without frame faults the CAN
+log entries of a tick's frames and the digest of its sensor frames are written after its TICK
+is sent, while the fsw works (:meth:`PlantNode.log_held`: the same entries in the same order). A :class:`RunDigest` is kept over every
 data frame sent and received and the model's float64 state after every tick
 (``model.digest_state()``, see :mod:`interfaces.can.digest`).
 
@@ -184,7 +186,7 @@ class PlantNode:
                 send(encode(name, signals, stamp))
         last = self._last = k == self.model.n_ticks - 1 or self.model.finished
         self._k = k
-        if self._held is None or self._faulty:
+        if self._held is None:
             self._send_tick()
         else:
             self._send_held(self._encode_tick())
@@ -329,7 +331,8 @@ class PlantNode:
         """The lockstep loop (module docstring). Without frame faults, each tick's CAN log
         entries and the digest of its sensor frames are written after its TICK is sent, while the
         fsw runs the tick (:meth:`log_held`), and so is the model's truth-log row where it can be
-        formatted before the command comes (``prepare_row``): the tick is shorter by that work. The garbage collector is frozen and off for the loop
+        formatted before the command comes (``prepare_row``): the tick is shorter by that work.
+        The garbage collector is frozen and off for the loop
         (:func:`interfaces.can.pacing.enter_lockstep`)."""
         enter_lockstep()  # before the wait for the fsw: the collection delays nobody
         bus, handle, timeout = self.bus, self.handle, self.ack_timeout_s
