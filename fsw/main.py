@@ -250,7 +250,7 @@ def stats(node, app, codec, wall, error, tlm=None, bus_tx_overruns=None) -> dict
         "jitter_us": ({"p50": lat[len(lat) // 2], "p99": lat[min(len(lat) - 1, len(lat) * 99 // 100)],
                        "p99.9": lat[min(len(lat) - 1, len(lat) * 999 // 1000)],
                        "max": lat[-1], "cycles": len(lat)} if lat else None),
-        "peak_rss_kib": peak_rss_kib(),
+        "peak_rss_kib": peak_rss_kib(), "gc_cycle_garbage": node.gc_cycle_garbage,
         # the flight image must not carry a design toolbox (tests/test_flight_image.py)
         "design_toolbox_loaded": sorted(m for m in ("numpy", "scipy", "matplotlib", "control") if m in sys.modules),
         "app": app.stats(),

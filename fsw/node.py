@@ -85,6 +85,7 @@ class FswNode:
         self.stopped = False
         self.realtime_lateness_us = array.array("i")
         self.realtime_notices: list[str] = []
+        self.gc_cycle_garbage = None  #: objects the loop left in reference cycles (pacing.leave_realtime)
         self.trace = None  #: realtime: a CycleTrace when HIL_CYCLE_TRACE names a directory
         self._rx_names = set(app.rx_names)
         self._tick_id = codec.frame_id("TICK")
@@ -177,7 +178,7 @@ class FswNode:
         try:
             self._lockstep_loop()
         finally:
-            leave_lockstep()
+            self.gc_cycle_garbage = leave_lockstep()
 
     def _lockstep_loop(self) -> None:
         deadline = time.monotonic() + self.start_timeout_s
@@ -228,7 +229,7 @@ class FswNode:
         try:
             self._realtime_loop(max_ticks, t0)
         finally:
-            leave_realtime()
+            self.gc_cycle_garbage = leave_realtime()
             self._flush = flush
             if self.trace is not None:
                 self.trace.write(where)

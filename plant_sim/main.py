@@ -157,7 +157,7 @@ def stats(node, model, codec, wall, error, values, bus_tx_overruns=None) -> dict
             "digest": node.digest.summary(), "bus_tx_overruns": bus_tx_overruns,
             "fsw_exec_us_max": node.fsw_exec_us_max, "fsw_health_ticks": node.fsw_health_ticks,
             "faults_injected": node.faults_injected, "fsw_rejoins": node.fsw_rejoins,
-            "peak_rss_kib": peak_rss_kib(),
+            "peak_rss_kib": peak_rss_kib(), "gc_cycle_garbage": node.gc_cycle_garbage,
             "settings": values}
 
 

@@ -118,6 +118,7 @@ class PlantNode:
         self._last = False
         self.loop_s = 0.0  # wall time from tick 0 to the last tick (excludes start-up)
         self.realtime_notices: list[str] = []
+        self.gc_cycle_garbage = None  #: objects the loop left in reference cycles (pacing.leave_realtime)
         self.trace = None  #: realtime: a CycleTrace when HIL_CYCLE_TRACE names a directory
         self._flags = 0
         self._tick_signals = {"FLAGS": 0, "TICK": 0, "BASE_US": self.base_us}  # TICK's, rewritten per tick
@@ -345,7 +346,7 @@ class PlantNode:
             if self._held is not None:
                 self.log_held()
                 self._held = None
-            leave_lockstep()
+            self.gc_cycle_garbage = leave_lockstep()
 
     def _lockstep_loop(self, bus, handle, timeout: float, progress) -> None:
         t0 = time.perf_counter()
@@ -396,7 +397,7 @@ class PlantNode:
         try:
             self._realtime_loop(progress)
         finally:
-            leave_realtime()
+            self.gc_cycle_garbage = leave_realtime()
             self._flush = flush
             if self.trace is not None:
                 self.trace.write(where)

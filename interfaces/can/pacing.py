@@ -131,9 +131,14 @@ def enter_realtime(cpu: int | None = None, rt_priority: int | None = None) -> li
     return notices
 
 
-def leave_realtime() -> None:
-    """Collection back on (after the loop)."""
+def leave_realtime() -> int:
+    """Collection back on (after the loop); returns what a collection then found unreachable:
+    the objects the loop left in reference cycles, which nothing freed while collection was off
+    (a loop that makes cycles per tick would grow without bound: the nodes report this count,
+    ``gc_cycle_garbage``, and a test holds it independent of the run's length)."""
+    found = gc.collect()
     gc.enable()
+    return found
 
 
 def enter_lockstep() -> None:
