@@ -21,7 +21,8 @@ that copy, then replayed with this tree and with the copy):
 (can.log ends with the plant's frames of tick 200.) Acceptable: the two builds get different
 verdicts and the one that answers tick 200 is told that the recording has no answer there (tick
 200 named). Also here: the run's failure line says "near tick 0" for an fsw that died at tick
-200 (the summary's own ``ticks`` is 200): the plant's progress lines come every 1000 ticks.
+200 (the summary's own ``ticks`` is 200): the plant's progress lines come every 1000 ticks; and
+the fsw's ``fsw_stats.json`` says ``"error": null`` for an fsw that died of its law's exception.
 """
 
 from __future__ import annotations
@@ -90,3 +91,14 @@ def test_the_failure_line_names_the_tick_the_fsw_died_near(crashed):
     assert summary["ticks"] == CRASH_TICK
     said = int(summary["failure"].split("near tick ")[1].split(":")[0])
     assert abs(said - CRASH_TICK) <= 10, summary["failure"]
+
+
+def test_the_fsw_stats_of_an_fsw_that_raised_name_the_error(crashed):
+    # fsw/main.py: "However it ends once running ... it writes --stats"; it does, with "error": null
+    # for an exception of the law (only PeerLost, ProtocolError and Terminated are named), so the
+    # stats (and hil replay, which takes a run with fsw_stats.json for one whose fsw lived) read as
+    # a clean end
+    run, _ = crashed
+    stats = json.loads((run / "fsw_stats.json").read_text())
+    assert stats["ticks"] == CRASH_TICK
+    assert stats["error"] and "law bug" in stats["error"], stats["error"]
