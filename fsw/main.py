@@ -197,6 +197,9 @@ def main(argv: list[str] | None = None) -> int:
         status, error = 4, str(exc)
     except Terminated as exc:
         status, error = int(exc.code), f"terminated by {signal.Signals(int(exc.code) - 128).name}"
+    except Exception as exc:  # a bug of the law or the node: named in the stats, then raised (traceback, status 1)
+        error = f"{type(exc).__name__}: {exc}"
+        raise
     finally:
         stopping()
         wall = time.monotonic() - t0
@@ -237,7 +240,7 @@ def stats(node, app, codec, wall, error, tlm=None, bus_tx_overruns=None) -> dict
     rx = codec.counters()
     lat = sorted(node.realtime_lateness_us)
     return {
-        "ticks": node.ticks, "tick_gaps": node.tick_gaps, "error": error, "wall_time_s": round(wall, 3),
+        "ticks": node.ticks, "last_tick": node.last_tick, "tick_gaps": node.tick_gaps, "error": error, "wall_time_s": round(wall, 3),
         "rx_ok": rx.ok, "crc_errors": rx.crc_errors, "malformed": rx.malformed,
         "frames_lost": rx.lost, "duplicates": rx.duplicates, "out_of_order": rx.out_of_order,
         "tick_corrupt": node.tick_corrupt, "tick_repeats": node.tick_repeats,

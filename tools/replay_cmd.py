@@ -24,7 +24,10 @@ The frames are read and compared with this tree's DBC.
 
 A recording without its STOP tick (a run ended by SIGTERM or Ctrl-C, or whose fsw died) is
 replayed as far as it goes, and the result says where it ends; the journal holds a dead fsw's
-changes too. A run with neither journal nor ``fsw_stats.json`` is flown with the parameters
+changes too. Of a run whose fsw died (the summary's failure: "flight software exited ..." or
+"... was killed ...") the tick it died in is replayed as well: the plant's frames of it are in the
+recording, the fsw's answer is not; a build that answers it is DIFFERENT there (the recording has
+no answer), a build that dies there too (exits or falls silent) is identical. A run with neither journal nor ``fsw_stats.json`` is flown with the parameters
 the summary's settings give (an in-flight change of such a run is not known). Exit status: 0 identical, 1 different (or the fsw failed),
 2 usage error.
 """
@@ -34,6 +37,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -45,9 +49,12 @@ from pathlib import Path
 
 from interfaces.lifecycle import parent_env
 from tools.errors import UsageError
+from tools.run_cmd import MAX_TIMEOUT_S, MIN_TIMEOUT_S
 
 ACK_IGNORED_HEALTH = 0x8   #: deadline overrun: wall clock, not law output
 READY_TICK = 0xFFFFFFFF
+#: the summary's failure of a run whose fsw died (tools/run_cmd.py ``_died``)
+FSW_DIED = re.compile(r"flight software (exited with status|was killed by signal) ")
 ROOT = Path(__file__).resolve().parents[1]  #: this source tree (the default build, the git repository)
 
 
@@ -73,6 +80,9 @@ class Recording:
     ticks: list
     codec: object
     note: str = ""          #: what the recording lacks, said with the result
+    #: the tick the recorded fsw died in (a run whose fsw died: its plant frames, its answer's
+    #: frames sent before the death, no ACK), or None
+    died_in: TickRecord | None = None
 
 
 def register(sub) -> None:
@@ -84,7 +94,8 @@ def register(sub) -> None:
     p.add_argument("--build", default=None, metavar="DIR|REV",
                    help="fly the fsw of this source tree (a directory holding the fsw package) or git "
                         "revision of this repository (e.g. main, HEAD~1); default: this tree")
-    p.add_argument("--timeout", type=float, default=5.0, metavar="S", help="fsw liveness watchdog (default 5 s)")
+    p.add_argument("--timeout", type=float, default=5.0, metavar="S",
+                   help=f"fsw liveness watchdog, {MIN_TIMEOUT_S:g}-{MAX_TIMEOUT_S:g} s (default 5 s)")
     p.set_defaults(func=run)
 
 
@@ -132,7 +143,8 @@ def _load(run_dir: Path) -> Recording:
                 current = TickRecord(-1)
     if not ticks:
         raise UsageError(f"{log} holds no complete tick")
-    return Recording(app, processes, coeffs if coeffs.is_file() else None, ticks, codec, note)
+    died = current if current.tick >= 0 and FSW_DIED.match(summary.get("failure") or "") else None
+    return Recording(app, processes, coeffs if coeffs.is_file() else None, ticks, codec, note, died)
 
 
 def _params(run_dir: Path, summary: dict, scenario):
@@ -199,6 +211,8 @@ def _differences(codec, want, got) -> list[str]:
 
 
 def run(args) -> int:
+    if not MIN_TIMEOUT_S <= args.timeout <= MAX_TIMEOUT_S:  # False for nan too
+        raise UsageError(f"--timeout {args.timeout:g}: must be {MIN_TIMEOUT_S:g} to {MAX_TIMEOUT_S:g} seconds")
     rec = _load(args.run_dir)
     for params, _ in rec.processes:  # every fsw process of the run flies it from its first tick
         for item in args.param:
@@ -296,6 +310,23 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
                 n_diff += 1
                 if first is None:
                     first = (tick.tick, diffs)
+        if rec.died_in is not None:
+            died = rec.died_in
+            for msg in died.plant:
+                bus.send(can.Message(arbitration_id=msg.arbitration_id, data=bytes(msg.data),
+                                     is_extended_id=False))
+            got, end = _last_answer(bus, codec, died.tick, args.timeout, fsw)
+            n_frames += len(died.fsw)
+            diffs = [d for w, g in zip(died.fsw, got) for d in _differences(codec, w, g)]
+            if any(m.arbitration_id == codec.frame_id("FSW_ACK") for m in got):
+                diffs.append(f"the recorded fsw died in this tick without an answer (no FSW_ACK); "
+                             f"the replayed fsw answered it ({len(got)} frames, FSW_ACK last)")
+            elif len(got) != len(died.fsw):
+                diffs.append(f"{len(died.fsw)} fsw frames recorded before its death, {len(got)} replayed")
+            if diffs:
+                n_diff += 1
+                if first is None:
+                    first = (died.tick, diffs)
         if stopped:  # the fsw ends at STOP; a recording cut short (no STOP) leaves it to be killed
             fsw.wait(args.timeout)
     except (RuntimeError, subprocess.TimeoutExpired) as exc:
@@ -316,7 +347,10 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
         notes.append(f"{n_changes} in-flight parameter changes replayed at their ticks")
     if restarts:
         notes.append(f"{restarts} fsw restart{'s' if restarts > 1 else ''} replayed")
-    if not stopped:
+    if rec.died_in is not None:
+        notes.append(f"the recorded fsw died in tick {rec.died_in.tick} (no answer recorded): given to the "
+                     f"replayed fsw, which {end}")
+    elif not stopped:
         notes.append(f"recording ends without STOP at tick {ticks[-1].tick}: the ticks recorded replayed")
     head += "".join(f" [{n}]" for n in notes)
     if first is None:
@@ -334,6 +368,30 @@ def _recv(bus, timeout: float, fsw):
     if msg is None:
         raise RuntimeError("the fsw fell silent" if fsw.poll() is None else f"the fsw exited ({fsw.returncode})")
     return msg
+
+
+def _last_answer(bus, codec, tick: int, timeout: float, fsw) -> tuple[list, str]:
+    """The fsw's frames for ``tick``, the one the recorded fsw died in, up to its ACK, its exit or
+    ``timeout`` s of silence, and what it did (said in the result)."""
+    ack = codec.frame_id("FSW_ACK")
+    out, quiet_until = [], time.monotonic() + timeout
+    while time.monotonic() < quiet_until:
+        msg = bus.recv(0.02)
+        if msg is None:
+            if fsw.poll() is not None:
+                return out, f"exited too ({fsw.returncode})"
+            continue
+        quiet_until = time.monotonic() + timeout
+        if msg.arbitration_id == ack:
+            k = int.from_bytes(msg.data[2:6], "little")
+            if k == READY_TICK:
+                continue
+            out.append(msg)
+            if k == tick:
+                return out, "answered it"
+        else:
+            out.append(msg)
+    return out, f"fell silent too ({timeout:g} s)"
 
 
 def _wait_ready(bus, codec, timeout: float, fsw) -> None:

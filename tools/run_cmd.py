@@ -58,6 +58,8 @@ RUN_FILES = ("summary.json", "timeseries.csv", "can.log", "telemetry.tlog", "pla
 DEFAULT_RT_PRIORITY = 50
 #: shortest --timeout (s): below it a loaded machine's scheduling delay alone ends runs as lost
 MIN_TIMEOUT_S = 0.1
+#: longest --timeout (s) ([C] chosen: an hour; a peer silent longer is lost, not slow)
+MAX_TIMEOUT_S = 3600.0
 
 
 def register(sub) -> None:
@@ -118,8 +120,8 @@ def run(args) -> int:
         if not (args.duration > 0 and math.isfinite(args.duration)):
             raise UsageError(f"--duration {args.duration:g}: must be a positive number of seconds")
         overrides["run.duration_s"] = repr(args.duration)
-    if not (MIN_TIMEOUT_S <= args.timeout <= 3600):
-        raise UsageError(f"--timeout {args.timeout:g}: must be {MIN_TIMEOUT_S:g} to 3600 seconds (a peer "
+    if not (MIN_TIMEOUT_S <= args.timeout <= MAX_TIMEOUT_S):
+        raise UsageError(f"--timeout {args.timeout:g}: must be {MIN_TIMEOUT_S:g} to {MAX_TIMEOUT_S:g} seconds (a peer "
                          f"silent this long ends the run; less than a scheduler hiccup would end every run)")
     if args.mavlink_fd is None:
         from interfaces.mavlink.telemetry import check_url
@@ -425,10 +427,10 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
                             failure = "flight software did not stop after the plant's last tick"
                         else:
                             if f_rc != 0:
-                                failure = _died("flight software", f_rc, out / "fsw.stderr", progress.tick)
+                                failure = _died("flight software", f_rc, out / "fsw.stderr", _fsw_last_tick(out, progress.tick))
                     break
                 if f_rc is not None and (f_rc != 0 or _waited_out(plant, args.timeout + 2)):
-                    failure = _died("flight software", f_rc, out / "fsw.stderr", progress.tick)
+                    failure = _died("flight software", f_rc, out / "fsw.stderr", _fsw_last_tick(out, progress.tick))
                     break
                 time.sleep(0.05)
         except KeyboardInterrupt:
@@ -463,6 +465,16 @@ def _waited_out(proc: subprocess.Popen, timeout: float) -> bool:
         return False
     except subprocess.TimeoutExpired:
         return True
+
+
+def _fsw_last_tick(out: Path, plant_tick: int) -> int:
+    """The last tick the dead fsw received (its ``fsw_stats.json``, written as it died), else
+    ``plant_tick`` (the plant's last progress line: every 1000 ticks)."""
+    try:
+        tick = json.loads((out / "fsw_stats.json").read_text()).get("last_tick")
+    except (OSError, ValueError):
+        return plant_tick
+    return tick if isinstance(tick, int) and tick >= 0 else plant_tick
 
 
 def _died(who: str, rc: int, stderr_path: Path, tick: int) -> str:
