@@ -745,7 +745,8 @@ def _print_summary(s: dict, out: Path, headline) -> None:
     for problem in s.get("plot_problems", []):
         _say(f"  plot: {problem}")
     for key, c in s["criteria"].items():
-        _say(f"  criterion {key} = {c['required']}: {'ok' if c['ok'] else 'FAILED'} (actual {c['actual']})")
+        verdict = c["note"] if c.get("judged") is False else ("ok" if c["ok"] else "FAILED")
+        _say(f"  criterion {key} = {c['required']}: {verdict} (actual {c['actual']})")
     _say(f"  {'PASSED' if s['criteria_passed'] else 'NOT PASSED'}; results in {out}/")
 
 

@@ -29,7 +29,8 @@ def check_criteria(summary: dict, criteria: dict) -> dict[str, dict]:
 
 def scenario_criteria(summary: dict, criteria: dict) -> dict[str, dict]:
     """A scenario's ``[criteria]`` judged on a run's summary, as ``hil run`` and every campaign
-    row judge them: ``max_deadline_miss_fraction`` by :func:`deadline_criterion`, every other key
+    row judge them: ``max_deadline_miss_fraction`` by :func:`deadline_criterion` (in realtime
+    runs only; elsewhere it holds, marked not judged), every other key
     by :func:`check_criteria`. Sets the summary's ``deadline_miss_fraction`` where it has none
     (an in-process summary: ``deadline_misses`` over its ``ticks``)."""
     wanted = dict(criteria)
@@ -47,14 +48,25 @@ def miss_fraction(misses, cycles):
     return None if misses is None or not cycles else misses / cycles
 
 
+#: why ``max_deadline_miss_fraction`` is not judged on a run that was not paced on the wall clock
+NOT_JUDGED_LOCKSTEP = ("not judged: a lockstep run is not paced on the wall clock; its rate-group "
+                       "overruns are the machine's load, not the flight's (judged in --mode realtime)")
+
+
 def deadline_criterion(summary: dict, max_fraction) -> dict:
-    """The scenario criterion ``max_deadline_miss_fraction``: the fsw's deadline misses (rate
-    groups over budget and, in realtime mode, cycles over their period) per cycle run at most
-    ``max_fraction`` (or, given ``[lo, hi]``, from lo to hi); an unreported count fails."""
+    """The scenario criterion ``max_deadline_miss_fraction``: in a realtime run (the summary's
+    ``mode``), the fsw's deadline misses (rate groups over budget and cycles over their period)
+    per cycle run at most ``max_fraction`` (or, given ``[lo, hi]``, from lo to hi); an
+    unreported count fails. Any other run (lockstep, in process: a campaign row) is not paced on
+    the wall clock, and two bit-identical flights would get different verdicts from the
+    machine's load: the criterion holds there with ``judged`` False and ``note`` saying so."""
     have = summary.get("deadline_miss_fraction")
     lo, hi = max_fraction if isinstance(max_fraction, list) else (0.0, max_fraction)
-    return {"required": list(max_fraction) if isinstance(max_fraction, list) else f"<= {max_fraction:g}",
-            "actual": have, "ok": have is not None and float(lo) <= have <= float(hi)}
+    required = list(max_fraction) if isinstance(max_fraction, list) else f"<= {max_fraction:g}"
+    if summary.get("mode") != "realtime":
+        return {"required": required, "actual": have, "ok": True, "judged": False, "note": NOT_JUDGED_LOCKSTEP}
+    return {"required": required, "actual": have, "ok": have is not None and float(lo) <= have <= float(hi),
+            "judged": True}
 
 
 def sum_counters(*values):

@@ -66,6 +66,15 @@ def test_rt_priority_usage_errors(extra, why, tmp_path):
 def test_deadline_miss_fraction_criterion():
     from tools.summary import deadline_criterion
     # 5 misses in 5000 cycles = 0.1 %: holds at the bound, fails at a tighter one
-    assert deadline_criterion({"deadline_miss_fraction": 5 / 5000}, 0.001)["ok"]
-    assert not deadline_criterion({"deadline_miss_fraction": 5 / 5000}, 0.0005)["ok"]
-    assert not deadline_criterion({"deadline_miss_fraction": None}, 1.0)["ok"]  # not reported: fails
+    rt = {"mode": "realtime"}
+    assert deadline_criterion({**rt, "deadline_miss_fraction": 5 / 5000}, 0.001)["ok"]
+    assert not deadline_criterion({**rt, "deadline_miss_fraction": 5 / 5000}, 0.0005)["ok"]
+    assert not deadline_criterion({**rt, "deadline_miss_fraction": None}, 1.0)["ok"]  # not reported: fails
+
+
+def test_deadline_miss_fraction_is_not_judged_off_the_wall_clock():
+    # lockstep / in process (no "mode": a campaign row): wall-clock overruns are not the flight's
+    from tools.summary import deadline_criterion
+    for summary in ({"mode": "lockstep", "deadline_miss_fraction": 0.5}, {"deadline_miss_fraction": 0.5}):
+        c = deadline_criterion(summary, 0.001)
+        assert c["ok"] and c["judged"] is False and "not judged" in c["note"], c
