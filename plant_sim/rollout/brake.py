@@ -199,7 +199,10 @@ class HydraulicBrake:
         return vv_m_s, av, dp, va_m_s, aa
 
     # --- integration ---------------------------------------------------------------------
-    def _prepare(self, dt: float) -> None:
+    def prepare(self, dt: float) -> None:
+        """The spool's exact zero-order-hold matrix and the sub-step constants for steps of
+        ``dt`` s (``step`` calls it when its dt changes; :class:`RolloutPlant` at build, so that
+        the first tick does not pay the matrix exponential)."""
         p = self.p
         n = max(1, math.ceil(dt / p.h_max_s - 1e-9))
         h = dt / n
@@ -220,7 +223,7 @@ class HydraulicBrake:
         if dt_s != self._dt:
             if not (dt_s > 0.0 and math.isfinite(dt_s)):
                 raise ValueError(f"dt must be positive, got {dt_s}")
-            self._prepare(dt_s)
+            self.prepare(dt_s)
         xvmax = self._xvmax
         xc = xv_cmd_m
         if xc != xc:          # NaN command: hold the spool where it is
@@ -308,7 +311,7 @@ def _substeps(k, n: int, xc: float, xv: float, vv: float, pa: float, xa: float,
               va: float) -> tuple[float, float, float, float, float]:
     """``n`` sub-steps of :meth:`HydraulicBrake.step` from (x_v, x_v', P_a, x_a, x_a') in SI
     units with the clipped spool command ``xc`` (m) held; ``k`` holds the step's constants (set
-    by ``HydraulicBrake._prepare``). Returns the new (x_v, x_v', P_a, x_a, x_a')."""
+    by ``HydraulicBrake.prepare``). Returns the new (x_v, x_v', P_a, x_a, x_a')."""
     (p00, p01, p10, p11, g0, g1, h, xvmax, r, cs, tl2, ps, pr, beta, npap, ap, ksa, kdn, xztp,
      xamax, xdead, a, ac) = (k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11],
                              k[12], k[13], k[14], k[15], k[16], k[17], k[18], k[19], k[20], k[21], k[22])

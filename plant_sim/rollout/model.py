@@ -146,6 +146,10 @@ class RolloutPlant:
         # compile (or load from numba's cache) the RK4 now, not inside the first tick: zero
         # steps change nothing
         rk4(self.state, c, self._held, self._stage, dt_s, 0, self._work)
+        # the brakes' exact spool ZOH for this tick (scipy expm: 5-13 ms a brake on this machine)
+        # now, not inside the first tick (the realtime loop's first cycle): it depends on dt only
+        self.brake_left.prepare(dt_s)
+        self.brake_right.prepare(dt_s)
         # held inputs of the tick (zero-order hold)
         self._ds = 0.0
         self._dr = 0.0

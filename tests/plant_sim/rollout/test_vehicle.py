@@ -35,6 +35,9 @@ class TorqueBrake:
         self.temperature_c = 30.0
         self.torque_capacity_nm = 0.0
 
+    def prepare(self, dt_s: float) -> None:  # HydraulicBrake API: nothing to precompute here
+        pass
+
     def step(self, dt_s: float, xv_cmd_m: float, wheel_speed_rad_s: float = 0.0) -> None:
         self.t += dt_s
         self.torque_capacity_nm = self.torque if self.t > self.t_on else 0.0
