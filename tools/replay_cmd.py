@@ -11,7 +11,8 @@ The fsw gets the run's parameters as the run flew them (the run's parameter jour
 each in-flight change, e.g. a ``hil monitor --set-param``, applied at the tick it took effect,
 ``python -m fsw.main --param-at``; a run recorded before the journal: ``fsw_stats.json``) and,
 where the run had them, its coefficient tables; ``--param ID=VALUE`` replaces one's start value
-(to see what a change does). A planned fsw restart (``fault.fsw_restart_s``: the recording holds
+(to see what a change does; of a design parameter, an input of the app's coefficient tables, with
+tables designed for the new value, as ``hil run`` makes them). A planned fsw restart (``fault.fsw_restart_s``: the recording holds
 the new fsw's start-up announce) is replayed as the run did it: the replayed fsw is killed and a
 new one started before the rejoin tick, each with its own process's parameters and changes (a
 change made before the restart is flown by the first and lost with it, as in the run).
@@ -227,8 +228,26 @@ def run(args) -> int:
             reason = app_module(rec.app).new_param_table().update({k: str(v) for k, v in params.items()})
             if reason:
                 raise UsageError(f"--param: {reason}")
-    with _build(args.build) as build:
+    with _build(args.build) as build, tempfile.TemporaryDirectory(prefix="hil-replay-tables-") as tmp:
+        _design_tables(args, rec, Path(tmp))
         return _replay(args, rec, build)
+
+
+def _design_tables(args, rec: Recording, tmp: Path) -> None:
+    """A ``--param`` of a design parameter (an input of the app's coefficient tables, e.g. mrv's
+    CTRL_CG) flies tables designed for its value, as ``hil run`` makes them for a run
+    (:func:`tools.coefficients.for_run`, written into ``tmp``; the checked-in ones when they fit)."""
+    from tools import coefficients
+
+    design = coefficients.design_module(rec.app)
+    given = {item.partition("=")[0] for item in args.param}
+    if design is None or not given & set(design.DESIGN_PARAMS):
+        return
+    try:
+        rec.coeffs = coefficients.for_run(rec.app, rec.processes[0][0], tmp)
+    except (UsageError, ValueError) as exc:  # a design the tables cannot be made for: one line
+        named = " ".join(i for i in args.param if i.partition("=")[0] in design.DESIGN_PARAMS)
+        raise UsageError(f"--param {named}: no coefficient tables for it: {exc}") from None
 
 
 @contextmanager
