@@ -10,6 +10,10 @@ without plugins), stamped in simulated time from the run's start (ns):
 * ``/mavlink/<MESSAGE>``: every packet of ``telemetry.tlog`` (pymavlink's fields), on the plant's
   clock: the tlog's stamps less the stamp of the fsw's cycle 0 (found from its ``time_boot_ms``),
   plus the simulated time of that cycle (:func:`fsw_start_s`: later than 0 in a realtime run).
+  A run with a planned fsw restart (``fault.fsw_restart_s``, lockstep) has a tlog per fsw
+  process: ``telemetry-restartN.tlog`` of the N-th restarted one (:func:`tlogs`), each exported
+  on the same clock (its own cycle 0 found from its ``time_boot_ms``, which counts the plant's
+  ticks), so the stream goes on past the restart.
 """
 
 from __future__ import annotations
@@ -117,6 +121,18 @@ def fsw_start_s(run_dir: Path, mode: str | None) -> float:
     return (int(ticks) - 1) * BASE_PERIOD_S
 
 
+def tlogs(run_dir: Path) -> list[Path]:
+    """The run's telemetry logs, in the order of their fsw processes: ``telemetry.tlog``, then
+    ``telemetry-restartN.tlog`` by N (tools/run_cmd.py ``_restarted_cmd``); those that exist."""
+    restarts = []
+    for path in run_dir.glob("telemetry-restart*.tlog"):
+        n = path.name[len("telemetry-restart"):-len(".tlog")]
+        if n.isdigit():
+            restarts.append((int(n), path))
+    first = run_dir / "telemetry.tlog"
+    return ([first] if first.is_file() else []) + [path for _, path in sorted(restarts)]
+
+
 def _mavlink(out: _Out, path: Path, start_s: float) -> None:
     from interfaces.mavlink.tlog import read_tlog
 
@@ -160,8 +176,9 @@ def run(args) -> int:
         can_log = run_can_log(run_dir, summary)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+    telemetry = tlogs(run_dir)
     _refuse_run_file(args.mcap, run_dir, (run_dir / "summary.json", run_dir / "timeseries.csv", can_log,
-                                          run_dir / "telemetry.tlog"))
+                                          *telemetry))
     start = fsw_start_s(run_dir, summary.get("mode"))
     try:
         fh = open(args.mcap, "wb")
@@ -174,7 +191,7 @@ def run(args) -> int:
         parts = []
         for path, fn in ((run_dir / "timeseries.csv", lambda p: _timeseries(out, p)),
                          (can_log, lambda p: _can(out, p, app)),
-                         (run_dir / "telemetry.tlog", lambda p: _mavlink(out, p, start))):
+                         *((t, lambda p: _mavlink(out, p, start)) for t in telemetry)):
             if path.is_file():
                 before = out.count
                 fn(path)
