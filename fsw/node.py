@@ -27,12 +27,16 @@ repeating the newest one seen, which the plant sends after its STOP tick, is cou
 ``tick_repeats``, not as a gap; its STOP is taken from whichever copy arrives); after each
 cycle's frames and ACK it calls ``service()`` (the telemetry link's paced sends: one MAVLink
 message a cycle, :mod:`interfaces.mavlink.telemetry`). Its cycles
-are placed half a period after the plant's ticks (:data:`RT_PHASE`; the plant's tick grid
-from the earliest of the first :data:`PHASE_PROBE_TICKS` TICK arrivals timed after start-up,
-:func:`interfaces.can.pacing.tick_grid_s`): a cycle then runs with the TICK and sensor frames of the tick just begun, and its
-ACK reaches the plant before the plant's next tick. (With the cycle started at an arbitrary
-moment, a cycle that began just before the TICK arrived answered it one cycle late, a whole
-run long: the plant's ACK misses.)
+are locked to the plant's TICKs: they begin :data:`RT_PHASE` of a period after the earliest
+TICK arrival seen (each arrival less its tick number's periods: the plant's grid plus the least
+delay, first from :data:`PHASE_PROBE_TICKS` arrivals
+timed after start-up, then from every TICK of the loop, an earlier one moving the fsw's later
+cycles with it). A cycle then runs with the TICK and sensor frames of the tick just begun, and
+its ACK has the rest of the period to reach the plant before the plant's next tick. (With the
+cycle started at an arbitrary moment, a cycle that began just before the TICK arrived answered
+it one cycle late, a whole run long; with the grid taken modulo a period from the first arrivals,
+a start-up burst of late TICKs put the cycles 0.33-0.73 of a period after the plant's tick from
+run to run, and the fsw's sends of a late phase ran past the plant's next tick.)
 """
 
 from __future__ import annotations
@@ -45,15 +49,19 @@ import can
 from interfaces.can.codec import E2ECodec
 from interfaces.can.cycle_trace import CycleTrace, trace_dir
 from interfaces.can.digest import RunDigest
-from interfaces.can.pacing import (enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, tick_grid_s,
-                                   wait_for)
+from interfaces.can.pacing import enter_realtime, first_cycle_s, leave_realtime, recv_lockstep, wait_for
 
 READY_TICK = 0xFFFFFFFF
 RESEND_TICK = 0xFFFFFFFE  #: FSW_ACK.TICK asking the plant to send its current TICK again
 FLAG_STOP, FLAG_REALTIME = 1, 2
 FLUSH_PERIOD_S = 0.1  #: logs are flushed at least this often, in simulated time
 STOP_LINGER_S = 0.05  #: after STOP, lockstep: answer re-sent TICKs until the bus is quiet this long
-RT_PHASE = 0.5  #: realtime: fsw cycles start this fraction of a period after the plant's ticks
+#: realtime: fsw cycles start this fraction of a period after the earliest TICK arrival ([C]
+#: chosen from cycle traces of 2 s spin_2hz runs here: the plant sends its TICK 96-124 us after its
+#: tick at the median, 200-270 us at p90; the fsw's cycle takes 77-89 us at the median, 150-230 us
+#: at p90, to its ACK: a cycle about half a period after the plant's tick leaves both alike margins;
+#: 0.2 gave 52-85 TICKs a run seen a cycle late)
+RT_PHASE = 0.45
 PHASE_PROBE_TICKS = 10  #: realtime: TICK arrivals timed (after start-up) to find the plant's tick grid
 
 
@@ -93,6 +101,9 @@ class FswNode:
         self._service = service  # realtime: called once a cycle after its frames (paced telemetry)
         self.flush_every = max(1, round(FLUSH_PERIOD_S / app.period_s))
         self._ack_signals = {"HEALTH": 0, "TICK": 0, "EXEC_US": 0}  # FSW_ACK's, rewritten per ACK
+        #: realtime: the earliest TICK arrival less its tick's periods (perf_counter s): the plant's
+        #: tick grid plus the least delay seen; the fsw's cycles keep :data:`RT_PHASE` after it
+        self.tick_grid_s = float("inf")
 
     # -- frames -------------------------------------------------------------------------
 
@@ -163,7 +174,12 @@ class FswNode:
             self._flush()
 
     def _handle_rt(self, msg: can.Message) -> None:
+        before = self.last_tick
         self.handle(msg, run_on_tick=False)
+        if self.last_tick != before:  # a TICK: its arrival less its periods, the grid if earliest
+            seen = time.perf_counter() - self.last_tick * self.app.period_s
+            if seen < self.tick_grid_s:
+                self.tick_grid_s = seen
 
     def announce(self) -> None:
         self._ack(READY_TICK, 0, 0)
@@ -208,8 +224,8 @@ class FswNode:
                 raise PeerLost(f"no TICK from the plant within {self.start_timeout_s:g} s of start")
         self.realtime_notices = enter_realtime(cpu, rt_priority)
         period = self.app.period_s
-        grid = tick_grid_s(self._tick_arrivals(PHASE_PROBE_TICKS, PHASE_PROBE_TICKS * 2 * period), period)
-        t0 = first_cycle_s(grid, time.perf_counter(), period, RT_PHASE)
+        self._tick_arrivals(PHASE_PROBE_TICKS, PHASE_PROBE_TICKS * 2 * period)
+        t0 = first_cycle_s(self.tick_grid_s, time.perf_counter(), period, RT_PHASE)
         where = trace_dir()
         flush = self._flush
         if where is not None:
@@ -225,21 +241,18 @@ class FswNode:
             if self.trace is not None:
                 self.trace.write(where)
 
-    def _tick_arrivals(self, n: int, limit_s: float) -> list[float]:
-        """Arrival times (``perf_counter``) of the next ``n`` TICKs, or of those within ``limit_s``
-        (the frames are handled as in the loop, no cycle is run)."""
-        out: list[float] = []
+    def _tick_arrivals(self, n: int, limit_s: float) -> None:
+        """Handle the frames of the next ``n`` TICKs, or of those within ``limit_s`` (as in the
+        loop: :attr:`tick_grid_s` from their arrivals; no cycle is run)."""
+        seen = 0
         until = time.perf_counter() + limit_s
-        while len(out) < n and (left := until - time.perf_counter()) > 0:
+        while seen < n and (left := until - time.perf_counter()) > 0:
             msg = self.bus.recv(left)
             if msg is None:
                 continue
-            seen = time.perf_counter()
             before = self.last_tick
-            self.handle(msg, run_on_tick=False)
-            if self.last_tick != before:
-                out.append(seen)
-        return out
+            self._handle_rt(msg)
+            seen += self.last_tick != before
 
     def _realtime_loop(self, max_ticks: int, t0: float) -> None:
         period = self.app.period_s
@@ -251,9 +264,10 @@ class FswNode:
         if tr is not None:
             tr.t0 = t0
             groups = self.app.executive.groups
+        phase = t0 - self.tick_grid_s  # the cycles' place after the plant's grid, kept as it moves
         k = 0
         while not self.stopped and k < max_ticks:
-            target = t0 + k * period
+            target = self.tick_grid_s + phase + k * period
             if wait_for(self.bus, target, self._handle_rt, tr):  # drains the bus every cycle, even when late
                 last_heard = time.monotonic()
             start = clock()
@@ -273,3 +287,5 @@ class FswNode:
             k += 1
             if time.monotonic() - last_heard > self.tick_timeout_s:
                 raise PeerLost(f"plant silent for {self.tick_timeout_s:g} s at fsw cycle {k}")
+        if tr is not None:  # cycle 0's place on the grid as it ended (the cycles' own targets are traced)
+            tr.t0 = self.tick_grid_s + phase

@@ -78,23 +78,6 @@ def recv_lockstep(bus, timeout_s: float, poll_s: float = LOCKSTEP_POLL_S):
     return bus.recv(timeout_s)
 
 
-def tick_grid_s(arrivals: list[float], period_s: float) -> float:
-    """A moment of the peer's tick grid (s) from the arrival times of some of its ticks: each
-    arrival is a grid point plus a delay >= 0 (transport, scheduling), so the earliest arrival
-    relative to the others, modulo the period, is the best estimate. ``0.0`` when none."""
-    if not arrivals:
-        return 0.0
-    ref = arrivals[0]
-    shift = 0.0
-    for t in arrivals:
-        d = (t - ref) % period_s
-        if d > 0.5 * period_s:
-            d -= period_s
-        if d < shift:
-            shift = d
-    return ref + shift
-
-
 def first_cycle_s(tick_seen_s: float, now_s: float, period_s: float, phase: float) -> float:
     """Time (s, ``time.perf_counter``) of a realtime node's first cycle: ``phase`` of a period
     after a tick of the peer's clock (one was seen at ``tick_seen_s``), the first such moment at

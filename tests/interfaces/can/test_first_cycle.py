@@ -24,15 +24,3 @@ def test_half_a_period_after_a_tick_and_not_in_the_past(delay_s):
     # on the plant's grid (ticks at seen + n P) shifted by half a period, to float precision
     frac = ((t0 - seen) / P) % 1.0
     assert frac == pytest.approx(0.5, abs=1e-6)
-
-
-def test_tick_grid_from_the_earliest_arrival():
-    # the plant's ticks at 5.0 + n P; arrivals delayed by 20-480 us, the first one by 450 us (a
-    # start-up stall: the case that put the fsw's cycles just before the TICKs)
-    from interfaces.can.pacing import tick_grid_s
-    delays_us = [450, 120, 300, 20, 480, 60, 90]
-    arrivals = [5.0 + n * P + d * 1e-6 for n, d in enumerate(delays_us)]
-    grid = tick_grid_s(arrivals, P)
-    frac = ((grid - 5.0) / P) % 1.0
-    assert min(frac, 1.0 - frac) * P == pytest.approx(20e-6, abs=1e-9)  # the 20 us delay: the best seen
-    assert tick_grid_s([], P) == 0.0
