@@ -78,3 +78,15 @@ def test_deadline_miss_fraction_is_not_judged_off_the_wall_clock():
     for summary in ({"mode": "lockstep", "deadline_miss_fraction": 0.5}, {"deadline_miss_fraction": 0.5}):
         c = deadline_criterion(summary, 0.001)
         assert c["ok"] and c["judged"] is False and "not judged" in c["note"], c
+
+
+def test_a_campaign_cannot_ask_for_the_deadline_criterion_in_its_run_criteria(tmp_path, capsys):
+    # README (deadline criterion): campaign rows fly lockstep in process, where it is not judged;
+    # a campaign's own [run_criteria] naming it is refused before anything flies (exit 2, one line)
+    from tools import cli
+    path = tmp_path / "c.toml"
+    path.write_text('[campaign]\nscenario = "rv_roll_const_q"\nruns = 1\nset = { "run.duration_s" = 0.1 }\n'
+                    '[run_criteria]\nmax_deadline_miss_fraction = 0.001\n')
+    assert cli.main(["campaign", str(path), "--dry-run"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "does not report 'max_deadline_miss_fraction'" in err, err
