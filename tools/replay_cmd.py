@@ -54,6 +54,7 @@ from tools.run_cmd import MAX_TIMEOUT_S, MIN_TIMEOUT_S
 
 ACK_IGNORED_HEALTH = 0x8   #: deadline overrun: wall clock, not law output
 READY_TICK = 0xFFFFFFFF
+RECV_SLICE_S = 0.05  #: [C] chosen: how often a wait for the fsw's frames checks that it still runs
 #: the summary's failure of a run whose fsw died (tools/run_cmd.py ``_died``)
 FSW_DIED = re.compile(r"flight software (exited with status|was killed by signal) ")
 ROOT = Path(__file__).resolve().parents[1]  #: this source tree (the default build, the git repository)
@@ -317,35 +318,27 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
                 fsw = start(restarts + 1)
                 _wait_ready(bus, codec, args.timeout, fsw)
                 restarts += 1
-            for msg in tick.plant:
-                bus.send(can.Message(arbitration_id=msg.arbitration_id, data=bytes(msg.data),
-                                     is_extended_id=False))
+            _feed(bus, tick)
             got = _answer(bus, codec, tick.tick, args.timeout, fsw)
             n_frames += len(tick.fsw)
-            diffs = [d for w, g in zip(tick.fsw, got) for d in _differences(codec, w, g)]
+            diffs = _compared(codec, tick.fsw, got)
             if len(got) != len(tick.fsw):
                 diffs.append(f"{len(tick.fsw)} fsw frames recorded, {len(got)} replayed")
-            if diffs:
-                n_diff += 1
-                if first is None:
-                    first = (tick.tick, diffs)
+            n_diff += bool(diffs)
+            first = first or ((tick.tick, diffs) if diffs else None)
         if rec.died_in is not None:
             died = rec.died_in
-            for msg in died.plant:
-                bus.send(can.Message(arbitration_id=msg.arbitration_id, data=bytes(msg.data),
-                                     is_extended_id=False))
+            _feed(bus, died)
             got, end = _last_answer(bus, codec, died.tick, args.timeout, fsw)
             n_frames += len(died.fsw)
-            diffs = [d for w, g in zip(died.fsw, got) for d in _differences(codec, w, g)]
+            diffs = _compared(codec, died.fsw, got)
             if any(m.arbitration_id == codec.frame_id("FSW_ACK") for m in got):
                 diffs.append(f"the recorded fsw died in this tick without an answer (no FSW_ACK); "
                              f"the replayed fsw answered it ({len(got)} frames, FSW_ACK last)")
             elif len(got) != len(died.fsw):
                 diffs.append(f"{len(died.fsw)} fsw frames recorded before its death, {len(got)} replayed")
-            if diffs:
-                n_diff += 1
-                if first is None:
-                    first = (died.tick, diffs)
+            n_diff += bool(diffs)
+            first = first or ((died.tick, diffs) if diffs else None)
         if stopped:  # the fsw ends at STOP; a recording cut short (no STOP) leaves it to be killed
             fsw.wait(args.timeout)
     except (RuntimeError, subprocess.TimeoutExpired) as exc:
@@ -382,35 +375,42 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
     return 1
 
 
+def _feed(bus, rec: TickRecord) -> None:
+    """Send the plant's recorded frames of one tick (the exact bytes) to the replayed fsw."""
+    import can
+
+    for msg in rec.plant:
+        bus.send(can.Message(arbitration_id=msg.arbitration_id, data=bytes(msg.data), is_extended_id=False))
+
+
+def _compared(codec, recorded: list, replayed: list) -> list[str]:
+    """What differs between the recorded fsw frames of a tick and the replayed ones, pair by pair."""
+    return [d for w, g in zip(recorded, replayed) for d in _differences(codec, w, g)]
+
+
 def _recv(bus, timeout: float, fsw):
-    msg = bus.recv(timeout)
-    if msg is None:
-        raise RuntimeError("the fsw fell silent" if fsw.poll() is None else f"the fsw exited ({fsw.returncode})")
-    return msg
+    """The fsw's next frame; RuntimeError when it exited (seen within :data:`RECV_SLICE_S`) or
+    sent nothing for ``timeout`` s."""
+    until = time.monotonic() + timeout
+    while True:
+        msg = bus.recv(min(RECV_SLICE_S, max(0.0, until - time.monotonic())))
+        if msg is not None:
+            return msg
+        if fsw.poll() is not None:
+            raise RuntimeError(f"the fsw exited ({fsw.returncode})")
+        if time.monotonic() >= until:
+            raise RuntimeError("the fsw fell silent")
 
 
 def _last_answer(bus, codec, tick: int, timeout: float, fsw) -> tuple[list, str]:
     """The fsw's frames for ``tick``, the one the recorded fsw died in, up to its ACK, its exit or
     ``timeout`` s of silence, and what it did (said in the result)."""
-    ack = codec.frame_id("FSW_ACK")
-    out, quiet_until = [], time.monotonic() + timeout
-    while time.monotonic() < quiet_until:
-        msg = bus.recv(0.02)
-        if msg is None:
-            if fsw.poll() is not None:
-                return out, f"exited too ({fsw.returncode})"
-            continue
-        quiet_until = time.monotonic() + timeout
-        if msg.arbitration_id == ack:
-            k = int.from_bytes(msg.data[2:6], "little")
-            if k == READY_TICK:
-                continue
-            out.append(msg)
-            if k == tick:
-                return out, "answered it"
-        else:
-            out.append(msg)
-    return out, f"fell silent too ({timeout:g} s)"
+    out: list = []
+    try:
+        _answer(bus, codec, tick, timeout, fsw, out)
+    except RuntimeError as exc:
+        return out, f"did not answer it either ({exc})"
+    return out, "answered it"
 
 
 def _wait_ready(bus, codec, timeout: float, fsw) -> None:
@@ -423,10 +423,11 @@ def _wait_ready(bus, codec, timeout: float, fsw) -> None:
     raise RuntimeError("the fsw never announced itself")
 
 
-def _answer(bus, codec, tick: int, timeout: float, fsw) -> list:
-    """The fsw's frames for ``tick``, up to and with its ACK (late announces skipped)."""
+def _answer(bus, codec, tick: int, timeout: float, fsw, out: list | None = None) -> list:
+    """The fsw's frames for ``tick``, up to and with its ACK (late announces skipped), appended
+    to ``out`` (a new list by default: the frames so far are there if it raises)."""
     ack = codec.frame_id("FSW_ACK")
-    out = []
+    out = [] if out is None else out
     while True:
         msg = _recv(bus, timeout, fsw)
         if msg.arbitration_id == ack:
