@@ -19,9 +19,11 @@ Results: DIR/results.parquet (one row per finished run; each is appended to
 DIR/results.journal.jsonl as it finishes, the parquet file written at the end and at bounded
 intervals), DIR/runs/RUN_ID/ for runs that did not pass and those of --keep / --keep-all,
 DIR/report.md with PNGs (of the rows the file as it is now flies: after a --resume with an
-edited file the earlier version's rows are left out). One invocation at a time per DIR (a lock
-in DIR/.campaign.lock; a second is refused naming the first's pid). --resume may be given
-DIR's own copy of the file (DIR/NAME.campaign.toml).
+edited file the earlier version's rows are left out). A row records the build that flew it and
+what judged it: --resume and report refuse rows judged by other run criteria, scenario_criteria
+or [classify] than the file's now, and say when the rows are of several builds. One invocation
+at a time per DIR (a lock in DIR/.campaign.lock; a second is refused naming the first's pid).
+--resume may be given DIR's own copy of the file (DIR/NAME.campaign.toml).
 Exit status: 0 every population criterion holds, 1 one does not, 2 usage error (one line),
 3 some runs got no result (--resume flies them).
 """
@@ -38,6 +40,9 @@ from pathlib import Path
 from tools.errors import UsageError
 
 EXIT_CRITERIA, EXIT_LOST = 1, 3
+#: most local worker processes per core ([C] chosen: a run is CPU-bound, one per core is the
+#: default; a few more cover --bus runs' two processes and I/O, hundreds would only exhaust memory)
+MAX_WORKERS_PER_CORE = 4
 
 
 def register(sub) -> None:
@@ -47,19 +52,23 @@ def register(sub) -> None:
     p.add_argument("rest", nargs="*", metavar="ARG", help="refly: DIR RUN_ID; report: DIR")
     group = p.add_mutually_exclusive_group()
     group.add_argument("--workers", type=int, default=None, metavar="N",
-                       help="local worker processes (default: one per core)")
+                       help=f"local worker processes (default: one per core; at most {MAX_WORKERS_PER_CORE} per core)")
     group.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                        help="submit to this Dask scheduler instead of a local cluster")
     p.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help="output directory (default runs/campaign-NAME-YYYYmmdd-HHMMSS); refly: its run directory")
     p.add_argument("--runs", type=int, default=None, metavar="N",
                    help="fly the first N runs per sweep point (rows are the full campaign's first N)")
-    p.add_argument("--resume", action="store_true", help="fly only the rows DIR/results.parquet does not have")
+    p.add_argument("--resume", action="store_true",
+                   help="fly only the rows DIR/results.parquet does not have (refused when its rows were judged by "
+                        "other run criteria, scenario_criteria or [classify] than the file's now)")
     p.add_argument("--dry-run", action="store_true", help="list the runs and stop")
     p.add_argument("--bus", action="store_true", help="each run as `hil run` over localbus (two processes)")
     keep = p.add_mutually_exclusive_group()
     keep.add_argument("--keep", default="", metavar="RUN_ID,...",
-                      help="also keep these runs' artifacts (timeseries.csv, summary.json) in DIR/runs/")
+                      help="also keep these runs' artifacts (timeseries.csv, summary.json) in DIR/runs/ "
+                           "(of the runs this invocation flies: a --resume does not fly a row already in the "
+                           "table, and says so; `refly` flies it again with its artifacts)")
     keep.add_argument("--keep-all", action="store_true", help="keep every run's artifacts in DIR/runs/ (disk!)")
     p.set_defaults(func=run)
 
@@ -76,12 +85,16 @@ def run(args) -> int:
         return _report(Path(args.rest[0]))
     if args.rest:
         raise UsageError(f"unexpected argument {args.rest[0]!r} after the campaign file")
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers {args.workers}: must be >= 1")
+    from tools.campaign.engine import cores
+
+    if args.workers is not None and not 1 <= args.workers <= MAX_WORKERS_PER_CORE * cores():
+        raise UsageError(f"--workers {args.workers}: must be 1 to {MAX_WORKERS_PER_CORE * cores()} "
+                         f"({MAX_WORKERS_PER_CORE} per core of the {cores()} here: more only share them; a larger "
+                         "cluster is --scheduler's)")
     from tools.campaign import results, runlist, spec
 
-    if args.out is not None and args.out.exists() and not args.out.is_dir():
-        raise UsageError(f"--out {args.out}: is a file, not a directory")
+    if args.out is not None:
+        _check_out(args.out)
     if args.resume and args.out is None:
         raise UsageError("--resume needs --out DIR: the directory of the campaign to resume")
     if args.out is not None and results.exists(args.out) and not (args.resume or args.dry_run):
@@ -103,11 +116,21 @@ def run(args) -> int:
     unknown = sorted(keep - {r.run_id for r in rows})
     if unknown:
         raise UsageError(f"--keep {unknown[0]}: not a run of {c.name} (see --dry-run)")
+    if args.resume and not args.dry_run and results.exists(args.out):
+        _check_resume(c, rows, args.out, keep)
+    reach = runlist.out_of_reach(c, rows)
+    if reach and args.runs is None:
+        raise UsageError(reach)
+    if reach:   # a trial of the first --runs rows: flown, the criterion fails
+        print(f"hil campaign: note: --runs {args.runs}: {reach}", file=sys.stderr)
     runlist.check(c, rows)
     if args.dry_run:
         return _dry_run(c, rows)
     out = args.out or Path("runs") / f"campaign-{c.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"--out {out}: cannot be made ({exc.strerror})") from None
     lock = results.lock(out)
     try:
         return _fly(args, c, rows, out, path, own_copy, keep)
@@ -115,9 +138,50 @@ def run(args) -> int:
         os.close(lock)
 
 
+def _check_out(out: Path) -> None:
+    """A UsageError (one line) when ``out`` is a file or cannot be made: its nearest existing
+    parent is not a directory, or not one this user may write."""
+    if out.exists():
+        if not out.is_dir():
+            raise UsageError(f"--out {out}: is a file, not a directory")
+        return
+    parent = out.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UsageError(f"--out {out}: {parent} is a file, not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UsageError(f"--out {out}: cannot be made ({parent} is not writable)")
+
+
+def _check_resume(c, rows, out: Path, keep: set) -> None:
+    """Before a ``--resume`` into ``out``: refuse rows judged by another version of the file
+    (:func:`tools.campaign.provenance.stale_verdicts`); say (stderr) when the table's rows and
+    this build differ, when rows do not record what judged them, and which ``--keep`` rows are
+    in the table already (they are not flown again: nothing is kept; refly makes their artifacts)."""
+    from tools.campaign import provenance, results
+
+    ids = {r.run_id for r in rows}
+    mine = [r for r in results.read(out) if r["run_id"] in ids]
+    why = provenance.stale_verdicts(c, mine)
+    if why:
+        raise UsageError(f"--resume {out}: {why}")
+    note = provenance.builds_note(mine, provenance.build())
+    if note:
+        print(f"hil campaign: note: {note}", file=sys.stderr)
+    old = provenance.unrecorded(mine)
+    if old:
+        print(f"hil campaign: note: {old} rows of {out} do not record what judged them (flown before the "
+              "judged_by column): their verdicts are taken as they are", file=sys.stderr)
+    flown = sorted(keep & {r["run_id"] for r in mine})
+    if flown:
+        print(f"hil campaign: --keep {', '.join(flown)}: already in the table, not flown again (nothing to keep; "
+              f"`hil campaign refly {out} RUN_ID` flies it with its artifacts)", file=sys.stderr)
+
+
 def _fly(args, c, rows, out: Path, path: Path, own_copy: bool, keep: set) -> int:
     """Fly the rows into ``out`` (locked), write the report; the exit status."""
-    from tools.campaign import engine, report, spec
+    from tools.campaign import engine, report, results, spec
 
     if not own_copy:  # DIR keeps one copy of the campaign file, the input's (never the input deleted)
         copy = out / f"{c.name}{spec.COPY_SUFFIX}"
@@ -128,6 +192,7 @@ def _fly(args, c, rows, out: Path, path: Path, own_copy: bool, keep: set) -> int
         tmp = copy.with_name(copy.name + ".tmp")
         shutil.copyfile(path, tmp)
         os.replace(tmp, copy)
+    report.start_meta(out, len(results.read(out)))
     outcome = engine.run(c, rows, out, workers=args.workers, scheduler=args.scheduler,
                          mode="bus" if args.bus else "inprocess", keep=keep, keep_all=args.keep_all)
     print(f"hil campaign {c.name}: {outcome.finished} runs flown in {outcome.wall_s:.1f} s "
@@ -158,7 +223,9 @@ def _report(out: Path) -> int:
         raise UsageError(f"{out}: no campaign results there (no results.parquet)")
     c = spec.load_from_dir(out)
     verdicts = report.write(c, out)
-    for text, (value, ok) in verdicts.items():
-        print(f"  criterion {text}: {'ok' if ok else 'FAILED'} (actual {value if value is None else f'{value:.6g}'})")
+    for text, (value, ok, missing) in verdicts.items():
+        left_out = f"; {missing} runs without a value, left out" if missing else ""
+        print(f"  criterion {text}: {'ok' if ok else 'FAILED'} (actual "
+              f"{value if value is None else f'{value:.6g}'}{left_out})")
     print(f"  report: {out / 'report.md'}")
-    return 0 if all(ok for _, ok in verdicts.values()) else EXIT_CRITERIA
+    return 0 if all(ok for _, ok, _ in verdicts.values()) else EXIT_CRITERIA

@@ -10,6 +10,11 @@ intervals). A worker process
 that dies takes its task with it; the scheduler gives the task to another worker (Dask's
 ``allowed-failures``, 3 by default), and a row that still has no result is not written, so
 ``--resume`` flies it again. Rows already in the table are not submitted.
+
+Each row's task key is ``run-<run_id>-<token>``, the token new for every invocation
+(:func:`task_key`): Dask's scheduler takes a task by its key, so two campaigns on one cluster
+flying the same row (a shared ``--scheduler``) must not share a key, or the second is handed
+the first's task (its mode, run criteria and artifact directory).
 """
 
 from __future__ import annotations
@@ -18,10 +23,11 @@ import logging
 import os
 import sys
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tools.campaign import execute, expr
+from tools.campaign import execute, expr, provenance
 from tools.campaign.results import ResultTable
 from tools.campaign.runlist import Row
 from tools.campaign.spec import Campaign
@@ -46,6 +52,16 @@ class Outcome:
     @property
     def runs_per_s(self) -> float:
         return self.finished / self.wall_s if self.wall_s > 0 else 0.0
+
+
+def task_key(run_id: str, token: str) -> str:
+    """The Dask key of row ``run_id`` in the invocation of ``token`` (module docstring)."""
+    return f"run-{run_id}-{token}"
+
+
+def key_run_id(key: str) -> str:
+    """The run id in a key of :func:`task_key`."""
+    return str(key).split("-")[1]
 
 
 def classify(c: Campaign, summary: dict, errors: list[str] | None = None) -> str:
@@ -75,7 +91,9 @@ def record(c: Campaign, row: Row, result: dict, varied: list[str]) -> dict:
            "how": result["how"], "timeseries_sha256": result["timeseries_sha256"],
            "digest_fsw": summary.get("digest_fsw"), "digest_plant": summary.get("digest_plant"),
            "failure": summary.get("failure"),
-           "failed_criteria": ",".join(k for k, ok in result["criteria"].items() if not ok)}
+           "failed_criteria": ",".join(k for k, ok in result["criteria"].items() if not ok),
+           "build": result.get("build"), "scenario_sha256": result.get("scenario_sha256"),
+           "judged_by": provenance.text(provenance.basis(c, row.sweep))}
     if errors:  # rules that could not be evaluated for this run (1/0, overflow), said in the row
         rec["class_errors"] = "; ".join(errors)
     for key in varied:
@@ -93,6 +111,11 @@ def varied_keys(c: Campaign) -> list[str]:
     return list(dict.fromkeys(out))
 
 
+def cores() -> int:
+    """The cores this process may run on (a LocalCluster's default worker count)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
 def open_client(workers: int | None, scheduler: str | None):
     """(client, cluster or None): a LocalCluster of ``workers`` processes, or the cluster at
     ``scheduler`` (a UsageError, one line, when it cannot be reached in :data:`CONNECT_TIMEOUT_S`)."""
@@ -104,8 +127,7 @@ def open_client(workers: int | None, scheduler: str | None):
         except (OSError, ValueError, TimeoutError) as exc:
             why = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
             raise UsageError(f"--scheduler {scheduler}: no Dask scheduler reached ({why})") from None
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=workers or cores, threads_per_worker=1, processes=True,
+    cluster = LocalCluster(n_workers=workers or cores(), threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address="127.0.0.1:0",  # its HTTP server on loopback only
                            scheduler_kwargs={"dashboard": False}, silence_logs=logging.ERROR)
     return Client(cluster), cluster
@@ -138,11 +160,12 @@ def run(c: Campaign, rows: list[Row], out: Path, workers: int | None = None, sch
         by_key = {}
         futures = []
         sweeps = {s.name: s.run_criteria for s in c.sweeps}
+        token = uuid.uuid4().hex[:12]
         for r in todo:
             fut = client.submit(task, r.as_task(), mode, {**c.run_criteria, **sweeps.get(r.sweep, {})},
                                 artifacts, keep_all or r.run_id in keep,
                                 c.scenario_criteria,
-                                key=f"run-{r.run_id}", pure=False)
+                                key=task_key(r.run_id, token), pure=False)
             by_key[fut.key] = r
             futures.append(fut)
         outcome.submitted = len(futures)

@@ -4,7 +4,7 @@ Only the rows the campaign file as it is now flies are reported (:func:`_of_this
 Contents: the pass fraction with its 95 % Wilson and Clopper-Pearson intervals; each population
 criterion with its value and the runs it left out for lack of a value; the classes; for each numeric collected key a histogram and the
 empirical CDF with the limits of the criteria on it; the worst runs (failed first, then by the
-criteria's keys) with their re-fly command; for each two-axis sweep a map of the runs' classes
+criteria's keys, a run without a value worst) with their re-fly command; for each two-axis sweep a map of the runs' classes
 (with the analytic boundaries when the sweep names them); for Monte Carlo campaigns the
 sensitivity ranking (Spearman rho, and Sobol' indices when sampled for them); wall time and
 runs per second; for fault campaigns the fault x outcome table (:func:`tools.campaign.faults.report_table`).
@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from pathlib import Path
 
 import numpy as np
 
-from tools.campaign import faults, population, results, sensitivity
+from tools.campaign import faults, population, provenance, results, sensitivity
 from tools.campaign.spec import Campaign
+from tools.errors import UsageError
 
 WORST = 10
 
@@ -170,9 +172,22 @@ def _boundary_table(c: Campaign, rows: list[dict]) -> list[str]:
     return lines + [""]
 
 
-def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
-    """Write ``out/report.md`` and its PNGs; returns population criterion text -> (value, holds)."""
+def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool, int]]:
+    """Write ``out/report.md`` and its PNGs; returns population criterion text -> (value, holds,
+    runs left out of it for lack of a value).
+    A UsageError (one line) when rows of the file were judged by another version of it
+    (:func:`tools.campaign.provenance.stale_verdicts`); rows of several builds are noted."""
     rows, note = _of_this_file(c, sorted(results.read(out), key=lambda r: r["index"]))
+    why = provenance.stale_verdicts(c, rows)
+    if why:
+        raise UsageError(f"{out}: {why}")
+    mixed = provenance.builds_note(rows)
+    if mixed:
+        note += [f"**Note**: {mixed}.", ""]
+    old = provenance.unrecorded(rows)
+    if old:
+        note += [f"{old} rows do not record what judged them (flown before the judged_by column): their verdicts "
+                 "are taken as they are.", ""]
     n = len(rows)
     k = sum(1 for r in rows if r["passed"])
     wl, wh = population.wilson_interval(k, n)
@@ -211,9 +226,10 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
               f"{max(walls) if walls else 0:.3f} s per run; how: "
               + ", ".join(f"{h} {sum(1 for r in rows if r['how'] == h)}" for h in sorted({r["how"] for r in rows}))
               + (f". Last invocation that flew runs: {meta['finished']} runs in {meta['wall_s']:.1f} s on "
-                 f"{meta['workers']} workers = {meta['runs_per_s']:.3f} runs/s" if meta else "")
+                 f"{meta['workers']} workers = {meta['runs_per_s']:.3f} runs/s" if meta and "finished" in meta else "")
               + (f"; the whole campaign: {meta['total_finished']} runs in {meta['total_wall_s']:.1f} s over "
-                 f"{meta['flights']} invocations" if meta and "flights" in meta else "") + ".", ""]
+                 f"{meta['flights']} invocations" if meta and "flights" in meta else "")
+              + _killed(meta) + ".", ""]
     maps = [m for m in (_map(c, s, rows, out) for s in c.sweeps) if m]
     if maps:
         lines += ["## Maps", ""] + [f"![{m}]({m})" for m in maps] + [""]
@@ -235,17 +251,18 @@ def write(c: Campaign, out: Path) -> dict[str, tuple[float | None, bool]]:
     lines += _worst(c, rows, out)
     lines += _sensitivity(c, rows, keys)
     (out / "report.md").write_text("\n".join(lines) + "\n")
-    return {text: (value, ok) for text, (value, ok, _) in v.items()}
+    return v
 
 
 def _worst(c: Campaign, rows: list[dict], out: Path) -> list[str]:
     order_keys = [(cr.key, cr.op) for cr in c.criteria if cr.key != "pass" and cr.stat not in population.FRACTIONS]
 
-    def badness(r):
+    def badness(r):  # a run without a value (a fault never detected) is worse than any value
         score = [0 if r["passed"] else 1]
         for key, op in order_keys:
             val = r.get(key)
-            score.append(-math.inf if val is None else (val if op.startswith("<") else -val))
+            missing = val is None or (isinstance(val, float) and math.isnan(val))
+            score.append(math.inf if missing else (val if op.startswith("<") else -val))
         return tuple(score)
 
     worst = sorted(rows, key=badness, reverse=True)[:WORST]
@@ -267,7 +284,9 @@ def _sensitivity(c: Campaign, rows: list[dict], keys: list[str]) -> list[str]:
         return []
     lines = ["## Sensitivity", "", "Spearman rank correlation of each collected key with each dispersed setting "
              "x or its distance from its median abs(x - median) (the larger; |rho| ranked; p the two-sided "
-             "p-value of rho = 0 of the form shown, doubled (Bonferroni) for having chosen it of two).", "",
+             "p-value of rho = 0 of the form shown, doubled (Bonferroni) for having chosen it of two; per test: "
+             f"with {len(inputs)} settings ranked per key, a family-wise 5 % needs p < "
+             f"{0.05 / len(inputs):.2g}).", "",
              "| collected key | rank | setting | of | rho | p | runs |", "|---|---|---|---|---|---|---|"]
     rank, last = 0, None
     for e in sensitivity.spearman(rows, inputs, keys):
@@ -289,6 +308,14 @@ def _sensitivity(c: Campaign, rows: list[dict], keys: list[str]) -> list[str]:
     return lines
 
 
+def _killed(meta: dict | None) -> str:
+    """The cost line's words on invocations that were killed (:func:`start_meta`)."""
+    if not meta or not meta.get("killed"):
+        return ""
+    untimed = f", {meta['untimed']} of their runs untimed (no start mark)" if meta.get("untimed") else ""
+    return f" (of which {meta['killed']} killed, timed from its start to its last row{untimed})"
+
+
 def _read_meta(out: Path) -> dict | None:
     try:
         return json.loads((out / "campaign_run.json").read_text())
@@ -296,18 +323,51 @@ def _read_meta(out: Path) -> dict | None:
         return None
 
 
+def _totals(meta: dict) -> dict:
+    """The running totals of ``meta`` (a record of before the totals: its one invocation)."""
+    return {"total_finished": meta.get("total_finished", meta.get("finished", 0)),
+            "total_wall_s": meta.get("total_wall_s", meta.get("wall_s", 0.0)),
+            "flights": meta.get("flights", 1 if "finished" in meta else 0),
+            "killed": meta.get("killed", 0), "untimed": meta.get("untimed", 0)}
+
+
+def start_meta(out: Path, rows_in_table: int) -> None:
+    """At the start of an invocation that flies rows into ``out`` (whose table has
+    ``rows_in_table`` rows): rows no earlier record counts were flown by an invocation that was
+    killed; they are added to the totals (``killed``), with its time from its start (the
+    ``open`` mark it left) to its last row (the table's last write), or, without a mark, as
+    ``untimed`` runs. Then this invocation's own ``open`` mark."""
+    prev = _read_meta(out) or {}
+    totals = _totals(prev)
+    extra = rows_in_table - totals["total_finished"]
+    if extra > 0:
+        mark = prev.get("open")
+        if mark:
+            table = out / "results.parquet"
+            last = max((p.stat().st_mtime for p in (table, results.journal_path(table)) if p.exists()), default=0.0)
+            totals["total_wall_s"] = round(totals["total_wall_s"] + max(0.0, last - mark["started"]), 3)
+        else:
+            totals["untimed"] += extra
+        totals.update(total_finished=rows_in_table, flights=totals["flights"] + 1, killed=totals["killed"] + 1)
+    meta = {**prev, **totals, "open": {"started": time.time()}}
+    (out / "campaign_run.json").write_text(json.dumps(meta, indent=1))
+
+
 def write_meta(out: Path, outcome) -> None:
     """Record the throughput beside the table (for the report): the last invocation that flew
     runs (one that flew none, a --resume of a finished campaign, keeps the record as it is) and
-    the totals over every such invocation (``total_finished``, ``total_wall_s``, ``flights``)."""
-    prev = _read_meta(out)
-    if prev is not None and outcome.finished == 0 and not outcome.lost:
+    the totals over every such invocation (``total_finished``, ``total_wall_s``, ``flights``;
+    ``killed`` and ``untimed``: :func:`start_meta`)."""
+    prev = _read_meta(out) or {}
+    prev.pop("open", None)   # this invocation's mark: it ended
+    if "finished" in prev and outcome.finished == 0 and not outcome.lost:
+        (out / "campaign_run.json").write_text(json.dumps(prev, indent=1))
         return
-    prev = prev or {}
+    totals = _totals(prev)
     (out / "campaign_run.json").write_text(json.dumps({
         "finished": outcome.finished, "skipped": outcome.skipped, "lost": len(outcome.lost),
         "wall_s": round(outcome.wall_s, 3), "workers": outcome.workers,
         "runs_per_s": round(outcome.runs_per_s, 4),
-        "total_finished": prev.get("total_finished", prev.get("finished", 0)) + outcome.finished,
-        "total_wall_s": round(prev.get("total_wall_s", prev.get("wall_s", 0.0)) + outcome.wall_s, 3),
-        "flights": prev.get("flights", 1 if prev else 0) + 1}, indent=1))
+        "total_finished": totals["total_finished"] + outcome.finished,
+        "total_wall_s": round(totals["total_wall_s"] + outcome.wall_s, 3),
+        "flights": totals["flights"] + 1, "killed": totals["killed"], "untimed": totals["untimed"]}, indent=1))
