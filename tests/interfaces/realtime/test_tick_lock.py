@@ -55,8 +55,8 @@ def test_a_burst_of_late_ticks_does_not_move_the_grid(monkeypatch):
     for tick, d in enumerate(delays):
         arrive(tick, d)
     assert abs(node.tick_grid_s - (GRID_S + 150e-6)) < 1e-9, node.tick_grid_s - GRID_S
-    # the modulo-a-period estimate from the burst alone (the old tick_grid_s) said 0.4 of a period
-    # after the grid, the other side of the fsw's half-period phase; here: nothing moves it later
+    # the modulo-a-period estimate (main's pacing.tick_grid_s) put the grid 0.4 of a period late
+    # from these same first 10 arrivals (checked by hand); a late TICK does not move it later
     arrive(11, 900)
     assert abs(node.tick_grid_s - (GRID_S + 150e-6)) < 1e-9
 
