@@ -57,14 +57,17 @@ def test_the_fsw_and_the_plant_run_pinned_to_different_cpus(tmp_path):
                 now = {side: (os.sched_getaffinity(pid), os.sched_getscheduler(pid)) for side, pid in procs.items()}
             except OSError:   # one just ended
                 now = {}
-            # both in their loops: each pinned to one CPU (before enter_realtime: every CPU)
-            if len(now) == 2 and all(len(cpus) == 1 for cpus, _ in now.values()):
+            # both in their loops: each pinned to one CPU at SCHED_FIFO (enter_realtime sets the
+            # two one after the other: before it, every CPU at normal priority)
+            if len(now) == 2:
                 seen = now
-                break
+                if all(len(cpus) == 1 and policy == os.SCHED_FIFO for cpus, policy in now.values()):
+                    break
             time.sleep(0.05)
     finally:
         run.terminate()
         run.wait(30)
-    assert seen is not None, "the two processes were never seen pinned to one CPU each"
+    assert seen is not None, "the run's two processes were never seen"
+    assert all(len(cpus) == 1 and policy == os.SCHED_FIFO for cpus, policy in seen.values()), (
+        f"never both pinned to one CPU at SCHED_FIFO; last seen {seen}")
     assert seen["fsw"][0] != seen["plant"][0], seen
-    assert seen["fsw"][1] == seen["plant"][1] == os.SCHED_FIFO, seen
