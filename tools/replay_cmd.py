@@ -11,7 +11,8 @@ The fsw gets the run's parameters as the run flew them (the run's parameter jour
 each in-flight change, e.g. a ``hil monitor --set-param``, applied at the tick it took effect,
 ``python -m fsw.main --param-at``; a run recorded before the journal: ``fsw_stats.json``) and,
 where the run had them, its coefficient tables; ``--param ID=VALUE`` replaces one's start value
-(to see what a change does). A planned fsw restart (``fault.fsw_restart_s``: the recording holds
+(to see what a change does; of a design parameter, an input of the app's coefficient tables, with
+tables designed for the new value, as ``hil run`` makes them). A planned fsw restart (``fault.fsw_restart_s``: the recording holds
 the new fsw's start-up announce) is replayed as the run did it: the replayed fsw is killed and a
 new one started before the rejoin tick, each with its own process's parameters and changes (a
 change made before the restart is flown by the first and lost with it, as in the run).
@@ -24,7 +25,10 @@ The frames are read and compared with this tree's DBC.
 
 A recording without its STOP tick (a run ended by SIGTERM or Ctrl-C, or whose fsw died) is
 replayed as far as it goes, and the result says where it ends; the journal holds a dead fsw's
-changes too. A run with neither journal nor ``fsw_stats.json`` is flown with the parameters
+changes too. Of a run whose fsw died (the summary's failure: "flight software exited ..." or
+"... was killed ...") the tick it died in is replayed as well: the plant's frames of it are in the
+recording, the fsw's answer is not; a build that answers it is DIFFERENT there (the recording has
+no answer), a build that dies there too (exits or falls silent) is identical. A run with neither journal nor ``fsw_stats.json`` is flown with the parameters
 the summary's settings give (an in-flight change of such a run is not known). Exit status: 0 identical, 1 different (or the fsw failed),
 2 usage error.
 """
@@ -34,6 +38,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -45,9 +50,13 @@ from pathlib import Path
 
 from interfaces.lifecycle import parent_env
 from tools.errors import UsageError
+from tools.run_cmd import MAX_TIMEOUT_S, MIN_TIMEOUT_S
 
 ACK_IGNORED_HEALTH = 0x8   #: deadline overrun: wall clock, not law output
 READY_TICK = 0xFFFFFFFF
+RECV_SLICE_S = 0.05  #: [C] chosen: how often a wait for the fsw's frames checks that it still runs
+#: the summary's failure of a run whose fsw died (tools/run_cmd.py ``_died``)
+FSW_DIED = re.compile(r"flight software (exited with status|was killed by signal) ")
 ROOT = Path(__file__).resolve().parents[1]  #: this source tree (the default build, the git repository)
 
 
@@ -73,6 +82,9 @@ class Recording:
     ticks: list
     codec: object
     note: str = ""          #: what the recording lacks, said with the result
+    #: the tick the recorded fsw died in (a run whose fsw died: its plant frames, its answer's
+    #: frames sent before the death, no ACK), or None
+    died_in: TickRecord | None = None
 
 
 def register(sub) -> None:
@@ -84,7 +96,8 @@ def register(sub) -> None:
     p.add_argument("--build", default=None, metavar="DIR|REV",
                    help="fly the fsw of this source tree (a directory holding the fsw package) or git "
                         "revision of this repository (e.g. main, HEAD~1); default: this tree")
-    p.add_argument("--timeout", type=float, default=5.0, metavar="S", help="fsw liveness watchdog (default 5 s)")
+    p.add_argument("--timeout", type=float, default=5.0, metavar="S",
+                   help=f"fsw liveness watchdog, {MIN_TIMEOUT_S:g}-{MAX_TIMEOUT_S:g} s (default 5 s)")
     p.set_defaults(func=run)
 
 
@@ -132,7 +145,8 @@ def _load(run_dir: Path) -> Recording:
                 current = TickRecord(-1)
     if not ticks:
         raise UsageError(f"{log} holds no complete tick")
-    return Recording(app, processes, coeffs if coeffs.is_file() else None, ticks, codec, note)
+    died = current if current.tick >= 0 and FSW_DIED.match(summary.get("failure") or "") else None
+    return Recording(app, processes, coeffs if coeffs.is_file() else None, ticks, codec, note, died)
 
 
 def _params(run_dir: Path, summary: dict, scenario):
@@ -199,6 +213,8 @@ def _differences(codec, want, got) -> list[str]:
 
 
 def run(args) -> int:
+    if not MIN_TIMEOUT_S <= args.timeout <= MAX_TIMEOUT_S:  # False for nan too
+        raise UsageError(f"--timeout {args.timeout:g}: must be {MIN_TIMEOUT_S:g} to {MAX_TIMEOUT_S:g} seconds")
     rec = _load(args.run_dir)
     for params, _ in rec.processes:  # every fsw process of the run flies it from its first tick
         for item in args.param:
@@ -213,8 +229,26 @@ def run(args) -> int:
             reason = app_module(rec.app).new_param_table().update({k: str(v) for k, v in params.items()})
             if reason:
                 raise UsageError(f"--param: {reason}")
-    with _build(args.build) as build:
+    with _build(args.build) as build, tempfile.TemporaryDirectory(prefix="hil-replay-tables-") as tmp:
+        _design_tables(args, rec, Path(tmp))
         return _replay(args, rec, build)
+
+
+def _design_tables(args, rec: Recording, tmp: Path) -> None:
+    """A ``--param`` of a design parameter (an input of the app's coefficient tables, e.g. mrv's
+    CTRL_CG) flies tables designed for its value, as ``hil run`` makes them for a run
+    (:func:`tools.coefficients.for_run`, written into ``tmp``; the checked-in ones when they fit)."""
+    from tools import coefficients
+
+    design = coefficients.design_module(rec.app)
+    given = {item.partition("=")[0] for item in args.param}
+    if design is None or not given & set(design.DESIGN_PARAMS):
+        return
+    try:
+        rec.coeffs = coefficients.for_run(rec.app, rec.processes[0][0], tmp)
+    except (UsageError, ValueError) as exc:  # a design the tables cannot be made for: one line
+        named = " ".join(i for i in args.param if i.partition("=")[0] in design.DESIGN_PARAMS)
+        raise UsageError(f"--param {named}: no coefficient tables for it: {exc}") from None
 
 
 @contextmanager
@@ -284,18 +318,27 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
                 fsw = start(restarts + 1)
                 _wait_ready(bus, codec, args.timeout, fsw)
                 restarts += 1
-            for msg in tick.plant:
-                bus.send(can.Message(arbitration_id=msg.arbitration_id, data=bytes(msg.data),
-                                     is_extended_id=False))
+            _feed(bus, tick)
             got = _answer(bus, codec, tick.tick, args.timeout, fsw)
             n_frames += len(tick.fsw)
-            diffs = [d for w, g in zip(tick.fsw, got) for d in _differences(codec, w, g)]
+            diffs = _compared(codec, tick.fsw, got)
             if len(got) != len(tick.fsw):
                 diffs.append(f"{len(tick.fsw)} fsw frames recorded, {len(got)} replayed")
-            if diffs:
-                n_diff += 1
-                if first is None:
-                    first = (tick.tick, diffs)
+            n_diff += bool(diffs)
+            first = first or ((tick.tick, diffs) if diffs else None)
+        if rec.died_in is not None:
+            died = rec.died_in
+            _feed(bus, died)
+            got, end = _last_answer(bus, codec, died.tick, args.timeout, fsw)
+            n_frames += len(died.fsw)
+            diffs = _compared(codec, died.fsw, got)
+            if any(m.arbitration_id == codec.frame_id("FSW_ACK") for m in got):
+                diffs.append(f"the recorded fsw died in this tick without an answer (no FSW_ACK); "
+                             f"the replayed fsw answered it ({len(got)} frames, FSW_ACK last)")
+            elif len(got) != len(died.fsw):
+                diffs.append(f"{len(died.fsw)} fsw frames recorded before its death, {len(got)} replayed")
+            n_diff += bool(diffs)
+            first = first or ((died.tick, diffs) if diffs else None)
         if stopped:  # the fsw ends at STOP; a recording cut short (no STOP) leaves it to be killed
             fsw.wait(args.timeout)
     except (RuntimeError, subprocess.TimeoutExpired) as exc:
@@ -316,7 +359,10 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
         notes.append(f"{n_changes} in-flight parameter changes replayed at their ticks")
     if restarts:
         notes.append(f"{restarts} fsw restart{'s' if restarts > 1 else ''} replayed")
-    if not stopped:
+    if rec.died_in is not None:
+        notes.append(f"the recorded fsw died in tick {rec.died_in.tick} (no answer recorded): given to the "
+                     f"replayed fsw, which {end}")
+    elif not stopped:
         notes.append(f"recording ends without STOP at tick {ticks[-1].tick}: the ticks recorded replayed")
     head += "".join(f" [{n}]" for n in notes)
     if first is None:
@@ -329,11 +375,42 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
     return 1
 
 
+def _feed(bus, rec: TickRecord) -> None:
+    """Send the plant's recorded frames of one tick (the exact bytes) to the replayed fsw."""
+    import can
+
+    for msg in rec.plant:
+        bus.send(can.Message(arbitration_id=msg.arbitration_id, data=bytes(msg.data), is_extended_id=False))
+
+
+def _compared(codec, recorded: list, replayed: list) -> list[str]:
+    """What differs between the recorded fsw frames of a tick and the replayed ones, pair by pair."""
+    return [d for w, g in zip(recorded, replayed) for d in _differences(codec, w, g)]
+
+
 def _recv(bus, timeout: float, fsw):
-    msg = bus.recv(timeout)
-    if msg is None:
-        raise RuntimeError("the fsw fell silent" if fsw.poll() is None else f"the fsw exited ({fsw.returncode})")
-    return msg
+    """The fsw's next frame; RuntimeError when it exited (seen within :data:`RECV_SLICE_S`) or
+    sent nothing for ``timeout`` s."""
+    until = time.monotonic() + timeout
+    while True:
+        msg = bus.recv(min(RECV_SLICE_S, max(0.0, until - time.monotonic())))
+        if msg is not None:
+            return msg
+        if fsw.poll() is not None:
+            raise RuntimeError(f"the fsw exited ({fsw.returncode})")
+        if time.monotonic() >= until:
+            raise RuntimeError("the fsw fell silent")
+
+
+def _last_answer(bus, codec, tick: int, timeout: float, fsw) -> tuple[list, str]:
+    """The fsw's frames for ``tick``, the one the recorded fsw died in, up to its ACK, its exit or
+    ``timeout`` s of silence, and what it did (said in the result)."""
+    out: list = []
+    try:
+        _answer(bus, codec, tick, timeout, fsw, out)
+    except RuntimeError as exc:
+        return out, f"did not answer it either ({exc})"
+    return out, "answered it"
 
 
 def _wait_ready(bus, codec, timeout: float, fsw) -> None:
@@ -346,10 +423,11 @@ def _wait_ready(bus, codec, timeout: float, fsw) -> None:
     raise RuntimeError("the fsw never announced itself")
 
 
-def _answer(bus, codec, tick: int, timeout: float, fsw) -> list:
-    """The fsw's frames for ``tick``, up to and with its ACK (late announces skipped)."""
+def _answer(bus, codec, tick: int, timeout: float, fsw, out: list | None = None) -> list:
+    """The fsw's frames for ``tick``, up to and with its ACK (late announces skipped), appended
+    to ``out`` (a new list by default: the frames so far are there if it raises)."""
     ack = codec.frame_id("FSW_ACK")
-    out = []
+    out = [] if out is None else out
     while True:
         msg = _recv(bus, timeout, fsw)
         if msg.arbitration_id == ack:
