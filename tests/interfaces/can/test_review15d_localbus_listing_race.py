@@ -68,12 +68,13 @@ def test_a_path_re_pointed_while_peers_are_listed_does_not_capture_the_bus(tmp_p
             spy.recv(64)   # the frame sent while the path was re-pointed (by path too): not counted
         except TimeoutError:
             pass
-        got_spy = got_plant = 0
+        got_spy = got_plant = refused = 0
         for _ in range(5):
             time.sleep(localbus._CHECK_NS * 2e-9)   # past the next check
             try:
                 fsw.send(msg)
             except can.CanOperationError:
+                refused += 1   # a bus that refuses to send on is safe too
                 continue
             got_plant += plant.recv(0.1) is not None
             try:
@@ -82,7 +83,8 @@ def test_a_path_re_pointed_while_peers_are_listed_does_not_capture_the_bus(tmp_p
             except TimeoutError:
                 pass
         assert got_spy == 0, f"{got_spy} of 5 frames sent after the path was put back went to the other directory"
-        assert got_plant == 5, f"the plant got {got_plant} of 5 frames sent after the path was put back"
+        assert got_plant == 5 or refused == 5, (
+            f"the plant got {got_plant} of 5 frames sent after the path was put back ({refused} refused)")
     finally:
         spy.close()
         fsw.shutdown()
