@@ -28,17 +28,13 @@ import time
 import can
 
 from interfaces.can import localbus
-from interfaces.can.bus import open_bus, parse_spec
+from interfaces.can.bus import open_bus
+from tests.interfaces.can.test_localbus_moved_directory import _linked_bus
 
 
 def test_a_path_re_pointed_while_peers_are_listed_does_not_capture_the_bus(tmp_path, monkeypatch):
-    first, second = tmp_path / "first", tmp_path / "second"
-    for d in (first, second):
-        (d / "run-1").mkdir(parents=True, mode=0o700)
-        os.chmod(d, 0o700)
-    link = tmp_path / "link"
-    os.symlink(first, link)
-    spec = parse_spec(f"localbus:{link}/run-1")
+    spec, link, second = _linked_bus(tmp_path)   # the link leads to tmp_path / "first"
+    first = tmp_path / "first"
     fsw, plant = open_bus(spec), open_bus(spec)
     spy = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
     spy.bind(str(second / "run-1" / plant._path.name))  # the plant's own name, in the other directory

@@ -20,15 +20,11 @@ import time
 import can
 
 from interfaces.can.localbus import LocalBus
+from tests.interfaces.can.test_localbus_moved_directory import _linked_bus
 
 
 def test_own_copy_is_not_sent_by_path_between_checks(tmp_path):
-    first, second = tmp_path / "first", tmp_path / "second"
-    for d in (first, second):
-        (d / "run-1").mkdir(parents=True, mode=0o700)
-        os.chmod(d, 0o700)
-    link = tmp_path / "link"
-    os.symlink(first, link)
+    _, link, second = _linked_bus(tmp_path)
     bus = LocalBus(f"{link}/run-1", receive_own_messages=True)
     spy = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
     spy.bind(str(second / "run-1" / bus._path.name))   # the bus's own name, in the other directory
