@@ -171,13 +171,15 @@ def main(argv: list[str] | None = None) -> int:
     if args.param_journal:
         try:
             app.param_journal = ParamJournal(args.param_journal)
+            app.param_journal.start(app.params_start)
+            if app.param_journal.errors:
+                raise OSError(0, app.param_journal.last_error)
         except OSError as exc:
             bus.shutdown()
             if tlm is not None:
                 tlm.close()
-            print(f"fsw: --param-journal {args.param_journal}: {exc.strerror}", file=sys.stderr)
+            print(f"fsw: --param-journal {args.param_journal}: {exc.strerror or exc}", file=sys.stderr)
             return 2
-        app.param_journal.start(app.params_start)
     if schedule:
         param_schedule.install(app, schedule)
     node = FswNode(app, codec, bus, tick_timeout_s=args.tick_timeout,
@@ -229,6 +231,8 @@ def error_counters_line(result: dict) -> str | None:
              if tlm.get(key)]
     if tlm.get("last_handler_error"):
         parts.append(f"last handler error: {tlm['last_handler_error']}")
+    if result.get("param_journal_errors"):
+        parts.append(f"parameter journal writes failed {result['param_journal_errors']}")
     if result.get("bus_tx_overruns"):
         parts.append(f"bus tx overruns {result['bus_tx_overruns']}")
     return ("telemetry/bus errors: " + ", ".join(parts)) if parts else None
@@ -260,6 +264,7 @@ def stats(node, app, codec, wall, error, tlm=None, bus_tx_overruns=None) -> dict
         # what hil replay flies: the values from the first tick, each in-flight change at its tick
         "params_start": app.params_start,
         "param_changes": [{"tick": tick, "values": values} for tick, values in app.param_changes],
+        "param_journal_errors": app.param_journal.errors if app.param_journal is not None else None,
     }
 
 

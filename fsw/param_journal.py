@@ -14,13 +14,21 @@ parameter event (between ticks, never in a tick without a change), outside every
 from __future__ import annotations
 
 import json
+import os
 
 
 class ParamJournal:
-    """Appends the start values and the in-flight changes of one fsw process to a file."""
+    """Appends the start values and the in-flight changes of one fsw process to a file, one
+    ``write`` each (an append of one line, no buffer left behind). A write that fails (a full
+    disk) or is cut short is counted in :attr:`errors` (``last_error`` says why), never raised:
+    the journal is bookkeeping for replay and must not stop the flight; the next line then
+    starts on a line of its own, as it does after a line a killed process left cut."""
 
     def __init__(self, path: str) -> None:
-        self._file = open(path, "a", encoding="utf-8")
+        self._fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        self.errors = 0
+        self.last_error = ""
+        self._cut = _ends_cut(path)  # the last line of the process before (killed mid-write)
 
     def start(self, values: dict) -> None:
         """The values flown from this process's first tick."""
@@ -31,17 +39,39 @@ class ParamJournal:
         self._write({"tick": tick, "values": values})
 
     def _write(self, entry: dict) -> None:
-        self._file.write(json.dumps(entry) + "\n")
-        self._file.flush()
+        line = ("\n" if self._cut else "") + json.dumps(entry) + "\n"
+        data = line.encode()
+        try:
+            written = os.write(self._fd, data)
+        except OSError as exc:
+            written, self.last_error = -1, exc.strerror or str(exc)
+        if written != len(data):
+            self.errors += 1
+            self.last_error = self.last_error if written < 0 else f"{written} of {len(data)} bytes written"
+        self._cut = written != len(data)
 
     def close(self) -> None:
-        self._file.close()
+        os.close(self._fd)
+
+
+def _ends_cut(path: str) -> bool:
+    """True when the file at ``path`` ends in a line without its newline."""
+    try:
+        with open(path, "rb") as f:
+            f.seek(0, os.SEEK_END)
+            if f.tell() == 0:
+                return False
+            f.seek(-1, os.SEEK_END)
+            return f.read(1) != b"\n"
+    except OSError:
+        return False
 
 
 def read(path) -> list[tuple[dict, list[tuple[int, dict]]]]:
     """The journal at ``path`` as one (start values, [(tick, changed values)]) per fsw process, in
-    the order they ran. A line cut short by a kill mid-write (the last one) is dropped; any other
-    line that is not an entry of this journal is a ValueError naming its line number."""
+    the order they ran. A line cut short by a kill mid-write (a process's last: followed by the
+    next process's start, or the file's end) is dropped; any other line that is not an entry of
+    this journal is a ValueError naming its line number."""
     processes: list[tuple[dict, list[tuple[int, dict]]]] = []
     with open(path, encoding="utf-8") as f:
         lines = f.read().split("\n")
@@ -51,8 +81,8 @@ def read(path) -> list[tuple[dict, list[tuple[int, dict]]]]:
         try:
             entry = json.loads(line)
         except ValueError:
-            if number == len(lines):  # no newline after it: the write the kill cut short
-                break
+            if _last_of_its_process(lines, number):  # the write a kill cut short
+                continue
             raise ValueError(f"{path}:{number}: not a JSON line") from None
         if isinstance(entry, dict) and isinstance(entry.get("start"), dict):
             processes.append((entry["start"], []))
@@ -62,3 +92,15 @@ def read(path) -> list[tuple[dict, list[tuple[int, dict]]]]:
         else:
             raise ValueError(f"{path}:{number}: not a parameter journal entry (a change before any start?)")
     return processes
+
+
+def _last_of_its_process(lines: list[str], number: int) -> bool:
+    """True when line ``number`` (1-based) is followed by nothing but a process's start line."""
+    rest = [ln for ln in lines[number:] if ln]
+    if not rest:
+        return True
+    try:
+        entry = json.loads(rest[0])
+    except ValueError:
+        return False
+    return isinstance(entry, dict) and isinstance(entry.get("start"), dict)

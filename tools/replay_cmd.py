@@ -170,7 +170,10 @@ def _params(run_dir: Path, summary: dict, scenario):
             raise UsageError(f"parameter journal: {exc}") from None
         if not processes:
             raise UsageError(f"{journal} holds no start of a flight")
-        return app, [(dict(p), [(int(t), dict(v)) for t, v in c]) for p, c in processes], ""
+        failed = (json.loads(stats_path.read_text()).get("param_journal_errors") or 0) if stats_path.is_file() else 0
+        note = (f"{failed} parameter journal writes failed in the run (a full disk?): a change may be "
+                f"missing, and a DIFFERENT verdict the journal's" if failed else "")
+        return app, [(dict(p), [(int(t), dict(v)) for t, v in c]) for p, c in processes], note
     if not stats_path.is_file():
         settings = summary.get("settings")
         if not isinstance(settings, dict):

@@ -16,9 +16,10 @@ receive its own frames unless ``receive_own_messages``), each through a socket o
 connected to that peer when it was listed (a send resolves no path: one ``send`` per peer). The
 directory is checked at most once a millisecond of sending (``_CHECK_NS``: one ``lstat``, where
 it was one per frame: 1.3-2 us each on this machine, a fifth of a frame's send), and its peer
-list re-read when it has changed and at those checks for 0.2 s after a change (directory
-timestamps are coarse), so a peer that has joined hears the frames sent from 1 ms after it
-joined on. A datagram to a live peer is never dropped: when the peer's queue is full
+list re-read when it has changed and at those checks for 0.2 s after the change was seen, plus
+the timestamps' grain where they are whole seconds (:func:`_timestamp_grain_ns`: a join within
+the same grain leaves the mtime unchanged), so a peer that has joined hears the frames sent from
+1 ms after it joined on (``tests/interfaces/can/test_review15d_localbus_join_coarse_mtime.py``). A datagram to a live peer is never dropped: when the peer's queue is full
 the sender blocks (flow control) for at most ``send_timeout`` seconds, then raises
 :class:`can.CanOperationError`; with ``send_timeout=0`` the frame to that peer is dropped and
 counted in ``tx_overruns`` instead (a receive FIFO overrun, as on a real bus: used in realtime
@@ -44,9 +45,15 @@ one-line :class:`can.CanInitializationError` (:func:`check_private`, ``lstat``).
 link further up is not followed. Why a check a millisecond keeps what one per send gave: no
 frame is ever sent by path; a peer's socket is connected right after a check found the directory
 the one opened, and a connected socket reaches the socket it was connected to whatever the path
-leads to later. So a path re-pointed between two checks gets no frame in the other directory
+leads to later; and every name in the directory (bind, list, connect, the bus's own copy with
+``receive_own_messages``, unlink) goes through an fd of the directory opened and checked at start
+(``/proc/self/fd/FD/NAME``: Linux; the bus refuses to open without ``/proc``), never through the
+path, so a path re-pointed while the peers are listed lists and connects nothing of another
+directory either. So a path re-pointed between two checks gets no frame in the other directory
 (``tests/interfaces/can/test_localbus_moved_directory.py``: a socket there with the peer's own
-name gets nothing; it got the frame with sends by path), and the next check stops the bus. (The
+name gets nothing; it got the frame with sends by path;
+``test_review15d_localbus_listing_race.py``, ``test_review15d_localbus_own_frames_by_path.py``:
+re-pointed during the listing, and the own copy), and the next check stops the bus. (The
 per-send check had the same gap in kind: ``lstat`` then ``sendto`` is not atomic.) An existing
 directory that others may only read is accepted (they can see the socket names, not send to them).
 
@@ -163,6 +170,34 @@ def open_private_directory(path: Path, channel: str) -> tuple[int, int]:
     return st.st_dev, st.st_ino
 
 
+#: the process's open files by number (Linux): a directory fd's entries are reached through it
+_FD_DIR = "/proc/self/fd"
+
+
+def _open_directory(path: Path, dir_id: tuple[int, int]) -> int:
+    """An fd of the bus directory ``path``, checked to be the one :func:`open_private_directory`
+    checked (device, inode: else CanInitializationError); every later name in it (bind, connect,
+    list, unlink) goes through this fd, so a path re-pointed later reaches nothing."""
+    if not os.path.isdir(_FD_DIR):
+        raise can.CanInitializationError(f"localbus needs {_FD_DIR} (Linux): not here")
+    fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW | os.O_CLOEXEC)
+    st = os.fstat(fd)
+    if (st.st_dev, st.st_ino) != dir_id:
+        os.close(fd)
+        raise can.CanInitializationError(f"localbus directory {path}: changed while it was opened")
+    return fd
+
+
+def _timestamp_grain_ns(mtime_ns: int) -> int:
+    """How coarse a directory's timestamps may be, from one of them: whole seconds (ext3, ext4
+    with 128-byte inodes, HFS+, some NFS servers) or FAT's two; else the kernel's coarse clock
+    (a few ms, covered by _SETTLE_NS). A change within the same grain leaves the mtime as it
+    was, so the listing is read again for that long after each change seen."""
+    if mtime_ns % 2_000_000_000 == 0:
+        return 2_000_000_000
+    return 1_000_000_000 if mtime_ns % 1_000_000_000 == 0 else 0
+
+
 class LocalBus(can.BusABC):
     """One node on a local datagram bus. See the module docstring."""
 
@@ -170,12 +205,14 @@ class LocalBus(can.BusABC):
                  send_timeout: float = 5.0, **kwargs) -> None:
         self._dir = bus_directory(str(channel))
         self._dir_id = open_private_directory(self._dir, str(channel))
+        self._dir_fd = _open_directory(self._dir, self._dir_id)
         self._path = self._dir / f"{os.getpid()}-{id(self):x}.sock"
         self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
-        self._sock.bind(str(self._path))
-        os.chmod(self._path, 0o600)  # only this user may send to it (the directory is 0700)
+        self._sock.bind(self._in_dir(self._path.name))
+        os.chmod(self._path.name, 0o600, dir_fd=self._dir_fd)  # only this user may send to it (dir 0700)
+        self._own_out = None  # receive_own_messages: a socket connected to this bus's own
         self._lossy = send_timeout <= 0
         self._send_timeout = send_timeout
         # non-blocking always: a socket timeout would make CPython poll() before every sendto and
@@ -185,11 +222,15 @@ class LocalBus(can.BusABC):
         self.rx_malformed = 0  # datagrams dropped by parse_datagram
         self._rlist = (self._sock,)
         self._own = receive_own_messages
+        if receive_own_messages:
+            self._own_out = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+            self._own_out.connect(self._in_dir(self._path.name))
         self._channel_name = str(channel)
         self._peers: list[str] = []  # socket paths of the other nodes, as listed
         self._out: dict[str, socket.socket] = {}  # each peer's own socket, connected to its path
         self._targets: tuple[tuple[str, socket.socket], ...] = ()  # (path, socket) per peer
         self._dir_mtime = -1
+        self._settle_until_ns = 0  # monotonic ns: the listing is read at every check until then
         self._next_check_ns = 0  # monotonic ns: the directory is checked again at the first send after it
         self.channel_info = f"localbus {self._dir}"
         super().__init__(channel=channel, **kwargs)
@@ -214,18 +255,23 @@ class LocalBus(can.BusABC):
                 f"localbus directory {self._dir}: no longer the directory the bus opened "
                 "(moved or re-pointed): frames are not sent there")
         mtime = st.st_mtime_ns
-        if mtime == self._dir_mtime and time.time_ns() - mtime > _SETTLE_NS:
+        if mtime != self._dir_mtime:  # listed again for the clock's grain and _SETTLE_NS after
+            self._dir_mtime = mtime
+            self._settle_until_ns = now + _SETTLE_NS + _timestamp_grain_ns(mtime)
+        elif now > self._settle_until_ns:
             return
-        self._dir_mtime = mtime
         own = self._path.name
-        listed = [str(self._dir / n) for n in os.listdir(self._dir) if n.endswith(".sock") and n != own]
+        # the names and the sockets through the directory the bus opened (its fd), never the path:
+        # a path re-pointed after the check above lists and connects nothing of another directory
+        names = [n for n in os.listdir(self._dir_fd) if n.endswith(".sock") and n != own]
+        listed = [str(self._dir / n) for n in names]
         out = self._out
-        for path in listed:
+        for name, path in zip(names, listed):
             if path not in out:
                 sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
                 sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
                 try:
-                    sock.connect(path)
+                    sock.connect(self._in_dir(name))
                 except (FileNotFoundError, ConnectionRefusedError):
                     sock.close()
                     self._forget(path)  # a socket file its process left behind (killed)
@@ -246,9 +292,14 @@ class LocalBus(can.BusABC):
             self._peers.remove(path)
             self._targets = tuple((p, self._out[p]) for p in self._peers)
         try:
-            os.unlink(path)
+            os.unlink(os.path.basename(path), dir_fd=self._dir_fd)
         except OSError:
             pass
+
+    def _in_dir(self, name: str) -> str:
+        """The address of socket file ``name`` in the directory the bus opened, through its fd
+        (``/proc/self/fd/FD/NAME``: resolves to that directory whatever its path leads to now)."""
+        return f"{_FD_DIR}/{self._dir_fd}/{name}"
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
         flags = ((_FLAG_EXT if msg.is_extended_id else 0) | (_FLAG_RTR if msg.is_remote_frame else 0)
@@ -269,8 +320,8 @@ class LocalBus(can.BusABC):
                 gone = peer  # the peer process has ended: forget it
         if gone is not None:
             self._forget(gone)
-        if self._own:
-            self._sock.sendto(datagram, str(self._path))
+        if self._own_out is not None:
+            self._own_out.send(datagram)
 
     def recv(self, timeout: float | None = None) -> can.Message | None:
         """:meth:`can.BusABC.recv` (the same timeout and filters) without its debug-log call per
@@ -335,11 +386,14 @@ class LocalBus(can.BusABC):
             sock.close()
         self._out.clear()
         self._targets = ()
+        if self._own_out is not None:
+            self._own_out.close()
         try:
             self._sock.close()
         finally:
             try:
-                os.unlink(self._path)
+                os.unlink(self._path.name, dir_fd=self._dir_fd)
             except OSError:
                 pass
+            os.close(self._dir_fd)
             super().shutdown()

@@ -40,3 +40,34 @@ def test_a_written_value_reads_back_exactly(tmp_path):
     j.close()
     (start, _), = read(path)
     assert start["X"] == 0.1 + 0.2 and type(start["N"]) is int
+
+
+def test_a_failed_write_is_counted_and_the_next_line_starts_whole(tmp_path, monkeypatch):
+    """A full disk (here: one write that fails, then one cut short) is counted, never raised,
+    and the lines after it read back whole (fsw_stats.json ``param_journal_errors``; hil replay
+    says so with its verdict)."""
+    import os
+
+    path = tmp_path / "j.jsonl"
+    j = ParamJournal(str(path))
+    j.start({"A": 1.0})
+    real_write = os.write
+    outcomes = iter(["fail", "cut"])
+
+    def flaky(fd, data):
+        how = next(outcomes, "ok")
+        if how == "fail":
+            raise OSError(28, "No space left on device")
+        return real_write(fd, data[:5] if how == "cut" else data)
+
+    monkeypatch.setattr(os, "write", flaky)
+    j.change(3, {"A": 2.0})   # lost
+    j.change(4, {"A": 3.0})   # cut after 5 bytes
+    j.change(5, {"A": 4.0})   # whole, on a line of its own
+    monkeypatch.setattr(os, "write", real_write)
+    j.close()
+    assert (j.errors, j.last_error) == (2, "5 of 35 bytes written")
+    lines = [ln for ln in path.read_text().split("\n") if ln]
+    assert lines[1] == '{"ti' and lines[2] == '{"tick": 5, "values": {"A": 4.0}}'
+    with pytest.raises(ValueError, match=":3: not a JSON line"):  # a change lost mid-process: said
+        read(path)
