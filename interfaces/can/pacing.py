@@ -118,7 +118,10 @@ def leave_realtime() -> int:
     """Collection back on (after the loop); returns what a collection then found unreachable:
     the objects the loop left in reference cycles, which nothing freed while collection was off
     (a loop that makes cycles per tick would grow without bound: the nodes report this count,
-    ``gc_cycle_garbage``, and a test holds it independent of the run's length)."""
+    ``gc_cycle_garbage``, and a test holds it independent of the run's length). The start-up's
+    objects are unfrozen first: a process that goes on (a test, a tool that runs a node) sees
+    every object again (``gc.get_referrers`` does not search frozen ones)."""
+    gc.unfreeze()
     found = gc.collect()
     gc.enable()
     return found
