@@ -22,38 +22,24 @@ died in, and the plant's stats naming the exception.
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.tools.patched_tree import PLANT_ANCHOR, PLANT_FILE, hil, patched
+
 CRASH_STEP = 200   #: [C] chosen: mid-run of a 0.4 s run (400 ticks of 1 ms)
-HOOK = "        prm = self.prm\n        if prm.thruster_dead_ticks:\n"
 
 
 @pytest.fixture(scope="module")
 def crashed(tmp_path_factory):
     """The run directory of a 0.4 s run whose plant's model raises in its CRASH_STEP-th step."""
     tmp = tmp_path_factory.mktemp("plant_crash")
-    build = tmp / "build"
-    shutil.copytree(ROOT / "plant_sim", build / "plant_sim", ignore=shutil.ignore_patterns("__pycache__"))
-    model = build / "plant_sim" / "rv_roll" / "model.py"
-    text = model.read_text()
-    assert HOOK in text, "setup: the rv_roll plant model's step changed; update HOOK"
-    model.write_text(text.replace(HOOK, "        self._n_steps = getattr(self, '_n_steps', 0) + 1\n"
-                                        f"        if self._n_steps == {CRASH_STEP}:\n"
-                                        "            raise ZeroDivisionError('plant bug')\n" + HOOK, 1))
+    build = patched(tmp, PLANT_FILE, PLANT_ANCHOR, "        self._n_steps = getattr(self, '_n_steps', 0) + 1\n"
+                                                   f"        if self._n_steps == {CRASH_STEP}:\n"
+                                                   "            raise ZeroDivisionError('plant bug')\n")
     run = tmp / "run"
-    # python -m puts the working directory first on sys.path: the plant package comes from the copy
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + (os.pathsep + os.environ["PYTHONPATH"]
-                                                    if os.environ.get("PYTHONPATH") else "")}
-    proc = subprocess.run([sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--duration", "0.4",
-                           "--mavlink", "none", "--no-plots", "--out", str(run)], cwd=build, env=env,
-                          capture_output=True, text=True, timeout=120)
+    proc = hil(build, "run", "rv_roll_const_q", "--duration", "0.4", "--mavlink", "none", "--no-plots",
+               "--out", str(run))
     summary = json.loads((run / "summary.json").read_text())
     assert "plant bug" in (summary.get("failure") or ""), (proc.stdout[-600:], proc.stderr[-600:])
     return run

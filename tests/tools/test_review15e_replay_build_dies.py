@@ -17,30 +17,15 @@ neither the tick (here 200 of 400) nor the simulated time, which every DIFFERENT
 
 from __future__ import annotations
 
-import shutil
-import subprocess
-import sys
-from pathlib import Path
+from tests.tools.patched_tree import ROOT, law_raises_at, replay
 
-ROOT = Path(__file__).resolve().parents[2]
 FIXTURE = ROOT / "tests" / "data" / "replay" / "rv_roll"   # 0.4 s of rv_roll_const_q: ticks 0-399
 CRASH_TICK = 257   #: [C] chosen: mid-run, a number that appears nowhere else in the result line
-HOOK = "        self.tick = tick\n        healthy = self.rate_in.update(tick) and self.rate_valid\n"
 
 
 def test_a_build_that_dies_in_the_replay_is_told_the_tick(tmp_path):
-    build = tmp_path / "build"
-    shutil.copytree(ROOT / "fsw", build / "fsw", ignore=shutil.ignore_patterns("__pycache__"))
-    app = build / "fsw" / "apps" / "rv_roll" / "app.py"
-    text = app.read_text()
-    assert HOOK in text, "setup: rv_roll's control task changed; update HOOK"
-    # the exception's own message names no tick, as a real bug's does not
-    app.write_text(text.replace(HOOK, HOOK.replace(
-        "        healthy", f"        if tick == {CRASH_TICK}:\n"
-                          "            raise ZeroDivisionError('division by zero')\n"
-                          "        healthy", 1), 1))
-    proc = subprocess.run([sys.executable, "-m", "tools.cli", "replay", str(FIXTURE), "--build", str(build)],
-                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    build = law_raises_at(tmp_path, CRASH_TICK, "division by zero")   # a real bug's message names no tick
+    proc = replay(FIXTURE, "--build", build)
     said = proc.stdout + proc.stderr
     assert proc.returncode == 1 and "Traceback" not in said, (proc.returncode, said[-800:])
     assert f"tick {CRASH_TICK}" in said, f"the result does not name the tick the build died in: {said.strip()!r}"

@@ -24,52 +24,30 @@ DIFFERENT there (exit 1, tick 0 named), and the build that died in it is not tol
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.tools.patched_tree import hil, law_raises_at, replay, verdict
+
 CRASH_TICK = 0   #: the first tick the fsw runs (fsw/node.py: ticks count from 0)
-HOOK = "        self.tick = tick\n        healthy = self.rate_in.update(tick) and self.rate_valid\n"
 
 
 @pytest.fixture(scope="module")
 def crashed(tmp_path_factory):
     """(run directory, build directory): a 0.4 s run flown with an fsw whose law raises at tick 0."""
     tmp = tmp_path_factory.mktemp("crash0")
-    build = tmp / "build"
-    shutil.copytree(ROOT / "fsw", build / "fsw", ignore=shutil.ignore_patterns("__pycache__"))
-    app = build / "fsw" / "apps" / "rv_roll" / "app.py"
-    text = app.read_text()
-    assert HOOK in text, "setup: rv_roll's control task changed; update HOOK"
-    app.write_text(text.replace(HOOK, HOOK.replace(
-        "        healthy", f"        if tick == {CRASH_TICK}:\n"
-                          f"            raise ZeroDivisionError('law bug at tick {CRASH_TICK}')\n"
-                          f"        healthy", 1), 1))
+    build = law_raises_at(tmp, CRASH_TICK, f"law bug at tick {CRASH_TICK}")
     run = tmp / "run"
-    # python -m puts the working directory first on sys.path: the fsw package comes from the copy
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + (os.pathsep + os.environ["PYTHONPATH"]
-                                                    if os.environ.get("PYTHONPATH") else "")}
-    proc = subprocess.run([sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--duration", "0.4",
-                           "--mavlink", "none", "--no-plots", "--out", str(run)], cwd=build, env=env,
-                          capture_output=True, text=True, timeout=120)
+    proc = hil(build, "run", "rv_roll_const_q", "--duration", "0.4", "--mavlink", "none", "--no-plots",
+               "--out", str(run))
     summary = json.loads((run / "summary.json").read_text())
     assert "law bug at tick 0" in (summary.get("failure") or ""), (proc.stdout[-600:], proc.stderr[-600:])
     return run, build
 
 
-def _replay(*args):
-    return subprocess.run([sys.executable, "-m", "tools.cli", "replay", *map(str, args)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=120)
-
-
 def test_a_run_whose_fsw_died_in_tick_0_is_replayed_not_refused(crashed):
     run, _ = crashed
-    fixed = _replay(run)   # this tree answers tick 0: the recording has no answer there
+    fixed = replay(run)   # this tree answers tick 0: the recording has no answer there
     assert "Traceback" not in fixed.stdout + fixed.stderr, fixed.stderr[-600:]
     assert fixed.returncode == 1 and "DIFFERENT" in fixed.stdout and "tick 0" in fixed.stdout, (
         fixed.returncode, fixed.stdout + fixed.stderr)
@@ -77,7 +55,7 @@ def test_a_run_whose_fsw_died_in_tick_0_is_replayed_not_refused(crashed):
 
 def test_the_build_that_died_in_tick_0_gets_another_verdict(crashed):
     run, build = crashed
-    fixed, buggy = _replay(run), _replay(run, "--build", build)
-    assert (fixed.returncode, fixed.stdout) != (buggy.returncode, buggy.stdout.replace(f", build {build}", "")), (
+    fixed, buggy = replay(run), replay(run, "--build", build)
+    assert verdict(fixed, build) != verdict(buggy, build), (
         f"the build that answers tick 0 and the one that died there get the same verdict: "
         f"{fixed.returncode} {(fixed.stdout + fixed.stderr).strip()!r}")

@@ -24,58 +24,37 @@ get different verdicts, and the one that answers tick 200 is told so (tick 200 n
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+from tests.tools.patched_tree import LAW_ANCHOR, LAW_FILE, hil, patched, replay, verdict
+
 HANG_TICK = 200   #: [C] chosen: mid-run of a 0.4 s run (400 ticks of 1 ms)
 TIMEOUT_S = "1"   #: [C] chosen: the liveness watchdog of run and replay, short to keep the test quick
-HOOK = "        self.tick = tick\n        healthy = self.rate_in.update(tick) and self.rate_valid\n"
 
 
 @pytest.fixture(scope="module")
 def hung(tmp_path_factory):
     """(run directory, build directory): a run flown with an fsw whose law hangs at HANG_TICK."""
     tmp = tmp_path_factory.mktemp("hang")
-    build = tmp / "build"
-    shutil.copytree(ROOT / "fsw", build / "fsw", ignore=shutil.ignore_patterns("__pycache__"))
-    app = build / "fsw" / "apps" / "rv_roll" / "app.py"
-    text = app.read_text()
-    assert HOOK in text, "setup: rv_roll's control task changed; update HOOK"
-    app.write_text(text.replace(HOOK, HOOK.replace(
-        "        healthy", f"        if tick == {HANG_TICK}:\n"
-                          "            while True:\n"
-                          "                pass\n"
-                          "        healthy", 1), 1))
+    build = patched(tmp, LAW_FILE, LAW_ANCHOR, f"        if tick == {HANG_TICK}:\n"
+                                               "            while True:\n"
+                                               "                pass\n")
     run = tmp / "run"
-    # python -m puts the working directory first on sys.path: the fsw package comes from the copy
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + (os.pathsep + os.environ["PYTHONPATH"]
-                                                    if os.environ.get("PYTHONPATH") else "")}
-    proc = subprocess.run([sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--duration", "0.4",
-                           "--mavlink", "none", "--no-plots", "--timeout", TIMEOUT_S, "--out", str(run)],
-                          cwd=build, env=env, capture_output=True, text=True, timeout=120)
+    proc = hil(build, "run", "rv_roll_const_q", "--duration", "0.4", "--mavlink", "none", "--no-plots",
+               "--timeout", TIMEOUT_S, "--out", str(run))
     summary = json.loads((run / "summary.json").read_text())
     assert f"did not acknowledge tick {HANG_TICK}" in (summary.get("failure") or ""), (
         proc.stdout[-600:], proc.stderr[-600:])
     return run, build
 
 
-def _replay(*args):
-    return subprocess.run([sys.executable, "-m", "tools.cli", "replay", *map(str, args), "--timeout", TIMEOUT_S],
-                          cwd=ROOT, capture_output=True, text=True, timeout=120)
-
-
 def test_replay_gives_the_tick_the_fsw_hung_in_and_tells_the_builds_apart(hung):
     run, build = hung
-    fixed = _replay(run)                     # this tree: answers tick 200
-    buggy = _replay(run, "--build", build)   # the build that flew the run: hangs at tick 200
+    fixed = replay(run, "--timeout", TIMEOUT_S)                     # this tree: answers tick 200
+    buggy = replay(run, "--build", build, "--timeout", TIMEOUT_S)   # the build that flew the run: hangs there
     assert "Traceback" not in fixed.stdout + fixed.stderr, fixed.stderr[-600:]
-    assert (fixed.returncode, fixed.stdout) != (buggy.returncode, buggy.stdout.replace(f", build {build}", "")), (
+    assert verdict(fixed, build) != verdict(buggy, build), (
         "a build that answers the tick the fsw hung in and the build that hung there get the same "
         f"verdict: {fixed.returncode} {fixed.stdout.strip()!r}")
     assert f"tick {HANG_TICK}" in fixed.stdout, fixed.stdout

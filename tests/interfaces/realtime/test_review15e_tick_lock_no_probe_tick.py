@@ -30,35 +30,20 @@ of the plant's ticks: the 50 ms stall and a loaded machine's misses cost far few
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[3]
+from tests.tools.patched_tree import PLANT_ANCHOR, PLANT_FILE, hil, patched
+
 STALL_S = 0.05   #: [C] chosen: the plant's first step, 2.5x the fsw's 20 ms probe window
-HOOK = "        prm = self.prm\n        if prm.thruster_dead_ticks:\n"
 
 
 def test_the_fsw_cycles_after_a_plant_stall_in_its_probe_window(tmp_path):
-    build = tmp_path / "build"
-    shutil.copytree(ROOT / "plant_sim", build / "plant_sim", ignore=shutil.ignore_patterns("__pycache__"))
-    model = build / "plant_sim" / "rv_roll" / "model.py"
-    text = model.read_text()
-    assert HOOK in text, "setup: the rv_roll plant model's step changed; update HOOK"
-    model.write_text(text.replace(HOOK, "        if not getattr(self, '_stalled', False):\n"
-                                        "            self._stalled = True\n"
-                                        "            import time as _time\n"
-                                        f"            _time.sleep({STALL_S})\n" + HOOK, 1))
+    build = patched(tmp_path, PLANT_FILE, PLANT_ANCHOR, "        if not getattr(self, '_stalled', False):\n"
+                                                        "            self._stalled = True\n"
+                                                        "            import time as _time\n"
+                                                        f"            _time.sleep({STALL_S})\n")
     run = tmp_path / "run"
-    # python -m puts the working directory first on sys.path: the plant package comes from the copy
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + (os.pathsep + os.environ["PYTHONPATH"]
-                                                    if os.environ.get("PYTHONPATH") else "")}
-    proc = subprocess.run([sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--mode", "realtime",
-                           "--rt-priority", "0", "--duration", "0.5", "--timeout", "1", "--mavlink", "none",
-                           "--no-plots", "--out", str(run)], cwd=build, env=env, capture_output=True, text=True,
-                          timeout=120)
+    proc = hil(build, "run", "rv_roll_const_q", "--mode", "realtime", "--rt-priority", "0", "--duration", "0.5",
+               "--timeout", "1", "--mavlink", "none", "--no-plots", "--out", str(run))
     plant = json.loads((run / "plant_stats.json").read_text())
     fsw = json.loads((run / "fsw_stats.json").read_text())
     assert plant["ticks"] >= 400, (plant["ticks"], proc.stdout[-600:])   # the plant flew its run
