@@ -253,10 +253,19 @@ class FswNode:
 
     def _tick_arrivals(self, n: int, limit_s: float) -> None:
         """Handle the frames of the next ``n`` TICKs, or of those within ``limit_s`` (as in the
-        loop: :attr:`tick_grid_s` from their arrivals; no cycle is run)."""
+        loop: :attr:`tick_grid_s` from their arrivals; no cycle is run), and at least of one:
+        with none within ``limit_s`` (the plant's first steps stalled) until one comes, for at
+        most ``tick_timeout_s`` (then :class:`PeerLost`, the liveness watchdog's)."""
         seen = 0
-        until = time.perf_counter() + limit_s
-        while seen < n and (left := until - time.perf_counter()) > 0:
+        start = time.perf_counter()
+        until, give_up = start + limit_s, start + self.tick_timeout_s
+        while seen < n:
+            left = (until if seen else give_up) - time.perf_counter()
+            if left <= 0:
+                if not seen:
+                    raise PeerLost(f"no new TICK from the plant within {self.tick_timeout_s:g} s "
+                                   f"after tick {self.last_tick}")
+                break
             msg = self.bus.recv(left)
             if msg is None:
                 continue

@@ -36,13 +36,17 @@ def wait_for(bus, target: float, handle, trace=None) -> int:
     meanwhile to ``handle`` as it arrives: receive with a timeout that ends :data:`SPIN_S`
     before the deadline, then poll the bus without blocking until it (at least one poll, also
     when late). Returns the frames handled. ``trace``: a
-    :class:`interfaces.can.cycle_trace.CycleTrace` or None.
+    :class:`interfaces.can.cycle_trace.CycleTrace` or None. A deadline that is not a finite
+    number (NaN, inf: a clock grid never found) raises ValueError: the wait would never end
+    (``left <= 0.0`` is never true for NaN), a core spinning for the rest of the run.
 
     Sleeping off the bus (``time.sleep``, the frames left queued until the spin, so that the
     peer's frames wake nobody) was tried: on the loaded machine (load 12-24) the two could not
     be told apart (medians of 43-1,512 us against 7-1,220 us at normal priority, the same
     within the noise at SCHED_FIFO, 5-10 s runs side by side), so the wait measured on the
     quiet machine was kept."""
+    if not math.isfinite(target):
+        raise ValueError(f"wait_for: deadline {target} is not a finite time")
     clock = time.perf_counter
     n = 0
     while True:

@@ -11,6 +11,8 @@ later on-time TICK moves it (and the fsw's cycles) earlier. Logic only: a fake c
 
 from __future__ import annotations
 
+import pytest
+
 import fsw.node
 from fsw.apps.rv_roll import app as rv
 from fsw.node import FswNode
@@ -75,3 +77,49 @@ def test_frames_other_than_a_new_tick_leave_the_grid(monkeypatch):
     arrive(0, 300)
     arrive(0, 10)  # a repeat of tick 0 (the plant's STOP repeats): not a new TICK, not timed
     assert abs(node.tick_grid_s - (GRID_S + 300e-6)) < 1e-9
+
+
+class _LateTickBus(_NullBus):
+    """A bus on the fake clock whose only frame is a TICK that arrives at ``at`` s (never: None)."""
+
+    def __init__(self, clock, at, frame):
+        self.clock, self.at, self.frame = clock, at, frame
+
+    def recv(self, timeout=None):
+        if self.at is not None and self.clock.now + timeout >= self.at:
+            self.clock.now, self.at = max(self.clock.now, self.at), None
+            return self.frame
+        self.clock.now += timeout
+        return None
+
+
+def _probed(monkeypatch, tick_at):
+    clock = _Clock()
+    clock.now = GRID_S
+    monkeypatch.setattr(fsw.node, "time", clock)
+    codec = PrecompiledCodec(dbc_path(rv.APP), rx_names=rv.RX_NAMES)
+    frame = E2ECodec(dbc_path("rv_roll")).encode("TICK", {"TICK": 3, "FLAGS": 0, "BASE_US": 1000}, 3 * P)
+    node = FswNode(rv.build(rv.new_param_table(), None, codec), codec,
+                   _LateTickBus(clock, tick_at, frame), tick_timeout_s=1.0)
+    node.last_tick = 2   # the announce loop's TICK (untimed)
+    return node, clock
+
+
+def test_a_probe_window_without_a_new_tick_waits_for_one(monkeypatch):
+    # review 15e: no TICK in the 20 ms probe window (a 50 ms plant stall) left the grid inf and
+    # the loop's phase NaN; now the probe goes on until a TICK comes (here 50 ms in)
+    node, clock = _probed(monkeypatch, GRID_S + 0.05)
+    node._tick_arrivals(fsw.node.PHASE_PROBE_TICKS, fsw.node.PHASE_PROBE_TICKS * 2 * P)
+    assert node.last_tick == 3
+    assert node.tick_grid_s == GRID_S + 0.05 - 3 * P   # its arrival less its tick's periods
+
+
+def test_a_plant_silent_through_the_probe_ends_the_fsw_at_its_watchdog(monkeypatch):
+    node, clock = _probed(monkeypatch, None)
+    try:
+        node._tick_arrivals(fsw.node.PHASE_PROBE_TICKS, fsw.node.PHASE_PROBE_TICKS * 2 * P)
+    except fsw.node.PeerLost as exc:
+        assert "1 s" in str(exc)
+    else:
+        raise AssertionError("the probe returned with no TICK seen")
+    assert clock.now == pytest.approx(GRID_S + 1.0)   # the watchdog's 1 s, not the 20 ms window, nor for ever

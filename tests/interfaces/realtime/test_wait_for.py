@@ -72,3 +72,13 @@ def test_the_wait_does_not_grow_the_heap():
     bus = EmptyBus()
     assert_no_allocation(lambda: pacing.wait_for(bus, 0.0, None), n=2000, warmup=200)
     assert_no_allocation(lambda: pacing.wait_for(bus, time.perf_counter() + 50e-6, None), n=200, warmup=20)
+
+
+@pytest.mark.parametrize("target", [float("nan"), float("inf")])
+def test_a_deadline_that_is_no_finite_time_is_refused_not_waited_for(target):
+    # review 15e: a NaN deadline (inf - inf, a tick grid never found) made ``left <= 0.0`` never
+    # true: the wait polled the bus for ever (a core at SCHED_FIFO spinning for the rest of the run)
+    bus = RecordingBus(_frames(1))
+    with pytest.raises(ValueError, match="not a finite time"):
+        pacing.wait_for(bus, target, None)
+    assert bus.timeouts == []   # refused before the first receive
