@@ -3,7 +3,8 @@
 Owns simulated time: runs the model for ``run.duration_s`` against whatever flight software
 (this project's, or a board) answers on the bus, and writes the truth log. Exit status: 0 when
 the run completed, 2 for bad arguments or settings, 3 when the flight software stops answering,
-143 on SIGTERM. However it ends once running (SIGTERM included) it writes ``--stats``; the truth
+143 on SIGTERM, 1 (a traceback) when the model raises. However it ends once running (SIGTERM or
+an exception included) it writes ``--stats`` (``error``: why it ended, None for a clean end); the truth
 log and the CAN log are flushed every 100 ms of simulated time, so a killed run keeps its data
 up to then.
 """
@@ -111,6 +112,9 @@ def main(argv: list[str] | None = None) -> int:
             status, error = 3, str(exc)
         except Terminated as exc:
             status, error = int(exc.code), f"terminated by {signal.Signals(int(exc.code) - 128).name}"
+        except Exception as exc:  # a bug of the model or the node: named in the stats, then raised (traceback, status 1)
+            error = f"{type(exc).__name__}: {exc}"
+            raise
         finally:
             stopping()
             wall = time.monotonic() - t0

@@ -419,7 +419,7 @@ def _run_two_processes(sc, spec_text, args, out: Path) -> str | None:
                 p_rc, f_rc = plant.poll(), fsw.poll()
                 if p_rc is not None:
                     if p_rc != 0:
-                        failure = _died("plant", p_rc, out / "plant.stderr", progress.tick)
+                        failure = _died("plant", p_rc, out / "plant.stderr", _plant_last_tick(out, progress.tick))
                     else:
                         try:
                             f_rc = fsw.wait(args.timeout + 2)
@@ -470,11 +470,22 @@ def _waited_out(proc: subprocess.Popen, timeout: float) -> bool:
 def _fsw_last_tick(out: Path, plant_tick: int) -> int:
     """The last tick the dead fsw received (its ``fsw_stats.json``, written as it died), else
     ``plant_tick`` (the plant's last progress line: every 1000 ticks)."""
+    return _stats_tick(out / "fsw_stats.json", "last_tick", plant_tick)
+
+
+def _plant_last_tick(out: Path, plant_tick: int) -> int:
+    """The tick the dead plant was in (its ``plant_stats.json``, written as it died: ``ticks``
+    done, the number of the next), else ``plant_tick`` (its last progress line)."""
+    return _stats_tick(out / "plant_stats.json", "ticks", plant_tick)
+
+
+def _stats_tick(path: Path, key: str, fallback: int) -> int:
+    """The tick ``key`` of the stats file ``path``, else ``fallback`` (no such file, or no tick)."""
     try:
-        tick = json.loads((out / "fsw_stats.json").read_text()).get("last_tick")
-    except (OSError, ValueError):
-        return plant_tick
-    return tick if isinstance(tick, int) and tick >= 0 else plant_tick
+        tick = json.loads(path.read_text()).get(key)
+    except (OSError, ValueError, AttributeError):
+        return fallback
+    return tick if isinstance(tick, int) and tick >= 0 else fallback
 
 
 def _died(who: str, rc: int, stderr_path: Path, tick: int) -> str:
