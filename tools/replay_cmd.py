@@ -26,9 +26,15 @@ The frames are read and compared with this tree's DBC.
 A recording without its STOP tick (a run ended by SIGTERM or Ctrl-C, or whose fsw died) is
 replayed as far as it goes, and the result says where it ends; the journal holds a dead fsw's
 changes too. Of a run whose fsw died (the summary's failure: "flight software exited ..." or
-"... was killed ...") the tick it died in is replayed as well: the plant's frames of it are in the
-recording, the fsw's answer is not; a build that answers it is DIFFERENT there (the recording has
-no answer), a build that dies there too (exits or falls silent) is identical. A run with neither journal nor ``fsw_stats.json`` is flown with the parameters
+"... was killed ...", its first tick, tick 0, too) or hung (the plant's "flight software did not
+acknowledge tick N") the tick it died or hung in is replayed as well (after the restart, when a
+restarted fsw died in its first tick): the plant's frames of it are in the recording, the fsw's
+answer is not; a build that answers it is DIFFERENT there (the recording has no answer), a build
+that dies there too (exits, or falls silent for ``--timeout``) is identical. An fsw stopped from
+outside is no death of its law: one terminated by a signal (its ``fsw_stats.json`` error
+"terminated by SIGTERM") or killed by SIGKILL (which leaves no stats: the OOM killer, an operator,
+a supervisor; the recording cannot tell which, and the result says so) is replayed as a recording
+cut there, the tick it was stopped in not compared. A run with neither journal nor ``fsw_stats.json`` is flown with the parameters
 the summary's settings give (an in-flight change of such a run is not known). Exit status: 0 identical, 1 different (or the fsw failed),
 2 usage error.
 """
@@ -57,6 +63,9 @@ READY_TICK = 0xFFFFFFFF
 RECV_SLICE_S = 0.05  #: [C] chosen: how often a wait for the fsw's frames checks that it still runs
 #: the summary's failure of a run whose fsw died (tools/run_cmd.py ``_died``)
 FSW_DIED = re.compile(r"flight software (exited with status|was killed by signal) ")
+#: the plant's failure when the fsw stopped answering (plant_sim/node.py, its ACK watchdog)
+FSW_HUNG = re.compile(r"flight software did not acknowledge tick (\d+) ")
+SIGKILL_DIED = "flight software was killed by signal 9 "   #: tools/run_cmd.py ``_died`` of a SIGKILL
 ROOT = Path(__file__).resolve().parents[1]  #: this source tree (the default build, the git repository)
 
 
@@ -82,9 +91,10 @@ class Recording:
     ticks: list
     codec: object
     note: str = ""          #: what the recording lacks, said with the result
-    #: the tick the recorded fsw died in (a run whose fsw died: its plant frames, its answer's
-    #: frames sent before the death, no ACK), or None
+    #: the tick the recorded fsw died or hung in (a run whose fsw died: its plant frames, its
+    #: answer's frames sent before the death, no ACK), or None
     died_in: TickRecord | None = None
+    died_how: str = "died"  #: "died" or "hung": how the recorded fsw ended in ``died_in``
 
 
 def register(sub) -> None:
@@ -143,10 +153,38 @@ def _load(run_dir: Path) -> Recording:
             if msg.arbitration_id == ack_id:
                 ticks.append(current)
                 current = TickRecord(-1)
-    if not ticks:
+    how, stopped = _fsw_end(run_dir, summary, current.tick)
+    if stopped:
+        note = "; ".join(n for n in (note, stopped) if n)
+    died = current if how else None
+    if not ticks and died is None:
         raise UsageError(f"{log} holds no complete tick")
-    died = current if current.tick >= 0 and FSW_DIED.match(summary.get("failure") or "") else None
-    return Recording(app, processes, coeffs if coeffs.is_file() else None, ticks, codec, note, died)
+    return Recording(app, processes, coeffs if coeffs.is_file() else None, ticks, codec, note, died, how or "died")
+
+
+def _fsw_end(run_dir: Path, summary: dict, tick: int) -> tuple[str | None, str]:
+    """How the recorded fsw ended in ``tick``, the last one the recording has the plant's frames
+    of (-1: none): ("died" or "hung", "") when its law did (that tick is replayed), else (None,
+    what the result says of an fsw stopped from outside, or "")."""
+    failure = summary.get("failure") or ""
+    hung = FSW_HUNG.search(failure)
+    if hung and tick >= 0 and int(hung[1]) == tick:
+        return "hung", ""
+    if not FSW_DIED.match(failure):
+        return None, ""
+    stats = run_dir / "fsw_stats.json"
+    try:
+        error = (json.loads(stats.read_text()).get("error") or "") if stats.is_file() else ""
+    except (OSError, ValueError, AttributeError):
+        error = ""
+    if error.startswith("terminated by "):
+        return None, (f"the recorded fsw was stopped from outside ({error}), no death of its law: "
+                      f"replayed as a recording cut there")
+    if failure.startswith(SIGKILL_DIED):
+        return None, ("the recorded fsw was killed by SIGKILL (from outside: the OOM killer, an operator "
+                      "or a supervisor; no stats, the recording cannot say which), not judged a death of "
+                      "its law: replayed as a recording cut there")
+    return ("died", "") if tick >= 0 else (None, "")
 
 
 def _params(run_dir: Path, summary: dict, scenario):
@@ -289,7 +327,7 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
     import can
 
     ticks, codec = rec.ticks, rec.codec
-    stopped = _ends_with_stop(codec, ticks[-1])
+    stopped = bool(ticks) and _ends_with_stop(codec, ticks[-1])
     channel = f"replay-{os.getpid()}-{int(time.time() * 1000) % 10**8}"
     env = {**os.environ, **parent_env()}
     if build is not None:  # python -m puts the working directory first on sys.path: the build's
@@ -311,43 +349,39 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
 
     bus = can.Bus(interface="localbus", channel=channel)
     fsw = start(0)
-    first, n_diff, n_frames, restarts = None, 0, 0, 0
+    first, n_diff, n_frames, restarts, end = None, 0, 0, 0, ""
+    died = rec.died_in
+    where = " at its start-up"   # what the replay was doing, named when the fsw fails it
     try:
         _wait_ready(bus, codec, args.timeout, fsw)
-        for tick in ticks:
+        for tick in ticks + ([died] if died is not None else []):
             if tick.restart:  # fault.fsw_restart_s: the run killed its fsw and started a new one
+                where = f" at the fsw restart before tick {tick.tick} ({tick.tick * 1e-3:.3f} s)"
                 fsw.kill()
                 fsw.communicate()
                 fsw = start(restarts + 1)
                 _wait_ready(bus, codec, args.timeout, fsw)
                 restarts += 1
+            where = f" at tick {tick.tick} ({tick.tick * 1e-3:.3f} s)"
             _feed(bus, tick)
-            got = _answer(bus, codec, tick.tick, args.timeout, fsw)
             n_frames += len(tick.fsw)
-            diffs = _compared(codec, tick.fsw, got)
-            if len(got) != len(tick.fsw):
-                diffs.append(f"{len(tick.fsw)} fsw frames recorded, {len(got)} replayed")
+            if tick is died:
+                got, end = _last_answer(bus, codec, died.tick, args.timeout, fsw)
+                diffs = _compared(codec, died.fsw, got) + _died_in_differences(codec, rec, got)
+            else:
+                got = _answer(bus, codec, tick.tick, args.timeout, fsw)
+                diffs = _compared(codec, tick.fsw, got)
+                if len(got) != len(tick.fsw):
+                    diffs.append(f"{len(tick.fsw)} fsw frames recorded, {len(got)} replayed")
             n_diff += bool(diffs)
             first = first or ((tick.tick, diffs) if diffs else None)
-        if rec.died_in is not None:
-            died = rec.died_in
-            _feed(bus, died)
-            got, end = _last_answer(bus, codec, died.tick, args.timeout, fsw)
-            n_frames += len(died.fsw)
-            diffs = _compared(codec, died.fsw, got)
-            if any(m.arbitration_id == codec.frame_id("FSW_ACK") for m in got):
-                diffs.append(f"the recorded fsw died in this tick without an answer (no FSW_ACK); "
-                             f"the replayed fsw answered it ({len(got)} frames, FSW_ACK last)")
-            elif len(got) != len(died.fsw):
-                diffs.append(f"{len(died.fsw)} fsw frames recorded before its death, {len(got)} replayed")
-            n_diff += bool(diffs)
-            first = first or ((died.tick, diffs) if diffs else None)
         if stopped:  # the fsw ends at STOP; a recording cut short (no STOP) leaves it to be killed
+            where = " after the STOP tick"
             fsw.wait(args.timeout)
     except (RuntimeError, subprocess.TimeoutExpired) as exc:
         fsw.kill()
         err = fsw.communicate()[1].strip().splitlines()
-        print(f"hil replay {args.run_dir}: FAILED: {exc}" + (f" ({err[-1]})" if err else ""))
+        print(f"hil replay {args.run_dir}: FAILED{where}: {exc}" + (f" ({err[-1]})" if err else ""))
         return 1
     finally:
         if fsw.poll() is None:
@@ -362,10 +396,10 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
         notes.append(f"{n_changes} in-flight parameter changes replayed at their ticks")
     if restarts:
         notes.append(f"{restarts} fsw restart{'s' if restarts > 1 else ''} replayed")
-    if rec.died_in is not None:
-        notes.append(f"the recorded fsw died in tick {rec.died_in.tick} (no answer recorded): given to the "
+    if died is not None:
+        notes.append(f"the recorded fsw {rec.died_how} in tick {died.tick} (no answer recorded): given to the "
                      f"replayed fsw, which {end}")
-    elif not stopped:
+    elif not stopped and ticks:
         notes.append(f"recording ends without STOP at tick {ticks[-1].tick}: the ticks recorded replayed")
     head += "".join(f" [{n}]" for n in notes)
     if first is None:
@@ -376,6 +410,20 @@ def _replay(args, rec: Recording, build: Path | None) -> int:
     for d in diffs[:10]:
         print(f"  {d}")
     return 1
+
+
+def _died_in_differences(codec, rec: Recording, got: list) -> list[str]:
+    """What differs in the tick the recorded fsw died or hung in, beyond its frames pair by pair:
+    an answer (the recording has none), or another number of frames sent before the end."""
+    recorded = rec.died_in.fsw
+    if any(m.arbitration_id == codec.frame_id("FSW_ACK") for m in got):
+        why = ("died in this tick" if rec.died_how == "died"
+               else "hung in this tick (the plant's ACK watchdog ended the run)")
+        return [f"the recorded fsw {why} without an answer (no FSW_ACK); "
+                f"the replayed fsw answered it ({len(got)} frames, FSW_ACK last)"]
+    if len(got) != len(recorded):
+        return [f"{len(recorded)} fsw frames recorded before its end, {len(got)} replayed"]
+    return []
 
 
 def _feed(bus, rec: TickRecord) -> None:
@@ -402,7 +450,7 @@ def _recv(bus, timeout: float, fsw):
         if fsw.poll() is not None:
             raise RuntimeError(f"the fsw exited ({fsw.returncode})")
         if time.monotonic() >= until:
-            raise RuntimeError("the fsw fell silent")
+            raise RuntimeError(f"the fsw fell silent for {timeout:g} s")
 
 
 def _last_answer(bus, codec, tick: int, timeout: float, fsw) -> tuple[list, str]:
