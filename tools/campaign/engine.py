@@ -92,6 +92,7 @@ def record(c: Campaign, row: Row, result: dict, varied: list[str]) -> dict:
            "digest_fsw": summary.get("digest_fsw"), "digest_plant": summary.get("digest_plant"),
            "failure": summary.get("failure"),
            "failed_criteria": ",".join(k for k, ok in result["criteria"].items() if not ok),
+           "not_judged_criteria": ",".join(result.get("not_judged") or []),
            "build": result.get("build"), "scenario_sha256": result.get("scenario_sha256"),
            "judged_by": provenance.text(provenance.basis(c, row.sweep))}
     if errors:  # rules that could not be evaluated for this run (1/0, overflow), said in the row

@@ -144,7 +144,9 @@ def _hil_run(scenario: str, settings: dict, out: Path, can: str | None, lock_fd:
 def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_all: bool = False,
         scenario_criteria: bool = True) -> dict:
     """Fly one row (``run_id``, ``scenario``, ``settings``) and return its result: ``summary``
-    (the scalar summary keys), ``criteria`` (key -> ok), ``passed``, ``wall_s``, ``worker``,
+    (the scalar summary keys), ``criteria`` (key -> ok; a criterion not judged on this kind of
+    run, e.g. ``max_deadline_miss_fraction`` in process, holds and is named in ``not_judged``),
+    ``not_judged`` (those keys), ``passed``, ``wall_s``, ``worker``,
     ``how`` (inprocess | bus), ``timeseries_sha256`` (of ``timeseries.csv``), ``build`` and
     ``scenario_sha256`` (what flew it: :mod:`tools.campaign.provenance`)."""
     from plant_sim.truth_log import TruthLog
@@ -176,7 +178,7 @@ def fly(row: dict, mode: str, run_criteria: dict, artifacts: str | None, keep_al
     criteria, passed = judge(sc, summary, run_criteria, scenario_criteria)
     scalars = {k: v for k, v in summary.items() if isinstance(v, SCALARS)}
     result = {"run_id": row["run_id"], "summary": scalars, "criteria": {k: c["ok"] for k, c in criteria.items()},
-              "passed": passed, "how": how, "worker": _worker_name(),
+              "not_judged": [k for k, c in criteria.items() if c.get("judged") is False], "passed": passed, "how": how, "worker": _worker_name(),
               "timeseries_sha256": hashlib.sha256(csv_bytes).hexdigest() if csv_bytes else None}
     result.update(build=provenance.build(), scenario_sha256=provenance.scenario_sha256(row["scenario"]))
     result["wall_s"] = round(time.perf_counter() - t0, 4)

@@ -4,7 +4,9 @@ Columns: ``run_id`` (unique), ``index`` (the row's place in the run list), ``sce
 ``sweep``, ``settings_json`` (every ``--set`` value of the run), ``seed``, ``passed``, ``class``,
 ``wall_s``, ``worker``, ``how`` (inprocess | bus), ``timeseries_sha256``, ``digest_fsw`` and
 ``digest_plant`` (the run's digests, as ``hil run``'s summary.json has them), ``failure``,
-``failed_criteria`` (comma-separated keys), ``build``, ``scenario_sha256`` and ``judged_by``
+``failed_criteria`` (comma-separated keys), ``not_judged_criteria`` (the keys that hold only
+because they are not judged on such a run, e.g. ``max_deadline_miss_fraction`` of a row not
+paced on the wall clock: tools/summary.py ``deadline_criterion``), ``build``, ``scenario_sha256`` and ``judged_by``
 (what flew the row and what judged it: :mod:`tools.campaign.provenance`), then ``set.<key>`` for each varied setting and one
 column per collected summary key (a missing value, e.g. ``fault_detect_ms`` of a fault nothing
 detected, is null).
@@ -38,7 +40,8 @@ FIXED = (("run_id", pa.string()), ("index", pa.int64()), ("scenario", pa.string(
          ("settings_json", pa.string()), ("seed", pa.int64()), ("passed", pa.bool_()), ("class", pa.string()),
          ("wall_s", pa.float64()), ("worker", pa.string()), ("how", pa.string()),
          ("timeseries_sha256", pa.string()), ("digest_fsw", pa.string()), ("digest_plant", pa.string()),
-         ("failure", pa.string()), ("failed_criteria", pa.string()), ("build", pa.string()),
+         ("failure", pa.string()), ("failed_criteria", pa.string()),
+         ("not_judged_criteria", pa.string()), ("build", pa.string()),
          ("scenario_sha256", pa.string()), ("judged_by", pa.string()))
 #: s between two rewrites of results.parquet at most ([C] chosen: a minute of a campaign lost
 #: from the parquet file, never from the journal, against a rewrite that costs ~0.1 s per 1000 rows)
