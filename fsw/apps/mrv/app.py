@@ -98,7 +98,7 @@ PARAMS = [
     ParamDef("CTRL_ZETA", 1.0, 0.3, 2.0, "", "desired-dynamics damping (section 7: one)"),
     ParamDef("CTRL_LIM", 20.0, 1.0, 45.0, "deg", "elevon command limit (Table 7-1: 20 deg); in a scenario run the plant's "
              "actuator.limit_deg (same range), given by the same key (PLANT_KEYS)"),
-    ParamDef("CTRL_CG", 0.69, 0.60, 0.75, "", "controller CG of the trim tables, fraction of the length (section 7: 69 %)", apply=DESIGN),
+    ParamDef("CTRL_CG", 0.69, 0.60, 0.75, "", "controller CG of the trim tables, fraction of the length (section 7: 69 %; tables designable for ~0.608-0.691 only)", apply=DESIGN),
     ParamDef("GUID_H_CMD", 80000.0, 20000.0, 200000.0, "ft", "commanded altitude (section 7: 80 kft)"),
     ParamDef("GUID_ALPHA_LIM", 10.0, 1.0, 20.0, "deg", "guidance angle-of-attack limit (section 7: 10 deg)"),
     ParamDef("GUID_WH", 0.2, 0.02, 2.0, "rad/s", "guidance altitude-loop frequency [C]"),
