@@ -18,10 +18,12 @@ def _free_udp_port() -> int:
         return s.getsockname()[1]
 
 
-def fly_with_param_set(run_args: list[str], run_dir: Path, param: str, value: float, after_ms: int) -> str:
-    """``hil run RUN_ARGS --out RUN_DIR`` with MAVLink on loopback; once the fsw's ATTITUDE says
-    ``after_ms`` of flight time (lockstep: simulated), PARAM_SET ``param`` = ``value`` until the
-    fsw's PARAM_VALUE echoes it. Asserts that it did and that the run passed; returns its output."""
+def fly_with_param_set(run_args: list[str], run_dir: Path, param: str, value: float, after_ms: int,
+                       before_ms: int | None = None) -> str:
+    """``hil run RUN_ARGS --out RUN_DIR`` with MAVLink on loopback; while the fsw's ATTITUDE says
+    ``after_ms`` of flight time (lockstep: simulated) or more (and less than ``before_ms``, if
+    given), PARAM_SET ``param`` = ``value`` until the fsw's PARAM_VALUE echoes it. Asserts that it
+    did and that the run passed; returns its output."""
     from pymavlink import mavutil
 
     port = _free_udp_port()
@@ -37,7 +39,7 @@ def fly_with_param_set(run_args: list[str], run_dir: Path, param: str, value: fl
             if msg is None:
                 continue
             kind = msg.get_type()
-            if kind == "ATTITUDE" and msg.time_boot_ms >= after_ms:
+            if kind == "ATTITUDE" and after_ms <= msg.time_boot_ms < (before_ms or 2**32):
                 link.mav.param_set_send(1, 1, param.encode(), value, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
             elif kind == "PARAM_VALUE" and msg.param_id == param and abs(msg.param_value - value) < 1e-6:
                 acked = True

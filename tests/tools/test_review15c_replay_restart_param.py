@@ -21,52 +21,18 @@ Acceptable outcomes, as review 15b asked of the in-flight change without a resta
 
 from __future__ import annotations
 
-import socket
 import subprocess
 import sys
-import time
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _free_udp_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from tests.tools.param_in_flight import ROOT, fly_with_param_set
 
 
 def test_a_change_before_a_planned_restart_is_not_a_bare_regression_verdict(tmp_path):
-    from pymavlink import mavutil
-
-    port = _free_udp_port()
     run_dir = tmp_path / "run"
-    run = subprocess.Popen([sys.executable, "-m", "tools.cli", "run", "rv_roll_const_q", "--duration", "0.6",
-                            "--mavlink", f"udpout:127.0.0.1:{port}", "--out", str(run_dir), "--no-plots",
-                            "--set", "fault.fsw_restart_s=0.4"],
-                           cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    link = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=255)
-    acked = False
-    try:
-        deadline = time.monotonic() + 60
-        # at 0.1 s of simulated time (ATTITUDE time_boot_ms, lockstep), before the restart at 0.4 s
-        # and before the default pd's first firing (tick 245), set pd = 21 rad/s (fires at tick 121)
-        while not acked and time.monotonic() < deadline and run.poll() is None:
-            msg = link.recv_match(blocking=True, timeout=0.2)
-            if msg is None:
-                continue
-            if msg.get_type() == "ATTITUDE" and 100 <= msg.time_boot_ms < 300:
-                link.mav.param_set_send(1, 1, b"CTRL_PD", 21.0, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
-            elif msg.get_type() == "PARAM_VALUE" and msg.param_id == "CTRL_PD" and abs(msg.param_value - 21.0) < 1e-6:
-                acked = True
-        out = run.communicate(timeout=120)[0]
-    finally:
-        link.close()
-        if run.poll() is None:
-            run.kill()
-            run.wait()
-    assert acked, "setup: the fsw never took CTRL_PD = 21 before the restart"
-    assert run.returncode == 0, out[-800:]
+    # at 0.1 s of simulated time (ATTITUDE time_boot_ms, lockstep), before the restart at 0.4 s
+    # and before the default pd's first firing (tick 245), set pd = 21 rad/s (fires at tick 121)
+    fly_with_param_set(["rv_roll_const_q", "--duration", "0.6", "--set", "fault.fsw_restart_s=0.4"], run_dir,
+                       "CTRL_PD", 21.0, after_ms=100, before_ms=300)
     replay = subprocess.run([sys.executable, "-m", "tools.cli", "replay", str(run_dir)], cwd=ROOT,
                             capture_output=True, text=True, timeout=120)
     said = replay.stdout + replay.stderr
