@@ -122,11 +122,13 @@ def leave_realtime() -> int:
     """Collection back on (after the loop); returns what a collection then found unreachable:
     the objects the loop left in reference cycles, which nothing freed while collection was off
     (a loop that makes cycles per tick would grow without bound: the nodes report this count,
-    ``gc_cycle_garbage``, and a test holds it independent of the run's length). The start-up's
-    objects are unfrozen first: a process that goes on (a test, a tool that runs a node) sees
-    every object again (``gc.get_referrers`` does not search frozen ones)."""
-    gc.unfreeze()
+    ``gc_cycle_garbage``, and a test holds it independent of the run's length). The collection
+    traverses the loop's objects only (the start-up's are still frozen: a whole-heap collection
+    took up to 0.7 s in the plant, past the watchdogs' bounds of ``test_claims_protocol.py``); then
+    the start-up's objects are unfrozen, so a process that goes on (a test, a tool that runs a
+    node) sees every object again (``gc.get_referrers`` does not search frozen ones)."""
     found = gc.collect()
+    gc.unfreeze()
     gc.enable()
     return found
 
