@@ -7,6 +7,7 @@ either side sends) and decoded with cantools from the DBC, not with the bench's 
 
 from __future__ import annotations
 
+import gc
 import itertools
 import os
 import signal
@@ -153,12 +154,18 @@ def test_plant_watchdog_ends_the_run_when_the_fsw_falls_silent(watchdog_s):
     channel = f"claims-plant-wd-{next(_channels)}"
     _, plant, fsw = _nodes("0.1", channel, watchdog_s)
     fsw.announce()  # the fsw says it is ready, then never answers a TICK
+    # the loop's start-up collection (pacing.enter_lockstep) traverses every object not frozen:
+    # in a node's own process a few ms, in this pytest process after 2,000 tests up to ~0.5 s,
+    # which is not the watchdog's; frozen here as a node's start-up leaves its own heap
+    gc.collect()
+    gc.freeze()
     t0 = time.monotonic()
     try:
         with pytest.raises(PlantPeerLost, match="did not acknowledge tick 0"):
             plant.run_lockstep()
         waited = time.monotonic() - t0
     finally:
+        gc.unfreeze()
         plant.bus.shutdown()
         fsw.bus.shutdown()
     assert watchdog_s <= waited < watchdog_s + 0.5
